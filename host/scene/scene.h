@@ -1,0 +1,43 @@
+#pragma once
+// A scene: what to render and how (the JSON keys of the scene file; see scene_parser.h).
+#include <array>
+#include <optional>
+#include <string>
+
+#include "host/scene/camera.h"
+#include "host/scene/transfer_function.h"
+#include "host/volume/volume_spec.h"
+
+namespace bc {
+
+enum class Interpolation { Trilinear, TrilinearHardware, Nearest };
+enum class TileFormat { RGBA32F, RGBA16F, RGBA8 };
+
+struct ImageSpec {
+  int width = 512;
+  int height = 512;
+  std::array<double, 3> background{0, 0, 0};
+};
+
+struct RenderSettings {
+  double step = 0.5;                // voxels: dt = step * min(spacing) (SPEC §4)
+  double tau = 1.0;                 // early termination threshold; 1 disables it
+  Interpolation interpolation = Interpolation::Trilinear;
+  TileFormat tile_format = TileFormat::RGBA32F;
+  std::int64_t brick_size = 64;     // cells per brick side
+  double reference_distance = 1.0;  // voxels: d_ref = reference_distance * min(spacing) (SPEC §2)
+};
+
+struct Scene {
+  VolumeSpec volume;
+  std::optional<std::array<double, 2>> window;  // [lo, hi]; default: SPEC §1
+  TransferFunction transfer_function;
+  Camera camera;
+  ImageSpec image;
+  RenderSettings render;
+};
+
+const char* to_string(Interpolation);
+const char* to_string(TileFormat);
+
+}  // namespace bc

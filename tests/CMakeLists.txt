@@ -1,0 +1,7 @@
+include(GoogleTest)
+# One test executable per module, each in its own folder.
+foreach(dir scheduler volume render vulkan)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
