@@ -9,7 +9,9 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(BRICKCAST_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-add_compile_options(-Wall -Wextra)
+# No fused multiply-add: the reference and the brick renderers must round sample positions
+# identically (host/render/grid_ray.h).
+add_compile_options(-Wall -Wextra -ffp-contract=off)
 if(BRICKCAST_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)

@@ -12,3 +12,11 @@ add_library(brickcast_render
 )
 target_include_directories(brickcast_render PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_render PUBLIC brickcast_volume brickcast_scheduler glm::glm)
+target_sources(brickcast_render PRIVATE
+  render/frame_setup.cpp
+  render/tile.cpp
+  render/tile_footprint.cpp
+  render/image.cpp
+  composite/cpu_compositor.cpp
+)
+add_subdirectory(vulkan)

@@ -11,7 +11,7 @@ packages=(
   libvulkan-dev mesa-vulkan-drivers vulkan-tools glslang-tools spirv-tools
   libglm-dev libzmq3-dev cppzmq-dev libsodium-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
+  nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libtbb-dev
   libinsighttoolkit5-dev zlib1g-dev libspng-dev libtinyexr-dev
   mricron-data python3 python3-numpy python3-matplotlib python3-zmq
 )

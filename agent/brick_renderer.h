@@ -1,0 +1,40 @@
+#pragma once
+// What an agent's renderer does: one brick in, one tile out (SPEC §4–5). Implementations: the
+// CPU caster (agent/cpu) and the Vulkan compute caster (agent/vulkan). Both take the same
+// samples as the reference renderer; only float rounding differs.
+#include <cstdint>
+#include <span>
+#include <string>
+
+#include "host/render/frame_setup.h"
+#include "host/render/tile.h"
+#include "host/volume/brick_data.h"
+#include "host/volume/brick_grid.h"
+
+namespace bc {
+
+struct BrickJob {
+  Index3 brick{0, 0, 0};
+  TileRect rect;  // tile_footprint() of the brick
+  // Accumulated alpha over rect (row-major) of everything in front of the brick, when the
+  // caller knows it (the brick is combinable); empty means 0. Rays start from it, so early
+  // termination inside the brick is exact (SPEC §4).
+  std::span<const float> alpha_in;
+};
+
+struct BrickResult {
+  Tile tile;
+  std::uint64_t samples = 0;
+};
+
+class BrickRenderer {
+ public:
+  virtual ~BrickRenderer() = default;
+  // Fixes the frame (camera, transfer function, settings) for the following render() calls.
+  virtual void begin_frame(const FrameSetup& frame, const BrickGrid& grid) = 0;
+  virtual BrickResult render(const BrickData& brick, const BrickJob& job) = 0;
+  virtual std::string name() const = 0;    // "cpu" | "vulkan"
+  virtual std::string device() const = 0;  // e.g. "cpu (2 threads)", "llvmpipe (LLVM 15.0.6, 256 bits)"
+};
+
+}  // namespace bc

@@ -1,0 +1,31 @@
+#pragma once
+// The native CPU brick caster: float marching between the exact ends of each ray's owned
+// samples (host/render/grid_ray.h), rows spread over a oneTBB task arena.
+#include <memory>
+#include <optional>
+
+#include <tbb/task_arena.h>
+
+#include "agent/brick_renderer.h"
+
+namespace bc {
+
+class CpuBrickRenderer final : public BrickRenderer {
+ public:
+  // threads = 0: every hardware thread.
+  explicit CpuBrickRenderer(int threads = 0);
+  ~CpuBrickRenderer() override;
+
+  void begin_frame(const FrameSetup& frame, const BrickGrid& grid) override;
+  BrickResult render(const BrickData& brick, const BrickJob& job) override;
+  std::string name() const override { return "cpu"; }
+  std::string device() const override;
+
+ private:
+  int threads_;
+  std::unique_ptr<tbb::task_arena> arena_;
+  std::optional<FrameSetup> frame_;
+  std::optional<BrickGrid> grid_;
+};
+
+}  // namespace bc

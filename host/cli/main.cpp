@@ -1,0 +1,28 @@
+// brickcast: one executable, one subcommand per job (render, simulate, ...).
+#include <cstdio>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "host/cli/commands.h"
+#include "host/error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"brickcast: distributed bricked direct volume rendering"};
+  app.require_subcommand(1);
+  bc::cli::register_render_command(app);
+  bc::cli::register_simulate_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const bc::Error& e) {
+    std::fprintf(stderr, "brickcast: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "brickcast: internal error: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}

@@ -1,0 +1,43 @@
+#pragma once
+// The tile format (SPEC §5): premultiplied RGBA over a pixel rectangle, in one of three pixel
+// encodings. The single definition of how tiles are laid out and encoded; renderers write it,
+// compositors and the wire protocol read it.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "host/scene/scene.h"
+
+namespace bc {
+
+struct TileRect {
+  int x = 0, y = 0;          // top-left pixel, row 0 at the top
+  int width = 0, height = 0;
+  bool empty() const { return width <= 0 || height <= 0; }
+  std::int64_t pixel_count() const { return std::int64_t(width) * height; }
+  bool operator==(const TileRect&) const = default;
+};
+
+constexpr std::size_t bytes_per_pixel(TileFormat f) {
+  switch (f) {
+    case TileFormat::RGBA32F: return 16;
+    case TileFormat::RGBA16F: return 8;
+    case TileFormat::RGBA8: return 4;
+  }
+  return 0;
+}
+
+struct Tile {
+  TileRect rect;
+  TileFormat format = TileFormat::RGBA32F;
+  std::vector<std::byte> pixels;  // row-major over rect, bytes_per_pixel(format) each
+
+  // Stores premultiplied rgba, one float quadruple per pixel of rect, in `format`.
+  static Tile encode(const TileRect& rect, TileFormat format, std::span<const float> rgba);
+  // The premultiplied rgba of pixel i (row-major within rect).
+  std::array<float, 4> pixel(std::int64_t i) const;
+};
+
+}  // namespace bc

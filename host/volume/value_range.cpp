@@ -1,0 +1,65 @@
+#include "host/volume/value_range.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <span>
+#include <vector>
+
+#include "host/volume/volume_source.h"
+
+namespace bc {
+namespace {
+
+template <typename T>
+void accumulate(std::span<const std::byte> bytes, double& lo, double& hi) {
+  const std::size_t n = bytes.size() / sizeof(T);
+  for (std::size_t i = 0; i < n; ++i) {
+    T v;
+    std::memcpy(&v, bytes.data() + i * sizeof(T), sizeof(T));
+    const double d = static_cast<double>(v);
+    if (!std::isfinite(d)) continue;  // SPEC §1: the window covers finite values only
+    lo = std::min(lo, d);
+    hi = std::max(hi, d);
+  }
+}
+
+// Boxes that cover the volume in x-fastest order: whole z-slabs when they fit the budget
+// (contiguous in a raw file), else rows split along y, then x.
+std::vector<GridBox> cover(const Index3& dims, std::int64_t voxel_bytes, std::int64_t max_box_bytes) {
+  const std::int64_t budget = std::max<std::int64_t>(1, max_box_bytes / voxel_bytes);
+  const std::int64_t bx = std::min(dims[0], budget);
+  const std::int64_t by = std::clamp<std::int64_t>(budget / bx, 1, dims[1]);
+  const std::int64_t bz = by == dims[1] ? std::clamp<std::int64_t>(budget / (bx * by), 1, dims[2]) : 1;
+  std::vector<GridBox> boxes;
+  for (std::int64_t z = 0; z < dims[2]; z += bz)
+    for (std::int64_t y = 0; y < dims[1]; y += by)
+      for (std::int64_t x = 0; x < dims[0]; x += bx)
+        boxes.push_back({{x, y, z}, {std::min(x + bx, dims[0]), std::min(y + by, dims[1]), std::min(z + bz, dims[2])}});
+  return boxes;
+}
+
+}  // namespace
+
+ValueRange scan_value_range(const VolumeSource& volume, std::int64_t max_box_bytes) {
+  const VolumeInfo& info = volume.info();
+  const auto vs = static_cast<std::int64_t>(voxel_size(info.type));
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -std::numeric_limits<double>::infinity();
+  std::vector<std::byte> buffer;
+  for (const GridBox& box : cover(info.dims, vs, max_box_bytes)) {
+    buffer.resize(static_cast<std::size_t>(box.count() * vs));
+    volume.read(box, buffer);
+    switch (info.type) {
+      case VoxelType::UInt8: accumulate<std::uint8_t>(buffer, lo, hi); break;
+      case VoxelType::UInt16: accumulate<std::uint16_t>(buffer, lo, hi); break;
+      case VoxelType::Int16: accumulate<std::int16_t>(buffer, lo, hi); break;
+      case VoxelType::Float32: accumulate<float>(buffer, lo, hi); break;
+    }
+  }
+  if (lo > hi) return {0.0, 0.0};
+  return {lo, hi};
+}
+
+}  // namespace bc
