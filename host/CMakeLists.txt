@@ -2,16 +2,29 @@
 add_library(brickcast_volume
   volume/brick_grid.cpp
   volume/brick_data.cpp
+  volume/volume_checks.cpp
+  volume/value_range.cpp
+  volume/procedural_volume_source.cpp
+  volume/marschner_lobb.cpp
+  volume/shepp_logan.cpp
+  volume/raw_volume_source.cpp
+  volume/memory_volume_source.cpp
+  volume/itk_volume_source.cpp
+  volume/open_volume.cpp
 )
 target_include_directories(brickcast_volume PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(brickcast_volume PUBLIC glm::glm)
+# ITK only privately: nothing outside itk_volume_source.cpp sees its headers.
+target_link_libraries(brickcast_volume PUBLIC glm::glm PRIVATE ${ITK_LIBRARIES})
 
 # Scene, camera, sampling rule, tiles, images and the CPU compositor.
 add_library(brickcast_render
   scene/camera.cpp
+  scene/scene.cpp
+  scene/scene_parser.cpp
+  scene/transfer_function.cpp
 )
 target_include_directories(brickcast_render PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(brickcast_render PUBLIC brickcast_volume brickcast_scheduler glm::glm)
+target_link_libraries(brickcast_render PUBLIC brickcast_volume brickcast_scheduler glm::glm nlohmann_json::nlohmann_json)
 target_sources(brickcast_render PRIVATE
   render/frame_setup.cpp
   render/tile.cpp
@@ -20,3 +33,15 @@ target_sources(brickcast_render PRIVATE
   composite/cpu_compositor.cpp
 )
 add_subdirectory(vulkan)
+
+# Image files.
+find_package(tinyexr REQUIRED)
+add_library(brickcast_image_io image_io/image_writers.cpp)
+target_include_directories(brickcast_image_io PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(brickcast_image_io PUBLIC brickcast_render PRIVATE PkgConfig::SPNG tinyexr::tinyexr ZLIB::ZLIB)
+
+# In-process frames: the DAG-ordered brick loop over any renderer and compositor.
+add_library(brickcast_frame frame/local_frame.cpp)
+target_include_directories(brickcast_frame PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(brickcast_frame PUBLIC brickcast_render brickcast_scheduler)
+add_subdirectory(cli)

@@ -1,0 +1,8 @@
+add_executable(brickcast
+  main.cpp
+  render_command.cpp
+  simulate_command.cpp
+)
+target_link_libraries(brickcast PRIVATE
+  brickcast_frame brickcast_agent_cpu brickcast_vulkan brickcast_image_io brickcast_volume brickcast_scheduler
+  CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)

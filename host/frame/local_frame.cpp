@@ -1,0 +1,80 @@
+#include "host/frame/local_frame.h"
+
+#include <chrono>
+#include <vector>
+
+#include "host/render/tile_footprint.h"
+#include "host/volume/volume_source.h"
+
+namespace bc {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+}  // namespace
+
+sched::VisibilityDag visibility_dag(const FrameSetup& frame, const BrickGrid& grid) {
+  sched::GridShape shape;
+  for (int a = 0; a < 3; ++a) shape.counts[a] = static_cast<std::int32_t>(grid.counts()[a]);
+  sched::Viewpoint view;
+  const Camera& cam = frame.rays.camera();
+  view.orthographic = cam.projection == Camera::Projection::Orthographic;
+  for (int a = 0; a < 3; ++a) {
+    // Grid units divided by the brick size: brick i spans [i, i+1] (its lower face is exact).
+    const double eye_grid = (cam.eye[a] - frame.volume.origin[a]) / frame.volume.spacing[a];
+    view.eye[a] = eye_grid / static_cast<double>(grid.brick_size());
+    view.direction[a] = frame.rays.frame().forward[a];  // positive spacing keeps its signs
+  }
+  return sched::VisibilityDag(shape, view);
+}
+
+FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volume, BrickRenderer& renderer,
+                               Compositor& compositor) {
+  const auto t_frame = Clock::now();
+  const BrickGrid grid(frame.volume.dims, frame.render.brick_size);
+  const sched::VisibilityDag dag = visibility_dag(frame, grid);
+  FrameOutput out;
+  FrameStats& st = out.stats;
+  st.renderer = renderer.name();
+  st.device = renderer.device();
+  st.compositor = compositor.name();
+  st.bricks_total = grid.brick_count();
+
+  renderer.begin_frame(frame, grid);
+  compositor.begin(frame.image.width, frame.image.height);
+  std::vector<float> alpha;
+  const bool pass_alpha = frame.render.tau < 1;  // only early termination reads it
+  for (const sched::BrickId id : dag.topological_order()) {
+    const Index3 brick = grid.index(id);
+    BrickJob job{brick, tile_footprint(frame, grid, brick), {}};
+    if (job.rect.empty()) {
+      ++st.bricks_offscreen;
+      continue;
+    }
+    auto t = Clock::now();
+    if (pass_alpha) {
+      alpha.resize(static_cast<std::size_t>(job.rect.pixel_count()));
+      compositor.read_alpha(job.rect, alpha);
+      job.alpha_in = alpha;
+    }
+    st.composite_seconds += seconds_since(t);
+    t = Clock::now();
+    const BrickData data = load_brick(volume, grid, brick);
+    st.load_seconds += seconds_since(t);
+    t = Clock::now();
+    BrickResult result = renderer.render(data, job);
+    st.render_seconds += seconds_since(t);
+    st.samples += result.samples;
+    ++st.bricks_rendered;
+    t = Clock::now();
+    compositor.composite(result.tile);
+    st.composite_seconds += seconds_since(t);
+  }
+  out.image = compositor.finish();
+  st.wall_seconds = seconds_since(t_frame);
+  return out;
+}
+
+}  // namespace bc

@@ -1,0 +1,41 @@
+#pragma once
+// One frame rendered in this process: bricks in an obstacle-flag order (SPEC §6, the DAG of
+// scheduler/), each rendered by a BrickRenderer from the alpha accumulated in front of it and
+// composited at once. The distributed manager produces the same image from the same pieces.
+#include <cstdint>
+#include <string>
+
+#include "agent/brick_renderer.h"
+#include "host/composite/compositor.h"
+#include "host/render/frame_setup.h"
+#include "host/render/image.h"
+#include "scheduler/visibility_dag.h"
+
+namespace bc {
+
+class VolumeSource;
+
+struct FrameStats {
+  double wall_seconds = 0;
+  double render_seconds = 0;     // inside BrickRenderer::render
+  double composite_seconds = 0;  // inside Compositor::composite / read_alpha
+  double load_seconds = 0;       // reading bricks from the volume
+  std::uint64_t samples = 0;
+  std::int64_t bricks_total = 0;
+  std::int64_t bricks_rendered = 0;
+  std::int64_t bricks_offscreen = 0;  // empty footprint: nothing to render
+  std::string renderer, device, compositor;
+};
+
+struct FrameOutput {
+  Image image;  // premultiplied, before the background
+  FrameStats stats;
+};
+
+// The scheduler's view of this frame's bricks: grid shape and viewpoint in brick units.
+sched::VisibilityDag visibility_dag(const FrameSetup& frame, const BrickGrid& grid);
+
+FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volume, BrickRenderer& renderer,
+                               Compositor& compositor);
+
+}  // namespace bc

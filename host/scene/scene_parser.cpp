@@ -1,0 +1,301 @@
+#include "host/scene/scene_parser.h"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "host/error.h"
+
+namespace bc {
+
+using nlohmann::json;
+
+namespace {
+
+// A JSON object being read: remembers its key path for messages and which keys were used, so
+// that finish() can refuse the unknown ones.
+class ObjectReader {
+ public:
+  ObjectReader(const json& j, std::string path, const std::string& source) : j_(j), path_(std::move(path)), source_(source) {
+    if (!j.is_object()) fail(path_.empty() ? "the scene must be a JSON object" : "must be an object");
+  }
+
+  [[noreturn]] void fail(const std::string& message, const std::string& key = {}) const {
+    const std::string where = key.empty() ? path_ : (path_.empty() ? key : path_ + "." + key);
+    throw Error(source_ + ": " + (where.empty() ? "" : where + ": ") + message);
+  }
+
+  std::string key_path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+
+  bool has(const std::string& key) {
+    used_.insert(key);
+    return j_.contains(key);
+  }
+
+  const json& raw(const std::string& key) {
+    used_.insert(key);
+    if (!j_.contains(key)) fail("missing", key);
+    return j_.at(key);
+  }
+
+  ObjectReader object(const std::string& key) { return ObjectReader(raw(key), key_path(key), source_); }
+
+  double number(const std::string& key, double lo, double hi) {
+    const json& v = raw(key);
+    if (!v.is_number()) fail("must be a number, got " + v.dump(), key);
+    const double x = v.get<double>();
+    if (!std::isfinite(x) || x < lo || x > hi)
+      fail("out of range: " + v.dump() + " (allowed " + num(lo) + " .. " + num(hi) + ")", key);
+    return x;
+  }
+  double number(const std::string& key, double lo, double hi, double fallback) {
+    return has(key) ? number(key, lo, hi) : fallback;
+  }
+
+  std::int64_t integer(const std::string& key, std::int64_t lo, std::int64_t hi) {
+    const json& v = raw(key);
+    if (!v.is_number_integer()) fail("must be an integer, got " + v.dump(), key);
+    const auto x = v.get<std::int64_t>();
+    if (x < lo || x > hi) fail("out of range: " + v.dump() + " (allowed " + std::to_string(lo) + " .. " + std::to_string(hi) + ")", key);
+    return x;
+  }
+
+  std::string string(const std::string& key) {
+    const json& v = raw(key);
+    if (!v.is_string()) fail("must be a string, got " + v.dump(), key);
+    return v.get<std::string>();
+  }
+
+  template <std::size_t N>
+  std::array<double, N> numbers(const std::string& key, double lo, double hi) {
+    const json& v = raw(key);
+    if (!v.is_array() || v.size() != N) fail("must be an array of " + std::to_string(N) + " numbers, got " + v.dump(), key);
+    std::array<double, N> out{};
+    for (std::size_t i = 0; i < N; ++i) {
+      if (!v[i].is_number()) fail("must be an array of " + std::to_string(N) + " numbers, got " + v.dump(), key);
+      out[i] = v[i].get<double>();
+      if (!std::isfinite(out[i]) || out[i] < lo || out[i] > hi)
+        fail("element " + std::to_string(i) + " out of range: " + v[i].dump() + " (allowed " + num(lo) + " .. " + num(hi) + ")", key);
+    }
+    return out;
+  }
+
+  template <typename E>
+  E choice(const std::string& key, std::initializer_list<std::pair<const char*, E>> options) {
+    const std::string s = string(key);
+    std::string names;
+    for (const auto& [name, value] : options) {
+      if (s == name) return value;
+      names += (names.empty() ? "" : ", ") + std::string(name);
+    }
+    fail("unknown value \"" + s + "\" (one of: " + names + ")", key);
+  }
+
+  void finish() const {
+    for (auto it = j_.begin(); it != j_.end(); ++it)
+      if (!used_.count(it.key())) fail("unknown key", it.key());
+  }
+
+ private:
+  static std::string num(double x) {
+    if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+    json j = x;
+    return j.dump();
+  }
+
+  const json& j_;
+  std::string path_;
+  const std::string& source_;
+  std::set<std::string> used_;
+};
+
+constexpr double kHuge = 1e30;
+
+glm::dvec3 vec3(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
+
+Index3 dims_of(ObjectReader& r, const std::string& key) {
+  const json& v = r.raw(key);
+  if (!v.is_array() || v.size() != 3) r.fail("must be an array of 3 integers, got " + v.dump(), key);
+  Index3 d{};
+  for (int a = 0; a < 3; ++a) {
+    if (!v[a].is_number_integer()) r.fail("must be an array of 3 integers, got " + v.dump(), key);
+    d[a] = v[a].get<std::int64_t>();
+    if (d[a] < 2)
+      r.fail("axis " + std::to_string(a) + " is " + v[a].dump() + ": every axis needs at least 2 grid points (a size-1 axis has no cells)", key);
+    if (d[a] > (std::int64_t(1) << 31)) r.fail("axis " + std::to_string(a) + " is too large: " + v[a].dump(), key);
+  }
+  return d;
+}
+
+VolumeSpec parse_volume(ObjectReader r, const std::filesystem::path& base_dir) {
+  VolumeSpec v;
+  auto path_of = [&](const std::string& key) {
+    std::filesystem::path p = r.string(key);
+    return p.is_absolute() ? p : base_dir / p;
+  };
+  auto type_of = [&]() {
+    const std::string t = r.string("type");
+    const auto vt = parse_voxel_type(t);
+    if (!vt) r.fail("unsupported voxel type \"" + t + "\" (one of: uint8, uint16, int16, float32)", "type");
+    return *vt;
+  };
+  const int kinds = int(r.has("file")) + int(r.has("raw")) + int(r.has("procedural"));
+  if (kinds != 1) r.fail("needs exactly one of \"file\", \"raw\", \"procedural\"");
+  if (r.has("file")) {
+    v.kind = VolumeSpec::Kind::File;
+    v.path = path_of("file");
+  } else if (r.has("raw")) {
+    v.kind = VolumeSpec::Kind::Raw;
+    v.path = path_of("raw");
+    v.dims = dims_of(r, "dims");
+    v.type = type_of();
+    v.endian = r.has("endian") ? r.choice<std::endian>("endian", {{"little", std::endian::little}, {"big", std::endian::big}})
+                               : std::endian::little;
+    if (r.has("header_bytes")) v.header_bytes = r.integer("header_bytes", 0, std::int64_t(1) << 40);
+  } else {
+    v.kind = VolumeSpec::Kind::Procedural;
+    v.procedural = r.choice<std::string>("procedural", {{"shepp-logan", "shepp-logan"}, {"marschner-lobb", "marschner-lobb"}});
+    v.dims = dims_of(r, "dims");
+    v.type = r.has("type") ? type_of() : VoxelType::UInt8;
+  }
+  if (r.has("spacing")) {
+    v.spacing = vec3(r.numbers<3>("spacing", 0, kHuge));
+    if (v.spacing->x <= 0 || v.spacing->y <= 0 || v.spacing->z <= 0) r.fail("must be positive", "spacing");
+  }
+  if (r.has("origin")) v.origin = vec3(r.numbers<3>("origin", -kHuge, kHuge));
+  r.finish();
+  return v;
+}
+
+TransferFunction parse_transfer_function(ObjectReader r) {
+  const json& pts = r.raw("points");
+  if (!pts.is_array() || pts.empty()) r.fail("must be a non-empty array of [s, r, g, b, a]", "points");
+  std::vector<TfPoint> points;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const json& p = pts[i];
+    const std::string where = "points[" + std::to_string(i) + "]";
+    if (!p.is_array() || p.size() != 5) r.fail("must be [s, r, g, b, a], got " + p.dump(), where);
+    double v[5];
+    for (int c = 0; c < 5; ++c) {
+      if (!p[c].is_number()) r.fail("must be [s, r, g, b, a] numbers, got " + p.dump(), where);
+      v[c] = p[c].get<double>();
+      if (!(v[c] >= 0 && v[c] <= 1)) r.fail("values must lie in [0, 1], got " + p.dump(), where);
+    }
+    if (!points.empty() && v[0] < points.back().s) r.fail("s must not decrease (SPEC §2), got " + p.dump(), where);
+    points.push_back({v[0], v[1], v[2], v[3], v[4]});
+  }
+  r.finish();
+  return TransferFunction(std::move(points));
+}
+
+Camera parse_camera(ObjectReader r) {
+  Camera c;
+  c.projection = r.has("projection")
+                     ? r.choice<Camera::Projection>("projection", {{"perspective", Camera::Projection::Perspective},
+                                                                   {"orthographic", Camera::Projection::Orthographic}})
+                     : Camera::Projection::Perspective;
+  c.eye = vec3(r.numbers<3>("eye", -kHuge, kHuge));
+  c.target = vec3(r.numbers<3>("target", -kHuge, kHuge));
+  c.up = r.has("up") ? vec3(r.numbers<3>("up", -kHuge, kHuge)) : glm::dvec3(0, 0, 1);
+  if (r.has("fov_y")) {
+    c.fov_y = r.number("fov_y", 0, 180);
+    if (c.fov_y <= 0 || c.fov_y >= 180) r.fail("must lie strictly between 0 and 180 degrees", "fov_y");
+  }
+  if (r.has("height")) {
+    c.height = r.number("height", 0, kHuge);
+    if (c.height <= 0) r.fail("must be positive", "height");
+  } else if (c.projection == Camera::Projection::Orthographic) {
+    r.fail("orthographic cameras need \"height\" (world units)");
+  }
+  if (c.eye == c.target) r.fail("eye and target coincide");
+  r.finish();
+  return c;
+}
+
+ImageSpec parse_image(ObjectReader r) {
+  ImageSpec im;
+  im.width = int(r.integer("width", 1, 65536));
+  im.height = int(r.integer("height", 1, 65536));
+  if (r.has("background")) im.background = r.numbers<3>("background", 0, 1);
+  r.finish();
+  return im;
+}
+
+RenderSettings parse_render(ObjectReader r) {
+  RenderSettings s;
+  if (r.has("step")) {
+    s.step = r.number("step", 0, 1e6);
+    if (s.step <= 0) r.fail("must be positive", "step");
+  }
+  s.tau = r.number("tau", 0, 1, s.tau);
+  if (r.has("tau") && s.tau <= 0) r.fail("must lie in (0, 1]", "tau");
+  if (r.has("interpolation"))
+    s.interpolation = r.choice<Interpolation>("interpolation", {{"trilinear", Interpolation::Trilinear},
+                                                                {"trilinear-hw", Interpolation::TrilinearHardware},
+                                                                {"nearest", Interpolation::Nearest}});
+  if (r.has("tile_format"))
+    s.tile_format = r.choice<TileFormat>(
+        "tile_format", {{"rgba32f", TileFormat::RGBA32F}, {"rgba16f", TileFormat::RGBA16F}, {"rgba8", TileFormat::RGBA8}});
+  if (r.has("brick_size")) s.brick_size = r.integer("brick_size", 1, 1 << 20);
+  if (r.has("reference_distance")) {
+    s.reference_distance = r.number("reference_distance", 0, 1e6);
+    if (s.reference_distance <= 0) r.fail("must be positive", "reference_distance");
+  }
+  r.finish();
+  return s;
+}
+
+}  // namespace
+
+Scene parse_scene(const json& doc, const std::string& source, const std::filesystem::path& base_dir) {
+  ObjectReader r(doc, "", source);
+  Scene scene;
+  scene.volume = parse_volume(r.object("volume"), base_dir);
+  if (r.has("window")) {
+    const auto w = r.numbers<2>("window", -kHuge, kHuge);
+    if (w[1] < w[0]) r.fail("hi must not be below lo, got " + r.raw("window").dump(), "window");
+    scene.window = w;
+  }
+  scene.transfer_function = parse_transfer_function(r.object("transfer_function"));
+  scene.camera = parse_camera(r.object("camera"));
+  scene.image = parse_image(r.object("image"));
+  if (r.has("render")) scene.render = parse_render(r.object("render"));
+  r.finish();
+  return scene;
+}
+
+void apply_override(json& doc, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) throw Error("--set " + assignment + ": expected path.to.key=JSON");
+  const std::string path = assignment.substr(0, eq), text = assignment.substr(eq + 1);
+  json value = json::parse(text, nullptr, false);
+  if (value.is_discarded()) value = text;
+  json* node = &doc;
+  std::size_t start = 0;
+  while (true) {
+    const auto dot = path.find('.', start);
+    const std::string key = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (key.empty()) throw Error("--set " + assignment + ": empty key in \"" + path + "\"");
+    if (!node->is_object()) throw Error("--set " + assignment + ": \"" + path.substr(0, start ? start - 1 : 0) + "\" is not an object");
+    if (dot == std::string::npos) {
+      (*node)[key] = value;
+      return;
+    }
+    node = &(*node)[key];
+    if (node->is_null()) *node = json::object();
+    start = dot + 1;
+  }
+}
+
+Scene load_scene(const std::filesystem::path& file, std::span<const std::string> overrides) {
+  std::ifstream in(file);
+  if (!in) throw Error(file.string() + ": cannot open scene file");
+  json doc = json::parse(in, nullptr, false);
+  if (doc.is_discarded()) throw Error(file.string() + ": not valid JSON");
+  for (const auto& o : overrides) apply_override(doc, o);
+  return parse_scene(doc, file.string(), std::filesystem::absolute(file).parent_path());
+}
+
+}  // namespace bc
