@@ -24,13 +24,13 @@ void byte_swap(std::span<std::byte> voxels, std::size_t size) {
   for (std::size_t i = 0; i + size <= voxels.size(); i += size) std::reverse(voxels.begin() + i, voxels.begin() + i + size);
 }
 
-RawVolumeSource::RawVolumeSource(const VolumeInfo& info, const RawLayout& layout, std::string label)
-    : info_(info), layout_(layout), label_(std::move(label)) {
+RawVolumeSource::RawVolumeSource(const VolumeInfo& info, const RawLayout& layout, const std::filesystem::path& source_file)
+    : info_(info), layout_(layout), source_file_(source_file), label_(file_label(source_file)) {
   validate_info(info_, label_);
   const std::string data = file_label(layout_.data_file);
   file_.fd = ::open(layout_.data_file.c_str(), O_RDONLY | O_CLOEXEC);
   if (file_.fd < 0) {
-    const bool detached = label_ != data;
+    const bool detached = source_file_ != layout_.data_file;
     throw Error(data + ": cannot open" + (detached ? " (the data file named by " + label_ + ")" : std::string()) +
                 ": " + std::strerror(errno));
   }
@@ -89,7 +89,7 @@ void RawVolumeSource::read(const GridBox& box, std::span<std::byte> dst) const {
 }
 
 std::string RawVolumeSource::describe() const {
-  return layout_.data_file.filename().string() + " " + dims_string(info_.dims) + " " + std::string(to_string(info_.type));
+  return source_file_.filename().string() + " " + dims_string(info_.dims) + " " + std::string(to_string(info_.type));
 }
 
 std::unique_ptr<VolumeSource> open_raw_volume(const VolumeSpec& spec) {
@@ -100,7 +100,7 @@ std::unique_ptr<VolumeSource> open_raw_volume(const VolumeSpec& spec) {
   info.type = spec.type;
   apply_overrides(info, spec);
   validate_info(info, label);
-  auto source = std::make_unique<RawVolumeSource>(info, RawLayout{spec.path, spec.header_bytes, spec.endian}, label);
+  auto source = std::make_unique<RawVolumeSource>(info, RawLayout{spec.path, spec.header_bytes, spec.endian}, spec.path);
   // The scene's dims are a claim about the file: a larger file means they are wrong too.
   std::error_code ec;
   const auto size = static_cast<std::int64_t>(std::filesystem::file_size(spec.path, ec));

@@ -19,9 +19,10 @@ struct RawLayout {
 
 class RawVolumeSource final : public VolumeSource {
  public:
-  // `label` names the volume in errors (the header file for NRRD/MetaImage, else the data
-  // file). Throws bc::Error if the data file is missing or shorter than offset + voxel bytes.
-  RawVolumeSource(const VolumeInfo& info, const RawLayout& layout, std::string label);
+  // `source_file` is what the scene named (the header for .nhdr/.mhd, else the data file
+  // itself); errors name it. Throws bc::Error if the data file is missing or shorter than
+  // offset + voxel bytes.
+  RawVolumeSource(const VolumeInfo& info, const RawLayout& layout, const std::filesystem::path& source_file);
 
   const VolumeInfo& info() const override { return info_; }
   void read(const GridBox& box, std::span<std::byte> dst) const override;
@@ -42,7 +43,8 @@ class RawVolumeSource final : public VolumeSource {
 
   VolumeInfo info_;
   RawLayout layout_;
-  std::string label_;
+  std::filesystem::path source_file_;
+  std::string label_;  // "file PATH", for errors
   FileHandle file_;
   CachedValueRange window_;
 };

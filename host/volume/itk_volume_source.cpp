@@ -1,0 +1,347 @@
+// The only translation unit that includes ITK (it is slow to compile). ITK reads the headers
+// (dims, spacing, origin, voxel type); for raw-encoded data we locate the voxel bytes ourselves
+// and hand them to RawVolumeSource, which reads boxes straight from the file; compressed data
+// is decoded once by ITK into memory, in the file's own type (SPEC §1).
+#include "host/volume/itk_volume_source.h"
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <optional>
+#include <sstream>
+#include <vector>
+
+#include <itkImageIOBase.h>
+#include <itkMetaImageIO.h>
+#include <itkNiftiImageIO.h>
+#include <itkNrrdImageIO.h>
+#include <metaImage.h>
+
+#include "host/error.h"
+#include "host/volume/memory_volume_source.h"
+#include "host/volume/raw_volume_source.h"
+#include "host/volume/volume_checks.h"
+
+namespace bc {
+namespace {
+
+namespace fs = std::filesystem;
+using IOComponent = itk::CommonEnums::IOComponent;
+
+enum class Format { Nifti, NiftiGz, Nrrd, Meta };
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+std::optional<Format> format_of(const fs::path& path) {
+  const std::string name = lower(path.filename().string());
+  if (ends_with(name, ".nii.gz")) return Format::NiftiGz;
+  if (ends_with(name, ".nii")) return Format::Nifti;
+  if (ends_with(name, ".nrrd") || ends_with(name, ".nhdr")) return Format::Nrrd;
+  if (ends_with(name, ".mhd") || ends_with(name, ".mha")) return Format::Meta;
+  return std::nullopt;
+}
+
+std::string component_name(IOComponent c) {
+  switch (c) {
+    case IOComponent::UCHAR: return "uint8";
+    case IOComponent::CHAR: return "int8";
+    case IOComponent::USHORT: return "uint16";
+    case IOComponent::SHORT: return "int16";
+    case IOComponent::UINT: return "uint32";
+    case IOComponent::INT: return "int32";
+    case IOComponent::ULONG:
+    case IOComponent::ULONGLONG: return "uint64";
+    case IOComponent::LONG:
+    case IOComponent::LONGLONG: return "int64";
+    case IOComponent::FLOAT: return "float32";
+    case IOComponent::DOUBLE: return "float64";
+    case IOComponent::LDOUBLE: return "long double";
+    default: return "unknown";
+  }
+}
+
+std::optional<VoxelType> voxel_type_of(IOComponent c) {
+  switch (c) {
+    case IOComponent::UCHAR: return VoxelType::UInt8;
+    case IOComponent::USHORT: return VoxelType::UInt16;
+    case IOComponent::SHORT: return VoxelType::Int16;
+    case IOComponent::FLOAT: return VoxelType::Float32;
+    default: return std::nullopt;
+  }
+}
+
+std::int64_t size_of_file(const fs::path& p) {
+  std::error_code ec;
+  const auto n = fs::file_size(p, ec);
+  return ec ? -1 : static_cast<std::int64_t>(n);
+}
+
+// The first `max` bytes of a file (headers are read by hand only to locate the voxel bytes).
+std::string read_prefix(const fs::path& p, std::size_t max) {
+  std::ifstream in(p, std::ios::binary);
+  std::string s(max, '\0');
+  in.read(s.data(), static_cast<std::streamsize>(max));
+  s.resize(static_cast<std::size_t>(in.gcount()));
+  return s;
+}
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return {};
+  return s.substr(b, s.find_last_not_of(" \t\r") - b + 1);
+}
+
+// --- NIfTI-1: sizeof_hdr (348) gives the byte order; vox_offset where the voxels start.
+std::optional<RawLayout> nifti_layout(const fs::path& path, VoxelType type) {
+  const std::string h = read_prefix(path, 352);
+  if (h.size() < 348) return std::nullopt;
+  auto field = [&](std::size_t at, auto value, bool swap) {
+    std::memcpy(&value, h.data() + at, sizeof(value));
+    if (swap) {
+      auto* b = reinterpret_cast<std::byte*>(&value);
+      std::reverse(b, b + sizeof(value));
+    }
+    return value;
+  };
+  std::int32_t sizeof_hdr = field(0, std::int32_t{}, false);
+  bool swap = false;
+  if (sizeof_hdr != 348) {
+    swap = true;
+    if (field(0, std::int32_t{}, true) != 348) return std::nullopt;
+  }
+  // Single-file NIfTI only ("n+1"); anything else is left to ITK.
+  if (h.compare(344, 3, "n+1") != 0) return std::nullopt;
+  const std::int16_t datatype = field(70, std::int16_t{}, swap);
+  const float vox_offset = field(108, float{}, swap);
+  const float slope = field(112, float{}, swap);
+  const float inter = field(116, float{}, swap);
+  // ITK rescales (to float) when scl_slope is set and not the identity: let ITK decode those.
+  if (slope != 0.0f && (slope != 1.0f || inter != 0.0f)) return std::nullopt;
+  const std::int16_t expected = type == VoxelType::UInt8 ? 2 : type == VoxelType::Int16 ? 4
+                                : type == VoxelType::UInt16 ? 512 : 16;
+  if (datatype != expected) return std::nullopt;
+  if (!std::isfinite(vox_offset) || vox_offset < 348.0f || vox_offset > 1e12f) return std::nullopt;
+  const bool big = (std::endian::native == std::endian::little) == swap;
+  return RawLayout{path, static_cast<std::int64_t>(vox_offset), big ? std::endian::big : std::endian::little};
+}
+
+// --- NRRD: the header ends at the first empty line; we need encoding, data file, skips, endian.
+struct NrrdHeader {
+  std::int64_t header_bytes = 0;  // up to and including the empty line
+  std::string encoding;
+  std::string data_file;
+  std::int64_t byte_skip = 0;
+  std::int64_t line_skip = 0;
+  std::string endian;
+  bool complete = false;
+};
+
+NrrdHeader parse_nrrd_header(const fs::path& path) {
+  NrrdHeader h;
+  const std::string text = read_prefix(path, 1 << 20);
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    const auto eol = text.find('\n', pos);
+    if (eol == std::string::npos) break;
+    const std::string line = trim(text.substr(pos, eol - pos));
+    pos = eol + 1;
+    if (line.empty()) {
+      h.complete = true;
+      break;
+    }
+    if (line[0] == '#') continue;
+    const auto colon = line.find(':');
+    if (colon == std::string::npos) continue;
+    std::string key = lower(trim(line.substr(0, colon)));
+    key.erase(std::remove(key.begin(), key.end(), ' '), key.end());
+    std::string value = line.substr(colon + 1);
+    if (!value.empty() && value[0] == '=') continue;  // key:=value is a key/value pair, not a field
+    value = trim(value);
+    try {
+      if (key == "encoding") h.encoding = lower(value);
+      else if (key == "datafile") h.data_file = value;
+      else if (key == "byteskip") h.byte_skip = std::stoll(value);
+      else if (key == "lineskip") h.line_skip = std::stoll(value);
+      else if (key == "endian") h.endian = lower(value);
+    } catch (const std::exception&) {
+      throw Error("file " + path.string() + ": bad NRRD field '" + line + "'");
+    }
+  }
+  h.header_bytes = static_cast<std::int64_t>(pos);
+  // A detached header (or one whose data is already at EOF) may end without an empty line.
+  if (!h.complete && !h.data_file.empty()) h.complete = true;
+  return h;
+}
+
+// A single detached data file (not "LIST" and not a multi-file format pattern "fmt min max").
+std::optional<fs::path> nrrd_single_data_file(const fs::path& header, const NrrdHeader& h) {
+  if (h.data_file.empty()) return header;
+  if (h.data_file.rfind("LIST", 0) == 0 || h.data_file.find(' ') != std::string::npos) return std::nullopt;
+  const fs::path p(h.data_file);
+  return p.is_absolute() ? p : header.parent_path() / p;
+}
+
+// --- MetaImage: the data starts after the ElementDataFile line (LOCAL) or at HeaderSize.
+std::optional<std::int64_t> meta_local_offset(const fs::path& path) {
+  const std::string text = read_prefix(path, 1 << 20);
+  const std::string lowered = lower(text);
+  std::size_t at = 0;
+  while ((at = lowered.find("elementdatafile", at)) != std::string::npos) {
+    if (at == 0 || lowered[at - 1] == '\n') {
+      const auto eol = text.find('\n', at);
+      if (eol == std::string::npos) return std::nullopt;
+      return static_cast<std::int64_t>(eol + 1);
+    }
+    ++at;
+  }
+  return std::nullopt;
+}
+
+[[noreturn]] void fail(const fs::path& path, const std::string& problem) {
+  throw Error("file " + path.string() + ": " + problem);
+}
+
+// ITK's messages carry its own source location; the description alone is what users need.
+std::string itk_message(const itk::ExceptionObject& e) {
+  std::string d = e.GetDescription();
+  return d.empty() ? std::string(e.what()) : d;
+}
+
+struct Header {
+  VolumeInfo info;
+  itk::ImageIOBase::Pointer io;
+};
+
+Header read_header(const fs::path& path, Format format) {
+  Header h;
+  switch (format) {
+    case Format::Nifti:
+    case Format::NiftiGz: h.io = itk::NiftiImageIO::New(); break;
+    case Format::Nrrd: h.io = itk::NrrdImageIO::New(); break;
+    case Format::Meta: h.io = itk::MetaImageIO::New(); break;
+  }
+  const char* kind = format == Format::Nrrd ? "NRRD" : format == Format::Meta ? "MetaImage" : "NIfTI-1";
+  try {
+    if (!h.io->CanReadFile(path.c_str())) fail(path, std::string("not a readable ") + kind + " file");
+    h.io->SetFileName(path.string());
+    h.io->ReadImageInformation();
+  } catch (const itk::ExceptionObject& e) {
+    fail(path, std::string("cannot read ") + kind + " header: " + itk_message(e));
+  }
+  itk::ImageIOBase& io = *h.io;
+  const unsigned n = io.GetNumberOfDimensions();
+  if (n < 3) fail(path, std::to_string(n) + "-D image: a volume needs 3 axes of at least 2 points (a size-1 axis has no cells)");
+  for (unsigned a = 3; a < n; ++a)
+    if (io.GetDimensions(a) > 1) fail(path, std::to_string(n) + "-D image (axis " + std::to_string(a + 1) + " has " +
+                                                std::to_string(io.GetDimensions(a)) + " points): only 3-D volumes are supported");
+  if (io.GetNumberOfComponents() != 1 || io.GetPixelType() != itk::CommonEnums::IOPixel::SCALAR)
+    fail(path, "unsupported voxel type: " + std::string(itk::ImageIOBase::GetPixelTypeAsString(io.GetPixelType())) + " with " +
+                   std::to_string(io.GetNumberOfComponents()) + " components of " + component_name(io.GetComponentType()) +
+                   " (supported: scalar uint8, uint16, int16, float32)");
+  const auto type = voxel_type_of(io.GetComponentType());
+  if (!type)
+    fail(path, "unsupported voxel type " + component_name(io.GetComponentType()) + " (supported: uint8, uint16, int16, float32)");
+  h.info.type = *type;
+  for (unsigned a = 0; a < 3; ++a) {
+    const auto d = io.GetDimensions(a);
+    if (d > (std::uint64_t{1} << 40)) fail(path, "dimension " + std::to_string(d) + " along axis " + std::to_string(a) + " is absurd");
+    h.info.dims[a] = static_cast<std::int64_t>(d);
+    h.info.spacing[a] = io.GetSpacing(a);
+    h.info.origin[a] = io.GetOrigin(a);
+  }
+  return h;
+}
+
+// Where raw voxels lie, if the format and encoding allow reading them straight from a file.
+std::optional<RawLayout> raw_layout(const fs::path& path, Format format, Header& h, std::int64_t voxel_bytes) {
+  switch (format) {
+    case Format::NiftiGz: return std::nullopt;
+    case Format::Nifti: return nifti_layout(path, h.info.type);
+    case Format::Nrrd: {
+      const NrrdHeader nh = parse_nrrd_header(path);
+      const auto data = nrrd_single_data_file(path, nh);
+      if (data && *data != path && !fs::exists(*data))
+        fail(path, "detached data file " + data->string() + " is missing");
+      if (nh.encoding != "raw" || !data || nh.line_skip != 0 || !nh.complete) return std::nullopt;
+      const std::endian endian = nh.endian == "big" ? std::endian::big : nh.endian == "little" ? std::endian::little : std::endian::native;
+      const std::int64_t base = *data == path ? nh.header_bytes : 0;
+      std::int64_t offset = base + nh.byte_skip;
+      if (nh.byte_skip == -1) offset = std::max<std::int64_t>(base, size_of_file(*data) - voxel_bytes);
+      else if (nh.byte_skip < 0) fail(path, "bad byte skip " + std::to_string(nh.byte_skip));
+      return RawLayout{*data, offset, endian};
+    }
+    case Format::Meta: {
+      auto* meta = static_cast<itk::MetaImageIO&>(*h.io).GetMetaImagePointer();
+      const std::string element_file = meta->ElementDataFileName();
+      const std::endian endian = meta->BinaryDataByteOrderMSB() ? std::endian::big : std::endian::little;
+      if (lower(element_file) == "local") {
+        if (meta->CompressedData() || meta->HeaderSize() != 0) return std::nullopt;
+        const auto offset = meta_local_offset(path);
+        if (!offset) return std::nullopt;
+        return RawLayout{path, *offset, endian};
+      }
+      if (element_file.rfind("LIST", 0) == 0 || element_file.find('%') != std::string::npos) return std::nullopt;
+      fs::path data(element_file);
+      if (!data.is_absolute()) data = path.parent_path() / data;
+      if (!fs::exists(data)) fail(path, "detached data file " + data.string() + " is missing");
+      if (meta->CompressedData()) return std::nullopt;
+      std::int64_t offset = meta->HeaderSize();
+      if (offset == -1) offset = std::max<std::int64_t>(0, size_of_file(data) - voxel_bytes);
+      else if (offset < 0) fail(path, "bad HeaderSize " + std::to_string(offset));
+      return RawLayout{data, offset, endian};
+    }
+  }
+  return std::nullopt;
+}
+
+std::unique_ptr<VolumeSource> decode_into_memory(const fs::path& path, Header& h, std::int64_t voxel_bytes) {
+  if (voxel_bytes > kMaxDecodedBytes)
+    fail(path, "dims " + dims_string(h.info.dims) + " " + std::string(to_string(h.info.type)) + " would decode to " +
+                   std::to_string(voxel_bytes) + " bytes, more than the " + std::to_string(kMaxDecodedBytes >> 30) +
+                   " GiB limit for compressed volumes");
+  std::vector<std::byte> voxels(static_cast<std::size_t>(voxel_bytes));
+  try {
+    itk::ImageIORegion region(h.io->GetNumberOfDimensions());
+    for (unsigned a = 0; a < h.io->GetNumberOfDimensions(); ++a) {
+      region.SetIndex(a, 0);
+      region.SetSize(a, h.io->GetDimensions(a));
+    }
+    h.io->SetIORegion(region);
+    h.io->Read(voxels.data());
+  } catch (const itk::ExceptionObject& e) {
+    fail(path, "truncated or corrupt data: expected " + std::to_string(voxel_bytes) + " bytes of voxels (" +
+                   dims_string(h.info.dims) + " " + std::string(to_string(h.info.type)) + "): " + itk_message(e));
+  }
+  return std::make_unique<MemoryVolumeSource>(h.info, std::move(voxels), path.filename().string());
+}
+
+}  // namespace
+
+bool is_supported_file_extension(const fs::path& path) { return format_of(path).has_value(); }
+
+std::unique_ptr<VolumeSource> open_file_volume(const VolumeSpec& spec) {
+  const fs::path& path = spec.path;
+  const auto format = format_of(path);
+  if (!format)
+    fail(path, "unknown extension '" + path.extension().string() + "' (expected .nii, .nii.gz, .nrrd, .nhdr, .mhd or .mha)");
+  Header h = read_header(path, *format);
+  apply_overrides(h.info, spec);
+  validate_info(h.info, "file " + path.string());
+  const std::int64_t voxel_bytes = grid_bytes(h.info.dims, h.info.type, "file " + path.string());
+  if (auto layout = raw_layout(path, *format, h, voxel_bytes))
+    return std::make_unique<RawVolumeSource>(h.info, *layout, path);
+  return decode_into_memory(path, h, voxel_bytes);
+}
+
+}  // namespace bc

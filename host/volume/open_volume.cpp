@@ -1,0 +1,46 @@
+#include <filesystem>
+
+#include "host/error.h"
+#include "host/volume/itk_volume_source.h"
+#include "host/volume/marschner_lobb.h"
+#include "host/volume/procedural_volume_source.h"
+#include "host/volume/raw_volume_source.h"
+#include "host/volume/shepp_logan.h"
+#include "host/volume/volume_checks.h"
+#include "host/volume/volume_source.h"
+#include "host/volume/volume_spec.h"
+
+namespace bc {
+namespace {
+
+std::unique_ptr<VolumeSource> open_procedural(const VolumeSpec& spec) {
+  UnitField field = nullptr;
+  if (spec.procedural == "marschner-lobb") field = marschner_lobb;
+  else if (spec.procedural == "shepp-logan") field = shepp_logan;
+  else
+    throw Error("volume.procedural: unknown source '" + spec.procedural + "' (expected shepp-logan or marschner-lobb)");
+  VolumeInfo info;  // SPEC §9: spacing 1, origin 0 unless the scene says otherwise
+  info.dims = spec.dims;
+  info.type = spec.type;
+  apply_overrides(info, spec);
+  return std::make_unique<ProceduralVolumeSource>(info, spec.procedural, field);
+}
+
+void require_file(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw Error("file " + path.string() + ": no such file");
+  if (!std::filesystem::is_regular_file(path, ec)) throw Error("file " + path.string() + ": not a regular file");
+}
+
+}  // namespace
+
+std::unique_ptr<VolumeSource> open_volume(const VolumeSpec& spec) {
+  switch (spec.kind) {
+    case VolumeSpec::Kind::Procedural: return open_procedural(spec);
+    case VolumeSpec::Kind::Raw: require_file(spec.path); return open_raw_volume(spec);
+    case VolumeSpec::Kind::File: require_file(spec.path); return open_file_volume(spec);
+  }
+  throw Error("volume: unknown kind");
+}
+
+}  // namespace bc

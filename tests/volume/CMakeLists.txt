@@ -1,0 +1,7 @@
+add_executable(brickcast_volume_tests
+  procedural_test.cpp
+  raw_test.cpp
+  test_files.cpp
+)
+target_link_libraries(brickcast_volume_tests PRIVATE brickcast_volume GTest::gtest_main ZLIB::ZLIB)
+gtest_discover_tests(brickcast_volume_tests)
