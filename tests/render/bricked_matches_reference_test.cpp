@@ -1,0 +1,98 @@
+// SPEC §4: splitting the volume changes nothing but rounding. The CPU brick caster composited
+// in obstacle-flag order equals the double-precision reference to 1e-5 (rgba32f, tau = 1).
+#include <gtest/gtest.h>
+
+#include "agent/cpu/cpu_brick_renderer.h"
+#include "agent/reference/reference_renderer.h"
+#include "host/composite/cpu_compositor.h"
+#include "host/frame/local_frame.h"
+#include "tests/render/test_scenes.h"
+
+namespace bc {
+namespace {
+
+double bricked_vs_reference(const Scene& scene, const VolumeSource& volume, FrameStats* stats = nullptr) {
+  const FrameSetup frame(scene, volume.info(), volume.default_window());
+  const ReferenceResult ref = render_reference(frame, volume);
+  CpuBrickRenderer renderer(2);
+  CpuCompositor compositor;
+  const FrameOutput out = render_local_frame(frame, volume, renderer, compositor);
+  EXPECT_EQ(out.stats.samples, ref.samples) << "the split must take exactly the reference's samples";
+  if (stats) *stats = out.stats;
+  return max_abs_difference(out.image, ref.image);
+}
+
+class BrickSizes : public ::testing::TestWithParam<std::int64_t> {};
+
+TEST_P(BrickSizes, PerspectiveOnDimsBricksDoNotDivide) {
+  const auto volume = test::smooth_volume({37, 53, 29}, VoxelType::UInt8);
+  Scene scene = test::perspective_scene(volume->info(), {-30, -45, 60});
+  scene.render.brick_size = GetParam();
+  EXPECT_LE(bricked_vs_reference(scene, *volume), 1e-5);
+}
+
+TEST_P(BrickSizes, OrthographicWithAnisotropicSpacing) {
+  const auto volume = test::smooth_volume({37, 53, 29}, VoxelType::UInt16, {0.7, 1.3, 2.1}, {-5, 3, 1});
+  Scene scene = test::orthographic_scene(volume->info(), {0.6, -0.5, -0.62}, 90);
+  scene.render.brick_size = GetParam();
+  EXPECT_LE(bricked_vs_reference(scene, *volume), 1e-5);
+}
+
+TEST_P(BrickSizes, EyeInsideTheVolume) {
+  const auto volume = test::smooth_volume({37, 53, 29}, VoxelType::Float32);
+  Scene scene = test::perspective_scene(volume->info(), {10.3, 20.7, 9.1});
+  scene.camera.target = {30, 40, 20};
+  scene.camera.fov_y = 100;
+  scene.render.brick_size = GetParam();
+  FrameStats st;
+  EXPECT_LE(bricked_vs_reference(scene, *volume, &st), 1e-5);
+}
+
+INSTANTIATE_TEST_SUITE_P(Split, BrickSizes, ::testing::Values(1, 7, 16, 64));
+
+TEST(BrickedMatchesReference, EyeExactlyOnABrickCorner) {
+  const auto volume = test::smooth_volume({33, 33, 33}, VoxelType::UInt8);
+  Scene scene = test::perspective_scene(volume->info(), {16, 16, 16});
+  scene.camera.target = {30, 25, 3};
+  scene.camera.fov_y = 120;
+  scene.render.brick_size = 8;
+  EXPECT_LE(bricked_vs_reference(scene, *volume), 1e-5);
+}
+
+TEST(BrickedMatchesReference, OrthographicDownAnAxisWithRaysOnBrickFaces) {
+  // 33^3 points, height 32, 32x32 pixels: pixel centres land on integer x and y, i.e. on the
+  // faces between bricks of 8 cells; samples land on the z planes of the grid too.
+  const auto volume = test::smooth_volume({33, 33, 33}, VoxelType::UInt8);
+  for (const glm::dvec3 dir : {glm::dvec3(0, 0, 1), glm::dvec3(0, 0, -1), glm::dvec3(1, 0, 0), glm::dvec3(0, -1, 0)}) {
+    Scene scene = test::orthographic_scene(volume->info(), dir, 32, 32, 32);
+    scene.camera.eye = scene.camera.target - dir * 20.0;
+    scene.render.brick_size = 8;
+    scene.render.step = 1;
+    FrameStats st;
+    EXPECT_LE(bricked_vs_reference(scene, *volume, &st), 1e-5) << "direction " << dir.x << "," << dir.y << "," << dir.z;
+    EXPECT_GT(st.samples, 0u);
+  }
+}
+
+TEST(EarlyTermination, ErrorOnEveryChannelIsAtMostOneMinusTau) {
+  const auto volume = test::smooth_volume({37, 53, 29}, VoxelType::UInt8);
+  Scene scene = test::perspective_scene(volume->info(), {-30, -45, 60});
+  scene.render.brick_size = 16;
+  const FrameSetup exact(scene, volume->info(), volume->default_window());
+  CpuBrickRenderer renderer(2);
+  CpuCompositor compositor;
+  const FrameOutput full = render_local_frame(exact, *volume, renderer, compositor);
+  const ReferenceResult ref_full = render_reference(exact, *volume);
+  for (const double tau : {0.99, 0.9, 0.6}) {
+    scene.render.tau = tau;
+    const FrameSetup frame(scene, volume->info(), volume->default_window());
+    const FrameOutput cut = render_local_frame(frame, *volume, renderer, compositor);
+    EXPECT_LE(max_abs_difference(cut.image, full.image), 1 - tau + 1e-6) << "tau " << tau;
+    EXPECT_LT(cut.stats.samples, full.stats.samples) << "tau " << tau << " must save samples";
+    const ReferenceResult ref_cut = render_reference(frame, *volume);
+    EXPECT_LE(max_abs_difference(ref_cut.image, ref_full.image), 1 - tau + 1e-6) << "reference, tau " << tau;
+  }
+}
+
+}  // namespace
+}  // namespace bc

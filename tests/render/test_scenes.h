@@ -1,0 +1,87 @@
+#pragma once
+// Small scenes built in code for the renderer tests: a smooth synthetic field in memory, a
+// transfer function with enough opacity that sampling errors show, and camera helpers.
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <vector>
+
+#include "host/scene/scene.h"
+#include "host/volume/memory_volume_source.h"
+
+namespace bc::test {
+
+inline std::unique_ptr<VolumeSource> smooth_volume(const Index3& dims, VoxelType type,
+                                                   glm::dvec3 spacing = {1, 1, 1}, glm::dvec3 origin = {0, 0, 0}) {
+  VolumeInfo info;
+  info.dims = dims;
+  info.spacing = spacing;
+  info.origin = origin;
+  info.type = type;
+  std::vector<std::byte> bytes(static_cast<std::size_t>(info.point_count()) * voxel_size(type));
+  std::size_t n = 0;
+  for (std::int64_t k = 0; k < dims[2]; ++k)
+    for (std::int64_t j = 0; j < dims[1]; ++j)
+      for (std::int64_t i = 0; i < dims[0]; ++i, ++n) {
+        const double x = double(i) / (dims[0] - 1), y = double(j) / (dims[1] - 1), z = double(k) / (dims[2] - 1);
+        const double f = 0.5 + 0.25 * std::sin(7 * x + 2 * y) * std::cos(5 * z - 3 * x) + 0.2 * std::sin(11 * y * z + 1);
+        switch (type) {
+          case VoxelType::UInt8: {
+            const auto v = static_cast<std::uint8_t>(std::lround(255 * f));
+            std::memcpy(&bytes[n], &v, 1);
+            break;
+          }
+          case VoxelType::UInt16: {
+            const auto v = static_cast<std::uint16_t>(std::lround(65535 * f));
+            std::memcpy(&bytes[2 * n], &v, 2);
+            break;
+          }
+          case VoxelType::Int16: {
+            const auto v = static_cast<std::int16_t>(std::lround(60000 * f - 30000));
+            std::memcpy(&bytes[2 * n], &v, 2);
+            break;
+          }
+          case VoxelType::Float32: {
+            const auto v = static_cast<float>(f * 3 - 1);
+            std::memcpy(&bytes[4 * n], &v, 4);
+            break;
+          }
+        }
+      }
+  return std::make_unique<MemoryVolumeSource>(info, std::move(bytes), "synthetic");
+}
+
+inline TransferFunction test_transfer_function() {
+  return TransferFunction({{0.0, 0.0, 0.0, 0.0, 0.0},
+                           {0.3, 1.0, 0.5, 0.2, 0.05},
+                           {0.55, 0.2, 0.8, 1.0, 0.35},
+                           {0.55, 0.9, 0.9, 0.1, 0.1},
+                           {1.0, 1.0, 1.0, 1.0, 0.6}});
+}
+
+// A perspective scene looking at the volume's centre from `eye` (world units).
+inline Scene perspective_scene(const VolumeInfo& v, glm::dvec3 eye, int w = 40, int h = 32) {
+  Scene s;
+  s.transfer_function = test_transfer_function();
+  s.camera.projection = Camera::Projection::Perspective;
+  s.camera.eye = eye;
+  s.camera.target = v.origin + glm::dvec3(v.dims[0] - 1, v.dims[1] - 1, v.dims[2] - 1) * v.spacing * 0.5;
+  s.camera.up = {0, 0, 1};
+  s.camera.fov_y = 40;
+  s.image.width = w;
+  s.image.height = h;
+  s.render.step = 0.5;
+  s.render.tau = 1.0;
+  return s;
+}
+
+inline Scene orthographic_scene(const VolumeInfo& v, glm::dvec3 direction, double height, int w = 40, int h = 32) {
+  Scene s = perspective_scene(v, {0, 0, 0}, w, h);
+  s.camera.projection = Camera::Projection::Orthographic;
+  s.camera.eye = s.camera.target - direction * 1000.0;
+  s.camera.height = height;
+  if (std::abs(direction.z) > 0.99 * glm::length(direction)) s.camera.up = {0, 1, 0};
+  return s;
+}
+
+}  // namespace bc::test

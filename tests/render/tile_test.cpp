@@ -1,0 +1,80 @@
+// The tile format (SPEC §5): encodings round-trip within their precision, and footprints hold
+// every pixel whose ray meets the brick.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "host/composite/cpu_compositor.h"
+#include "host/render/grid_ray.h"
+#include "host/render/tile.h"
+#include "host/render/tile_footprint.h"
+#include "tests/render/test_scenes.h"
+
+namespace bc {
+namespace {
+
+TEST(TileEncoding, EachFormatRoundTripsWithinItsPrecision) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(0, 1);
+  const TileRect rect{3, 4, 17, 9};
+  std::vector<float> rgba(rect.pixel_count() * 4);
+  for (float& v : rgba) v = u(rng);
+  const std::pair<TileFormat, double> formats[] = {
+      {TileFormat::RGBA32F, 0.0}, {TileFormat::RGBA16F, 1.0 / 2048}, {TileFormat::RGBA8, 0.5 / 255 + 1e-7}};
+  for (const auto& [format, bound] : formats) {
+    const Tile t = Tile::encode(rect, format, rgba);
+    EXPECT_EQ(t.pixels.size(), std::size_t(rect.pixel_count()) * bytes_per_pixel(format));
+    double worst = 0;
+    for (std::int64_t i = 0; i < rect.pixel_count(); ++i) {
+      const auto p = t.pixel(i);
+      for (int c = 0; c < 4; ++c) worst = std::max(worst, std::abs(double(p[c]) - rgba[4 * i + c]));
+    }
+    EXPECT_LE(worst, bound) << to_string(format);
+  }
+}
+
+TEST(CpuCompositor, CompositesUnderTheAccumulatedImage) {
+  CpuCompositor c;
+  c.begin(4, 3);
+  const TileRect r{1, 1, 2, 1};
+  c.composite(Tile::encode(r, TileFormat::RGBA32F, std::vector<float>{0.5f, 0, 0, 0.5f, 0, 0, 0, 0}));
+  c.composite(Tile::encode(r, TileFormat::RGBA32F, std::vector<float>{0, 0.4f, 0, 0.8f, 0, 0.25f, 0, 0.25f}));
+  std::vector<float> alpha(2);
+  c.read_alpha(r, alpha);
+  EXPECT_FLOAT_EQ(alpha[0], 0.5f + 0.5f * 0.8f);
+  EXPECT_FLOAT_EQ(alpha[1], 0.25f);
+  const Image im = c.finish();
+  EXPECT_FLOAT_EQ(im.pixel(1, 1)[1], 0.5f * 0.4f);
+  EXPECT_FLOAT_EQ(im.pixel(0, 0)[3], 0.0f);
+  CpuCompositor d;
+  d.begin(2, 2);
+  EXPECT_THROW(d.composite(Tile::encode({1, 1, 2, 1}, TileFormat::RGBA32F, std::vector<float>(8))), std::invalid_argument);
+}
+
+// Every pixel outside a brick's footprint has a ray that owns no sample of the brick.
+TEST(TileFootprint, HoldsEveryPixelWhoseRayMeetsTheBrick) {
+  const auto volume = test::smooth_volume({30, 25, 20}, VoxelType::UInt8);
+  const VolumeInfo& info = volume->info();
+  const std::vector<Scene> scenes = {test::perspective_scene(info, {-20, 50, 35}, 48, 40),
+                                     test::orthographic_scene(info, {0.3, -0.8, 0.5}, 40, 48, 40),
+                                     test::perspective_scene(info, {12, 13, 9}, 48, 40)};
+  for (const Scene& scene : scenes) {
+    const FrameSetup frame(scene, info, volume->default_window());
+    const BrickGrid grid(info.dims, 8);
+    for (std::int64_t id = 0; id < grid.brick_count(); ++id) {
+      const Index3 b = grid.index(id);
+      const TileRect r = tile_footprint(frame, grid, b);
+      const OwnedBox box = owned_box(grid, b);
+      for (int y = 0; y < scene.image.height; ++y)
+        for (int x = 0; x < scene.image.width; ++x) {
+          if (x >= r.x && x < r.x + r.width && y >= r.y && y < r.y + r.height) continue;
+          const GridRay ray = to_grid(frame.rays.ray(x, y), info);
+          const auto run = owned_samples(ray, box, frame.dt);
+          ASSERT_LT(run.last, run.first) << "brick " << id << " pixel " << x << "," << y;
+        }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace bc
