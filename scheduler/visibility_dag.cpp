@@ -27,7 +27,7 @@ VisibilityDag::VisibilityDag(GridShape shape, const Viewpoint& view) : shape_(sh
     if (shape.counts[a] < 1) throw std::invalid_argument("VisibilityDag: brick counts must be >= 1");
   const std::int32_t n = shape_.brick_count();
   front_.assign(n, {kNoBrick, kNoBrick, kNoBrick});
-  back_.assign(n, {kNoBrick, kNoBrick, kNoBrick});
+  back_.assign(n, {kNoBrick, kNoBrick, kNoBrick, kNoBrick, kNoBrick, kNoBrick});
   initial_flag_.assign(n, 0);
   level_.assign(n, 0);
 
@@ -46,7 +46,10 @@ VisibilityDag::VisibilityDag(GridShape shape, const Viewpoint& view) : shape_(sh
   }
   for (BrickId b = 0; b < n; ++b)
     for (int a = 0; a < 3; ++a)
-      if (front_[b][a] != kNoBrick) back_[front_[b][a]][a] = b;
+      if (const BrickId f = front_[b][a]; f != kNoBrick) {
+        const int side = shape_.index(b)[a] > shape_.index(f)[a] ? 1 : 0;
+        back_[f][2 * a + side] = b;
+      }
 
   // Levels by a Kahn pass over the DAG (acyclic by construction: along each axis the front
   // relation moves monotonically towards the eye).

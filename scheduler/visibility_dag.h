@@ -43,8 +43,9 @@ class VisibilityDag {
 
   // Front neighbour on each axis, or kNoBrick.
   const std::array<BrickId, 3>& front(BrickId b) const { return front_[b]; }
-  // Bricks whose front neighbour on some axis is `b` (at most 3), kNoBrick-padded.
-  const std::array<BrickId, 3>& back(BrickId b) const { return back_[b]; }
+  // Bricks whose front neighbour on some axis is `b`, kNoBrick-padded: slot 2*axis + side.
+  // Up to two per axis: when the eye lies inside brick b's slab, both neighbours are behind it.
+  const std::array<BrickId, 6>& back(BrickId b) const { return back_[b]; }
   // The obstacle flag a brick starts with: one bit per existing front neighbour.
   std::uint8_t initial_flag(BrickId b) const { return initial_flag_[b]; }
   // The bit that compositing brick `front_brick` clears in the flag of its back neighbour on
@@ -60,7 +61,7 @@ class VisibilityDag {
  private:
   GridShape shape_;
   std::vector<std::array<BrickId, 3>> front_;
-  std::vector<std::array<BrickId, 3>> back_;
+  std::vector<std::array<BrickId, 6>> back_;
   std::vector<std::uint8_t> initial_flag_;
   std::vector<std::int32_t> level_;
   std::int32_t level_count_ = 0;
