@@ -9,12 +9,13 @@ add_library(brickcast_volume
   volume/shepp_logan.cpp
   volume/raw_volume_source.cpp
   volume/memory_volume_source.cpp
+  volume/compressed_size.cpp
   volume/itk_volume_source.cpp
   volume/open_volume.cpp
 )
 target_include_directories(brickcast_volume PUBLIC ${PROJECT_SOURCE_DIR})
 # ITK only privately: nothing outside itk_volume_source.cpp sees its headers.
-target_link_libraries(brickcast_volume PUBLIC glm::glm PRIVATE ${ITK_LIBRARIES})
+target_link_libraries(brickcast_volume PUBLIC glm::glm PRIVATE ${ITK_LIBRARIES} ZLIB::ZLIB)
 
 # Scene, camera, sampling rule, tiles, images and the CPU compositor.
 add_library(brickcast_render

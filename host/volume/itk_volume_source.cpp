@@ -22,6 +22,7 @@
 #include <metaImage.h>
 
 #include "host/error.h"
+#include "host/volume/compressed_size.h"
 #include "host/volume/memory_volume_source.h"
 #include "host/volume/raw_volume_source.h"
 #include "host/volume/volume_checks.h"
@@ -50,6 +51,10 @@ std::optional<Format> format_of(const fs::path& path) {
   if (ends_with(name, ".nrrd") || ends_with(name, ".nhdr")) return Format::Nrrd;
   if (ends_with(name, ".mhd") || ends_with(name, ".mha")) return Format::Meta;
   return std::nullopt;
+}
+
+[[noreturn]] void fail(const fs::path& path, const std::string& problem) {
+  throw Error("file " + path.string() + ": " + problem);
 }
 
 std::string component_name(IOComponent c) {
@@ -103,37 +108,69 @@ std::string trim(const std::string& s) {
 }
 
 // --- NIfTI-1: sizeof_hdr (348) gives the byte order; vox_offset where the voxels start.
-std::optional<RawLayout> nifti_layout(const fs::path& path, VoxelType type) {
-  const std::string h = read_prefix(path, 352);
+struct NiftiHeader {
+  bool swap = false;
+  bool single_file = false;  // magic "n+1"
+  std::int16_t datatype = 0;
+  float vox_offset = 0, slope = 0, inter = 0;
+};
+
+std::optional<NiftiHeader> parse_nifti_header(const std::string& h) {
   if (h.size() < 348) return std::nullopt;
-  auto field = [&](std::size_t at, auto value, bool swap) {
+  NiftiHeader n;
+  auto field = [&](std::size_t at, auto value) {
     std::memcpy(&value, h.data() + at, sizeof(value));
-    if (swap) {
+    if (n.swap) {
       auto* b = reinterpret_cast<std::byte*>(&value);
       std::reverse(b, b + sizeof(value));
     }
     return value;
   };
-  std::int32_t sizeof_hdr = field(0, std::int32_t{}, false);
-  bool swap = false;
-  if (sizeof_hdr != 348) {
-    swap = true;
-    if (field(0, std::int32_t{}, true) != 348) return std::nullopt;
+  if (field(0, std::int32_t{}) != 348) {
+    n.swap = true;
+    if (field(0, std::int32_t{}) != 348) return std::nullopt;
   }
-  // Single-file NIfTI only ("n+1"); anything else is left to ITK.
-  if (h.compare(344, 3, "n+1") != 0) return std::nullopt;
-  const std::int16_t datatype = field(70, std::int16_t{}, swap);
-  const float vox_offset = field(108, float{}, swap);
-  const float slope = field(112, float{}, swap);
-  const float inter = field(116, float{}, swap);
+  n.single_file = h.compare(344, 3, "n+1") == 0;
+  n.datatype = field(70, std::int16_t{});
+  n.vox_offset = field(108, float{});
+  n.slope = field(112, float{});
+  n.inter = field(116, float{});
+  if (!std::isfinite(n.vox_offset) || n.vox_offset < 348.0f || n.vox_offset > 1e12f) return std::nullopt;
+  return n;
+}
+
+std::optional<RawLayout> nifti_layout(const fs::path& path, VoxelType type) {
+  const auto n = parse_nifti_header(read_prefix(path, 352));
+  if (!n || !n->single_file) return std::nullopt;  // anything unusual is left to ITK
   // ITK rescales (to float) when scl_slope is set and not the identity: let ITK decode those.
-  if (slope != 0.0f && (slope != 1.0f || inter != 0.0f)) return std::nullopt;
+  if (n->slope != 0.0f && (n->slope != 1.0f || n->inter != 0.0f)) return std::nullopt;
   const std::int16_t expected = type == VoxelType::UInt8 ? 2 : type == VoxelType::Int16 ? 4
                                 : type == VoxelType::UInt16 ? 512 : 16;
-  if (datatype != expected) return std::nullopt;
-  if (!std::isfinite(vox_offset) || vox_offset < 348.0f || vox_offset > 1e12f) return std::nullopt;
-  const bool big = (std::endian::native == std::endian::little) == swap;
-  return RawLayout{path, static_cast<std::int64_t>(vox_offset), big ? std::endian::big : std::endian::little};
+  if (n->datatype != expected) return std::nullopt;
+  const bool big = (std::endian::native == std::endian::little) == n->swap;
+  return RawLayout{path, static_cast<std::int64_t>(n->vox_offset), big ? std::endian::big : std::endian::little};
+}
+
+// ITK's NIfTI reader takes a truncated .nii.gz without complaint: count the decompressed bytes.
+void check_gzip_nifti_length(const fs::path& path, std::int64_t voxel_bytes) {
+  const auto n = parse_nifti_header(gzip_prefix(path, 352));
+  if (!n) return;  // ITK has accepted the header; nothing more we can check
+  const std::int64_t expected = checked_add(static_cast<std::int64_t>(n->vox_offset), voxel_bytes, "file " + path.string());
+  bool intact = true;
+  const std::int64_t found = gzip_decoded_size(path, expected, intact);
+  if (found < expected)
+    fail(path, "truncated data: expected " + std::to_string(expected) + " bytes, found " + std::to_string(found) +
+                   " (decompressed" + (intact ? ")" : ", the gzip stream ends early)"));
+  if (!intact) fail(path, "corrupt gzip data after " + std::to_string(found) + " decompressed bytes");
+}
+
+// ITK's MetaImage reader also takes truncated compressed data without complaint.
+void check_zlib_length(const fs::path& path, const fs::path& data, std::int64_t offset, std::int64_t voxel_bytes) {
+  bool intact = true;
+  const std::int64_t found = zlib_decoded_size(data, offset, voxel_bytes, intact);
+  if (found < voxel_bytes)
+    fail(path, "truncated data: expected " + std::to_string(voxel_bytes) + " bytes, found " + std::to_string(found) +
+                   " (decompressed" + (intact ? ")" : ", the zlib stream ends early or is corrupt)"));
 }
 
 // --- NRRD: the header ends at the first empty line; we need encoding, data file, skips, endian.
@@ -208,14 +245,17 @@ std::optional<std::int64_t> meta_local_offset(const fs::path& path) {
   return std::nullopt;
 }
 
-[[noreturn]] void fail(const fs::path& path, const std::string& problem) {
-  throw Error("file " + path.string() + ": " + problem);
-}
-
 // ITK's messages carry its own source location; the description alone is what users need.
 std::string itk_message(const itk::ExceptionObject& e) {
   std::string d = e.GetDescription();
-  return d.empty() ? std::string(e.what()) : d;
+  if (d.empty()) d = e.what();
+  // Drop "itk::ERROR: NrrdImageIO(0x55...): " — an object address means nothing to a user.
+  if (d.rfind("itk::ERROR: ", 0) == 0) {
+    const auto end = d.find("): ");
+    if (end != std::string::npos) d = d.substr(end + 3);
+  }
+  while (!d.empty() && (d.back() == '\n' || d.back() == ' ')) d.pop_back();
+  return d;
 }
 
 struct Header {
@@ -271,8 +311,6 @@ std::optional<RawLayout> raw_layout(const fs::path& path, Format format, Header&
     case Format::Nrrd: {
       const NrrdHeader nh = parse_nrrd_header(path);
       const auto data = nrrd_single_data_file(path, nh);
-      if (data && *data != path && !fs::exists(*data))
-        fail(path, "detached data file " + data->string() + " is missing");
       if (nh.encoding != "raw" || !data || nh.line_skip != 0 || !nh.complete) return std::nullopt;
       const std::endian endian = nh.endian == "big" ? std::endian::big : nh.endian == "little" ? std::endian::little : std::endian::native;
       const std::int64_t base = *data == path ? nh.header_bytes : 0;
@@ -286,16 +324,19 @@ std::optional<RawLayout> raw_layout(const fs::path& path, Format format, Header&
       const std::string element_file = meta->ElementDataFileName();
       const std::endian endian = meta->BinaryDataByteOrderMSB() ? std::endian::big : std::endian::little;
       if (lower(element_file) == "local") {
-        if (meta->CompressedData() || meta->HeaderSize() != 0) return std::nullopt;
         const auto offset = meta_local_offset(path);
-        if (!offset) return std::nullopt;
+        if (meta->CompressedData() && offset) check_zlib_length(path, path, *offset, voxel_bytes);
+        if (meta->CompressedData() || meta->HeaderSize() != 0 || !offset) return std::nullopt;
         return RawLayout{path, *offset, endian};
       }
       if (element_file.rfind("LIST", 0) == 0 || element_file.find('%') != std::string::npos) return std::nullopt;
       fs::path data(element_file);
       if (!data.is_absolute()) data = path.parent_path() / data;
       if (!fs::exists(data)) fail(path, "detached data file " + data.string() + " is missing");
-      if (meta->CompressedData()) return std::nullopt;
+      if (meta->CompressedData()) {
+        check_zlib_length(path, data, std::max(0, meta->HeaderSize()), voxel_bytes);
+        return std::nullopt;
+      }
       std::int64_t offset = meta->HeaderSize();
       if (offset == -1) offset = std::max<std::int64_t>(0, size_of_file(data) - voxel_bytes);
       else if (offset < 0) fail(path, "bad HeaderSize " + std::to_string(offset));
@@ -305,11 +346,12 @@ std::optional<RawLayout> raw_layout(const fs::path& path, Format format, Header&
   return std::nullopt;
 }
 
-std::unique_ptr<VolumeSource> decode_into_memory(const fs::path& path, Header& h, std::int64_t voxel_bytes) {
+std::unique_ptr<VolumeSource> decode_into_memory(const fs::path& path, Format format, Header& h, std::int64_t voxel_bytes) {
   if (voxel_bytes > kMaxDecodedBytes)
     fail(path, "dims " + dims_string(h.info.dims) + " " + std::string(to_string(h.info.type)) + " would decode to " +
                    std::to_string(voxel_bytes) + " bytes, more than the " + std::to_string(kMaxDecodedBytes >> 30) +
                    " GiB limit for compressed volumes");
+  if (format == Format::NiftiGz) check_gzip_nifti_length(path, voxel_bytes);
   std::vector<std::byte> voxels(static_cast<std::size_t>(voxel_bytes));
   try {
     itk::ImageIORegion region(h.io->GetNumberOfDimensions());
@@ -335,13 +377,19 @@ std::unique_ptr<VolumeSource> open_file_volume(const VolumeSpec& spec) {
   const auto format = format_of(path);
   if (!format)
     fail(path, "unknown extension '" + path.extension().string() + "' (expected .nii, .nii.gz, .nrrd, .nhdr, .mhd or .mha)");
+  // NrrdIO fails on a missing detached file with a vague message: name it ourselves first.
+  if (*format == Format::Nrrd) {
+    const NrrdHeader nh = parse_nrrd_header(path);
+    const auto data = nrrd_single_data_file(path, nh);
+    if (data && *data != path && !fs::exists(*data)) fail(path, "detached data file " + data->string() + " is missing");
+  }
   Header h = read_header(path, *format);
   apply_overrides(h.info, spec);
   validate_info(h.info, "file " + path.string());
   const std::int64_t voxel_bytes = grid_bytes(h.info.dims, h.info.type, "file " + path.string());
   if (auto layout = raw_layout(path, *format, h, voxel_bytes))
     return std::make_unique<RawVolumeSource>(h.info, *layout, path);
-  return decode_into_memory(path, h, voxel_bytes);
+  return decode_into_memory(path, *format, h, voxel_bytes);
 }
 
 }  // namespace bc

@@ -1,6 +1,8 @@
 add_executable(brickcast_volume_tests
   procedural_test.cpp
   raw_test.cpp
+  file_formats_test.cpp
+  bad_files_test.cpp
   test_files.cpp
 )
 target_link_libraries(brickcast_volume_tests PRIVATE brickcast_volume GTest::gtest_main ZLIB::ZLIB)
