@@ -1,6 +1,30 @@
-# The scheduling library: visibility DAG, obstacle flags, policies and the simulator.
-# It depends on nothing of ZeroMQ, Vulkan or volumes.
+# The scheduling library: visibility DAG, obstacle flags, policies, and the discrete-event
+# simulator that drives the scheduler as the real manager will. It depends on nothing of
+# ZeroMQ, Vulkan or volumes (nlohmann_json only, for scenarios and traces). `brickcast`
+# compiles host/cli/simulate_command.cpp against it.
 add_library(brickcast_scheduler
   visibility_dag.cpp
+  policy.cpp
+  scheduler.cpp
+  simulator/availability.cpp
+  simulator/scenario.cpp
+  simulator/simulator.cpp
+  simulator/lower_bound.cpp
+  simulator/trace_writer.cpp
+  simulator/report.cpp
 )
-target_include_directories(brickcast_scheduler PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(brickcast_scheduler PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(brickcast_scheduler PUBLIC nlohmann_json::nlohmann_json)
+set_source_files_properties(simulator/report.cpp PROPERTIES COMPILE_DEFINITIONS
+  BRICKCAST_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/../tools/plot_simulation.py")
+
+# The simulate subcommand on its own, for runs without the full `brickcast`.
+add_executable(brickcast_simulate
+  simulator/simulate_main.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/../host/cli/simulate_command.cpp
+)
+target_link_libraries(brickcast_simulate PRIVATE brickcast_scheduler CLI11::CLI11)
+
+# Cost per scheduling decision at 32^3 bricks and hundreds of agents.
+add_executable(brickcast_scheduler_bench bench/scheduler_bench.cpp)
+target_link_libraries(brickcast_scheduler_bench PRIVATE brickcast_scheduler benchmark::benchmark)

@@ -1,0 +1,499 @@
+#include "scheduler/scheduler.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace bc::sched {
+
+const char* to_string(CopyKind k) {
+  switch (k) {
+    case CopyKind::kPrimary: return "primary";
+    case CopyKind::kBackup: return "backup";
+    case CopyKind::kRescue: return "rescue";
+  }
+  return "?";
+}
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Times are sums of seconds; a wake-up computed as a sum must count as reached.
+constexpr double kTimeSlack = 1e-9;
+
+std::vector<std::int32_t> priority_rank(const VisibilityDag& dag, const SchedulerConfig& cfg) {
+  const std::int32_t n = dag.brick_count();
+  std::vector<BrickId> order = dag.topological_order();  // level, then id
+  if (cfg.policy.priority == Priority::kCriticalPath && !cfg.policy.level_barrier) {
+    // Bottom level: the brick's cost plus the costliest chain of back neighbours behind it.
+    std::vector<double> bottom(n, 0.0);
+    for (auto it = order.rbegin(); it != order.rend(); ++it) {
+      const BrickId b = *it;
+      double behind = 0;
+      for (BrickId c : dag.back(b))
+        if (c != kNoBrick) behind = std::max(behind, bottom[c]);
+      bottom[b] = (cfg.brick_cost.empty() ? 1.0 : cfg.brick_cost[b]) + behind;
+    }
+    std::stable_sort(order.begin(), order.end(), [&](BrickId x, BrickId y) { return bottom[x] > bottom[y]; });
+  }
+  std::vector<std::int32_t> rank(n);
+  for (std::int32_t r = 0; r < n; ++r) rank[order[r]] = r;
+  return rank;
+}
+
+std::vector<BrickId> invert(const std::vector<std::int32_t>& rank) {
+  std::vector<BrickId> at(rank.size());
+  for (std::size_t b = 0; b < rank.size(); ++b) at[rank[b]] = static_cast<BrickId>(b);
+  return at;
+}
+
+}  // namespace
+
+Scheduler::Scheduler(const VisibilityDag& dag, SchedulerConfig config)
+    : dag_(dag),
+      config_(std::move(config)),
+      bricks_(dag_.brick_count()),
+      rank_of_(priority_rank(dag_, config_)),
+      brick_at_(invert(rank_of_)),
+      ready_(rank_of_, brick_at_),
+      count_one_(rank_of_, brick_at_),
+      speculable_(rank_of_, brick_at_),
+      level_left_(dag_.level_count(), 0) {
+  const auto n = static_cast<std::size_t>(dag_.brick_count());
+  if (!config_.brick_cost.empty() && config_.brick_cost.size() != n)
+    throw std::invalid_argument("Scheduler: brick_cost has " + std::to_string(config_.brick_cost.size()) +
+                                " entries for " + std::to_string(n) + " bricks");
+  if (!config_.tile_bytes.empty() && config_.tile_bytes.size() != n)
+    throw std::invalid_argument("Scheduler: tile_bytes has " + std::to_string(config_.tile_bytes.size()) +
+                                " entries for " + std::to_string(n) + " bricks");
+  for (BrickId b = 0; b < dag_.brick_count(); ++b) {
+    bricks_[b].flag = dag_.initial_flag(b);
+    bricks_[b].unsent_front = static_cast<std::uint8_t>(std::popcount(bricks_[b].flag));
+    ++level_left_[dag_.level(b)];
+  }
+  for (BrickId b = 0; b < dag_.brick_count(); ++b) offer(b);
+}
+
+// ---- bookkeeping -----------------------------------------------------------------------
+
+void Scheduler::update_idle(AgentId a) {
+  AgentInfo& ag = agents_[a];
+  idle_.erase({ag.seconds_per_cost, a});
+  if (eligible(ag)) idle_.insert({ag.seconds_per_cost, a});
+}
+
+void Scheduler::set_busy_projection(AgentId a, bool busy) {
+  AgentInfo& ag = agents_[a];
+  busy_by_done_.erase({ag.expected_done, a});
+  if (busy) busy_by_done_.insert({ag.expected_done, a});
+}
+
+void Scheduler::offer(BrickId b) {
+  const BrickInfo& bi = bricks_[b];
+  if (bi.state != BrickState::kPending) return;
+  if (bi.flag == 0) {
+    ready_.insert(b);
+    return;
+  }
+  const int count = std::popcount(bi.flag);
+  if (config_.policy.exception_handling && count == 1) count_one_.insert(b);
+  if (config_.policy.speculation && count <= config_.policy.speculation_max_count && bi.unsent_front == 0)
+    speculable_.insert(b);
+}
+
+void Scheduler::leave_pending(BrickId b) {
+  for (BrickId c : dag_.back(b)) {
+    if (c == kNoBrick) continue;
+    --bricks_[c].unsent_front;
+    offer(c);
+  }
+}
+
+void Scheduler::enter_pending(BrickId b) {
+  bricks_[b].state = BrickState::kPending;
+  bricks_[b].rescue_sent = false;
+  for (BrickId c : dag_.back(b))
+    if (c != kNoBrick) ++bricks_[c].unsent_front;
+  offer(b);
+}
+
+bool Scheduler::reserve(BrickId b) {
+  BrickInfo& bi = bricks_[b];
+  if (bi.reserved) return true;
+  if (tile(b) > config_.held_budget_bytes - committed_bytes_) return false;
+  committed_bytes_ += tile(b);
+  bi.reserved = true;
+  return true;
+}
+
+void Scheduler::release_reservation(BrickId b) {
+  BrickInfo& bi = bricks_[b];
+  if (!bi.reserved) return;
+  committed_bytes_ -= tile(b);
+  bi.reserved = false;
+}
+
+// SPEC §6: compositing (or skipping) a brick clears the matching bit of its back neighbours.
+void Scheduler::clear_front_bit(BrickId back, int axis, std::vector<Decision>& out) {
+  BrickInfo& bi = bricks_[back];
+  bi.flag = static_cast<std::uint8_t>(bi.flag & ~dag_.bit_towards(back, axis));
+  if (bi.flag == 0) make_combinable_work(back, out);
+  else offer(back);
+}
+
+void Scheduler::make_combinable_work(BrickId b, std::vector<Decision>& out) {
+  BrickInfo& bi = bricks_[b];
+  switch (bi.state) {
+    case BrickState::kPending:
+      release_reservation(b);
+      offer(b);
+      break;
+    case BrickState::kInFlight:
+      release_reservation(b);  // its tile will be combinable on arrival: never held
+      break;
+    case BrickState::kHeld:
+      held_bytes_ -= tile(b);
+      --held_tiles_;
+      release_reservation(b);
+      bi.state = BrickState::kCompositing;
+      out.push_back({Decision::Kind::kComposite, b, kNoAgent, CopyKind::kPrimary});
+      break;
+    default:
+      break;
+  }
+}
+
+void Scheduler::on_finished(BrickId b, std::vector<Decision>& out) {
+  ++finished_;
+  --level_left_[dag_.level(b)];
+  while (lowest_open_level_ < dag_.level_count() && level_left_[lowest_open_level_] == 0) ++lowest_open_level_;
+  const auto& backs = dag_.back(b);
+  for (int slot = 0; slot < 6; ++slot)
+    if (backs[slot] != kNoBrick) clear_front_bit(backs[slot], slot / 2, out);
+}
+
+void Scheduler::drop_copy(BrickId b, AgentId a) {
+  BrickInfo& bi = bricks_[b];
+  for (int i = 0; i < bi.copies; ++i) {
+    if (bi.agents[i] != a) continue;
+    bi.agents[i] = bi.agents[bi.copies - 1];
+    bi.agents[--bi.copies] = kNoAgent;
+    return;
+  }
+}
+
+void Scheduler::cancel_copies(BrickId b, AgentId except, std::vector<Decision>& out) {
+  BrickInfo& bi = bricks_[b];
+  for (int i = 0; i < bi.copies; ++i) {
+    const AgentId a = bi.agents[i];
+    if (a == except) continue;
+    out.push_back({Decision::Kind::kCancel, b, a, agents_[a].copy});
+    set_busy_projection(a, false);
+    agents_[a].job = kNoBrick;
+    update_idle(a);
+  }
+  bi.copies = 0;
+  bi.agents = {kNoAgent, kNoAgent, kNoAgent};
+}
+
+void Scheduler::take_job_away(AgentId a) {
+  AgentInfo& ag = agents_[a];
+  const BrickId b = ag.job;
+  if (b == kNoBrick) return;
+  set_busy_projection(a, false);
+  ag.job = kNoBrick;
+  drop_copy(b, a);
+  if (bricks_[b].state == BrickState::kInFlight && bricks_[b].copies == 0) enter_pending(b);
+}
+
+double Scheduler::straggler_threshold(BrickId b, AgentId a) const {
+  const double typical = time_per_cost_.empty() ? job_time(b, a) : time_per_cost_.median() * cost(b);
+  return config_.policy.backup_factor * typical;
+}
+
+void Scheduler::send(double now, BrickId b, AgentId a, CopyKind kind, std::vector<Decision>& out) {
+  BrickInfo& bi = bricks_[b];
+  if (bi.state == BrickState::kPending) {
+    bi.state = BrickState::kInFlight;
+    leave_pending(b);
+  }
+  bi.agents[bi.copies++] = a;
+  AgentInfo& ag = agents_[a];
+  ag.job = b;
+  ag.copy = kind;
+  ag.sent_at = now;
+  ag.expected_done = now + job_time(b, a);
+  update_idle(a);
+  set_busy_projection(a, true);
+  if (kind == CopyKind::kPrimary && config_.policy.backups) straggle_at_.push({now + straggler_threshold(b, a), b});
+  if (kind == CopyKind::kBackup) {
+    bi.backup_sent = true;
+    ++backups_sent_;
+  } else if (kind == CopyKind::kRescue) {
+    bi.rescue_sent = true;
+    ++rescues_sent_;
+  }
+  sent_any_ = true;
+  last_send_ = now;
+  out.push_back({Decision::Kind::kSend, b, a, kind});
+}
+
+bool Scheduler::rate_ok(double now) const {
+  return config_.min_send_interval_s <= 0 || !sent_any_ || now >= last_send_ + config_.min_send_interval_s - kTimeSlack;
+}
+
+// ---- events ----------------------------------------------------------------------------
+
+void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
+  last_now_ = now;
+  const bool about_agent = e.kind <= Event::Kind::kAgentSpeed;
+  if (about_agent) {
+    if (e.agent < 0) throw std::invalid_argument("Scheduler: event without an agent");
+    if (e.kind == Event::Kind::kAgentJoined && static_cast<std::size_t>(e.agent) >= agents_.size())
+      agents_.resize(e.agent + 1);
+    if (static_cast<std::size_t>(e.agent) >= agents_.size() || !agents_[e.agent].joined) {
+      if (e.kind != Event::Kind::kAgentJoined)
+        throw std::invalid_argument("Scheduler: event for agent " + std::to_string(e.agent) + " before it joined");
+    }
+  } else if (e.brick < 0 || e.brick >= dag_.brick_count()) {
+    throw std::invalid_argument("Scheduler: event for brick " + std::to_string(e.brick) + " outside the grid");
+  }
+
+  switch (e.kind) {
+    case Event::Kind::kAgentJoined: {
+      AgentInfo& ag = agents_[e.agent];
+      if (ag.joined) idle_.erase({ag.seconds_per_cost, e.agent});
+      take_job_away(e.agent);
+      ag = AgentInfo{};
+      ag.joined = true;
+      ag.seconds_per_cost = e.seconds_per_cost > 0 ? e.seconds_per_cost : 1.0;
+      fastest_spc_ = std::min(fastest_spc_, ag.seconds_per_cost);
+      update_idle(e.agent);
+      break;
+    }
+    case Event::Kind::kAgentReady:
+      take_job_away(e.agent);
+      agents_[e.agent].paused = false;
+      update_idle(e.agent);
+      break;
+    case Event::Kind::kAgentLost:
+      take_job_away(e.agent);
+      agents_[e.agent].lost = true;
+      update_idle(e.agent);
+      break;
+    case Event::Kind::kAgentPaused:
+    case Event::Kind::kAgentSilent:
+      agents_[e.agent].paused = true;
+      update_idle(e.agent);
+      if (config_.policy.rescues && agents_[e.agent].job != kNoBrick) rescue_queue_.push_back(agents_[e.agent].job);
+      break;
+    case Event::Kind::kAgentResumed:
+      agents_[e.agent].paused = false;
+      update_idle(e.agent);
+      break;
+    case Event::Kind::kAgentSpeed: {
+      AgentInfo& ag = agents_[e.agent];
+      idle_.erase({ag.seconds_per_cost, e.agent});
+      if (e.seconds_per_cost > 0) ag.seconds_per_cost = e.seconds_per_cost;
+      fastest_spc_ = std::min(fastest_spc_, ag.seconds_per_cost);
+      update_idle(e.agent);
+      break;
+    }
+    case Event::Kind::kResultReturned: {
+      const BrickId b = e.brick;
+      if (e.agent < 0 || static_cast<std::size_t>(e.agent) >= agents_.size()) break;
+      AgentInfo& ag = agents_[e.agent];
+      if (ag.job != b) break;  // a copy already cancelled or written off: ignore it
+      const double took = now - ag.sent_at;
+      set_busy_projection(e.agent, false);
+      ag.job = kNoBrick;
+      drop_copy(b, e.agent);
+      update_idle(e.agent);
+      BrickInfo& bi = bricks_[b];
+      if (bi.state != BrickState::kInFlight) break;
+      time_per_cost_.add(took / std::max(cost(b), 1e-12));
+      cancel_copies(b, e.agent, out);  // first result wins
+      if (bi.flag == 0) {
+        release_reservation(b);
+        bi.state = BrickState::kCompositing;
+        out.push_back({Decision::Kind::kComposite, b, kNoAgent, CopyKind::kPrimary});
+      } else {
+        bi.state = BrickState::kHeld;  // reserved when sent: it fits the budget
+        held_bytes_ += tile(b);
+        ++held_tiles_;
+        peak_held_bytes_ = std::max(peak_held_bytes_, held_bytes_);
+        peak_held_tiles_ = std::max(peak_held_tiles_, held_tiles_);
+      }
+      break;
+    }
+    case Event::Kind::kComposited:
+      if (bricks_[e.brick].state != BrickState::kCompositing)
+        throw std::invalid_argument("Scheduler: brick " + std::to_string(e.brick) + " composited without a Composite decision");
+      bricks_[e.brick].state = BrickState::kComposited;
+      on_finished(e.brick, out);
+      break;
+    case Event::Kind::kBrickSkipped: {
+      const BrickId b = e.brick;
+      BrickInfo& bi = bricks_[b];
+      switch (bi.state) {
+        case BrickState::kPending:
+          leave_pending(b);
+          break;
+        case BrickState::kInFlight:
+          cancel_copies(b, kNoAgent, out);
+          break;
+        case BrickState::kHeld:
+          held_bytes_ -= tile(b);
+          --held_tiles_;
+          break;
+        default:
+          return dispatch(now, out);  // too late to skip: it is (being) composited
+      }
+      release_reservation(b);
+      bi.state = BrickState::kSkipped;
+      on_finished(b, out);  // SPEC §6: a skipped brick clears its back neighbours' bits
+      break;
+    }
+  }
+  dispatch(now, out);
+}
+
+void Scheduler::tick(double now, std::vector<Decision>& out) {
+  last_now_ = now;
+  dispatch(now, out);
+}
+
+std::optional<double> Scheduler::next_wakeup() const {
+  if (done() || idle_.empty()) return std::nullopt;  // a busy manager is woken by results
+  double t = std::min(deferral_wakeup_, backup_wakeup_);
+  if (config_.min_send_interval_s > 0 && sent_any_) t = std::min(t, last_send_ + config_.min_send_interval_s);
+  if (config_.policy.backups && !straggle_at_.empty()) t = std::min(t, straggle_at_.top().first);
+  if (!std::isfinite(t) || t <= last_now_) return std::nullopt;
+  return t;
+}
+
+// ---- decisions -------------------------------------------------------------------------
+
+BrickId Scheduler::next_candidate(int& heap_used) {
+  auto pending_with = [&](auto condition) {
+    return [&, condition](BrickId b) { return bricks_[b].state == BrickState::kPending && condition(bricks_[b]); };
+  };
+  auto fits = [&](BrickId b) { return bricks_[b].reserved || tile(b) <= config_.held_budget_bytes - committed_bytes_; };
+
+  heap_used = 0;
+  const BrickId b = ready_.top(pending_with([](const BrickInfo& bi) { return bi.flag == 0; }));
+  if (config_.policy.level_barrier)  // SPEC §7 sequential: every lower level composited
+    return b != kNoBrick && dag_.level(b) <= lowest_open_level_ ? b : kNoBrick;
+  if (b != kNoBrick) return b;
+  if (config_.policy.exception_handling) {  // SPEC §7 dynamic-eh
+    heap_used = 1;
+    const BrickId c = count_one_.top(pending_with([](const BrickInfo& bi) { return std::popcount(bi.flag) == 1; }));
+    if (c != kNoBrick && fits(c)) return c;
+  }
+  if (config_.policy.speculation) {
+    heap_used = 2;
+    const int k = config_.policy.speculation_max_count;
+    const BrickId c = speculable_.top(pending_with([k](const BrickInfo& bi) {
+      return bi.flag != 0 && std::popcount(bi.flag) <= k && bi.unsent_front == 0;
+    }));
+    if (c != kNoBrick && fits(c)) return c;
+  }
+  return kNoBrick;
+}
+
+// The fastest idle agent, unless (speed-aware) a faster agent that is projected to be free
+// soon would finish the brick earlier: then kNoAgent, and that agent is spoken for.
+AgentId Scheduler::placement(double now, BrickId b, std::vector<AgentId>& spoken_for) {
+  const auto [spc, a] = *idle_.begin();
+  if (!config_.policy.speed_aware) return a;
+  const double c = cost(b);
+  const double mine = now + c * spc;
+  for (auto it = busy_by_done_.lower_bound({now, kNoAgent}); it != busy_by_done_.end(); ++it) {
+    const auto [done_at, f] = *it;
+    if (done_at + c * fastest_spc_ >= mine) break;  // no later-free agent can beat `mine`
+    const AgentInfo& fa = agents_[f];
+    if (fa.paused || fa.seconds_per_cost >= spc || done_at + c * fa.seconds_per_cost >= mine) continue;
+    if (std::find(spoken_for.begin(), spoken_for.end(), f) != spoken_for.end()) continue;
+    spoken_for.push_back(f);
+    deferral_wakeup_ = std::min(deferral_wakeup_, done_at + 1e-6);
+    return kNoAgent;
+  }
+  return a;
+}
+
+void Scheduler::dispatch_rescues(double now, std::vector<Decision>& out) {
+  while (!rescue_queue_.empty() && !idle_.empty() && rate_ok(now)) {
+    const BrickId b = rescue_queue_.front();
+    rescue_queue_.pop_front();
+    const BrickInfo& bi = bricks_[b];
+    if (bi.state != BrickState::kInFlight || bi.rescue_sent || bi.copies >= kMaxCopies) continue;
+    bool all_stuck = true;
+    for (int i = 0; i < bi.copies; ++i) all_stuck = all_stuck && agents_[bi.agents[i]].paused;
+    if (!all_stuck) continue;
+    send(now, b, idle_.begin()->second, CopyKind::kRescue, out);
+  }
+}
+
+void Scheduler::dispatch_backups(double now, std::vector<Decision>& out) {
+  backup_wakeup_ = kInf;
+  if (idle_.empty()) return;
+  while (!straggle_at_.empty() && straggle_at_.top().first <= now + kTimeSlack) {
+    const BrickId b = straggle_at_.top().second;
+    straggle_at_.pop();
+    const BrickInfo& bi = bricks_[b];
+    if (bi.state != BrickState::kInFlight || bi.backup_sent || bi.copies != 1) continue;
+    const AgentInfo& original = agents_[bi.agents[0]];
+    const double threshold = straggler_threshold(b, bi.agents[0]);
+    if (now - original.sent_at < threshold - kTimeSlack) {
+      straggle_at_.push({original.sent_at + threshold, b});  // the median grew meanwhile
+      continue;
+    }
+    stragglers_.push_back(b);
+  }
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < stragglers_.size(); ++i) {
+    const BrickId b = stragglers_[i];
+    const BrickInfo& bi = bricks_[b];
+    if (bi.state != BrickState::kInFlight || bi.backup_sent || bi.copies != 1) continue;
+    if (!idle_.empty() && rate_ok(now)) {
+      const AgentId a = idle_.begin()->second;
+      const AgentInfo& original = agents_[bi.agents[0]];
+      // An on-schedule original finishes at its projection; an overdue or paused one, who knows.
+      const bool on_schedule = !original.paused && original.expected_done >= now;
+      if (!on_schedule || now + job_time(b, a) < original.expected_done) {
+        send(now, b, a, CopyKind::kBackup, out);
+        continue;
+      }
+      backup_wakeup_ = std::min(backup_wakeup_, original.expected_done + 1e-6);
+    }
+    stragglers_[kept++] = b;
+  }
+  stragglers_.resize(kept);
+}
+
+void Scheduler::dispatch(double now, std::vector<Decision>& out) {
+  if (config_.policy.rescues) dispatch_rescues(now, out);
+  deferral_wakeup_ = kInf;
+  std::vector<AgentId> spoken_for;
+  std::vector<BrickId> deferred;
+  RankHeap* heaps[3] = {&ready_, &count_one_, &speculable_};
+  while (!idle_.empty() && rate_ok(now)) {
+    int heap_used = 0;
+    const BrickId b = next_candidate(heap_used);
+    if (b == kNoBrick) break;
+    const AgentId a = placement(now, b, spoken_for);
+    heaps[heap_used]->pop();
+    if (a == kNoAgent) {
+      deferred.push_back(b);
+      continue;
+    }
+    if (bricks_[b].flag != 0) reserve(b);  // next_candidate checked that it fits
+    send(now, b, a, CopyKind::kPrimary, out);
+  }
+  for (BrickId b : deferred) offer(b);
+  if (config_.policy.backups) dispatch_backups(now, out);
+}
+
+}  // namespace bc::sched

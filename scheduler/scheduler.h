@@ -1,0 +1,160 @@
+#pragma once
+// The obstacle-flag scheduler (SPEC §6, §7; the paper's sections 4.1-4.4): events in,
+// decisions out. The caller passes the time with every call and carries out the decisions;
+// the scheduler keeps no clock, does no I/O and has no global state, so the simulator and the
+// ZeroMQ manager drive the very same object.
+//
+// Cost: obstacle flags, obscure counts and the count of unsent front neighbours are updated in
+// O(1) per neighbour; the next brick comes from a lazy heap in O(log n); the idle agents are
+// kept fastest first in O(log A).
+#include <cstdint>
+#include <deque>
+#include <limits>
+#include <optional>
+#include <queue>
+#include <set>
+#include <utility>
+#include <vector>
+
+#include "scheduler/events.h"
+#include "scheduler/policy.h"
+#include "scheduler/rank_heap.h"
+#include "scheduler/running_median.h"
+#include "scheduler/visibility_dag.h"
+
+namespace bc::sched {
+
+enum class BrickState : std::uint8_t {
+  kPending,      // not being rendered (never sent, or every copy was lost)
+  kInFlight,     // at least one copy is being rendered
+  kHeld,         // its tile came back before it was combinable: the manager holds it
+  kCompositing,  // a Composite decision was made; waiting for kComposited
+  kComposited,
+  kSkipped,
+};
+
+struct SchedulerConfig {
+  PolicyConfig policy;
+  std::vector<double> brick_cost;                 // per brick, in cost units; empty: 1 each
+  std::vector<std::uint64_t> tile_bytes;          // per brick; empty: 0 each
+  std::uint64_t held_budget_bytes = std::numeric_limits<std::uint64_t>::max();
+  double min_send_interval_s = 0;                 // manager submission rate limit (1 / jobs per s)
+  double expected_transfer_s = 0;                 // per job, both ways: used only in projections
+};
+
+class Scheduler {
+ public:
+  Scheduler(const VisibilityDag& dag, SchedulerConfig config);
+
+  // Feed one event at time `now` (seconds, never decreasing); the decisions it leads to are
+  // appended to `out`, in the order to carry them out.
+  void handle(double now, const Event& event, std::vector<Decision>& out);
+  // Re-examine time-driven rules (rate limit, stragglers) at `now`.
+  void tick(double now, std::vector<Decision>& out);
+  // When tick() may next have something to do, if ever.
+  std::optional<double> next_wakeup() const;
+
+  bool done() const { return finished_ == dag_.brick_count(); }
+  BrickState state(BrickId b) const { return bricks_[b].state; }
+  std::uint8_t flag(BrickId b) const { return bricks_[b].flag; }
+  std::uint64_t held_bytes() const { return held_bytes_; }
+  std::uint64_t peak_held_bytes() const { return peak_held_bytes_; }
+  std::int32_t held_tiles() const { return held_tiles_; }
+  std::int32_t peak_held_tiles() const { return peak_held_tiles_; }
+  std::int32_t backup_count() const { return backups_sent_; }
+  std::int32_t rescue_count() const { return rescues_sent_; }
+  const VisibilityDag& dag() const { return dag_; }
+  const SchedulerConfig& config() const { return config_; }
+  // The policy's priority order: rank 0 is sent first among eligible bricks.
+  std::int32_t rank(BrickId b) const { return rank_of_[b]; }
+
+ private:
+  static constexpr int kMaxCopies = 3;  // primary, one backup, one rescue
+
+  struct BrickInfo {
+    BrickState state = BrickState::kPending;
+    std::uint8_t flag = 0;          // SPEC §6 obstacle flag
+    std::uint8_t unsent_front = 0;  // front neighbours still kPending
+    std::uint8_t copies = 0;
+    bool backup_sent = false;
+    bool rescue_sent = false;
+    bool reserved = false;          // counted in committed_bytes_
+    std::array<AgentId, kMaxCopies> agents{kNoAgent, kNoAgent, kNoAgent};
+  };
+
+  struct AgentInfo {
+    bool joined = false;
+    bool lost = false;
+    bool paused = false;  // paused or silent
+    double seconds_per_cost = 1;
+    BrickId job = kNoBrick;
+    CopyKind copy = CopyKind::kPrimary;
+    double sent_at = 0;
+    double expected_done = 0;
+  };
+
+  double cost(BrickId b) const { return config_.brick_cost.empty() ? 1.0 : config_.brick_cost[b]; }
+  std::uint64_t tile(BrickId b) const { return config_.tile_bytes.empty() ? 0 : config_.tile_bytes[b]; }
+  double job_time(BrickId b, AgentId a) const {
+    return cost(b) * agents_[a].seconds_per_cost + config_.expected_transfer_s;
+  }
+  bool eligible(const AgentInfo& a) const { return a.joined && !a.lost && !a.paused && a.job == kNoBrick; }
+  void update_idle(AgentId a);
+  void set_busy_projection(AgentId a, bool busy);
+
+  void offer(BrickId b);  // put b into every heap whose condition it meets
+  void leave_pending(BrickId b);
+  void enter_pending(BrickId b);
+  void clear_front_bit(BrickId back, int axis, std::vector<Decision>& out);
+  void on_finished(BrickId b, std::vector<Decision>& out);  // composited or skipped
+  void make_combinable_work(BrickId b, std::vector<Decision>& out);
+  void release_reservation(BrickId b);
+  bool reserve(BrickId b);
+  void drop_copy(BrickId b, AgentId a);
+  void cancel_copies(BrickId b, AgentId except, std::vector<Decision>& out);
+  void send(double now, BrickId b, AgentId a, CopyKind kind, std::vector<Decision>& out);
+  void take_job_away(AgentId a);  // the agent's copy is gone (lost, reset)
+
+  BrickId next_candidate(int& heap_used);
+  AgentId placement(double now, BrickId b, std::vector<AgentId>& reserved_agents);
+  void dispatch(double now, std::vector<Decision>& out);
+  void dispatch_rescues(double now, std::vector<Decision>& out);
+  void dispatch_backups(double now, std::vector<Decision>& out);
+  bool rate_ok(double now) const;
+  double straggler_threshold(BrickId b, AgentId a) const;
+
+  VisibilityDag dag_;
+  SchedulerConfig config_;
+  std::vector<BrickInfo> bricks_;
+  std::vector<AgentInfo> agents_;
+  std::vector<std::int32_t> rank_of_;
+  std::vector<BrickId> brick_at_;
+  RankHeap ready_;        // pending, flag 0
+  RankHeap count_one_;    // pending, obscure count 1 (dynamic-eh)
+  RankHeap speculable_;   // pending, 0 < count <= k, every front neighbour sent
+  std::set<std::pair<double, AgentId>> idle_;          // eligible agents, fastest first
+  std::set<std::pair<double, AgentId>> busy_by_done_;  // agents with a job, by projected end
+  // Primaries in flight, by the time they become stragglers.
+  std::priority_queue<std::pair<double, BrickId>, std::vector<std::pair<double, BrickId>>, std::greater<>> straggle_at_;
+  std::vector<BrickId> stragglers_;  // past the threshold, waiting for a suitable idle agent
+  std::deque<BrickId> rescue_queue_;
+  RunningMedian time_per_cost_;
+  std::vector<std::int32_t> level_left_;  // bricks of each level not yet composited or skipped
+  std::int32_t lowest_open_level_ = 0;
+  std::int32_t finished_ = 0;
+  std::uint64_t committed_bytes_ = 0;  // held tiles plus tiles reserved for speculative copies
+  std::uint64_t held_bytes_ = 0;
+  std::uint64_t peak_held_bytes_ = 0;
+  std::int32_t held_tiles_ = 0;
+  std::int32_t peak_held_tiles_ = 0;
+  std::int32_t backups_sent_ = 0;
+  std::int32_t rescues_sent_ = 0;
+  bool sent_any_ = false;
+  double last_send_ = 0;
+  double deferral_wakeup_ = std::numeric_limits<double>::infinity();
+  double backup_wakeup_ = std::numeric_limits<double>::infinity();
+  double fastest_spc_ = std::numeric_limits<double>::infinity();  // over every agent that joined
+  double last_now_ = 0;
+};
+
+}  // namespace bc::sched

@@ -1,0 +1,163 @@
+#include "scheduler/simulator/report.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "host/error.h"
+#include "scheduler/simulator/trace_writer.h"
+
+#ifndef BRICKCAST_PLOT_SCRIPT
+#define BRICKCAST_PLOT_SCRIPT "tools/plot_simulation.py"
+#endif
+
+namespace bc::sched::sim {
+
+namespace {
+
+PolicyConfig parse_or_throw(const std::string& name) {
+  try {
+    return parse_policy(name);
+  } catch (const std::invalid_argument& e) {
+    std::string known;
+    for (const auto& p : policy_names()) known += (known.empty() ? "" : ", ") + p;
+    throw bc::Error(std::string("--policy: ") + e.what() + " (known: " + known + ")");
+  }
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+}  // namespace
+
+Report run_policies(const Scenario& scenario, const std::vector<std::string>& policies, TraceSink* trace) {
+  Report r;
+  r.scenario = scenario;
+  r.bounds = lower_bounds(scenario);
+  for (const std::string& name : policies) {
+    const PolicyConfig p = parse_or_throw(name);
+    r.results.push_back(simulate(scenario, p, trace));
+    r.holds_tiles.push_back(p.exception_handling || p.speculation);
+  }
+  return r;
+}
+
+std::string format_table(const Report& r) {
+  const LowerBounds& lb = r.bounds;
+  std::ostringstream o;
+  char line[512];
+  std::snprintf(line, sizeof line, "scenario %s: %d bricks, %zu agents, seed %llu\n", r.scenario.name.c_str(),
+                r.scenario.grid.brick_count(), r.scenario.agents.size(), static_cast<unsigned long long>(r.scenario.seed));
+  o << line;
+  std::snprintf(line, sizeof line,
+                "lower bound, every policy: %.1f s (capacity %.1f, submission %.1f, costliest brick %.1f, compositing %.1f)\n",
+                lb.all_policies, lb.capacity, lb.submission, lb.costliest_brick, lb.compositing);
+  o << line;
+  std::snprintf(line, sizeof line, "lower bound, policies holding no tiles: %.1f s (critical path %.1f)\n",
+                std::max(lb.all_policies, lb.critical_path), lb.critical_path);
+  o << line;
+  std::snprintf(line, sizeof line, "%-16s %11s %7s %7s %6s %6s %7s %5s %7s %7s\n", "policy", "makespan[s]", "/bound",
+                "/nohold", "util", "useful", "busy", "held", "backups", "rescues");
+  o << line;
+  for (std::size_t i = 0; i < r.results.size(); ++i) {
+    const PolicyResult& p = r.results[i];
+    const double nohold = std::max(lb.all_policies, lb.critical_path);
+    char nohold_ratio[32] = "-";
+    if (!r.holds_tiles[i]) std::snprintf(nohold_ratio, sizeof nohold_ratio, "%.3f", p.makespan / nohold);
+    std::snprintf(line, sizeof line, "%-16s %11.1f %7.3f %7s %5.1f%% %5.1f%% %6.1f%% %5d %7d %7d%s\n", p.policy.c_str(),
+                  p.makespan, lb.all_policies > 0 ? p.makespan / lb.all_policies : 0.0,
+                  nohold_ratio,
+                  100 * p.utilisation, 100 * p.useful_utilisation, 100 * p.busy_fraction, p.peak_held_tiles, p.backups,
+                  p.rescues, p.past_horizon ? "  (ran past the owners' schedules)" : "");
+    o << line;
+  }
+  return o.str();
+}
+
+nlohmann::json report_json(const Report& r) {
+  using nlohmann::json;
+  const LowerBounds& lb = r.bounds;
+  json policies = json::object();
+  std::string best;
+  double best_makespan = kNever;
+  for (std::size_t i = 0; i < r.results.size(); ++i) {
+    const PolicyResult& p = r.results[i];
+    const double nohold = std::max(lb.all_policies, lb.critical_path);
+    policies[p.policy] = {
+        {"makespan", p.makespan},
+        {"lower_bound", lb.all_policies},
+        {"ratio", lb.all_policies > 0 ? p.makespan / lb.all_policies : 0.0},
+        {"critical_path_bound", r.holds_tiles[i] ? json(nullptr) : json(nohold)},
+        {"ratio_to_critical_path_bound", r.holds_tiles[i] ? json(nullptr) : json(p.makespan / nohold)},
+        {"utilisation", p.utilisation},
+        {"useful_utilisation", p.useful_utilisation},
+        {"busy_fraction", p.busy_fraction},
+        {"peak_held_bytes", p.peak_held_bytes},
+        {"peak_held_tiles", p.peak_held_tiles},
+        {"sends", p.sends},
+        {"backups", p.backups},
+        {"rescues", p.rescues},
+        {"cancels", p.cancels},
+        {"past_horizon", p.past_horizon},
+    };
+    if (p.makespan < best_makespan) {
+      best_makespan = p.makespan;
+      best = p.policy;
+    }
+  }
+  return {
+      {"scenario", r.scenario.name},
+      {"seed", r.scenario.seed},
+      {"bricks", r.scenario.grid.brick_count()},
+      {"agents", r.scenario.agents.size()},
+      {"lower_bound",
+       {{"all_policies", lb.all_policies},
+        {"capacity", lb.capacity},
+        {"submission", lb.submission},
+        {"costliest_brick", lb.costliest_brick},
+        {"compositing", lb.compositing},
+        {"critical_path", lb.critical_path}}},
+      {"best_policy", best},
+      {"best_ratio", lb.all_policies > 0 ? best_makespan / lb.all_policies : 0.0},
+      {"policies", policies},
+  };
+}
+
+void run_simulate(const SimulateOptions& options, std::ostream& out) {
+  const std::uint64_t* seed = options.seed ? &*options.seed : nullptr;
+  const Scenario scenario = load_scenario(options.scenario_path, seed);
+  const std::vector<std::string>& policies = options.policies.empty() ? scenario.policies : options.policies;
+  for (const auto& p : policies) parse_or_throw(p);
+
+  const std::string plot_trace = options.plot_prefix.empty() ? "" : options.plot_prefix + "-trace.jsonl";
+  const std::string trace_path = !options.trace_path.empty() ? options.trace_path : plot_trace;
+  std::optional<JsonLinesWriter> writer;
+  if (!trace_path.empty()) writer.emplace(trace_path);
+  const Report report = run_policies(scenario, policies, writer ? &*writer : nullptr);
+  if (writer) writer->close();
+  out << format_table(report);
+
+  if (!options.json_path.empty()) {
+    std::ofstream f(options.json_path);
+    if (!f) throw bc::Error("--json " + options.json_path + ": cannot open the file for writing");
+    f << report_json(report).dump(2) << '\n';
+    if (!f) throw bc::Error("--json " + options.json_path + ": writing failed");
+  }
+  if (!options.plot_prefix.empty()) {
+    const char* env = std::getenv("BRICKCAST_PLOT_SCRIPT");
+    const std::string script = env && *env ? env : BRICKCAST_PLOT_SCRIPT;
+    const std::string cmd = "/usr/bin/python3 " + shell_quote(script) + " --out " + shell_quote(options.plot_prefix) + " " +
+                            shell_quote(trace_path);
+    if (std::system(cmd.c_str()) != 0)
+      throw bc::Error("--plot: the plot script failed (" + cmd + "); it needs /usr/bin/python3 with matplotlib");
+    out << "plots: " << options.plot_prefix << "-progress.png, " << options.plot_prefix << "-timeline.png\n";
+  }
+}
+
+}  // namespace bc::sched::sim

@@ -1,0 +1,5 @@
+add_executable(brickcast_scheduler_tests
+  visibility_dag_test.cpp
+)
+target_link_libraries(brickcast_scheduler_tests PRIVATE brickcast_scheduler GTest::gtest_main)
+gtest_discover_tests(brickcast_scheduler_tests)
