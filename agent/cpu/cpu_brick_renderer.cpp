@@ -63,9 +63,13 @@ std::uint64_t march_rows(const MarchContext& m, int row_begin, int row_end, floa
   const float lo = float(f.window.lo), hi = float(f.window.hi);
   const float exponent = float(f.opacity_exponent);
   const bool terminate = f.render.tau < 1;
-  const float one_minus_tau = float(1 - f.render.tau);
-  const std::int64_t cell_lo[3] = {m.cells.lo[0], m.cells.lo[1], m.cells.lo[2]};
-  const std::int64_t cell_hi[3] = {m.cells.hi[0] - 1, m.cells.hi[1] - 1, m.cells.hi[2] - 1};
+  const double one_minus_tau = 1 - f.render.tau;
+  // The brick's cells, relative to its first grid point.
+  std::int64_t cell_lo[3], cell_hi[3];
+  for (int a = 0; a < 3; ++a) {
+    cell_lo[a] = m.cells.lo[a] - view.lo[a];
+    cell_hi[a] = m.cells.hi[a] - 1 - view.lo[a];
+  }
   const Index3& dims = f.volume.dims;
   const TileRect& rect = m.job.rect;
   std::uint64_t samples = 0;
@@ -76,11 +80,14 @@ std::uint64_t march_rows(const MarchContext& m, int row_begin, int row_end, floa
       float* o = out + 4 * pix;
       const GridRay ray = to_grid(f.rays.ray(rect.x + tx, rect.y + ty), f.volume);
       const auto range = owned_samples(ray, m.box, f.dt);
-      float C[3] = {0, 0, 0}, A = 0;
-      const float T_in = m.job.alpha_in.empty() ? 1.0f : 1.0f - m.job.alpha_in[pix];
+      // Accumulated in double: a ray composites hundreds of samples, and float sums drift
+      // past the 1e-5 the reference comparison allows.
+      double C[3] = {0, 0, 0}, A = 0;
+      const double T_in = m.job.alpha_in.empty() ? 1.0 : 1.0 - m.job.alpha_in[pix];
+      // Float positions relative to the brick's first point keep their rounding small.
       float g0[3], step[3];
       for (int a = 0; a < 3; ++a) {
-        g0[a] = float(grid_position(ray, range.first, f.dt, a));
+        g0[a] = float(grid_position(ray, range.first, f.dt, a) - double(view.lo[a]));
         step[a] = float(f.dt * ray.d[a]);
       }
       for (std::int64_t k = range.first; k <= range.last; ++k) {
@@ -103,7 +110,7 @@ std::uint64_t march_rows(const MarchContext& m, int row_begin, int row_end, floa
             c[a] = std::clamp<std::int64_t>(std::int64_t(std::floor(g)), cell_lo[a], cell_hi[a]);
             w[a] = g - float(c[a]);
           }
-          const T* p = &view.data[(c[0] - view.lo[0]) + view.nx * (c[1] - view.lo[1]) + view.nxy * (c[2] - view.lo[2])];
+          const T* p = &view.data[c[0] + view.nx * c[1] + view.nxy * c[2]];
           float v[8] = {float(p[0]), float(p[1]), float(p[view.nx]), float(p[view.nx + 1]),
                         float(p[view.nxy]), float(p[view.nxy + 1]), float(p[view.nxy + view.nx]),
                         float(p[view.nxy + view.nx + 1])};
@@ -124,16 +131,16 @@ std::uint64_t march_rows(const MarchContext& m, int row_begin, int row_end, floa
           if (std::isnan(value)) continue;
         const float s = sampling::normalise(value, lo, hi);
         const auto rgba = m.tf(s);
-        const float alpha = sampling::corrected_alpha(rgba[3], exponent);
-        const float t = 1.0f - A;
-        C[0] += t * alpha * rgba[0];
-        C[1] += t * alpha * rgba[1];
-        C[2] += t * alpha * rgba[2];
-        A += t * alpha;
+        const double alpha = sampling::corrected_alpha(rgba[3], exponent);
+        const double t = (1.0 - A) * alpha;
+        C[0] += t * rgba[0];
+        C[1] += t * rgba[1];
+        C[2] += t * rgba[2];
+        A += t;
         // SPEC §4: terminate on the accumulated alpha, counting what lies in front.
-        if (terminate && T_in * (1.0f - A) <= one_minus_tau) break;
+        if (terminate && T_in * (1.0 - A) <= one_minus_tau) break;
       }
-      o[0] = C[0], o[1] = C[1], o[2] = C[2], o[3] = A;
+      o[0] = float(C[0]), o[1] = float(C[1]), o[2] = float(C[2]), o[3] = float(A);
     }
   }
   return samples;
