@@ -3,6 +3,8 @@ add_executable(brickcast_volume_tests
   raw_test.cpp
   file_formats_test.cpp
   bad_files_test.cpp
+  value_range_test.cpp
+  colin27_test.cpp
   test_files.cpp
 )
 target_link_libraries(brickcast_volume_tests PRIVATE brickcast_volume GTest::gtest_main ZLIB::ZLIB)
