@@ -6,6 +6,8 @@
 #include <memory>
 #include <vector>
 
+#include <glm/geometric.hpp>
+
 #include "host/scene/scene.h"
 #include "host/volume/memory_volume_source.h"
 
