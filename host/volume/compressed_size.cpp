@@ -1,5 +1,7 @@
 #include "host/volume/compressed_size.h"
 
+#include <fcntl.h>
+#include <unistd.h>
 #include <zlib.h>
 
 #include <fstream>
@@ -14,9 +16,17 @@ namespace {
 
 using GzFile = std::unique_ptr<gzFile_s, int (*)(gzFile)>;
 
-GzFile open_gz(const std::filesystem::path& path) {
-  GzFile file(gzopen(path.c_str(), "rb"), gzclose);
-  if (!file) throw Error("file " + path.string() + ": cannot open");
+GzFile open_gz(const std::filesystem::path& path, std::int64_t offset = 0) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0 || ::lseek(fd, offset, SEEK_SET) != offset) {
+    if (fd >= 0) ::close(fd);
+    throw Error("file " + path.string() + ": cannot open");
+  }
+  GzFile file(gzdopen(fd, "rb"), gzclose);  // gzclose closes fd
+  if (!file) {
+    ::close(fd);
+    throw Error("file " + path.string() + ": cannot open");
+  }
   return file;
 }
 
@@ -30,8 +40,8 @@ std::string gzip_prefix(const std::filesystem::path& path, std::size_t max) {
   return s;
 }
 
-std::int64_t gzip_decoded_size(const std::filesystem::path& path, std::int64_t limit, bool& intact) {
-  const GzFile file = open_gz(path);
+std::int64_t gzip_decoded_size(const std::filesystem::path& path, std::int64_t offset, std::int64_t limit, bool& intact) {
+  const GzFile file = open_gz(path, offset);
   std::vector<char> chunk(1 << 20);
   std::int64_t total = 0;
   intact = true;

@@ -151,26 +151,42 @@ std::optional<RawLayout> nifti_layout(const fs::path& path, VoxelType type) {
   return RawLayout{path, static_cast<std::int64_t>(n->vox_offset), big ? std::endian::big : std::endian::little};
 }
 
+// Compressed data must be decoded into memory: refuse it before decoding anything if it would
+// not fit the limit.
+void check_decode_limit(const fs::path& path, const VolumeInfo& info, std::int64_t voxel_bytes) {
+  if (voxel_bytes > kMaxDecodedBytes)
+    fail(path, "dims " + dims_string(info.dims) + " " + std::string(to_string(info.type)) + " would decode to " +
+                   std::to_string(voxel_bytes) + " bytes, more than the " + std::to_string(kMaxDecodedBytes >> 30) +
+                   " GiB limit for compressed volumes");
+}
+
+// The readers below us take some truncated gzip streams without complaint (the missing voxels
+// come back as garbage): count the decompressed bytes of `data` from `offset` ourselves.
+void check_gzip_length(const fs::path& path, const fs::path& data, std::int64_t offset, std::int64_t expected) {
+  bool intact = true;
+  const std::int64_t found = gzip_decoded_size(data, offset, expected, intact);
+  if (found < expected)
+    fail(path, "truncated data: expected " + std::to_string(expected) + " bytes, found " + std::to_string(found) +
+                   " (decompressed" + (intact ? ")" : ", the gzip stream ends early)"));
+  if (!intact) fail(path, "truncated data: the gzip stream ends early or is corrupt after " + std::to_string(found) + " decompressed bytes");
+}
+
 // ITK's NIfTI reader takes a truncated .nii.gz without complaint: count the decompressed bytes.
 void check_gzip_nifti_length(const fs::path& path, std::int64_t voxel_bytes) {
   const auto n = parse_nifti_header(gzip_prefix(path, 352));
   if (!n) return;  // ITK has accepted the header; nothing more we can check
-  const std::int64_t expected = checked_add(static_cast<std::int64_t>(n->vox_offset), voxel_bytes, "file " + path.string());
-  bool intact = true;
-  const std::int64_t found = gzip_decoded_size(path, expected, intact);
-  if (found < expected)
-    fail(path, "truncated data: expected " + std::to_string(expected) + " bytes, found " + std::to_string(found) +
-                   " (decompressed" + (intact ? ")" : ", the gzip stream ends early)"));
-  if (!intact) fail(path, "corrupt gzip data after " + std::to_string(found) + " decompressed bytes");
+  check_gzip_length(path, path, 0, checked_add(static_cast<std::int64_t>(n->vox_offset), voxel_bytes, "file " + path.string()));
 }
 
 // ITK's MetaImage reader also takes truncated compressed data without complaint.
-void check_zlib_length(const fs::path& path, const fs::path& data, std::int64_t offset, std::int64_t voxel_bytes) {
+void check_zlib_length(const fs::path& path, const VolumeInfo& info, const fs::path& data, std::int64_t offset, std::int64_t voxel_bytes) {
+  check_decode_limit(path, info, voxel_bytes);
   bool intact = true;
   const std::int64_t found = zlib_decoded_size(data, offset, voxel_bytes, intact);
   if (found < voxel_bytes)
     fail(path, "truncated data: expected " + std::to_string(voxel_bytes) + " bytes, found " + std::to_string(found) +
                    " (decompressed" + (intact ? ")" : ", the zlib stream ends early or is corrupt)"));
+  if (!intact) fail(path, "truncated data: the zlib stream ends early or is corrupt after " + std::to_string(found) + " decompressed bytes");
 }
 
 // --- NRRD: the header ends at the first empty line; we need encoding, data file, skips, endian.
@@ -311,9 +327,14 @@ std::optional<RawLayout> raw_layout(const fs::path& path, Format format, Header&
     case Format::Nrrd: {
       const NrrdHeader nh = parse_nrrd_header(path);
       const auto data = nrrd_single_data_file(path, nh);
+      const std::int64_t base = *data == path ? nh.header_bytes : 0;
+      if ((nh.encoding == "gzip" || nh.encoding == "gz") && data && nh.complete) {
+        // byte skip counts decompressed bytes here.
+        check_decode_limit(path, h.info, voxel_bytes);
+        check_gzip_length(path, *data, base, checked_add(std::max<std::int64_t>(0, nh.byte_skip), voxel_bytes, "file " + path.string()));
+      }
       if (nh.encoding != "raw" || !data || nh.line_skip != 0 || !nh.complete) return std::nullopt;
       const std::endian endian = nh.endian == "big" ? std::endian::big : nh.endian == "little" ? std::endian::little : std::endian::native;
-      const std::int64_t base = *data == path ? nh.header_bytes : 0;
       std::int64_t offset = base + nh.byte_skip;
       if (nh.byte_skip == -1) offset = std::max<std::int64_t>(base, size_of_file(*data) - voxel_bytes);
       else if (nh.byte_skip < 0) fail(path, "bad byte skip " + std::to_string(nh.byte_skip));
@@ -325,7 +346,7 @@ std::optional<RawLayout> raw_layout(const fs::path& path, Format format, Header&
       const std::endian endian = meta->BinaryDataByteOrderMSB() ? std::endian::big : std::endian::little;
       if (lower(element_file) == "local") {
         const auto offset = meta_local_offset(path);
-        if (meta->CompressedData() && offset) check_zlib_length(path, path, *offset, voxel_bytes);
+        if (meta->CompressedData() && offset) check_zlib_length(path, h.info, path, *offset, voxel_bytes);
         if (meta->CompressedData() || meta->HeaderSize() != 0 || !offset) return std::nullopt;
         return RawLayout{path, *offset, endian};
       }
@@ -334,7 +355,7 @@ std::optional<RawLayout> raw_layout(const fs::path& path, Format format, Header&
       if (!data.is_absolute()) data = path.parent_path() / data;
       if (!fs::exists(data)) fail(path, "detached data file " + data.string() + " is missing");
       if (meta->CompressedData()) {
-        check_zlib_length(path, data, std::max(0, meta->HeaderSize()), voxel_bytes);
+        check_zlib_length(path, h.info, data, std::max(0, meta->HeaderSize()), voxel_bytes);
         return std::nullopt;
       }
       std::int64_t offset = meta->HeaderSize();
@@ -347,10 +368,7 @@ std::optional<RawLayout> raw_layout(const fs::path& path, Format format, Header&
 }
 
 std::unique_ptr<VolumeSource> decode_into_memory(const fs::path& path, Format format, Header& h, std::int64_t voxel_bytes) {
-  if (voxel_bytes > kMaxDecodedBytes)
-    fail(path, "dims " + dims_string(h.info.dims) + " " + std::string(to_string(h.info.type)) + " would decode to " +
-                   std::to_string(voxel_bytes) + " bytes, more than the " + std::to_string(kMaxDecodedBytes >> 30) +
-                   " GiB limit for compressed volumes");
+  check_decode_limit(path, h.info, voxel_bytes);
   if (format == Format::NiftiGz) check_gzip_nifti_length(path, voxel_bytes);
   std::vector<std::byte> voxels(static_cast<std::size_t>(voxel_bytes));
   try {

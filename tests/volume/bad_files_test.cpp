@@ -92,6 +92,10 @@ TEST(BadFile, TruncatedNrrdRawAndGzipAreRefused) {
   test::write_file(dir / "g.nrrd", test::concat(test::as_bytes(nrrd("int16", "5 4 3", "gzip") + "\n"),
                                                 Bytes(gz.begin(), gz.begin() + static_cast<std::ptrdiff_t>(gz.size() / 2))));
   EXPECT_ERROR(dir / "g.nrrd", "truncated");
+  // A stream cut after a few bytes of highly compressible data slips past NrrdIO.
+  const Bytes zeros = test::gzip(Bytes(120));
+  test::write_file(dir / "z.nrrd", test::concat(test::as_bytes(nrrd("int16", "5 4 3", "gzip") + "\n"), Bytes(zeros.begin(), zeros.begin() + 20)));
+  EXPECT_ERROR(dir / "z.nrrd", "truncated data: the gzip stream ends early");
 }
 
 TEST(BadFile, TruncatedMetaImageLocalAndDetachedAreRefused) {
