@@ -388,8 +388,6 @@ std::unique_ptr<VolumeSource> decode_into_memory(const fs::path& path, Format fo
 
 }  // namespace
 
-bool is_supported_file_extension(const fs::path& path) { return format_of(path).has_value(); }
-
 std::unique_ptr<VolumeSource> open_file_volume(const VolumeSpec& spec) {
   const fs::path& path = spec.path;
   const auto format = format_of(path);

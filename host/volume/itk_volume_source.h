@@ -8,9 +8,6 @@
 
 namespace bc {
 
-// True for the extensions open_file_volume understands.
-bool is_supported_file_extension(const std::filesystem::path& path);
-
 // Opens spec.path (spec.kind == File). Raw-encoded data is read from the file box by box;
 // compressed data is decoded once into memory, in the file's own type. Throws bc::Error naming
 // the file and the problem.

@@ -53,6 +53,8 @@ void ProceduralVolumeSource::read(const GridBox& box, std::span<std::byte> dst) 
   const std::size_t vs = voxel_size(info_.type);
   if (box.empty() || dst.size() != static_cast<std::size_t>(box.count()) * vs)
     throw Error("procedural volume " + name_ + ": read buffer does not match the box");
+  for (int a = 0; a < 3; ++a)
+    if (box.lo[a] < 0 || box.hi[a] > info_.dims[a]) throw Error("procedural volume " + name_ + ": read box outside the volume");
   // The x coordinates repeat for every row: compute them once per call.
   std::vector<double> xs(static_cast<std::size_t>(box.extent(0)));
   for (std::size_t i = 0; i < xs.size(); ++i) xs[i] = unit_coordinate(box.lo[0] + static_cast<std::int64_t>(i), info_.dims[0]);
