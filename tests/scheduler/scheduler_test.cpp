@@ -1,0 +1,237 @@
+// Unit tests of the Scheduler driven by hand: each pins one rule of SPEC §6-7 or one of the
+// beyond-paper policies.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "scheduler/scheduler.h"
+
+namespace bc::sched {
+namespace {
+
+using K = Decision::Kind;
+
+struct Driver {
+  Driver(GridShape g, Viewpoint v, const std::string& policy, SchedulerConfig base = {})
+      : dag(g, v), sched(dag, [&] {
+          base.policy = parse_policy(policy);
+          return base;
+        }()) {}
+  std::vector<Decision> on(double t, const Event& e) {
+    std::vector<Decision> out;
+    sched.handle(t, e, out);
+    return out;
+  }
+  std::vector<Decision> tick(double t) {
+    std::vector<Decision> out;
+    sched.tick(t, out);
+    return out;
+  }
+  // Carry out composite decisions at once, collecting what follows.
+  std::vector<Decision> complete(double t, std::vector<Decision> ds) {
+    std::vector<Decision> all;
+    for (std::size_t i = 0; i < ds.size(); ++i) {
+      all.push_back(ds[i]);
+      if (ds[i].kind == K::kComposite)
+        for (const Decision& d : on(t, Event::composited(ds[i].brick))) ds.push_back(d);
+    }
+    return all;
+  }
+  VisibilityDag dag;
+  Scheduler sched;
+};
+
+std::vector<BrickId> sent(const std::vector<Decision>& ds, CopyKind kind = CopyKind::kPrimary) {
+  std::vector<BrickId> out;
+  for (const Decision& d : ds)
+    if (d.kind == K::kSend && d.copy == kind) out.push_back(d.brick);
+  return out;
+}
+
+bool has(const std::vector<Decision>& ds, K kind, BrickId b) {
+  return std::any_of(ds.begin(), ds.end(), [&](const Decision& d) { return d.kind == kind && d.brick == b; });
+}
+
+const Viewpoint kCorner{false, {-1, -1, -1}, {0, 0, 1}};  // levels are i + j + k
+
+TEST(Scheduler, DynamicSendsOnlyBricksWithFlagZeroAndCompositesWhenCombinable) {
+  Driver d({{3, 1, 1}}, kCorner, "dynamic");
+  auto ds = d.on(0, Event::joined(0, 1));
+  d.on(0, Event::joined(1, 1));
+  EXPECT_EQ(sent(ds), std::vector<BrickId>{0});
+  ds = d.on(1, Event::result(0, 0));
+  EXPECT_TRUE(has(ds, K::kComposite, 0));
+  EXPECT_TRUE(sent(ds).empty()) << "brick 1 is still obscured until 0 is composited";
+  ds = d.on(1, Event::composited(0));
+  EXPECT_EQ(sent(ds), std::vector<BrickId>{1});
+}
+
+TEST(Scheduler, ResultOfAnObscuredBrickIsHeldUntilItsFrontNeighbourIsComposited) {
+  Driver d({{2, 1, 1}}, kCorner, "dynamic-eh");
+  d.on(0, Event::joined(0, 1));
+  const auto ds = d.on(0, Event::joined(1, 1));
+  EXPECT_EQ(sent(ds), std::vector<BrickId>{1}) << "EH: no count-0 brick left, so the count-1 brick goes";
+  auto r = d.on(1, Event::result(1, 1));
+  EXPECT_FALSE(has(r, K::kComposite, 1));
+  EXPECT_EQ(d.sched.state(1), BrickState::kHeld);
+  r = d.complete(2, d.on(2, Event::result(0, 0)));
+  EXPECT_TRUE(has(r, K::kComposite, 0));
+  EXPECT_TRUE(has(r, K::kComposite, 1));
+  EXPECT_TRUE(d.sched.done());
+}
+
+TEST(Scheduler, SequentialWaitsForTheWholeLowerLevelWhereDynamicDoesNot) {
+  // 3x3 from a corner (the paper's Fig. 3): once (0,0) and (1,0) are composited, (2,0) is
+  // combinable, but sequential must wait for (0,1) of level 1 as well.
+  for (const std::string policy : {"sequential", "dynamic"}) {
+    Driver d({{3, 3, 1}}, kCorner, policy);
+    d.on(0, Event::joined(0, 1));
+    d.complete(1, d.on(1, Event::result(0, 0)));  // sends 1 and 3 (level 1) to agents 0 and 1
+    d.on(1, Event::joined(1, 1));
+    d.on(1, Event::joined(2, 1));
+    auto ds = d.complete(2, d.on(2, Event::result(1, 0)));  // (1,0) done; (0,1) still out
+    const bool sent_2 = !sent(ds).empty() && std::find(sent(ds).begin(), sent(ds).end(), 2) != sent(ds).end();
+    EXPECT_EQ(sent_2, policy == "dynamic") << policy;
+  }
+}
+
+TEST(Scheduler, DynamicEhSendsCountOneBricksOnlyWhenNoCountZeroBrickIsLeft) {
+  // 3x3 from a corner: brick 0 has count 0; bricks 1, 2, 3, 6 have count 1; the rest 2.
+  Driver d({{3, 3, 1}}, kCorner, "dynamic-eh");
+  std::vector<BrickId> order;
+  for (AgentId a = 0; a < 6; ++a)
+    for (BrickId b : sent(d.on(0, Event::joined(a, 1)))) order.push_back(b);
+  ASSERT_EQ(order.size(), 5u);
+  EXPECT_EQ(order[0], 0);
+  std::vector<BrickId> rest(order.begin() + 1, order.end());
+  std::sort(rest.begin(), rest.end());
+  EXPECT_EQ(rest, (std::vector<BrickId>{1, 2, 3, 6}));
+}
+
+TEST(Scheduler, SpeculationNeverCommitsMoreTileBytesThanTheBudget) {
+  SchedulerConfig c;
+  c.tile_bytes.assign(16, 100);
+  c.held_budget_bytes = 250;  // two tiles
+  Driver d({{16, 1, 1}}, kCorner, "speculative", c);
+  std::vector<Decision> all;
+  for (AgentId a = 0; a < 8; ++a)
+    for (const auto& x : d.on(0, Event::joined(a, 1))) all.push_back(x);
+  EXPECT_EQ(sent(all).size(), 3u) << "brick 0, then two speculative ones within the budget";
+  for (BrickId b : sent(all))
+    if (b != 0) d.on(1, Event::result(b, std::find_if(all.begin(), all.end(), [&](auto& x) { return x.brick == b; })->agent));
+  EXPECT_EQ(d.sched.held_tiles(), 2);
+  EXPECT_LE(d.sched.held_bytes(), 250u);
+}
+
+TEST(Scheduler, SkippedBrickClearsItsBackNeighboursFlagsAtOnce) {
+  Driver d({{3, 1, 1}}, kCorner, "dynamic");
+  d.on(0, Event::skipped(0));
+  EXPECT_EQ(d.sched.flag(1), 0);
+  const auto ds = d.on(0, Event::joined(0, 1));
+  EXPECT_EQ(sent(ds), std::vector<BrickId>{1});
+}
+
+TEST(Scheduler, SkippingABrickInFlightCancelsItsCopy) {
+  Driver d({{2, 1, 1}}, kCorner, "dynamic");
+  d.on(0, Event::joined(0, 1));
+  const auto ds = d.on(1, Event::skipped(0));
+  EXPECT_TRUE(has(ds, K::kCancel, 0));
+  EXPECT_EQ(sent(ds), std::vector<BrickId>{1}) << "agent 0 is free again and brick 1 is combinable";
+}
+
+TEST(Scheduler, LostAgentsJobIsSentAgain) {
+  Driver d({{1, 1, 1}}, kCorner, "dynamic");
+  d.on(0, Event::joined(0, 1));
+  d.on(0, Event::joined(1, 1));
+  const auto ds = d.on(5, Event::lost(0));
+  ASSERT_EQ(ds.size(), 1u);
+  EXPECT_EQ(ds[0], (Decision{K::kSend, 0, 1, CopyKind::kPrimary}));
+  EXPECT_TRUE(d.on(6, Event::result(0, 0)).empty()) << "a late result from a lost agent is ignored";
+}
+
+TEST(Scheduler, FastestIdleAgentIsServedFirst) {
+  SchedulerConfig c;
+  c.min_send_interval_s = 1;  // holds the second brick back until all three agents are idle
+  Driver d({{2, 1, 1}}, Viewpoint{true, {0, 0, 0}, {0, 0, 1}}, "dynamic", c);
+  d.on(0, Event::joined(0, 4));
+  d.on(0, Event::joined(1, 4));
+  d.on(0, Event::joined(2, 1));
+  const auto ds = d.tick(1);
+  ASSERT_EQ(sent(ds).size(), 1u);
+  EXPECT_EQ(ds[0].agent, 2);
+}
+
+TEST(Scheduler, SubmissionRateLimitSpacesSends) {
+  SchedulerConfig c;
+  c.min_send_interval_s = 1;
+  Driver d({{4, 1, 1}}, Viewpoint{true, {0, 0, 0}, {0, 0, 1}}, "dynamic", c);  // no front neighbours on x
+  std::vector<Decision> all;
+  for (AgentId a = 0; a < 4; ++a)
+    for (const auto& x : d.on(0, Event::joined(a, 1))) all.push_back(x);
+  EXPECT_EQ(sent(all).size(), 1u);
+  ASSERT_TRUE(d.sched.next_wakeup().has_value());
+  EXPECT_DOUBLE_EQ(*d.sched.next_wakeup(), 1.0);
+  EXPECT_TRUE(sent(d.tick(0.5)).empty());
+  EXPECT_EQ(sent(d.tick(1.0)).size(), 1u);
+}
+
+TEST(Scheduler, CriticalPathPriorityPicksTheLongerChainFirst) {
+  // 4x2 from the corner (-1, -1): after brick 0, bricks 1 (x-chain of 3 behind it) and 4 (y
+  // row: 1 behind) are combinable; bottom levels differ, critical path sends 1 first.
+  Driver d({{4, 2, 1}}, kCorner, "critical-path");
+  d.on(0, Event::joined(0, 1));
+  const auto ds = d.complete(1, d.on(1, Event::result(0, 0)));
+  ASSERT_EQ(sent(ds).size(), 1u);
+  EXPECT_EQ(sent(ds)[0], 1);
+}
+
+TEST(Scheduler, SpeedAwareLeavesASlowAgentIdleWhenAFastOneFinishesSooner) {
+  Driver d({{2, 1, 1}}, Viewpoint{true, {0, 0, 0}, {0, 0, 1}}, "speed-aware");
+  d.on(0, Event::joined(0, 1));                   // fast: takes brick 0, free at t = 1
+  const auto ds = d.on(0, Event::joined(1, 10));  // slow: brick 1 would end at 10, on the fast one at 2
+  EXPECT_TRUE(sent(ds).empty());
+  const auto later = d.on(1, Event::result(0, 0));
+  EXPECT_TRUE(has(later, K::kSend, 1));
+  EXPECT_EQ(std::find_if(later.begin(), later.end(), [](auto& x) { return x.kind == K::kSend; })->agent, 0);
+}
+
+TEST(Scheduler, StragglerGetsOneBackupAndTheFirstResultCancelsTheOther) {
+  Driver d({{3, 1, 1}}, Viewpoint{true, {0, 0, 0}, {0, 0, 1}}, "backup");
+  d.on(0, Event::joined(0, 1));
+  d.on(0, Event::joined(1, 1));
+  d.on(0, Event::joined(2, 1));  // bricks 0, 1, 2 out
+  d.on(1, Event::result(0, 0));
+  d.on(1, Event::result(1, 1));  // median 1 s; brick 2 on agent 2 is late
+  EXPECT_TRUE(sent(d.tick(1.2), CopyKind::kBackup).empty());
+  const auto ds = d.tick(1.6);
+  ASSERT_EQ(sent(ds, CopyKind::kBackup), std::vector<BrickId>{2});
+  EXPECT_TRUE(sent(d.tick(10), CopyKind::kBackup).empty()) << "at most one backup per brick";
+  const AgentId backup_agent = std::find_if(ds.begin(), ds.end(), [](auto& x) { return x.kind == K::kSend; })->agent;
+  const auto r = d.on(2, Event::result(2, backup_agent));
+  EXPECT_TRUE(has(r, K::kCancel, 2));
+  EXPECT_TRUE(has(r, K::kComposite, 2));
+  EXPECT_EQ(d.sched.backup_count(), 1);
+}
+
+TEST(Scheduler, PausedAgentsJobGetsARescueCopyAtOnce) {
+  Driver d({{1, 1, 1}}, kCorner, "backup");
+  d.on(0, Event::joined(0, 1));
+  d.on(0, Event::joined(1, 1));
+  const auto ds = d.on(0.5, Event::paused(0));
+  EXPECT_EQ(sent(ds, CopyKind::kRescue), std::vector<BrickId>{0});
+  Driver plain({{1, 1, 1}}, kCorner, "dynamic");
+  plain.on(0, Event::joined(0, 1));
+  plain.on(0, Event::joined(1, 1));
+  EXPECT_TRUE(plain.on(0.5, Event::paused(0)).empty()) << "the paper's policies let the job wait";
+}
+
+TEST(Scheduler, PolicyNamesAndOptionsParse) {
+  for (const auto& name : policy_names()) EXPECT_EQ(parse_policy(name).name, name);
+  EXPECT_EQ(parse_policy("speculative:k=1").speculation_max_count, 1);
+  EXPECT_THROW(parse_policy("fastest"), std::invalid_argument);
+  EXPECT_THROW(parse_policy("speculative:k=9"), std::invalid_argument);
+  EXPECT_THROW(parse_policy("speculative:k=x"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace bc::sched
