@@ -1,1 +1,13 @@
-# The Vulkan context, the compositor and the brick renderer (agent/vulkan sources too).
+# The Vulkan back-end: context and RAII helpers, the compositor, and the brick renderer of
+# agent/vulkan (one library, since both sides share the context).
+add_library(brickcast_vulkan
+  vulkan_context.cpp
+  host_buffer.cpp
+  sampled_image_3d.cpp
+  command_runner.cpp
+  compute_program.cpp
+  vulkan_compositor.cpp
+  ${PROJECT_SOURCE_DIR}/agent/vulkan/vulkan_brick_renderer.cpp
+)
+target_include_directories(brickcast_vulkan PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(brickcast_vulkan PUBLIC brickcast_render Vulkan::Vulkan PRIVATE brickcast_shaders)

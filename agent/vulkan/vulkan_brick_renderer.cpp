@@ -1,0 +1,304 @@
+#include "agent/vulkan/vulkan_brick_renderer.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <optional>
+#include <vector>
+
+#include "host/error.h"
+#include "host/vulkan/command_runner.h"
+#include "host/vulkan/compute_program.h"
+#include "host/vulkan/host_buffer.h"
+#include "host/vulkan/sampled_image_3d.h"
+#include "host/vulkan/vulkan_context.h"
+#include "shaders/embedded_spirv.h"
+
+namespace bc {
+
+namespace {
+
+// The shader's bindings (render_brick.comp, set 0), in binding order.
+enum Binding : std::uint32_t { kFrame, kVoxels, kAlphaIn, kTileOut, kCounter, kTf, kFiltered, kBindingCount };
+constexpr std::array<vk::DescriptorType, kBindingCount> kBindingTypes = {
+    vk::DescriptorType::eUniformBuffer, vk::DescriptorType::eStorageBuffer, vk::DescriptorType::eStorageBuffer,
+    vk::DescriptorType::eStorageBuffer, vk::DescriptorType::eStorageBuffer, vk::DescriptorType::eStorageBuffer,
+    vk::DescriptorType::eCombinedImageSampler};
+
+// std140 block `Frame` of render_brick.comp.
+struct FrameUniforms {
+  double eye[4], forward[4], right[4], up[4], volume_origin[4], spacing[4];
+  double params[4];      // tan(fov_y / 2), camera height, dt, -
+  std::int32_t image[4];  // width, height, orthographic, tf point count
+  std::int32_t dims[4];
+  float shading[4];  // lo, hi, opacity exponent, 1 - tau
+};
+static_assert(sizeof(FrameUniforms) == 272);
+
+// Push-constant block `Job` of render_brick.comp.
+struct JobConstants {
+  std::int32_t rect[4];
+  std::int32_t cell_lo[4];  // w: bit a set when the brick is last on axis a
+  std::int32_t cell_hi[4];  // w: 1 when alpha_in is given
+  std::int32_t points_lo[4];
+  std::int32_t points_ext[4];
+};
+
+// Specialisation-constant values of render_brick.comp, in constant_id order.
+int shader_interpolation(Interpolation i) {
+  switch (i) {
+    case Interpolation::Trilinear: return 0;
+    case Interpolation::TrilinearHardware: return 1;
+    case Interpolation::Nearest: return 2;
+  }
+  return 0;
+}
+int shader_tile_format(TileFormat f) {
+  switch (f) {
+    case TileFormat::RGBA32F: return 0;
+    case TileFormat::RGBA16F: return 1;
+    case TileFormat::RGBA8: return 2;
+  }
+  return 0;
+}
+
+// The image format whose filtered value, scaled back, is the voxel value (trilinear-hw).
+// SNORM maps -32768 to -1 like -32767: the one value the fast option cannot tell apart.
+vk::Format filtered_format(VoxelType t) {
+  switch (t) {
+    case VoxelType::UInt8: return vk::Format::eR8Unorm;
+    case VoxelType::UInt16: return vk::Format::eR16Unorm;
+    case VoxelType::Int16: return vk::Format::eR16Snorm;
+    case VoxelType::Float32: break;
+  }
+  return vk::Format::eR32Sfloat;
+}
+
+void put3(double dst[4], const glm::dvec3& v) {
+  dst[0] = v.x, dst[1] = v.y, dst[2] = v.z, dst[3] = 0;
+}
+
+std::int32_t to_i32(std::int64_t v, const char* what) {
+  if (v < std::numeric_limits<std::int32_t>::min() || v > std::numeric_limits<std::int32_t>::max())
+    throw Error(std::string("vulkan renderer: ") + what + " does not fit the shader's 32-bit indices");
+  return static_cast<std::int32_t>(v);
+}
+
+constexpr auto kStorage = vk::BufferUsageFlagBits::eStorageBuffer;
+
+class VulkanBrickRenderer final : public BrickRenderer {
+ public:
+  VulkanBrickRenderer(std::shared_ptr<VulkanContext> context, VulkanBrickRendererOptions options)
+      : context_(std::move(context)),
+        options_(options),
+        commands_(*context_),
+        program_(*context_, shaders::render_brick(), kBindingTypes, sizeof(JobConstants)),
+        frame_buffer_(*context_, sizeof(FrameUniforms), vk::BufferUsageFlagBits::eUniformBuffer, HostBuffer::Use::Upload),
+        counter_(*context_, 2 * sizeof(std::uint32_t), kStorage, HostBuffer::Use::Readback) {
+    program_.bind_buffer(kFrame, frame_buffer_.buffer());
+    program_.bind_buffer(kCounter, counter_.buffer());
+    grow(voxels_, kVoxels, 256, HostBuffer::Use::Upload, vk::BufferUsageFlagBits::eTransferSrc);
+    grow(alpha_in_, kAlphaIn, 256, HostBuffer::Use::Upload);
+    grow(tile_, kTileOut, 256, HostBuffer::Use::Readback);
+    grow(tf_, kTf, 256, HostBuffer::Use::Upload);
+    // The sampler binding is part of the layout whatever the interpolation: give it a texel.
+    use_filtered_image(vk::Format::eR32Sfloat, {1, 1, 1});
+  }
+
+  std::string name() const override { return "vulkan"; }
+  std::string device() const override { return context_->device_name(); }
+
+  void begin_frame(const FrameSetup& f, const BrickGrid& grid) override {
+    FrameUniforms u{};
+    const Camera& cam = f.rays.camera();
+    const CameraFrame& cf = f.rays.frame();
+    put3(u.eye, cam.eye);
+    put3(u.forward, cf.forward);
+    put3(u.right, cf.right);
+    put3(u.up, cf.up);
+    put3(u.volume_origin, f.volume.origin);
+    put3(u.spacing, f.volume.spacing);
+    // The expression of RayGenerator's constructor, so the shader gets the same bits.
+    u.params[0] = std::tan(cam.fov_y * 0.5 * M_PI / 180.0);
+    u.params[1] = cam.height;
+    u.params[2] = f.dt;
+    u.image[0] = f.image.width;
+    u.image[1] = f.image.height;
+    u.image[2] = cam.projection == Camera::Projection::Orthographic ? 1 : 0;
+    const auto& points = f.transfer_function.points();
+    u.image[3] = static_cast<std::int32_t>(points.size());
+    for (int a = 0; a < 3; ++a) u.dims[a] = to_i32(f.volume.dims[a], "the volume's dims");
+    // The CPU caster's float conversions (cpu_brick_renderer.cpp).
+    u.shading[0] = float(f.window.lo);
+    u.shading[1] = float(f.window.hi);
+    u.shading[2] = float(f.opacity_exponent);
+    u.shading[3] = float(1 - f.render.tau);
+    std::memcpy(frame_buffer_.data(), &u, sizeof u);
+
+    // Transfer function as float pairs (s, -, -, -), (r, g, b, a): FloatTf of the CPU caster.
+    std::vector<float> tf(std::max<std::size_t>(1, points.size()) * 8, 0.0f);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const TfPoint& p = points[i];
+      const float v[8] = {float(p.s), 0, 0, 0, float(p.r), float(p.g), float(p.b), float(p.a)};
+      std::copy(v, v + 8, tf.begin() + std::ptrdiff_t(8 * i));
+    }
+    grow(tf_, kTf, tf.size() * sizeof(float), HostBuffer::Use::Upload);
+    std::memcpy(tf_->data(), tf.data(), tf.size() * sizeof(float));
+
+    const Interpolation interp = f.render.interpolation;
+    if (interp == Interpolation::TrilinearHardware && !context_->supports_linear_filter(filtered_format(f.volume.type)))
+      throw Error("Vulkan device '" + context_->device_name() + "' cannot filter " +
+                  vk::to_string(filtered_format(f.volume.type)) + " images: use interpolation \"trilinear\"");
+    const std::vector<std::int32_t> constants = {static_cast<std::int32_t>(f.volume.type), shader_interpolation(interp),
+                                                 f.render.tau < 1 ? 1 : 0, shader_tile_format(f.render.tile_format),
+                                                 options_.balance_workgroups ? 1 : 0};
+    pipeline_ = &program_.pipeline(constants);
+    frame_.emplace(f);
+    grid_.emplace(grid);
+  }
+
+  BrickResult render(const BrickData& brick, const BrickJob& job) override {
+    if (!frame_) throw Error("VulkanBrickRenderer: render() before begin_frame()");
+    const FrameSetup& f = *frame_;
+    if (brick.type != f.volume.type) throw Error("VulkanBrickRenderer: brick voxel type differs from the volume's");
+    const TileRect& rect = job.rect;
+    const TileFormat format = f.render.tile_format;
+    const std::size_t pixels = static_cast<std::size_t>(rect.pixel_count());
+    if (rect.empty()) return BrickResult{Tile::encode(rect, format, {}), 0};
+    if (!job.alpha_in.empty() && job.alpha_in.size() != pixels)
+      throw Error("VulkanBrickRenderer: alpha_in does not match the tile rectangle");
+
+    const bool hardware = f.render.interpolation == Interpolation::TrilinearHardware;
+    upload_voxels(brick, hardware);
+    if (!job.alpha_in.empty()) {
+      grow(alpha_in_, kAlphaIn, pixels * sizeof(float), HostBuffer::Use::Upload);
+      std::memcpy(alpha_in_->data(), job.alpha_in.data(), pixels * sizeof(float));
+    }
+    const std::size_t tile_bytes = pixels * bytes_per_pixel(format);
+    grow(tile_, kTileOut, tile_bytes, HostBuffer::Use::Readback);
+    std::memset(counter_.data(), 0, 2 * sizeof(std::uint32_t));
+
+    const GridBox cells = grid_->cells(job.brick);
+    JobConstants jc{};
+    jc.rect[0] = rect.x, jc.rect[1] = rect.y, jc.rect[2] = rect.width, jc.rect[3] = rect.height;
+    for (int a = 0; a < 3; ++a) {
+      jc.cell_lo[a] = to_i32(cells.lo[a], "a brick's cells");
+      jc.cell_hi[a] = to_i32(cells.hi[a], "a brick's cells");
+      jc.points_lo[a] = to_i32(brick.points.lo[a], "a brick's points");
+      jc.points_ext[a] = to_i32(brick.points.extent(a), "a brick's points");
+      if (grid_->is_last(job.brick, a)) jc.cell_lo[3] |= 1 << a;
+    }
+    jc.cell_hi[3] = job.alpha_in.empty() ? 0 : 1;
+    if (hardware)  // texture coordinates are normalised by the image's extent, which may be larger
+      for (int a = 0; a < 3; ++a) jc.points_ext[a] = static_cast<std::int32_t>(filtered_->extent()[a]);
+
+    const std::int64_t blocks = std::int64_t((rect.width + 7) / 8) * ((rect.height + 7) / 8);
+    commands_.run([&](const vk::raii::CommandBuffer& cmd) {
+      if (hardware) record_image_upload(cmd, brick);
+      cmd.bindPipeline(vk::PipelineBindPoint::eCompute, **pipeline_);
+      cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *program_.layout(), 0, program_.descriptor_set(), nullptr);
+      cmd.pushConstants<JobConstants>(*program_.layout(), vk::ShaderStageFlagBits::eCompute, 0, jc);
+      cmd.dispatch(static_cast<std::uint32_t>(blocks), 1, 1);
+      const vk::MemoryBarrier to_host(vk::AccessFlagBits::eShaderWrite, vk::AccessFlagBits::eHostRead);
+      cmd.pipelineBarrier(vk::PipelineStageFlagBits::eComputeShader, vk::PipelineStageFlagBits::eHost, {}, to_host,
+                          nullptr, nullptr);
+    });
+
+    BrickResult result;
+    result.tile.rect = rect;
+    result.tile.format = format;
+    result.tile.pixels.assign(tile_->data(), tile_->data() + tile_bytes);
+    std::uint32_t count[2];
+    std::memcpy(count, counter_.data(), sizeof count);
+    result.samples = std::uint64_t(count[0]) | (std::uint64_t(count[1]) << 32);
+    return result;
+  }
+
+ private:
+  // Replaces `buffer` by a larger one (and rebinds it) when it holds fewer than `bytes`.
+  void grow(std::optional<HostBuffer>& buffer, Binding binding, std::size_t bytes, HostBuffer::Use use,
+            vk::BufferUsageFlags extra_usage = {}) {
+    if (buffer && buffer->size() >= bytes) return;
+    const vk::DeviceSize size = std::max<vk::DeviceSize>(bytes, buffer ? buffer->size() * 2 : 256);
+    buffer.reset();
+    buffer.emplace(*context_, size, kStorage | extra_usage, use);
+    program_.bind_buffer(binding, buffer->buffer());
+  }
+
+  // Copies the brick's voxels, in their own type, into the voxel buffer (4-byte words in the
+  // shader). For trilinear-hw on float32, +-Inf become hi / lo first (SPEC §1): the hardware
+  // filter cannot replace them per corner.
+  void upload_voxels(const BrickData& brick, bool hardware) {
+    const std::size_t bytes = brick.voxels.size();
+    grow(voxels_, kVoxels, (bytes + 3) / 4 * 4, HostBuffer::Use::Upload, vk::BufferUsageFlagBits::eTransferSrc);
+    std::memcpy(voxels_->data(), brick.voxels.data(), bytes);
+    if (hardware && brick.type == VoxelType::Float32) {
+      const float lo = float(frame_->window.lo), hi = float(frame_->window.hi);
+      for (std::size_t i = 0; i < bytes; i += 4) {
+        float v;
+        std::memcpy(&v, voxels_->data() + i, 4);
+        if (std::isinf(v)) v = v > 0 ? hi : lo;
+        std::memcpy(voxels_->data() + i, &v, 4);
+      }
+    }
+    if (hardware) {
+      const vk::Format format = filtered_format(brick.type);
+      std::array<std::uint32_t, 3> extent;
+      for (int a = 0; a < 3; ++a) extent[a] = static_cast<std::uint32_t>(brick.points.extent(a));
+      // Grow only, so bricks of a smaller last layer reuse the image.
+      if (filtered_->format() != format || filtered_->extent()[0] < extent[0] || filtered_->extent()[1] < extent[1] ||
+          filtered_->extent()[2] < extent[2]) {
+        if (filtered_->format() == format)
+          for (int a = 0; a < 3; ++a) extent[a] = std::max(extent[a], filtered_->extent()[a]);
+        use_filtered_image(format, extent);
+      }
+    }
+  }
+
+  void record_image_upload(const vk::raii::CommandBuffer& cmd, const BrickData& brick) {
+    filtered_->transition(cmd, vk::ImageLayout::eTransferDstOptimal, vk::PipelineStageFlagBits::eTransfer,
+                          vk::AccessFlagBits::eTransferWrite);
+    const vk::BufferImageCopy region(
+        0, static_cast<std::uint32_t>(brick.points.extent(0)), static_cast<std::uint32_t>(brick.points.extent(1)),
+        vk::ImageSubresourceLayers(vk::ImageAspectFlagBits::eColor, 0, 0, 1), vk::Offset3D(0, 0, 0),
+        vk::Extent3D(static_cast<std::uint32_t>(brick.points.extent(0)), static_cast<std::uint32_t>(brick.points.extent(1)),
+                     static_cast<std::uint32_t>(brick.points.extent(2))));
+    cmd.copyBufferToImage(voxels_->buffer(), filtered_->image(), vk::ImageLayout::eTransferDstOptimal, region);
+    filtered_->transition(cmd, vk::ImageLayout::eShaderReadOnlyOptimal, vk::PipelineStageFlagBits::eComputeShader,
+                          vk::AccessFlagBits::eShaderRead);
+  }
+
+  void use_filtered_image(vk::Format format, std::array<std::uint32_t, 3> extent) {
+    filtered_.reset();
+    filtered_.emplace(*context_, format, extent);
+    commands_.run([&](const vk::raii::CommandBuffer& cmd) {
+      filtered_->transition(cmd, vk::ImageLayout::eShaderReadOnlyOptimal, vk::PipelineStageFlagBits::eComputeShader,
+                            vk::AccessFlagBits::eShaderRead);
+    });
+    program_.bind_image(kFiltered, filtered_->view(), filtered_->sampler());
+  }
+
+  std::shared_ptr<VulkanContext> context_;  // first: outlives every object below
+  VulkanBrickRendererOptions options_;
+  CommandRunner commands_;
+  ComputeProgram program_;
+  HostBuffer frame_buffer_;
+  HostBuffer counter_;
+  std::optional<HostBuffer> voxels_, alpha_in_, tile_, tf_;
+  std::optional<SampledImage3D> filtered_;
+  const vk::raii::Pipeline* pipeline_ = nullptr;
+  std::optional<FrameSetup> frame_;
+  std::optional<BrickGrid> grid_;
+};
+
+}  // namespace
+
+std::unique_ptr<BrickRenderer> make_vulkan_brick_renderer(std::shared_ptr<VulkanContext> context,
+                                                          VulkanBrickRendererOptions options) {
+  if (!context) throw Error("make_vulkan_brick_renderer: no Vulkan context");
+  return std::make_unique<VulkanBrickRenderer>(std::move(context), options);
+}
+
+}  // namespace bc

@@ -1,0 +1,74 @@
+#include "host/vulkan/compute_program.h"
+
+#include "host/vulkan/vulkan_context.h"
+
+namespace bc {
+
+namespace {
+
+vk::raii::DescriptorSetLayout make_set_layout(const vk::raii::Device& device, std::span<const vk::DescriptorType> types) {
+  std::vector<vk::DescriptorSetLayoutBinding> bindings;
+  for (std::uint32_t i = 0; i < types.size(); ++i)
+    bindings.emplace_back(i, types[i], 1, vk::ShaderStageFlagBits::eCompute);
+  return vk::raii::DescriptorSetLayout(device, vk::DescriptorSetLayoutCreateInfo({}, bindings));
+}
+
+vk::raii::PipelineLayout make_layout(const vk::raii::Device& device, const vk::raii::DescriptorSetLayout& set,
+                                     std::uint32_t push_bytes) {
+  const vk::DescriptorSetLayout sets[] = {*set};
+  const vk::PushConstantRange push(vk::ShaderStageFlagBits::eCompute, 0, push_bytes);
+  vk::PipelineLayoutCreateInfo info({}, sets);
+  if (push_bytes) info.setPushConstantRanges(push);
+  return vk::raii::PipelineLayout(device, info);
+}
+
+vk::raii::DescriptorPool make_pool(const vk::raii::Device& device, std::span<const vk::DescriptorType> types) {
+  std::vector<vk::DescriptorPoolSize> sizes;
+  for (const auto t : types) sizes.emplace_back(t, 1);
+  return vk::raii::DescriptorPool(
+      device, vk::DescriptorPoolCreateInfo(vk::DescriptorPoolCreateFlagBits::eFreeDescriptorSet, 1, sizes));
+}
+
+vk::raii::DescriptorSet make_set(const vk::raii::Device& device, const vk::raii::DescriptorPool& pool,
+                                 const vk::raii::DescriptorSetLayout& layout) {
+  const vk::DescriptorSetLayout layouts[] = {*layout};
+  vk::raii::DescriptorSets sets(device, vk::DescriptorSetAllocateInfo(*pool, layouts));
+  return std::move(sets.front());
+}
+
+}  // namespace
+
+ComputeProgram::ComputeProgram(const VulkanContext& context, std::span<const std::uint32_t> spirv,
+                               std::span<const vk::DescriptorType> bindings, std::uint32_t push_constant_bytes)
+    : context_(context),
+      types_(bindings.begin(), bindings.end()),
+      module_(context.device(), vk::ShaderModuleCreateInfo({}, spirv.size_bytes(), spirv.data())),
+      set_layout_(make_set_layout(context.device(), bindings)),
+      layout_(make_layout(context.device(), set_layout_, push_constant_bytes)),
+      pool_(make_pool(context.device(), bindings)),
+      set_(make_set(context.device(), pool_, set_layout_)) {}
+
+const vk::raii::Pipeline& ComputeProgram::pipeline(const std::vector<std::int32_t>& constants) {
+  if (const auto it = pipelines_.find(constants); it != pipelines_.end()) return it->second;
+  std::vector<vk::SpecializationMapEntry> entries;
+  for (std::uint32_t i = 0; i < constants.size(); ++i)
+    entries.emplace_back(i, static_cast<std::uint32_t>(i * sizeof(std::int32_t)), sizeof(std::int32_t));
+  const vk::SpecializationInfo spec(entries, vk::ArrayProxyNoTemporaries<const std::int32_t>(constants));
+  const vk::PipelineShaderStageCreateInfo stage({}, vk::ShaderStageFlagBits::eCompute, *module_, "main", &spec);
+  vk::raii::Pipeline p(context_.device(), nullptr, vk::ComputePipelineCreateInfo({}, stage, *layout_));
+  return pipelines_.emplace(constants, std::move(p)).first->second;
+}
+
+void ComputeProgram::bind_buffer(std::uint32_t binding, vk::Buffer buffer) {
+  const vk::DescriptorBufferInfo info(buffer, 0, VK_WHOLE_SIZE);
+  const vk::WriteDescriptorSet write(*set_, binding, 0, types_.at(binding), nullptr, info);
+  context_.device().updateDescriptorSets(write, nullptr);
+}
+
+void ComputeProgram::bind_image(std::uint32_t binding, vk::ImageView view, vk::Sampler sampler) {
+  const vk::DescriptorImageInfo info(sampler, view, vk::ImageLayout::eShaderReadOnlyOptimal);
+  const vk::WriteDescriptorSet write(*set_, binding, 0, types_.at(binding), info);
+  context_.device().updateDescriptorSets(write, nullptr);
+}
+
+}  // namespace bc

@@ -1,0 +1,246 @@
+#version 460
+// One dispatch renders one brick's tile (SPEC §4–5): a port of agent/cpu/cpu_brick_renderer.cpp
+// that takes exactly its samples. Per pixel: the ray of RayGenerator::ray in double, the exact
+// run [first, last] of samples the brick owns (grid_ray.h, in double), then float marching
+// between them, front to back, from the alpha accumulated in front of the brick.
+#extension GL_GOOGLE_include_directive : require
+#include "sampling.glsl"
+#include "tile_encoding.glsl"
+
+layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
+
+// Specialisation constants, one pipeline per combination (cached by the host).
+layout(constant_id = 0) const int kVoxelType = 0;      // bc::VoxelType: 0 uint8, 1 uint16, 2 int16, 3 float32
+layout(constant_id = 1) const int kInterpolation = 0;  // 0 trilinear, 1 trilinear-hw, 2 nearest
+layout(constant_id = 2) const bool kTerminate = false; // tau < 1 (SPEC §4)
+layout(constant_id = 3) const int kTileFormat = 0;     // kTileRGBA32F | kTileRGBA16F | kTileRGBA8
+layout(constant_id = 4) const bool kBalance = true;    // interleave workgroups (see main)
+
+const int kTrilinear = 0;
+const int kTrilinearHardware = 1;
+const int kNearest = 2;
+
+// Fixed for the frame (bc::FrameSetup); layout matches VulkanBrickRenderer's FrameUniforms.
+layout(std140, set = 0, binding = 0) uniform Frame {
+  dvec4 eye;
+  dvec4 forward;
+  dvec4 right;
+  dvec4 up;
+  dvec4 volume_origin;
+  dvec4 spacing;
+  dvec4 params;   // tan(fov_y / 2), camera height, dt, -
+  ivec4 image;    // width, height, orthographic (0 | 1), transfer-function point count
+  ivec4 dims;     // grid points per axis
+  vec4 shading;   // window lo, window hi, opacity exponent, 1 - tau
+} frame;
+
+// The brick's grid points in the volume's own type, packed little-endian into 32-bit words.
+layout(std430, set = 0, binding = 1) readonly buffer Voxels { uint voxel_words[]; };
+layout(std430, set = 0, binding = 2) readonly buffer AlphaIn { float alpha_in[]; };
+layout(std430, set = 0, binding = 3) writeonly buffer TileOut { uint tile_words[]; };
+layout(std430, set = 0, binding = 4) buffer Counter { uint sample_count[2]; };  // low, high word
+// Transfer-function points: tf[2i] = (s, -, -, -), tf[2i + 1] = (r, g, b, a), as floats.
+layout(std430, set = 0, binding = 5) readonly buffer Tf { vec4 tf[]; };
+// The same voxels as a UNORM / SNORM / SFLOAT image, for trilinear-hw only.
+layout(set = 0, binding = 6) uniform sampler3D filtered_voxels;
+
+layout(push_constant) uniform Job {
+  ivec4 rect;        // tile: x, y, width, height
+  ivec4 cell_lo;     // brick cells [lo, hi) per axis; w: bit a set when last on axis a
+  ivec4 cell_hi;     //                                 w: 1 when alpha_in is given
+  ivec4 points_lo;   // grid index of voxel 0
+  ivec4 points_ext;  // extent of the voxel box
+} job;
+
+shared uint group_samples;
+
+float voxel(int i) {
+  if (kVoxelType == 0) return float((voxel_words[i >> 2] >> ((i & 3) * 8)) & 0xffu);
+  if (kVoxelType == 1) return float((voxel_words[i >> 1] >> ((i & 1) * 16)) & 0xffffu);
+  if (kVoxelType == 2) return float(bitfieldExtract(int(voxel_words[i >> 1]), (i & 1) * 16, 16));
+  return uintBitsToFloat(voxel_words[i]);
+}
+
+int voxel_index(ivec3 n) {
+  const ivec3 l = n - job.points_lo.xyz;
+  return l.x + job.points_ext.x * (l.y + job.points_ext.y * l.z);
+}
+
+// TransferFunction::evaluate in float, as the CPU caster's FloatTf.
+vec4 transfer(float x) {
+  const int n = frame.image.w;
+  if (n == 0) return vec4(0.0);
+  if (x < tf[0].x) return tf[1];
+  int i = 0;
+  while (i + 1 < n && tf[2 * (i + 1)].x <= x) ++i;
+  if (i + 1 == n) return tf[2 * i + 1];
+  const float s0 = tf[2 * i].x, s1 = tf[2 * (i + 1)].x;
+  precise float w = (x - s0) / (s1 - s0);
+  const vec4 a = tf[2 * i + 1], b = tf[2 * i + 3];
+  precise vec4 v = a + w * (b - a);
+  return v;
+}
+
+// RayGenerator::ray then to_grid, in double with the host's operation order (SPEC §3).
+void grid_ray(ivec2 p, out dvec3 o, out dvec3 d) {
+  const double width = double(frame.image.x), height = double(frame.image.y);
+  precise double aspect = width / height;
+  precise double u = (2.0lf * (double(p.x) + 0.5lf) / width - 1.0lf) * aspect;
+  precise double v = 1.0lf - 2.0lf * (double(p.y) + 0.5lf) / height;
+  precise dvec3 origin, direction;
+  if (frame.image.z == 0) {
+    const double th = frame.params.x;
+    precise dvec3 q = frame.forward.xyz + (u * th) * frame.right.xyz + (v * th) * frame.up.xyz;
+    precise double len2 = q.x * q.x + q.y * q.y + q.z * q.z;  // glm::dot
+    precise double inv = 1.0lf / sqrt(len2);                  // glm::inversesqrt
+    origin = frame.eye.xyz;
+    direction = q * inv;
+  } else {
+    precise double h = frame.params.y * 0.5lf;
+    origin = frame.eye.xyz + (u * frame.right.xyz + v * frame.up.xyz) * h;
+    direction = frame.forward.xyz;
+  }
+  precise dvec3 go = (origin - frame.volume_origin.xyz) / frame.spacing.xyz;
+  precise dvec3 gd = direction / frame.spacing.xyz;
+  o = go;
+  d = gd;
+}
+
+bool owns_sample(dvec3 o, dvec3 d, double k, double dt, dvec3 lo, dvec3 hi, ivec3 closed) {
+  for (int a = 0; a < 3; ++a)
+    if (!bc_owns(bc_grid_position(o[a], d[a], k, dt), lo[a], hi[a], closed[a] != 0)) return false;
+  return true;
+}
+
+// Marches one pixel of the tile; returns the samples taken and writes its premultiplied rgba.
+uint march(ivec2 local, out vec4 rgba) {
+  rgba = vec4(0.0);
+  dvec3 o, d;
+  grid_ray(job.rect.xy + local, o, d);
+  const double dt = frame.params.z;
+  const dvec3 lo = dvec3(job.cell_lo.xyz), hi = dvec3(job.cell_hi.xyz);
+  const ivec3 closed = ivec3(job.cell_lo.w & 1, job.cell_lo.w & 2, job.cell_lo.w & 4);
+  double first, last;
+  bc_sample_range(o, d, lo, hi, dt, first, last);
+  while (first <= last && !owns_sample(o, d, first, dt, lo, hi, closed)) first += 1.0lf;
+  while (last >= first && !owns_sample(o, d, last, dt, lo, hi, closed)) last -= 1.0lf;
+  if (last < first) return 0u;
+
+  const float lo_f = frame.shading.x, hi_f = frame.shading.y;
+  const float exponent = frame.shading.z, one_minus_tau = frame.shading.w;
+  const int pix = local.y * job.rect.z + local.x;
+  const float T_in = job.cell_hi.w != 0 ? 1.0 - alpha_in[pix] : 1.0;
+  const ivec3 cell_lo = job.cell_lo.xyz, cell_hi = job.cell_hi.xyz - 1;
+  const int nx = job.points_ext.x, nxy = job.points_ext.x * job.points_ext.y;
+  vec3 g0, delta;
+  for (int a = 0; a < 3; ++a) {
+    g0[a] = float(bc_grid_position(o[a], d[a], first, dt));
+    precise double s = dt * d[a];
+    delta[a] = float(s);
+  }
+  const int count = int(last - first) + 1;
+  vec3 C = vec3(0.0);
+  float A = 0.0;
+  uint samples = 0u;
+  for (int j = 0; j < count; ++j) {
+    ++samples;
+    float value;
+    if (kInterpolation == kNearest) {
+      ivec3 n;
+      for (int a = 0; a < 3; ++a) {
+        precise double g = bc_grid_position(o[a], d[a], first + double(j), dt) + 0.5lf;
+        n[a] = clamp(int(floor(g)), 0, frame.dims[a] - 1);
+      }
+      value = voxel(voxel_index(n));
+      if (kVoxelType == 3) value = bc_replace_infinity(value, lo_f, hi_f);
+    } else {
+      precise vec3 g = g0 + float(j) * delta;
+      if (kInterpolation == kTrilinearHardware) {
+        // Clamped to the brick as the exact path clamps its cell; texel centres sit half a
+        // texel in, and points_ext is the (possibly larger) image's extent here.
+        const vec3 gc = clamp(g, vec3(job.cell_lo.xyz), vec3(job.cell_hi.xyz));
+        const vec3 tc = (gc - vec3(job.points_lo.xyz) + 0.5) / vec3(job.points_ext.xyz);
+        const float f = textureLod(filtered_voxels, tc, 0.0).r;
+        value = kVoxelType == 0 ? f * 255.0 : kVoxelType == 1 ? f * 65535.0 : kVoxelType == 2 ? f * 32767.0 : f;
+      } else {
+        // The cell is clamped to the brick: float rounding may put g a hair outside it.
+        const ivec3 c = clamp(ivec3(floor(g)), cell_lo, cell_hi);
+        precise vec3 w = g - vec3(c);
+        const int p = voxel_index(c);
+        float v[8] = float[8](voxel(p), voxel(p + 1), voxel(p + nx), voxel(p + nx + 1), voxel(p + nxy),
+                              voxel(p + nxy + 1), voxel(p + nxy + nx), voxel(p + nxy + nx + 1));
+        if (kVoxelType == 3) {
+          bool nan = false;
+          for (int q = 0; q < 8; ++q) {
+            nan = nan || isnan(v[q]);
+            v[q] = bc_replace_infinity(v[q], lo_f, hi_f);
+          }
+          if (nan) continue;  // SPEC §1: a NaN corner makes the sample transparent
+        }
+        precise float x00 = v[0] + w.x * (v[1] - v[0]), x10 = v[2] + w.x * (v[3] - v[2]);
+        precise float x01 = v[4] + w.x * (v[5] - v[4]), x11 = v[6] + w.x * (v[7] - v[6]);
+        precise float y0 = x00 + w.y * (x10 - x00), y1 = x01 + w.y * (x11 - x01);
+        precise float z = y0 + w.z * (y1 - y0);
+        value = z;
+      }
+    }
+    if (kVoxelType == 3 && isnan(value)) continue;
+    const float s = bc_normalise(value, lo_f, hi_f);
+    const vec4 tfv = transfer(s);
+    const float alpha = bc_corrected_alpha(tfv.a, exponent);
+    precise float t = 1.0 - A;
+    precise float ta = t * alpha;
+    precise vec3 Cn = C + ta * tfv.rgb;
+    precise float An = A + ta;
+    C = Cn;
+    A = An;
+    // SPEC §4: terminate on the accumulated alpha, counting what lies in front.
+    if (kTerminate) {
+      precise float remaining = T_in * (1.0 - A);
+      if (remaining <= one_minus_tau) break;
+    }
+  }
+  rgba = vec4(C, A);
+  return samples;
+}
+
+void store(int pix, vec4 rgba) {
+  if (kTileFormat == kTileRGBA32F) {
+    for (int c = 0; c < 4; ++c) tile_words[4 * pix + c] = floatBitsToUint(rgba[c]);
+  } else if (kTileFormat == kTileRGBA16F) {
+    tile_words[2 * pix] = bc_float_to_half(rgba.r) | (bc_float_to_half(rgba.g) << 16);
+    tile_words[2 * pix + 1] = bc_float_to_half(rgba.b) | (bc_float_to_half(rgba.a) << 16);
+  } else {
+    tile_words[pix] = bc_float_to_unorm8(rgba.r) | (bc_float_to_unorm8(rgba.g) << 8) |
+                      (bc_float_to_unorm8(rgba.b) << 16) | (bc_float_to_unorm8(rgba.a) << 24);
+  }
+}
+
+void main() {
+  if (gl_LocalInvocationIndex == 0) group_samples = 0u;
+  barrier();
+  // Lavapipe hands each of its threads a contiguous range of the linear workgroup index; rays
+  // of one part of the tile often cost far more than another's, so give both halves of the
+  // index interleaved 8x8 blocks (even blocks to the first half, odd to the second).
+  const int n = int(gl_NumWorkGroups.x);
+  int block = int(gl_WorkGroupID.x);
+  if (kBalance) {
+    const int half_n = (n + 1) / 2;
+    block = block < half_n ? 2 * block : 2 * (block - half_n) + 1;
+  }
+  const int blocks_x = (job.rect.z + 7) / 8;
+  const ivec2 local = ivec2(block % blocks_x, block / blocks_x) * 8 + ivec2(gl_LocalInvocationID.xy);
+  uint samples = 0u;
+  if (local.x < job.rect.z && local.y < job.rect.w) {
+    vec4 rgba;
+    samples = march(local, rgba);
+    store(local.y * job.rect.z + local.x, rgba);
+  }
+  atomicAdd(group_samples, samples);
+  barrier();
+  if (gl_LocalInvocationIndex == 0) {
+    // A 64-bit total from two words: carry into the high word when the low one wraps.
+    const uint old = atomicAdd(sample_count[0], group_samples);
+    if (old + group_samples < old) atomicAdd(sample_count[1], 1u);
+  }
+}

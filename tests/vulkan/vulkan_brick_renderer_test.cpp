@@ -1,0 +1,263 @@
+// The Vulkan caster takes exactly the CPU caster's samples (SPEC §4): per brick, the same
+// sample count and tiles equal to 1e-4 per channel, over every voxel type, both projections,
+// an eye inside the volume, early termination from alpha_in, every tile format and bricks
+// that do not divide the dims.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "agent/cpu/cpu_brick_renderer.h"
+#include "agent/vulkan/vulkan_brick_renderer.h"
+#include "host/composite/cpu_compositor.h"
+#include "host/error.h"
+#include "host/frame/local_frame.h"
+#include "host/render/tile_footprint.h"
+#include "host/vulkan/vulkan_compositor.h"
+#include "tests/vulkan/vulkan_test_device.h"
+#include "tests/vulkan/vulkan_test_scenes.h"
+
+namespace bc {
+namespace {
+
+struct Comparison {
+  double max_difference = 0;  // decoded tile channels, CPU vs Vulkan
+  std::uint64_t cpu_samples = 0, vulkan_samples = 0;
+  std::int64_t bricks = 0;
+  std::int64_t brick_sample_mismatches = 0;  // bricks whose sample counts differ
+  std::int64_t encoding_mismatches = 0;      // quantised tiles != Tile::encode of Vulkan's rgba32f tile
+};
+
+// Renders every brick with both casters, in obstacle-flag order, each from the alpha the CPU
+// compositor accumulated in front of it (as the frame loop does when tau < 1).
+Comparison compare_bricks(const Scene& scene, const VolumeSource& volume,
+                          VulkanBrickRendererOptions options = {}) {
+  const FrameSetup frame(scene, volume.info(), volume.default_window());
+  const BrickGrid grid(frame.volume.dims, frame.render.brick_size);
+  CpuBrickRenderer cpu(2);
+  const auto vulkan = make_vulkan_brick_renderer(test::vulkan_context(), options);
+  cpu.begin_frame(frame, grid);
+  vulkan->begin_frame(frame, grid);
+  // For quantised formats: the same frame in rgba32f, to check the shader's encoding exactly.
+  Scene scene32 = scene;
+  scene32.render.tile_format = TileFormat::RGBA32F;
+  const FrameSetup frame32(scene32, volume.info(), volume.default_window());
+  const auto vulkan32 = make_vulkan_brick_renderer(test::vulkan_context(), options);
+  vulkan32->begin_frame(frame32, grid);
+  const bool quantised = scene.render.tile_format != TileFormat::RGBA32F;
+
+  CpuCompositor compositor;
+  compositor.begin(frame.image.width, frame.image.height);
+  Comparison out;
+  std::vector<float> alpha;
+  for (const sched::BrickId id : visibility_dag(frame, grid).topological_order()) {
+    const Index3 brick = grid.index(id);
+    BrickJob job{brick, tile_footprint(frame, grid, brick), {}};
+    if (job.rect.empty()) continue;
+    if (frame.render.tau < 1) {
+      alpha.assign(std::size_t(job.rect.pixel_count()), 0.0f);
+      compositor.read_alpha(job.rect, alpha);
+      job.alpha_in = alpha;
+    }
+    const BrickData data = load_brick(volume, grid, brick);
+    const BrickResult a = cpu.render(data, job);
+    const BrickResult b = vulkan->render(data, job);
+    EXPECT_EQ(b.tile.rect, job.rect);
+    EXPECT_EQ(b.tile.format, scene.render.tile_format);
+    EXPECT_EQ(b.tile.pixels.size(), a.tile.pixels.size());
+    ++out.bricks;
+    out.cpu_samples += a.samples;
+    out.vulkan_samples += b.samples;
+    if (a.samples != b.samples) ++out.brick_sample_mismatches;
+    for (std::int64_t i = 0; i < job.rect.pixel_count(); ++i) {
+      const auto p = a.tile.pixel(i), q = b.tile.pixel(i);
+      for (int c = 0; c < 4; ++c) out.max_difference = std::max(out.max_difference, double(std::abs(p[c] - q[c])));
+    }
+    if (quantised) {
+      const BrickResult f = vulkan32->render(data, job);
+      std::vector<float> rgba(std::size_t(job.rect.pixel_count()) * 4);
+      std::memcpy(rgba.data(), f.tile.pixels.data(), rgba.size() * sizeof(float));
+      if (Tile::encode(job.rect, scene.render.tile_format, rgba).pixels != b.tile.pixels) ++out.encoding_mismatches;
+    }
+    compositor.composite(a.tile);
+  }
+  return out;
+}
+
+// 1e-4, plus one quantisation step where CPU and GPU floats straddle a rounding boundary of a
+// quantised format (half: the spacing of values in [0.5, 1]).
+double tolerance(TileFormat f) {
+  switch (f) {
+    case TileFormat::RGBA32F: return 1e-4;
+    case TileFormat::RGBA16F: return 1e-4 + 1.0 / 2048;
+    case TileFormat::RGBA8: return 1e-4 + 1.0 / 255;
+  }
+  return 1e-4;
+}
+
+void expect_same_as_cpu(const Scene& scene, const VolumeSource& volume) {
+  const Comparison c = compare_bricks(scene, volume);
+  EXPECT_GT(c.bricks, 1);
+  EXPECT_GT(c.cpu_samples, 0u);
+  EXPECT_EQ(c.vulkan_samples, c.cpu_samples);
+  EXPECT_EQ(c.brick_sample_mismatches, 0);
+  EXPECT_EQ(c.encoding_mismatches, 0);
+  EXPECT_LE(c.max_difference, tolerance(scene.render.tile_format));
+}
+
+class RenderEveryVoxelType : public ::testing::TestWithParam<VoxelType> {};
+
+TEST_P(RenderEveryVoxelType, PerspectiveOnDimsBricksDoNotDivide) {
+  const auto volume = test::field_volume({29, 23, 19}, GetParam());
+  expect_same_as_cpu(test::perspective_scene(volume->info(), {-25, -40, 45}, 8), *volume);
+}
+
+TEST_P(RenderEveryVoxelType, OrthographicWithAnisotropicSpacing) {
+  const auto volume = test::field_volume({23, 29, 17}, GetParam(), {0.7, 1.1, 1.9}, {-5, 3, 1});
+  expect_same_as_cpu(test::orthographic_scene(volume->info(), {0.6, -0.5, -0.62}, 45, 7), *volume);
+}
+
+TEST_P(RenderEveryVoxelType, NearestInterpolation) {
+  const auto volume = test::field_volume({21, 19, 17}, GetParam());
+  Scene scene = test::perspective_scene(volume->info(), {30, -20, 25}, 8);
+  scene.render.interpolation = Interpolation::Nearest;
+  expect_same_as_cpu(scene, *volume);
+}
+
+INSTANTIATE_TEST_SUITE_P(Types, RenderEveryVoxelType,
+                         ::testing::Values(VoxelType::UInt8, VoxelType::UInt16, VoxelType::Int16, VoxelType::Float32),
+                         [](const auto& info) { return std::string(to_string(info.param)); });
+
+TEST(VulkanBrickRenderer, EyeInsideTheVolume) {
+  const auto volume = test::field_volume({29, 31, 23}, VoxelType::UInt16);
+  Scene scene = test::perspective_scene(volume->info(), {10.3, 14.7, 9.1}, 8);
+  scene.camera.target = {25, 25, 18};
+  scene.camera.fov_y = 100;
+  expect_same_as_cpu(scene, *volume);
+}
+
+TEST(VulkanBrickRenderer, EyeExactlyOnABrickCorner) {
+  const auto volume = test::field_volume({25, 25, 25}, VoxelType::UInt8);
+  Scene scene = test::perspective_scene(volume->info(), {8, 16, 8}, 8);
+  scene.camera.target = {22, 20, 2};
+  scene.camera.fov_y = 120;
+  expect_same_as_cpu(scene, *volume);
+}
+
+TEST(VulkanBrickRenderer, OrthographicDownAnAxisWithRaysOnBrickFaces) {
+  // 25^3 points, height 24 over 24 rows: pixel centres on integer grid lines, i.e. on brick faces.
+  const auto volume = test::field_volume({25, 25, 25}, VoxelType::UInt8);
+  for (const glm::dvec3 dir : {glm::dvec3(0, 0, 1), glm::dvec3(-1, 0, 0)}) {
+    Scene scene = test::orthographic_scene(volume->info(), dir, 24, 8);
+    scene.camera.eye = scene.camera.target - dir * 20.0;
+    scene.image.width = scene.image.height = 24;
+    scene.render.step = 1;
+    expect_same_as_cpu(scene, *volume);
+  }
+}
+
+TEST(VulkanBrickRenderer, EarlyTerminationFromAccumulatedAlpha) {
+  const auto volume = test::field_volume({27, 25, 21}, VoxelType::UInt8);
+  Scene scene = test::perspective_scene(volume->info(), {-30, 35, 40}, 8);
+  scene.render.tau = 0.8;
+  expect_same_as_cpu(scene, *volume);
+}
+
+TEST(VulkanBrickRenderer, FloatNanAndInfinityVoxels) {
+  const auto volume = test::field_volume({23, 21, 19}, VoxelType::Float32, {1, 1, 1}, {0, 0, 0}, true);
+  expect_same_as_cpu(test::perspective_scene(volume->info(), {-20, 30, 35}, 8), *volume);
+  Scene nearest = test::perspective_scene(volume->info(), {-20, 30, 35}, 8);
+  nearest.render.interpolation = Interpolation::Nearest;
+  expect_same_as_cpu(nearest, *volume);
+}
+
+TEST(VulkanBrickRenderer, GeneralOpacityCorrection) {
+  // step 0.7 voxels: alpha = 1 - (1 - a)^0.7 through the shader's log1p / expm1.
+  const auto volume = test::field_volume({25, 23, 21}, VoxelType::Int16);
+  Scene scene = test::perspective_scene(volume->info(), {35, 30, -25}, 8);
+  scene.render.step = 0.7;
+  scene.render.reference_distance = 1.3;
+  expect_same_as_cpu(scene, *volume);
+}
+
+class RenderEveryTileFormat : public ::testing::TestWithParam<TileFormat> {};
+
+TEST_P(RenderEveryTileFormat, EncodedAsTileEncodes) {
+  const auto volume = test::field_volume({25, 23, 21}, VoxelType::UInt8);
+  Scene scene = test::perspective_scene(volume->info(), {-25, -30, 30}, 8);
+  scene.render.tile_format = GetParam();
+  scene.render.tau = 0.95;
+  expect_same_as_cpu(scene, *volume);
+}
+
+INSTANTIATE_TEST_SUITE_P(Formats, RenderEveryTileFormat,
+                         ::testing::Values(TileFormat::RGBA32F, TileFormat::RGBA16F, TileFormat::RGBA8),
+                         [](const auto& info) { return std::string(to_string(info.param)); });
+
+TEST(VulkanBrickRenderer, HardwareTrilinearTakesTheSameSamplesApproximately) {
+  // The hardware filter's weights may be coarse (8 bits for UNORM8 on lavapipe): the same
+  // samples, close values. A continuous transfer function, so a small value error stays small.
+  for (const VoxelType type : {VoxelType::UInt8, VoxelType::UInt16, VoxelType::Int16, VoxelType::Float32}) {
+    const auto volume = test::field_volume({25, 23, 21}, type);
+    Scene scene = test::perspective_scene(volume->info(), {-25, -30, 30}, 8);
+    scene.transfer_function = TransferFunction({{0.0, 0.0, 0.0, 0.0, 0.0},
+                                                {0.4, 1.0, 0.5, 0.2, 0.1},
+                                                {1.0, 0.2, 0.8, 1.0, 0.5}});
+    scene.render.interpolation = Interpolation::TrilinearHardware;
+    const Comparison c = compare_bricks(scene, *volume);
+    EXPECT_EQ(c.vulkan_samples, c.cpu_samples) << to_string(type);
+    EXPECT_LE(c.max_difference, 0.02) << to_string(type);
+  }
+}
+
+TEST(VulkanBrickRenderer, WorkgroupBalancingCoversEveryPixelOnce) {
+  // Interleaving workgroups only reorders them: the tiles equal the unbalanced dispatch's.
+  const auto volume = test::field_volume({29, 23, 19}, VoxelType::UInt8);
+  const Scene scene = test::perspective_scene(volume->info(), {-25, -40, 45}, 16);
+  const FrameSetup frame(scene, volume->info(), volume->default_window());
+  const BrickGrid grid(frame.volume.dims, frame.render.brick_size);
+  const auto balanced = make_vulkan_brick_renderer(test::vulkan_context(), {.balance_workgroups = true});
+  const auto plain = make_vulkan_brick_renderer(test::vulkan_context(), {.balance_workgroups = false});
+  balanced->begin_frame(frame, grid);
+  plain->begin_frame(frame, grid);
+  std::uint64_t samples = 0;
+  for (std::int64_t id = 0; id < grid.brick_count(); ++id) {
+    const Index3 brick = grid.index(id);
+    const BrickJob job{brick, tile_footprint(frame, grid, brick), {}};
+    const BrickData data = load_brick(*volume, grid, brick);
+    const BrickResult a = balanced->render(data, job), b = plain->render(data, job);
+    EXPECT_EQ(a.tile.pixels, b.tile.pixels) << "brick " << id;
+    EXPECT_EQ(a.samples, b.samples) << "brick " << id;
+    samples += a.samples;
+  }
+  EXPECT_GT(samples, 0u);
+}
+
+TEST(VulkanBrickRenderer, WholeFrameWithVulkanCompositorEqualsCpu) {
+  const auto volume = test::field_volume({29, 23, 19}, VoxelType::UInt16);
+  Scene scene = test::perspective_scene(volume->info(), {-25, -40, 45}, 8);
+  scene.render.tau = 0.9;
+  const FrameSetup frame(scene, volume->info(), volume->default_window());
+  CpuBrickRenderer cpu(2);
+  CpuCompositor cpu_compositor;
+  const auto vulkan = make_vulkan_brick_renderer(test::vulkan_context());
+  const auto vulkan_compositor = make_vulkan_compositor(test::vulkan_context());
+  const FrameOutput a = render_local_frame(frame, *volume, cpu, cpu_compositor);
+  const FrameOutput b = render_local_frame(frame, *volume, *vulkan, *vulkan_compositor);
+  EXPECT_EQ(b.stats.renderer, "vulkan");
+  EXPECT_EQ(b.stats.device, test::vulkan_context()->device_name());
+  EXPECT_EQ(b.stats.samples, a.stats.samples);
+  EXPECT_GT(a.stats.samples, 0u);
+  EXPECT_LE(max_abs_difference(a.image, b.image), 1e-4);
+}
+
+TEST(VulkanBrickRenderer, RenderBeforeBeginFrameIsAnError) {
+  const auto vulkan = make_vulkan_brick_renderer(test::vulkan_context());
+  BrickData data;
+  EXPECT_THROW(vulkan->render(data, BrickJob{}), Error);
+}
+
+}  // namespace
+}  // namespace bc
