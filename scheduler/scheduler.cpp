@@ -60,7 +60,8 @@ Scheduler::Scheduler(const VisibilityDag& dag, SchedulerConfig config)
       ready_(rank_of_, brick_at_),
       count_one_(rank_of_, brick_at_),
       speculable_(rank_of_, brick_at_),
-      level_left_(dag_.level_count(), 0) {
+      level_left_(dag_.level_count(), 0),
+      expect_composited_(dag_.brick_count(), 0.0) {
   const auto n = static_cast<std::size_t>(dag_.brick_count());
   if (!config_.brick_cost.empty() && config_.brick_cost.size() != n)
     throw std::invalid_argument("Scheduler: brick_cost has " + std::to_string(config_.brick_cost.size()) +
@@ -219,6 +220,9 @@ void Scheduler::send(double now, BrickId b, AgentId a, CopyKind kind, std::vecto
     bi.state = BrickState::kInFlight;
     leave_pending(b);
   }
+  const double arrive = now + job_time(b, a);
+  const double own = bi.copies == 0 ? arrive : std::min(arrive, expect_composited_[b]);
+  expect_composited_[b] = std::max(own, fronts_expected_composited(b));
   bi.agents[bi.copies++] = a;
   AgentInfo& ag = agents_[a];
   ag.job = b;
@@ -238,6 +242,17 @@ void Scheduler::send(double now, BrickId b, AgentId a, CopyKind kind, std::vecto
   sent_any_ = true;
   last_send_ = now;
   out.push_back({Decision::Kind::kSend, b, a, kind});
+}
+
+double Scheduler::fronts_expected_composited(BrickId b) const {
+  double t = 0;
+  for (BrickId f : dag_.front(b)) {
+    if (f == kNoBrick) continue;
+    const BrickState st = bricks_[f].state;
+    if (st == BrickState::kComposited || st == BrickState::kSkipped) continue;
+    t = std::max(t, st == BrickState::kPending ? std::numeric_limits<double>::infinity() : expect_composited_[f]);
+  }
+  return t;
 }
 
 bool Scheduler::rate_ok(double now) const {
@@ -319,8 +334,14 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
         release_reservation(b);
         bi.state = BrickState::kCompositing;
         out.push_back({Decision::Kind::kComposite, b, kNoAgent, CopyKind::kPrimary});
+      } else if (!reserve(b)) {
+        // Came back before it is combinable and the budget is full (its speculation was
+        // expected to return after its front neighbours): discard it, render it again later.
+        ++drops_;
+        enter_pending(b);
+        out.push_back({Decision::Kind::kDrop, b, kNoAgent, CopyKind::kPrimary});
       } else {
-        bi.state = BrickState::kHeld;  // reserved when sent: it fits the budget
+        bi.state = BrickState::kHeld;
         held_bytes_ += tile(b);
         ++held_tiles_;
         peak_held_bytes_ = std::max(peak_held_bytes_, held_bytes_);
@@ -392,13 +413,12 @@ BrickId Scheduler::next_candidate(int& heap_used) {
     const BrickId c = count_one_.top(pending_with([](const BrickInfo& bi) { return std::popcount(bi.flag) == 1; }));
     if (c != kNoBrick && fits(c)) return c;
   }
-  if (config_.policy.speculation) {
+  if (config_.policy.speculation) {  // the budget is checked once the agent is known
     heap_used = 2;
     const int k = config_.policy.speculation_max_count;
-    const BrickId c = speculable_.top(pending_with([k](const BrickInfo& bi) {
+    return speculable_.top(pending_with([k](const BrickInfo& bi) {
       return bi.flag != 0 && std::popcount(bi.flag) <= k && bi.unsent_front == 0;
     }));
-    if (c != kNoBrick && fits(c)) return c;
   }
   return kNoBrick;
 }
@@ -489,7 +509,14 @@ void Scheduler::dispatch(double now, std::vector<Decision>& out) {
       deferred.push_back(b);
       continue;
     }
-    if (bricks_[b].flag != 0) reserve(b);  // next_candidate checked that it fits
+    if (heap_used == 1) reserve(b);  // dynamic-eh: next_candidate checked that it fits
+    if (heap_used == 2) {
+      const bool expect_held = now + job_time(b, a) < fronts_expected_composited(b);
+      if (expect_held && !reserve(b)) {
+        deferred.push_back(b);
+        continue;
+      }
+    }
     send(now, b, a, CopyKind::kPrimary, out);
   }
   for (BrickId b : deferred) offer(b);

@@ -63,6 +63,7 @@ class Scheduler {
   std::int32_t peak_held_tiles() const { return peak_held_tiles_; }
   std::int32_t backup_count() const { return backups_sent_; }
   std::int32_t rescue_count() const { return rescues_sent_; }
+  std::int32_t drop_count() const { return drops_; }
   const VisibilityDag& dag() const { return dag_; }
   const SchedulerConfig& config() const { return config_; }
   // The policy's priority order: rank 0 is sent first among eligible bricks.
@@ -116,6 +117,7 @@ class Scheduler {
   void take_job_away(AgentId a);  // the agent's copy is gone (lost, reset)
 
   BrickId next_candidate(int& heap_used);
+  double fronts_expected_composited(BrickId b) const;
   AgentId placement(double now, BrickId b, std::vector<AgentId>& reserved_agents);
   void dispatch(double now, std::vector<Decision>& out);
   void dispatch_rescues(double now, std::vector<Decision>& out);
@@ -149,6 +151,11 @@ class Scheduler {
   std::int32_t peak_held_tiles_ = 0;
   std::int32_t backups_sent_ = 0;
   std::int32_t rescues_sent_ = 0;
+  std::int32_t drops_ = 0;
+  // Speculation: when each sent brick is expected to be composited (its own expected return,
+  // or its front neighbours' expected composite time, whichever is later). A speculative
+  // copy reserves budget only when it is expected to return before it is combinable.
+  std::vector<double> expect_composited_;
   bool sent_any_ = false;
   double last_send_ = 0;
   double deferral_wakeup_ = std::numeric_limits<double>::infinity();

@@ -62,19 +62,19 @@ std::string format_table(const Report& r) {
   std::snprintf(line, sizeof line, "lower bound, policies holding no tiles: %.1f s (critical path %.1f)\n",
                 std::max(lb.all_policies, lb.critical_path), lb.critical_path);
   o << line;
-  std::snprintf(line, sizeof line, "%-16s %11s %7s %7s %6s %6s %7s %5s %7s %7s\n", "policy", "makespan[s]", "/bound",
-                "/nohold", "util", "useful", "busy", "held", "backups", "rescues");
+  std::snprintf(line, sizeof line, "%-16s %11s %7s %7s %6s %6s %7s %5s %7s %7s %5s\n", "policy", "makespan[s]", "/bound",
+                "/nohold", "util", "useful", "busy", "held", "backups", "rescues", "drops");
   o << line;
   for (std::size_t i = 0; i < r.results.size(); ++i) {
     const PolicyResult& p = r.results[i];
     const double nohold = std::max(lb.all_policies, lb.critical_path);
     char nohold_ratio[32] = "-";
     if (!r.holds_tiles[i]) std::snprintf(nohold_ratio, sizeof nohold_ratio, "%.3f", p.makespan / nohold);
-    std::snprintf(line, sizeof line, "%-16s %11.1f %7.3f %7s %5.1f%% %5.1f%% %6.1f%% %5d %7d %7d%s\n", p.policy.c_str(),
+    std::snprintf(line, sizeof line, "%-16s %11.1f %7.3f %7s %5.1f%% %5.1f%% %6.1f%% %5d %7d %7d %5d%s\n", p.policy.c_str(),
                   p.makespan, lb.all_policies > 0 ? p.makespan / lb.all_policies : 0.0,
                   nohold_ratio,
                   100 * p.utilisation, 100 * p.useful_utilisation, 100 * p.busy_fraction, p.peak_held_tiles, p.backups,
-                  p.rescues, p.past_horizon ? "  (ran past the owners' schedules)" : "");
+                  p.rescues, p.drops, p.past_horizon ? "  (ran past the owners' schedules)" : "");
     o << line;
   }
   return o.str();
@@ -104,6 +104,7 @@ nlohmann::json report_json(const Report& r) {
         {"backups", p.backups},
         {"rescues", p.rescues},
         {"cancels", p.cancels},
+        {"drops", p.drops},
         {"past_horizon", p.past_horizon},
     };
     if (p.makespan < best_makespan) {

@@ -166,7 +166,8 @@ Scenario parse_scenario(const json& doc, const std::string& source, const std::u
   Scenario s;
   s.name = r.string("name", source);
   s.description = r.string("description", "");
-  s.seed = seed_override ? *seed_override : static_cast<std::uint64_t>(r.number("seed", 1, 0));
+  const auto seed_in_file = static_cast<std::uint64_t>(r.number("seed", 1, 0));
+  s.seed = seed_override ? *seed_override : seed_in_file;
   Random rng(s.seed);
 
   const auto grid = r.triple("grid");

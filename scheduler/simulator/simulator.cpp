@@ -72,7 +72,7 @@ class Simulation {
     }
     while (!sched_.done()) {
       if (queue_.empty())
-        throw bc::Error("simulation of " + s_.name + " stalled with " + std::to_string(finished()) + " of " +
+        throw bc::Error("simulation of " + s_.name + " under " + result_.policy + " stalled with " + std::to_string(finished()) + " of " +
                         std::to_string(dag_.brick_count()) + " bricks done (are all agents lost?)");
       const SimEvent e = queue_.top();
       queue_.pop();
@@ -163,6 +163,10 @@ class Simulation {
           composite_queue_.push_back(d.brick);
           start_compositing(t);
           break;
+        case Decision::Kind::kDrop:
+          ++result_.drops;
+          if (trace_) trace_->record({{"t", t}, {"event", "drop"}, {"brick", d.brick}, {"reason", "budget"}});
+          break;
       }
     }
     if (const auto w = sched_.next_wakeup(); w && (!wakeup_pending_ || *w < wakeup_at_)) {
@@ -221,6 +225,7 @@ class Simulation {
     const double t = e.t;
     switch (e.kind) {
       case EvKind::kJoin: {
+        if (runs_[e.agent].lost) break;  // lost before it ever joined
         runs_[e.agent].joined = true;
         show(t, e.agent);
         deliver(t, Event::joined(e.agent, s_.agents[e.agent].seconds_per_cost));

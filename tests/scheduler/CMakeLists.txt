@@ -2,6 +2,7 @@ add_executable(brickcast_scheduler_tests
   visibility_dag_test.cpp
   trace_checker.cpp
   scheduler_test.cpp
+  simulator_test.cpp
 )
 target_link_libraries(brickcast_scheduler_tests PRIVATE brickcast_scheduler GTest::gtest_main)
 target_compile_definitions(brickcast_scheduler_tests PRIVATE

@@ -108,19 +108,25 @@ TEST(Scheduler, DynamicEhSendsCountOneBricksOnlyWhenNoCountZeroBrickIsLeft) {
   EXPECT_EQ(rest, (std::vector<BrickId>{1, 2, 3, 6}));
 }
 
-TEST(Scheduler, SpeculationNeverCommitsMoreTileBytesThanTheBudget) {
+TEST(Scheduler, SpeculationNeverHoldsMoreTileBytesThanTheBudgetAndDropsTheExcess) {
   SchedulerConfig c;
-  c.tile_bytes.assign(16, 100);
+  c.tile_bytes.assign(8, 100);
   c.held_budget_bytes = 250;  // two tiles
-  Driver d({{16, 1, 1}}, kCorner, "speculative", c);
+  Driver d({{8, 1, 1}}, kCorner, "speculative", c);
   std::vector<Decision> all;
   for (AgentId a = 0; a < 8; ++a)
     for (const auto& x : d.on(0, Event::joined(a, 1))) all.push_back(x);
-  EXPECT_EQ(sent(all).size(), 3u) << "brick 0, then two speculative ones within the budget";
-  for (BrickId b : sent(all))
-    if (b != 0) d.on(1, Event::result(b, std::find_if(all.begin(), all.end(), [&](auto& x) { return x.brick == b; })->agent));
+  ASSERT_EQ(sent(all).size(), 8u) << "each is expected back after its front neighbour";
+  // Against expectation, bricks 7..1 come back before brick 0.
+  int drops = 0;
+  for (BrickId b = 7; b >= 1; --b) {
+    for (const auto& x : d.on(1, Event::result(b, b))) drops += x.kind == K::kDrop;
+    EXPECT_LE(d.sched.held_bytes(), 250u);
+  }
   EXPECT_EQ(d.sched.held_tiles(), 2);
-  EXPECT_LE(d.sched.held_bytes(), 250u);
+  EXPECT_EQ(drops, 5);
+  EXPECT_EQ(d.sched.state(7), BrickState::kHeld);
+  EXPECT_NE(d.sched.state(5), BrickState::kHeld) << "a dropped brick is pending again";
 }
 
 TEST(Scheduler, SkippedBrickClearsItsBackNeighboursFlagsAtOnce) {

@@ -29,6 +29,7 @@ struct Replay {
   std::vector<std::set<int>> live;   // agents holding a live copy of the brick
   std::vector<std::set<int>> ghost;  // copies on lost agents, until the brick is sent again
   std::map<int, int> job_of;        // agent -> brick
+  std::set<int> dropping;           // results about to be dropped
   std::set<int> lost_agents;
   std::vector<std::string> errors;
 
@@ -175,11 +176,23 @@ std::vector<std::string> check_trace(const std::vector<json>& lines) {
     } else if (ev == "result") {
       if (!r.live[b].count(a)) r.error(t, "result of brick " + std::to_string(b) + " from agent " + std::to_string(a) + " that had no live copy");
       if (r.returned[b] || r.finished[b]) r.error(t, "second result of brick " + std::to_string(b));
-      r.returned[b] = 1;
+      // A tile that comes back over budget is dropped on the spot (a "drop" at the same time):
+      // it is never held.
+      bool dropped = false;
+      for (std::size_t k = li + 1; k < lines.size() && lines[k].value("t", 0.0) == t; ++k) {
+        if (lines[k].value("brick", -1) != b) continue;
+        const std::string next = lines[k].value("event", "");
+        dropped = next == "drop";
+        if (next != "cancel") break;
+      }
+      if (dropped) r.dropping.insert(b);
+      else r.returned[b] = 1;
       r.live[b].erase(a);
       r.job_of.erase(a);
     } else if (ev == "cancel") {
-      if (!r.live[b].count(a)) r.error(t, "cancel of brick " + std::to_string(b) + " on agent " + std::to_string(a) + " without a copy");
+      // A copy on an agent lost unbeknown to the manager may be cancelled too.
+      if (!r.live[b].count(a) && !r.ghost[b].erase(a))
+        r.error(t, "cancel of brick " + std::to_string(b) + " on agent " + std::to_string(a) + " without a copy");
       r.live[b].erase(a);
       r.job_of.erase(a);
     } else if (ev == "composite") {
@@ -194,6 +207,8 @@ std::vector<std::string> check_trace(const std::vector<json>& lines) {
     } else if (ev == "skip") {
       if (r.finished[b]) r.error(t, "brick " + std::to_string(b) + " skipped after it was done");
       r.finished[b] = 1;
+    } else if (ev == "drop") {
+      if (!r.dropping.erase(b)) r.error(t, "drop of brick " + std::to_string(b) + " that did not just come back");
     } else if (ev == "agent") {
       const std::string state = e.value("state", "");
       if (state == "lost") {
