@@ -266,8 +266,10 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
   const bool about_agent = e.kind <= Event::Kind::kAgentSpeed;
   if (about_agent) {
     if (e.agent < 0) throw std::invalid_argument("Scheduler: event without an agent");
-    if (e.kind == Event::Kind::kAgentJoined && static_cast<std::size_t>(e.agent) >= agents_.size())
+    if (e.kind == Event::Kind::kAgentJoined && static_cast<std::size_t>(e.agent) >= agents_.size()) {
       agents_.resize(e.agent + 1);
+      spoken_.resize(e.agent + 1, 0);
+    }
     if (static_cast<std::size_t>(e.agent) >= agents_.size() || !agents_[e.agent].joined) {
       if (e.kind != Event::Kind::kAgentJoined)
         throw std::invalid_argument("Scheduler: event for agent " + std::to_string(e.agent) + " before it joined");
@@ -435,7 +437,8 @@ AgentId Scheduler::placement(double now, BrickId b, std::vector<AgentId>& spoken
     if (done_at + c * fastest_spc_ >= mine) break;  // no later-free agent can beat `mine`
     const AgentInfo& fa = agents_[f];
     if (fa.paused || fa.seconds_per_cost >= spc || done_at + c * fa.seconds_per_cost >= mine) continue;
-    if (std::find(spoken_for.begin(), spoken_for.end(), f) != spoken_for.end()) continue;
+    if (spoken_[f]) continue;
+    spoken_[f] = 1;
     spoken_for.push_back(f);
     deferral_wakeup_ = std::min(deferral_wakeup_, done_at + 1e-6);
     return kNoAgent;
@@ -520,6 +523,7 @@ void Scheduler::dispatch(double now, std::vector<Decision>& out) {
     send(now, b, a, CopyKind::kPrimary, out);
   }
   for (BrickId b : deferred) offer(b);
+  for (AgentId f : spoken_for) spoken_[f] = 0;
   if (config_.policy.backups) dispatch_backups(now, out);
 }
 

@@ -129,6 +129,7 @@ class Scheduler {
   SchedulerConfig config_;
   std::vector<BrickInfo> bricks_;
   std::vector<AgentInfo> agents_;
+  std::vector<char> spoken_;  // during one dispatch: busy agents a deferred brick waits for
   std::vector<std::int32_t> rank_of_;
   std::vector<BrickId> brick_at_;
   RankHeap ready_;        // pending, flag 0

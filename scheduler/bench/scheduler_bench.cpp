@@ -1,1 +1,71 @@
-int main() {}
+// Cost per scheduling decision at 32^3 bricks and hundreds of agents: a whole frame is
+// driven through the Scheduler (every agent returns its job in turn, tiles are composited at
+// once), and the time is divided by the decisions made.
+#include <benchmark/benchmark.h>
+
+#include <deque>
+
+#include "scheduler/scheduler.h"
+
+namespace {
+
+using namespace bc::sched;
+
+void frame(benchmark::State& state, const char* policy) {
+  const int side = static_cast<int>(state.range(0));
+  const int agents = static_cast<int>(state.range(1));
+  const VisibilityDag dag(GridShape{{side, side, side}}, Viewpoint{false, {side / 2.0 + 0.3, -1.5, side * 0.7}, {0, 0, 1}});
+  std::int64_t decisions = 0;
+  for (auto _ : state) {
+    SchedulerConfig cfg;
+    cfg.policy = parse_policy(policy);
+    cfg.tile_bytes.assign(dag.brick_count(), 1 << 20);
+    cfg.held_budget_bytes = 8ull << 20;
+    Scheduler s(dag, cfg);
+    std::vector<Decision> out;
+    std::deque<std::pair<BrickId, AgentId>> running;  // results return in send order
+    double t = 0;
+    auto absorb = [&] {
+      for (std::size_t i = 0; i < out.size(); ++i) {
+        const Decision d = out[i];
+        if (d.kind == Decision::Kind::kSend) running.push_back({d.brick, d.agent});
+        if (d.kind == Decision::Kind::kComposite) s.handle(t, Event::composited(d.brick), out);
+      }
+      decisions += static_cast<std::int64_t>(out.size());
+      out.clear();
+    };
+    for (AgentId a = 0; a < agents; ++a) {
+      s.handle(t, Event::joined(a, 1.0 + (a % 4)), out);
+      absorb();
+    }
+    while (!s.done() && !running.empty()) {
+      t += 0.01;
+      const auto [b, a] = running.front();
+      running.pop_front();
+      s.handle(t, Event::result(b, a), out);
+      absorb();
+    }
+    if (!s.done()) state.SkipWithError("frame did not finish");
+  }
+  state.counters["decisions"] = benchmark::Counter(static_cast<double>(decisions), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.SetItemsProcessed(decisions);
+}
+
+void BM_Dynamic(benchmark::State& s) { frame(s, "dynamic"); }
+void BM_DynamicEh(benchmark::State& s) { frame(s, "dynamic-eh"); }
+void BM_SpeedAware(benchmark::State& s) { frame(s, "speed-aware"); }
+void BM_Speculative(benchmark::State& s) { frame(s, "speculative"); }
+void BM_Backup(benchmark::State& s) { frame(s, "backup"); }
+void BM_Combined(benchmark::State& s) { frame(s, "combined"); }
+
+}  // namespace
+
+// Grid side (32: 32768 bricks), agents.
+BENCHMARK(BM_Dynamic)->Args({32, 256})->Args({32, 512})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DynamicEh)->Args({32, 256})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SpeedAware)->Args({32, 256})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Speculative)->Args({32, 256})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Backup)->Args({32, 256})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Combined)->Args({32, 256})->Args({32, 512})->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();
