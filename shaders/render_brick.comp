@@ -15,6 +15,7 @@ layout(constant_id = 1) const int kInterpolation = 0;  // 0 trilinear, 1 triline
 layout(constant_id = 2) const bool kTerminate = false; // tau < 1 (SPEC §4)
 layout(constant_id = 3) const int kTileFormat = 0;     // kTileRGBA32F | kTileRGBA16F | kTileRGBA8
 layout(constant_id = 4) const bool kBalance = true;    // interleave workgroups (see main)
+layout(constant_id = 5) const int kTfCount = 0;        // transfer-function points, <= kTfCapacity
 
 const int kTrilinear = 0;
 const int kTrilinearHardware = 1;
@@ -34,49 +35,54 @@ layout(std140, set = 0, binding = 0) uniform Frame {
   vec4 shading;   // window lo, window hi, opacity exponent, 1 - tau
 } frame;
 
-// The brick's grid points in the volume's own type, packed little-endian into 32-bit words.
-layout(std430, set = 0, binding = 1) readonly buffer Voxels { uint voxel_words[]; };
-layout(std430, set = 0, binding = 2) readonly buffer AlphaIn { float alpha_in[]; };
-layout(std430, set = 0, binding = 3) writeonly buffer TileOut { uint tile_words[]; };
-layout(std430, set = 0, binding = 4) buffer Counter { uint sample_count[2]; };  // low, high word
-// Transfer-function points: tf[2i] = (s, -, -, -), tf[2i + 1] = (r, g, b, a), as floats.
-layout(std430, set = 0, binding = 5) readonly buffer Tf { vec4 tf[]; };
-// The same voxels as a UNORM / SNORM / SFLOAT image, for trilinear-hw only.
-layout(set = 0, binding = 6) uniform sampler3D filtered_voxels;
+layout(std430, set = 0, binding = 1) readonly buffer AlphaIn { float alpha_in[]; };
+layout(std430, set = 0, binding = 2) writeonly buffer TileOut { uint tile_words[]; };
+layout(std430, set = 0, binding = 3) buffer Counter { uint sample_count[2]; };  // low, high word
+// Transfer-function points: tf[2i] = (s, -, -, -), tf[2i + 1] = (r, g, b, a), as floats. A
+// uniform block read at constant offsets (the loops over it unroll on kTfCount): no gathers.
+const int kTfCapacity = 256;
+layout(std140, set = 0, binding = 4) uniform Tf { vec4 tf[2 * kTfCapacity]; };
+// The brick's grid points in the volume's own type, voxel (0,0,0) = points_lo: R32_SFLOAT
+// (float32, texelFetch) or UNORM / SNORM / SFLOAT (trilinear-hw, filtered) in float_voxels;
+// R8_UINT / R16_UINT (int16 as its bits) in uint_voxels. Images, not storage buffers: texel
+// fetches are gathered in SIMD on lavapipe, buffer loads one lane at a time.
+layout(set = 0, binding = 5) uniform sampler3D float_voxels;
+layout(set = 0, binding = 6) uniform usampler3D uint_voxels;
 
 layout(push_constant) uniform Job {
   ivec4 rect;        // tile: x, y, width, height
   ivec4 cell_lo;     // brick cells [lo, hi) per axis; w: bit a set when last on axis a
   ivec4 cell_hi;     //                                 w: 1 when alpha_in is given
-  ivec4 points_lo;   // grid index of voxel 0
-  ivec4 points_ext;  // extent of the voxel box
+  ivec4 points_lo;   // grid index of voxel (0,0,0) of the image
+  ivec4 image_ext;   // the image's extent (it may exceed the brick's points)
 } job;
 
-shared uint group_samples;
-
-float voxel(int i) {
-  if (kVoxelType == 0) return float((voxel_words[i >> 2] >> ((i & 3) * 8)) & 0xffu);
-  if (kVoxelType == 1) return float((voxel_words[i >> 1] >> ((i & 1) * 16)) & 0xffffu);
-  if (kVoxelType == 2) return float(bitfieldExtract(int(voxel_words[i >> 1]), (i & 1) * 16, 16));
-  return uintBitsToFloat(voxel_words[i]);
+// The voxel at local index l (grid index - points_lo), in the volume's own values.
+float voxel(ivec3 l) {
+  if (kVoxelType == 3) return texelFetch(float_voxels, l, 0).r;
+  const uint u = texelFetch(uint_voxels, l, 0).r;
+  if (kVoxelType == 2) return float(int(u << 16) >> 16);  // int16 from its 16 bits
+  return float(u);
 }
 
-int voxel_index(ivec3 n) {
-  const ivec3 l = n - job.points_lo.xyz;
-  return l.x + job.points_ext.x * (l.y + job.points_ext.y * l.z);
-}
-
-// TransferFunction::evaluate in float, as the CPU caster's FloatTf.
+// TransferFunction::evaluate in float, as the CPU caster's FloatTf: the end values outside,
+// else interpolation from the last point with s_i <= x (s ascending, so the largest such i:
+// right-continuous where points repeat an s). Selects instead of a search: no divergence.
 vec4 transfer(float x) {
-  const int n = frame.image.w;
-  if (n == 0) return vec4(0.0);
+  if (kTfCount == 0) return vec4(0.0);
   if (x < tf[0].x) return tf[1];
-  int i = 0;
-  while (i + 1 < n && tf[2 * (i + 1)].x <= x) ++i;
-  if (i + 1 == n) return tf[2 * i + 1];
-  const float s0 = tf[2 * i].x, s1 = tf[2 * (i + 1)].x;
+  if (tf[2 * (kTfCount - 1)].x <= x) return tf[2 * kTfCount - 1];
+  // Points i and i + 1 for the largest i with s_i <= x (monotone in i: the last match wins).
+  float s0 = tf[0].x, s1 = tf[2].x;
+  vec4 a = tf[1], b = tf[3];
+  for (int i = 1; i + 1 < kTfCount; ++i) {
+    const bool at = tf[2 * i].x <= x;
+    s0 = at ? tf[2 * i].x : s0;
+    a = at ? tf[2 * i + 1] : a;
+    s1 = at ? tf[2 * i + 2].x : s1;
+    b = at ? tf[2 * i + 3] : b;
+  }
   precise float w = (x - s0) / (s1 - s0);
-  const vec4 a = tf[2 * i + 1], b = tf[2 * i + 3];
   precise vec4 v = a + w * (b - a);
   return v;
 }
@@ -131,7 +137,7 @@ uint march(ivec2 local, out vec4 rgba) {
   const int pix = local.y * job.rect.z + local.x;
   const float T_in = job.cell_hi.w != 0 ? 1.0 - alpha_in[pix] : 1.0;
   const ivec3 cell_lo = job.cell_lo.xyz, cell_hi = job.cell_hi.xyz - 1;
-  const int nx = job.points_ext.x, nxy = job.points_ext.x * job.points_ext.y;
+  const ivec3 points_lo = job.points_lo.xyz;
   vec3 g0, delta;
   for (int a = 0; a < 3; ++a) {
     g0[a] = float(bc_grid_position(o[a], d[a], first, dt));
@@ -151,24 +157,25 @@ uint march(ivec2 local, out vec4 rgba) {
         precise double g = bc_grid_position(o[a], d[a], first + double(j), dt) + 0.5lf;
         n[a] = clamp(int(floor(g)), 0, frame.dims[a] - 1);
       }
-      value = voxel(voxel_index(n));
+      value = voxel(n - points_lo);
       if (kVoxelType == 3) value = bc_replace_infinity(value, lo_f, hi_f);
     } else {
       precise vec3 g = g0 + float(j) * delta;
       if (kInterpolation == kTrilinearHardware) {
         // Clamped to the brick as the exact path clamps its cell; texel centres sit half a
-        // texel in, and points_ext is the (possibly larger) image's extent here.
+        // texel in, normalised by the image's extent (it may exceed the brick's points).
         const vec3 gc = clamp(g, vec3(job.cell_lo.xyz), vec3(job.cell_hi.xyz));
-        const vec3 tc = (gc - vec3(job.points_lo.xyz) + 0.5) / vec3(job.points_ext.xyz);
-        const float f = textureLod(filtered_voxels, tc, 0.0).r;
+        const vec3 tc = (gc - vec3(points_lo) + 0.5) / vec3(job.image_ext.xyz);
+        const float f = textureLod(float_voxels, tc, 0.0).r;
         value = kVoxelType == 0 ? f * 255.0 : kVoxelType == 1 ? f * 65535.0 : kVoxelType == 2 ? f * 32767.0 : f;
       } else {
         // The cell is clamped to the brick: float rounding may put g a hair outside it.
         const ivec3 c = clamp(ivec3(floor(g)), cell_lo, cell_hi);
         precise vec3 w = g - vec3(c);
-        const int p = voxel_index(c);
-        float v[8] = float[8](voxel(p), voxel(p + 1), voxel(p + nx), voxel(p + nx + 1), voxel(p + nxy),
-                              voxel(p + nxy + 1), voxel(p + nxy + nx), voxel(p + nxy + nx + 1));
+        const ivec3 l = c - points_lo;
+        float v[8] = float[8](voxel(l), voxel(l + ivec3(1, 0, 0)), voxel(l + ivec3(0, 1, 0)), voxel(l + ivec3(1, 1, 0)),
+                              voxel(l + ivec3(0, 0, 1)), voxel(l + ivec3(1, 0, 1)), voxel(l + ivec3(0, 1, 1)),
+                              voxel(l + ivec3(1, 1, 1)));
         if (kVoxelType == 3) {
           bool nan = false;
           for (int q = 0; q < 8; ++q) {
@@ -217,8 +224,6 @@ void store(int pix, vec4 rgba) {
 }
 
 void main() {
-  if (gl_LocalInvocationIndex == 0) group_samples = 0u;
-  barrier();
   // Lavapipe hands each of its threads a contiguous range of the linear workgroup index; rays
   // of one part of the tile often cost far more than another's, so give both halves of the
   // index interleaved 8x8 blocks (even blocks to the first half, odd to the second).
@@ -236,11 +241,9 @@ void main() {
     samples = march(local, rgba);
     store(local.y * job.rect.z + local.x, rgba);
   }
-  atomicAdd(group_samples, samples);
-  barrier();
-  if (gl_LocalInvocationIndex == 0) {
+  if (samples != 0u) {
     // A 64-bit total from two words: carry into the high word when the low one wraps.
-    const uint old = atomicAdd(sample_count[0], group_samples);
-    if (old + group_samples < old) atomicAdd(sample_count[1], 1u);
+    const uint old = atomicAdd(sample_count[0], samples);
+    if (old + samples < old) atomicAdd(sample_count[1], 1u);
   }
 }

@@ -21,11 +21,15 @@ namespace bc {
 namespace {
 
 // The shader's bindings (render_brick.comp, set 0), in binding order.
-enum Binding : std::uint32_t { kFrame, kVoxels, kAlphaIn, kTileOut, kCounter, kTf, kFiltered, kBindingCount };
+enum Binding : std::uint32_t { kFrame, kAlphaIn, kTileOut, kCounter, kTf, kFloatVoxels, kUintVoxels, kBindingCount };
 constexpr std::array<vk::DescriptorType, kBindingCount> kBindingTypes = {
-    vk::DescriptorType::eUniformBuffer, vk::DescriptorType::eStorageBuffer, vk::DescriptorType::eStorageBuffer,
-    vk::DescriptorType::eStorageBuffer, vk::DescriptorType::eStorageBuffer, vk::DescriptorType::eStorageBuffer,
+    vk::DescriptorType::eUniformBuffer,        vk::DescriptorType::eStorageBuffer,
+    vk::DescriptorType::eStorageBuffer,        vk::DescriptorType::eStorageBuffer,
+    vk::DescriptorType::eUniformBuffer,        vk::DescriptorType::eCombinedImageSampler,
     vk::DescriptorType::eCombinedImageSampler};
+
+constexpr std::size_t kTfCapacity = 256;  // render_brick.comp's kTfCapacity
+constexpr std::size_t kTfBytes = kTfCapacity * 2 * 4 * sizeof(float);
 
 // std140 block `Frame` of render_brick.comp.
 struct FrameUniforms {
@@ -43,7 +47,7 @@ struct JobConstants {
   std::int32_t cell_lo[4];  // w: bit a set when the brick is last on axis a
   std::int32_t cell_hi[4];  // w: 1 when alpha_in is given
   std::int32_t points_lo[4];
-  std::int32_t points_ext[4];
+  std::int32_t image_ext[4];
 };
 
 // Specialisation-constant values of render_brick.comp, in constant_id order.
@@ -76,6 +80,23 @@ vk::Format filtered_format(VoxelType t) {
   return vk::Format::eR32Sfloat;
 }
 
+// The image format holding the voxels' own bits for texel fetches (int16 as R16_UINT: the
+// shader sign-extends).
+vk::Format fetch_format(VoxelType t) {
+  switch (t) {
+    case VoxelType::UInt8: return vk::Format::eR8Uint;
+    case VoxelType::UInt16:
+    case VoxelType::Int16: return vk::Format::eR16Uint;
+    case VoxelType::Float32: break;
+  }
+  return vk::Format::eR32Sfloat;
+}
+
+// Which image binding of the shader reads a format: integer formats go to the usampler3D.
+Binding image_binding(vk::Format f) {
+  return f == vk::Format::eR8Uint || f == vk::Format::eR16Uint ? kUintVoxels : kFloatVoxels;
+}
+
 void put3(double dst[4], const glm::dvec3& v) {
   dst[0] = v.x, dst[1] = v.y, dst[2] = v.z, dst[3] = 0;
 }
@@ -96,15 +117,23 @@ class VulkanBrickRenderer final : public BrickRenderer {
         commands_(*context_),
         program_(*context_, shaders::render_brick(), kBindingTypes, sizeof(JobConstants)),
         frame_buffer_(*context_, sizeof(FrameUniforms), vk::BufferUsageFlagBits::eUniformBuffer, HostBuffer::Use::Upload),
-        counter_(*context_, 2 * sizeof(std::uint32_t), kStorage, HostBuffer::Use::Readback) {
+        tf_(*context_, kTfBytes, vk::BufferUsageFlagBits::eUniformBuffer, HostBuffer::Use::Upload),
+        counter_(*context_, 2 * sizeof(std::uint32_t), kStorage, HostBuffer::Use::Readback),
+        // Both image bindings are in the layout whatever the voxel type: the unused one reads these.
+        float_placeholder_(*context_, vk::Format::eR32Sfloat, {1, 1, 1}, vk::Filter::eNearest),
+        uint_placeholder_(*context_, vk::Format::eR8Uint, {1, 1, 1}, vk::Filter::eNearest) {
     program_.bind_buffer(kFrame, frame_buffer_.buffer());
+    program_.bind_buffer(kTf, tf_.buffer());
     program_.bind_buffer(kCounter, counter_.buffer());
-    grow(voxels_, kVoxels, 256, HostBuffer::Use::Upload, vk::BufferUsageFlagBits::eTransferSrc);
     grow(alpha_in_, kAlphaIn, 256, HostBuffer::Use::Upload);
     grow(tile_, kTileOut, 256, HostBuffer::Use::Readback);
-    grow(tf_, kTf, 256, HostBuffer::Use::Upload);
-    // The sampler binding is part of the layout whatever the interpolation: give it a texel.
-    use_filtered_image(vk::Format::eR32Sfloat, {1, 1, 1});
+    commands_.run([&](const vk::raii::CommandBuffer& cmd) {
+      for (SampledImage3D* image : {&float_placeholder_, &uint_placeholder_})
+        image->transition(cmd, vk::ImageLayout::eShaderReadOnlyOptimal, vk::PipelineStageFlagBits::eComputeShader,
+                          vk::AccessFlagBits::eShaderRead);
+    });
+    program_.bind_image(kFloatVoxels, float_placeholder_.view(), float_placeholder_.sampler());
+    program_.bind_image(kUintVoxels, uint_placeholder_.view(), uint_placeholder_.sampler());
   }
 
   std::string name() const override { return "vulkan"; }
@@ -138,22 +167,33 @@ class VulkanBrickRenderer final : public BrickRenderer {
     std::memcpy(frame_buffer_.data(), &u, sizeof u);
 
     // Transfer function as float pairs (s, -, -, -), (r, g, b, a): FloatTf of the CPU caster.
-    std::vector<float> tf(std::max<std::size_t>(1, points.size()) * 8, 0.0f);
+    if (points.size() > kTfCapacity)
+      throw Error("vulkan renderer: transfer_function has " + std::to_string(points.size()) + " points, at most " +
+                  std::to_string(kTfCapacity) + " are supported");
+    std::vector<float> tf(kTfCapacity * 8, 0.0f);
     for (std::size_t i = 0; i < points.size(); ++i) {
       const TfPoint& p = points[i];
       const float v[8] = {float(p.s), 0, 0, 0, float(p.r), float(p.g), float(p.b), float(p.a)};
       std::copy(v, v + 8, tf.begin() + std::ptrdiff_t(8 * i));
     }
-    grow(tf_, kTf, tf.size() * sizeof(float), HostBuffer::Use::Upload);
-    std::memcpy(tf_->data(), tf.data(), tf.size() * sizeof(float));
+    std::memcpy(tf_.data(), tf.data(), kTfBytes);
 
     const Interpolation interp = f.render.interpolation;
-    if (interp == Interpolation::TrilinearHardware && !context_->supports_linear_filter(filtered_format(f.volume.type)))
+    const bool hardware = interp == Interpolation::TrilinearHardware;
+    if (hardware && !context_->supports_linear_filter(filtered_format(f.volume.type)))
       throw Error("Vulkan device '" + context_->device_name() + "' cannot filter " +
                   vk::to_string(filtered_format(f.volume.type)) + " images: use interpolation \"trilinear\"");
+    image_format_ = hardware ? filtered_format(f.volume.type) : fetch_format(f.volume.type);
+    image_filter_ = hardware ? vk::Filter::eLinear : vk::Filter::eNearest;
+    if (voxel_image_ && (voxel_image_->format() != image_format_ || voxel_image_->filter() != image_filter_)) {
+      voxel_image_.reset();
+      program_.bind_image(kFloatVoxels, float_placeholder_.view(), float_placeholder_.sampler());
+      program_.bind_image(kUintVoxels, uint_placeholder_.view(), uint_placeholder_.sampler());
+    }
     const std::vector<std::int32_t> constants = {static_cast<std::int32_t>(f.volume.type), shader_interpolation(interp),
                                                  f.render.tau < 1 ? 1 : 0, shader_tile_format(f.render.tile_format),
-                                                 options_.balance_workgroups ? 1 : 0};
+                                                 options_.balance_workgroups ? 1 : 0,
+                                                 static_cast<std::int32_t>(points.size())};
     pipeline_ = &program_.pipeline(constants);
     frame_.emplace(f);
     grid_.emplace(grid);
@@ -187,16 +227,14 @@ class VulkanBrickRenderer final : public BrickRenderer {
       jc.cell_lo[a] = to_i32(cells.lo[a], "a brick's cells");
       jc.cell_hi[a] = to_i32(cells.hi[a], "a brick's cells");
       jc.points_lo[a] = to_i32(brick.points.lo[a], "a brick's points");
-      jc.points_ext[a] = to_i32(brick.points.extent(a), "a brick's points");
+      jc.image_ext[a] = static_cast<std::int32_t>(voxel_image_->extent()[a]);
       if (grid_->is_last(job.brick, a)) jc.cell_lo[3] |= 1 << a;
     }
     jc.cell_hi[3] = job.alpha_in.empty() ? 0 : 1;
-    if (hardware)  // texture coordinates are normalised by the image's extent, which may be larger
-      for (int a = 0; a < 3; ++a) jc.points_ext[a] = static_cast<std::int32_t>(filtered_->extent()[a]);
 
     const std::int64_t blocks = std::int64_t((rect.width + 7) / 8) * ((rect.height + 7) / 8);
     commands_.run([&](const vk::raii::CommandBuffer& cmd) {
-      if (hardware) record_image_upload(cmd, brick);
+      record_image_upload(cmd, brick);
       cmd.bindPipeline(vk::PipelineBindPoint::eCompute, **pipeline_);
       cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *program_.layout(), 0, program_.descriptor_set(), nullptr);
       cmd.pushConstants<JobConstants>(*program_.layout(), vk::ShaderStageFlagBits::eCompute, 0, jc);
@@ -218,66 +256,56 @@ class VulkanBrickRenderer final : public BrickRenderer {
 
  private:
   // Replaces `buffer` by a larger one (and rebinds it) when it holds fewer than `bytes`.
-  void grow(std::optional<HostBuffer>& buffer, Binding binding, std::size_t bytes, HostBuffer::Use use,
-            vk::BufferUsageFlags extra_usage = {}) {
+  void grow(std::optional<HostBuffer>& buffer, Binding binding, std::size_t bytes, HostBuffer::Use use) {
     if (buffer && buffer->size() >= bytes) return;
     const vk::DeviceSize size = std::max<vk::DeviceSize>(bytes, buffer ? buffer->size() * 2 : 256);
     buffer.reset();
-    buffer.emplace(*context_, size, kStorage | extra_usage, use);
+    buffer.emplace(*context_, size, kStorage, use);
     program_.bind_buffer(binding, buffer->buffer());
   }
 
-  // Copies the brick's voxels, in their own type, into the voxel buffer (4-byte words in the
-  // shader). For trilinear-hw on float32, +-Inf become hi / lo first (SPEC §1): the hardware
-  // filter cannot replace them per corner.
+  // Copies the brick's voxels, in their own type, into the staging buffer, and makes sure the
+  // voxel image can hold them (grow only, so the smaller last bricks of an axis reuse it). For
+  // trilinear-hw on float32, +-Inf become hi / lo first (SPEC §1): the hardware filter cannot
+  // replace them per corner.
   void upload_voxels(const BrickData& brick, bool hardware) {
     const std::size_t bytes = brick.voxels.size();
-    grow(voxels_, kVoxels, (bytes + 3) / 4 * 4, HostBuffer::Use::Upload, vk::BufferUsageFlagBits::eTransferSrc);
-    std::memcpy(voxels_->data(), brick.voxels.data(), bytes);
+    if (!staging_ || staging_->size() < bytes) {
+      staging_.reset();
+      staging_.emplace(*context_, std::max<std::size_t>(bytes, 256), vk::BufferUsageFlagBits::eTransferSrc,
+                       HostBuffer::Use::Upload);
+    }
+    std::memcpy(staging_->data(), brick.voxels.data(), bytes);
     if (hardware && brick.type == VoxelType::Float32) {
       const float lo = float(frame_->window.lo), hi = float(frame_->window.hi);
       for (std::size_t i = 0; i < bytes; i += 4) {
         float v;
-        std::memcpy(&v, voxels_->data() + i, 4);
+        std::memcpy(&v, staging_->data() + i, 4);
         if (std::isinf(v)) v = v > 0 ? hi : lo;
-        std::memcpy(voxels_->data() + i, &v, 4);
+        std::memcpy(staging_->data() + i, &v, 4);
       }
     }
-    if (hardware) {
-      const vk::Format format = filtered_format(brick.type);
-      std::array<std::uint32_t, 3> extent;
-      for (int a = 0; a < 3; ++a) extent[a] = static_cast<std::uint32_t>(brick.points.extent(a));
-      // Grow only, so bricks of a smaller last layer reuse the image.
-      if (filtered_->format() != format || filtered_->extent()[0] < extent[0] || filtered_->extent()[1] < extent[1] ||
-          filtered_->extent()[2] < extent[2]) {
-        if (filtered_->format() == format)
-          for (int a = 0; a < 3; ++a) extent[a] = std::max(extent[a], filtered_->extent()[a]);
-        use_filtered_image(format, extent);
-      }
-    }
+    std::array<std::uint32_t, 3> extent;
+    for (int a = 0; a < 3; ++a) extent[a] = static_cast<std::uint32_t>(brick.points.extent(a));
+    if (voxel_image_ && voxel_image_->extent()[0] >= extent[0] && voxel_image_->extent()[1] >= extent[1] &&
+        voxel_image_->extent()[2] >= extent[2])
+      return;
+    if (voxel_image_)
+      for (int a = 0; a < 3; ++a) extent[a] = std::max(extent[a], voxel_image_->extent()[a]);
+    voxel_image_.reset();
+    voxel_image_.emplace(*context_, image_format_, extent, image_filter_);
+    program_.bind_image(image_binding(image_format_), voxel_image_->view(), voxel_image_->sampler());
   }
 
   void record_image_upload(const vk::raii::CommandBuffer& cmd, const BrickData& brick) {
-    filtered_->transition(cmd, vk::ImageLayout::eTransferDstOptimal, vk::PipelineStageFlagBits::eTransfer,
-                          vk::AccessFlagBits::eTransferWrite);
-    const vk::BufferImageCopy region(
-        0, static_cast<std::uint32_t>(brick.points.extent(0)), static_cast<std::uint32_t>(brick.points.extent(1)),
-        vk::ImageSubresourceLayers(vk::ImageAspectFlagBits::eColor, 0, 0, 1), vk::Offset3D(0, 0, 0),
-        vk::Extent3D(static_cast<std::uint32_t>(brick.points.extent(0)), static_cast<std::uint32_t>(brick.points.extent(1)),
-                     static_cast<std::uint32_t>(brick.points.extent(2))));
-    cmd.copyBufferToImage(voxels_->buffer(), filtered_->image(), vk::ImageLayout::eTransferDstOptimal, region);
-    filtered_->transition(cmd, vk::ImageLayout::eShaderReadOnlyOptimal, vk::PipelineStageFlagBits::eComputeShader,
-                          vk::AccessFlagBits::eShaderRead);
-  }
-
-  void use_filtered_image(vk::Format format, std::array<std::uint32_t, 3> extent) {
-    filtered_.reset();
-    filtered_.emplace(*context_, format, extent);
-    commands_.run([&](const vk::raii::CommandBuffer& cmd) {
-      filtered_->transition(cmd, vk::ImageLayout::eShaderReadOnlyOptimal, vk::PipelineStageFlagBits::eComputeShader,
-                            vk::AccessFlagBits::eShaderRead);
-    });
-    program_.bind_image(kFiltered, filtered_->view(), filtered_->sampler());
+    voxel_image_->transition(cmd, vk::ImageLayout::eTransferDstOptimal, vk::PipelineStageFlagBits::eTransfer,
+                             vk::AccessFlagBits::eTransferWrite);
+    const auto ex = [&](int a) { return static_cast<std::uint32_t>(brick.points.extent(a)); };
+    const vk::BufferImageCopy region(0, ex(0), ex(1), vk::ImageSubresourceLayers(vk::ImageAspectFlagBits::eColor, 0, 0, 1),
+                                     vk::Offset3D(0, 0, 0), vk::Extent3D(ex(0), ex(1), ex(2)));
+    cmd.copyBufferToImage(staging_->buffer(), voxel_image_->image(), vk::ImageLayout::eTransferDstOptimal, region);
+    voxel_image_->transition(cmd, vk::ImageLayout::eShaderReadOnlyOptimal, vk::PipelineStageFlagBits::eComputeShader,
+                             vk::AccessFlagBits::eShaderRead);
   }
 
   std::shared_ptr<VulkanContext> context_;  // first: outlives every object below
@@ -285,9 +313,13 @@ class VulkanBrickRenderer final : public BrickRenderer {
   CommandRunner commands_;
   ComputeProgram program_;
   HostBuffer frame_buffer_;
+  HostBuffer tf_;
   HostBuffer counter_;
-  std::optional<HostBuffer> voxels_, alpha_in_, tile_, tf_;
-  std::optional<SampledImage3D> filtered_;
+  SampledImage3D float_placeholder_, uint_placeholder_;
+  std::optional<HostBuffer> staging_, alpha_in_, tile_;
+  std::optional<SampledImage3D> voxel_image_;  // the brick's voxels, in image_format_
+  vk::Format image_format_ = vk::Format::eUndefined;
+  vk::Filter image_filter_ = vk::Filter::eNearest;
   const vk::raii::Pipeline* pipeline_ = nullptr;
   std::optional<FrameSetup> frame_;
   std::optional<BrickGrid> grid_;

@@ -26,22 +26,24 @@ vk::raii::ImageView make_view(const VulkanContext& context, const vk::raii::Imag
   return vk::raii::ImageView(context.device(), info);
 }
 
-vk::raii::Sampler make_sampler(const VulkanContext& context) {
+vk::raii::Sampler make_sampler(const VulkanContext& context, vk::Filter filter) {
   const auto clamp = vk::SamplerAddressMode::eClampToEdge;
-  const vk::SamplerCreateInfo info({}, vk::Filter::eLinear, vk::Filter::eLinear, vk::SamplerMipmapMode::eNearest,
+  const vk::SamplerCreateInfo info({}, filter, filter, vk::SamplerMipmapMode::eNearest,
                                    clamp, clamp, clamp);
   return vk::raii::Sampler(context.device(), info);
 }
 
 }  // namespace
 
-SampledImage3D::SampledImage3D(const VulkanContext& context, vk::Format format, std::array<std::uint32_t, 3> extent)
+SampledImage3D::SampledImage3D(const VulkanContext& context, vk::Format format, std::array<std::uint32_t, 3> extent,
+                               vk::Filter filter)
     : format_(format),
+      filter_(filter),
       extent_(extent),
       image_(make_image(context, format, extent)),
       memory_(allocate(context, image_)),
       view_((image_.bindMemory(*memory_, 0), make_view(context, image_, format))),
-      sampler_(make_sampler(context)) {}
+      sampler_(make_sampler(context, filter)) {}
 
 void SampledImage3D::transition(const vk::raii::CommandBuffer& commands, vk::ImageLayout layout,
                                 vk::PipelineStageFlags stage, vk::AccessFlags access) {

@@ -1,7 +1,7 @@
 #pragma once
-// A 3D image in device memory with a view and a linear, clamp-to-edge sampler: the voxels of a
-// brick for hardware-filtered trilinear interpolation. Its layout is tracked so the owner can
-// write its barriers.
+// A 3D image in device memory with a view and a clamp-to-edge sampler (linear for hardware
+// trilinear filtering, nearest for texel fetches): the voxels of a brick. Its layout is tracked
+// so the owner can write its barriers.
 #include <array>
 #include <cstdint>
 
@@ -13,12 +13,13 @@ class VulkanContext;
 
 class SampledImage3D {
  public:
-  SampledImage3D(const VulkanContext& context, vk::Format format, std::array<std::uint32_t, 3> extent);
+  SampledImage3D(const VulkanContext& context, vk::Format format, std::array<std::uint32_t, 3> extent, vk::Filter filter);
 
   vk::Image image() const { return *image_; }
   vk::ImageView view() const { return *view_; }
   vk::Sampler sampler() const { return *sampler_; }
   vk::Format format() const { return format_; }
+  vk::Filter filter() const { return filter_; }
   const std::array<std::uint32_t, 3>& extent() const { return extent_; }
 
   // Records a barrier that moves the whole image to `layout` for the given stage and access.
@@ -27,6 +28,7 @@ class SampledImage3D {
 
  private:
   vk::Format format_;
+  vk::Filter filter_;
   std::array<std::uint32_t, 3> extent_;
   vk::raii::Image image_;
   vk::raii::DeviceMemory memory_;
