@@ -222,7 +222,7 @@ void Scheduler::send(double now, BrickId b, AgentId a, CopyKind kind, std::vecto
   }
   const double arrive = now + job_time(b, a);
   const double own = bi.copies == 0 ? arrive : std::min(arrive, expect_composited_[b]);
-  expect_composited_[b] = std::max(own, fronts_expected_composited(b));
+  expect_composited_[b] = std::max(own, fronts_expected_composited(now, b));
   bi.agents[bi.copies++] = a;
   AgentInfo& ag = agents_[a];
   ag.job = b;
@@ -244,13 +244,17 @@ void Scheduler::send(double now, BrickId b, AgentId a, CopyKind kind, std::vecto
   out.push_back({Decision::Kind::kSend, b, a, kind});
 }
 
-double Scheduler::fronts_expected_composited(BrickId b) const {
+double Scheduler::fronts_expected_composited(double now, BrickId b) const {
   double t = 0;
   for (BrickId f : dag_.front(b)) {
     if (f == kNoBrick) continue;
     const BrickState st = bricks_[f].state;
     if (st == BrickState::kComposited || st == BrickState::kSkipped) continue;
-    t = std::max(t, st == BrickState::kPending ? std::numeric_limits<double>::infinity() : expect_composited_[f]);
+    if (st == BrickState::kPending) return kInf;
+    // Overdue (it or something before it is late, by how much nobody knows): guess one more
+    // typical job from now.
+    const double typical = time_per_cost_.empty() ? 0.0 : time_per_cost_.median() * cost(f);
+    t = std::max(t, expect_composited_[f] < now ? now + typical : expect_composited_[f]);
   }
   return t;
 }
@@ -340,6 +344,7 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
         // Came back before it is combinable and the budget is full (its speculation was
         // expected to return after its front neighbours): discard it, render it again later.
         ++drops_;
+        bi.dropped = true;
         enter_pending(b);
         out.push_back({Decision::Kind::kDrop, b, kNoAgent, CopyKind::kPrimary});
       } else {
@@ -514,7 +519,8 @@ void Scheduler::dispatch(double now, std::vector<Decision>& out) {
     }
     if (heap_used == 1) reserve(b);  // dynamic-eh: next_candidate checked that it fits
     if (heap_used == 2) {
-      const bool expect_held = now + job_time(b, a) < fronts_expected_composited(b);
+      // A brick dropped once was expected wrongly: it goes again only with a reservation.
+      const bool expect_held = bricks_[b].dropped || now + job_time(b, a) < fronts_expected_composited(now, b);
       if (expect_held && !reserve(b)) {
         deferred.push_back(b);
         continue;

@@ -80,6 +80,7 @@ class Scheduler {
     bool backup_sent = false;
     bool rescue_sent = false;
     bool reserved = false;          // counted in committed_bytes_
+    bool dropped = false;           // its tile was dropped once for want of budget
     std::array<AgentId, kMaxCopies> agents{kNoAgent, kNoAgent, kNoAgent};
   };
 
@@ -117,7 +118,7 @@ class Scheduler {
   void take_job_away(AgentId a);  // the agent's copy is gone (lost, reset)
 
   BrickId next_candidate(int& heap_used);
-  double fronts_expected_composited(BrickId b) const;
+  double fronts_expected_composited(double now, BrickId b) const;
   AgentId placement(double now, BrickId b, std::vector<AgentId>& reserved_agents);
   void dispatch(double now, std::vector<Decision>& out);
   void dispatch_rescues(double now, std::vector<Decision>& out);
