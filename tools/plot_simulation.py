@@ -113,13 +113,16 @@ def timeline(runs, policies, out):
                 xs = [(b, e - b) for b, e, k in spans if k == kind]
                 if xs:
                     ax.broken_barh(xs, (a - 0.4, 0.8), facecolors=COLOURS[kind], linewidth=0)
+        # Agents that never worked crowd out the rest: show up to the highest one that did.
+        used = [a for a, spans in bars.items() if any(k in ("busy", "backup") for _, _, k in spans)]
+        shown = max(used) + 1 if used else n_agents
         ax.set_xlim(0, end)
-        ax.set_ylim(-0.6, n_agents - 0.4)
+        ax.set_ylim(-0.6, shown - 0.4)
         ax.set_ylabel("agent")
         ax.set_title(f'{run[0]["policy"]}: makespan {end:.0f} s', fontsize=10)
-        if n_agents <= 24:
-            ax.set_yticks(range(n_agents))
-            ax.set_yticklabels([a["name"] for a in run[0]["agents"]], fontsize=7)
+        if shown <= 24:
+            ax.set_yticks(range(shown))
+            ax.set_yticklabels([a["name"] for a in run[0]["agents"][:shown]], fontsize=7)
     axes[-1, 0].set_xlabel("time [s]  (white: idle)")
     handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in COLOURS.values()]
     labels = ["busy", "backup / rescue copy", "interrupted by owner", "lost"]
