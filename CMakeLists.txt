@@ -30,6 +30,7 @@ pkg_check_modules(SPNG REQUIRED IMPORTED_TARGET spng)
 find_package(ITK REQUIRED COMPONENTS ITKIOImageBase ITKIONIFTI ITKIONRRD ITKIOMeta)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
+find_package(cppzmq REQUIRED)
 
 enable_testing()
 

@@ -7,3 +7,14 @@ add_library(brickcast_agent_cpu
 )
 target_include_directories(brickcast_agent_cpu PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_agent_cpu PUBLIC brickcast_render TBB::tbb PRIVATE Threads::Threads)
+
+# The agent process: scene loading, brick cache, render thread, the DEALER loop.
+add_library(brickcast_agent
+  frame_assets.cpp
+  brick_cache.cpp
+  render_worker.cpp
+  agent_process.cpp
+)
+target_include_directories(brickcast_agent PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(brickcast_agent PUBLIC brickcast_agent_cpu brickcast_vulkan brickcast_protocol spdlog::spdlog
+  PRIVATE Threads::Threads)

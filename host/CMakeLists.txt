@@ -45,4 +45,22 @@ target_link_libraries(brickcast_image_io PUBLIC brickcast_render PRIVATE PkgConf
 add_library(brickcast_frame frame/local_frame.cpp)
 target_include_directories(brickcast_frame PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_frame PUBLIC brickcast_render brickcast_scheduler)
+
+# The manager–agent protocol over ZeroMQ.
+add_library(brickcast_protocol protocol/messages.cpp protocol/zmq_transport.cpp protocol/curve_keys.cpp)
+target_include_directories(brickcast_protocol PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(brickcast_protocol PUBLIC brickcast_render cppzmq)
+
+# The manager: scheduler-driven ROUTER, agent launching, CURVE authentication.
+add_library(brickcast_manager
+  manager/manager.cpp
+  manager/zap_authenticator.cpp
+  manager/progress.cpp
+  manager/agent_launcher.cpp
+)
+target_include_directories(brickcast_manager PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(brickcast_manager PUBLIC brickcast_protocol brickcast_agent brickcast_frame brickcast_scheduler
+  brickcast_vulkan spdlog::spdlog)
+target_compile_definitions(brickcast_manager PRIVATE BRICKCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 add_subdirectory(cli)

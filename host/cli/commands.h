@@ -7,5 +7,8 @@ namespace bc::cli {
 
 void register_render_command(CLI::App& app);
 void register_simulate_command(CLI::App& app);
+void register_manager_command(CLI::App& app);
+void register_agent_command(CLI::App& app);
+void register_keygen_command(CLI::App& app);
 
 }  // namespace bc::cli

@@ -13,6 +13,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   bc::cli::register_render_command(app);
   bc::cli::register_simulate_command(app);
+  bc::cli::register_manager_command(app);
+  bc::cli::register_agent_command(app);
+  bc::cli::register_keygen_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,199 @@
+#include "agent/agent_process.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <memory>
+#include <thread>
+
+#include <spdlog/spdlog.h>
+#include <zmq.hpp>
+
+#include "agent/cpu/cpu_brick_renderer.h"
+#include "agent/render_worker.h"
+#include "agent/vulkan/vulkan_brick_renderer.h"
+#include "host/error.h"
+#include "host/protocol/zmq_transport.h"
+#include "host/vulkan/vulkan_context.h"
+
+namespace bc {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+namespace proto = protocol;
+
+std::unique_ptr<BrickRenderer> make_renderer(const AgentOptions& o, proto::AgentKind& kind) {
+  if (o.device == "cpu") {
+    kind = proto::AgentKind::Cpu;
+    return std::make_unique<CpuBrickRenderer>(o.threads);
+  }
+  kind = proto::AgentKind::Vulkan;
+  return make_vulkan_brick_renderer(VulkanContext::create(o.device == "vulkan" ? std::string() : o.device));
+}
+
+class Agent {
+ public:
+  explicit Agent(const AgentOptions& o) : o_(o) {
+    std::unique_ptr<BrickRenderer> renderer = make_renderer(o, kind_);
+    wake_endpoint_ = "inproc://agent-wake";
+    wake_ = zmq::socket_t(context_, zmq::socket_type::pull);
+    wake_.bind(wake_endpoint_);
+    worker_ = std::make_unique<RenderWorker>(std::move(renderer), context_, wake_endpoint_, o.cache_bytes);
+  }
+
+  int run() {
+    connect();
+    Clock::duration backoff = heartbeat();
+    auto unreachable_since = Clock::now();
+    auto next_heartbeat = Clock::now() + heartbeat();
+    while (true) {
+      const auto now = Clock::now();
+      const auto wait = std::max(Clock::duration::zero(), next_heartbeat - now);
+      zmq::pollitem_t items[] = {{socket_.handle(), 0, ZMQ_POLLIN, 0}, {wake_.handle(), 0, ZMQ_POLLIN, 0}};
+      zmq::poll(items, 2, std::chrono::duration_cast<std::chrono::milliseconds>(wait) + std::chrono::milliseconds(1));
+      if (items[1].revents & ZMQ_POLLIN) drain_worker();
+      if (items[0].revents & ZMQ_POLLIN) {
+        while (socket_.get(zmq::sockopt::events) & ZMQ_POLLIN) {
+          proto::Received r = proto::receive(socket_, false);
+          if (!r.envelope) {
+            spdlog::warn("agent: refused a message from the manager: {}", r.error);
+            continue;
+          }
+          last_heard_ = Clock::now();
+          unreachable_since = last_heard_;
+          backoff = heartbeat();
+          if (!handle(std::move(*r.envelope))) return 0;
+        }
+      }
+      if (Clock::now() >= next_heartbeat) {
+        proto::send(socket_, proto::Heartbeat{});
+        next_heartbeat = Clock::now() + heartbeat();
+      }
+      if (Clock::now() - last_heard_ > heartbeat() * o_.liveness) {
+        if (o_.give_up_s && Clock::now() - unreachable_since > std::chrono::duration<double>(*o_.give_up_s)) {
+          spdlog::error("agent: manager at {} unreachable for {:.0f} s, giving up", o_.endpoint, *o_.give_up_s);
+          return 1;
+        }
+        spdlog::warn("agent: manager silent, reconnecting in {:.1f} s", std::chrono::duration<double>(backoff).count());
+        std::this_thread::sleep_for(backoff);
+        backoff = std::min<Clock::duration>(
+            backoff * 2, std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o_.reconnect_max_s)));
+        connect();
+      }
+    }
+  }
+
+ private:
+  Clock::duration heartbeat() const {
+    return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o_.heartbeat_s));
+  }
+
+  void connect() {
+    socket_ = zmq::socket_t(context_, zmq::socket_type::dealer);
+    socket_.set(zmq::sockopt::linger, 0);
+    if (o_.curve) {
+      socket_.set(zmq::sockopt::curve_serverkey, o_.server_public_key);
+      socket_.set(zmq::sockopt::curve_publickey, o_.curve->public_key);
+      socket_.set(zmq::sockopt::curve_secretkey, o_.curve->secret_key);
+    }
+    socket_.connect(o_.endpoint);
+    proto::Hello hello;
+    hello.kind = kind_;
+    hello.threads = static_cast<std::uint16_t>(o_.threads > 0 ? o_.threads : std::thread::hardware_concurrency());
+    hello.inflight = static_cast<std::uint16_t>(std::max(1, o_.inflight));
+    hello.device = worker_->renderer().device();
+    hello.pid = static_cast<std::uint32_t>(::getpid());
+    proto::send(socket_, hello);
+    last_heard_ = Clock::now();
+    assets_.reset();
+  }
+
+  // False when the manager said bye.
+  bool handle(proto::Envelope e) {
+    if (std::holds_alternative<proto::Bye>(e.message)) return false;
+    if (const auto* s = std::get_if<proto::Scene>(&e.message)) {
+      try {
+        auto a = std::make_shared<FrameAssets>(load_frame_assets(e.payload[0].to_string(), e.payload[1].to_string(), assets_.get()));
+        assets_ = std::move(a);
+        frame_ = s->frame;
+        proto::send(socket_, proto::SceneReady{s->frame});
+      } catch (const std::exception& ex) {
+        spdlog::error("agent: scene of frame {}: {}", s->frame, ex.what());
+        proto::send(socket_, proto::Failed{s->frame, proto::Failed::kSceneFailure, 0}, one_frame(ex.what()));
+      }
+    } else if (const auto* j = std::get_if<proto::Job>(&e.message)) {
+      RenderTask task{*j, assets_, {}, {}};
+      std::size_t next = 0;
+      if (j->has_alpha) {
+        const zmq::message_t& m = e.payload[next++];
+        task.alpha.resize(m.size() / sizeof(float));
+        if (m.size() % sizeof(float) == 0) std::memcpy(task.alpha.data(), m.data(), m.size());
+      }
+      if (j->inline_voxels) {
+        const zmq::message_t& m = e.payload[next++];
+        task.voxels.assign(static_cast<const std::byte*>(m.data()), static_cast<const std::byte*>(m.data()) + m.size());
+      }
+      if (!assets_ || j->frame != frame_) {
+        proto::send(socket_, proto::Failed{j->frame, j->brick, j->attempt}, one_frame("no scene for this frame"));
+      } else {
+        worker_->submit(std::move(task));
+      }
+    } else if (const auto* c = std::get_if<proto::Cancel>(&e.message)) {
+      worker_->cancel(c->frame, c->brick, c->attempt);
+    }
+    return true;
+  }
+
+  static std::vector<zmq::message_t> one_frame(const std::string& text) {
+    std::vector<zmq::message_t> v;
+    v.emplace_back(text.data(), text.size());
+    return v;
+  }
+
+  void drain_worker() {
+    zmq::message_t m;
+    while (wake_.recv(m, zmq::recv_flags::dontwait)) {
+    }
+    for (RenderDone& d : worker_->take_done()) {
+      if (!d.tile && d.error.empty()) continue;  // cancelled
+      if (!d.tile) {
+        proto::send(socket_, proto::Failed{d.job.frame, d.job.brick, d.job.attempt}, one_frame(d.error));
+        continue;
+      }
+      proto::TileResult t;
+      t.frame = d.job.frame;
+      t.brick = d.job.brick;
+      t.attempt = d.job.attempt;
+      t.format = d.tile->format;
+      t.rect = d.tile->rect;
+      t.samples = d.samples;
+      t.render_us = d.render_us;
+      std::vector<zmq::message_t> payload;
+      payload.emplace_back(d.tile->pixels.data(), d.tile->pixels.size());
+      proto::send(socket_, t, std::move(payload));
+    }
+  }
+
+  const AgentOptions& o_;
+  proto::AgentKind kind_ = proto::AgentKind::Cpu;
+  zmq::context_t context_;
+  zmq::socket_t socket_;
+  zmq::socket_t wake_;
+  std::string wake_endpoint_;
+  std::unique_ptr<RenderWorker> worker_;
+  std::shared_ptr<const FrameAssets> assets_;
+  std::uint32_t frame_ = 0;
+  Clock::time_point last_heard_;
+};
+
+}  // namespace
+
+int run_agent(const AgentOptions& options) {
+  Agent agent(options);
+  return agent.run();
+}
+
+}  // namespace bc

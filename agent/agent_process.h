@@ -1,0 +1,30 @@
+#pragma once
+// `brickcast agent`: connects a DEALER to the manager's ROUTER, says hello, loads the scenes it
+// is sent and renders the jobs it is given, several in flight. Heartbeats both ways (the
+// zguide's Paranoid Pirate): when the manager goes quiet for `liveness` intervals the agent
+// reconnects with exponential backoff.
+#include <optional>
+#include <string>
+
+#include "host/protocol/curve_keys.h"
+
+namespace bc {
+
+struct AgentOptions {
+  std::string endpoint;
+  std::string device = "cpu";  // "cpu", "vulkan" (default device) or a Vulkan device name
+  int inflight = 2;            // jobs the manager may queue here
+  int threads = 0;             // CPU renderer threads (0: all)
+  double heartbeat_s = 1.0;
+  int liveness = 3;
+  double reconnect_max_s = 16.0;
+  std::optional<double> give_up_s;  // exit when the manager stays unreachable this long
+  std::optional<CurveKeys> curve;   // this agent's key pair
+  std::string server_public_key;    // the manager's, with curve
+  std::uint64_t cache_bytes = std::uint64_t(1) << 30;
+};
+
+// Returns the process exit status: 0 after the manager said bye, 1 after giving up.
+int run_agent(const AgentOptions& options);
+
+}  // namespace bc

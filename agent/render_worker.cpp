@@ -1,0 +1,124 @@
+#include "agent/render_worker.h"
+
+#include <chrono>
+
+#include "host/error.h"
+
+namespace bc {
+
+namespace {
+bool same_job(const protocol::Job& j, std::uint32_t frame, std::uint32_t brick, std::uint16_t attempt) {
+  return j.frame == frame && j.brick == brick && j.attempt == attempt;
+}
+}  // namespace
+
+RenderWorker::RenderWorker(std::unique_ptr<BrickRenderer> renderer, zmq::context_t& context, std::string wake_endpoint,
+                           std::uint64_t cache_bytes)
+    : renderer_(std::move(renderer)), wake_endpoint_(std::move(wake_endpoint)), cache_(cache_bytes) {
+  thread_ = std::jthread([this, &context] { run(context); });
+}
+
+RenderWorker::~RenderWorker() {
+  {
+    std::lock_guard lock(mutex_);
+    stop_ = true;
+  }
+  cv_.notify_all();
+}
+
+void RenderWorker::submit(RenderTask task) {
+  {
+    std::lock_guard lock(mutex_);
+    queue_.push_back(std::move(task));
+  }
+  cv_.notify_one();
+}
+
+void RenderWorker::cancel(std::uint32_t frame, std::uint32_t brick, std::uint16_t attempt) {
+  std::lock_guard lock(mutex_);
+  std::erase_if(queue_, [&](const RenderTask& t) { return same_job(t.job, frame, brick, attempt); });
+  if (running_ && same_job(*running_, frame, brick, attempt)) running_cancelled_ = true;
+}
+
+std::vector<RenderDone> RenderWorker::take_done() {
+  std::lock_guard lock(mutex_);
+  return std::exchange(done_, {});
+}
+
+std::size_t RenderWorker::queued() const {
+  std::lock_guard lock(mutex_);
+  return queue_.size() + (running_ ? 1 : 0);
+}
+
+void RenderWorker::run(zmq::context_t& context) {
+  zmq::socket_t wake(context, zmq::socket_type::push);
+  wake.set(zmq::sockopt::linger, 0);
+  wake.connect(wake_endpoint_);
+  while (true) {
+    RenderTask task;
+    {
+      std::unique_lock lock(mutex_);
+      cv_.wait(lock, [&] { return stop_ || !queue_.empty(); });
+      if (stop_) return;
+      task = std::move(queue_.front());
+      queue_.pop_front();
+      running_ = task.job;
+      running_cancelled_ = false;
+    }
+    RenderDone done = render(task);
+    {
+      std::lock_guard lock(mutex_);
+      if (running_cancelled_) done.tile.reset();
+      running_.reset();
+      done_.push_back(std::move(done));
+    }
+    wake.send(zmq::str_buffer("done"), zmq::send_flags::dontwait);
+  }
+}
+
+RenderDone RenderWorker::render(const RenderTask& task) {
+  RenderDone done{task.job, std::nullopt, {}, 0, 0};
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    const FrameAssets& a = *task.assets;
+    if (task.job.brick >= std::uint64_t(a.grid->brick_count()))
+      throw Error("job for brick " + std::to_string(task.job.brick) + " of " + std::to_string(a.grid->brick_count()));
+    if (current_assets_ != task.assets) {
+      renderer_->begin_frame(*a.frame, *a.grid);
+      current_assets_ = task.assets;
+    }
+    const Index3 brick = a.grid->index(task.job.brick);
+    std::shared_ptr<const BrickData> data;
+    if (task.job.inline_voxels) {
+      auto d = std::make_shared<BrickData>();
+      d->brick = brick;
+      d->points = a.grid->points(brick);
+      d->type = a.info.type;
+      if (task.voxels.size() != std::size_t(d->points.count()) * voxel_size(d->type))
+        throw Error("brick " + std::to_string(task.job.brick) + ": inline voxels of " + std::to_string(task.voxels.size()) +
+                    " bytes, expected " + std::to_string(d->points.count() * voxel_size(d->type)));
+      d->voxels = task.voxels;
+      data = std::move(d);
+    } else {
+      data = cache_.find(a.volume_key, task.job.brick);
+      if (!data) {
+        data = std::make_shared<BrickData>(load_brick(*a.volume, *a.grid, brick));
+        cache_.insert(a.volume_key, task.job.brick, data);
+      }
+    }
+    if (task.job.has_alpha && task.alpha.size() != std::size_t(task.job.rect.pixel_count()))
+      throw Error("alpha_in holds " + std::to_string(task.alpha.size()) + " values for a rect of " +
+                  std::to_string(task.job.rect.pixel_count()) + " pixels");
+    const BrickJob job{brick, task.job.rect, task.alpha};
+    BrickResult r = renderer_->render(*data, job);
+    done.tile = std::move(r.tile);
+    done.samples = r.samples;
+  } catch (const std::exception& e) {
+    done.error = e.what();
+  }
+  done.render_us = static_cast<std::uint32_t>(
+      std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0).count());
+  return done;
+}
+
+}  // namespace bc

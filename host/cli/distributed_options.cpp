@@ -1,0 +1,89 @@
+#include "host/cli/distributed_options.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+
+#include <spdlog/spdlog.h>
+
+#include "host/protocol/curve_keys.h"
+#include "host/error.h"
+#include "host/manager/zap_authenticator.h"
+
+namespace bc::cli {
+
+void add_distributed_options(CLI::App* cmd, DistributedOptions& o, bool bind_required) {
+  auto* bind = cmd->add_option("--bind", o.bind, "ZeroMQ endpoint(s) the manager binds (ROUTER), e.g. tcp://*:5555");
+  if (bind_required) bind->required();
+  cmd->add_option("--policy", o.policy, "Scheduling policy (brickcast simulate --help lists them)");
+  cmd->add_option("--data", o.data, "shared: agents read bricks from the volume path; inline: the manager ships voxels")
+      ->check(CLI::IsMember({"shared", "inline"}));
+  cmd->add_option("--key", o.key_file, "The manager's CURVE key pair (brickcast keygen): encrypt and authenticate");
+  cmd->add_option("--allow", o.allow_file, "Allow-list of agents' public keys, one per line (with --key)");
+  cmd->add_flag("--insecure", o.insecure, "Allow binding a non-loopback address without CURVE");
+  cmd->add_option("--trace", o.trace, "Write the scheduling trace (JSON lines, the simulator's format)");
+  cmd->add_option("--inflight", o.inflight, "Jobs in flight per agent the manager starts")->check(CLI::Range(1, 16));
+  cmd->add_option("--max-attempts", o.max_attempts, "Failed attempts of one brick before the frame fails")->check(CLI::Range(1, 100));
+  cmd->add_option("--wait-agents", o.no_agents_timeout_s, "Seconds to wait with no agent before giving up (0: forever)");
+}
+
+ManagerOptions manager_options(const DistributedOptions& o, const std::string& compositor, const std::string& device) {
+  ManagerOptions m;
+  if (!o.bind.empty()) m.bind = o.bind;
+  m.policy = o.policy;
+  m.data = o.data == "inline" ? BrickDataMode::Inline : BrickDataMode::Shared;
+  m.compositor = compositor;
+  m.device = device;
+  m.max_attempts = o.max_attempts;
+  m.no_agents_timeout_s = o.no_agents_timeout_s;
+  m.trace_path = o.trace;
+  m.insecure = o.insecure;
+  m.progress = ::isatty(STDERR_FILENO) != 0;
+  m.log_progress = true;
+  if (!o.key_file.empty()) {
+    m.curve = read_key_pair(o.key_file);
+    if (o.allow_file.empty()) throw Error("--key needs --allow FILE: the agents' public keys the manager accepts");
+    m.allowed_keys = read_allowed_keys(o.allow_file);
+  } else if (!o.allow_file.empty()) {
+    throw Error("--allow needs --key: CURVE is off without the manager's key pair");
+  }
+  return m;
+}
+
+ManagedFrame run_distributed(const Scene& scene, std::shared_ptr<const VolumeSource> volume, const DistributedOptions& o,
+                             const std::string& compositor, const std::string& device) {
+  Manager manager(scene, std::move(volume), manager_options(o, compositor, device));
+  for (const auto& ep : manager.endpoints()) spdlog::info("manager: listening on {}", ep);
+  std::unique_ptr<AgentLauncher> agents;
+  if (!o.agents.empty()) {
+    const AgentPool pool = parse_agent_pool(o.agents);
+    std::vector<std::string> args{"--inflight", std::to_string(o.inflight)};
+    if (!o.key_file.empty())
+      throw Error("--agents with --key: start secured agents yourself (brickcast agent --key ... --server-key ...)");
+    agents = launch_agents(pool, manager.endpoints().front(), args);
+    spdlog::info("manager: started {}", agents->describe());
+  }
+  ManagedFrame f = manager.render_frame();
+  manager.dismiss_agents();
+  return f;
+}
+
+nlohmann::json agents_json(const ManagedFrame& f) {
+  nlohmann::json agents = nlohmann::json::array();
+  const double wall = std::max(1e-9, f.output.stats.wall_seconds);
+  for (const AgentReport& a : f.agents)
+    agents.push_back({{"name", a.name}, {"kind", a.kind}, {"jobs", a.jobs}, {"copies", a.copies},
+                      {"busy_seconds", a.busy_seconds}, {"busy_share", a.busy_seconds / wall}, {"samples", a.samples}});
+  return {{"agents", agents}, {"backups", f.backups}, {"rescues", f.rescues}, {"malformed_messages", f.malformed},
+          {"late_results", f.late_results}, {"agents_lost", f.agents_lost}, {"peak_held_bytes", f.peak_held_bytes}};
+}
+
+void print_agent_summary(const ManagedFrame& f) {
+  const double wall = std::max(1e-9, f.output.stats.wall_seconds);
+  for (const AgentReport& a : f.agents)
+    std::printf("  %-40s %4d jobs (%d sent)  busy %5.1f %%\n", a.name.c_str(), a.jobs, a.copies, 100 * a.busy_seconds / wall);
+  std::printf("  backups %d, rescues %d, late results %d, malformed messages %d, agents lost %d\n", f.backups, f.rescues,
+              f.late_results, f.malformed, f.agents_lost);
+}
+
+}  // namespace bc::cli

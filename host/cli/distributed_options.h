@@ -1,0 +1,42 @@
+#pragma once
+// Options shared by `brickcast render --agents ...` and `brickcast manager`: how the manager
+// binds, schedules, secures itself and which agents it starts.
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "host/manager/agent_launcher.h"
+#include "host/manager/manager.h"
+
+namespace bc::cli {
+
+struct DistributedOptions {
+  std::vector<std::string> bind;
+  std::string policy = "combined";
+  std::string data = "shared";
+  std::string key_file;    // the manager's key pair (brickcast keygen): CURVE on
+  std::string allow_file;  // agents' public keys
+  bool insecure = false;
+  std::string trace;
+  int inflight = 2;        // for agents the manager starts
+  int max_attempts = 3;
+  double no_agents_timeout_s = 60;
+  std::string agents;      // local:N[:DEVICE] | slurm:N[:DEVICE]
+};
+
+void add_distributed_options(CLI::App* cmd, DistributedOptions& o, bool bind_required);
+ManagerOptions manager_options(const DistributedOptions& o, const std::string& compositor, const std::string& device);
+
+// Runs one frame with a manager and, when o.agents is set, the agents it starts.
+ManagedFrame run_distributed(const Scene& scene, std::shared_ptr<const VolumeSource> volume, const DistributedOptions& o,
+                             const std::string& compositor, const std::string& device);
+
+// Per-agent figures for stats JSON, and printed as a summary.
+nlohmann::json agents_json(const ManagedFrame& f);
+void print_agent_summary(const ManagedFrame& f);
+
+}  // namespace bc::cli

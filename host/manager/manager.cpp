@@ -1,0 +1,615 @@
+#include "host/manager/manager.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <set>
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+#include <zmq.hpp>
+
+#include "host/composite/cpu_compositor.h"
+#include "host/error.h"
+#include "host/manager/progress.h"
+#include "host/manager/zap_authenticator.h"
+#include "host/protocol/zmq_transport.h"
+#include "host/render/tile_footprint.h"
+#include "host/volume/brick_data.h"
+#include "host/volume/volume_source.h"
+#include "host/vulkan/vulkan_compositor.h"
+#include "host/vulkan/vulkan_context.h"
+#include "scheduler/scheduler.h"
+#include "scheduler/simulator/trace_writer.h"
+
+namespace bc {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using nlohmann::json;
+namespace proto = protocol;
+
+bool loopback(const std::string& endpoint) {
+  return endpoint.rfind("tcp://127.", 0) == 0 || endpoint.rfind("tcp://localhost:", 0) == 0 ||
+         endpoint.rfind("tcp://[::1]", 0) == 0 || endpoint.rfind("ipc://", 0) == 0 || endpoint.rfind("inproc://", 0) == 0;
+}
+
+// The scene as agents receive it: every key explicit, volume paths absolute.
+json scene_document(const Scene& s) {
+  json volume;
+  const VolumeSpec& v = s.volume;
+  switch (v.kind) {
+    case VolumeSpec::Kind::File: volume = {{"file", v.path.string()}}; break;
+    case VolumeSpec::Kind::Raw:
+      volume = {{"raw", v.path.string()}, {"dims", v.dims}, {"type", std::string(to_string(v.type))},
+                {"endian", v.endian == std::endian::big ? "big" : "little"}, {"header_bytes", v.header_bytes}};
+      break;
+    case VolumeSpec::Kind::Procedural:
+      volume = {{"procedural", v.procedural}, {"dims", v.dims}, {"type", std::string(to_string(v.type))}};
+      break;
+  }
+  if (v.spacing) volume["spacing"] = {v.spacing->x, v.spacing->y, v.spacing->z};
+  if (v.origin) volume["origin"] = {v.origin->x, v.origin->y, v.origin->z};
+  json points = json::array();
+  for (const TfPoint& p : s.transfer_function.points()) points.push_back({p.s, p.r, p.g, p.b, p.a});
+  const Camera& c = s.camera;
+  json camera = {{"projection", c.projection == Camera::Projection::Orthographic ? "orthographic" : "perspective"},
+                 {"eye", {c.eye.x, c.eye.y, c.eye.z}},
+                 {"target", {c.target.x, c.target.y, c.target.z}},
+                 {"up", {c.up.x, c.up.y, c.up.z}},
+                 {"fov_y", c.fov_y}};
+  if (c.projection == Camera::Projection::Orthographic) camera["height"] = c.height;
+  json doc = {{"volume", volume},
+              {"transfer_function", {{"points", points}}},
+              {"camera", camera},
+              {"image", {{"width", s.image.width}, {"height", s.image.height}, {"background", s.image.background}}},
+              {"render",
+               {{"step", s.render.step},
+                {"tau", s.render.tau},
+                {"interpolation", to_string(s.render.interpolation)},
+                {"tile_format", to_string(s.render.tile_format)},
+                {"brick_size", s.render.brick_size},
+                {"reference_distance", s.render.reference_distance}}}};
+  if (s.window) doc["window"] = *s.window;
+  return doc;
+}
+
+zmq::message_t frame_of(const std::string& s) { return zmq::message_t(s.data(), s.size()); }
+
+struct Connection {
+  int index = 0;  // agent-N, in order of arrival
+  std::string routing_id;
+  proto::Hello hello;
+  bool ready = false;  // has the scene
+  bool silent = false;
+  Clock::time_point last_heard;
+  std::vector<sched::AgentId> slots;
+  std::vector<double> seconds_per_cost;  // measured, per returned tile
+  AgentReport report;
+};
+
+struct Copy {
+  std::uint16_t attempt;
+  sched::AgentId slot;
+  Clock::time_point sent;
+};
+
+}  // namespace
+
+class Manager::Impl {
+ public:
+  Impl(const Scene& scene, std::shared_ptr<const VolumeSource> volume, ManagerOptions options)
+      : scene_(scene),
+        volume_(std::move(volume)),
+        o_(std::move(options)),
+        window_(scene.window ? ValueRange{(*scene.window)[0], (*scene.window)[1]} : volume_->default_window()),
+        frame_(scene, volume_->info(), window_),
+        grid_(volume_->info().dims, scene.render.brick_size),
+        dag_(visibility_dag(frame_, grid_)),
+        router_(context_, zmq::socket_type::router) {
+    for (const auto& ep : o_.bind)
+      if (!o_.curve && !o_.insecure && !loopback(ep))
+        throw Error("manager: refusing to bind " + ep + " without CURVE: give --curve keys (brickcast keygen) or --insecure");
+    router_.set(zmq::sockopt::linger, 0);
+    router_.set(zmq::sockopt::router_mandatory, 0);
+    if (o_.curve) {
+      zap_ = std::make_unique<ZapAuthenticator>(context_, o_.allowed_keys);
+      router_.set(zmq::sockopt::curve_server, 1);
+      router_.set(zmq::sockopt::curve_secretkey, o_.curve->secret_key);
+      router_.set(zmq::sockopt::zap_domain, "brickcast");
+    }
+    for (const auto& ep : o_.bind) {
+      router_.bind(ep);
+      endpoints_.push_back(router_.get(zmq::sockopt::last_endpoint));
+    }
+    scene_json_ = scene_document(scene_).dump();
+    terms_json_ = frame_terms(o_.data, volume_->info(), window_).dump();
+  }
+
+  const std::vector<std::string>& endpoints() const { return endpoints_; }
+  const std::string& public_key() const {
+    static const std::string none;
+    return o_.curve ? o_.curve->public_key : none;
+  }
+
+  ManagedFrame render_frame();
+  void dismiss_agents() {
+    for (auto& [id, c] : conns_) proto::send(router_, proto::Bye{}, {}, id);
+    conns_.clear();
+  }
+
+ private:
+  double now_s() const { return std::chrono::duration<double>(Clock::now() - t0_).count(); }
+  void trace(json line) {
+    if (!trace_ && !o_.on_event) return;
+    line["t"] = now_s();
+    if (trace_) trace_->record(line);
+    if (o_.on_event) o_.on_event(line);
+  }
+  double brick_cost(sched::BrickId b) const {
+    const GridBox c = grid_.cells(grid_.index(b));
+    const double full = double(grid_.brick_size()) * double(grid_.brick_size()) * double(grid_.brick_size());
+    return double(c.count()) / full;
+  }
+
+  void start_frame();
+  void handle(proto::Received r);
+  void on_hello(const std::string& id, const proto::Hello& h);
+  void on_scene_ready(Connection& c, const proto::SceneReady& m);
+  void on_tile(Connection& c, const proto::TileResult& t, std::vector<zmq::message_t>& payload);
+  void on_failed(Connection& c, const proto::Failed& f, std::vector<zmq::message_t>& payload);
+  void misbehaved(const std::string& id, const std::string& why);
+  void drop(const std::string& id, const char* why);
+  void heartbeats();
+  void feed(const sched::Event& e);
+  void carry_out();
+  void send_job(sched::BrickId b, sched::AgentId slot, sched::CopyKind kind);
+
+  Scene scene_;
+  std::shared_ptr<const VolumeSource> volume_;
+  ManagerOptions o_;
+  ValueRange window_;
+  FrameSetup frame_;
+  BrickGrid grid_;
+  sched::VisibilityDag dag_;
+  zmq::context_t context_;
+  std::unique_ptr<ZapAuthenticator> zap_;
+  zmq::socket_t router_;
+  std::vector<std::string> endpoints_;
+  std::string scene_json_, terms_json_;
+
+  std::uint32_t frame_id_ = 0;
+  Clock::time_point t0_;
+  std::unique_ptr<sched::Scheduler> scheduler_;
+  std::unique_ptr<Compositor> compositor_;
+  std::unique_ptr<sched::sim::JsonLinesWriter> trace_;
+  std::map<std::string, Connection> conns_;
+  std::set<std::string> banned_;  // routing ids dropped for misbehaving
+  std::vector<Connection*> slot_owner_;
+  std::vector<std::vector<Copy>> copies_;  // per brick, outstanding
+  std::vector<std::uint16_t> attempts_;
+  std::vector<int> failures_;
+  std::vector<std::optional<Tile>> held_;
+  std::vector<TileRect> rects_;
+  std::vector<sched::Decision> decisions_;
+  ManagedFrame result_;
+  int next_agent_index_ = 0;
+  Clock::time_point no_agents_since_;
+  std::string frame_error_;
+  int finished_ = 0;   // bricks composited or skipped
+  int in_flight_ = 0;  // copies outstanding on agents
+};
+
+Manager::Manager(const Scene& scene, std::shared_ptr<const VolumeSource> volume, ManagerOptions options)
+    : impl_(std::make_unique<Impl>(scene, std::move(volume), std::move(options))) {}
+Manager::~Manager() = default;
+const std::vector<std::string>& Manager::endpoints() const { return impl_->endpoints(); }
+const std::string& Manager::public_key() const { return impl_->public_key(); }
+ManagedFrame Manager::render_frame() { return impl_->render_frame(); }
+void Manager::dismiss_agents() { impl_->dismiss_agents(); }
+
+void Manager::Impl::start_frame() {
+  ++frame_id_;
+  t0_ = Clock::now();
+  no_agents_since_ = t0_;
+  result_ = ManagedFrame{};
+  finished_ = 0;
+  in_flight_ = 0;
+  const auto n = static_cast<std::size_t>(dag_.brick_count());
+  copies_.assign(n, {});
+  attempts_.assign(n, 0);
+  failures_.assign(n, 0);
+  held_.assign(n, std::nullopt);
+  rects_.resize(n);
+  sched::SchedulerConfig cfg;
+  cfg.policy = sched::parse_policy(o_.policy);
+  cfg.brick_cost.resize(n);
+  cfg.tile_bytes.resize(n);
+  for (std::size_t b = 0; b < n; ++b) {
+    rects_[b] = tile_footprint(frame_, grid_, grid_.index(static_cast<std::int64_t>(b)));
+    cfg.brick_cost[b] = brick_cost(static_cast<sched::BrickId>(b));
+    cfg.tile_bytes[b] = std::uint64_t(rects_[b].pixel_count()) * bytes_per_pixel(scene_.render.tile_format);
+  }
+  cfg.held_budget_bytes = o_.held_budget_bytes;
+  scheduler_ = std::make_unique<sched::Scheduler>(dag_, cfg);
+  slot_owner_.clear();
+  if (o_.compositor == "vulkan")
+    compositor_ = make_vulkan_compositor(VulkanContext::create(o_.device));
+  else
+    compositor_ = std::make_unique<CpuCompositor>();
+  compositor_->begin(scene_.image.width, scene_.image.height);
+  if (!o_.trace_path.empty()) {
+    trace_ = std::make_unique<sched::sim::JsonLinesWriter>(o_.trace_path);
+    json start{{"event", "start"}, {"t", 0.0}, {"grid", dag_.shape().counts}, {"policy", o_.policy}, {"agents", json::array()},
+               {"tile_bytes", cfg.tile_bytes}, {"brick_cost", cfg.brick_cost}, {"held_tile_budget_bytes", o_.held_budget_bytes}};
+    const Camera& cam = scene_.camera;
+    if (cam.projection == Camera::Projection::Orthographic)
+      start["direction"] = {frame_.rays.frame().forward.x, frame_.rays.frame().forward.y, frame_.rays.frame().forward.z};
+    else
+      start["eye"] = {(cam.eye.x - frame_.volume.origin.x) / frame_.volume.spacing.x / double(grid_.brick_size()),
+                      (cam.eye.y - frame_.volume.origin.y) / frame_.volume.spacing.y / double(grid_.brick_size()),
+                      (cam.eye.z - frame_.volume.origin.z) / frame_.volume.spacing.z / double(grid_.brick_size())};
+    trace_->record(start);
+  }
+  // Bricks whose footprint misses the image have nothing to render: skipped at once.
+  for (std::size_t b = 0; b < n; ++b)
+    if (rects_[b].empty()) {
+      trace({{"event", "skip"}, {"brick", b}, {"reason", "offscreen"}});
+      ++result_.output.stats.bricks_offscreen;
+      ++finished_;
+      feed(sched::Event::skipped(static_cast<sched::BrickId>(b)));
+    }
+  // Agents still connected from an earlier frame get the scene again.
+  for (auto& [id, c] : conns_) {
+    c.ready = false;
+    c.slots.clear();
+    std::vector<zmq::message_t> payload;
+    payload.push_back(frame_of(scene_json_));
+    payload.push_back(frame_of(terms_json_));
+    proto::send(router_, proto::Scene{frame_id_}, std::move(payload), id);
+  }
+}
+
+ManagedFrame Manager::Impl::render_frame() {
+  start_frame();
+  Progress progress(o_.progress, o_.log_progress, dag_.brick_count());
+  auto next_heartbeat = Clock::now();
+  carry_out();
+  while (!scheduler_->done()) {
+    if (!frame_error_.empty()) throw Error(frame_error_);
+    const auto now = Clock::now();
+    auto wake = next_heartbeat;
+    if (const auto w = scheduler_->next_wakeup()) {
+      const auto at = t0_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(*w));
+      wake = std::min(wake, at);
+    }
+    const auto wait = std::clamp(std::chrono::duration_cast<std::chrono::milliseconds>(wake - now),
+                                 std::chrono::milliseconds(0), std::chrono::milliseconds(100));
+    zmq::pollitem_t items[] = {{router_.handle(), 0, ZMQ_POLLIN, 0}};
+    zmq::poll(items, 1, wait);
+    if (items[0].revents & ZMQ_POLLIN)
+      while (router_.get(zmq::sockopt::events) & ZMQ_POLLIN) handle(proto::receive(router_, true));
+    if (Clock::now() >= next_heartbeat) {
+      heartbeats();
+      next_heartbeat = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o_.heartbeat_s));
+    }
+    scheduler_->tick(now_s(), decisions_);
+    carry_out();
+    progress.update(now_s(), finished_, in_flight_, static_cast<int>(conns_.size()));
+    if (o_.on_progress) o_.on_progress(finished_, dag_.brick_count());
+    if (conns_.empty()) {
+      if (o_.no_agents_timeout_s > 0 && Clock::now() - no_agents_since_ > std::chrono::duration<double>(o_.no_agents_timeout_s))
+        throw Error("manager: no agents connected to " + endpoints_.front() + " for " +
+                    std::to_string(int(o_.no_agents_timeout_s)) + " s; start agents with: brickcast agent --connect " +
+                    endpoints_.front());
+    } else {
+      no_agents_since_ = Clock::now();
+    }
+  }
+  progress.finish(now_s());
+  result_.output.image = compositor_->finish();
+  FrameStats& st = result_.output.stats;
+  st.wall_seconds = now_s();
+  st.bricks_total = dag_.brick_count();
+  st.renderer = "distributed";
+  st.compositor = compositor_->name();
+  st.device = std::to_string(conns_.size()) + " agents";
+  result_.backups = scheduler_->backup_count();
+  result_.rescues = scheduler_->rescue_count();
+  result_.peak_held_bytes = scheduler_->peak_held_bytes();
+  for (auto& [id, c] : conns_) result_.agents.push_back(c.report);
+  std::sort(result_.agents.begin(), result_.agents.end(), [](auto& a, auto& b) { return a.name < b.name; });
+  if (trace_) {
+    trace_->record({{"t", st.wall_seconds}, {"event", "end"}, {"makespan", st.wall_seconds}});
+    trace_->close();
+    trace_.reset();
+  }
+  return std::move(result_);
+}
+
+void Manager::Impl::handle(proto::Received r) {
+  if (banned_.count(r.routing_id)) return;
+  if (!r.envelope) {
+    misbehaved(r.routing_id, r.error);
+    return;
+  }
+  proto::Envelope& e = *r.envelope;
+  if (const auto* h = std::get_if<proto::Hello>(&e.message)) {
+    on_hello(e.routing_id, *h);
+    return;
+  }
+  const auto it = conns_.find(e.routing_id);
+  if (it == conns_.end()) return;  // a peer we dropped or never greeted: it will time out and say hello again
+  Connection& c = it->second;
+  c.last_heard = Clock::now();
+  if (c.silent) {
+    c.silent = false;
+    spdlog::info("manager: agent-{} answers again", c.index);
+    for (sched::AgentId s : c.slots) feed(sched::Event::resumed(s));
+    trace({{"event", "agent"}, {"agent", c.index}, {"state", "ready"}});
+  }
+  std::visit(
+      [&](auto& m) {
+        using T = std::decay_t<decltype(m)>;
+        if constexpr (std::is_same_v<T, proto::SceneReady>) on_scene_ready(c, m);
+        else if constexpr (std::is_same_v<T, proto::TileResult>) on_tile(c, m, e.payload);
+        else if constexpr (std::is_same_v<T, proto::Failed>) on_failed(c, m, e.payload);
+        else if constexpr (std::is_same_v<T, proto::Bye>) drop(e.routing_id, "said bye");
+        else if constexpr (std::is_same_v<T, proto::Heartbeat>) {}
+        else misbehaved(e.routing_id, std::string("unexpected ") + proto::type_name(proto::Message(m)) + " from an agent");
+      },
+      e.message);
+}
+
+void Manager::Impl::on_hello(const std::string& id, const proto::Hello& h) {
+  if (conns_.count(id)) drop(id, "said hello twice");
+  Connection c;
+  c.index = next_agent_index_++;
+  c.routing_id = id;
+  c.hello = h;
+  c.last_heard = Clock::now();
+  c.report.name = "agent-" + std::to_string(c.index) + " (" + h.device + ")";
+  c.report.kind = h.kind == proto::AgentKind::Vulkan ? "vulkan" : "cpu";
+  c.report.pid = h.pid;
+  spdlog::info("manager: {} joined (pid {}), {} in flight", c.report.name, h.pid, h.inflight);
+  conns_.emplace(id, std::move(c));
+  std::vector<zmq::message_t> payload;
+  payload.push_back(frame_of(scene_json_));
+  payload.push_back(frame_of(terms_json_));
+  proto::send(router_, proto::Scene{frame_id_}, std::move(payload), id);
+}
+
+void Manager::Impl::on_scene_ready(Connection& c, const proto::SceneReady& m) {
+  if (m.frame != frame_id_ || c.ready) return;
+  c.ready = true;
+  // One scheduler agent per job the agent may hold: pipelining without a second model.
+  const int slots = std::clamp<int>(c.hello.inflight, 1, 16);
+  for (int i = 0; i < slots; ++i) {
+    const auto slot = static_cast<sched::AgentId>(slot_owner_.size());
+    slot_owner_.push_back(&c);
+    c.slots.push_back(slot);
+    feed(sched::Event::joined(slot, 1.0 * slots));
+  }
+  trace({{"event", "agent"}, {"agent", c.index}, {"state", "ready"}, {"name", c.report.name}, {"pid", c.report.pid}});
+}
+
+void Manager::Impl::send_job(sched::BrickId b, sched::AgentId slot, sched::CopyKind kind) {
+  Connection* c = slot_owner_[slot];
+  proto::Job job;
+  job.frame = frame_id_;
+  job.brick = static_cast<std::uint32_t>(b);
+  job.attempt = ++attempts_[b];
+  job.rect = rects_[b];
+  std::vector<zmq::message_t> payload;
+  // SPEC §4: a combinable brick's accumulated alpha is known exactly; rays start from it.
+  if (scene_.render.tau < 1 && scheduler_->flag(b) == 0) {
+    std::vector<float> alpha(static_cast<std::size_t>(job.rect.pixel_count()));
+    compositor_->read_alpha(job.rect, alpha);
+    job.has_alpha = true;
+    payload.emplace_back(alpha.data(), alpha.size() * sizeof(float));
+  }
+  if (o_.data == BrickDataMode::Inline) {
+    const BrickData d = load_brick(*volume_, grid_, grid_.index(b));
+    job.inline_voxels = true;
+    payload.emplace_back(d.voxels.data(), d.voxels.size());
+  }
+  proto::send(router_, job, std::move(payload), c->routing_id);
+  copies_[b].push_back({job.attempt, slot, Clock::now()});
+  ++in_flight_;
+  ++c->report.copies;
+  trace({{"event", "send"}, {"brick", b}, {"agent", c->index}, {"slot", slot}, {"copy", int(copies_[b].size()) - 1},
+         {"kind", sched::to_string(kind)}, {"attempt", job.attempt}});
+}
+
+void Manager::Impl::on_tile(Connection& c, const proto::TileResult& t, std::vector<zmq::message_t>& payload) {
+  if (t.frame != frame_id_) {
+    ++result_.late_results;
+    return;
+  }
+  if (t.brick >= std::uint32_t(dag_.brick_count())) return misbehaved(c.routing_id, "tile for unknown brick " + std::to_string(t.brick));
+  const auto b = static_cast<sched::BrickId>(t.brick);
+  auto& copies = copies_[b];
+  const auto copy = std::find_if(copies.begin(), copies.end(),
+                                 [&](const Copy& cp) { return cp.attempt == t.attempt && slot_owner_[cp.slot] == &c; });
+  if (copy == copies.end()) {
+    // A late copy (another won, or its agent was given up on) or a duplicate: (frame, brick, attempt) decides.
+    if (t.attempt == 0 || t.attempt > attempts_[b]) return misbehaved(c.routing_id, "tile for an attempt never sent");
+    ++result_.late_results;
+    return;
+  }
+  if (t.format != scene_.render.tile_format) return misbehaved(c.routing_id, "tile in the wrong format");
+  if (!(t.rect == rects_[b])) return misbehaved(c.routing_id, "tile rect differs from the brick's footprint");
+  const std::size_t expected = std::size_t(t.rect.pixel_count()) * bytes_per_pixel(t.format);
+  if (payload[0].size() != expected)
+    return misbehaved(c.routing_id, "tile payload of " + std::to_string(payload[0].size()) + " bytes, expected " + std::to_string(expected));
+  Tile tile;
+  tile.rect = t.rect;
+  tile.format = t.format;
+  tile.pixels.assign(static_cast<const std::byte*>(payload[0].data()), static_cast<const std::byte*>(payload[0].data()) + expected);
+  for (std::int64_t i = 0; i < tile.rect.pixel_count(); ++i) {
+    const auto p = tile.pixel(i);
+    for (float v : p)
+      if (!std::isfinite(v) || v < 0.0f || v > 1.0001f)
+        return misbehaved(c.routing_id, "tile pixel out of [0, 1] or not finite");
+  }
+  const sched::AgentId slot = copy->slot;
+  copies.erase(copy);
+  --in_flight_;
+  const double render_s = t.render_us * 1e-6;
+  c.report.busy_seconds += render_s;
+  c.report.samples += t.samples;
+  result_.output.stats.samples += t.samples;
+  result_.output.stats.render_seconds += render_s;
+  // Online speed: seconds per unit brick cost, the median of what this agent has returned.
+  c.seconds_per_cost.push_back(render_s / std::max(1e-9, brick_cost(b)));
+  auto sorted = c.seconds_per_cost;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double spc = std::max(1e-6, sorted[sorted.size() / 2]) * double(c.slots.size());
+  trace({{"event", "result"}, {"brick", b}, {"agent", c.index}, {"slot", slot}, {"render_s", render_s}});
+  if (!held_[b]) {
+    held_[b] = std::move(tile);
+    ++c.report.jobs;
+    ++result_.output.stats.bricks_rendered;
+    feed(sched::Event::result(b, slot));
+  } else {
+    ++result_.late_results;
+    feed(sched::Event::ready(slot));
+  }
+  for (sched::AgentId s : c.slots) feed(sched::Event::speed(s, spc));
+}
+
+void Manager::Impl::on_failed(Connection& c, const proto::Failed& f, std::vector<zmq::message_t>& payload) {
+  const std::string why = payload[0].to_string();
+  if (f.brick == proto::Failed::kSceneFailure) {
+    spdlog::error("manager: {} cannot load the scene: {}", c.report.name, why);
+    drop(c.routing_id, "cannot load the scene");
+    return;
+  }
+  if (f.frame != frame_id_ || f.brick >= std::uint32_t(dag_.brick_count())) return;
+  const auto b = static_cast<sched::BrickId>(f.brick);
+  auto& copies = copies_[b];
+  const auto copy = std::find_if(copies.begin(), copies.end(),
+                                 [&](const Copy& cp) { return cp.attempt == f.attempt && slot_owner_[cp.slot] == &c; });
+  if (copy == copies.end()) return;
+  const sched::AgentId slot = copy->slot;
+  copies.erase(copy);
+  --in_flight_;
+  spdlog::warn("manager: brick {} attempt {} failed on {}: {}", b, f.attempt, c.report.name, why);
+  trace({{"event", "failed"}, {"brick", b}, {"agent", c.index}, {"error", why}});
+  if (++failures_[b] >= o_.max_attempts) {
+    const Index3 i = grid_.index(b);
+    frame_error_ = "brick " + std::to_string(b) + " (" + std::to_string(i[0]) + ", " + std::to_string(i[1]) + ", " +
+                   std::to_string(i[2]) + ") failed on " + std::to_string(failures_[b]) + " attempts; last error: " + why;
+    return;
+  }
+  feed(sched::Event::ready(slot));
+}
+
+void Manager::Impl::misbehaved(const std::string& id, const std::string& why) {
+  ++result_.malformed;
+  const auto it = conns_.find(id);
+  spdlog::warn("manager: dropping {}: {}", it == conns_.end() ? std::string("an unknown peer") : it->second.report.name, why);
+  banned_.insert(id);
+  if (it != conns_.end()) drop(id, "misbehaved");
+}
+
+void Manager::Impl::drop(const std::string& id, const char* why) {
+  const auto it = conns_.find(id);
+  if (it == conns_.end()) return;
+  Connection& c = it->second;
+  spdlog::warn("manager: {} lost ({})", c.report.name, why);
+  ++result_.agents_lost;
+  result_.agents.push_back(c.report);
+  for (auto& copies : copies_)
+    for (auto cp = copies.begin(); cp != copies.end();)
+      if (slot_owner_[cp->slot] == &c) {
+        cp = copies.erase(cp);
+        --in_flight_;
+      } else {
+        ++cp;
+      }
+  trace({{"event", "agent"}, {"agent", c.index}, {"state", "lost"}});
+  for (sched::AgentId s : c.slots) {
+    slot_owner_[s] = nullptr;
+    feed(sched::Event::lost(s));
+  }
+  proto::send(router_, proto::Bye{}, {}, id);
+  conns_.erase(it);
+}
+
+void Manager::Impl::heartbeats() {
+  const auto now = Clock::now();
+  const auto beat = std::chrono::duration<double>(o_.heartbeat_s);
+  std::vector<std::string> lost;
+  for (auto& [id, c] : conns_) {
+    proto::send(router_, proto::Heartbeat{}, {}, id);
+    const auto quiet = now - c.last_heard;
+    if (quiet > beat * o_.liveness) {
+      lost.push_back(id);
+    } else if (!c.silent && quiet > beat * o_.silent_after) {
+      c.silent = true;
+      spdlog::warn("manager: {} silent for {:.1f} s", c.report.name, std::chrono::duration<double>(quiet).count());
+      trace({{"event", "agent"}, {"agent", c.index}, {"state", "paused"}});
+      for (sched::AgentId s : c.slots) feed(sched::Event::silent(s));
+    }
+  }
+  for (const auto& id : lost) drop(id, "missed heartbeats");
+}
+
+void Manager::Impl::feed(const sched::Event& e) {
+  scheduler_->handle(now_s(), e, decisions_);
+}
+
+void Manager::Impl::carry_out() {
+  // Carrying out a decision may feed events that add decisions: work through the queue.
+  for (std::size_t i = 0; i < decisions_.size(); ++i) {
+    const sched::Decision d = decisions_[i];
+    switch (d.kind) {
+      case sched::Decision::Kind::kSend:
+        if (d.agent >= 0 && std::size_t(d.agent) < slot_owner_.size() && slot_owner_[d.agent]) {
+          send_job(d.brick, d.agent, d.copy);
+          if (d.copy == sched::CopyKind::kBackup) ++result_.backups;
+        }
+        break;
+      case sched::Decision::Kind::kCancel: {
+        auto& copies = copies_[d.brick];
+        for (auto cp = copies.begin(); cp != copies.end();) {
+          if (cp->slot != d.agent) {
+            ++cp;
+            continue;
+          }
+          if (Connection* c = slot_owner_[cp->slot])
+            proto::send(router_, proto::Cancel{frame_id_, std::uint32_t(d.brick), cp->attempt}, {}, c->routing_id);
+          trace({{"event", "cancel"}, {"brick", d.brick}, {"agent", slot_owner_[cp->slot] ? slot_owner_[cp->slot]->index : -1}});
+          cp = copies.erase(cp);
+          --in_flight_;
+        }
+        break;
+      }
+      case sched::Decision::Kind::kDrop:
+        // Holding the tile would break the held-tile budget: the brick is sent again later.
+        if (held_[d.brick]) {
+          held_[d.brick].reset();
+          --result_.output.stats.bricks_rendered;
+        }
+        trace({{"event", "drop"}, {"brick", d.brick}});
+        break;
+      case sched::Decision::Kind::kComposite: {
+        if (held_[d.brick]) {
+          compositor_->composite(*held_[d.brick]);
+          held_[d.brick].reset();
+        }
+        ++finished_;
+        trace({{"event", "composite"}, {"brick", d.brick}});
+        feed(sched::Event::composited(d.brick));
+        break;
+      }
+    }
+  }
+  decisions_.clear();
+}
+
+}  // namespace bc

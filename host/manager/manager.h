@@ -1,0 +1,92 @@
+#pragma once
+// The manager: a ZeroMQ ROUTER that greets agents, hands them the scene, and drives the
+// scheduler (scheduler/scheduler.h, the same object the simulator drives) with what it hears:
+// agents joining, answering or falling silent, tiles returning. It carries out the scheduler's
+// decisions — send a brick, cancel a copy, composite a tile — and checks every inbound message
+// (docs/protocol.md); a misbehaving agent is logged, counted and dropped, and nothing else is lost.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "agent/agent_process.h"
+#include "agent/frame_assets.h"
+#include "host/frame/local_frame.h"
+#include "host/scene/scene.h"
+
+namespace bc {
+
+class VolumeSource;
+
+struct ManagerOptions {
+  std::vector<std::string> bind{"tcp://127.0.0.1:*"};
+  std::string policy = "combined";
+  BrickDataMode data = BrickDataMode::Shared;
+  std::string compositor = "cpu";  // or "vulkan"
+  std::string device;              // Vulkan device for the compositor
+  double heartbeat_s = 1.0;
+  int liveness = 3;                // missed heartbeats before an agent is lost
+  int silent_after = 2;            // missed heartbeats before it is reported silent (rescue copies)
+  int max_attempts = 3;            // failed attempts of one brick before the frame fails
+  double no_agents_timeout_s = 60; // with no agent at all for this long: error (0: wait forever)
+  std::uint64_t held_budget_bytes = std::uint64_t(256) << 20;
+  std::string trace_path;          // JSON lines, the simulator's format
+  bool progress = false;           // a progress bar on stderr (a terminal)
+  bool log_progress = true;        // plain progress lines
+  std::optional<CurveKeys> curve;  // the manager's key pair: CURVE on
+  std::vector<std::string> allowed_keys;  // agents' public keys (Z85) accepted with CURVE
+  bool insecure = false;           // allow a non-loopback bind without CURVE
+  // Called from the manager's loop with (bricks composited or skipped, total): tests inject
+  // faults at a given point of the frame.
+  std::function<void(int, int)> on_progress;
+  // Called with every trace event (the lines of --trace), whether or not a trace is written.
+  std::function<void(const nlohmann::json&)> on_event;
+};
+
+struct AgentReport {
+  std::string name;  // "agent-N (device)"
+  std::string kind;
+  std::uint32_t pid = 0;
+  int jobs = 0;      // tiles it returned that were used
+  int copies = 0;    // jobs it was sent
+  double busy_seconds = 0;
+  std::uint64_t samples = 0;
+};
+
+struct ManagedFrame {
+  FrameOutput output;
+  std::vector<AgentReport> agents;
+  int backups = 0;
+  int rescues = 0;
+  int malformed = 0;    // inbound messages refused
+  int late_results = 0; // duplicate or late tiles ignored
+  int agents_lost = 0;
+  std::uint64_t peak_held_bytes = 0;
+};
+
+class Manager {
+ public:
+  Manager(const Scene& scene, std::shared_ptr<const VolumeSource> volume, ManagerOptions options);
+  ~Manager();
+  Manager(const Manager&) = delete;
+  Manager& operator=(const Manager&) = delete;
+
+  // The endpoints bound, with wildcard ports resolved: what agents connect to.
+  const std::vector<std::string>& endpoints() const;
+  const std::string& public_key() const;
+
+  // Renders the frame with whatever agents connect; throws bc::Error when it cannot finish.
+  ManagedFrame render_frame();
+  // Tells every connected agent goodbye (they exit).
+  void dismiss_agents();
+
+ private:
+  class Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace bc

@@ -1,0 +1,144 @@
+#include "host/protocol/messages.h"
+
+#include "host/protocol/wire.h"
+
+namespace bc::protocol {
+
+namespace {
+
+enum class Type : std::uint16_t { Hello = 1, Scene, SceneReady, Job, Tile, Heartbeat, Cancel, Bye, Failed };
+
+template <typename T> constexpr Type type_of();
+template <> constexpr Type type_of<Hello>() { return Type::Hello; }
+template <> constexpr Type type_of<Scene>() { return Type::Scene; }
+template <> constexpr Type type_of<SceneReady>() { return Type::SceneReady; }
+template <> constexpr Type type_of<Job>() { return Type::Job; }
+template <> constexpr Type type_of<TileResult>() { return Type::Tile; }
+template <> constexpr Type type_of<Heartbeat>() { return Type::Heartbeat; }
+template <> constexpr Type type_of<Cancel>() { return Type::Cancel; }
+template <> constexpr Type type_of<Bye>() { return Type::Bye; }
+template <> constexpr Type type_of<Failed>() { return Type::Failed; }
+
+void put_rect(wire::Writer& w, const TileRect& r) { w.put<std::int32_t>(r.x).put<std::int32_t>(r.y).put<std::int32_t>(r.width).put<std::int32_t>(r.height); }
+bool get_rect(wire::Reader& r, TileRect& t) { return r.get(t.x) && r.get(t.y) && r.get(t.width) && r.get(t.height); }
+
+void body(wire::Writer& w, const Hello& m) {
+  w.put<std::uint8_t>(static_cast<std::uint8_t>(m.kind)).put(m.threads).put(m.inflight).put(m.pid);
+  const std::size_t n = std::min<std::size_t>(m.device.size(), 255);
+  w.put<std::uint8_t>(static_cast<std::uint8_t>(n));
+  for (std::size_t i = 0; i < n; ++i) w.put<std::uint8_t>(static_cast<std::uint8_t>(m.device[i]));
+}
+void body(wire::Writer& w, const Scene& m) { w.put(m.frame); }
+void body(wire::Writer& w, const SceneReady& m) { w.put(m.frame); }
+void body(wire::Writer& w, const Job& m) {
+  w.put(m.frame).put(m.brick).put(m.attempt);
+  w.put<std::uint8_t>(m.has_alpha ? 1 : 0).put<std::uint8_t>(m.inline_voxels ? 1 : 0);
+  put_rect(w, m.rect);
+}
+void body(wire::Writer& w, const TileResult& m) {
+  w.put(m.frame).put(m.brick).put(m.attempt).put<std::uint8_t>(static_cast<std::uint8_t>(m.format)).put<std::uint8_t>(0);
+  put_rect(w, m.rect);
+  w.put(m.samples).put(m.render_us);
+}
+void body(wire::Writer&, const Heartbeat&) {}
+void body(wire::Writer& w, const Cancel& m) { w.put(m.frame).put(m.brick).put(m.attempt); }
+void body(wire::Writer&, const Bye&) {}
+void body(wire::Writer& w, const Failed& m) { w.put(m.frame).put(m.brick).put(m.attempt); }
+
+bool read_body(wire::Reader& r, Hello& m) {
+  std::uint8_t kind = 0, n = 0;
+  if (!(r.get(kind) && r.get(m.threads) && r.get(m.inflight) && r.get(m.pid) && r.get(n))) return false;
+  if (kind > 1) return false;
+  m.kind = static_cast<AgentKind>(kind);
+  m.device.resize(n);
+  for (auto& c : m.device) {
+    std::uint8_t b = 0;
+    if (!r.get(b)) return false;
+    c = static_cast<char>(b);
+  }
+  return m.inflight >= 1;
+}
+bool read_body(wire::Reader& r, Scene& m) { return r.get(m.frame); }
+bool read_body(wire::Reader& r, SceneReady& m) { return r.get(m.frame); }
+bool read_body(wire::Reader& r, Job& m) {
+  std::uint8_t a = 0, v = 0;
+  if (!(r.get(m.frame) && r.get(m.brick) && r.get(m.attempt) && r.get(a) && r.get(v) && get_rect(r, m.rect))) return false;
+  m.has_alpha = a != 0;
+  m.inline_voxels = v != 0;
+  return a <= 1 && v <= 1;
+}
+bool read_body(wire::Reader& r, TileResult& m) {
+  std::uint8_t format = 0, pad = 0;
+  if (!(r.get(m.frame) && r.get(m.brick) && r.get(m.attempt) && r.get(format) && r.get(pad) && get_rect(r, m.rect) &&
+        r.get(m.samples) && r.get(m.render_us)))
+    return false;
+  if (format > 2) return false;
+  m.format = static_cast<TileFormat>(format);
+  return true;
+}
+bool read_body(wire::Reader&, Heartbeat&) { return true; }
+bool read_body(wire::Reader& r, Cancel& m) { return r.get(m.frame) && r.get(m.brick) && r.get(m.attempt); }
+bool read_body(wire::Reader&, Bye&) { return true; }
+bool read_body(wire::Reader& r, Failed& m) { return r.get(m.frame) && r.get(m.brick) && r.get(m.attempt); }
+
+template <typename T>
+Decoded decode_as(wire::Reader& r) {
+  T m;
+  if (!read_body(r, m)) return {std::nullopt, std::string("malformed ") + type_name(Message(m)) + " header"};
+  if (!r.at_end()) return {std::nullopt, std::string(type_name(Message(m))) + " header has trailing bytes"};
+  return {Message(std::move(m)), {}};
+}
+
+}  // namespace
+
+std::vector<std::byte> encode(const Message& m) {
+  wire::Writer w;
+  std::visit(
+      [&](const auto& msg) {
+        using T = std::decay_t<decltype(msg)>;
+        w.put(kMagic).put(kVersion).put(static_cast<std::uint16_t>(type_of<T>()));
+        body(w, msg);
+      },
+      m);
+  return w.take();
+}
+
+Decoded decode(const void* data, std::size_t size) {
+  wire::Reader r(data, size);
+  std::uint32_t magic = 0;
+  std::uint16_t version = 0, type = 0;
+  if (!(r.get(magic) && r.get(version) && r.get(type))) return {std::nullopt, "frame shorter than a header"};
+  if (magic != kMagic) return {std::nullopt, "bad magic"};
+  if (version != kVersion) return {std::nullopt, "protocol version " + std::to_string(version) + " (this side speaks 1)"};
+  switch (static_cast<Type>(type)) {
+    case Type::Hello: return decode_as<Hello>(r);
+    case Type::Scene: return decode_as<Scene>(r);
+    case Type::SceneReady: return decode_as<SceneReady>(r);
+    case Type::Job: return decode_as<Job>(r);
+    case Type::Tile: return decode_as<TileResult>(r);
+    case Type::Heartbeat: return decode_as<Heartbeat>(r);
+    case Type::Cancel: return decode_as<Cancel>(r);
+    case Type::Bye: return decode_as<Bye>(r);
+    case Type::Failed: return decode_as<Failed>(r);
+  }
+  return {std::nullopt, "unknown message type " + std::to_string(type)};
+}
+
+std::size_t payload_frames(const Message& m) {
+  return std::visit(
+      [](const auto& msg) -> std::size_t {
+        using T = std::decay_t<decltype(msg)>;
+        if constexpr (std::is_same_v<T, Scene>) return 2;
+        if constexpr (std::is_same_v<T, Job>) return std::size_t(msg.has_alpha) + std::size_t(msg.inline_voxels);
+        if constexpr (std::is_same_v<T, TileResult> || std::is_same_v<T, Failed>) return 1;
+        return 0;
+      },
+      m);
+}
+
+const char* type_name(const Message& m) {
+  static constexpr const char* names[] = {"hello", "scene", "scene-ready", "job", "tile", "heartbeat", "cancel", "bye", "failed"};
+  return names[m.index()];
+}
+
+}  // namespace bc::protocol

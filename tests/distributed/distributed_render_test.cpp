@@ -1,0 +1,116 @@
+// The distributed image equals the in-process image (rgba32f, 1e-6) for every policy, and a
+// frame survives agents that are killed or paused.
+#include <signal.h>
+
+#include <atomic>
+#include <map>
+#include <optional>
+
+#include "tests/distributed/distributed_fixture.h"
+
+namespace bc {
+namespace {
+
+class EveryPolicy : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(EveryPolicy, DistributedEqualsInProcess) {
+  const Scene scene = test::distributed_scene();
+  std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
+  const Image expected = test::in_process_image(scene, *volume);
+  Manager manager(scene, volume, test::quick_manager(GetParam()));
+  const auto agents = test::start_agents(manager, 2);
+  const ManagedFrame f = manager.render_frame();
+  manager.dismiss_agents();
+  EXPECT_LE(max_abs_difference(f.output.image, expected), 1e-6);
+  EXPECT_EQ(f.malformed, 0);
+  int jobs = 0;
+  for (const auto& a : f.agents) jobs += a.jobs;
+  EXPECT_EQ(jobs, f.output.stats.bricks_rendered);
+}
+
+INSTANTIATE_TEST_SUITE_P(Policies, EveryPolicy, ::testing::Values("sequential", "dynamic", "dynamic-eh", "combined"));
+
+TEST(DistributedRender, EarlyTerminationWithAlphaPassingEqualsInProcess) {
+  const Scene scene = test::distributed_scene(0.95);
+  std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
+  const Image expected = test::in_process_image(scene, *volume);
+  Manager manager(scene, volume, test::quick_manager("dynamic"));
+  const auto agents = test::start_agents(manager, 2);
+  const ManagedFrame f = manager.render_frame();
+  manager.dismiss_agents();
+  EXPECT_LE(max_abs_difference(f.output.image, expected), 1e-6);
+}
+
+TEST(DistributedRender, InlineBrickDataEqualsInProcess) {
+  const Scene scene = test::distributed_scene();
+  std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
+  ManagerOptions o = test::quick_manager("dynamic");
+  o.data = BrickDataMode::Inline;
+  Manager manager(scene, volume, o);
+  const auto agents = test::start_agents(manager, 1);
+  const ManagedFrame f = manager.render_frame();
+  manager.dismiss_agents();
+  EXPECT_LE(max_abs_difference(f.output.image, test::in_process_image(scene, *volume)), 1e-6);
+}
+
+// Faults are injected at an agent's tenth job, so the agent surely has work in flight.
+struct FaultAtTenthJob {
+  std::map<int, pid_t> pids;
+  std::map<int, int> sends;
+  std::optional<pid_t> victim;
+
+  // Returns the pid to hit, once.
+  std::optional<pid_t> on_event(const nlohmann::json& e) {
+    if (e["event"] == "agent" && e["state"] == "ready") pids[e["agent"].get<int>()] = e["pid"].get<pid_t>();
+    if (e["event"] == "send" && !victim && ++sends[e["agent"].get<int>()] == 10) {
+      victim = pids.at(e["agent"].get<int>());
+      return victim;
+    }
+    return std::nullopt;
+  }
+};
+
+TEST(Faults, AnAgentKilledMidFrameLeavesTheImageIdentical) {
+  const Scene scene = test::distributed_scene();
+  std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
+  const Image expected = test::in_process_image(scene, *volume);
+  // `dynamic` sends no rescue copies: the frame can only finish once the loss is detected.
+  ManagerOptions o = test::quick_manager("dynamic");
+  FaultAtTenthJob fault;
+  o.on_event = [&](const nlohmann::json& e) {
+    if (const auto pid = fault.on_event(e)) ::kill(*pid, SIGKILL);
+  };
+  Manager manager(scene, volume, o);
+  const auto agents = test::start_agents(manager, 3);
+  const ManagedFrame f = manager.render_frame();
+  manager.dismiss_agents();
+  ASSERT_TRUE(fault.victim) << "no agent got ten jobs";
+  EXPECT_LE(max_abs_difference(f.output.image, expected), 1e-6);
+  EXPECT_EQ(f.agents_lost, 1);
+}
+
+TEST(Faults, AnAgentPausedPastTheLivenessGetsABackupAndTheImageIsIdentical) {
+  const Scene scene = test::distributed_scene();
+  std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
+  const Image expected = test::in_process_image(scene, *volume);
+  ManagerOptions o = test::quick_manager("combined");
+  o.trace_path = test::temp_path("paused.jsonl");
+  FaultAtTenthJob fault;
+  o.on_event = [&](const nlohmann::json& e) {
+    if (const auto pid = fault.on_event(e)) ::kill(*pid, SIGSTOP);
+  };
+  Manager manager(scene, volume, o);
+  const auto agents = test::start_agents(manager, 2);
+  const ManagedFrame f = manager.render_frame();
+  ASSERT_TRUE(fault.victim) << "no agent got ten jobs";
+  ::kill(*fault.victim, SIGCONT);
+  manager.dismiss_agents();
+  EXPECT_LE(max_abs_difference(f.output.image, expected), 1e-6);
+  int extra_copies = 0;
+  for (const auto& line : test::read_trace(o.trace_path))
+    if (line["event"] == "send" && line["kind"] != "primary") ++extra_copies;
+  EXPECT_GE(extra_copies, 1) << "the paused agent's job needs a backup or rescue copy in the trace";
+}
+
+}  // namespace
+}  // namespace bc

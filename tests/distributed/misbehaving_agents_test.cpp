@@ -1,0 +1,132 @@
+// Agents that send malformed messages are logged, counted and dropped; their jobs go to the
+// well-behaved agents and the image is unchanged.
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <thread>
+
+#include <zmq.hpp>
+
+#include "host/protocol/zmq_transport.h"
+#include "tests/distributed/distributed_fixture.h"
+
+namespace bc {
+namespace {
+
+namespace proto = protocol;
+
+// A client that speaks the protocol correctly until its first job, then answers it with
+// whatever `reply` sends.
+struct FakeAgent {
+  zmq::socket_t socket;
+  std::function<void(zmq::socket_t&, const proto::Job&)> reply;
+
+  FakeAgent(zmq::context_t& ctx, const std::string& endpoint, std::function<void(zmq::socket_t&, const proto::Job&)> r)
+      : socket(ctx, zmq::socket_type::dealer), reply(std::move(r)) {
+    socket.set(zmq::sockopt::linger, 0);
+    socket.connect(endpoint);
+    proto::Hello h;
+    h.device = "fake";
+    h.inflight = 1;
+    proto::send(socket, h);
+  }
+
+  // Returns true once it has answered a job.
+  bool step() {
+    zmq::pollitem_t item{socket.handle(), 0, ZMQ_POLLIN, 0};
+    zmq::poll(&item, 1, std::chrono::milliseconds(10));
+    if (!(item.revents & ZMQ_POLLIN)) return false;
+    proto::Received r = proto::receive(socket, false);
+    if (!r.envelope) return false;
+    if (const auto* s = std::get_if<proto::Scene>(&r.envelope->message)) proto::send(socket, proto::SceneReady{s->frame});
+    if (const auto* j = std::get_if<proto::Job>(&r.envelope->message)) {
+      reply(socket, *j);
+      return true;
+    }
+    return false;
+  }
+};
+
+proto::TileResult tile_for(const proto::Job& j) {
+  proto::TileResult t;
+  t.frame = j.frame;
+  t.brick = j.brick;
+  t.attempt = j.attempt;
+  t.format = TileFormat::RGBA32F;
+  t.rect = j.rect;
+  return t;
+}
+
+std::vector<zmq::message_t> pixels(std::int64_t count, float value) {
+  std::vector<float> px(static_cast<std::size_t>(count) * 4, value);
+  std::vector<zmq::message_t> v;
+  v.emplace_back(px.data(), px.size() * sizeof(float));
+  return v;
+}
+
+TEST(MisbehavingAgents, MalformedMessagesDropTheirSenderAndLeaveTheImageIdentical) {
+  const Scene scene = test::distributed_scene();
+  std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
+  const Image expected = test::in_process_image(scene, *volume);
+  Manager manager(scene, volume, test::quick_manager("dynamic"));
+  std::optional<ManagedFrame> result;
+  std::thread run([&] { result = manager.render_frame(); });
+
+  using Reply = std::function<void(zmq::socket_t&, const proto::Job&)>;
+  const std::vector<std::pair<const char*, Reply>> misbehaviours = {
+      {"payload of the wrong size",
+       [](zmq::socket_t& s, const proto::Job& j) { proto::send(s, tile_for(j), pixels(j.rect.pixel_count() - 1, 0.1f)); }},
+      {"unknown brick",
+       [](zmq::socket_t& s, const proto::Job& j) {
+         auto t = tile_for(j);
+         t.brick = 999999;
+         proto::send(s, t, pixels(j.rect.pixel_count(), 0.1f));
+       }},
+      {"rect outside the image",
+       [](zmq::socket_t& s, const proto::Job& j) {
+         auto t = tile_for(j);
+         t.rect.x = 10000;
+         proto::send(s, t, pixels(j.rect.pixel_count(), 0.1f));
+       }},
+      {"NaN pixels",
+       [](zmq::socket_t& s, const proto::Job& j) { proto::send(s, tile_for(j), pixels(j.rect.pixel_count(), std::nanf(""))); }},
+      {"a huge length field",
+       [](zmq::socket_t& s, const proto::Job& j) {
+         auto t = tile_for(j);
+         t.rect.width = t.rect.height = 1 << 30;
+         proto::send(s, t, pixels(4, 0.1f));
+       }},
+      {"a truncated header",
+       [](zmq::socket_t& s, const proto::Job& j) {
+         const auto bytes = proto::encode(tile_for(j));
+         s.send(zmq::buffer(bytes.data(), bytes.size() - 3), zmq::send_flags::sndmore);
+         s.send(zmq::str_buffer("x"));
+       }},
+      {"bad magic", [](zmq::socket_t& s, const proto::Job&) { s.send(zmq::str_buffer("garbage, not a header")); }},
+      {"extra payload frames",
+       [](zmq::socket_t& s, const proto::Job& j) {
+         auto px = pixels(j.rect.pixel_count(), 0.1f);
+         px.emplace_back(8);
+         proto::send(s, tile_for(j), std::move(px));
+       }},
+  };
+  zmq::context_t ctx;
+  std::vector<std::unique_ptr<FakeAgent>> fakes;
+  for (const auto& m : misbehaviours) fakes.push_back(std::make_unique<FakeAgent>(ctx, manager.endpoints().front(), m.second));
+  std::vector<bool> answered(fakes.size(), false);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (std::count(answered.begin(), answered.end(), true) < int(fakes.size()) && std::chrono::steady_clock::now() < deadline)
+    for (std::size_t i = 0; i < fakes.size(); ++i)
+      if (!answered[i]) answered[i] = fakes[i]->step();
+  for (std::size_t i = 0; i < fakes.size(); ++i) EXPECT_TRUE(answered[i]) << misbehaviours[i].first << ": never got a job";
+
+  const auto agents = test::start_agents(manager, 2);
+  run.join();
+  manager.dismiss_agents();
+  ASSERT_TRUE(result);
+  EXPECT_EQ(result->malformed, int(misbehaviours.size()));
+  EXPECT_LE(max_abs_difference(result->output.image, expected), 1e-6);
+}
+
+}  // namespace
+}  // namespace bc

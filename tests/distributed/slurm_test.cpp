@@ -1,0 +1,35 @@
+// `--agents slurm:N`: agents submitted as an sbatch array connect back and render the frame.
+// CI starts a one-node cluster (tools/slurm/local_cluster.sh) and sets
+// BRICKCAST_REQUIRE_SLURM=1, so there a missing Slurm fails instead of skipping.
+#include <cstdlib>
+
+#include "tests/distributed/distributed_fixture.h"
+
+namespace bc {
+namespace {
+
+bool slurm_available() { return std::system("sinfo -h >/dev/null 2>&1") == 0; }
+
+TEST(Slurm, AnSbatchArrayOfAgentsRendersTheFrame) {
+  if (!slurm_available()) {
+    if (std::getenv("BRICKCAST_REQUIRE_SLURM")) FAIL() << "Slurm is required here but sinfo does not answer";
+    GTEST_SKIP() << "no Slurm cluster (tools/slurm/local_cluster.sh start)";
+  }
+  const Scene scene = test::distributed_scene();
+  std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
+  ManagerOptions o = test::quick_manager("combined");
+  o.no_agents_timeout_s = 60;
+  Manager manager(scene, volume, o);
+  AgentPool pool;
+  pool.kind = AgentPool::Kind::Slurm;
+  pool.count = 2;
+  pool.device = "cpu";
+  const auto agents = launch_agents(pool, manager.endpoints().front(), {"--threads", "1"}, BRICKCAST_EXE);
+  const ManagedFrame f = manager.render_frame();
+  manager.dismiss_agents();
+  EXPECT_GE(f.agents.size(), 1u);
+  EXPECT_LE(max_abs_difference(f.output.image, test::in_process_image(scene, *volume)), 1e-6);
+}
+
+}  // namespace
+}  // namespace bc
