@@ -14,7 +14,7 @@
 
 #include <zmq.hpp>
 
-#include "agent/brick_cache.h"
+#include "host/volume/brick_cache.h"
 #include "agent/brick_renderer.h"
 #include "agent/frame_assets.h"
 #include "host/protocol/messages.h"

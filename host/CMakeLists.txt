@@ -2,6 +2,7 @@
 add_library(brickcast_volume
   volume/brick_grid.cpp
   volume/brick_data.cpp
+  volume/brick_cache.cpp
   volume/volume_checks.cpp
   volume/value_range.cpp
   volume/procedural_volume_source.cpp

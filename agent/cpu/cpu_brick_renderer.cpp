@@ -20,15 +20,28 @@ namespace bc {
 namespace {
 
 // The transfer function as float segments, evaluated with the rule of
-// TransferFunction::evaluate (SPEC §2) but without per-sample conversions.
+// TransferFunction::evaluate (SPEC §2) without per-sample conversions or divisions: a table of
+// 1024 bins names the first candidate segment, and a short scan settles the exact one.
 struct FloatTf {
+  static constexpr int kBins = 1024;
   std::vector<float> s;
-  std::vector<std::array<float, 4>> v;
+  std::vector<std::array<float, 4>> v, slope;
+  std::array<std::uint16_t, kBins + 1> first{};
 
   explicit FloatTf(const TransferFunction& tf) {
     for (const auto& p : tf.points()) {
       s.push_back(float(p.s));
       v.push_back({float(p.r), float(p.g), float(p.b), float(p.a)});
+    }
+    slope.resize(v.size());
+    for (std::size_t i = 0; i + 1 < v.size(); ++i)
+      if (s[i + 1] > s[i])
+        for (int c = 0; c < 4; ++c) slope[i][c] = (v[i + 1][c] - v[i][c]) / (s[i + 1] - s[i]);
+    for (int b = 0; b <= kBins; ++b) {
+      const float lo = float(b) / kBins;
+      std::size_t i = 0;
+      while (i + 1 < s.size() && s[i + 1] <= lo) ++i;
+      first[b] = static_cast<std::uint16_t>(i);
     }
   }
 
@@ -36,13 +49,13 @@ struct FloatTf {
     const std::size_t n = s.size();
     if (n == 0) return {0, 0, 0, 0};
     if (x < s[0]) return v[0];
-    std::size_t i = 0;
+    std::size_t i = first[static_cast<int>(x * kBins)];
     while (i + 1 < n && s[i + 1] <= x) ++i;
     if (i + 1 == n) return v[i];
-    const float w = (x - s[i]) / (s[i + 1] - s[i]);
+    const float d = x - s[i];
     const auto& a = v[i];
-    const auto& b = v[i + 1];
-    return {a[0] + w * (b[0] - a[0]), a[1] + w * (b[1] - a[1]), a[2] + w * (b[2] - a[2]), a[3] + w * (b[3] - a[3])};
+    const auto& k = slope[i];
+    return {a[0] + d * k[0], a[1] + d * k[1], a[2] + d * k[2], a[3] + d * k[3]};
   }
 };
 
@@ -107,7 +120,8 @@ std::uint64_t march_rows(const MarchContext& m, int row_begin, int row_end, floa
           for (int a = 0; a < 3; ++a) {
             const float g = g0[a] + j * step[a];
             // The cell is clamped to the brick: float rounding may put g a hair outside it.
-            c[a] = std::clamp<std::int64_t>(std::int64_t(std::floor(g)), cell_lo[a], cell_hi[a]);
+            // Truncation equals floor here: g < 0 only by rounding, and cell_lo >= 0.
+            c[a] = std::clamp<std::int64_t>(static_cast<std::int64_t>(g), cell_lo[a], cell_hi[a]);
             w[a] = g - float(c[a]);
           }
           const T* p = &view.data[c[0] + view.nx * c[1] + view.nxy * c[2]];

@@ -14,6 +14,7 @@
 #include "host/vulkan/host_buffer.h"
 #include "host/vulkan/sampled_image_3d.h"
 #include "host/vulkan/vulkan_context.h"
+#include "agent/vulkan/cell_texels.h"
 #include "shaders/embedded_spirv.h"
 
 namespace bc {
@@ -80,21 +81,9 @@ vk::Format filtered_format(VoxelType t) {
   return vk::Format::eR32Sfloat;
 }
 
-// The image format holding the voxels' own bits for texel fetches (int16 as R16_UINT: the
-// shader sign-extends).
-vk::Format fetch_format(VoxelType t) {
-  switch (t) {
-    case VoxelType::UInt8: return vk::Format::eR8Uint;
-    case VoxelType::UInt16:
-    case VoxelType::Int16: return vk::Format::eR16Uint;
-    case VoxelType::Float32: break;
-  }
-  return vk::Format::eR32Sfloat;
-}
-
 // Which image binding of the shader reads a format: integer formats go to the usampler3D.
 Binding image_binding(vk::Format f) {
-  return f == vk::Format::eR8Uint || f == vk::Format::eR16Uint ? kUintVoxels : kFloatVoxels;
+  return f == vk::Format::eR16G16B16A16Uint || f == vk::Format::eR32G32B32A32Uint ? kUintVoxels : kFloatVoxels;
 }
 
 void put3(double dst[4], const glm::dvec3& v) {
@@ -183,7 +172,7 @@ class VulkanBrickRenderer final : public BrickRenderer {
     if (hardware && !context_->supports_linear_filter(filtered_format(f.volume.type)))
       throw Error("Vulkan device '" + context_->device_name() + "' cannot filter " +
                   vk::to_string(filtered_format(f.volume.type)) + " images: use interpolation \"trilinear\"");
-    image_format_ = hardware ? filtered_format(f.volume.type) : fetch_format(f.volume.type);
+    image_format_ = hardware ? filtered_format(f.volume.type) : cell_texel_format(f.volume.type);
     image_filter_ = hardware ? vk::Filter::eLinear : vk::Filter::eNearest;
     if (voxel_image_ && (voxel_image_->format() != image_format_ || voxel_image_->filter() != image_filter_)) {
       voxel_image_.reset();
@@ -234,7 +223,7 @@ class VulkanBrickRenderer final : public BrickRenderer {
 
     const std::int64_t blocks = std::int64_t((rect.width + 7) / 8) * ((rect.height + 7) / 8);
     commands_.run([&](const vk::raii::CommandBuffer& cmd) {
-      record_image_upload(cmd, brick);
+      record_image_upload(cmd);
       cmd.bindPipeline(vk::PipelineBindPoint::eCompute, **pipeline_);
       cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *program_.layout(), 0, program_.descriptor_set(), nullptr);
       cmd.pushConstants<JobConstants>(*program_.layout(), vk::ShaderStageFlagBits::eCompute, 0, jc);
@@ -264,18 +253,25 @@ class VulkanBrickRenderer final : public BrickRenderer {
     program_.bind_buffer(binding, buffer->buffer());
   }
 
-  // Copies the brick's voxels, in their own type, into the staging buffer, and makes sure the
-  // voxel image can hold them (grow only, so the smaller last bricks of an axis reuse it). For
-  // trilinear-hw on float32, +-Inf become hi / lo first (SPEC §1): the hardware filter cannot
-  // replace them per corner.
+  // Writes the brick's voxels, in their own type, into the staging buffer: as cell texels
+  // (cell_texels.h) for exact fetches, as they are for trilinear-hw. Makes sure the voxel image
+  // can hold them (grow only, so the smaller last bricks of an axis reuse it). For trilinear-hw
+  // on float32, +-Inf become hi / lo first (SPEC §1): the filter cannot replace them per corner.
   void upload_voxels(const BrickData& brick, bool hardware) {
-    const std::size_t bytes = brick.voxels.size();
+    const std::size_t bytes =
+        hardware ? brick.voxels.size() : static_cast<std::size_t>(brick.points.count()) * cell_texel_bytes(brick.type);
     if (!staging_ || staging_->size() < bytes) {
       staging_.reset();
       staging_.emplace(*context_, std::max<std::size_t>(bytes, 256), vk::BufferUsageFlagBits::eTransferSrc,
                        HostBuffer::Use::Upload);
     }
-    std::memcpy(staging_->data(), brick.voxels.data(), bytes);
+    if (hardware) {
+      std::memcpy(staging_->data(), brick.voxels.data(), bytes);
+      for (int a = 0; a < 3; ++a) upload_extent_[a] = static_cast<std::uint32_t>(brick.points.extent(a));
+    } else {
+      pack_cell_texels(brick, std::span(staging_->data(), bytes));
+      upload_extent_ = cell_texel_extent(brick.type, brick.points);
+    }
     if (hardware && brick.type == VoxelType::Float32) {
       const float lo = float(frame_->window.lo), hi = float(frame_->window.hi);
       for (std::size_t i = 0; i < bytes; i += 4) {
@@ -285,8 +281,7 @@ class VulkanBrickRenderer final : public BrickRenderer {
         std::memcpy(staging_->data() + i, &v, 4);
       }
     }
-    std::array<std::uint32_t, 3> extent;
-    for (int a = 0; a < 3; ++a) extent[a] = static_cast<std::uint32_t>(brick.points.extent(a));
+    std::array<std::uint32_t, 3> extent = upload_extent_;
     if (voxel_image_ && voxel_image_->extent()[0] >= extent[0] && voxel_image_->extent()[1] >= extent[1] &&
         voxel_image_->extent()[2] >= extent[2])
       return;
@@ -297,12 +292,12 @@ class VulkanBrickRenderer final : public BrickRenderer {
     program_.bind_image(image_binding(image_format_), voxel_image_->view(), voxel_image_->sampler());
   }
 
-  void record_image_upload(const vk::raii::CommandBuffer& cmd, const BrickData& brick) {
+  void record_image_upload(const vk::raii::CommandBuffer& cmd) {
     voxel_image_->transition(cmd, vk::ImageLayout::eTransferDstOptimal, vk::PipelineStageFlagBits::eTransfer,
                              vk::AccessFlagBits::eTransferWrite);
-    const auto ex = [&](int a) { return static_cast<std::uint32_t>(brick.points.extent(a)); };
-    const vk::BufferImageCopy region(0, ex(0), ex(1), vk::ImageSubresourceLayers(vk::ImageAspectFlagBits::eColor, 0, 0, 1),
-                                     vk::Offset3D(0, 0, 0), vk::Extent3D(ex(0), ex(1), ex(2)));
+    const auto& e = upload_extent_;
+    const vk::BufferImageCopy region(0, e[0], e[1], vk::ImageSubresourceLayers(vk::ImageAspectFlagBits::eColor, 0, 0, 1),
+                                     vk::Offset3D(0, 0, 0), vk::Extent3D(e[0], e[1], e[2]));
     cmd.copyBufferToImage(staging_->buffer(), voxel_image_->image(), vk::ImageLayout::eTransferDstOptimal, region);
     voxel_image_->transition(cmd, vk::ImageLayout::eShaderReadOnlyOptimal, vk::PipelineStageFlagBits::eComputeShader,
                              vk::AccessFlagBits::eShaderRead);
@@ -318,6 +313,7 @@ class VulkanBrickRenderer final : public BrickRenderer {
   SampledImage3D float_placeholder_, uint_placeholder_;
   std::optional<HostBuffer> staging_, alpha_in_, tile_;
   std::optional<SampledImage3D> voxel_image_;  // the brick's voxels, in image_format_
+  std::array<std::uint32_t, 3> upload_extent_{};  // texels of the brick in the staging buffer
   vk::Format image_format_ = vk::Format::eUndefined;
   vk::Filter image_filter_ = vk::Filter::eNearest;
   const vk::raii::Pipeline* pipeline_ = nullptr;

@@ -31,7 +31,7 @@ sched::VisibilityDag visibility_dag(const FrameSetup& frame, const BrickGrid& gr
 }
 
 FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volume, BrickRenderer& renderer,
-                               Compositor& compositor) {
+                               Compositor& compositor, BrickCache* cache) {
   const auto t_frame = Clock::now();
   const BrickGrid grid(frame.volume.dims, frame.render.brick_size);
   const sched::VisibilityDag dag = visibility_dag(frame, grid);
@@ -61,10 +61,15 @@ FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volu
     }
     st.composite_seconds += seconds_since(t);
     t = Clock::now();
-    const BrickData data = load_brick(volume, grid, brick);
+    const std::string cache_key = "brick_size=" + std::to_string(grid.brick_size());
+    std::shared_ptr<const BrickData> data = cache ? cache->find(cache_key, id) : nullptr;
+    if (!data) {
+      data = std::make_shared<BrickData>(load_brick(volume, grid, brick));
+      if (cache) cache->insert(cache_key, id, data);
+    }
     st.load_seconds += seconds_since(t);
     t = Clock::now();
-    BrickResult result = renderer.render(data, job);
+    BrickResult result = renderer.render(*data, job);
     st.render_seconds += seconds_since(t);
     st.samples += result.samples;
     ++st.bricks_rendered;

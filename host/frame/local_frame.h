@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <string>
 
+#include "host/volume/brick_cache.h"
 #include "agent/brick_renderer.h"
 #include "host/composite/compositor.h"
 #include "host/render/frame_setup.h"
@@ -35,7 +36,8 @@ struct FrameOutput {
 // The scheduler's view of this frame's bricks: grid shape and viewpoint in brick units.
 sched::VisibilityDag visibility_dag(const FrameSetup& frame, const BrickGrid& grid);
 
+// `cache`, when given, keeps the bricks read from `volume` for later frames of the same volume.
 FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volume, BrickRenderer& renderer,
-                               Compositor& compositor);
+                               Compositor& compositor, BrickCache* cache = nullptr);
 
 }  // namespace bc

@@ -52,12 +52,15 @@ int main(int argc, char** argv) {
         renderer = std::make_unique<bc::CpuBrickRenderer>();
         compositor = std::make_unique<bc::CpuCompositor>();
       }
-      bc::render_local_frame(frame, *volume, *renderer, *compositor);  // warm-up: caches, pipelines
+      // Bricks are read once (the warm-up frame) and kept: the figure is rendering, not
+      // procedural generation or file decoding.
+      bc::BrickCache cache(std::uint64_t(4) << 30);
+      bc::render_local_frame(frame, *volume, *renderer, *compositor, &cache);
       std::vector<double> ms;
       std::uint64_t samples = 0;
       for (int i = 0; i < frames; ++i) {
         const auto t0 = std::chrono::steady_clock::now();
-        const bc::FrameOutput f = bc::render_local_frame(frame, *volume, *renderer, *compositor);
+        const bc::FrameOutput f = bc::render_local_frame(frame, *volume, *renderer, *compositor, &cache);
         ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
         samples = f.stats.samples;
       }

@@ -1,4 +1,4 @@
-#include "agent/brick_cache.h"
+#include "host/volume/brick_cache.h"
 
 namespace bc {
 
