@@ -42,10 +42,14 @@ layout(std430, set = 0, binding = 3) buffer Counter { uint sample_count[2]; };  
 // uniform block read at constant offsets (the loops over it unroll on kTfCount): no gathers.
 const int kTfCapacity = 256;
 layout(std140, set = 0, binding = 4) uniform Tf { vec4 tf[2 * kTfCapacity]; };
-// The brick's grid points in the volume's own type, voxel (0,0,0) = points_lo: R32_SFLOAT
-// (float32, texelFetch) or UNORM / SNORM / SFLOAT (trilinear-hw, filtered) in float_voxels;
-// R8_UINT / R16_UINT (int16 as its bits) in uint_voxels. Images, not storage buffers: texel
-// fetches are gathered in SIMD on lavapipe, buffer loads one lane at a time.
+// The brick's grid points in the volume's own type, local index (0,0,0) = points_lo. For
+// exact fetches each texel holds the 8 corners of the cell at its index, corner order as the
+// CPU caster's v[0..7] (x fastest, then y, then z; corners past the box repeat its edge):
+// uint8 as RGBA16_UINT (two corners a channel), uint16 / int16 as RGBA32_UINT (int16 as its
+// bits), float32 as two RGBA32_SFLOAT texels at x = 2i (z plane) and 2i + 1 (z + 1 plane).
+// One fetch per sample instead of eight: lavapipe's texel fetch is a function call per lane
+// group, far costlier than the arithmetic. trilinear-hw: the plain voxels as UNORM / SNORM /
+// SFLOAT, filtered.
 layout(set = 0, binding = 5) uniform sampler3D float_voxels;
 layout(set = 0, binding = 6) uniform usampler3D uint_voxels;
 
@@ -57,12 +61,32 @@ layout(push_constant) uniform Job {
   ivec4 image_ext;   // the image's extent (it may exceed the brick's points)
 } job;
 
-// The voxel at local index l (grid index - points_lo), in the volume's own values.
+float low_half(uint u) { return kVoxelType == 2 ? float(int(u << 16) >> 16) : float(u & 0xffffu); }
+float high_half(uint u) { return kVoxelType == 2 ? float(int(u) >> 16) : float(u >> 16); }
+
+// The 8 corners of the cell at local index l (grid index - points_lo), in the volume's values.
+void cell_corners(ivec3 l, out float v[8]) {
+  if (kVoxelType == 3) {
+    const vec4 lo = texelFetch(float_voxels, ivec3(2 * l.x, l.yz), 0);
+    const vec4 hi = texelFetch(float_voxels, ivec3(2 * l.x + 1, l.yz), 0);
+    v = float[8](lo.x, lo.y, lo.z, lo.w, hi.x, hi.y, hi.z, hi.w);
+    return;
+  }
+  const uvec4 t = texelFetch(uint_voxels, l, 0);
+  if (kVoxelType == 0) {
+    v = float[8](float(t.x & 0xffu), float(t.x >> 8), float(t.y & 0xffu), float(t.y >> 8), float(t.z & 0xffu),
+                 float(t.z >> 8), float(t.w & 0xffu), float(t.w >> 8));
+    return;
+  }
+  v = float[8](low_half(t.x), high_half(t.x), low_half(t.y), high_half(t.y), low_half(t.z), high_half(t.z),
+               low_half(t.w), high_half(t.w));
+}
+
+// The voxel at local index l: corner 0 of its cell texel.
 float voxel(ivec3 l) {
-  if (kVoxelType == 3) return texelFetch(float_voxels, l, 0).r;
-  const uint u = texelFetch(uint_voxels, l, 0).r;
-  if (kVoxelType == 2) return float(int(u << 16) >> 16);  // int16 from its 16 bits
-  return float(u);
+  if (kVoxelType == 3) return texelFetch(float_voxels, ivec3(2 * l.x, l.yz), 0).x;
+  const uint u = texelFetch(uint_voxels, l, 0).x;
+  return kVoxelType == 0 ? float(u & 0xffu) : low_half(u);
 }
 
 // TransferFunction::evaluate in float, as the CPU caster's FloatTf: the end values outside,
@@ -173,9 +197,8 @@ uint march(ivec2 local, out vec4 rgba) {
         const ivec3 c = clamp(ivec3(floor(g)), cell_lo, cell_hi);
         precise vec3 w = g - vec3(c);
         const ivec3 l = c - points_lo;
-        float v[8] = float[8](voxel(l), voxel(l + ivec3(1, 0, 0)), voxel(l + ivec3(0, 1, 0)), voxel(l + ivec3(1, 1, 0)),
-                              voxel(l + ivec3(0, 0, 1)), voxel(l + ivec3(1, 0, 1)), voxel(l + ivec3(0, 1, 1)),
-                              voxel(l + ivec3(1, 1, 1)));
+        float v[8];
+        cell_corners(l, v);
         if (kVoxelType == 3) {
           bool nan = false;
           for (int q = 0; q < 8; ++q) {
