@@ -70,9 +70,20 @@ def progress(runs, out):
     plt.close(fig)
 
 
+def agent_list(run):
+    """The run's agents: those the start line names, then those that joined later (a real
+    manager's agents connect during the frame and are named by their "agent" events)."""
+    agents = {a["id"]: a for a in run[0]["agents"]}
+    for e in run[1:]:
+        a = e.get("agent")
+        if isinstance(a, int) and a >= 0 and a not in agents:
+            agents[a] = {"id": a, "name": e.get("name", f"agent-{a}")}
+    return [agents[a] for a in sorted(agents)]
+
+
 def intervals(run):
     """Per agent: (begin, end, kind) bars from the trace's agent states and sends."""
-    agents = {a["id"]: a for a in run[0]["agents"]}
+    agents = {a["id"]: a for a in agent_list(run)}
     state = {}
     since = {}
     copy = {}
@@ -103,7 +114,7 @@ def intervals(run):
 
 def timeline(runs, policies, out):
     chosen = [r for r in runs if r[0]["policy"] in policies] or runs[:1]
-    n_agents = len(chosen[0][0]["agents"])
+    n_agents = len(agent_list(chosen[0]))
     height = min(2.5 + 0.12 * n_agents, 7) * len(chosen)
     fig, axes = plt.subplots(len(chosen), 1, figsize=(10, height), squeeze=False)
     for ax, run in zip(axes[:, 0], chosen):
@@ -122,7 +133,7 @@ def timeline(runs, policies, out):
         ax.set_title(f'{run[0]["policy"]}: makespan {end:.0f} s', fontsize=10)
         if shown <= 24:
             ax.set_yticks(range(shown))
-            ax.set_yticklabels([a["name"] for a in run[0]["agents"][:shown]], fontsize=7)
+            ax.set_yticklabels([a["name"] for a in agent_list(run)[:shown]], fontsize=7)
     axes[-1, 0].set_xlabel("time [s]  (white: idle)")
     handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in COLOURS.values()]
     labels = ["busy", "backup / rescue copy", "interrupted by owner", "lost"]

@@ -88,6 +88,7 @@ struct Connection {
   Clock::time_point last_heard;
   std::vector<sched::AgentId> slots;
   std::vector<double> seconds_per_cost;  // measured, per returned tile
+  int outstanding = 0;                   // copies sent and not yet answered or cancelled
   AgentReport report;
 };
 
@@ -167,6 +168,9 @@ class Manager::Impl {
   void feed(const sched::Event& e);
   void carry_out();
   void send_job(sched::BrickId b, sched::AgentId slot, sched::CopyKind kind);
+  // Bookkeeping of one copy leaving an agent (answered, failed, cancelled, lost), with the
+  // busy / ready agent states the trace shows.
+  void copy_gone(Connection* c);
 
   Scene scene_;
   std::shared_ptr<const VolumeSource> volume_;
@@ -420,6 +424,7 @@ void Manager::Impl::send_job(sched::BrickId b, sched::AgentId slot, sched::CopyK
   copies_[b].push_back({job.attempt, slot, Clock::now()});
   ++in_flight_;
   ++c->report.copies;
+  if (c->outstanding++ == 0) trace({{"event", "agent"}, {"agent", c->index}, {"state", "busy"}});
   trace({{"event", "send"}, {"brick", b}, {"agent", c->index}, {"slot", slot}, {"copy", int(copies_[b].size()) - 1},
          {"kind", sched::to_string(kind)}, {"attempt", job.attempt}});
 }
@@ -457,7 +462,7 @@ void Manager::Impl::on_tile(Connection& c, const proto::TileResult& t, std::vect
   }
   const sched::AgentId slot = copy->slot;
   copies.erase(copy);
-  --in_flight_;
+  copy_gone(&c);
   const double render_s = t.render_us * 1e-6;
   c.report.busy_seconds += render_s;
   c.report.samples += t.samples;
@@ -496,7 +501,7 @@ void Manager::Impl::on_failed(Connection& c, const proto::Failed& f, std::vector
   if (copy == copies.end()) return;
   const sched::AgentId slot = copy->slot;
   copies.erase(copy);
-  --in_flight_;
+  copy_gone(&c);
   spdlog::warn("manager: brick {} attempt {} failed on {}: {}", b, f.attempt, c.report.name, why);
   trace({{"event", "failed"}, {"brick", b}, {"agent", c.index}, {"error", why}});
   if (++failures_[b] >= o_.max_attempts) {
@@ -528,6 +533,7 @@ void Manager::Impl::drop(const std::string& id, const char* why) {
       if (slot_owner_[cp->slot] == &c) {
         cp = copies.erase(cp);
         --in_flight_;
+        --c.outstanding;
       } else {
         ++cp;
       }
@@ -559,6 +565,11 @@ void Manager::Impl::heartbeats() {
   for (const auto& id : lost) drop(id, "missed heartbeats");
 }
 
+void Manager::Impl::copy_gone(Connection* c) {
+  --in_flight_;
+  if (--c->outstanding == 0) trace({{"event", "agent"}, {"agent", c->index}, {"state", "ready"}});
+}
+
 void Manager::Impl::feed(const sched::Event& e) {
   scheduler_->handle(now_s(), e, decisions_);
 }
@@ -583,9 +594,11 @@ void Manager::Impl::carry_out() {
           }
           if (Connection* c = slot_owner_[cp->slot])
             proto::send(router_, proto::Cancel{frame_id_, std::uint32_t(d.brick), cp->attempt}, {}, c->routing_id);
-          trace({{"event", "cancel"}, {"brick", d.brick}, {"agent", slot_owner_[cp->slot] ? slot_owner_[cp->slot]->index : -1}});
+          Connection* owner = slot_owner_[cp->slot];
+          trace({{"event", "cancel"}, {"brick", d.brick}, {"agent", owner ? owner->index : -1}});
           cp = copies.erase(cp);
-          --in_flight_;
+          if (owner) copy_gone(owner);
+          else --in_flight_;
         }
         break;
       }
