@@ -16,6 +16,9 @@ layout(constant_id = 2) const bool kTerminate = false; // tau < 1 (SPEC §4)
 layout(constant_id = 3) const int kTileFormat = 0;     // kTileRGBA32F | kTileRGBA16F | kTileRGBA8
 layout(constant_id = 4) const bool kBalance = true;    // interleave workgroups (see main)
 layout(constant_id = 5) const int kTfCount = 0;        // transfer-function points, <= kTfCapacity
+// Opacity correction (SPEC §2) by exponent dt / d_ref: 0 exactly 1, 1 exactly 1/2, 2 any other.
+// A constant, not a branch: lavapipe runs both sides of every divergent-looking branch.
+layout(constant_id = 6) const int kAlphaMode = 2;
 
 const int kTrilinear = 0;
 const int kTrilinearHardware = 1;
@@ -217,7 +220,7 @@ uint march(ivec2 local, out vec4 rgba) {
     if (kVoxelType == 3 && isnan(value)) continue;
     const float s = bc_normalise(value, lo_f, hi_f);
     const vec4 tfv = transfer(s);
-    const float alpha = bc_corrected_alpha(tfv.a, exponent);
+    const float alpha = bc_corrected_alpha(tfv.a, exponent, kAlphaMode);
     precise float t = 1.0 - A;
     precise float ta = t * alpha;
     precise vec3 Cn = C + ta * tfv.rgb;

@@ -53,17 +53,20 @@ float bc_expm1(float y) {
 }
 
 // SPEC §2: opacity of a sample of thickness dt, alpha = 1 - (1 - a)^(dt / d_ref), with the
-// shortcuts of sampling::corrected_alpha.
-float bc_corrected_alpha(float a, float exponent) {
-  if (a <= 0.0) return 0.0;
-  if (a >= 1.0) return 1.0;
-  if (exponent == 1.0) return a;
-  if (exponent == 0.5) {
-    precise float h = 1.0 - sqrt(1.0 - a);
-    return h;
+// shortcuts of sampling::corrected_alpha. `mode` says which one the exponent takes (0: it is 1,
+// 1: it is 1/2, 2: neither); a compile-time constant in the caster, so only one path is built.
+float bc_corrected_alpha(float a, float exponent, int mode) {
+  float alpha;
+  if (mode == 0) {
+    alpha = a;
+  } else if (mode == 1) {
+    precise float h = 1.0 - sqrt(1.0 - clamp(a, 0.0, 1.0));
+    alpha = h;
+  } else {
+    precise float y = exponent * bc_log1p(-clamp(a, 0.0, 0.99999994));
+    alpha = clamp(-bc_expm1(y), 0.0, 1.0);
   }
-  precise float y = exponent * bc_log1p(-a);
-  return clamp(-bc_expm1(y), 0.0, 1.0);
+  return a <= 0.0 ? 0.0 : a >= 1.0 ? 1.0 : alpha;
 }
 
 // SPEC §4: g in [lo, hi), or [lo, hi] on the last brick of an axis.

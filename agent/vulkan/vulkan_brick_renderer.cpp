@@ -81,6 +81,12 @@ vk::Format filtered_format(VoxelType t) {
   return vk::Format::eR32Sfloat;
 }
 
+// render_brick.comp's kAlphaMode: the exact shortcuts of sampling::corrected_alpha.
+std::int32_t alpha_mode(double exponent) {
+  const float e = float(exponent);  // compared in float, as the CPU caster does
+  return e == 1.0f ? 0 : e == 0.5f ? 1 : 2;
+}
+
 // Which image binding of the shader reads a format: integer formats go to the usampler3D.
 Binding image_binding(vk::Format f) {
   return f == vk::Format::eR16G16B16A16Uint || f == vk::Format::eR32G32B32A32Uint ? kUintVoxels : kFloatVoxels;
@@ -182,7 +188,8 @@ class VulkanBrickRenderer final : public BrickRenderer {
     const std::vector<std::int32_t> constants = {static_cast<std::int32_t>(f.volume.type), shader_interpolation(interp),
                                                  f.render.tau < 1 ? 1 : 0, shader_tile_format(f.render.tile_format),
                                                  options_.balance_workgroups ? 1 : 0,
-                                                 static_cast<std::int32_t>(points.size())};
+                                                 static_cast<std::int32_t>(points.size()),
+                                                 alpha_mode(f.opacity_exponent)};
     pipeline_ = &program_.pipeline(constants);
     frame_.emplace(f);
     grid_.emplace(grid);
