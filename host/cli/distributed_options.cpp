@@ -51,7 +51,8 @@ ManagerOptions manager_options(const DistributedOptions& o, const std::string& c
 }
 
 ManagedFrame run_distributed(const Scene& scene, std::shared_ptr<const VolumeSource> volume, const DistributedOptions& o,
-                             const std::string& compositor, const std::string& device) {
+                             const std::string& compositor, const std::string& device, int frames,
+                             std::vector<double>& frame_seconds) {
   Manager manager(scene, std::move(volume), manager_options(o, compositor, device));
   for (const auto& ep : manager.endpoints()) spdlog::info("manager: listening on {}", ep);
   std::unique_ptr<AgentLauncher> agents;
@@ -63,7 +64,11 @@ ManagedFrame run_distributed(const Scene& scene, std::shared_ptr<const VolumeSou
     agents = launch_agents(pool, manager.endpoints().front(), args);
     spdlog::info("manager: started {}", agents->describe());
   }
-  ManagedFrame f = manager.render_frame();
+  ManagedFrame f;
+  for (int i = 0; i < frames; ++i) {
+    f = manager.render_frame();
+    frame_seconds.push_back(f.output.stats.wall_seconds);
+  }
   manager.dismiss_agents();
   return f;
 }

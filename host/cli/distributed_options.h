@@ -31,9 +31,11 @@ struct DistributedOptions {
 void add_distributed_options(CLI::App* cmd, DistributedOptions& o, bool bind_required);
 ManagerOptions manager_options(const DistributedOptions& o, const std::string& compositor, const std::string& device);
 
-// Runs one frame with a manager and, when o.agents is set, the agents it starts.
+// Runs `frames` frames (the same scene; agents keep their bricks) with a manager and, when
+// o.agents is set, the agents it starts; returns the last, and each frame's wall seconds.
 ManagedFrame run_distributed(const Scene& scene, std::shared_ptr<const VolumeSource> volume, const DistributedOptions& o,
-                             const std::string& compositor, const std::string& device);
+                             const std::string& compositor, const std::string& device, int frames,
+                             std::vector<double>& frame_seconds);
 
 // Per-agent figures for stats JSON, and printed as a summary.
 nlohmann::json agents_json(const ManagedFrame& f);

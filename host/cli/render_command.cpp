@@ -30,10 +30,12 @@ struct RenderOptions {
   std::string device;
   std::vector<std::string> overrides;
   int threads = 0;
+  int frames = 1;
   DistributedOptions distributed;
 };
 
-FrameOutput render_in_process(const RenderOptions& o, const FrameSetup& frame, const VolumeSource& volume) {
+FrameOutput render_in_process(const RenderOptions& o, const FrameSetup& frame, const VolumeSource& volume,
+                              std::vector<double>& frame_seconds) {
   if (o.renderer == "reference") {
     const auto t0 = std::chrono::steady_clock::now();
     ReferenceResult ref = render_reference(frame, volume);
@@ -46,6 +48,7 @@ FrameOutput render_in_process(const RenderOptions& o, const FrameSetup& frame, c
     st.renderer = "reference";
     st.device = "cpu (double precision)";
     st.compositor = "none";
+    frame_seconds.push_back(st.wall_seconds);
     return out;
   }
   std::shared_ptr<VulkanContext> vk;
@@ -60,20 +63,31 @@ FrameOutput render_in_process(const RenderOptions& o, const FrameSetup& frame, c
   const std::string comp = o.compositor.empty() ? (o.renderer == "vulkan" ? "vulkan" : "cpu") : o.compositor;
   if (comp == "vulkan") compositor = make_vulkan_compositor(vulkan());
   else compositor = std::make_unique<CpuCompositor>();
-  return render_local_frame(frame, volume, *renderer, *compositor);
+  BrickCache cache(std::uint64_t(4) << 30);  // later frames reuse the bricks
+  FrameOutput out;
+  for (int i = 0; i < o.frames; ++i) {
+    out = render_local_frame(frame, volume, *renderer, *compositor, &cache);
+    frame_seconds.push_back(out.stats.wall_seconds);
+  }
+  return out;
 }
 
 void run_render(const RenderOptions& o) {
   const Scene scene = load_scene(o.scene, o.overrides);
   std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
+  std::vector<double> frame_seconds;
   if (!o.distributed.agents.empty()) {
-    const ManagedFrame f = run_distributed(scene, volume, o.distributed, o.compositor.empty() ? "cpu" : o.compositor, o.device);
-    write_outputs(o.output, f.output, scene, volume->describe(), agents_json(f));
+    const ManagedFrame f = run_distributed(scene, volume, o.distributed, o.compositor.empty() ? "cpu" : o.compositor,
+                                           o.device, o.frames, frame_seconds);
+    auto extra = agents_json(f);
+    extra["frame_seconds"] = frame_seconds;
+    write_outputs(o.output, f.output, scene, volume->describe(), extra);
     print_agent_summary(f);
     return;
   }
   const FrameSetup frame(scene, volume->info(), volume->default_window());
-  write_outputs(o.output, render_in_process(o, frame, *volume), scene, volume->describe());
+  const FrameOutput out = render_in_process(o, frame, *volume, frame_seconds);
+  write_outputs(o.output, out, scene, volume->describe(), {{"frame_seconds", frame_seconds}});
 }
 
 }  // namespace
@@ -90,6 +104,8 @@ void register_render_command(CLI::App& app) {
   cmd->add_option("--device", opts->device, "Vulkan device name (substring); default: a discrete GPU, else lavapipe");
   cmd->add_option("--set", opts->overrides, "Override a scene key: path.to.key=JSON (repeatable)");
   cmd->add_option("--threads", opts->threads, "CPU renderer threads (0: all)");
+  cmd->add_option("--frames", opts->frames, "Render the frame N times (bricks and agents kept): for timing")
+      ->check(CLI::Range(1, 10000));
   cmd->add_option("--agents", opts->distributed.agents,
                   "Render with a manager and agents it starts: local:N[:cpu|vulkan|DEVICE] or slurm:N[:...]");
   add_distributed_options(cmd, opts->distributed, false);

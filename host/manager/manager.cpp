@@ -270,6 +270,10 @@ void Manager::Impl::start_frame() {
   for (auto& [id, c] : conns_) {
     c.ready = false;
     c.slots.clear();
+    c.outstanding = 0;
+    c.report.jobs = c.report.copies = 0;
+    c.report.busy_seconds = 0;
+    c.report.samples = 0;
     std::vector<zmq::message_t> payload;
     payload.push_back(frame_of(scene_json_));
     payload.push_back(frame_of(terms_json_));
