@@ -25,6 +25,7 @@ void add_distributed_options(CLI::App* cmd, DistributedOptions& o, bool bind_req
   cmd->add_option("--inflight", o.inflight, "Jobs in flight per agent the manager starts")->check(CLI::Range(1, 16));
   cmd->add_option("--max-attempts", o.max_attempts, "Failed attempts of one brick before the frame fails")->check(CLI::Range(1, 100));
   cmd->add_option("--wait-agents", o.no_agents_timeout_s, "Seconds to wait with no agent before giving up (0: forever)");
+  cmd->add_option("--min-agents", o.min_agents, "Send no job before this many agents are ready (default: those --agents starts, else 1)");
 }
 
 ManagerOptions manager_options(const DistributedOptions& o, const std::string& compositor, const std::string& device) {
@@ -53,7 +54,9 @@ ManagerOptions manager_options(const DistributedOptions& o, const std::string& c
 ManagedFrame run_distributed(const Scene& scene, std::shared_ptr<const VolumeSource> volume, const DistributedOptions& o,
                              const std::string& compositor, const std::string& device, int frames,
                              std::vector<double>& frame_seconds) {
-  Manager manager(scene, std::move(volume), manager_options(o, compositor, device));
+  ManagerOptions mo = manager_options(o, compositor, device);
+  mo.min_agents = o.min_agents > 0 ? o.min_agents : (o.agents.empty() ? 1 : parse_agent_pool(o.agents).count);
+  Manager manager(scene, std::move(volume), mo);
   for (const auto& ep : manager.endpoints()) spdlog::info("manager: listening on {}", ep);
   std::unique_ptr<AgentLauncher> agents;
   if (!o.agents.empty()) {

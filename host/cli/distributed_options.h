@@ -25,6 +25,7 @@ struct DistributedOptions {
   int inflight = 2;        // for agents the manager starts
   int max_attempts = 3;
   double no_agents_timeout_s = 60;
+  int min_agents = 0;      // 0: the number of agents the manager starts, else 1
   std::string agents;      // local:N[:DEVICE] | slurm:N[:DEVICE]
 };
 

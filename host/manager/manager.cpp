@@ -160,6 +160,7 @@ class Manager::Impl {
   void handle(proto::Received r);
   void on_hello(const std::string& id, const proto::Hello& h);
   void on_scene_ready(Connection& c, const proto::SceneReady& m);
+  void join(Connection& c);  // the ready agent's slots enter the scheduler
   void on_tile(Connection& c, const proto::TileResult& t, std::vector<zmq::message_t>& payload);
   void on_failed(Connection& c, const proto::Failed& f, std::vector<zmq::message_t>& payload);
   void misbehaved(const std::string& id, const std::string& why);
@@ -203,6 +204,7 @@ class Manager::Impl {
   int next_agent_index_ = 0;
   Clock::time_point no_agents_since_;
   std::string frame_error_;
+  bool started_ = false;  // min_agents have been ready this frame
   int finished_ = 0;   // bricks composited or skipped
   int in_flight_ = 0;  // copies outstanding on agents
 };
@@ -222,6 +224,7 @@ void Manager::Impl::start_frame() {
   result_ = ManagedFrame{};
   finished_ = 0;
   in_flight_ = 0;
+  started_ = false;
   const auto n = static_cast<std::size_t>(dag_.brick_count());
   copies_.assign(n, {});
   attempts_.assign(n, 0);
@@ -393,6 +396,17 @@ void Manager::Impl::on_hello(const std::string& id, const proto::Hello& h) {
 void Manager::Impl::on_scene_ready(Connection& c, const proto::SceneReady& m) {
   if (m.frame != frame_id_ || c.ready) return;
   c.ready = true;
+  const int ready = static_cast<int>(std::count_if(conns_.begin(), conns_.end(), [](auto& kv) { return kv.second.ready; }));
+  if (!started_ && ready < o_.min_agents) return;  // joined together once enough are ready
+  if (!started_) {
+    started_ = true;
+    for (auto& [id, other] : conns_)
+      if (other.ready && &other != &c) join(other);
+  }
+  join(c);
+}
+
+void Manager::Impl::join(Connection& c) {
   // One scheduler agent per job the agent may hold: pipelining without a second model.
   const int slots = std::clamp<int>(c.hello.inflight, 1, 16);
   for (int i = 0; i < slots; ++i) {

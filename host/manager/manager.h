@@ -33,6 +33,7 @@ struct ManagerOptions {
   int silent_after = 2;            // missed heartbeats before it is reported silent (rescue copies)
   int max_attempts = 3;            // failed attempts of one brick before the frame fails
   double no_agents_timeout_s = 60; // with no agent at all for this long: error (0: wait forever)
+  int min_agents = 1;              // no job is sent before this many agents are ready
   std::uint64_t held_budget_bytes = std::uint64_t(256) << 20;
   std::string trace_path;          // JSON lines, the simulator's format
   bool progress = false;           // a progress bar on stderr (a terminal)

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <map>
+#include <set>
 #include <optional>
 
 #include "tests/distributed/distributed_fixture.h"
@@ -110,6 +111,29 @@ TEST(Faults, AnAgentPausedPastTheLivenessGetsABackupAndTheImageIsIdentical) {
   for (const auto& line : test::read_trace(o.trace_path))
     if (line["event"] == "send" && line["kind"] != "primary") ++extra_copies;
   EXPECT_GE(extra_copies, 1) << "the paused agent's job needs a backup or rescue copy in the trace";
+}
+
+TEST(MixedPools, CpuAndVulkanAgentsShareAFrameWithTheSameImage) {
+  const Scene scene = test::distributed_scene();
+  std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
+  ManagerOptions o = test::quick_manager("speed-aware");
+  o.min_agents = 2;
+  Manager manager(scene, volume, o);
+  AgentPool vulkan = test::cpu_agents(1);
+  vulkan.device = "vulkan";
+  const auto cpu_agent = test::start_agents(manager, 1);
+  const auto vulkan_agent = launch_agents(vulkan, manager.endpoints().front(), {"--inflight", "2"}, BRICKCAST_EXE);
+  const ManagedFrame f = manager.render_frame();
+  manager.dismiss_agents();
+  ASSERT_EQ(f.agents.size(), 2u);
+  std::set<std::string> kinds;
+  for (const auto& a : f.agents) {
+    kinds.insert(a.kind);
+    EXPECT_GT(a.jobs, 0) << a.name << " got no work";
+  }
+  EXPECT_EQ(kinds, (std::set<std::string>{"cpu", "vulkan"}));
+  // The CPU and Vulkan casters take the same samples; they differ by float rounding only.
+  EXPECT_LE(max_abs_difference(f.output.image, test::in_process_image(scene, *volume)), 1e-4);
 }
 
 }  // namespace
