@@ -62,7 +62,7 @@ struct FaultAtTenthJob {
 
   // Returns the pid to hit, once.
   std::optional<pid_t> on_event(const nlohmann::json& e) {
-    if (e["event"] == "agent" && e["state"] == "ready") pids[e["agent"].get<int>()] = e["pid"].get<pid_t>();
+    if (e["event"] == "agent" && e.contains("pid")) pids[e["agent"].get<int>()] = e["pid"].get<pid_t>();
     if (e["event"] == "send" && !victim && ++sends[e["agent"].get<int>()] == 10) {
       victim = pids.at(e["agent"].get<int>());
       return victim;
