@@ -3,12 +3,16 @@
 // samples (host/render/grid_ray.h), rows spread over a oneTBB task arena.
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include <tbb/task_arena.h>
 
 #include "agent/brick_renderer.h"
+#include "host/render/grid_ray.h"
 
 namespace bc {
+
+struct CpuFloatTf;
 
 class CpuBrickRenderer final : public BrickRenderer {
  public:
@@ -26,6 +30,10 @@ class CpuBrickRenderer final : public BrickRenderer {
   std::unique_ptr<tbb::task_arena> arena_;
   std::optional<FrameSetup> frame_;
   std::optional<BrickGrid> grid_;
+  std::shared_ptr<const CpuFloatTf> tf_;
+  // The frame's rays in grid units, one per pixel; empty beyond kMaxCachedRays pixels.
+  static constexpr std::int64_t kMaxCachedRays = std::int64_t(4096) * 4096;
+  std::vector<GridRay> rays_;
 };
 
 }  // namespace bc
