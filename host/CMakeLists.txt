@@ -3,6 +3,7 @@ add_library(brickcast_volume
   volume/brick_grid.cpp
   volume/brick_data.cpp
   volume/brick_cache.cpp
+  volume/brick_ranges.cpp
   volume/volume_checks.cpp
   volume/value_range.cpp
   volume/procedural_volume_source.cpp
@@ -16,7 +17,7 @@ add_library(brickcast_volume
 )
 target_include_directories(brickcast_volume PUBLIC ${PROJECT_SOURCE_DIR})
 # ITK only privately: nothing outside itk_volume_source.cpp sees its headers.
-target_link_libraries(brickcast_volume PUBLIC glm::glm PRIVATE ${ITK_LIBRARIES} ZLIB::ZLIB)
+target_link_libraries(brickcast_volume PUBLIC glm::glm PRIVATE nlohmann_json::nlohmann_json ${ITK_LIBRARIES} ZLIB::ZLIB)
 
 # Scene, camera, sampling rule, tiles, images and the CPU compositor.
 add_library(brickcast_render
@@ -31,6 +32,7 @@ target_sources(brickcast_render PRIVATE
   render/frame_setup.cpp
   render/tile.cpp
   render/tile_footprint.cpp
+  render/brick_visibility.cpp
   render/image.cpp
   composite/cpu_compositor.cpp
 )

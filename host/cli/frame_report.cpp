@@ -30,6 +30,8 @@ void write_outputs(const OutputOptions& o, const FrameOutput& frame, const Scene
                         {"bricks_total", st.bricks_total},
                         {"bricks_rendered", st.bricks_rendered},
                         {"bricks_offscreen", st.bricks_offscreen},
+                        {"bricks_skipped_empty", st.bricks_skipped_empty},
+                        {"bricks_skipped_opaque", st.bricks_skipped_opaque},
                         {"renderer", st.renderer},
                         {"device", st.device},
                         {"compositor", st.compositor},
@@ -52,9 +54,11 @@ void write_outputs(const OutputOptions& o, const FrameOutput& frame, const Scene
   }
   std::printf("brickcast: %s, %dx%d, %s on %s, compositor %s\n", volume.c_str(), scene.image.width, scene.image.height,
               st.renderer.c_str(), st.device.c_str(), st.compositor.c_str());
-  std::printf("  %.3f s wall (%.3f s rendering), %.2f M samples, bricks %lld rendered / %lld total (%lld off-screen)\n",
+  std::printf("  %.3f s wall (%.3f s rendering), %.2f M samples, bricks %lld rendered / %lld total "
+              "(skipped: %lld empty, %lld opaque, %lld off-screen)\n",
               st.wall_seconds, st.render_seconds, double(st.samples) * 1e-6, (long long)st.bricks_rendered,
-              (long long)st.bricks_total, (long long)st.bricks_offscreen);
+              (long long)st.bricks_total, (long long)st.bricks_skipped_empty, (long long)st.bricks_skipped_opaque,
+              (long long)st.bricks_offscreen);
   if (!o.png.empty()) std::printf("  wrote %s\n", o.png.c_str());
   if (!o.exr.empty()) std::printf("  wrote %s\n", o.exr.c_str());
   if (!o.stats.empty()) std::printf("  wrote %s\n", o.stats.c_str());

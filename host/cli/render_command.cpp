@@ -34,8 +34,8 @@ struct RenderOptions {
   DistributedOptions distributed;
 };
 
-FrameOutput render_in_process(const RenderOptions& o, const FrameSetup& frame, const VolumeSource& volume,
-                              std::vector<double>& frame_seconds) {
+FrameOutput render_in_process(const RenderOptions& o, const VolumeSpec& spec, const FrameSetup& frame,
+                              const VolumeSource& volume, std::vector<double>& frame_seconds) {
   if (o.renderer == "reference") {
     const auto t0 = std::chrono::steady_clock::now();
     ReferenceResult ref = render_reference(frame, volume);
@@ -64,9 +64,12 @@ FrameOutput render_in_process(const RenderOptions& o, const FrameSetup& frame, c
   if (comp == "vulkan") compositor = make_vulkan_compositor(vulkan());
   else compositor = std::make_unique<CpuCompositor>();
   BrickCache cache(std::uint64_t(4) << 30);  // later frames reuse the bricks
+  const std::vector<BrickValueRange> ranges =
+      frame.render.skip_empty ? brick_ranges(spec, volume, BrickGrid(frame.volume.dims, frame.render.brick_size))
+                              : std::vector<BrickValueRange>{};
   FrameOutput out;
   for (int i = 0; i < o.frames; ++i) {
-    out = render_local_frame(frame, volume, *renderer, *compositor, &cache);
+    out = render_local_frame(frame, volume, *renderer, *compositor, &cache, ranges);
     frame_seconds.push_back(out.stats.wall_seconds);
   }
   return out;
@@ -86,7 +89,7 @@ void run_render(const RenderOptions& o) {
     return;
   }
   const FrameSetup frame(scene, volume->info(), volume->default_window());
-  const FrameOutput out = render_in_process(o, frame, *volume, frame_seconds);
+  const FrameOutput out = render_in_process(o, scene.volume, frame, *volume, frame_seconds);
   write_outputs(o.output, out, scene, volume->describe(), {{"frame_seconds", frame_seconds}});
 }
 

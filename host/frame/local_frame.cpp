@@ -3,6 +3,7 @@
 #include <chrono>
 #include <vector>
 
+#include "host/render/brick_visibility.h"
 #include "host/render/tile_footprint.h"
 #include "host/volume/volume_source.h"
 
@@ -31,7 +32,7 @@ sched::VisibilityDag visibility_dag(const FrameSetup& frame, const BrickGrid& gr
 }
 
 FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volume, BrickRenderer& renderer,
-                               Compositor& compositor, BrickCache* cache) {
+                               Compositor& compositor, BrickCache* cache, std::span<const BrickValueRange> ranges) {
   const auto t_frame = Clock::now();
   const BrickGrid grid(frame.volume.dims, frame.render.brick_size);
   const sched::VisibilityDag dag = visibility_dag(frame, grid);
@@ -46,11 +47,16 @@ FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volu
   compositor.begin(frame.image.width, frame.image.height);
   std::vector<float> alpha;
   const bool pass_alpha = frame.render.tau < 1;  // only early termination reads it
+  const bool skip_empty = frame.render.skip_empty && ranges.size() == std::size_t(grid.brick_count());
   for (const sched::BrickId id : dag.topological_order()) {
     const Index3 brick = grid.index(id);
     BrickJob job{brick, tile_footprint(frame, grid, brick), {}};
     if (job.rect.empty()) {
       ++st.bricks_offscreen;
+      continue;
+    }
+    if (skip_empty && brick_is_empty(ranges[id], frame)) {
+      ++st.bricks_skipped_empty;
       continue;
     }
     auto t = Clock::now();
@@ -60,6 +66,10 @@ FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volu
       job.alpha_in = alpha;
     }
     st.composite_seconds += seconds_since(t);
+    if (frame.render.skip_opaque && footprint_is_opaque(job.alpha_in, frame.render.tau)) {
+      ++st.bricks_skipped_opaque;
+      continue;
+    }
     t = Clock::now();
     const std::string cache_key = "brick_size=" + std::to_string(grid.brick_size());
     std::shared_ptr<const BrickData> data = cache ? cache->find(cache_key, id) : nullptr;

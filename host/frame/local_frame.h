@@ -3,6 +3,7 @@
 // scheduler/), each rendered by a BrickRenderer from the alpha accumulated in front of it and
 // composited at once. The distributed manager produces the same image from the same pieces.
 #include <cstdint>
+#include <span>
 #include <string>
 
 #include "host/volume/brick_cache.h"
@@ -10,6 +11,7 @@
 #include "host/composite/compositor.h"
 #include "host/render/frame_setup.h"
 #include "host/render/image.h"
+#include "host/volume/brick_ranges.h"
 #include "scheduler/visibility_dag.h"
 
 namespace bc {
@@ -25,6 +27,8 @@ struct FrameStats {
   std::int64_t bricks_total = 0;
   std::int64_t bricks_rendered = 0;
   std::int64_t bricks_offscreen = 0;  // empty footprint: nothing to render
+  std::int64_t bricks_skipped_empty = 0;   // the transfer function makes them transparent
+  std::int64_t bricks_skipped_opaque = 0;  // everything in front of them is already opaque
   std::string renderer, device, compositor;
 };
 
@@ -36,8 +40,10 @@ struct FrameOutput {
 // The scheduler's view of this frame's bricks: grid shape and viewpoint in brick units.
 sched::VisibilityDag visibility_dag(const FrameSetup& frame, const BrickGrid& grid);
 
-// `cache`, when given, keeps the bricks read from `volume` for later frames of the same volume.
+// `cache`, when given, keeps the bricks read from `volume` for later frames of the same volume;
+// `ranges` (brick_ranges.h), when given, lets render.skip_empty skip transparent bricks.
 FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volume, BrickRenderer& renderer,
-                               Compositor& compositor, BrickCache* cache = nullptr);
+                               Compositor& compositor, BrickCache* cache = nullptr,
+                               std::span<const BrickValueRange> ranges = {});
 
 }  // namespace bc

@@ -16,6 +16,7 @@
 #include "host/manager/progress.h"
 #include "host/manager/zap_authenticator.h"
 #include "host/protocol/zmq_transport.h"
+#include "host/render/brick_visibility.h"
 #include "host/render/tile_footprint.h"
 #include "host/volume/brick_data.h"
 #include "host/volume/volume_source.h"
@@ -73,6 +74,8 @@ json scene_document(const Scene& s) {
                 {"tile_format", to_string(s.render.tile_format)},
                 {"brick_size", s.render.brick_size},
                 {"reference_distance", s.render.reference_distance}}}};
+  doc["render"]["skip_empty"] = s.render.skip_empty;
+  doc["render"]["skip_opaque"] = s.render.skip_opaque;
   if (s.window) doc["window"] = *s.window;
   return doc;
 }
@@ -126,6 +129,7 @@ class Manager::Impl {
       router_.bind(ep);
       endpoints_.push_back(router_.get(zmq::sockopt::last_endpoint));
     }
+    if (scene_.render.skip_empty) ranges_ = brick_ranges(scene_.volume, *volume_, grid_);
     scene_json_ = scene_document(scene_).dump();
     terms_json_ = frame_terms(o_.data, volume_->info(), window_).dump();
   }
@@ -168,7 +172,8 @@ class Manager::Impl {
   void heartbeats();
   void feed(const sched::Event& e);
   void carry_out();
-  void send_job(sched::BrickId b, sched::AgentId slot, sched::CopyKind kind);
+  // `alpha`: the accumulated alpha over the brick's rect, when it is known (else empty).
+  void send_job(sched::BrickId b, sched::AgentId slot, sched::CopyKind kind, const std::vector<float>& alpha);
   // Bookkeeping of one copy leaving an agent (answered, failed, cancelled, lost), with the
   // busy / ready agent states the trace shows.
   void copy_gone(Connection* c);
@@ -185,6 +190,7 @@ class Manager::Impl {
   zmq::socket_t router_;
   std::vector<std::string> endpoints_;
   std::string scene_json_, terms_json_;
+  std::vector<BrickValueRange> ranges_;  // with render.skip_empty
 
   std::uint32_t frame_id_ = 0;
   Clock::time_point t0_;
@@ -261,14 +267,22 @@ void Manager::Impl::start_frame() {
                       (cam.eye.z - frame_.volume.origin.z) / frame_.volume.spacing.z / double(grid_.brick_size())};
     trace_->record(start);
   }
-  // Bricks whose footprint misses the image have nothing to render: skipped at once.
-  for (std::size_t b = 0; b < n; ++b)
+  // Bricks whose footprint misses the image, or whose values the transfer function makes
+  // transparent, have nothing to render: skipped at once (SPEC §7).
+  for (std::size_t b = 0; b < n; ++b) {
+    const char* reason = nullptr;
     if (rects_[b].empty()) {
-      trace({{"event", "skip"}, {"brick", b}, {"reason", "offscreen"}});
+      reason = "offscreen";
       ++result_.output.stats.bricks_offscreen;
-      ++finished_;
-      feed(sched::Event::skipped(static_cast<sched::BrickId>(b)));
+    } else if (!ranges_.empty() && brick_is_empty(ranges_[b], frame_)) {
+      reason = "empty";
+      ++result_.output.stats.bricks_skipped_empty;
     }
+    if (!reason) continue;
+    trace({{"event", "skip"}, {"brick", b}, {"reason", reason}});
+    ++finished_;
+    feed(sched::Event::skipped(static_cast<sched::BrickId>(b)));
+  }
   // Agents still connected from an earlier frame get the scene again.
   for (auto& [id, c] : conns_) {
     c.ready = false;
@@ -418,7 +432,8 @@ void Manager::Impl::join(Connection& c) {
   trace({{"event", "agent"}, {"agent", c.index}, {"state", "ready"}, {"name", c.report.name}, {"pid", c.report.pid}});
 }
 
-void Manager::Impl::send_job(sched::BrickId b, sched::AgentId slot, sched::CopyKind kind) {
+void Manager::Impl::send_job(sched::BrickId b, sched::AgentId slot, sched::CopyKind kind,
+                             const std::vector<float>& alpha) {
   Connection* c = slot_owner_[slot];
   proto::Job job;
   job.frame = frame_id_;
@@ -426,10 +441,7 @@ void Manager::Impl::send_job(sched::BrickId b, sched::AgentId slot, sched::CopyK
   job.attempt = ++attempts_[b];
   job.rect = rects_[b];
   std::vector<zmq::message_t> payload;
-  // SPEC §4: a combinable brick's accumulated alpha is known exactly; rays start from it.
-  if (scene_.render.tau < 1 && scheduler_->flag(b) == 0) {
-    std::vector<float> alpha(static_cast<std::size_t>(job.rect.pixel_count()));
-    compositor_->read_alpha(job.rect, alpha);
+  if (!alpha.empty()) {
     job.has_alpha = true;
     payload.emplace_back(alpha.data(), alpha.size() * sizeof(float));
   }
@@ -597,12 +609,26 @@ void Manager::Impl::carry_out() {
   for (std::size_t i = 0; i < decisions_.size(); ++i) {
     const sched::Decision d = decisions_[i];
     switch (d.kind) {
-      case sched::Decision::Kind::kSend:
-        if (d.agent >= 0 && std::size_t(d.agent) < slot_owner_.size() && slot_owner_[d.agent]) {
-          send_job(d.brick, d.agent, d.copy);
-          if (d.copy == sched::CopyKind::kBackup) ++result_.backups;
+      case sched::Decision::Kind::kSend: {
+        if (d.agent < 0 || std::size_t(d.agent) >= slot_owner_.size() || !slot_owner_[d.agent]) break;
+        // SPEC §4: a combinable brick's accumulated alpha is known exactly; rays start from it,
+        // and a footprint already opaque everywhere needs no rendering at all.
+        std::vector<float> alpha;
+        if (scene_.render.tau < 1 && scheduler_->flag(d.brick) == 0) {
+          alpha.resize(static_cast<std::size_t>(rects_[d.brick].pixel_count()));
+          compositor_->read_alpha(rects_[d.brick], alpha);
+          if (scene_.render.skip_opaque && footprint_is_opaque(alpha, scene_.render.tau)) {
+            trace({{"event", "skip"}, {"brick", d.brick}, {"reason", "opaque"}});
+            ++result_.output.stats.bricks_skipped_opaque;
+            ++finished_;
+            feed(sched::Event::skipped(d.brick));
+            break;
+          }
         }
+        send_job(d.brick, d.agent, d.copy, alpha);
+        if (d.copy == sched::CopyKind::kBackup) ++result_.backups;
         break;
+      }
       case sched::Decision::Kind::kCancel: {
         auto& copies = copies_[d.brick];
         for (auto cp = copies.begin(); cp != copies.end();) {

@@ -26,6 +26,8 @@ struct RenderSettings {
   TileFormat tile_format = TileFormat::RGBA32F;
   std::int64_t brick_size = 64;     // cells per brick side
   double reference_distance = 1.0;  // voxels: d_ref = reference_distance * min(spacing) (SPEC §2)
+  bool skip_empty = true;           // skip bricks the transfer function makes fully transparent
+  bool skip_opaque = true;          // skip bricks behind an opaque footprint (with tau < 1)
 };
 
 struct Scene {

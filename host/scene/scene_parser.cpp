@@ -62,6 +62,12 @@ class ObjectReader {
     return x;
   }
 
+  bool boolean(const std::string& key) {
+    const json& v = raw(key);
+    if (!v.is_boolean()) fail("must be true or false, got " + v.dump(), key);
+    return v.get<bool>();
+  }
+
   std::string string(const std::string& key) {
     const json& v = raw(key);
     if (!v.is_string()) fail("must be a string, got " + v.dump(), key);
@@ -243,6 +249,8 @@ RenderSettings parse_render(ObjectReader r) {
     s.reference_distance = r.number("reference_distance", 0, 1e6);
     if (s.reference_distance <= 0) r.fail("must be positive", "reference_distance");
   }
+  if (r.has("skip_empty")) s.skip_empty = r.boolean("skip_empty");
+  if (r.has("skip_opaque")) s.skip_opaque = r.boolean("skip_opaque");
   r.finish();
   return s;
 }

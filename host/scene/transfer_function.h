@@ -22,6 +22,9 @@ class TransferFunction {
   template <typename Real>
   std::array<Real, 4> evaluate(Real s) const;
 
+  // The largest opacity over [s0, s1] (piecewise linear: at an end or at a control point).
+  double max_alpha(double s0, double s1) const;
+
  private:
   std::vector<TfPoint> points_;
 };

@@ -1,0 +1,31 @@
+#pragma once
+// Per-brick value ranges: the min and max finite value over the grid points each brick reads,
+// and whether it holds +Inf or -Inf. Computed once per volume and brick size by reading every
+// brick once, and cached beside a file volume (NAME.brickcast-ranges-bN.json, checked against
+// the file's size and modification time) or, where that folder is not writable, under
+// $XDG_CACHE_HOME/brickcast (default ~/.cache/brickcast). Used to skip bricks that the transfer
+// function makes empty (SPEC §7).
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <vector>
+
+#include "host/volume/brick_grid.h"
+
+namespace bc {
+
+class VolumeSource;
+struct VolumeSpec;
+
+struct BrickValueRange {
+  double lo = 0, hi = 0;  // finite values only; lo > hi when the brick has none
+  bool pos_inf = false, neg_inf = false;
+};
+
+std::vector<BrickValueRange> compute_brick_ranges(const VolumeSource& volume, const BrickGrid& grid);
+
+// The ranges of every brick, from the cache when it matches the volume, else computed (and
+// cached when `spec` is a file).
+std::vector<BrickValueRange> brick_ranges(const VolumeSpec& spec, const VolumeSource& volume, const BrickGrid& grid);
+
+}  // namespace bc
