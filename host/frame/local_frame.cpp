@@ -66,7 +66,7 @@ FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volu
       job.alpha_in = alpha;
     }
     st.composite_seconds += seconds_since(t);
-    if (frame.render.skip_opaque && footprint_is_opaque(job.alpha_in, frame.render.tau)) {
+    if (frame.render.skip_opaque && footprint_is_opaque(frame, grid, brick, job.rect, job.alpha_in)) {
       ++st.bricks_skipped_opaque;
       continue;
     }

@@ -617,7 +617,8 @@ void Manager::Impl::carry_out() {
         if (scene_.render.tau < 1 && scheduler_->flag(d.brick) == 0) {
           alpha.resize(static_cast<std::size_t>(rects_[d.brick].pixel_count()));
           compositor_->read_alpha(rects_[d.brick], alpha);
-          if (scene_.render.skip_opaque && footprint_is_opaque(alpha, scene_.render.tau)) {
+          if (scene_.render.skip_opaque &&
+              footprint_is_opaque(frame_, grid_, grid_.index(d.brick), rects_[d.brick], alpha)) {
             trace({{"event", "skip"}, {"brick", d.brick}, {"reason", "opaque"}});
             ++result_.output.stats.bricks_skipped_opaque;
             ++finished_;

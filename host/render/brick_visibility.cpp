@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "host/render/grid_ray.h"
 #include "host/render/sampling.h"
 
 namespace bc {
@@ -20,9 +21,19 @@ bool brick_is_empty(const BrickValueRange& r, const FrameSetup& frame) {
   return frame.transfer_function.max_alpha(s0, s1) <= 0;
 }
 
-bool footprint_is_opaque(std::span<const float> alpha, double tau) {
-  if (tau >= 1 || alpha.empty()) return false;
-  return std::all_of(alpha.begin(), alpha.end(), [&](float a) { return double(a) >= tau; });
+bool footprint_is_opaque(const FrameSetup& frame, const BrickGrid& grid, const Index3& brick, const TileRect& rect,
+                         std::span<const float> alpha) {
+  const double tau = frame.render.tau;
+  if (tau >= 1 || alpha.size() != std::size_t(rect.pixel_count())) return false;
+  const OwnedBox box = owned_box(grid, brick);
+  for (int y = 0; y < rect.height; ++y)
+    for (int x = 0; x < rect.width; ++x) {
+      if (double(alpha[std::size_t(y) * rect.width + x]) >= tau) continue;
+      const GridRay ray = to_grid(frame.rays.ray(rect.x + x, rect.y + y), frame.volume);
+      const auto run = owned_samples(ray, box, frame.dt);
+      if (run.first <= run.last) return false;
+    }
+  return true;
 }
 
 }  // namespace bc

@@ -4,6 +4,8 @@
 #include <span>
 
 #include "host/render/frame_setup.h"
+#include "host/render/tile.h"
+#include "host/volume/brick_grid.h"
 #include "host/volume/brick_ranges.h"
 
 namespace bc {
@@ -12,8 +14,11 @@ namespace bc {
 // infinities as lo and hi) meets only zero opacity in the transfer function (SPEC §2).
 bool brick_is_empty(const BrickValueRange& range, const FrameSetup& frame);
 
-// True when early termination is on and every pixel's accumulated alpha is at least tau: every
-// ray would stop at its first sample of the brick (SPEC §4).
-bool footprint_is_opaque(std::span<const float> alpha, double tau);
+// True when early termination is on and every pixel of `rect` whose ray takes a sample in the
+// brick has accumulated alpha >= tau: each such ray would stop at its first sample (SPEC §4).
+// Pixels whose rays miss the brick are ignored: their alpha may still be growing, and the
+// answer must not depend on when it is asked, once the brick is combinable.
+bool footprint_is_opaque(const FrameSetup& frame, const BrickGrid& grid, const Index3& brick, const TileRect& rect,
+                         std::span<const float> alpha);
 
 }  // namespace bc
