@@ -1,5 +1,6 @@
 // Agents that send malformed messages are logged, counted and dropped; their jobs go to the
 // well-behaved agents and the image is unchanged.
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -7,6 +8,7 @@
 
 #include <zmq.hpp>
 
+#include "host/error.h"
 #include "host/protocol/zmq_transport.h"
 #include "tests/distributed/distributed_fixture.h"
 
@@ -126,6 +128,51 @@ TEST(MisbehavingAgents, MalformedMessagesDropTheirSenderAndLeaveTheImageIdentica
   ASSERT_TRUE(result);
   EXPECT_EQ(result->malformed, int(misbehaviours.size()));
   EXPECT_LE(max_abs_difference(result->output.image, expected), 1e-6);
+}
+
+TEST(FailingBricks, ABrickThatFailsOnEveryAttemptFailsTheFrameNamingIt) {
+  const Scene scene = test::distributed_scene();
+  std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
+  ManagerOptions o = test::quick_manager("dynamic");
+  o.max_attempts = 2;
+  Manager manager(scene, volume, o);
+  std::string error;
+  std::atomic<bool> over{false};
+  std::thread run([&] {
+    try {
+      manager.render_frame();
+    } catch (const Error& e) {
+      error = e.what();
+    }
+    over = true;
+  });
+  zmq::context_t ctx;
+  FakeAgent fake(ctx, manager.endpoints().front(), [](zmq::socket_t& s, const proto::Job& j) {
+    std::vector<zmq::message_t> why;
+    why.emplace_back(std::string("out of memory"));
+    proto::send(s, proto::Failed{j.frame, j.brick, j.attempt}, std::move(why));
+  });
+  // Keep answering every job with a failure until the manager gives up.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (!over && std::chrono::steady_clock::now() < deadline) fake.step();
+  run.join();
+  EXPECT_NE(error.find("failed on 2 attempts"), std::string::npos) << error;
+  EXPECT_NE(error.find("brick "), std::string::npos) << error;
+  EXPECT_NE(error.find("out of memory"), std::string::npos) << error;
+}
+
+TEST(NoAgents, TheManagerSaysSoAndGivesUpAfterItsTimeout) {
+  const Scene scene = test::distributed_scene();
+  std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
+  ManagerOptions o = test::quick_manager("dynamic");
+  o.no_agents_timeout_s = 0.5;
+  Manager manager(scene, volume, o);
+  try {
+    manager.render_frame();
+    FAIL() << "rendered with no agents";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no agents connected"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
