@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <thread>
@@ -160,6 +161,25 @@ inline void corner_pairs(const T* const p[4], __m128& v0, __m128& v1) {
   v1 = _mm_setr_ps(float(p[0][1]), float(p[1][1]), float(p[2][1]), float(p[3][1]));
 }
 
+// uint8: the 8 corners of each lane in two 32-bit words, from four 2-byte loads, then spread
+// across the lanes with shifts; a conversion per corner per lane would cost twice as much.
+inline void corners_u8(const std::uint8_t* const p[4][4], __m128 v[8]) {
+  auto pair = [](const std::uint8_t* q) {
+    std::uint16_t x;
+    std::memcpy(&x, q, 2);
+    return std::uint32_t(x);
+  };
+  auto word = [&](int r, int l) { return int(pair(p[r][l]) | pair(p[r + 1][l]) << 16); };
+  const __m128i bytes = _mm_set1_epi32(0xff);
+  for (int h = 0; h < 2; ++h) {
+    const __m128i w = _mm_setr_epi32(word(2 * h, 0), word(2 * h, 1), word(2 * h, 2), word(2 * h, 3));
+    v[4 * h + 0] = _mm_cvtepi32_ps(_mm_and_si128(w, bytes));
+    v[4 * h + 1] = _mm_cvtepi32_ps(_mm_and_si128(_mm_srli_epi32(w, 8), bytes));
+    v[4 * h + 2] = _mm_cvtepi32_ps(_mm_and_si128(_mm_srli_epi32(w, 16), bytes));
+    v[4 * h + 3] = _mm_cvtepi32_ps(_mm_srli_epi32(w, 24));
+  }
+}
+
 // Trilinear sampling, 4 x-adjacent rays marched in lockstep, SIMD across the rays: one ray's
 // samples form a long dependency chain, four give the core independent work. Each lane keeps
 // its own exact run [first, last]; lane j-th samples are first + j.
@@ -181,8 +201,15 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
   }
   const std::ptrdiff_t nx = view.nx, nxy = view.nxy;
   const __m128 lo4 = _mm_set1_ps(lo), hi4 = _mm_set1_ps(hi), range4 = _mm_set1_ps(hi - lo);
-  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1), bins = _mm_set1_ps(float(CpuFloatTf::kBins));
-  const __m128 inf = _mm_set1_ps(std::numeric_limits<float>::infinity());
+  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1);
+  const __m128 inf = _mm_set1_ps(std::numeric_limits<float>::infinity()), minus_inf = _mm_sub_ps(zero, inf);
+  const bool flat = hi == lo;
+  constexpr int kChunk = 16;
+  const std::size_t tf_points = m.tf.s.size();
+  constexpr std::size_t kFewPoints = 16;
+  const bool few_points = tf_points <= kFewPoints;
+  __m128 tf_s[kFewPoints];
+  for (std::size_t i = 0; i < tf_points && few_points; ++i) tf_s[i] = _mm_set1_ps(m.tf.s[i]);
   const TileRect& rect = m.job.rect;
   std::uint64_t samples = 0;
 
@@ -217,97 +244,125 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
       __m128d C[3][2] = {};
       __m128 done = zero;  // lanes stopped early
 
-      for (int j = 0; j < steps; ++j) {
-        const __m128 fj = _mm_set1_ps(float(j));
-        const __m128 active = _mm_andnot_ps(done, _mm_cmplt_ps(fj, count4));
-        __m128 w[3];
-        alignas(16) std::int32_t c[3][4];
-        for (int a = 0; a < 3; ++a) {
-          const __m128 g = _mm_add_ps(G0[a], _mm_mul_ps(fj, S[a]));
-          // The cell is clamped to the brick: float rounding may put g a hair outside it.
-          // Truncation equals floor there (cell_lo >= 0).
-          const __m128i ci = _mm_cvttps_epi32(_mm_min_ps(_mm_max_ps(g, cell_lo[a]), cell_hi[a]));
-          w[a] = _mm_sub_ps(g, _mm_cvtepi32_ps(ci));
-          _mm_store_si128(reinterpret_cast<__m128i*>(c[a]), ci);
-        }
-        const T* p[4][4];  // lane, then the rows (y, z) = (0, 0), (1, 0), (0, 1), (1, 1)
-        for (int l = 0; l < 4; ++l) {
-          p[0][l] = view.data + (c[0][l] + nx * c[1][l] + nxy * c[2][l]);
-          p[1][l] = p[0][l] + nx;
-          p[2][l] = p[0][l] + nxy;
-          p[3][l] = p[0][l] + nxy + nx;
-        }
-        __m128 v[8];
-        for (int r = 0; r < 4; ++r) corner_pairs<T>(p[r], v[2 * r], v[2 * r + 1]);
-        if constexpr (kFloat)
-          for (__m128& q : v) {
-            // SPEC §1: +-Inf become hi and lo; NaN stays and makes the value NaN.
-            q = _mm_or_ps(_mm_andnot_ps(_mm_cmpeq_ps(q, inf), q), _mm_and_ps(_mm_cmpeq_ps(q, inf), hi4));
-            const __m128 neg = _mm_cmpeq_ps(q, _mm_sub_ps(zero, inf));
-            q = _mm_or_ps(_mm_andnot_ps(neg, q), _mm_and_ps(neg, lo4));
+      // Three passes over chunks of steps: values, then colour and opacity, then compositing.
+      // One pass per sample would be a dependency chain longer than the core's reorder window;
+      // split, each pass's steps overlap. Steps past a lane's termination are computed, not taken.
+      for (int j0 = 0; j0 < steps; j0 += kChunk) {
+        const int n = std::min(kChunk, steps - j0);
+        __m128 value[kChunk];
+        for (int jj = 0; jj < n; ++jj) {
+          const __m128 fj = _mm_set1_ps(float(j0 + jj));
+          __m128 w[3];
+          alignas(16) std::int32_t c[3][4];
+          for (int a = 0; a < 3; ++a) {
+            const __m128 g = _mm_add_ps(G0[a], _mm_mul_ps(fj, S[a]));
+            // The cell is clamped to the brick: float rounding may put g a hair outside it.
+            // Truncation equals floor there (cell_lo >= 0).
+            const __m128i ci = _mm_cvttps_epi32(_mm_min_ps(_mm_max_ps(g, cell_lo[a]), cell_hi[a]));
+            w[a] = _mm_sub_ps(g, _mm_cvtepi32_ps(ci));
+            _mm_store_si128(reinterpret_cast<__m128i*>(c[a]), ci);
           }
-        auto lerp = [](__m128 x, __m128 y, __m128 t) { return _mm_add_ps(x, _mm_mul_ps(t, _mm_sub_ps(y, x))); };
-        const __m128 x00 = lerp(v[0], v[1], w[0]), x10 = lerp(v[2], v[3], w[0]);
-        const __m128 x01 = lerp(v[4], v[5], w[0]), x11 = lerp(v[6], v[7], w[0]);
-        const __m128 value = lerp(lerp(x00, x10, w[1]), lerp(x01, x11, w[1]), w[2]);
-        __m128 take = active;
-        if constexpr (kFloat) take = _mm_and_ps(take, _mm_cmpord_ps(value, value));
-        // SPEC §1 normalisation; max(s, 0) also turns a NaN value into 0 for the lookup.
-        __m128 s4;
-        if (hi == lo) s4 = _mm_and_ps(_mm_cmpge_ps(value, lo4), one);
-        else s4 = _mm_min_ps(_mm_max_ps(_mm_div_ps(_mm_sub_ps(value, lo4), range4), zero), one);
-        alignas(16) float sv[4];
-        alignas(16) std::int32_t bin[4];
-        _mm_store_ps(sv, s4);
-        _mm_store_si128(reinterpret_cast<__m128i*>(bin), _mm_cvttps_epi32(_mm_mul_ps(s4, bins)));
-        __m128 rgba[4];
-        for (int l = 0; l < 4; ++l) {
-          std::size_t seg = m.tf.first[bin[l]];
-          while (seg < m.tf.s.size() && m.tf.s[seg] <= sv[l]) ++seg;
-          const CpuFloatTf::Segment& g = m.tf.segments[seg];
-          const __m128 d = _mm_set1_ps(sv[l] - g.s0);
-          rgba[l] = _mm_add_ps(_mm_load_ps(g.value), _mm_mul_ps(d, _mm_load_ps(g.slope)));
+          const T* p[4][4];  // the rows (y, z) = (0, 0), (1, 0), (0, 1), (1, 1), then the lane
+          for (int l = 0; l < 4; ++l) {
+            p[0][l] = view.data + (c[0][l] + nx * c[1][l] + nxy * c[2][l]);
+            p[1][l] = p[0][l] + nx;
+            p[2][l] = p[0][l] + nxy;
+            p[3][l] = p[0][l] + nxy + nx;
+          }
+          __m128 v[8];
+          if constexpr (std::is_same_v<T, std::uint8_t>) {
+            corners_u8(p, v);
+          } else {
+            for (int r = 0; r < 4; ++r) corner_pairs<T>(p[r], v[2 * r], v[2 * r + 1]);
+          }
+          if constexpr (kFloat)
+            for (__m128& q : v) {
+              // SPEC §1: +-Inf become hi and lo; NaN stays and makes the value NaN.
+              const __m128 pos = _mm_cmpeq_ps(q, inf), neg = _mm_cmpeq_ps(q, minus_inf);
+              q = _mm_or_ps(_mm_andnot_ps(_mm_or_ps(pos, neg), q),
+                            _mm_or_ps(_mm_and_ps(pos, hi4), _mm_and_ps(neg, lo4)));
+            }
+          auto lerp = [](__m128 x, __m128 y, __m128 t) { return _mm_add_ps(x, _mm_mul_ps(t, _mm_sub_ps(y, x))); };
+          const __m128 x00 = lerp(v[0], v[1], w[0]), x10 = lerp(v[2], v[3], w[0]);
+          const __m128 x01 = lerp(v[4], v[5], w[0]), x11 = lerp(v[6], v[7], w[0]);
+          value[jj] = lerp(lerp(x00, x10, w[1]), lerp(x01, x11, w[1]), w[2]);
         }
-        _MM_TRANSPOSE4_PS(rgba[0], rgba[1], rgba[2], rgba[3]);
-        const __m128 a = rgba[3];
-        __m128 alpha;
-        if constexpr (Mode == AlphaMode::Exact) {
-          alpha = _mm_min_ps(_mm_max_ps(a, zero), one);
-        } else if constexpr (Mode == AlphaMode::Half) {
-          const __m128 inner = _mm_sub_ps(one, _mm_sqrt_ps(_mm_max_ps(_mm_sub_ps(one, a), zero)));
-          alpha = _mm_or_ps(_mm_and_ps(_mm_cmpge_ps(a, one), one),
-                            _mm_andnot_ps(_mm_cmpge_ps(a, one), _mm_and_ps(_mm_cmpgt_ps(a, zero), inner)));
-        } else {
-          alignas(16) float av[4];
-          _mm_store_ps(av, a);
-          for (float& x : av) x = sampling::corrected_alpha(x, exponent);
-          alpha = _mm_load_ps(av);
+
+        __m128 colour[kChunk][4];  // r, g, b, alpha across the lanes; alpha 0 where transparent
+        for (int jj = 0; jj < n; ++jj) {
+          // SPEC §1 normalisation; max(s, 0) also turns a NaN value into 0 for the lookup.
+          const __m128 x = value[jj];
+          const __m128 s4 = flat ? _mm_and_ps(_mm_cmpge_ps(x, lo4), one)
+                                 : _mm_min_ps(_mm_max_ps(_mm_div_ps(_mm_sub_ps(x, lo4), range4), zero), one);
+          alignas(16) float sv[4];
+          alignas(16) std::int32_t seg[4];
+          _mm_store_ps(sv, s4);
+          if (few_points) {
+            // The segment is the number of control points at or below s: counted across the
+            // lanes without a branch, where a scan per lane mispredicts.
+            __m128i count = _mm_setzero_si128();
+            for (std::size_t i = 0; i < tf_points; ++i)
+              count = _mm_sub_epi32(count, _mm_castps_si128(_mm_cmple_ps(tf_s[i], s4)));
+            _mm_store_si128(reinterpret_cast<__m128i*>(seg), count);
+          } else {
+            for (int l = 0; l < 4; ++l) seg[l] = int(&m.tf.segment(sv[l]) - m.tf.segments.data());
+          }
+          __m128* rgba = colour[jj];
+          for (int l = 0; l < 4; ++l) {
+            const CpuFloatTf::Segment& g = m.tf.segments[std::size_t(seg[l])];
+            const __m128 d = _mm_set1_ps(sv[l] - g.s0);
+            rgba[l] = _mm_add_ps(_mm_load_ps(g.value), _mm_mul_ps(d, _mm_load_ps(g.slope)));
+          }
+          _MM_TRANSPOSE4_PS(rgba[0], rgba[1], rgba[2], rgba[3]);
+          const __m128 a = rgba[3];
+          __m128 alpha;
+          if constexpr (Mode == AlphaMode::Exact) {
+            alpha = _mm_min_ps(_mm_max_ps(a, zero), one);
+          } else if constexpr (Mode == AlphaMode::Half) {
+            const __m128 inner = _mm_sub_ps(one, _mm_sqrt_ps(_mm_max_ps(_mm_sub_ps(one, a), zero)));
+            const __m128 opaque = _mm_cmpge_ps(a, one);
+            alpha = _mm_or_ps(_mm_and_ps(opaque, one), _mm_andnot_ps(opaque, _mm_and_ps(_mm_cmpgt_ps(a, zero), inner)));
+          } else {
+            alignas(16) float av[4];
+            _mm_store_ps(av, a);
+            for (float& q : av) q = sampling::corrected_alpha(q, exponent);
+            alpha = _mm_load_ps(av);
+          }
+          // SPEC §1: a NaN value (a NaN corner) makes the sample transparent.
+          if constexpr (kFloat) alpha = _mm_and_ps(alpha, _mm_cmpord_ps(x, x));
+          rgba[3] = alpha;
         }
-        alpha = _mm_and_ps(alpha, take);
-        const __m128d alpha2[2] = {_mm_cvtps_pd(alpha), _mm_cvtps_pd(_mm_movehl_ps(alpha, alpha))};
-        __m128d weight[2];
-        for (int h = 0; h < 2; ++h) {
-          weight[h] = _mm_mul_pd(trans[h], alpha2[h]);
-          trans[h] = _mm_sub_pd(trans[h], weight[h]);
-        }
-        for (int ch = 0; ch < 3; ++ch) {
-          const __m128 cv = rgba[ch];
-          C[ch][0] = _mm_add_pd(C[ch][0], _mm_mul_pd(weight[0], _mm_cvtps_pd(cv)));
-          C[ch][1] = _mm_add_pd(C[ch][1], _mm_mul_pd(weight[1], _mm_cvtps_pd(_mm_movehl_ps(cv, cv))));
-        }
-        // SPEC §4: terminate on the accumulated alpha, counting what lies in front.
-        if (terminate) {
-          const int stop01 = _mm_movemask_pd(_mm_cmple_pd(_mm_mul_pd(T_in01, trans[0]), one_minus_tau));
-          const int stop23 = _mm_movemask_pd(_mm_cmple_pd(_mm_mul_pd(T_in23, trans[1]), one_minus_tau));
-          const int stop = (stop01 | stop23 << 2) & _mm_movemask_ps(active);
-          if (stop) {
-            for (int l = 0; l < 4; ++l)
-              if (stop >> l & 1) end[l] = j + 1;
-            done = _mm_or_ps(done, _mm_castsi128_ps(_mm_setr_epi32(-(stop & 1), -(stop >> 1 & 1), -(stop >> 2 & 1),
-                                                                   -(stop >> 3 & 1))));
-            if (_mm_movemask_ps(_mm_andnot_ps(done, _mm_cmplt_ps(_mm_set1_ps(float(j + 1)), count4))) == 0) break;
+
+        for (int jj = 0; jj < n; ++jj) {
+          const int j = j0 + jj;
+          const __m128 active = _mm_andnot_ps(done, _mm_cmplt_ps(_mm_set1_ps(float(j)), count4));
+          const __m128* rgba = colour[jj];
+          const __m128 alpha = _mm_and_ps(rgba[3], active);
+          const __m128d alpha2[2] = {_mm_cvtps_pd(alpha), _mm_cvtps_pd(_mm_movehl_ps(alpha, alpha))};
+          __m128d weight[2];
+          for (int h = 0; h < 2; ++h) {
+            weight[h] = _mm_mul_pd(trans[h], alpha2[h]);
+            trans[h] = _mm_sub_pd(trans[h], weight[h]);
+          }
+          for (int ch = 0; ch < 3; ++ch) {
+            const __m128 cv = rgba[ch];
+            C[ch][0] = _mm_add_pd(C[ch][0], _mm_mul_pd(weight[0], _mm_cvtps_pd(cv)));
+            C[ch][1] = _mm_add_pd(C[ch][1], _mm_mul_pd(weight[1], _mm_cvtps_pd(_mm_movehl_ps(cv, cv))));
+          }
+          // SPEC §4: terminate on the accumulated alpha, counting what lies in front.
+          if (terminate) {
+            const int stop01 = _mm_movemask_pd(_mm_cmple_pd(_mm_mul_pd(T_in01, trans[0]), one_minus_tau));
+            const int stop23 = _mm_movemask_pd(_mm_cmple_pd(_mm_mul_pd(T_in23, trans[1]), one_minus_tau));
+            const int stop = (stop01 | stop23 << 2) & _mm_movemask_ps(active);
+            if (stop) {
+              for (int l = 0; l < 4; ++l)
+                if (stop >> l & 1) end[l] = j + 1;
+              done = _mm_or_ps(done, _mm_castsi128_ps(_mm_setr_epi32(-(stop & 1), -(stop >> 1 & 1),
+                                                                     -(stop >> 2 & 1), -(stop >> 3 & 1))));
+            }
           }
         }
+        if (_mm_movemask_ps(_mm_andnot_ps(done, _mm_cmplt_ps(_mm_set1_ps(float(j0 + n)), count4))) == 0) break;
       }
       alignas(16) double out_c[3][4], out_t[4];
       for (int h = 0; h < 2; ++h) {
