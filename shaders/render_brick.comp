@@ -39,8 +39,14 @@ layout(std140, set = 0, binding = 0) uniform Frame {
 } frame;
 
 layout(std430, set = 0, binding = 1) readonly buffer AlphaIn { float alpha_in[]; };
-layout(std430, set = 0, binding = 2) writeonly buffer TileOut { uint tile_words[]; };
-layout(std430, set = 0, binding = 3) buffer Counter { uint sample_count[2]; };  // low, high word
+// The tile, as whole-pixel words: llvmpipe stores each store statement in its own loop over the
+// lanes, so a pixel is one vector store, not four word stores.
+layout(std430, set = 0, binding = 2) writeonly buffer TileOut32 { uvec4 tile_words4[]; };
+layout(std430, set = 0, binding = 2) writeonly buffer TileOut16 { uvec2 tile_words2[]; };
+layout(std430, set = 0, binding = 2) writeonly buffer TileOut8 { uint tile_words[]; };
+// Samples per pixel of the tile, summed by the host: one atomic per lane (llvmpipe runs them
+// lane by lane, on a line both threads write) cost more than the rest of a short ray.
+layout(std430, set = 0, binding = 3) writeonly buffer Counts { uint pixel_samples[]; };
 // Transfer-function points: tf[2i] = (s, -, -, -), tf[2i + 1] = (r, g, b, a), as floats. A
 // uniform block read at constant offsets (the loops over it unroll on kTfCount): no gathers.
 const int kTfCapacity = 256;
@@ -239,10 +245,10 @@ uint march(ivec2 local, out vec4 rgba) {
 
 void store(int pix, vec4 rgba) {
   if (kTileFormat == kTileRGBA32F) {
-    for (int c = 0; c < 4; ++c) tile_words[4 * pix + c] = floatBitsToUint(rgba[c]);
+    tile_words4[pix] = floatBitsToUint(rgba);
   } else if (kTileFormat == kTileRGBA16F) {
-    tile_words[2 * pix] = bc_float_to_half(rgba.r) | (bc_float_to_half(rgba.g) << 16);
-    tile_words[2 * pix + 1] = bc_float_to_half(rgba.b) | (bc_float_to_half(rgba.a) << 16);
+    tile_words2[pix] = uvec2(bc_float_to_half(rgba.r) | (bc_float_to_half(rgba.g) << 16),
+                             bc_float_to_half(rgba.b) | (bc_float_to_half(rgba.a) << 16));
   } else {
     tile_words[pix] = bc_float_to_unorm8(rgba.r) | (bc_float_to_unorm8(rgba.g) << 8) |
                       (bc_float_to_unorm8(rgba.b) << 16) | (bc_float_to_unorm8(rgba.a) << 24);
@@ -261,15 +267,11 @@ void main() {
   }
   const int blocks_x = (job.rect.z + 7) / 8;
   const ivec2 local = ivec2(block % blocks_x, block / blocks_x) * 8 + ivec2(gl_LocalInvocationID.xy);
-  uint samples = 0u;
   if (local.x < job.rect.z && local.y < job.rect.w) {
     vec4 rgba;
-    samples = march(local, rgba);
-    store(local.y * job.rect.z + local.x, rgba);
-  }
-  if (samples != 0u) {
-    // A 64-bit total from two words: carry into the high word when the low one wraps.
-    const uint old = atomicAdd(sample_count[0], samples);
-    if (old + samples < old) atomicAdd(sample_count[1], 1u);
+    const uint samples = march(local, rgba);
+    const int pix = local.y * job.rect.z + local.x;
+    store(pix, rgba);
+    pixel_samples[pix] = samples;
   }
 }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <numeric>
 #include <optional>
 #include <vector>
 
@@ -22,7 +23,7 @@ namespace bc {
 namespace {
 
 // The shader's bindings (render_brick.comp, set 0), in binding order.
-enum Binding : std::uint32_t { kFrame, kAlphaIn, kTileOut, kCounter, kTf, kFloatVoxels, kUintVoxels, kBindingCount };
+enum Binding : std::uint32_t { kFrame, kAlphaIn, kTileOut, kCounts, kTf, kFloatVoxels, kUintVoxels, kBindingCount };
 constexpr std::array<vk::DescriptorType, kBindingCount> kBindingTypes = {
     vk::DescriptorType::eUniformBuffer,        vk::DescriptorType::eStorageBuffer,
     vk::DescriptorType::eStorageBuffer,        vk::DescriptorType::eStorageBuffer,
@@ -113,15 +114,14 @@ class VulkanBrickRenderer final : public BrickRenderer {
         program_(*context_, shaders::render_brick(), kBindingTypes, sizeof(JobConstants)),
         frame_buffer_(*context_, sizeof(FrameUniforms), vk::BufferUsageFlagBits::eUniformBuffer, HostBuffer::Use::Upload),
         tf_(*context_, kTfBytes, vk::BufferUsageFlagBits::eUniformBuffer, HostBuffer::Use::Upload),
-        counter_(*context_, 2 * sizeof(std::uint32_t), kStorage, HostBuffer::Use::Readback),
         // Both image bindings are in the layout whatever the voxel type: the unused one reads these.
         float_placeholder_(*context_, vk::Format::eR32Sfloat, {1, 1, 1}, vk::Filter::eNearest),
         uint_placeholder_(*context_, vk::Format::eR8Uint, {1, 1, 1}, vk::Filter::eNearest) {
     program_.bind_buffer(kFrame, frame_buffer_.buffer());
     program_.bind_buffer(kTf, tf_.buffer());
-    program_.bind_buffer(kCounter, counter_.buffer());
     grow(alpha_in_, kAlphaIn, 256, HostBuffer::Use::Upload);
     grow(tile_, kTileOut, 256, HostBuffer::Use::Readback);
+    grow(counts_, kCounts, 256, HostBuffer::Use::Readback);
     commands_.run([&](const vk::raii::CommandBuffer& cmd) {
       for (SampledImage3D* image : {&float_placeholder_, &uint_placeholder_})
         image->transition(cmd, vk::ImageLayout::eShaderReadOnlyOptimal, vk::PipelineStageFlagBits::eComputeShader,
@@ -214,7 +214,7 @@ class VulkanBrickRenderer final : public BrickRenderer {
     }
     const std::size_t tile_bytes = pixels * bytes_per_pixel(format);
     grow(tile_, kTileOut, tile_bytes, HostBuffer::Use::Readback);
-    std::memset(counter_.data(), 0, 2 * sizeof(std::uint32_t));
+    grow(counts_, kCounts, pixels * sizeof(std::uint32_t), HostBuffer::Use::Readback);
 
     const GridBox cells = grid_->cells(job.brick);
     JobConstants jc{};
@@ -244,9 +244,8 @@ class VulkanBrickRenderer final : public BrickRenderer {
     result.tile.rect = rect;
     result.tile.format = format;
     result.tile.pixels.assign(tile_->data(), tile_->data() + tile_bytes);
-    std::uint32_t count[2];
-    std::memcpy(count, counter_.data(), sizeof count);
-    result.samples = std::uint64_t(count[0]) | (std::uint64_t(count[1]) << 32);
+    const auto* counts = reinterpret_cast<const std::uint32_t*>(counts_->data());
+    result.samples = std::accumulate(counts, counts + pixels, std::uint64_t(0));
     return result;
   }
 
@@ -316,9 +315,8 @@ class VulkanBrickRenderer final : public BrickRenderer {
   ComputeProgram program_;
   HostBuffer frame_buffer_;
   HostBuffer tf_;
-  HostBuffer counter_;
   SampledImage3D float_placeholder_, uint_placeholder_;
-  std::optional<HostBuffer> staging_, alpha_in_, tile_;
+  std::optional<HostBuffer> staging_, alpha_in_, tile_, counts_;  // counts_: samples per pixel
   std::optional<SampledImage3D> voxel_image_;  // the brick's voxels, in image_format_
   std::array<std::uint32_t, 3> upload_extent_{};  // texels of the brick in the staging buffer
   vk::Format image_format_ = vk::Format::eUndefined;
