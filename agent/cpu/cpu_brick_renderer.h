@@ -1,6 +1,7 @@
 #pragma once
 // The native CPU brick caster: float marching between the exact ends of each ray's owned
-// samples (host/render/grid_ray.h), rows spread over a oneTBB task arena.
+// samples (host/render/grid_ray.h), 4 adjacent rays at a time across SSE2 lanes, rows spread
+// over a oneTBB task arena.
 #include <memory>
 #include <optional>
 #include <vector>
