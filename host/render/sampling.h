@@ -27,13 +27,14 @@ inline Real replace_infinity(Real f, Real lo, Real hi) {
 // SPEC §2: opacity of a sample of thickness dt from the slab opacity a of thickness d_ref,
 // alpha = 1 - (1 - a)^(dt/d_ref). The expm1/log1p form stays accurate for tiny exponents and
 // gives exactly 1 for a = 1; exponents 1 and 1/2 (step = reference distance, or half of it)
-// take exact shortcuts.
+// take exact shortcuts, the latter as a / (1 + sqrt(1 - a)) = 1 - sqrt(1 - a) without its
+// cancellation for small a.
 template <typename Real>
 inline Real corrected_alpha(Real a, Real exponent) {
   if (a <= Real(0)) return Real(0);
   if (a >= Real(1)) return Real(1);
   if (exponent == Real(1)) return a;
-  if (exponent == Real(0.5)) return Real(1) - std::sqrt(Real(1) - a);
+  if (exponent == Real(0.5)) return a / (Real(1) + std::sqrt(Real(1) - a));
   return std::clamp(-std::expm1(exponent * std::log1p(-a)), Real(0), Real(1));
 }
 

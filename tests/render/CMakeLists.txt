@@ -5,6 +5,7 @@ add_executable(brickcast_render_tests
   image_io_test.cpp
   colin27_test.cpp
   skipping_test.cpp
+  extremes_test.cpp
 )
 target_include_directories(brickcast_render_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_render_tests PRIVATE

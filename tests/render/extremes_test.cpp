@@ -1,0 +1,205 @@
+// The numerical extremes (SPEC §1–4), each held to a bound: the bricked CPU caster equals the
+// double-precision reference, alpha stays in [0, 1], nothing is NaN.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "agent/cpu/cpu_brick_renderer.h"
+#include "agent/reference/reference_renderer.h"
+#include "host/composite/cpu_compositor.h"
+#include "host/frame/local_frame.h"
+#include "host/render/sampling.h"
+#include "tests/render/test_scenes.h"
+
+namespace bc {
+namespace {
+
+struct Compared {
+  double difference;
+  Image image;
+  std::uint64_t samples;
+};
+
+Compared compare(const Scene& scene, const VolumeSource& volume, ValueRange window) {
+  const FrameSetup frame(scene, volume.info(), window);
+  const ReferenceResult ref = render_reference(frame, volume);
+  CpuBrickRenderer renderer(2);
+  CpuCompositor compositor;
+  FrameOutput out = render_local_frame(frame, volume, renderer, compositor);
+  EXPECT_EQ(out.stats.samples, ref.samples);
+  return {max_abs_difference(out.image, ref.image), std::move(out.image), out.stats.samples};
+}
+Compared compare(const Scene& scene, const VolumeSource& volume) { return compare(scene, volume, volume.default_window()); }
+
+void expect_valid(const Image& im) {
+  for (std::size_t i = 0; i < im.rgba.size(); i += 4) {
+    const float a = im.rgba[i + 3];
+    ASSERT_TRUE(a >= 0.0f && a <= 1.0f) << "alpha " << a;
+    for (int c = 0; c < 3; ++c) ASSERT_TRUE(im.rgba[i + c] >= 0.0f && im.rgba[i + c] <= a + 1e-6f);
+  }
+}
+
+TEST(Extremes, OpacityCorrectionIsStableForTinyAndHugeExponentsAndForOpaqueSlabs) {
+  for (const double r : {1e-12, 1e-6, 1e-3, 0.25, 0.5, 1.0, 3.0, 64.0})
+    for (const double a : {0.0, 1e-12, 1e-6, 0.3, 0.5, 1 - 1e-9, 1.0}) {
+      // In long double, in the cancellation-free form (1 - pow(1 - x, e) loses tiny results).
+      auto exact = [](long double x, long double e) {
+        return x >= 1 ? 1.0 : double(-std::expm1(e * std::log1p(-x)));
+      };
+      const double d = sampling::corrected_alpha(a, r);
+      const float af = float(a), rf = float(r);  // the float renderer sees these inputs
+      const float f = sampling::corrected_alpha(af, rf);
+      ASSERT_TRUE(d >= 0 && d <= 1 && f >= 0 && f <= 1) << a << " " << r;
+      // Relative accuracy, also for tiny alphas (the expm1/log1p form keeps it there).
+      EXPECT_LE(std::abs(d - exact(a, r)), 1e-13 * exact(a, r) + 1e-300) << a << " " << r;
+      EXPECT_LE(std::abs(double(f) - exact(af, rf)), 1e-6 * exact(af, rf) + 1e-38) << a << " " << r;
+    }
+  EXPECT_EQ(sampling::corrected_alpha(1.0, 1e-9), 1.0);
+  EXPECT_EQ(sampling::corrected_alpha(0.0, 64.0), 0.0);
+}
+
+TEST(Extremes, StepOfOneThousandthVoxel) {
+  const auto volume = test::smooth_volume({9, 9, 9}, VoxelType::UInt8);
+  Scene scene = test::perspective_scene(volume->info(), {-10, -12, 14}, 6, 5);
+  scene.render.step = 1e-3;
+  scene.render.brick_size = 4;
+  const Compared c = compare(scene, *volume);
+  EXPECT_LE(c.difference, 1e-5);
+  EXPECT_GT(c.samples, 20000u);
+  expect_valid(c.image);
+}
+
+TEST(Extremes, StepOfSixtyFourVoxels) {
+  const auto volume = test::smooth_volume({130, 40, 40}, VoxelType::UInt8);
+  Scene scene = test::orthographic_scene(volume->info(), {1, 0.1, 0.05}, 60, 12, 10);
+  scene.render.step = 64;
+  scene.render.brick_size = 16;
+  const Compared c = compare(scene, *volume);
+  EXPECT_LE(c.difference, 1e-5);
+  expect_valid(c.image);
+}
+
+TEST(Extremes, OpacityExactlyZeroAndExactlyOne) {
+  const auto volume = test::smooth_volume({17, 17, 17}, VoxelType::UInt8);
+  Scene scene = test::orthographic_scene(volume->info(), {0.3, 0.4, -1}, 40, 16, 16);
+  scene.render.brick_size = 4;
+  scene.transfer_function = TransferFunction({{0, 0.2, 0.4, 0.6, 1.0}, {1, 0.2, 0.4, 0.6, 1.0}});
+  const Compared opaque = compare(scene, *volume);
+  EXPECT_LE(opaque.difference, 1e-5);
+  int hit = 0;
+  for (std::size_t i = 3; i < opaque.image.rgba.size(); i += 4)
+    if (opaque.image.rgba[i] > 0) {
+      EXPECT_EQ(opaque.image.rgba[i], 1.0f) << "an opaque slab makes every hit pixel exactly opaque";
+      ++hit;
+    }
+  EXPECT_GT(hit, 0);
+  scene.transfer_function = TransferFunction({{0, 1, 1, 1, 0.0}, {1, 1, 1, 1, 0.0}});
+  const Compared clear = compare(scene, *volume);
+  for (float v : clear.image.rgba) EXPECT_EQ(v, 0.0f);
+}
+
+TEST(Extremes, SmallestVolumesAndBrickSizeOne) {
+  for (const Index3 dims : {Index3{2, 2, 2}, Index3{2, 17, 13}, Index3{13, 2, 2}}) {
+    const auto volume = test::smooth_volume(dims, VoxelType::Float32);
+    Scene scene = test::perspective_scene(volume->info(), {-5, -7, 9}, 9, 7);
+    scene.render.step = 0.1;
+    for (const std::int64_t b : {1, 4}) {
+      scene.render.brick_size = b;
+      EXPECT_LE(compare(scene, *volume).difference, 1e-5) << dims[0] << "x" << dims[1] << "x" << dims[2] << " b" << b;
+    }
+  }
+}
+
+TEST(Extremes, OneByOneImage) {
+  const auto volume = test::smooth_volume({17, 17, 17}, VoxelType::UInt8);
+  Scene scene = test::perspective_scene(volume->info(), {-20, -25, 30}, 1, 1);
+  scene.render.brick_size = 4;
+  const Compared c = compare(scene, *volume);
+  EXPECT_LE(c.difference, 1e-5);
+  EXPECT_GT(c.samples, 0u);
+}
+
+TEST(Extremes, CameraAMillionUnitsAway) {
+  const auto volume = test::smooth_volume({17, 19, 15}, VoxelType::UInt8);
+  const VolumeInfo& v = volume->info();
+  Scene ortho = test::orthographic_scene(v, {0.5, -0.7, 0.4}, 30, 16, 12);
+  ortho.camera.eye = ortho.camera.target - glm::normalize(glm::dvec3(0.5, -0.7, 0.4)) * 1e6;
+  ortho.render.brick_size = 4;
+  EXPECT_LE(compare(ortho, *volume).difference, 1e-5);
+  Scene persp = test::perspective_scene(v, ortho.camera.eye, 16, 12);
+  persp.camera.fov_y = 0.002;
+  persp.render.brick_size = 4;
+  EXPECT_LE(compare(persp, *volume).difference, 1e-5);
+}
+
+TEST(Extremes, CameraAMillionthFromAFaceAndOnACorner) {
+  const auto volume = test::smooth_volume({17, 17, 17}, VoxelType::UInt8);
+  Scene near = test::perspective_scene(volume->info(), {-1e-6, 7.3, 8.1}, 12, 10);
+  near.camera.target = {16, 8, 8};
+  near.camera.fov_y = 90;
+  near.render.brick_size = 4;
+  EXPECT_LE(compare(near, *volume).difference, 1e-5);
+  Scene corner = test::perspective_scene(volume->info(), {0, 0, 0}, 12, 10);
+  corner.camera.target = {16, 16, 16};
+  corner.camera.fov_y = 80;
+  corner.render.brick_size = 4;
+  EXPECT_LE(compare(corner, *volume).difference, 1e-5);
+}
+
+std::unique_ptr<VolumeSource> with_special_values(const Index3& dims) {
+  const auto smooth = test::smooth_volume(dims, VoxelType::Float32);
+  std::vector<std::byte> bytes(static_cast<std::size_t>(smooth->info().point_count()) * 4);
+  smooth->read(smooth->info().whole(), bytes);
+  const float specials[] = {std::nanf(""), INFINITY, -INFINITY};
+  for (std::size_t i = 0, n = bytes.size() / 4; i < n; i += 37) std::memcpy(&bytes[4 * i], &specials[(i / 37) % 3], 4);
+  return std::make_unique<MemoryVolumeSource>(smooth->info(), std::move(bytes), "special values");
+}
+
+TEST(Extremes, NanAndInfinityVoxels) {
+  const auto volume = with_special_values({19, 17, 15});
+  Scene scene = test::perspective_scene(volume->info(), {-20, -25, 30}, 16, 12);
+  scene.render.brick_size = 5;
+  const Compared c = compare(scene, *volume);
+  EXPECT_LE(c.difference, 1e-5);
+  expect_valid(c.image);
+  const ValueRange w = volume->default_window();
+  EXPECT_TRUE(std::isfinite(w.lo) && std::isfinite(w.hi)) << "the default window ignores NaN and Inf";
+}
+
+TEST(Extremes, WindowWithLoEqualHi) {
+  const auto volume = test::smooth_volume({17, 17, 17}, VoxelType::UInt8);
+  Scene scene = test::perspective_scene(volume->info(), {-20, -25, 30}, 12, 10);
+  scene.render.brick_size = 4;
+  const Compared c = compare(scene, *volume, {128, 128});
+  EXPECT_LE(c.difference, 1e-5);
+  EXPECT_EQ(sampling::normalise(127.0, 128.0, 128.0), 0.0);
+  EXPECT_EQ(sampling::normalise(128.0, 128.0, 128.0), 1.0);
+}
+
+TEST(Extremes, RepeatedTransferFunctionPointsAreRightContinuous) {
+  const TransferFunction tf({{0, 0, 0, 0, 0}, {0.5, 1, 0, 0, 0.1}, {0.5, 0, 1, 0, 0.9}, {1, 0, 0, 1, 0.2}});
+  EXPECT_DOUBLE_EQ(tf.evaluate(0.5)[3], 0.9);
+  EXPECT_DOUBLE_EQ(tf.evaluate(0.5)[1], 1.0);
+  EXPECT_NEAR(tf.evaluate(0.5 - 1e-12)[3], 0.1, 1e-9);
+  const auto volume = test::smooth_volume({17, 17, 17}, VoxelType::UInt16);
+  Scene scene = test::perspective_scene(volume->info(), {-20, -25, 30}, 12, 10);
+  scene.transfer_function = tf;
+  scene.render.brick_size = 4;
+  EXPECT_LE(compare(scene, *volume).difference, 1e-5);
+}
+
+TEST(Extremes, SpacingOfAMillionthAndOfAMillion) {
+  for (const double sp : {1e-6, 1e6}) {
+    const auto volume = test::smooth_volume({17, 15, 13}, VoxelType::Int16, {sp, sp * 1.5, sp}, {sp * 3, -sp, 0});
+    const VolumeInfo& v = volume->info();
+    Scene scene = test::perspective_scene(v, v.origin + glm::dvec3(-20, -25, 30) * sp, 12, 10);
+    scene.render.brick_size = 4;
+    const Compared c = compare(scene, *volume);
+    EXPECT_LE(c.difference, 1e-5) << "spacing " << sp;
+    EXPECT_GT(c.samples, 0u);
+  }
+}
+
+}  // namespace
+}  // namespace bc
