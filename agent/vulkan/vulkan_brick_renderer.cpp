@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <map>
 #include <numeric>
 #include <optional>
 #include <vector>
@@ -105,6 +106,30 @@ std::int32_t to_i32(std::int64_t v, const char* what) {
 
 constexpr auto kStorage = vk::BufferUsageFlagBits::eStorageBuffer;
 
+// Device bytes of brick images kept between frames (least recently used go first). Packing a
+// brick's cell texels and copying them in cost ~0.5 ms a brick, a third of a frame when the
+// shader itself is fast; a resident brick costs one memcmp of its voxels.
+constexpr std::size_t kResidentBytes = std::size_t(512) << 20;
+
+// A brick's image as it stays on the device, with what it was made from: it is reused only for
+// a brick with the same box, type and voxels (compared byte for byte, so a new volume whose
+// bricks land at the same index never reads stale texels), and, for trilinear-hw on float32,
+// the same window (its infinities were replaced by the window's ends).
+struct ResidentBrick {
+  GridBox points;
+  VoxelType type;
+  std::vector<std::byte> voxels;
+  float lo, hi;
+  std::size_t bytes;
+  std::uint64_t last_use;
+  SampledImage3D image;
+
+  bool holds(const BrickData& b, float window_lo, float window_hi) const {
+    return b.points == points && b.type == type && b.voxels.size() == voxels.size() && window_lo == lo &&
+           window_hi == hi && std::memcmp(b.voxels.data(), voxels.data(), voxels.size()) == 0;
+  }
+};
+
 class VulkanBrickRenderer final : public BrickRenderer {
  public:
   VulkanBrickRenderer(std::shared_ptr<VulkanContext> context, VulkanBrickRendererOptions options)
@@ -180,6 +205,13 @@ class VulkanBrickRenderer final : public BrickRenderer {
                   vk::to_string(filtered_format(f.volume.type)) + " images: use interpolation \"trilinear\"");
     image_format_ = hardware ? filtered_format(f.volume.type) : cell_texel_format(f.volume.type);
     image_filter_ = hardware ? vk::Filter::eLinear : vk::Filter::eNearest;
+    if (!resident_.empty() && (resident_.begin()->second.image.format() != image_format_ ||
+                               resident_.begin()->second.image.filter() != image_filter_)) {
+      program_.bind_image(kFloatVoxels, float_placeholder_.view(), float_placeholder_.sampler());
+      program_.bind_image(kUintVoxels, uint_placeholder_.view(), uint_placeholder_.sampler());
+      resident_.clear();
+      resident_bytes_ = 0;
+    }
     if (voxel_image_ && (voxel_image_->format() != image_format_ || voxel_image_->filter() != image_filter_)) {
       voxel_image_.reset();
       program_.bind_image(kFloatVoxels, float_placeholder_.view(), float_placeholder_.sampler());
@@ -207,7 +239,9 @@ class VulkanBrickRenderer final : public BrickRenderer {
       throw Error("VulkanBrickRenderer: alpha_in does not match the tile rectangle");
 
     const bool hardware = f.render.interpolation == Interpolation::TrilinearHardware;
-    upload_voxels(brick, hardware);
+    bool upload = false;
+    SampledImage3D& voxels = device_voxels(brick, hardware, upload);
+    program_.bind_image(image_binding(image_format_), voxels.view(), voxels.sampler());
     if (!job.alpha_in.empty()) {
       grow(alpha_in_, kAlphaIn, pixels * sizeof(float), HostBuffer::Use::Upload);
       std::memcpy(alpha_in_->data(), job.alpha_in.data(), pixels * sizeof(float));
@@ -223,14 +257,14 @@ class VulkanBrickRenderer final : public BrickRenderer {
       jc.cell_lo[a] = to_i32(cells.lo[a], "a brick's cells");
       jc.cell_hi[a] = to_i32(cells.hi[a], "a brick's cells");
       jc.points_lo[a] = to_i32(brick.points.lo[a], "a brick's points");
-      jc.image_ext[a] = static_cast<std::int32_t>(voxel_image_->extent()[a]);
+      jc.image_ext[a] = static_cast<std::int32_t>(voxels.extent()[a]);
       if (grid_->is_last(job.brick, a)) jc.cell_lo[3] |= 1 << a;
     }
     jc.cell_hi[3] = job.alpha_in.empty() ? 0 : 1;
 
     const std::int64_t blocks = std::int64_t((rect.width + 7) / 8) * ((rect.height + 7) / 8);
     commands_.run([&](const vk::raii::CommandBuffer& cmd) {
-      record_image_upload(cmd);
+      if (upload) record_image_upload(cmd, voxels);
       cmd.bindPipeline(vk::PipelineBindPoint::eCompute, **pipeline_);
       cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *program_.layout(), 0, program_.descriptor_set(), nullptr);
       cmd.pushConstants<JobConstants>(*program_.layout(), vk::ShaderStageFlagBits::eCompute, 0, jc);
@@ -259,11 +293,46 @@ class VulkanBrickRenderer final : public BrickRenderer {
     program_.bind_buffer(binding, buffer->buffer());
   }
 
+  // The device image that holds the brick's voxels: its resident copy when it has one, else a
+  // new one (resident while the budget allows, else the shared streaming image), with the
+  // voxels in the staging buffer and `upload` set for record_image_upload.
+  SampledImage3D& device_voxels(const BrickData& brick, bool hardware, bool& upload) {
+    // Only trilinear-hw on float32 bakes the window into the texels (the Inf replacement).
+    const bool baked = hardware && brick.type == VoxelType::Float32;
+    const float lo = baked ? float(frame_->window.lo) : 0.0f, hi = baked ? float(frame_->window.hi) : 0.0f;
+    const auto it = resident_.find(brick.brick);
+    if (it != resident_.end()) {
+      if (it->second.holds(brick, lo, hi)) {
+        it->second.last_use = ++use_clock_;
+        return it->second.image;
+      }
+      resident_bytes_ -= it->second.bytes;
+      resident_.erase(it);
+    }
+    const std::size_t bytes = stage_voxels(brick, hardware);
+    upload = true;
+    if (bytes > kResidentBytes) return streaming_image();
+    while (resident_bytes_ + bytes > kResidentBytes) {
+      const auto lru = std::min_element(resident_.begin(), resident_.end(), [](const auto& a, const auto& b) {
+        return a.second.last_use < b.second.last_use;
+      });
+      resident_bytes_ -= lru->second.bytes;
+      resident_.erase(lru);
+    }
+    ResidentBrick& r =
+        resident_
+            .try_emplace(brick.brick, brick.points, brick.type, brick.voxels, lo, hi, bytes, ++use_clock_,
+                         SampledImage3D(*context_, image_format_, upload_extent_, image_filter_))
+            .first->second;
+    resident_bytes_ += bytes;
+    return r.image;
+  }
+
   // Writes the brick's voxels, in their own type, into the staging buffer: as cell texels
-  // (cell_texels.h) for exact fetches, as they are for trilinear-hw. Makes sure the voxel image
-  // can hold them (grow only, so the smaller last bricks of an axis reuse it). For trilinear-hw
-  // on float32, +-Inf become hi / lo first (SPEC §1): the filter cannot replace them per corner.
-  void upload_voxels(const BrickData& brick, bool hardware) {
+  // (cell_texels.h) for exact fetches, as they are for trilinear-hw; returns their bytes. For
+  // trilinear-hw on float32, +-Inf become hi / lo first (SPEC §1): the filter cannot replace
+  // them per corner.
+  std::size_t stage_voxels(const BrickData& brick, bool hardware) {
     const std::size_t bytes =
         hardware ? brick.voxels.size() : static_cast<std::size_t>(brick.points.count()) * cell_texel_bytes(brick.type);
     if (!staging_ || staging_->size() < bytes) {
@@ -287,26 +356,32 @@ class VulkanBrickRenderer final : public BrickRenderer {
         std::memcpy(staging_->data() + i, &v, 4);
       }
     }
+    return bytes;
+  }
+
+  // The image for bricks too large to keep: grown only, so the smaller last bricks of an axis
+  // reuse it.
+  SampledImage3D& streaming_image() {
     std::array<std::uint32_t, 3> extent = upload_extent_;
     if (voxel_image_ && voxel_image_->extent()[0] >= extent[0] && voxel_image_->extent()[1] >= extent[1] &&
         voxel_image_->extent()[2] >= extent[2])
-      return;
+      return *voxel_image_;
     if (voxel_image_)
       for (int a = 0; a < 3; ++a) extent[a] = std::max(extent[a], voxel_image_->extent()[a]);
     voxel_image_.reset();
     voxel_image_.emplace(*context_, image_format_, extent, image_filter_);
-    program_.bind_image(image_binding(image_format_), voxel_image_->view(), voxel_image_->sampler());
+    return *voxel_image_;
   }
 
-  void record_image_upload(const vk::raii::CommandBuffer& cmd) {
-    voxel_image_->transition(cmd, vk::ImageLayout::eTransferDstOptimal, vk::PipelineStageFlagBits::eTransfer,
-                             vk::AccessFlagBits::eTransferWrite);
+  void record_image_upload(const vk::raii::CommandBuffer& cmd, SampledImage3D& image) {
+    image.transition(cmd, vk::ImageLayout::eTransferDstOptimal, vk::PipelineStageFlagBits::eTransfer,
+                     vk::AccessFlagBits::eTransferWrite);
     const auto& e = upload_extent_;
     const vk::BufferImageCopy region(0, e[0], e[1], vk::ImageSubresourceLayers(vk::ImageAspectFlagBits::eColor, 0, 0, 1),
                                      vk::Offset3D(0, 0, 0), vk::Extent3D(e[0], e[1], e[2]));
-    cmd.copyBufferToImage(staging_->buffer(), voxel_image_->image(), vk::ImageLayout::eTransferDstOptimal, region);
-    voxel_image_->transition(cmd, vk::ImageLayout::eShaderReadOnlyOptimal, vk::PipelineStageFlagBits::eComputeShader,
-                             vk::AccessFlagBits::eShaderRead);
+    cmd.copyBufferToImage(staging_->buffer(), image.image(), vk::ImageLayout::eTransferDstOptimal, region);
+    image.transition(cmd, vk::ImageLayout::eShaderReadOnlyOptimal, vk::PipelineStageFlagBits::eComputeShader,
+                     vk::AccessFlagBits::eShaderRead);
   }
 
   std::shared_ptr<VulkanContext> context_;  // first: outlives every object below
@@ -317,7 +392,10 @@ class VulkanBrickRenderer final : public BrickRenderer {
   HostBuffer tf_;
   SampledImage3D float_placeholder_, uint_placeholder_;
   std::optional<HostBuffer> staging_, alpha_in_, tile_, counts_;  // counts_: samples per pixel
-  std::optional<SampledImage3D> voxel_image_;  // the brick's voxels, in image_format_
+  std::optional<SampledImage3D> voxel_image_;  // streaming: a brick too large to keep resident
+  std::map<Index3, ResidentBrick> resident_;    // by brick index, in image_format_
+  std::size_t resident_bytes_ = 0;
+  std::uint64_t use_clock_ = 0;
   std::array<std::uint32_t, 3> upload_extent_{};  // texels of the brick in the staging buffer
   vk::Format image_format_ = vk::Format::eUndefined;
   vk::Filter image_filter_ = vk::Filter::eNearest;
