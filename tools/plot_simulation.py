@@ -90,11 +90,14 @@ def intervals(run):
     bars = {a: [] for a in agents}
     end = makespan(run)
 
+    opened_kind = {}
+
     def close(a, t):
         s = state.get(a)
         if s in ("busy", "paused", "lost") and t > since[a]:
             kind = s
-            if s == "busy" and copy.get(a, "primary") != "primary":
+            # A real manager names the copy each busy span renders; the simulator's last send does.
+            if s == "busy" and opened_kind.get(a, copy.get(a, "primary")) != "primary":
                 kind = "backup"
             bars[a].append((since[a], t, kind))
 
@@ -107,6 +110,10 @@ def intervals(run):
             if a in state:
                 close(a, t)
             state[a], since[a] = e["state"], t
+            if "kind" in e:
+                opened_kind[a] = e["kind"]
+            else:
+                opened_kind.pop(a, None)
     for a in list(state):
         close(a, end)
     return bars, end

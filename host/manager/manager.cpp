@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <deque>
 #include <map>
 #include <set>
 
@@ -91,7 +92,13 @@ struct Connection {
   Clock::time_point last_heard;
   std::vector<sched::AgentId> slots;
   std::vector<double> seconds_per_cost;  // measured, per returned tile
-  int outstanding = 0;                   // copies sent and not yet answered or cancelled
+  // Copies sent and not yet answered or cancelled, in the order the agent renders them.
+  struct Queued {
+    sched::BrickId brick;
+    std::uint16_t attempt;
+    sched::CopyKind kind;
+  };
+  std::deque<Queued> queue;
   AgentReport report;
 };
 
@@ -176,7 +183,7 @@ class Manager::Impl {
   void send_job(sched::BrickId b, sched::AgentId slot, sched::CopyKind kind, const std::vector<float>& alpha);
   // Bookkeeping of one copy leaving an agent (answered, failed, cancelled, lost), with the
   // busy / ready agent states the trace shows.
-  void copy_gone(Connection* c);
+  void copy_gone(Connection* c, sched::BrickId b, std::uint16_t attempt);
 
   Scene scene_;
   std::shared_ptr<const VolumeSource> volume_;
@@ -287,7 +294,7 @@ void Manager::Impl::start_frame() {
   for (auto& [id, c] : conns_) {
     c.ready = false;
     c.slots.clear();
-    c.outstanding = 0;
+    c.queue.clear();
     c.report.jobs = c.report.copies = 0;
     c.report.busy_seconds = 0;
     c.report.samples = 0;
@@ -454,7 +461,9 @@ void Manager::Impl::send_job(sched::BrickId b, sched::AgentId slot, sched::CopyK
   copies_[b].push_back({job.attempt, slot, Clock::now()});
   ++in_flight_;
   ++c->report.copies;
-  if (c->outstanding++ == 0) trace({{"event", "agent"}, {"agent", c->index}, {"state", "busy"}});
+  c->queue.push_back({b, job.attempt, kind});
+  if (c->queue.size() == 1)
+    trace({{"event", "agent"}, {"agent", c->index}, {"state", "busy"}, {"kind", sched::to_string(kind)}});
   trace({{"event", "send"}, {"brick", b}, {"agent", c->index}, {"slot", slot}, {"copy", int(copies_[b].size()) - 1},
          {"kind", sched::to_string(kind)}, {"attempt", job.attempt}});
 }
@@ -492,7 +501,7 @@ void Manager::Impl::on_tile(Connection& c, const proto::TileResult& t, std::vect
   }
   const sched::AgentId slot = copy->slot;
   copies.erase(copy);
-  copy_gone(&c);
+  copy_gone(&c, b, t.attempt);
   const double render_s = t.render_us * 1e-6;
   c.report.busy_seconds += render_s;
   c.report.samples += t.samples;
@@ -531,7 +540,7 @@ void Manager::Impl::on_failed(Connection& c, const proto::Failed& f, std::vector
   if (copy == copies.end()) return;
   const sched::AgentId slot = copy->slot;
   copies.erase(copy);
-  copy_gone(&c);
+  copy_gone(&c, b, f.attempt);
   spdlog::warn("manager: brick {} attempt {} failed on {}: {}", b, f.attempt, c.report.name, why);
   trace({{"event", "failed"}, {"brick", b}, {"agent", c.index}, {"error", why}});
   if (++failures_[b] >= o_.max_attempts) {
@@ -563,7 +572,7 @@ void Manager::Impl::drop(const std::string& id, const char* why) {
       if (slot_owner_[cp->slot] == &c) {
         cp = copies.erase(cp);
         --in_flight_;
-        --c.outstanding;
+        c.queue.clear();
       } else {
         ++cp;
       }
@@ -595,9 +604,19 @@ void Manager::Impl::heartbeats() {
   for (const auto& id : lost) drop(id, "missed heartbeats");
 }
 
-void Manager::Impl::copy_gone(Connection* c) {
+void Manager::Impl::copy_gone(Connection* c, sched::BrickId b, std::uint16_t attempt) {
   --in_flight_;
-  if (--c->outstanding == 0) trace({{"event", "agent"}, {"agent", c->index}, {"state", "ready"}});
+  const auto it = std::find_if(c->queue.begin(), c->queue.end(),
+                               [&](const Connection::Queued& q) { return q.brick == b && q.attempt == attempt; });
+  if (it == c->queue.end()) return;
+  const bool was_rendering = it == c->queue.begin();
+  c->queue.erase(it);
+  if (!was_rendering || c->silent) return;  // a silent agent stays shown as paused
+  // The agent renders its jobs in order: the next one starts now.
+  if (c->queue.empty())
+    trace({{"event", "agent"}, {"agent", c->index}, {"state", "ready"}});
+  else
+    trace({{"event", "agent"}, {"agent", c->index}, {"state", "busy"}, {"kind", sched::to_string(c->queue.front().kind)}});
 }
 
 void Manager::Impl::feed(const sched::Event& e) {
@@ -641,8 +660,9 @@ void Manager::Impl::carry_out() {
             proto::send(router_, proto::Cancel{frame_id_, std::uint32_t(d.brick), cp->attempt}, {}, c->routing_id);
           Connection* owner = slot_owner_[cp->slot];
           trace({{"event", "cancel"}, {"brick", d.brick}, {"agent", owner ? owner->index : -1}});
+          const std::uint16_t attempt = cp->attempt;
           cp = copies.erase(cp);
-          if (owner) copy_gone(owner);
+          if (owner) copy_gone(owner, d.brick, attempt);
           else --in_flight_;
         }
         break;
