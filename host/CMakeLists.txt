@@ -17,7 +17,7 @@ add_library(brickcast_volume
 )
 target_include_directories(brickcast_volume PUBLIC ${PROJECT_SOURCE_DIR})
 # ITK only privately: nothing outside itk_volume_source.cpp sees its headers.
-target_link_libraries(brickcast_volume PUBLIC glm::glm PRIVATE nlohmann_json::nlohmann_json ${ITK_LIBRARIES} ZLIB::ZLIB)
+target_link_libraries(brickcast_volume PUBLIC glm::glm Threads::Threads PRIVATE nlohmann_json::nlohmann_json ${ITK_LIBRARIES} ZLIB::ZLIB)
 
 # Scene, camera, sampling rule, tiles, images and the CPU compositor.
 add_library(brickcast_render

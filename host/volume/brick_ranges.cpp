@@ -1,6 +1,8 @@
 #include "host/volume/brick_ranges.h"
 
 #include <algorithm>
+#include <atomic>
+#include <thread>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -69,15 +71,24 @@ nlohmann::json stamp(const VolumeSpec& spec) {
 
 std::vector<BrickValueRange> compute_brick_ranges(const VolumeSource& volume, const BrickGrid& grid) {
   std::vector<BrickValueRange> out(static_cast<std::size_t>(grid.brick_count()));
-  for (std::int64_t id = 0; id < grid.brick_count(); ++id) {
-    const BrickData b = load_brick(volume, grid, grid.index(id));
-    switch (b.type) {
-      case VoxelType::UInt8: out[id] = range_of<std::uint8_t>(b.voxels); break;
-      case VoxelType::UInt16: out[id] = range_of<std::uint16_t>(b.voxels); break;
-      case VoxelType::Int16: out[id] = range_of<std::int16_t>(b.voxels); break;
-      case VoxelType::Float32: out[id] = range_of<float>(b.voxels); break;
+  // Sources read boxes concurrently (files with pread, procedural ones by formula): one
+  // reader per core, bricks dealt out in turn.
+  const int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::atomic<std::int64_t> next{0};
+  auto work = [&] {
+    for (std::int64_t id; (id = next++) < grid.brick_count();) {
+      const BrickData b = load_brick(volume, grid, grid.index(id));
+      switch (b.type) {
+        case VoxelType::UInt8: out[id] = range_of<std::uint8_t>(b.voxels); break;
+        case VoxelType::UInt16: out[id] = range_of<std::uint16_t>(b.voxels); break;
+        case VoxelType::Int16: out[id] = range_of<std::int16_t>(b.voxels); break;
+        case VoxelType::Float32: out[id] = range_of<float>(b.voxels); break;
+      }
     }
-  }
+  };
+  std::vector<std::jthread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
   return out;
 }
 
