@@ -47,10 +47,16 @@ layout(std430, set = 0, binding = 2) writeonly buffer TileOut8 { uint tile_words
 // Samples per pixel of the tile, summed by the host: one atomic per lane (llvmpipe runs them
 // lane by lane, on a line both threads write) cost more than the rest of a short ray.
 layout(std430, set = 0, binding = 3) writeonly buffer Counts { uint pixel_samples[]; };
-// Transfer-function points: tf[2i] = (s, -, -, -), tf[2i + 1] = (r, g, b, a), as floats. A
-// uniform block read at constant offsets (the loops over it unroll on kTfCount): no gathers.
+// The transfer function as the CPU caster's segments (CpuFloatTf): segment m holds where
+// exactly m points lie at or below s, with its value at s0 and its slope; tf_s[m] = (s0, the
+// s of the point that opens segment m, -, -). Constant segments below the first point and
+// from the last one on (slope 0).
 const int kTfCapacity = 256;
-layout(std140, set = 0, binding = 4) uniform Tf { vec4 tf[2 * kTfCapacity]; };
+layout(std140, set = 0, binding = 4) uniform Tf {
+  vec4 tf_value[kTfCapacity + 1];
+  vec4 tf_slope[kTfCapacity + 1];
+  vec4 tf_s[kTfCapacity + 1];
+};
 // The brick's grid points in the volume's own type, local index (0,0,0) = points_lo. For
 // exact fetches each texel holds the 8 corners of the cell at its index, corner order as the
 // CPU caster's v[0..7] (x fastest, then y, then z; corners past the box repeat its edge):
@@ -98,25 +104,57 @@ float voxel(ivec3 l) {
   return kVoxelType == 0 ? float(u & 0xffu) : low_half(u);
 }
 
-// TransferFunction::evaluate in float, as the CPU caster's FloatTf: the end values outside,
-// else interpolation from the last point with s_i <= x (s ascending, so the largest such i:
-// right-continuous where points repeat an s). Selects instead of a search: no divergence.
-vec4 transfer(float x) {
-  if (kTfCount == 0) return vec4(0.0);
-  if (x < tf[0].x) return tf[1];
-  if (tf[2 * (kTfCount - 1)].x <= x) return tf[2 * kTfCount - 1];
-  // Points i and i + 1 for the largest i with s_i <= x (monotone in i: the last match wins).
-  float s0 = tf[0].x, s1 = tf[2].x;
-  vec4 a = tf[1], b = tf[3];
-  for (int i = 1; i + 1 < kTfCount; ++i) {
-    const bool at = tf[2 * i].x <= x;
-    s0 = at ? tf[2 * i].x : s0;
-    a = at ? tf[2 * i + 1] : a;
-    s1 = at ? tf[2 * i + 2].x : s1;
-    b = at ? tf[2 * i + 3] : b;
+// TransferFunction::evaluate in float, as the CPU caster's CpuFloatTf: the segment of the
+// last point with s_i <= x (s ascending: right-continuous where points repeat an s), by
+// selects, not a search: no divergence. Up to kTfUnrolled points, load_tf copies the segments
+// into private values once per ray, by literal indices (so they become plain registers), and
+// the steps are written out: reading the uniform block inside the sample loop, by a loop or at
+// literal offsets, cost lavapipe more than the whole rest of a sample (measured on ml256).
+const int kTfUnrolled = 16;
+vec4 p_value[kTfUnrolled + 1], p_slope[kTfUnrolled + 1];
+vec2 p_s[kTfUnrolled + 1];  // (s0, s_open) of each segment
+#define BC_TF_LOAD(i)                                                          \
+  if (i <= kTfCount) {                                                         \
+    p_value[i] = tf_value[i];                                                  \
+    p_slope[i] = tf_slope[i];                                                  \
+    p_s[i] = tf_s[i].xy;                                                       \
   }
-  precise float w = (x - s0) / (s1 - s0);
-  precise vec4 v = a + w * (b - a);
+void load_tf() {
+  if (kTfCount <= kTfUnrolled) {
+    BC_TF_LOAD(0) BC_TF_LOAD(1) BC_TF_LOAD(2) BC_TF_LOAD(3) BC_TF_LOAD(4) BC_TF_LOAD(5) BC_TF_LOAD(6) BC_TF_LOAD(7)
+    BC_TF_LOAD(8) BC_TF_LOAD(9) BC_TF_LOAD(10) BC_TF_LOAD(11) BC_TF_LOAD(12) BC_TF_LOAD(13) BC_TF_LOAD(14)
+    BC_TF_LOAD(15) BC_TF_LOAD(16)
+  }
+}
+// Step i: point i lies at or below x, so segment i + 1 (or a later one) holds.
+#define BC_TF_STEP(i)                                                          \
+  if (i < kTfCount) {                                                          \
+    const bool at = p_s[i + 1].y <= x;                                         \
+    value = at ? p_value[i + 1] : value;                                       \
+    slope = at ? p_slope[i + 1] : slope;                                       \
+    s0 = at ? p_s[i + 1].x : s0;                                               \
+  }
+// The same from the uniform block, for larger transfer functions (slower, but any size).
+#define BC_TF_STEP_UBO(i)                                                      \
+  {                                                                            \
+    const bool at = tf_s[i + 1].y <= x;                                        \
+    value = at ? tf_value[i + 1] : value;                                      \
+    slope = at ? tf_slope[i + 1] : slope;                                      \
+    s0 = at ? tf_s[i + 1].x : s0;                                              \
+  }
+vec4 transfer(float x) {
+  vec4 value = p_value[0], slope = p_slope[0];
+  float s0 = p_s[0].x;
+  if (kTfCount <= kTfUnrolled) {
+    BC_TF_STEP(0) BC_TF_STEP(1) BC_TF_STEP(2) BC_TF_STEP(3) BC_TF_STEP(4) BC_TF_STEP(5) BC_TF_STEP(6) BC_TF_STEP(7)
+    BC_TF_STEP(8) BC_TF_STEP(9) BC_TF_STEP(10) BC_TF_STEP(11) BC_TF_STEP(12) BC_TF_STEP(13) BC_TF_STEP(14)
+    BC_TF_STEP(15)
+  } else {
+    value = tf_value[0], slope = tf_slope[0], s0 = tf_s[0].x;
+    for (int i = 0; i < kTfCount; ++i) BC_TF_STEP_UBO(i)
+  }
+  precise float d = x - s0;
+  precise vec4 v = value + d * slope;
   return v;
 }
 
@@ -154,6 +192,7 @@ bool owns_sample(dvec3 o, dvec3 d, double k, double dt, dvec3 lo, dvec3 hi, ivec
 // Marches one pixel of the tile; returns the samples taken and writes its premultiplied rgba.
 uint march(ivec2 local, out vec4 rgba) {
   rgba = vec4(0.0);
+  load_tf();
   dvec3 o, d;
   grid_ray(job.rect.xy + local, o, d);
   const double dt = frame.params.z;

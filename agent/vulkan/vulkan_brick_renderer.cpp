@@ -32,7 +32,8 @@ constexpr std::array<vk::DescriptorType, kBindingCount> kBindingTypes = {
     vk::DescriptorType::eCombinedImageSampler};
 
 constexpr std::size_t kTfCapacity = 256;  // render_brick.comp's kTfCapacity
-constexpr std::size_t kTfBytes = kTfCapacity * 2 * 4 * sizeof(float);
+constexpr std::size_t kTfSegments = kTfCapacity + 1;
+constexpr std::size_t kTfBytes = 3 * kTfSegments * 4 * sizeof(float);  // std140 block `Tf`
 
 // std140 block `Frame` of render_brick.comp.
 struct FrameUniforms {
@@ -186,15 +187,26 @@ class VulkanBrickRenderer final : public BrickRenderer {
     u.shading[3] = float(1 - f.render.tau);
     std::memcpy(frame_buffer_.data(), &u, sizeof u);
 
-    // Transfer function as float pairs (s, -, -, -), (r, g, b, a): FloatTf of the CPU caster.
+    // Transfer function as the CPU caster's float segments (CpuFloatTf), same arithmetic.
     if (points.size() > kTfCapacity)
       throw Error("vulkan renderer: transfer_function has " + std::to_string(points.size()) + " points, at most " +
                   std::to_string(kTfCapacity) + " are supported");
-    std::vector<float> tf(kTfCapacity * 8, 0.0f);
-    for (std::size_t i = 0; i < points.size(); ++i) {
+    std::vector<float> tf(3 * kTfSegments * 4, 0.0f);  // value[], slope[], (s0, s_open, -, -)[]
+    const std::size_t n = points.size();
+    const auto channel = [&](std::size_t i, int c) {
       const TfPoint& p = points[i];
-      const float v[8] = {float(p.s), 0, 0, 0, float(p.r), float(p.g), float(p.b), float(p.a)};
-      std::copy(v, v + 8, tf.begin() + std::ptrdiff_t(8 * i));
+      return float(c == 0 ? p.r : c == 1 ? p.g : c == 2 ? p.b : p.a);
+    };
+    for (std::size_t m = 0; m <= n && n > 0; ++m) {
+      const std::size_t i = m == 0 ? 0 : m - 1;
+      const float s_i = float(points[i].s);
+      for (int c = 0; c < 4; ++c) {
+        tf[4 * m + c] = channel(i, c);
+        if (m > 0 && m < n && float(points[m].s) > s_i)
+          tf[4 * (kTfSegments + m) + c] = (channel(m, c) - channel(i, c)) / (float(points[m].s) - s_i);
+      }
+      tf[4 * (2 * kTfSegments + m)] = m == 0 ? 0.0f : s_i;
+      tf[4 * (2 * kTfSegments + m) + 1] = m == 0 ? 0.0f : float(points[m - 1].s);
     }
     std::memcpy(tf_.data(), tf.data(), kTfBytes);
 
