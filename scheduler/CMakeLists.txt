@@ -18,13 +18,6 @@ target_link_libraries(brickcast_scheduler PUBLIC nlohmann_json::nlohmann_json)
 set_source_files_properties(simulator/report.cpp PROPERTIES COMPILE_DEFINITIONS
   BRICKCAST_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/../tools/plot_simulation.py")
 
-# The simulate subcommand on its own, for runs without the full `brickcast`.
-add_executable(brickcast_simulate
-  simulator/simulate_main.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/../host/cli/simulate_command.cpp
-)
-target_link_libraries(brickcast_simulate PRIVATE brickcast_scheduler CLI11::CLI11)
-
 # Cost per scheduling decision at 32^3 bricks and hundreds of agents.
 add_executable(brickcast_scheduler_bench bench/scheduler_bench.cpp)
 target_link_libraries(brickcast_scheduler_bench PRIVATE brickcast_scheduler benchmark::benchmark)

@@ -3,6 +3,7 @@
 // transfer function with enough opacity that sampling errors show, and camera helpers.
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -13,8 +14,10 @@
 
 namespace bc::test {
 
+// f in [0.05, 0.95]; with `specials`, every 97th float32 voxel NaN and every 89th +-Inf.
 inline std::unique_ptr<VolumeSource> smooth_volume(const Index3& dims, VoxelType type,
-                                                   glm::dvec3 spacing = {1, 1, 1}, glm::dvec3 origin = {0, 0, 0}) {
+                                                   glm::dvec3 spacing = {1, 1, 1}, glm::dvec3 origin = {0, 0, 0},
+                                                   bool specials = false) {
   VolumeInfo info;
   info.dims = dims;
   info.spacing = spacing;
@@ -44,7 +47,10 @@ inline std::unique_ptr<VolumeSource> smooth_volume(const Index3& dims, VoxelType
             break;
           }
           case VoxelType::Float32: {
-            const auto v = static_cast<float>(f * 3 - 1);
+            auto v = static_cast<float>(f * 3 - 1);
+            if (specials && n % 97 == 50) v = std::numeric_limits<float>::quiet_NaN();
+            if (specials && n % 89 == 30)
+              v = (n / 89) % 2 ? std::numeric_limits<float>::infinity() : -std::numeric_limits<float>::infinity();
             std::memcpy(&bytes[4 * n], &v, 4);
             break;
           }
@@ -83,6 +89,19 @@ inline Scene orthographic_scene(const VolumeInfo& v, glm::dvec3 direction, doubl
   s.camera.eye = s.camera.target - direction * 1000.0;
   s.camera.height = height;
   if (std::abs(direction.z) > 0.99 * glm::length(direction)) s.camera.up = {0, 1, 0};
+  return s;
+}
+
+// The same cameras at 48x40 pixels with a given brick size.
+inline Scene brick_perspective_scene(const VolumeInfo& v, glm::dvec3 eye, std::int64_t brick_size) {
+  Scene s = perspective_scene(v, eye, 48, 40);
+  s.render.brick_size = brick_size;
+  return s;
+}
+
+inline Scene brick_orthographic_scene(const VolumeInfo& v, glm::dvec3 direction, double height, std::int64_t brick_size) {
+  Scene s = orthographic_scene(v, direction, height, 48, 40);
+  s.render.brick_size = brick_size;
   return s;
 }
 

@@ -17,7 +17,7 @@
 #include "host/render/tile_footprint.h"
 #include "host/vulkan/vulkan_compositor.h"
 #include "tests/vulkan/vulkan_test_device.h"
-#include "tests/vulkan/vulkan_test_scenes.h"
+#include "tests/render/test_scenes.h"
 
 namespace bc {
 namespace {
@@ -110,18 +110,18 @@ void expect_same_as_cpu(const Scene& scene, const VolumeSource& volume) {
 class RenderEveryVoxelType : public ::testing::TestWithParam<VoxelType> {};
 
 TEST_P(RenderEveryVoxelType, PerspectiveOnDimsBricksDoNotDivide) {
-  const auto volume = test::field_volume({29, 23, 19}, GetParam());
-  expect_same_as_cpu(test::perspective_scene(volume->info(), {-25, -40, 45}, 8), *volume);
+  const auto volume = test::smooth_volume({29, 23, 19}, GetParam());
+  expect_same_as_cpu(test::brick_perspective_scene(volume->info(), {-25, -40, 45}, 8), *volume);
 }
 
 TEST_P(RenderEveryVoxelType, OrthographicWithAnisotropicSpacing) {
-  const auto volume = test::field_volume({23, 29, 17}, GetParam(), {0.7, 1.1, 1.9}, {-5, 3, 1});
-  expect_same_as_cpu(test::orthographic_scene(volume->info(), {0.6, -0.5, -0.62}, 45, 7), *volume);
+  const auto volume = test::smooth_volume({23, 29, 17}, GetParam(), {0.7, 1.1, 1.9}, {-5, 3, 1});
+  expect_same_as_cpu(test::brick_orthographic_scene(volume->info(), {0.6, -0.5, -0.62}, 45, 7), *volume);
 }
 
 TEST_P(RenderEveryVoxelType, NearestInterpolation) {
-  const auto volume = test::field_volume({21, 19, 17}, GetParam());
-  Scene scene = test::perspective_scene(volume->info(), {30, -20, 25}, 8);
+  const auto volume = test::smooth_volume({21, 19, 17}, GetParam());
+  Scene scene = test::brick_perspective_scene(volume->info(), {30, -20, 25}, 8);
   scene.render.interpolation = Interpolation::Nearest;
   expect_same_as_cpu(scene, *volume);
 }
@@ -131,16 +131,16 @@ INSTANTIATE_TEST_SUITE_P(Types, RenderEveryVoxelType,
                          [](const auto& info) { return std::string(to_string(info.param)); });
 
 TEST(VulkanBrickRenderer, EyeInsideTheVolume) {
-  const auto volume = test::field_volume({29, 31, 23}, VoxelType::UInt16);
-  Scene scene = test::perspective_scene(volume->info(), {10.3, 14.7, 9.1}, 8);
+  const auto volume = test::smooth_volume({29, 31, 23}, VoxelType::UInt16);
+  Scene scene = test::brick_perspective_scene(volume->info(), {10.3, 14.7, 9.1}, 8);
   scene.camera.target = {25, 25, 18};
   scene.camera.fov_y = 100;
   expect_same_as_cpu(scene, *volume);
 }
 
 TEST(VulkanBrickRenderer, EyeExactlyOnABrickCorner) {
-  const auto volume = test::field_volume({25, 25, 25}, VoxelType::UInt8);
-  Scene scene = test::perspective_scene(volume->info(), {8, 16, 8}, 8);
+  const auto volume = test::smooth_volume({25, 25, 25}, VoxelType::UInt8);
+  Scene scene = test::brick_perspective_scene(volume->info(), {8, 16, 8}, 8);
   scene.camera.target = {22, 20, 2};
   scene.camera.fov_y = 120;
   expect_same_as_cpu(scene, *volume);
@@ -148,9 +148,9 @@ TEST(VulkanBrickRenderer, EyeExactlyOnABrickCorner) {
 
 TEST(VulkanBrickRenderer, OrthographicDownAnAxisWithRaysOnBrickFaces) {
   // 25^3 points, height 24 over 24 rows: pixel centres on integer grid lines, i.e. on brick faces.
-  const auto volume = test::field_volume({25, 25, 25}, VoxelType::UInt8);
+  const auto volume = test::smooth_volume({25, 25, 25}, VoxelType::UInt8);
   for (const glm::dvec3 dir : {glm::dvec3(0, 0, 1), glm::dvec3(-1, 0, 0)}) {
-    Scene scene = test::orthographic_scene(volume->info(), dir, 24, 8);
+    Scene scene = test::brick_orthographic_scene(volume->info(), dir, 24, 8);
     scene.camera.eye = scene.camera.target - dir * 20.0;
     scene.image.width = scene.image.height = 24;
     scene.render.step = 1;
@@ -159,24 +159,24 @@ TEST(VulkanBrickRenderer, OrthographicDownAnAxisWithRaysOnBrickFaces) {
 }
 
 TEST(VulkanBrickRenderer, EarlyTerminationFromAccumulatedAlpha) {
-  const auto volume = test::field_volume({27, 25, 21}, VoxelType::UInt8);
-  Scene scene = test::perspective_scene(volume->info(), {-30, 35, 40}, 8);
+  const auto volume = test::smooth_volume({27, 25, 21}, VoxelType::UInt8);
+  Scene scene = test::brick_perspective_scene(volume->info(), {-30, 35, 40}, 8);
   scene.render.tau = 0.8;
   expect_same_as_cpu(scene, *volume);
 }
 
 TEST(VulkanBrickRenderer, FloatNanAndInfinityVoxels) {
-  const auto volume = test::field_volume({23, 21, 19}, VoxelType::Float32, {1, 1, 1}, {0, 0, 0}, true);
-  expect_same_as_cpu(test::perspective_scene(volume->info(), {-20, 30, 35}, 8), *volume);
-  Scene nearest = test::perspective_scene(volume->info(), {-20, 30, 35}, 8);
+  const auto volume = test::smooth_volume({23, 21, 19}, VoxelType::Float32, {1, 1, 1}, {0, 0, 0}, true);
+  expect_same_as_cpu(test::brick_perspective_scene(volume->info(), {-20, 30, 35}, 8), *volume);
+  Scene nearest = test::brick_perspective_scene(volume->info(), {-20, 30, 35}, 8);
   nearest.render.interpolation = Interpolation::Nearest;
   expect_same_as_cpu(nearest, *volume);
 }
 
 TEST(VulkanBrickRenderer, GeneralOpacityCorrection) {
   // step 0.7 voxels: alpha = 1 - (1 - a)^0.7 through the shader's log1p / expm1.
-  const auto volume = test::field_volume({25, 23, 21}, VoxelType::Int16);
-  Scene scene = test::perspective_scene(volume->info(), {35, 30, -25}, 8);
+  const auto volume = test::smooth_volume({25, 23, 21}, VoxelType::Int16);
+  Scene scene = test::brick_perspective_scene(volume->info(), {35, 30, -25}, 8);
   scene.render.step = 0.7;
   scene.render.reference_distance = 1.3;
   expect_same_as_cpu(scene, *volume);
@@ -185,8 +185,8 @@ TEST(VulkanBrickRenderer, GeneralOpacityCorrection) {
 class RenderEveryTileFormat : public ::testing::TestWithParam<TileFormat> {};
 
 TEST_P(RenderEveryTileFormat, EncodedAsTileEncodes) {
-  const auto volume = test::field_volume({25, 23, 21}, VoxelType::UInt8);
-  Scene scene = test::perspective_scene(volume->info(), {-25, -30, 30}, 8);
+  const auto volume = test::smooth_volume({25, 23, 21}, VoxelType::UInt8);
+  Scene scene = test::brick_perspective_scene(volume->info(), {-25, -30, 30}, 8);
   scene.render.tile_format = GetParam();
   scene.render.tau = 0.95;
   expect_same_as_cpu(scene, *volume);
@@ -200,8 +200,8 @@ TEST(VulkanBrickRenderer, HardwareTrilinearTakesTheSameSamplesApproximately) {
   // The hardware filter's weights may be coarse (8 bits for UNORM8 on lavapipe): the same
   // samples, close values. A continuous transfer function, so a small value error stays small.
   for (const VoxelType type : {VoxelType::UInt8, VoxelType::UInt16, VoxelType::Int16, VoxelType::Float32}) {
-    const auto volume = test::field_volume({25, 23, 21}, type);
-    Scene scene = test::perspective_scene(volume->info(), {-25, -30, 30}, 8);
+    const auto volume = test::smooth_volume({25, 23, 21}, type);
+    Scene scene = test::brick_perspective_scene(volume->info(), {-25, -30, 30}, 8);
     scene.transfer_function = TransferFunction({{0.0, 0.0, 0.0, 0.0, 0.0},
                                                 {0.4, 1.0, 0.5, 0.2, 0.1},
                                                 {1.0, 0.2, 0.8, 1.0, 0.5}});
@@ -214,8 +214,8 @@ TEST(VulkanBrickRenderer, HardwareTrilinearTakesTheSameSamplesApproximately) {
 
 TEST(VulkanBrickRenderer, WorkgroupBalancingCoversEveryPixelOnce) {
   // Interleaving workgroups only reorders them: the tiles equal the unbalanced dispatch's.
-  const auto volume = test::field_volume({29, 23, 19}, VoxelType::UInt8);
-  const Scene scene = test::perspective_scene(volume->info(), {-25, -40, 45}, 16);
+  const auto volume = test::smooth_volume({29, 23, 19}, VoxelType::UInt8);
+  const Scene scene = test::brick_perspective_scene(volume->info(), {-25, -40, 45}, 16);
   const FrameSetup frame(scene, volume->info(), volume->default_window());
   const BrickGrid grid(frame.volume.dims, frame.render.brick_size);
   const auto balanced = make_vulkan_brick_renderer(test::vulkan_context(), {.balance_workgroups = true});
@@ -236,8 +236,8 @@ TEST(VulkanBrickRenderer, WorkgroupBalancingCoversEveryPixelOnce) {
 }
 
 TEST(VulkanBrickRenderer, WholeFrameWithVulkanCompositorEqualsCpu) {
-  const auto volume = test::field_volume({29, 23, 19}, VoxelType::UInt16);
-  Scene scene = test::perspective_scene(volume->info(), {-25, -40, 45}, 8);
+  const auto volume = test::smooth_volume({29, 23, 19}, VoxelType::UInt16);
+  Scene scene = test::brick_perspective_scene(volume->info(), {-25, -40, 45}, 8);
   scene.render.tau = 0.9;
   const FrameSetup frame(scene, volume->info(), volume->default_window());
   CpuBrickRenderer cpu(2);
