@@ -305,7 +305,12 @@ void main() {
     block = block < half_n ? 2 * block : 2 * (block - half_n) + 1;
   }
   const int blocks_x = (job.rect.z + 7) / 8;
-  const ivec2 local = ivec2(block % blocks_x, block / blocks_x) * 8 + ivec2(gl_LocalInvocationID.xy);
+  // lavapipe runs 8 consecutive invocations as one SIMD group, to the end of its longest ray:
+  // 4x2 pixels per group lie closer together than a row of 8, so their rays' runs through the
+  // brick differ less (less idle lanes at the brick's silhouette).
+  const int i = int(gl_LocalInvocationIndex);
+  const ivec2 in_block = ivec2((i & 3) | ((i >> 1) & 4), ((i >> 2) & 1) | ((i >> 3) & 6));
+  const ivec2 local = ivec2(block % blocks_x, block / blocks_x) * 8 + in_block;
   if (local.x < job.rect.z && local.y < job.rect.w) {
     vec4 rgba;
     const uint samples = march(local, rgba);
