@@ -82,6 +82,7 @@ FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volu
     BrickResult result = renderer.render(*data, job);
     st.render_seconds += seconds_since(t);
     st.samples += result.samples;
+    st.tile_bytes += result.tile.pixels.size();
     ++st.bricks_rendered;
     t = Clock::now();
     compositor.composite(result.tile);

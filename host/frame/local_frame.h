@@ -24,6 +24,7 @@ struct FrameStats {
   double composite_seconds = 0;  // inside Compositor::composite / read_alpha
   double load_seconds = 0;       // reading bricks from the volume
   std::uint64_t samples = 0;
+  std::uint64_t tile_bytes = 0;  // pixels of every tile produced, in the scene's tile format
   std::int64_t bricks_total = 0;
   std::int64_t bricks_rendered = 0;
   std::int64_t bricks_offscreen = 0;  // empty footprint: nothing to render

@@ -1,0 +1,81 @@
+// `brickcast study SCENE [--out DIR]`: the speed/accuracy trade of a scene, as CSV, JSON and a
+// Pareto plot (tools/plot_study.py).
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "host/cli/commands.h"
+#include "host/error.h"
+#include "host/scene/scene_parser.h"
+#include "host/study/accuracy_study.h"
+#include "host/volume/volume_source.h"
+
+namespace bc::cli {
+
+namespace {
+struct StudyCommandOptions {
+  std::string scene;
+  std::string out = "study";
+  std::vector<std::string> overrides;
+  StudyOptions study;
+  bool plot = true;
+};
+
+void run_study_command(StudyCommandOptions& o) {
+  const Scene scene = load_scene(o.scene, o.overrides);
+  const auto volume = open_volume(scene.volume);
+  o.study.log = [](const std::string& s) { std::fprintf(stderr, "study: %s\n", s.c_str()); };
+  const std::vector<StudyPoint> points = run_study(scene, *volume, o.study);
+  std::filesystem::create_directories(o.out);
+  const std::string name = std::filesystem::path(o.scene).stem().string();
+  const auto csv_path = std::filesystem::path(o.out) / (name + "-study.csv");
+  const auto json_path = std::filesystem::path(o.out) / (name + "-study.json");
+  std::ofstream csv(csv_path);
+  csv << "axis,label,renderer,step,tau,tile_format,interpolation,brick_size,median_ms,samples,tile_bytes,max_abs,rmse,psnr,pareto\n";
+  nlohmann::json j = nlohmann::json::array();
+  for (const StudyPoint& p : points) {
+    const RenderSettings& r = p.setting.render;
+    csv << p.setting.axis << ",\"" << p.setting.label << "\"," << p.setting.renderer << "," << r.step << "," << r.tau << ","
+        << to_string(r.tile_format) << "," << to_string(r.interpolation) << "," << r.brick_size << "," << p.median_ms << ","
+        << p.samples << "," << p.tile_bytes << "," << p.max_abs << "," << p.rmse << "," << p.psnr << "," << (p.pareto ? 1 : 0)
+        << "\n";
+    j.push_back({{"axis", p.setting.axis}, {"label", p.setting.label}, {"renderer", p.setting.renderer}, {"step", r.step},
+                 {"tau", r.tau}, {"tile_format", to_string(r.tile_format)}, {"interpolation", to_string(r.interpolation)},
+                 {"brick_size", r.brick_size}, {"median_ms", p.median_ms}, {"ms", p.ms}, {"samples", p.samples},
+                 {"tile_bytes", p.tile_bytes}, {"max_abs", p.max_abs}, {"rmse", p.rmse},
+                 {"psnr", std::isfinite(p.psnr) ? nlohmann::json(p.psnr) : nlohmann::json(nullptr)}, {"pareto", p.pareto}});
+  }
+  std::ofstream(json_path) << j.dump(2) << "\n";
+  std::printf("%-42s %-7s %10s %12s %10s %9s\n", "setting", "render", "median ms", "samples", "max abs", "PSNR dB");
+  for (const StudyPoint& p : points)
+    std::printf("%-42s %-7s %10.1f %12llu %10.2e %9.2f%s\n", p.setting.label.c_str(), p.setting.renderer.c_str(), p.median_ms,
+                (unsigned long long)p.samples, p.max_abs, p.psnr, p.pareto ? "  *" : "");
+  std::printf("wrote %s and %s (* = on the Pareto front)\n", csv_path.c_str(), json_path.c_str());
+  if (o.plot) {
+    const auto png = std::filesystem::path(o.out) / (name + "-pareto.png");
+    const std::string cmd = std::string("/usr/bin/python3 '") + BRICKCAST_SOURCE_DIR + "/tools/plot_study.py' '" +
+                            json_path.string() + "' '" + png.string() + "' '" + name + "'";
+    if (std::system(cmd.c_str()) != 0) throw Error("plot failed: " + cmd);
+    std::printf("wrote %s\n", png.c_str());
+  }
+}
+}  // namespace
+
+void register_study_command(CLI::App& app) {
+  auto o = std::make_shared<StudyCommandOptions>();
+  CLI::App* cmd = app.add_subcommand("study", "Measure the speed/accuracy trade of a scene's settings");
+  cmd->add_option("scene", o->scene, "Scene JSON file")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--out", o->out, "Folder for the CSV, JSON and plot");
+  cmd->add_option("--set", o->overrides, "Override a scene key: path.to.key=JSON (repeatable)");
+  cmd->add_option("--runs", o->study.runs, "Timed frames per setting (median)")->check(CLI::Range(1, 100));
+  cmd->add_option("--renderers", o->study.renderers, "cpu, vulkan");
+  cmd->add_option("--device", o->study.device, "Vulkan device name");
+  cmd->add_flag("!--no-plot", o->plot, "Skip the PNG plot");
+  cmd->callback([o] { run_study_command(*o); });
+}
+
+}  // namespace bc::cli

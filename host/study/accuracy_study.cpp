@@ -1,0 +1,158 @@
+#include "host/study/accuracy_study.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <memory>
+
+#include "agent/cpu/cpu_brick_renderer.h"
+#include "agent/reference/reference_renderer.h"
+#include "agent/vulkan/vulkan_brick_renderer.h"
+#include "host/composite/cpu_compositor.h"
+#include "host/frame/local_frame.h"
+#include "host/render/image.h"
+#include "host/volume/brick_ranges.h"
+#include "host/volume/volume_source.h"
+#include "host/vulkan/vulkan_context.h"
+
+namespace bc {
+
+namespace {
+
+std::string number(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", x);
+  return buf;
+}
+
+}  // namespace
+
+ImageError image_error(const Image& image, const Image& reference) {
+  double worst = 0, sum = 0;
+  for (std::size_t i = 0; i < image.rgba.size(); ++i) {
+    const double d = double(image.rgba[i]) - double(reference.rgba[i]);
+    worst = std::max(worst, std::abs(d));
+    sum += d * d;
+  }
+  const double rmse = std::sqrt(sum / double(std::max<std::size_t>(1, image.rgba.size())));
+  return {worst, rmse, rmse > 0 ? 20 * std::log10(1 / rmse) : std::numeric_limits<double>::infinity()};
+}
+
+std::vector<StudySetting> study_settings(const Scene& scene, const StudyOptions& options) {
+  std::vector<StudySetting> out;
+  const RenderSettings base = scene.render;
+  auto add = [&](std::string axis, std::string label, const std::string& renderer, RenderSettings r) {
+    out.push_back({std::move(axis), std::move(label), renderer, r});
+  };
+  add("baseline", "scene settings", "cpu", base);
+  for (const double step : {2.0, 1.0, 0.5, 0.25, 0.125}) {
+    RenderSettings r = base;
+    r.step = step;
+    add("step", "step=" + number(step), "cpu", r);
+  }
+  for (const double tau : {1.0, 0.999, 0.99, 0.95}) {
+    RenderSettings r = base;
+    r.tau = tau;
+    add("tau", "tau=" + number(tau), "cpu", r);
+  }
+  for (const TileFormat f : {TileFormat::RGBA32F, TileFormat::RGBA16F, TileFormat::RGBA8}) {
+    RenderSettings r = base;
+    r.tile_format = f;
+    add("tile_format", std::string("tile_format=") + to_string(f), "cpu", r);
+  }
+  for (const std::int64_t b : {16, 32, 64, 128, 256}) {
+    RenderSettings r = base;
+    r.brick_size = b;
+    add("brick_size", "brick_size=" + std::to_string(b), "cpu", r);
+  }
+  {
+    RenderSettings r = base;
+    r.interpolation = Interpolation::Nearest;
+    add("interpolation", "interpolation=nearest", "cpu", r);
+  }
+  for (const std::string& renderer : options.renderers) {
+    if (renderer == "cpu") continue;
+    add("renderer", "renderer=" + renderer, renderer, base);
+    for (const Interpolation i : {Interpolation::TrilinearHardware, Interpolation::Nearest}) {
+      RenderSettings r = base;
+      r.interpolation = i;
+      add("interpolation", renderer + " interpolation=" + to_string(i), renderer, r);
+    }
+  }
+  for (const double step : {1.0, 0.5, 0.25})
+    for (const double tau : {1.0, 0.99})
+      for (const TileFormat f : {TileFormat::RGBA32F, TileFormat::RGBA8}) {
+        RenderSettings r = base;
+        r.step = step;
+        r.tau = tau;
+        r.tile_format = f;
+        add("grid", "step=" + number(step) + " tau=" + number(tau) + " " + to_string(f), "cpu", r);
+      }
+  return out;
+}
+
+std::vector<StudyPoint> run_study(const Scene& scene, const VolumeSource& volume, const StudyOptions& options) {
+  auto log = [&](const std::string& s) {
+    if (options.log) options.log(s);
+  };
+  Scene ref_scene = scene;
+  ref_scene.render.step = 0.125;
+  ref_scene.render.tau = 1.0;
+  ref_scene.render.interpolation = Interpolation::Trilinear;
+  const ValueRange window = volume.default_window();
+  log("reference: step 1/8 voxel, tau 1, double precision");
+  const Image reference = render_reference(FrameSetup(ref_scene, volume.info(), window), volume).image;
+
+  std::shared_ptr<VulkanContext> vk;
+  std::map<std::string, std::unique_ptr<BrickRenderer>> renderers;
+  auto renderer_for = [&](const std::string& name) -> BrickRenderer& {
+    auto& r = renderers[name];
+    if (!r) {
+      if (name == "cpu") {
+        r = std::make_unique<CpuBrickRenderer>();
+      } else {
+        if (!vk) vk = VulkanContext::create(options.device);
+        r = make_vulkan_brick_renderer(vk);
+      }
+    }
+    return *r;
+  };
+  std::map<std::int64_t, std::unique_ptr<BrickCache>> caches;  // per brick size
+  std::map<std::int64_t, std::vector<BrickValueRange>> ranges;
+
+  std::vector<StudyPoint> points;
+  for (const StudySetting& setting : study_settings(scene, options)) {
+    Scene s = scene;
+    s.render = setting.render;
+    const FrameSetup frame(s, volume.info(), window);
+    const std::int64_t b = s.render.brick_size;
+    if (!caches[b]) caches[b] = std::make_unique<BrickCache>(std::uint64_t(4) << 30);
+    if (!ranges.count(b)) ranges[b] = compute_brick_ranges(volume, BrickGrid(volume.info().dims, b));
+    BrickRenderer& renderer = renderer_for(setting.renderer);
+    CpuCompositor compositor;
+    StudyPoint p{setting, 0, {}, 0, 0, 0, 0, 0, false};
+    FrameOutput out = render_local_frame(frame, volume, renderer, compositor, caches[b].get(), ranges[b]);  // warm-up
+    for (int i = 0; i < std::max(1, options.runs); ++i) {
+      const auto t0 = std::chrono::steady_clock::now();
+      out = render_local_frame(frame, volume, renderer, compositor, caches[b].get(), ranges[b]);
+      p.ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    }
+    auto sorted = p.ms;
+    std::sort(sorted.begin(), sorted.end());
+    p.median_ms = sorted[sorted.size() / 2];
+    p.samples = out.stats.samples;
+    p.tile_bytes = out.stats.tile_bytes;
+    const ImageError e = image_error(out.image, reference);
+    p.max_abs = e.max_abs, p.rmse = e.rmse, p.psnr = e.psnr;
+    log(setting.label + " (" + setting.renderer + "): " + number(p.median_ms) + " ms, PSNR " + number(p.psnr) + " dB");
+    points.push_back(std::move(p));
+  }
+  for (StudyPoint& p : points)
+    p.pareto = std::none_of(points.begin(), points.end(), [&](const StudyPoint& q) {
+      return &q != &p && q.median_ms <= p.median_ms && q.psnr >= p.psnr && (q.median_ms < p.median_ms || q.psnr > p.psnr);
+    });
+  return points;
+}
+
+}  // namespace bc

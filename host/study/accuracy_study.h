@@ -1,0 +1,52 @@
+#pragma once
+// The speed/accuracy trade, measured: a fine double-precision reference (step 1/8 voxel,
+// tau = 1), then the scene rendered under settings varied one axis at a time and on a small
+// grid of combinations; for each setting the median time of several frames, the samples, the
+// tile bytes and the error against the reference (max abs, RMSE, PSNR).
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "host/scene/scene.h"
+
+namespace bc {
+
+class VolumeSource;
+
+struct StudySetting {
+  std::string axis;  // "baseline", "step", "tau", "tile_format", "interpolation", "brick_size", "renderer", "grid"
+  std::string label; // e.g. "step=0.25"
+  std::string renderer = "cpu";
+  RenderSettings render;
+};
+
+struct StudyPoint {
+  StudySetting setting;
+  double median_ms = 0;
+  std::vector<double> ms;
+  std::uint64_t samples = 0;
+  std::uint64_t tile_bytes = 0;
+  double max_abs = 0, rmse = 0, psnr = 0;
+  bool pareto = false;  // no other point is both faster and at least as accurate
+};
+
+struct StudyOptions {
+  int runs = 3;
+  std::vector<std::string> renderers{"cpu", "vulkan"};
+  std::string device;
+  std::function<void(const std::string&)> log;
+};
+
+// The settings of the study around the scene's own.
+std::vector<StudySetting> study_settings(const Scene& scene, const StudyOptions& options);
+
+std::vector<StudyPoint> run_study(const Scene& scene, const VolumeSource& volume, const StudyOptions& options);
+
+// Error of an image against a reference of the same size, over all four channels.
+struct ImageError {
+  double max_abs, rmse, psnr;
+};
+struct Image;
+ImageError image_error(const Image& image, const Image& reference);
+
+}  // namespace bc
