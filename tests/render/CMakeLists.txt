@@ -6,9 +6,10 @@ add_executable(brickcast_render_tests
   colin27_test.cpp
   skipping_test.cpp
   extremes_test.cpp
+  accuracy_study_test.cpp
 )
 target_include_directories(brickcast_render_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_render_tests PRIVATE
-  brickcast_frame brickcast_agent_cpu brickcast_image_io brickcast_volume GTest::gtest_main)
+  brickcast_study brickcast_frame brickcast_agent_cpu brickcast_image_io brickcast_volume GTest::gtest_main)
 gtest_discover_tests(brickcast_render_tests DISCOVERY_TIMEOUT 60)
 target_compile_definitions(brickcast_render_tests PRIVATE BRICKCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,47 @@
+// The study measures what it claims: finer steps come closer to the reference, and the Pareto
+// front holds exactly the settings no other setting beats on both time and accuracy.
+#include <gtest/gtest.h>
+
+#include "host/render/image.h"
+#include "host/study/accuracy_study.h"
+#include "tests/render/test_scenes.h"
+
+namespace bc {
+namespace {
+
+TEST(AccuracyStudy, FinerStepsAreCloserAndTheParetoFrontIsUndominated) {
+  const auto volume = test::smooth_volume({25, 25, 25}, VoxelType::UInt8);
+  Scene scene = test::perspective_scene(volume->info(), {-30, -35, 40}, 24, 20);
+  scene.render.brick_size = 8;
+  StudyOptions o;
+  o.runs = 1;
+  o.renderers = {"cpu"};
+  const auto points = run_study(scene, *volume, o);
+  ASSERT_EQ(points.size(), study_settings(scene, o).size());
+  double coarse = -1, fine = -1;
+  for (const auto& p : points) {
+    if (p.setting.label == "step=2") coarse = p.rmse;
+    if (p.setting.label == "step=0.125") fine = p.rmse;
+    EXPECT_GT(p.samples, 0u);
+    EXPECT_GE(p.max_abs, p.rmse);
+  }
+  EXPECT_LT(fine, coarse / 4) << "step 1/8 matches the reference's sampling and must be far closer than step 2";
+  for (const auto& p : points) {
+    bool dominated = false;
+    for (const auto& q : points)
+      dominated |= &q != &p && q.median_ms <= p.median_ms && q.psnr >= p.psnr && (q.median_ms < p.median_ms || q.psnr > p.psnr);
+    EXPECT_EQ(p.pareto, !dominated) << p.setting.label;
+  }
+}
+
+TEST(AccuracyStudy, ImageErrorIsMaxAbsRmseAndPsnr) {
+  Image a(2, 1), b(2, 1);
+  b.rgba[0] = 0.1f;
+  const ImageError e = image_error(b, a);
+  EXPECT_NEAR(e.max_abs, 0.1, 1e-7);
+  EXPECT_NEAR(e.rmse, 0.1 / std::sqrt(8.0), 1e-7);
+  EXPECT_NEAR(e.psnr, 20 * std::log10(1 / e.rmse), 1e-9);
+}
+
+}  // namespace
+}  // namespace bc
