@@ -106,33 +106,35 @@ float voxel(ivec3 l) {
 
 // TransferFunction::evaluate in float, as the CPU caster's CpuFloatTf: the segment of the
 // last point with s_i <= x (s ascending: right-continuous where points repeat an s), by
-// selects, not a search: no divergence. Up to kTfUnrolled points, load_tf copies the segments
-// into private values once per ray, by literal indices (so they become plain registers), and
-// the steps are written out: reading the uniform block inside the sample loop, by a loop or at
-// literal offsets, cost lavapipe more than the whole rest of a sample (measured on ml256).
+// selects, not a search: no divergence. Up to kTfUnrolled points the segments are
+// specialisation constants (constant_id 7 + 10 m + k: value rgba, slope rgba, s0, s_open of
+// segment m) and the steps are written out, so a sample reads no memory for its colour:
+// reading the uniform block inside the sample loop, by a loop or at literal offsets, cost
+// lavapipe more than the whole rest of a sample, and copying it into registers once per ray
+// still ~10% of the frame more than constants (measured on ml256). Each transfer function is a
+// pipeline of its own (ComputeProgram keeps a few).
 const int kTfUnrolled = 16;
-vec4 p_value[kTfUnrolled + 1], p_slope[kTfUnrolled + 1];
-vec2 p_s[kTfUnrolled + 1];  // (s0, s_open) of each segment
-#define BC_TF_LOAD(i)                                                          \
-  if (i <= kTfCount) {                                                         \
-    p_value[i] = tf_value[i];                                                  \
-    p_slope[i] = tf_slope[i];                                                  \
-    p_s[i] = tf_s[i].xy;                                                       \
-  }
-void load_tf() {
-  if (kTfCount <= kTfUnrolled) {
-    BC_TF_LOAD(0) BC_TF_LOAD(1) BC_TF_LOAD(2) BC_TF_LOAD(3) BC_TF_LOAD(4) BC_TF_LOAD(5) BC_TF_LOAD(6) BC_TF_LOAD(7)
-    BC_TF_LOAD(8) BC_TF_LOAD(9) BC_TF_LOAD(10) BC_TF_LOAD(11) BC_TF_LOAD(12) BC_TF_LOAD(13) BC_TF_LOAD(14)
-    BC_TF_LOAD(15) BC_TF_LOAD(16)
-  }
-}
-// Step i: point i lies at or below x, so segment i + 1 (or a later one) holds.
-#define BC_TF_STEP(i)                                                          \
-  if (i < kTfCount) {                                                          \
-    const bool at = p_s[i + 1].y <= x;                                         \
-    value = at ? p_value[i + 1] : value;                                       \
-    slope = at ? p_slope[i + 1] : slope;                                       \
-    s0 = at ? p_s[i + 1].x : s0;                                               \
+#define BC_TF_SEGMENT(m)                                                                        \
+  layout(constant_id = 7 + 10 * m) const float kTfR##m = 0.0;                                   \
+  layout(constant_id = 8 + 10 * m) const float kTfG##m = 0.0;                                   \
+  layout(constant_id = 9 + 10 * m) const float kTfB##m = 0.0;                                   \
+  layout(constant_id = 10 + 10 * m) const float kTfA##m = 0.0;                                  \
+  layout(constant_id = 11 + 10 * m) const float kTfSlopeR##m = 0.0;                             \
+  layout(constant_id = 12 + 10 * m) const float kTfSlopeG##m = 0.0;                             \
+  layout(constant_id = 13 + 10 * m) const float kTfSlopeB##m = 0.0;                             \
+  layout(constant_id = 14 + 10 * m) const float kTfSlopeA##m = 0.0;                             \
+  layout(constant_id = 15 + 10 * m) const float kTfS0##m = 0.0;                                 \
+  layout(constant_id = 16 + 10 * m) const float kTfOpen##m = 0.0;
+BC_TF_SEGMENT(0) BC_TF_SEGMENT(1) BC_TF_SEGMENT(2) BC_TF_SEGMENT(3) BC_TF_SEGMENT(4) BC_TF_SEGMENT(5)
+BC_TF_SEGMENT(6) BC_TF_SEGMENT(7) BC_TF_SEGMENT(8) BC_TF_SEGMENT(9) BC_TF_SEGMENT(10) BC_TF_SEGMENT(11)
+BC_TF_SEGMENT(12) BC_TF_SEGMENT(13) BC_TF_SEGMENT(14) BC_TF_SEGMENT(15) BC_TF_SEGMENT(16)
+// Step into segment m: its opening point lies at or below x.
+#define BC_TF_STEP(m)                                                                           \
+  if (m <= kTfCount) {                                                                          \
+    const bool at = kTfOpen##m <= x;                                                            \
+    value = at ? vec4(kTfR##m, kTfG##m, kTfB##m, kTfA##m) : value;                              \
+    slope = at ? vec4(kTfSlopeR##m, kTfSlopeG##m, kTfSlopeB##m, kTfSlopeA##m) : slope;          \
+    s0 = at ? kTfS0##m : s0;                                                                    \
   }
 // The same from the uniform block, for larger transfer functions (slower, but any size).
 #define BC_TF_STEP_UBO(i)                                                      \
@@ -143,12 +145,14 @@ void load_tf() {
     s0 = at ? tf_s[i + 1].x : s0;                                              \
   }
 vec4 transfer(float x) {
-  vec4 value = p_value[0], slope = p_slope[0];
-  float s0 = p_s[0].x;
+  vec4 value, slope;
+  float s0;
   if (kTfCount <= kTfUnrolled) {
-    BC_TF_STEP(0) BC_TF_STEP(1) BC_TF_STEP(2) BC_TF_STEP(3) BC_TF_STEP(4) BC_TF_STEP(5) BC_TF_STEP(6) BC_TF_STEP(7)
-    BC_TF_STEP(8) BC_TF_STEP(9) BC_TF_STEP(10) BC_TF_STEP(11) BC_TF_STEP(12) BC_TF_STEP(13) BC_TF_STEP(14)
-    BC_TF_STEP(15)
+    value = vec4(kTfR0, kTfG0, kTfB0, kTfA0), slope = vec4(kTfSlopeR0, kTfSlopeG0, kTfSlopeB0, kTfSlopeA0);
+    s0 = kTfS00;
+    BC_TF_STEP(1) BC_TF_STEP(2) BC_TF_STEP(3) BC_TF_STEP(4) BC_TF_STEP(5) BC_TF_STEP(6) BC_TF_STEP(7) BC_TF_STEP(8)
+    BC_TF_STEP(9) BC_TF_STEP(10) BC_TF_STEP(11) BC_TF_STEP(12) BC_TF_STEP(13) BC_TF_STEP(14) BC_TF_STEP(15)
+    BC_TF_STEP(16)
   } else {
     value = tf_value[0], slope = tf_slope[0], s0 = tf_s[0].x;
     for (int i = 0; i < kTfCount; ++i) BC_TF_STEP_UBO(i)
@@ -192,7 +196,6 @@ bool owns_sample(dvec3 o, dvec3 d, double k, double dt, dvec3 lo, dvec3 hi, ivec
 // Marches one pixel of the tile; returns the samples taken and writes its premultiplied rgba.
 uint march(ivec2 local, out vec4 rgba) {
   rgba = vec4(0.0);
-  load_tf();
   dvec3 o, d;
   grid_ray(job.rect.xy + local, o, d);
   const double dt = frame.params.z;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -33,6 +34,7 @@ constexpr std::array<vk::DescriptorType, kBindingCount> kBindingTypes = {
 
 constexpr std::size_t kTfCapacity = 256;  // render_brick.comp's kTfCapacity
 constexpr std::size_t kTfSegments = kTfCapacity + 1;
+constexpr std::size_t kTfUnrolled = 16;  // render_brick.comp's: up to this many points, constants
 constexpr std::size_t kTfBytes = 3 * kTfSegments * 4 * sizeof(float);  // std140 block `Tf`
 
 // std140 block `Frame` of render_brick.comp.
@@ -229,11 +231,19 @@ class VulkanBrickRenderer final : public BrickRenderer {
       program_.bind_image(kFloatVoxels, float_placeholder_.view(), float_placeholder_.sampler());
       program_.bind_image(kUintVoxels, uint_placeholder_.view(), uint_placeholder_.sampler());
     }
-    const std::vector<std::int32_t> constants = {static_cast<std::int32_t>(f.volume.type), shader_interpolation(interp),
-                                                 f.render.tau < 1 ? 1 : 0, shader_tile_format(f.render.tile_format),
-                                                 options_.balance_workgroups ? 1 : 0,
-                                                 static_cast<std::int32_t>(points.size()),
-                                                 alpha_mode(f.opacity_exponent)};
+    std::vector<std::int32_t> constants = {static_cast<std::int32_t>(f.volume.type), shader_interpolation(interp),
+                                           f.render.tau < 1 ? 1 : 0, shader_tile_format(f.render.tile_format),
+                                           options_.balance_workgroups ? 1 : 0,
+                                           static_cast<std::int32_t>(points.size()), alpha_mode(f.opacity_exponent)};
+    // Segments 0..n as specialisation constants 7 + 10 m + k (value, slope, s0, s_open), float bits.
+    if (n <= kTfUnrolled) {
+      for (std::size_t m = 0; m <= n; ++m) {
+        for (const std::size_t at : {m, kTfSegments + m})
+          for (int c = 0; c < 4; ++c) constants.push_back(std::bit_cast<std::int32_t>(tf[4 * at + c]));
+        for (int c = 0; c < 2; ++c)
+          constants.push_back(std::bit_cast<std::int32_t>(tf[4 * (2 * kTfSegments + m) + c]));
+      }
+    }
     pipeline_ = &program_.pipeline(constants);
     frame_.emplace(f);
     grid_.emplace(grid);

@@ -50,6 +50,9 @@ ComputeProgram::ComputeProgram(const VulkanContext& context, std::span<const std
 
 const vk::raii::Pipeline& ComputeProgram::pipeline(const std::vector<std::int32_t>& constants) {
   if (const auto it = pipelines_.find(constants); it != pipelines_.end()) return it->second;
+  // Constants may hold data that changes between frames (a transfer function): keep a bounded
+  // number. Callers ask for a pipeline only while none of theirs is in flight.
+  if (pipelines_.size() >= kMaxPipelines) pipelines_.clear();
   std::vector<vk::SpecializationMapEntry> entries;
   for (std::uint32_t i = 0; i < constants.size(); ++i)
     entries.emplace_back(i, static_cast<std::uint32_t>(i * sizeof(std::int32_t)), sizeof(std::int32_t));

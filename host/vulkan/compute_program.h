@@ -19,7 +19,9 @@ class ComputeProgram {
   ComputeProgram(const VulkanContext& context, std::span<const std::uint32_t> spirv,
                  std::span<const vk::DescriptorType> bindings, std::uint32_t push_constant_bytes);
 
-  // The pipeline whose specialisation constant i (constant_id = i) is constants[i].
+  // The pipeline whose specialisation constant i (constant_id = i) is constants[i]. Asking for
+  // a new one when kMaxPipelines are kept drops them all (and the references to them).
+  static constexpr std::size_t kMaxPipelines = 32;
   const vk::raii::Pipeline& pipeline(const std::vector<std::int32_t>& constants);
   const vk::raii::PipelineLayout& layout() const { return layout_; }
   vk::DescriptorSet descriptor_set() const { return *set_; }
