@@ -175,7 +175,7 @@ class Manager::Impl {
   void on_tile(Connection& c, const proto::TileResult& t, std::vector<zmq::message_t>& payload);
   void on_failed(Connection& c, const proto::Failed& f, std::vector<zmq::message_t>& payload);
   void misbehaved(const std::string& id, const std::string& why);
-  void drop(const std::string& id, const char* why);
+  void drop(const std::string& id, const char* why, bool farewell = true);
   void heartbeats();
   void feed(const sched::Event& e);
   void carry_out();
@@ -560,7 +560,7 @@ void Manager::Impl::misbehaved(const std::string& id, const std::string& why) {
   if (it != conns_.end()) drop(id, "misbehaved");
 }
 
-void Manager::Impl::drop(const std::string& id, const char* why) {
+void Manager::Impl::drop(const std::string& id, const char* why, bool farewell) {
   const auto it = conns_.find(id);
   if (it == conns_.end()) return;
   Connection& c = it->second;
@@ -581,7 +581,9 @@ void Manager::Impl::drop(const std::string& id, const char* why) {
     slot_owner_[s] = nullptr;
     feed(sched::Event::lost(s));
   }
-  proto::send(router_, proto::Bye{}, {}, id);
+  // An agent that merely went quiet may be a paused machine that comes back: it will say hello
+  // again. One that misbehaved or said bye is told to leave.
+  if (farewell) proto::send(router_, proto::Bye{}, {}, id);
   conns_.erase(it);
 }
 
@@ -601,7 +603,7 @@ void Manager::Impl::heartbeats() {
       for (sched::AgentId s : c.slots) feed(sched::Event::silent(s));
     }
   }
-  for (const auto& id : lost) drop(id, "missed heartbeats");
+  for (const auto& id : lost) drop(id, "missed heartbeats", false);
 }
 
 void Manager::Impl::copy_gone(Connection* c, sched::BrickId b, std::uint16_t attempt) {

@@ -113,6 +113,38 @@ TEST(Faults, AnAgentPausedPastTheLivenessGetsABackupAndTheImageIsIdentical) {
   EXPECT_GE(extra_copies, 1) << "the paused agent's job needs a backup or rescue copy in the trace";
 }
 
+TEST(Faults, AnAgentGivenUpOnReconnectsAndWorksOnTheNextFrame) {
+  const Scene scene = test::distributed_scene();
+  std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
+  const Image expected = test::in_process_image(scene, *volume);
+  // `dynamic` sends no rescues: the first frame ends only once the paused agent is lost.
+  ManagerOptions o = test::quick_manager("dynamic");
+  FaultAtTenthJob fault;
+  o.on_event = [&](const nlohmann::json& e) {
+    if (const auto pid = fault.on_event(e)) ::kill(*pid, SIGSTOP);
+  };
+  Manager manager(scene, volume, o);
+  const auto agents = test::start_agents(manager, 2);
+  const ManagedFrame first = manager.render_frame();
+  ASSERT_TRUE(fault.victim);
+  EXPECT_EQ(first.agents_lost, 1);
+  // Woken, the agent hears nothing from the manager that gave it up, backs off and says hello
+  // again: it joins a later frame.
+  ::kill(*fault.victim, SIGCONT);
+  std::set<pid_t> second_frame_pids;
+  ManagedFrame second;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  do {
+    second = manager.render_frame();
+    for (const auto& a : second.agents)
+      if (a.jobs > 0) second_frame_pids.insert(a.pid);
+  } while (!second_frame_pids.count(*fault.victim) && std::chrono::steady_clock::now() < deadline);
+  manager.dismiss_agents();
+  EXPECT_LE(max_abs_difference(first.output.image, expected), 1e-6);
+  EXPECT_LE(max_abs_difference(second.output.image, expected), 1e-6);
+  EXPECT_TRUE(second_frame_pids.count(*fault.victim)) << "the agent never came back";
+}
+
 TEST(MixedPools, CpuAndVulkanAgentsShareAFrameWithTheSameImage) {
   const Scene scene = test::distributed_scene();
   std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
