@@ -67,7 +67,7 @@ target_link_libraries(brickcast_manager PUBLIC brickcast_protocol brickcast_agen
 target_compile_definitions(brickcast_manager PRIVATE BRICKCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The speed/accuracy study.
-add_library(brickcast_study study/accuracy_study.cpp)
+add_library(brickcast_study study/accuracy_study.cpp study/quality_choice.cpp)
 target_include_directories(brickcast_study PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_study PUBLIC brickcast_frame brickcast_agent_cpu brickcast_vulkan)
 

@@ -1,6 +1,7 @@
 // `brickcast render SCENE`: one frame, in this process (reference, CPU or Vulkan renderer) or,
 // with --agents, by a manager and the agents it starts.
 #include <chrono>
+#include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
@@ -14,6 +15,7 @@
 #include "host/composite/cpu_compositor.h"
 #include "host/frame/local_frame.h"
 #include "host/scene/scene_parser.h"
+#include "host/study/quality_choice.h"
 #include "host/volume/volume_source.h"
 #include "host/vulkan/vulkan_compositor.h"
 #include "host/vulkan/vulkan_context.h"
@@ -31,6 +33,7 @@ struct RenderOptions {
   std::vector<std::string> overrides;
   int threads = 0;
   int frames = 1;
+  std::string quality;  // psnr=DB
   DistributedOptions distributed;
 };
 
@@ -75,14 +78,34 @@ FrameOutput render_in_process(const RenderOptions& o, const VolumeSpec& spec, co
   return out;
 }
 
+nlohmann::json quality_json(const QualityChoice& q) {
+  return {{"target_psnr", q.target_psnr},
+          {"predicted_psnr", q.predicted_psnr},
+          {"met", q.met},
+          {"margin_db", q.margin_db},
+          {"preview", {q.preview_width, q.preview_height}},
+          {"candidates", q.candidates},
+          {"chosen", {{"step", q.render.step}, {"tau", q.render.tau}, {"tile_format", to_string(q.render.tile_format)}}}};
+}
+
 void run_render(const RenderOptions& o) {
-  const Scene scene = load_scene(o.scene, o.overrides);
+  Scene scene = load_scene(o.scene, o.overrides);
   std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
+  nlohmann::json extra = nlohmann::json::object();
+  if (!o.quality.empty()) {
+    const QualityChoice q = choose_settings(scene, *volume, parse_quality(o.quality),
+                                            o.renderer == "vulkan" ? "vulkan" : "cpu", o.device);
+    scene.render = q.render;
+    extra["quality"] = quality_json(q);
+    std::printf("brickcast: --quality %s: step %g, tau %g, %s (preview PSNR %.1f dB%s)\n", o.quality.c_str(),
+                q.render.step, q.render.tau, to_string(q.render.tile_format), q.predicted_psnr,
+                q.met ? "" : ", the budget was not met: the most accurate setting");
+  }
   std::vector<double> frame_seconds;
   if (!o.distributed.agents.empty()) {
     const ManagedFrame f = run_distributed(scene, volume, o.distributed, o.compositor.empty() ? "cpu" : o.compositor,
                                            o.device, o.frames, frame_seconds);
-    auto extra = agents_json(f);
+    extra.update(agents_json(f));
     extra["frame_seconds"] = frame_seconds;
     write_outputs(o.output, f.output, scene, volume->describe(), extra);
     print_agent_summary(f);
@@ -90,7 +113,8 @@ void run_render(const RenderOptions& o) {
   }
   const FrameSetup frame(scene, volume->info(), volume->default_window());
   const FrameOutput out = render_in_process(o, scene.volume, frame, *volume, frame_seconds);
-  write_outputs(o.output, out, scene, volume->describe(), {{"frame_seconds", frame_seconds}});
+  extra["frame_seconds"] = frame_seconds;
+  write_outputs(o.output, out, scene, volume->describe(), extra);
 }
 
 }  // namespace
@@ -109,6 +133,8 @@ void register_render_command(CLI::App& app) {
   cmd->add_option("--threads", opts->threads, "CPU renderer threads (0: all)");
   cmd->add_option("--frames", opts->frames, "Render the frame N times (bricks and agents kept): for timing")
       ->check(CLI::Range(1, 10000));
+  cmd->add_option("--quality", opts->quality,
+                  "psnr=DB: the fastest step, tau and tile format whose error meets the budget, calibrated on a preview");
   cmd->add_option("--agents", opts->distributed.agents,
                   "Render with a manager and agents it starts: local:N[:cpu|vulkan|DEVICE] or slurm:N[:...]");
   add_distributed_options(cmd, opts->distributed, false);

@@ -7,6 +7,7 @@ add_executable(brickcast_render_tests
   skipping_test.cpp
   extremes_test.cpp
   accuracy_study_test.cpp
+  quality_choice_test.cpp
 )
 target_include_directories(brickcast_render_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_render_tests PRIVATE
