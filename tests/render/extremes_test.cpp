@@ -5,11 +5,17 @@
 #include <cmath>
 #include <cstring>
 
+#include <sys/resource.h>
+
+#include <nlohmann/json.hpp>
+
 #include "agent/cpu/cpu_brick_renderer.h"
 #include "agent/reference/reference_renderer.h"
 #include "host/composite/cpu_compositor.h"
 #include "host/frame/local_frame.h"
 #include "host/render/sampling.h"
+#include "host/scene/scene_parser.h"
+#include "host/volume/volume_source.h"
 #include "tests/render/test_scenes.h"
 
 namespace bc {
@@ -199,6 +205,38 @@ TEST(Extremes, SpacingOfAMillionthAndOfAMillion) {
     EXPECT_LE(c.difference, 1e-5) << "spacing " << sp;
     EXPECT_GT(c.samples, 0u);
   }
+}
+
+FrameOutput render_bricked(const Scene& scene, const VolumeSource& volume) {
+  const FrameSetup frame(scene, volume.info(), volume.default_window());
+  CpuBrickRenderer renderer(2);
+  CpuCompositor compositor;
+  return render_local_frame(frame, volume, renderer, compositor);
+}
+
+TEST(Extremes, MoreThanTwoToTheThirtyTwoVoxelsRenderWithBoundedMemory) {
+  // 4096 x 4096 x 512 = 2^33 points, seen near its far corner: only the bricks on screen are
+  // generated, one at a time, at indices beyond 2^32.
+  Scene scene = parse_scene(nlohmann::json::parse(R"({
+    "volume": {"procedural": "marschner-lobb", "dims": [4096, 4096, 512], "type": "uint8"},
+    "transfer_function": {"points": [[0, 0, 0, 0.2, 0.02], [0.5, 1, 0.9, 0.2, 0.5], [1, 1, 1, 1, 0.2]]},
+    "camera": {"projection": "orthographic", "eye": [4040, 4050, 2000], "target": [4040, 4050, 0], "up": [0, 1, 0],
+               "height": 90},
+    "image": {"width": 24, "height": 24},
+    "render": {"step": 4, "brick_size": 64}
+  })"), "huge volume", "/");
+  const auto volume = open_volume(scene.volume);
+  ASSERT_GT(volume->info().point_count(), std::int64_t(1) << 32);
+  const FrameOutput a = render_bricked(scene, *volume);
+  scene.render.brick_size = 48;
+  const FrameOutput b = render_bricked(scene, *volume);
+  EXPECT_GT(a.stats.samples, 0u);
+  EXPECT_EQ(a.stats.samples, b.stats.samples) << "the split changes nothing";
+  EXPECT_LE(max_abs_difference(a.image, b.image), 1e-5);
+  EXPECT_LT(a.stats.bricks_rendered, 64) << "only bricks on screen are read";
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  EXPECT_LT(usage.ru_maxrss, 1536 * 1024) << "peak memory (KiB): the volume itself is 8 GiB";
 }
 
 }  // namespace
