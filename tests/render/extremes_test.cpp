@@ -207,6 +207,31 @@ TEST(Extremes, SpacingOfAMillionthAndOfAMillion) {
   }
 }
 
+FrameOutput render_bricked(const Scene& scene, const VolumeSource& volume);
+
+// Quantised tiles: each tile is rounded once (rgba8: 1/510 per channel; rgba16f: 2^-11
+// relative, at most 2^-12 below 1), and compositing adds at most one rounding of colour and one
+// of alpha per brick a ray crosses. Many thin layers (bricks of 4 cells, 16 along each ray)
+// near full opacity is the worst case; the measured error stays far below that bound.
+TEST(Extremes, QuantisedTileFormatsKeepTheirBoundOverManyThinLayers) {
+  const auto volume = test::smooth_volume({65, 65, 65}, VoxelType::UInt8);
+  Scene scene = test::orthographic_scene(volume->info(), {0, 0, -1}, 70, 32, 32);
+  scene.transfer_function = TransferFunction({{0, 0.9, 0.6, 0.3, 0.08}, {1, 0.3, 0.6, 0.9, 0.12}});
+  scene.render.brick_size = 4;
+  const FrameOutput exact = render_bricked(scene, *volume);
+  double max_alpha = 0;
+  for (std::size_t i = 3; i < exact.image.rgba.size(); i += 4) max_alpha = std::max(max_alpha, double(exact.image.rgba[i]));
+  EXPECT_GT(max_alpha, 0.99) << "the layers must reach near full opacity";
+  const int layers = 16;
+  for (const auto& [format, step] : {std::pair{TileFormat::RGBA16F, 1.0 / 4096}, std::pair{TileFormat::RGBA8, 1.0 / 510}}) {
+    scene.render.tile_format = format;
+    const double error = max_abs_difference(render_bricked(scene, *volume).image, exact.image);
+    EXPECT_LE(error, 2 * layers * step) << to_string(format);
+    EXPECT_GT(error, 0) << to_string(format) << " must actually quantise";
+    std::printf("%s over %d layers: max error %.2e (bound %.2e)\n", to_string(format), layers, error, 2 * layers * step);
+  }
+}
+
 FrameOutput render_bricked(const Scene& scene, const VolumeSource& volume) {
   const FrameSetup frame(scene, volume.info(), volume.default_window());
   CpuBrickRenderer renderer(2);
