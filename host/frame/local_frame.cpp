@@ -46,7 +46,8 @@ FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volu
   renderer.begin_frame(frame, grid);
   compositor.begin(frame.image.width, frame.image.height);
   std::vector<float> alpha;
-  const bool pass_alpha = frame.render.tau < 1;  // only early termination reads it
+  // Only early termination reads the alpha in front; the opaque skip needs it too.
+  const bool read_alpha = frame.render.tau < 1 && (frame.render.pass_alpha || frame.render.skip_opaque);
   const bool skip_empty = frame.render.skip_empty && ranges.size() == std::size_t(grid.brick_count());
   for (const sched::BrickId id : dag.topological_order()) {
     const Index3 brick = grid.index(id);
@@ -60,16 +61,16 @@ FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volu
       continue;
     }
     auto t = Clock::now();
-    if (pass_alpha) {
+    if (read_alpha) {
       alpha.resize(static_cast<std::size_t>(job.rect.pixel_count()));
       compositor.read_alpha(job.rect, alpha);
-      job.alpha_in = alpha;
     }
     st.composite_seconds += seconds_since(t);
-    if (frame.render.skip_opaque && footprint_is_opaque(frame, grid, brick, job.rect, job.alpha_in)) {
+    if (read_alpha && frame.render.skip_opaque && footprint_is_opaque(frame, grid, brick, job.rect, alpha)) {
       ++st.bricks_skipped_opaque;
       continue;
     }
+    if (read_alpha && frame.render.pass_alpha) job.alpha_in = alpha;
     t = Clock::now();
     const std::string cache_key = "brick_size=" + std::to_string(grid.brick_size());
     std::shared_ptr<const BrickData> data = cache ? cache->find(cache_key, id) : nullptr;

@@ -77,6 +77,7 @@ json scene_document(const Scene& s) {
                 {"reference_distance", s.render.reference_distance}}}};
   doc["render"]["skip_empty"] = s.render.skip_empty;
   doc["render"]["skip_opaque"] = s.render.skip_opaque;
+  doc["render"]["pass_alpha"] = s.render.pass_alpha;
   if (s.window) doc["window"] = *s.window;
   return doc;
 }
@@ -635,17 +636,18 @@ void Manager::Impl::carry_out() {
         // SPEC §4: a combinable brick's accumulated alpha is known exactly; rays start from it,
         // and a footprint already opaque everywhere needs no rendering at all.
         std::vector<float> alpha;
-        if (scene_.render.tau < 1 && scheduler_->flag(d.brick) == 0) {
+        const RenderSettings& r = scene_.render;
+        if (r.tau < 1 && (r.pass_alpha || r.skip_opaque) && scheduler_->flag(d.brick) == 0) {
           alpha.resize(static_cast<std::size_t>(rects_[d.brick].pixel_count()));
           compositor_->read_alpha(rects_[d.brick], alpha);
-          if (scene_.render.skip_opaque &&
-              footprint_is_opaque(frame_, grid_, grid_.index(d.brick), rects_[d.brick], alpha)) {
+          if (r.skip_opaque && footprint_is_opaque(frame_, grid_, grid_.index(d.brick), rects_[d.brick], alpha)) {
             trace({{"event", "skip"}, {"brick", d.brick}, {"reason", "opaque"}});
             ++result_.output.stats.bricks_skipped_opaque;
             ++finished_;
             feed(sched::Event::skipped(d.brick));
             break;
           }
+          if (!r.pass_alpha) alpha.clear();
         }
         send_job(d.brick, d.agent, d.copy, alpha);
         if (d.copy == sched::CopyKind::kBackup) ++result_.backups;

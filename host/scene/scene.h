@@ -28,6 +28,7 @@ struct RenderSettings {
   double reference_distance = 1.0;  // voxels: d_ref = reference_distance * min(spacing) (SPEC §2)
   bool skip_empty = true;           // skip bricks the transfer function makes fully transparent
   bool skip_opaque = true;          // skip bricks behind an opaque footprint (with tau < 1)
+  bool pass_alpha = true;           // rays start from the alpha in front of the brick (with tau < 1)
 };
 
 struct Scene {

@@ -251,6 +251,7 @@ RenderSettings parse_render(ObjectReader r) {
   }
   if (r.has("skip_empty")) s.skip_empty = r.boolean("skip_empty");
   if (r.has("skip_opaque")) s.skip_opaque = r.boolean("skip_opaque");
+  if (r.has("pass_alpha")) s.pass_alpha = r.boolean("pass_alpha");
   r.finish();
   return s;
 }

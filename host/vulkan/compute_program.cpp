@@ -69,7 +69,11 @@ void ComputeProgram::bind_buffer(std::uint32_t binding, vk::Buffer buffer) {
 }
 
 void ComputeProgram::bind_image(std::uint32_t binding, vk::ImageView view, vk::Sampler sampler) {
-  const vk::DescriptorImageInfo info(sampler, view, vk::ImageLayout::eShaderReadOnlyOptimal);
+  // Storage images are read in the General layout, sampled ones in ShaderReadOnlyOptimal.
+  const vk::ImageLayout layout = types_.at(binding) == vk::DescriptorType::eStorageImage
+                                     ? vk::ImageLayout::eGeneral
+                                     : vk::ImageLayout::eShaderReadOnlyOptimal;
+  const vk::DescriptorImageInfo info(sampler, view, layout);
   const vk::WriteDescriptorSet write(*set_, binding, 0, types_.at(binding), info);
   context_.device().updateDescriptorSets(write, nullptr);
 }

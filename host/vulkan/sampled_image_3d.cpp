@@ -6,11 +6,13 @@ namespace bc {
 
 namespace {
 
-vk::raii::Image make_image(const VulkanContext& context, vk::Format format, std::array<std::uint32_t, 3> e) {
+vk::raii::Image make_image(const VulkanContext& context, vk::Format format, std::array<std::uint32_t, 3> e,
+                           bool storage) {
+  vk::ImageUsageFlags usage = vk::ImageUsageFlagBits::eSampled | vk::ImageUsageFlagBits::eTransferDst;
+  if (storage) usage |= vk::ImageUsageFlagBits::eStorage;
   const vk::ImageCreateInfo info({}, vk::ImageType::e3D, format, vk::Extent3D(e[0], e[1], e[2]), 1, 1,
                                  vk::SampleCountFlagBits::e1, vk::ImageTiling::eOptimal,
-                                 vk::ImageUsageFlagBits::eSampled | vk::ImageUsageFlagBits::eTransferDst,
-                                 vk::SharingMode::eExclusive, {}, vk::ImageLayout::eUndefined);
+                                 usage, vk::SharingMode::eExclusive, {}, vk::ImageLayout::eUndefined);
   return vk::raii::Image(context.device(), info);
 }
 
@@ -36,11 +38,11 @@ vk::raii::Sampler make_sampler(const VulkanContext& context, vk::Filter filter) 
 }  // namespace
 
 SampledImage3D::SampledImage3D(const VulkanContext& context, vk::Format format, std::array<std::uint32_t, 3> extent,
-                               vk::Filter filter)
+                               vk::Filter filter, bool storage)
     : format_(format),
       filter_(filter),
       extent_(extent),
-      image_(make_image(context, format, extent)),
+      image_(make_image(context, format, extent, storage)),
       memory_(allocate(context, image_)),
       view_((image_.bindMemory(*memory_, 0), make_view(context, image_, format))),
       sampler_(make_sampler(context, filter)) {}

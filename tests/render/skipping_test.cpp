@@ -68,6 +68,22 @@ TEST(SkipOpaque, BricksBehindOpaqueFootprintsAreSkippedWithinTheTerminationBound
   EXPECT_GT(rendered.stats.samples, cut.stats.samples);
 }
 
+TEST(PassAlpha, StartingRaysFromTheAlphaInFrontSavesSamplesWithinTheTerminationBound) {
+  const auto volume = test::smooth_volume({41, 41, 41}, VoxelType::UInt8);
+  Scene scene = test::orthographic_scene(volume->info(), {0.2, 0.3, -1}, 60);
+  scene.transfer_function = TransferFunction({{0, 1, 1, 1, 0.3}, {1, 1, 0, 0, 0.5}});
+  scene.render.brick_size = 8;
+  scene.render.skip_opaque = false;
+  const FrameOutput exact = render(scene, *volume, {});
+  scene.render.tau = 0.95;
+  const FrameOutput passed = render(scene, *volume, {});
+  scene.render.pass_alpha = false;
+  const FrameOutput own = render(scene, *volume, {});
+  EXPECT_LT(passed.stats.samples, own.stats.samples);
+  EXPECT_LE(max_abs_difference(passed.image, exact.image), 1 - 0.95 + 1e-6);
+  EXPECT_LE(max_abs_difference(own.image, exact.image), 1 - 0.95 + 1e-6);
+}
+
 TEST(BrickRanges, AreCachedBesideTheFileAndRecomputedWhenItChanges) {
   const auto dir = std::filesystem::temp_directory_path() / "brickcast_ranges_test";
   std::filesystem::remove_all(dir);
