@@ -61,12 +61,14 @@ layout(std140, set = 0, binding = 4) uniform Tf {
 // exact fetches each texel holds the 8 corners of the cell at its index, corner order as the
 // CPU caster's v[0..7] (x fastest, then y, then z; corners past the box repeat its edge):
 // uint8 as RGBA16_UINT (two corners a channel), uint16 / int16 as RGBA32_UINT (int16 as its
-// bits), float32 as two RGBA32_SFLOAT texels at x = 2i (z plane) and 2i + 1 (z + 1 plane).
-// One fetch per sample instead of eight: lavapipe's texel fetch is a function call per lane
-// group, far costlier than the arithmetic. trilinear-hw: the plain voxels as UNORM / SNORM /
-// SFLOAT, filtered.
+// bits), float32 as two RGBA32_UINT texels of its bits at x = 2i (z plane) and 2i + 1 (z + 1
+// plane). One load per sample instead of eight, and storage-image loads, not texel fetches:
+// lavapipe makes each fetch a function call with the sampler's full setup; its image load is
+// inline (~3% of the frame on ml256). One 64- or 128-bit load beats two 32-bit ones.
+// trilinear-hw: the plain voxels as UNORM / SNORM / SFLOAT, filtered (binding 5).
 layout(set = 0, binding = 5) uniform sampler3D float_voxels;
-layout(set = 0, binding = 6) uniform usampler3D uint_voxels;
+layout(set = 0, binding = 6, rgba16ui) uniform readonly restrict uimage3D cells16;
+layout(set = 0, binding = 7, rgba32ui) uniform readonly restrict uimage3D cells32;
 
 layout(push_constant) uniform Job {
   ivec4 rect;        // tile: x, y, width, height
@@ -82,26 +84,27 @@ float high_half(uint u) { return kVoxelType == 2 ? float(int(u) >> 16) : float(u
 // The 8 corners of the cell at local index l (grid index - points_lo), in the volume's values.
 void cell_corners(ivec3 l, out float v[8]) {
   if (kVoxelType == 3) {
-    const vec4 lo = texelFetch(float_voxels, ivec3(2 * l.x, l.yz), 0);
-    const vec4 hi = texelFetch(float_voxels, ivec3(2 * l.x + 1, l.yz), 0);
+    const vec4 lo = uintBitsToFloat(imageLoad(cells32, ivec3(2 * l.x, l.yz)));
+    const vec4 hi = uintBitsToFloat(imageLoad(cells32, ivec3(2 * l.x + 1, l.yz)));
     v = float[8](lo.x, lo.y, lo.z, lo.w, hi.x, hi.y, hi.z, hi.w);
     return;
   }
-  const uvec4 t = texelFetch(uint_voxels, l, 0);
   if (kVoxelType == 0) {
+    const uvec4 t = imageLoad(cells16, l);
     v = float[8](float(t.x & 0xffu), float(t.x >> 8), float(t.y & 0xffu), float(t.y >> 8), float(t.z & 0xffu),
                  float(t.z >> 8), float(t.w & 0xffu), float(t.w >> 8));
     return;
   }
+  const uvec4 t = imageLoad(cells32, l);
   v = float[8](low_half(t.x), high_half(t.x), low_half(t.y), high_half(t.y), low_half(t.z), high_half(t.z),
                low_half(t.w), high_half(t.w));
 }
 
 // The voxel at local index l: corner 0 of its cell texel.
 float voxel(ivec3 l) {
-  if (kVoxelType == 3) return texelFetch(float_voxels, ivec3(2 * l.x, l.yz), 0).x;
-  const uint u = texelFetch(uint_voxels, l, 0).x;
-  return kVoxelType == 0 ? float(u & 0xffu) : low_half(u);
+  if (kVoxelType == 3) return uintBitsToFloat(imageLoad(cells32, ivec3(2 * l.x, l.yz)).x);
+  if (kVoxelType == 0) return float(imageLoad(cells16, l).x & 0xffu);
+  return low_half(imageLoad(cells32, l).x);
 }
 
 // TransferFunction::evaluate in float, as the CPU caster's CpuFloatTf: the segment of the

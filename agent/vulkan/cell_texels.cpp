@@ -37,10 +37,10 @@ vk::Format cell_texel_format(VoxelType type) {
   switch (type) {
     case VoxelType::UInt8: return vk::Format::eR16G16B16A16Uint;
     case VoxelType::UInt16:
-    case VoxelType::Int16: return vk::Format::eR32G32B32A32Uint;
+    case VoxelType::Int16:
     case VoxelType::Float32: break;
   }
-  return vk::Format::eR32G32B32A32Sfloat;
+  return vk::Format::eR32G32B32A32Uint;
 }
 
 std::size_t cell_texel_bytes(VoxelType type) { return 8 * voxel_size(type); }

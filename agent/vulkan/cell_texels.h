@@ -4,7 +4,7 @@
 // own type, so a trilinear sample is one texel fetch. Corners past the box repeat its edge.
 //   uint8:  RGBA16_UINT, channel c = corner 2c | corner 2c+1 << 8
 //   uint16, int16: RGBA32_UINT, channel c = corner 2c | corner 2c+1 << 16 (int16 as its bits)
-//   float32: two RGBA32_SFLOAT texels, x = 2i: corners 0..3, x = 2i + 1: corners 4..7
+//   float32: two RGBA32_UINT texels of the bits, x = 2i: corners 0..3, x = 2i + 1: corners 4..7
 // Corner k is at offset (k & 1, k >> 1 & 1, k >> 2) from the texel's grid point.
 #include <array>
 #include <cstddef>

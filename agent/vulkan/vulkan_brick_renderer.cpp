@@ -25,12 +25,14 @@ namespace bc {
 namespace {
 
 // The shader's bindings (render_brick.comp, set 0), in binding order.
-enum Binding : std::uint32_t { kFrame, kAlphaIn, kTileOut, kCounts, kTf, kFloatVoxels, kUintVoxels, kBindingCount };
+enum Binding : std::uint32_t {
+  kFrame, kAlphaIn, kTileOut, kCounts, kTf, kFilteredVoxels, kCells16, kCells32, kBindingCount
+};
 constexpr std::array<vk::DescriptorType, kBindingCount> kBindingTypes = {
     vk::DescriptorType::eUniformBuffer,        vk::DescriptorType::eStorageBuffer,
     vk::DescriptorType::eStorageBuffer,        vk::DescriptorType::eStorageBuffer,
     vk::DescriptorType::eUniformBuffer,        vk::DescriptorType::eCombinedImageSampler,
-    vk::DescriptorType::eCombinedImageSampler};
+    vk::DescriptorType::eStorageImage,         vk::DescriptorType::eStorageImage};
 
 constexpr std::size_t kTfCapacity = 256;  // render_brick.comp's kTfCapacity
 constexpr std::size_t kTfSegments = kTfCapacity + 1;
@@ -92,9 +94,14 @@ std::int32_t alpha_mode(double exponent) {
   return e == 1.0f ? 0 : e == 0.5f ? 1 : 2;
 }
 
-// Which image binding of the shader reads a format: integer formats go to the usampler3D.
+// Which image binding of the shader reads a format: the cell texels (cell_texels.h) are storage
+// images, the filtered voxels of trilinear-hw a sampled one.
 Binding image_binding(vk::Format f) {
-  return f == vk::Format::eR16G16B16A16Uint || f == vk::Format::eR32G32B32A32Uint ? kUintVoxels : kFloatVoxels;
+  return f == vk::Format::eR16G16B16A16Uint ? kCells16 : f == vk::Format::eR32G32B32A32Uint ? kCells32 : kFilteredVoxels;
+}
+bool is_storage(vk::Format f) { return image_binding(f) != kFilteredVoxels; }
+vk::ImageLayout read_layout(vk::Format f) {
+  return is_storage(f) ? vk::ImageLayout::eGeneral : vk::ImageLayout::eShaderReadOnlyOptimal;
 }
 
 void put3(double dst[4], const glm::dvec3& v) {
@@ -142,21 +149,21 @@ class VulkanBrickRenderer final : public BrickRenderer {
         program_(*context_, shaders::render_brick(), kBindingTypes, sizeof(JobConstants)),
         frame_buffer_(*context_, sizeof(FrameUniforms), vk::BufferUsageFlagBits::eUniformBuffer, HostBuffer::Use::Upload),
         tf_(*context_, kTfBytes, vk::BufferUsageFlagBits::eUniformBuffer, HostBuffer::Use::Upload),
-        // Both image bindings are in the layout whatever the voxel type: the unused one reads these.
-        float_placeholder_(*context_, vk::Format::eR32Sfloat, {1, 1, 1}, vk::Filter::eNearest),
-        uint_placeholder_(*context_, vk::Format::eR8Uint, {1, 1, 1}, vk::Filter::eNearest) {
+        // All image bindings are in the layout whatever the voxel type: the unused ones read these.
+        placeholders_{SampledImage3D(*context_, vk::Format::eR32Sfloat, {1, 1, 1}, vk::Filter::eNearest),
+                      SampledImage3D(*context_, vk::Format::eR16G16B16A16Uint, {1, 1, 1}, vk::Filter::eNearest, true),
+                      SampledImage3D(*context_, vk::Format::eR32G32B32A32Uint, {1, 1, 1}, vk::Filter::eNearest, true)} {
     program_.bind_buffer(kFrame, frame_buffer_.buffer());
     program_.bind_buffer(kTf, tf_.buffer());
     grow(alpha_in_, kAlphaIn, 256, HostBuffer::Use::Upload);
     grow(tile_, kTileOut, 256, HostBuffer::Use::Readback);
     grow(counts_, kCounts, 256, HostBuffer::Use::Readback);
     commands_.run([&](const vk::raii::CommandBuffer& cmd) {
-      for (SampledImage3D* image : {&float_placeholder_, &uint_placeholder_})
-        image->transition(cmd, vk::ImageLayout::eShaderReadOnlyOptimal, vk::PipelineStageFlagBits::eComputeShader,
-                          vk::AccessFlagBits::eShaderRead);
+      for (SampledImage3D& image : placeholders_)
+        image.transition(cmd, read_layout(image.format()), vk::PipelineStageFlagBits::eComputeShader,
+                         vk::AccessFlagBits::eShaderRead);
     });
-    program_.bind_image(kFloatVoxels, float_placeholder_.view(), float_placeholder_.sampler());
-    program_.bind_image(kUintVoxels, uint_placeholder_.view(), uint_placeholder_.sampler());
+    bind_placeholders();
   }
 
   std::string name() const override { return "vulkan"; }
@@ -221,15 +228,13 @@ class VulkanBrickRenderer final : public BrickRenderer {
     image_filter_ = hardware ? vk::Filter::eLinear : vk::Filter::eNearest;
     if (!resident_.empty() && (resident_.begin()->second.image.format() != image_format_ ||
                                resident_.begin()->second.image.filter() != image_filter_)) {
-      program_.bind_image(kFloatVoxels, float_placeholder_.view(), float_placeholder_.sampler());
-      program_.bind_image(kUintVoxels, uint_placeholder_.view(), uint_placeholder_.sampler());
+      bind_placeholders();
       resident_.clear();
       resident_bytes_ = 0;
     }
     if (voxel_image_ && (voxel_image_->format() != image_format_ || voxel_image_->filter() != image_filter_)) {
       voxel_image_.reset();
-      program_.bind_image(kFloatVoxels, float_placeholder_.view(), float_placeholder_.sampler());
-      program_.bind_image(kUintVoxels, uint_placeholder_.view(), uint_placeholder_.sampler());
+      bind_placeholders();
     }
     std::vector<std::int32_t> constants = {static_cast<std::int32_t>(f.volume.type), shader_interpolation(interp),
                                            f.render.tau < 1 ? 1 : 0, shader_tile_format(f.render.tile_format),
@@ -344,7 +349,8 @@ class VulkanBrickRenderer final : public BrickRenderer {
     ResidentBrick& r =
         resident_
             .try_emplace(brick.brick, brick.points, brick.type, brick.voxels, lo, hi, bytes, ++use_clock_,
-                         SampledImage3D(*context_, image_format_, upload_extent_, image_filter_))
+                         SampledImage3D(*context_, image_format_, upload_extent_, image_filter_,
+                                        is_storage(image_format_)))
             .first->second;
     resident_bytes_ += bytes;
     return r.image;
@@ -391,7 +397,7 @@ class VulkanBrickRenderer final : public BrickRenderer {
     if (voxel_image_)
       for (int a = 0; a < 3; ++a) extent[a] = std::max(extent[a], voxel_image_->extent()[a]);
     voxel_image_.reset();
-    voxel_image_.emplace(*context_, image_format_, extent, image_filter_);
+    voxel_image_.emplace(*context_, image_format_, extent, image_filter_, is_storage(image_format_));
     return *voxel_image_;
   }
 
@@ -402,8 +408,13 @@ class VulkanBrickRenderer final : public BrickRenderer {
     const vk::BufferImageCopy region(0, e[0], e[1], vk::ImageSubresourceLayers(vk::ImageAspectFlagBits::eColor, 0, 0, 1),
                                      vk::Offset3D(0, 0, 0), vk::Extent3D(e[0], e[1], e[2]));
     cmd.copyBufferToImage(staging_->buffer(), image.image(), vk::ImageLayout::eTransferDstOptimal, region);
-    image.transition(cmd, vk::ImageLayout::eShaderReadOnlyOptimal, vk::PipelineStageFlagBits::eComputeShader,
+    image.transition(cmd, read_layout(image.format()), vk::PipelineStageFlagBits::eComputeShader,
                      vk::AccessFlagBits::eShaderRead);
+  }
+
+  void bind_placeholders() {
+    for (SampledImage3D& image : placeholders_)
+      program_.bind_image(image_binding(image.format()), image.view(), image.sampler());
   }
 
   std::shared_ptr<VulkanContext> context_;  // first: outlives every object below
@@ -412,7 +423,7 @@ class VulkanBrickRenderer final : public BrickRenderer {
   ComputeProgram program_;
   HostBuffer frame_buffer_;
   HostBuffer tf_;
-  SampledImage3D float_placeholder_, uint_placeholder_;
+  std::array<SampledImage3D, 3> placeholders_;  // one per image binding, in binding order
   std::optional<HostBuffer> staging_, alpha_in_, tile_, counts_;  // counts_: samples per pixel
   std::optional<SampledImage3D> voxel_image_;  // streaming: a brick too large to keep resident
   std::map<Index3, ResidentBrick> resident_;    // by brick index, in image_format_
