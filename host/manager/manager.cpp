@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstring>
 #include <deque>
 #include <map>
 #include <set>
@@ -106,7 +105,6 @@ struct Connection {
 struct Copy {
   std::uint16_t attempt;
   sched::AgentId slot;
-  Clock::time_point sent;
 };
 
 }  // namespace
@@ -169,6 +167,7 @@ class Manager::Impl {
   }
 
   void start_frame();
+  void send_scene(const std::string& id);  // the frame's scene and terms
   void handle(proto::Received r);
   void on_hello(const std::string& id, const proto::Hello& h);
   void on_scene_ready(Connection& c, const proto::SceneReady& m);
@@ -299,11 +298,15 @@ void Manager::Impl::start_frame() {
     c.report.jobs = c.report.copies = 0;
     c.report.busy_seconds = 0;
     c.report.samples = 0;
-    std::vector<zmq::message_t> payload;
-    payload.push_back(frame_of(scene_json_));
-    payload.push_back(frame_of(terms_json_));
-    proto::send(router_, proto::Scene{frame_id_}, std::move(payload), id);
+    send_scene(id);
   }
+}
+
+void Manager::Impl::send_scene(const std::string& id) {
+  std::vector<zmq::message_t> payload;
+  payload.push_back(frame_of(scene_json_));
+  payload.push_back(frame_of(terms_json_));
+  proto::send(router_, proto::Scene{frame_id_}, std::move(payload), id);
 }
 
 ManagedFrame Manager::Impl::render_frame() {
@@ -409,10 +412,7 @@ void Manager::Impl::on_hello(const std::string& id, const proto::Hello& h) {
   c.report.pid = h.pid;
   spdlog::info("manager: {} joined (pid {}), {} in flight", c.report.name, h.pid, h.inflight);
   conns_.emplace(id, std::move(c));
-  std::vector<zmq::message_t> payload;
-  payload.push_back(frame_of(scene_json_));
-  payload.push_back(frame_of(terms_json_));
-  proto::send(router_, proto::Scene{frame_id_}, std::move(payload), id);
+  send_scene(id);
 }
 
 void Manager::Impl::on_scene_ready(Connection& c, const proto::SceneReady& m) {
@@ -459,7 +459,7 @@ void Manager::Impl::send_job(sched::BrickId b, sched::AgentId slot, sched::CopyK
     payload.emplace_back(d.voxels.data(), d.voxels.size());
   }
   proto::send(router_, job, std::move(payload), c->routing_id);
-  copies_[b].push_back({job.attempt, slot, Clock::now()});
+  copies_[b].push_back({job.attempt, slot});
   ++in_flight_;
   ++c->report.copies;
   c->queue.push_back({b, job.attempt, kind});
