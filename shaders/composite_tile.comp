@@ -9,20 +9,26 @@ layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 
 // Premultiplied rgba, row-major, row 0 at the top (bc::Image).
 layout(std430, set = 0, binding = 0) buffer Accumulated { vec4 image[]; };
-layout(std430, set = 0, binding = 1) readonly buffer TileIn { uint tile_words[]; };
+// The tile, read a whole pixel per load: lavapipe runs each load statement as its own loop over
+// the lanes, so one uvec4 load costs a quarter of four word loads.
+layout(std430, set = 0, binding = 1) readonly buffer TileIn32 { uvec4 tile_words4[]; };
+layout(std430, set = 0, binding = 1) readonly buffer TileIn16 { uvec2 tile_words2[]; };
+layout(std430, set = 0, binding = 1) readonly buffer TileIn8 { uint tile_words[]; };
 
 layout(push_constant) uniform Job {
   ivec4 rect;  // tile: x, y, width, height
   int image_width;
-  int format;  // kTileRGBA32F | kTileRGBA16F | kTileRGBA8
 } job;
 
+// The tile's format, a constant (one pipeline each): lavapipe runs both sides of a branch, so
+// a run-time format would decode every pixel three ways.
+layout(constant_id = 0) const int kFormat = 0;  // kTileRGBA32F | kTileRGBA16F | kTileRGBA8
+
 vec4 tile_pixel(int i) {
-  if (job.format == kTileRGBA32F)
-    return vec4(uintBitsToFloat(tile_words[4 * i]), uintBitsToFloat(tile_words[4 * i + 1]),
-                uintBitsToFloat(tile_words[4 * i + 2]), uintBitsToFloat(tile_words[4 * i + 3]));
-  if (job.format == kTileRGBA16F) {
-    const uint rg = tile_words[2 * i], ba = tile_words[2 * i + 1];
+  if (kFormat == kTileRGBA32F) return uintBitsToFloat(tile_words4[i]);
+  if (kFormat == kTileRGBA16F) {
+    const uvec2 w = tile_words2[i];
+    const uint rg = w.x, ba = w.y;
     return vec4(bc_half_to_float(rg & 0xffffu), bc_half_to_float(rg >> 16), bc_half_to_float(ba & 0xffffu),
                 bc_half_to_float(ba >> 16));
   }

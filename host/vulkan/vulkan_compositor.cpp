@@ -21,11 +21,10 @@ enum Binding : std::uint32_t { kImage, kTile };
 constexpr std::array<vk::DescriptorType, 2> kBindingTypes = {vk::DescriptorType::eStorageBuffer,
                                                              vk::DescriptorType::eStorageBuffer};
 
-// Push-constant block `Job` of composite_tile.comp.
+// Push-constant block `Job` of composite_tile.comp (its specialisation constant 0: the format).
 struct JobConstants {
   std::int32_t rect[4];
   std::int32_t image_width;
-  std::int32_t format;  // 0 rgba32f, 1 rgba16f, 2 rgba8
 };
 
 std::int32_t shader_format(TileFormat f) {
@@ -44,8 +43,7 @@ class VulkanCompositor final : public Compositor {
   explicit VulkanCompositor(std::shared_ptr<VulkanContext> context)
       : context_(std::move(context)),
         commands_(*context_),
-        program_(*context_, shaders::composite_tile(), kBindingTypes, sizeof(JobConstants)),
-        pipeline_(&program_.pipeline({})) {}
+        program_(*context_, shaders::composite_tile(), kBindingTypes, sizeof(JobConstants)) {}
 
   std::string name() const override { return "vulkan"; }
 
@@ -67,9 +65,10 @@ class VulkanCompositor final : public Compositor {
     if (tile.pixels.size() != bytes) throw std::invalid_argument("VulkanCompositor: tile size does not match its rect");
     grow(tile_, kTile, bytes, HostBuffer::Use::Upload);
     std::memcpy(tile_->data(), tile.pixels.data(), bytes);
-    const JobConstants jc{{r.x, r.y, r.width, r.height}, width_, shader_format(tile.format)};
+    const JobConstants jc{{r.x, r.y, r.width, r.height}, width_};
+    const vk::raii::Pipeline& pipeline = program_.pipeline({shader_format(tile.format)});
     commands_.run([&](const vk::raii::CommandBuffer& cmd) {
-      cmd.bindPipeline(vk::PipelineBindPoint::eCompute, **pipeline_);
+      cmd.bindPipeline(vk::PipelineBindPoint::eCompute, *pipeline);
       cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *program_.layout(), 0, program_.descriptor_set(), nullptr);
       cmd.pushConstants<JobConstants>(*program_.layout(), vk::ShaderStageFlagBits::eCompute, 0, jc);
       cmd.dispatch(static_cast<std::uint32_t>((r.width + 7) / 8), static_cast<std::uint32_t>((r.height + 7) / 8), 1);
@@ -107,7 +106,6 @@ class VulkanCompositor final : public Compositor {
   std::shared_ptr<VulkanContext> context_;  // first: outlives every object below
   CommandRunner commands_;
   ComputeProgram program_;
-  const vk::raii::Pipeline* pipeline_;
   std::optional<HostBuffer> image_, tile_;
   int width_ = 0, height_ = 0;
 };
