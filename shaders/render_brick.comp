@@ -116,7 +116,7 @@ float voxel(ivec3 l) {
 // lavapipe more than the whole rest of a sample, and copying it into registers once per ray
 // still ~10% of the frame more than constants (measured on ml256). Each transfer function is a
 // pipeline of its own (ComputeProgram keeps a few).
-const int kTfUnrolled = 16;
+const int kTfUnrolled = 16;  // VulkanBrickRenderer's kTfUnrolled
 #define BC_TF_SEGMENT(m)                                                                        \
   layout(constant_id = 7 + 10 * m) const float kTfR##m = 0.0;                                   \
   layout(constant_id = 8 + 10 * m) const float kTfG##m = 0.0;                                   \
@@ -131,6 +131,9 @@ const int kTfUnrolled = 16;
 BC_TF_SEGMENT(0) BC_TF_SEGMENT(1) BC_TF_SEGMENT(2) BC_TF_SEGMENT(3) BC_TF_SEGMENT(4) BC_TF_SEGMENT(5)
 BC_TF_SEGMENT(6) BC_TF_SEGMENT(7) BC_TF_SEGMENT(8) BC_TF_SEGMENT(9) BC_TF_SEGMENT(10) BC_TF_SEGMENT(11)
 BC_TF_SEGMENT(12) BC_TF_SEGMENT(13) BC_TF_SEGMENT(14) BC_TF_SEGMENT(15) BC_TF_SEGMENT(16)
+// Orthographic projection: a constant, as lavapipe would run the perspective ray's double
+// square root and division for every ray otherwise. After the segments' ids (7 .. 176).
+layout(constant_id = 177) const bool kOrthographic = false;
 // Step into segment m: its opening point lies at or below x.
 #define BC_TF_STEP(m)                                                                           \
   if (m <= kTfCount) {                                                                          \
@@ -172,7 +175,7 @@ void grid_ray(ivec2 p, out dvec3 o, out dvec3 d) {
   precise double u = (2.0lf * (double(p.x) + 0.5lf) / width - 1.0lf) * aspect;
   precise double v = 1.0lf - 2.0lf * (double(p.y) + 0.5lf) / height;
   precise dvec3 origin, direction;
-  if (frame.image.z == 0) {
+  if (!kOrthographic) {
     const double th = frame.params.x;
     precise dvec3 q = frame.forward.xyz + (u * th) * frame.right.xyz + (v * th) * frame.up.xyz;
     precise double len2 = q.x * q.x + q.y * q.y + q.z * q.z;  // glm::dot

@@ -240,15 +240,16 @@ class VulkanBrickRenderer final : public BrickRenderer {
                                            f.render.tau < 1 ? 1 : 0, shader_tile_format(f.render.tile_format),
                                            options_.balance_workgroups ? 1 : 0,
                                            static_cast<std::int32_t>(points.size()), alpha_mode(f.opacity_exponent)};
-    // Segments 0..n as specialisation constants 7 + 10 m + k (value, slope, s0, s_open), float bits.
-    if (n <= kTfUnrolled) {
-      for (std::size_t m = 0; m <= n; ++m) {
-        for (const std::size_t at : {m, kTfSegments + m})
-          for (int c = 0; c < 4; ++c) constants.push_back(std::bit_cast<std::int32_t>(tf[4 * at + c]));
-        for (int c = 0; c < 2; ++c)
-          constants.push_back(std::bit_cast<std::int32_t>(tf[4 * (2 * kTfSegments + m) + c]));
-      }
+    // Segments 0..kTfUnrolled as specialisation constants 7 + 10 m + k (value, slope, s0,
+    // s_open), float bits: those past the last (or all, for larger transfer functions) unused.
+    for (std::size_t m = 0; m <= kTfUnrolled; ++m) {
+      const bool used = n <= kTfUnrolled && m <= n;
+      for (const std::size_t at : {m, kTfSegments + m})
+        for (int c = 0; c < 4; ++c) constants.push_back(used ? std::bit_cast<std::int32_t>(tf[4 * at + c]) : 0);
+      for (int c = 0; c < 2; ++c)
+        constants.push_back(used ? std::bit_cast<std::int32_t>(tf[4 * (2 * kTfSegments + m) + c]) : 0);
     }
+    constants.push_back(cam.projection == Camera::Projection::Orthographic ? 1 : 0);  // constant_id 177
     pipeline_ = &program_.pipeline(constants);
     frame_.emplace(f);
     grid_.emplace(grid);
