@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <thread>
 
 #include <spdlog/spdlog.h>
 
@@ -62,6 +64,11 @@ ManagedFrame run_distributed(const Scene& scene, std::shared_ptr<const VolumeSou
   if (!o.agents.empty()) {
     const AgentPool pool = parse_agent_pool(o.agents);
     std::vector<std::string> args{"--inflight", std::to_string(o.inflight)};
+    // Local agents share this machine's cores rather than each taking all of them.
+    if (pool.kind == AgentPool::Kind::Local) {
+      const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+      args.insert(args.end(), {"--threads", std::to_string(std::max(1, cores / pool.count))});
+    }
     if (!o.key_file.empty())
       throw Error("--agents with --key: start secured agents yourself (brickcast agent --key ... --server-key ...)");
     agents = launch_agents(pool, manager.endpoints().front(), args);
