@@ -47,7 +47,7 @@ target_link_libraries(brickcast_image_io PUBLIC brickcast_render PRIVATE PkgConf
 # In-process frames: the DAG-ordered brick loop over any renderer and compositor.
 add_library(brickcast_frame frame/local_frame.cpp)
 target_include_directories(brickcast_frame PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(brickcast_frame PUBLIC brickcast_render brickcast_scheduler)
+target_link_libraries(brickcast_frame PUBLIC brickcast_render brickcast_scheduler brickcast_vulkan)
 
 # The manager–agent protocol over ZeroMQ.
 add_library(brickcast_protocol protocol/messages.cpp protocol/zmq_transport.cpp protocol/curve_keys.cpp)

@@ -38,6 +38,8 @@ layout(std140, set = 0, binding = 0) uniform Frame {
   vec4 shading;   // window lo, window hi, opacity exponent, 1 - tau
 } frame;
 
+// The alpha in front of the brick: an uploaded alpha_in over the tile, or the compositor's
+// accumulated rgba image itself (the whole-frame path); job.alpha_at says where to read.
 layout(std430, set = 0, binding = 1) readonly buffer AlphaIn { float alpha_in[]; };
 // The tile, as whole-pixel words: llvmpipe stores each store statement in its own loop over the
 // lanes, so a pixel is one vector store, not four word stores.
@@ -76,6 +78,7 @@ layout(push_constant) uniform Job {
   ivec4 cell_hi;     //                                 w: 1 when alpha_in is given
   ivec4 points_lo;   // grid index of voxel (0,0,0) of the image
   ivec4 image_ext;   // the image's extent (it may exceed the brick's points)
+  ivec4 alpha_at;    // alpha_in index of tile pixel (x, y): alpha_at.x + y * alpha_at.y + x * alpha_at.z
 } job;
 
 float low_half(uint u) { return kVoxelType == 2 ? float(int(u << 16) >> 16) : float(u & 0xffffu); }
@@ -215,8 +218,8 @@ uint march(ivec2 local, out vec4 rgba) {
 
   const float lo_f = frame.shading.x, hi_f = frame.shading.y;
   const float exponent = frame.shading.z, one_minus_tau = frame.shading.w;
-  const int pix = local.y * job.rect.z + local.x;
-  const float T_in = job.cell_hi.w != 0 ? 1.0 - alpha_in[pix] : 1.0;
+  const float T_in =
+      job.cell_hi.w != 0 ? 1.0 - alpha_in[job.alpha_at.x + local.y * job.alpha_at.y + local.x * job.alpha_at.z] : 1.0;
   const ivec3 cell_lo = job.cell_lo.xyz, cell_hi = job.cell_hi.xyz - 1;
   const ivec3 points_lo = job.points_lo.xyz;
   vec3 g0, delta;

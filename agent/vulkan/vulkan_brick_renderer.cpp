@@ -17,6 +17,7 @@
 #include "host/vulkan/host_buffer.h"
 #include "host/vulkan/sampled_image_3d.h"
 #include "host/vulkan/vulkan_context.h"
+#include "host/vulkan/vulkan_frame.h"
 #include "agent/vulkan/cell_texels.h"
 #include "shaders/embedded_spirv.h"
 
@@ -56,6 +57,7 @@ struct JobConstants {
   std::int32_t cell_hi[4];  // w: 1 when alpha_in is given
   std::int32_t points_lo[4];
   std::int32_t image_ext[4];
+  std::int32_t alpha_at[4];  // where alpha_in holds the alpha of tile pixel (x, y), see the shader
 };
 
 // Specialisation-constant values of render_brick.comp, in constant_id order.
@@ -140,7 +142,7 @@ struct ResidentBrick {
   }
 };
 
-class VulkanBrickRenderer final : public BrickRenderer {
+class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRenderer {
  public:
   VulkanBrickRenderer(std::shared_ptr<VulkanContext> context, VulkanBrickRendererOptions options)
       : context_(std::move(context)),
@@ -278,25 +280,13 @@ class VulkanBrickRenderer final : public BrickRenderer {
     grow(tile_, kTileOut, tile_bytes, HostBuffer::Use::Readback);
     grow(counts_, kCounts, pixels * sizeof(std::uint32_t), HostBuffer::Use::Readback);
 
-    const GridBox cells = grid_->cells(job.brick);
-    JobConstants jc{};
-    jc.rect[0] = rect.x, jc.rect[1] = rect.y, jc.rect[2] = rect.width, jc.rect[3] = rect.height;
-    for (int a = 0; a < 3; ++a) {
-      jc.cell_lo[a] = to_i32(cells.lo[a], "a brick's cells");
-      jc.cell_hi[a] = to_i32(cells.hi[a], "a brick's cells");
-      jc.points_lo[a] = to_i32(brick.points.lo[a], "a brick's points");
-      jc.image_ext[a] = static_cast<std::int32_t>(voxels.extent()[a]);
-      if (grid_->is_last(job.brick, a)) jc.cell_lo[3] |= 1 << a;
-    }
-    jc.cell_hi[3] = job.alpha_in.empty() ? 0 : 1;
-
-    const std::int64_t blocks = std::int64_t((rect.width + 7) / 8) * ((rect.height + 7) / 8);
+    const JobConstants jc = job_constants(brick, job, voxels, !job.alpha_in.empty());
     commands_.run([&](const vk::raii::CommandBuffer& cmd) {
       if (upload) record_image_upload(cmd, voxels);
       cmd.bindPipeline(vk::PipelineBindPoint::eCompute, **pipeline_);
       cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *program_.layout(), 0, program_.descriptor_set(), nullptr);
       cmd.pushConstants<JobConstants>(*program_.layout(), vk::ShaderStageFlagBits::eCompute, 0, jc);
-      cmd.dispatch(static_cast<std::uint32_t>(blocks), 1, 1);
+      cmd.dispatch(static_cast<std::uint32_t>(blocks(rect)), 1, 1);
       const vk::MemoryBarrier to_host(vk::AccessFlagBits::eShaderWrite, vk::AccessFlagBits::eHostRead);
       cmd.pipelineBarrier(vk::PipelineStageFlagBits::eComputeShader, vk::PipelineStageFlagBits::eHost, {}, to_host,
                           nullptr, nullptr);
@@ -311,7 +301,118 @@ class VulkanBrickRenderer final : public BrickRenderer {
     return result;
   }
 
+  const VulkanContext& vulkan_context() const override { return *context_; }
+
+  std::uint64_t render_frame(std::span<const VulkanFrameBrick> bricks, VulkanFrameCompositor& compositor,
+                             bool alpha_in) override {
+    if (!frame_) throw Error("VulkanBrickRenderer: render_frame() before begin_frame()");
+    if (&compositor.vulkan_context() != context_.get())
+      throw Error("VulkanBrickRenderer: render_frame() with a compositor on another Vulkan context");
+    const FrameSetup& f = *frame_;
+    const TileFormat format = f.render.tile_format;
+    const bool hardware = f.render.interpolation == Interpolation::TrilinearHardware;
+    // One tile buffer for the whole frame (each composite has read it before the next render
+    // writes it), but a count region per brick, summed after the wait.
+    const vk::DeviceSize align =
+        std::max<vk::DeviceSize>(4, context_->physical_device().getProperties().limits.minStorageBufferOffsetAlignment);
+    std::size_t tile_bytes = 0;
+    std::vector<vk::DeviceSize> count_at;
+    vk::DeviceSize count_bytes = 0;
+    for (const VulkanFrameBrick& b : bricks) {
+      if (b.data->type != f.volume.type) throw Error("VulkanBrickRenderer: brick voxel type differs from the volume's");
+      const std::size_t pixels = static_cast<std::size_t>(b.job.rect.pixel_count());
+      tile_bytes = std::max(tile_bytes, pixels * bytes_per_pixel(format));
+      count_at.push_back(count_bytes);
+      count_bytes += (pixels * sizeof(std::uint32_t) + align - 1) / align * align;
+    }
+    grow(tile_, kTileOut, tile_bytes, HostBuffer::Use::Readback);
+    grow(counts_, kCounts, count_bytes, HostBuffer::Use::Readback);
+
+    // Kept until the device has run the frame: each brick's descriptor set, the staging buffers
+    // of its uploads, and any image evicted (or outgrown) after an earlier dispatch used it.
+    ComputeProgram::SetBatch sets = program_.allocate_sets(static_cast<std::uint32_t>(std::max<std::size_t>(bricks.size(), 1)));
+    std::vector<HostBuffer> staging;
+    std::vector<SampledImage3D> retired;
+    const vk::MemoryBarrier between(vk::AccessFlagBits::eShaderWrite,
+                                    vk::AccessFlagBits::eShaderRead | vk::AccessFlagBits::eShaderWrite);
+    commands_.run([&](const vk::raii::CommandBuffer& cmd) {
+      for (std::size_t i = 0; i < bricks.size(); ++i) {
+        const BrickData& brick = *bricks[i].data;
+        const BrickJob& job = bricks[i].job;
+        if (job.rect.empty()) continue;
+        bool upload = false;
+        SampledImage3D& voxels = device_voxels(brick, hardware, upload, &retired);
+        if (upload) {
+          record_image_upload(cmd, voxels);
+          staging.push_back(std::move(*staging_));
+          staging_.reset();
+        }
+        const vk::DescriptorSet set = *sets.sets[i];
+        program_.bind_buffer(set, kFrame, frame_buffer_.buffer());
+        program_.bind_buffer(set, kAlphaIn, compositor.accumulated());
+        program_.bind_buffer(set, kTileOut, tile_->buffer());
+        program_.bind_buffer(set, kCounts, counts_->buffer(), count_at[i],
+                             static_cast<vk::DeviceSize>(job.rect.pixel_count()) * sizeof(std::uint32_t));
+        program_.bind_buffer(set, kTf, tf_.buffer());
+        for (SampledImage3D& image : placeholders_)
+          program_.bind_image(set, image_binding(image.format()), image.view(), image.sampler());
+        program_.bind_image(set, image_binding(image_format_), voxels.view(), voxels.sampler());
+
+        JobConstants jc = job_constants(brick, job, voxels, alpha_in);
+        // The alpha channel of the accumulated rgba image over the tile's rect.
+        const std::int32_t width = compositor.image_width();
+        jc.alpha_at[0] = (job.rect.y * width + job.rect.x) * 4 + 3;
+        jc.alpha_at[1] = width * 4;
+        jc.alpha_at[2] = 4;
+        cmd.bindPipeline(vk::PipelineBindPoint::eCompute, **pipeline_);
+        cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *program_.layout(), 0, set, nullptr);
+        cmd.pushConstants<JobConstants>(*program_.layout(), vk::ShaderStageFlagBits::eCompute, 0, jc);
+        cmd.dispatch(static_cast<std::uint32_t>(blocks(job.rect)), 1, 1);
+        cmd.pipelineBarrier(vk::PipelineStageFlagBits::eComputeShader, vk::PipelineStageFlagBits::eComputeShader, {},
+                            between, nullptr, nullptr);
+        compositor.record_composite(cmd, tile_->buffer(), job.rect, format);
+        // The next render reads the alpha just composited and overwrites the tile just read.
+        cmd.pipelineBarrier(vk::PipelineStageFlagBits::eComputeShader, vk::PipelineStageFlagBits::eComputeShader, {},
+                            between, nullptr, nullptr);
+      }
+      const vk::MemoryBarrier to_host(vk::AccessFlagBits::eShaderWrite, vk::AccessFlagBits::eHostRead);
+      cmd.pipelineBarrier(vk::PipelineStageFlagBits::eComputeShader, vk::PipelineStageFlagBits::eHost, {}, to_host,
+                          nullptr, nullptr);
+    });
+
+    std::uint64_t samples = 0;
+    for (std::size_t i = 0; i < bricks.size(); ++i) {
+      const auto* counts = reinterpret_cast<const std::uint32_t*>(counts_->data() + count_at[i]);
+      samples = std::accumulate(counts, counts + bricks[i].job.rect.pixel_count(), samples);
+    }
+    return samples;
+  }
+
  private:
+  static std::int64_t blocks(const TileRect& rect) {
+    return std::int64_t((rect.width + 7) / 8) * ((rect.height + 7) / 8);
+  }
+
+  // The push constants of one brick's dispatch; alpha_at for an uploaded alpha_in over the tile.
+  JobConstants job_constants(const BrickData& brick, const BrickJob& job, const SampledImage3D& voxels,
+                             bool alpha_in) const {
+    const TileRect& rect = job.rect;
+    const GridBox cells = grid_->cells(job.brick);
+    JobConstants jc{};
+    jc.rect[0] = rect.x, jc.rect[1] = rect.y, jc.rect[2] = rect.width, jc.rect[3] = rect.height;
+    for (int a = 0; a < 3; ++a) {
+      jc.cell_lo[a] = to_i32(cells.lo[a], "a brick's cells");
+      jc.cell_hi[a] = to_i32(cells.hi[a], "a brick's cells");
+      jc.points_lo[a] = to_i32(brick.points.lo[a], "a brick's points");
+      jc.image_ext[a] = static_cast<std::int32_t>(voxels.extent()[a]);
+      if (grid_->is_last(job.brick, a)) jc.cell_lo[3] |= 1 << a;
+    }
+    jc.cell_hi[3] = alpha_in ? 1 : 0;
+    jc.alpha_at[1] = rect.width;
+    jc.alpha_at[2] = 1;
+    return jc;
+  }
+
   // Replaces `buffer` by a larger one (and rebinds it) when it holds fewer than `bytes`.
   void grow(std::optional<HostBuffer>& buffer, Binding binding, std::size_t bytes, HostBuffer::Use use) {
     if (buffer && buffer->size() >= bytes) return;
@@ -324,7 +425,10 @@ class VulkanBrickRenderer final : public BrickRenderer {
   // The device image that holds the brick's voxels: its resident copy when it has one, else a
   // new one (resident while the budget allows, else the shared streaming image), with the
   // voxels in the staging buffer and `upload` set for record_image_upload.
-  SampledImage3D& device_voxels(const BrickData& brick, bool hardware, bool& upload) {
+  // `retired`, when given, takes the images dropped here instead of destroying them: commands
+  // recorded but not yet run may still read them.
+  SampledImage3D& device_voxels(const BrickData& brick, bool hardware, bool& upload,
+                                std::vector<SampledImage3D>* retired = nullptr) {
     // Only trilinear-hw on float32 bakes the window into the texels (the Inf replacement).
     const bool baked = hardware && brick.type == VoxelType::Float32;
     const float lo = baked ? float(frame_->window.lo) : 0.0f, hi = baked ? float(frame_->window.hi) : 0.0f;
@@ -335,16 +439,18 @@ class VulkanBrickRenderer final : public BrickRenderer {
         return it->second.image;
       }
       resident_bytes_ -= it->second.bytes;
+      if (retired) retired->push_back(std::move(it->second.image));
       resident_.erase(it);
     }
     const std::size_t bytes = stage_voxels(brick, hardware);
     upload = true;
-    if (bytes > kResidentBytes) return streaming_image();
+    if (bytes > kResidentBytes) return streaming_image(retired);
     while (resident_bytes_ + bytes > kResidentBytes) {
       const auto lru = std::min_element(resident_.begin(), resident_.end(), [](const auto& a, const auto& b) {
         return a.second.last_use < b.second.last_use;
       });
       resident_bytes_ -= lru->second.bytes;
+      if (retired) retired->push_back(std::move(lru->second.image));
       resident_.erase(lru);
     }
     ResidentBrick& r =
@@ -390,13 +496,14 @@ class VulkanBrickRenderer final : public BrickRenderer {
 
   // The image for bricks too large to keep: grown only, so the smaller last bricks of an axis
   // reuse it.
-  SampledImage3D& streaming_image() {
+  SampledImage3D& streaming_image(std::vector<SampledImage3D>* retired) {
     std::array<std::uint32_t, 3> extent = upload_extent_;
     if (voxel_image_ && voxel_image_->extent()[0] >= extent[0] && voxel_image_->extent()[1] >= extent[1] &&
         voxel_image_->extent()[2] >= extent[2])
       return *voxel_image_;
     if (voxel_image_)
       for (int a = 0; a < 3; ++a) extent[a] = std::max(extent[a], voxel_image_->extent()[a]);
+    if (voxel_image_ && retired) retired->push_back(std::move(*voxel_image_));
     voxel_image_.reset();
     voxel_image_.emplace(*context_, image_format_, extent, image_filter_, is_storage(image_format_));
     return *voxel_image_;

@@ -5,6 +5,7 @@
 
 #include "host/render/brick_visibility.h"
 #include "host/render/tile_footprint.h"
+#include "host/vulkan/vulkan_frame.h"
 #include "host/volume/volume_source.h"
 
 namespace bc {
@@ -13,6 +14,21 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Both sides of the whole-frame path (vulkan_frame.h): set only when the renderer and the
+// compositor are Vulkan on one context.
+struct WholeFrame {
+  VulkanFrameRenderer* renderer = nullptr;
+  VulkanFrameCompositor* compositor = nullptr;
+  explicit operator bool() const { return renderer; }
+};
+
+WholeFrame whole_frame_path(BrickRenderer& renderer, Compositor& compositor) {
+  auto* r = dynamic_cast<VulkanFrameRenderer*>(&renderer);
+  auto* c = dynamic_cast<VulkanFrameCompositor*>(&compositor);
+  if (!r || !c || &r->vulkan_context() != &c->vulkan_context()) return {};
+  return {r, c};
+}
 
 }  // namespace
 
@@ -46,8 +62,16 @@ FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volu
   renderer.begin_frame(frame, grid);
   compositor.begin(frame.image.width, frame.image.height);
   std::vector<float> alpha;
+  // One submission for the whole frame instead of ~2 round trips a brick. Its renders read the
+  // alpha in front on the device, so the opaque-footprint skip (host-side alpha) cannot run
+  // there: those bricks are rendered, their rays ending at their first sample, and the image
+  // stays within the 1 - tau bound.
+  const WholeFrame whole_frame = whole_frame_path(renderer, compositor);
+  std::vector<VulkanFrameBrick> frame_bricks;
+  std::vector<std::shared_ptr<const BrickData>> frame_data;  // alive until render_frame has run
   // Only early termination reads the alpha in front; the opaque skip needs it too.
-  const bool read_alpha = frame.render.tau < 1 && (frame.render.pass_alpha || frame.render.skip_opaque);
+  const bool read_alpha =
+      !whole_frame && frame.render.tau < 1 && (frame.render.pass_alpha || frame.render.skip_opaque);
   const bool skip_empty = frame.render.skip_empty && ranges.size() == std::size_t(grid.brick_count());
   for (const sched::BrickId id : dag.topological_order()) {
     const Index3 brick = grid.index(id);
@@ -79,6 +103,13 @@ FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volu
       if (cache) cache->insert(cache_key, id, data);
     }
     st.load_seconds += seconds_since(t);
+    if (whole_frame) {
+      frame_bricks.push_back({data.get(), job});
+      frame_data.push_back(std::move(data));
+      st.tile_bytes += static_cast<std::uint64_t>(job.rect.pixel_count()) * bytes_per_pixel(frame.render.tile_format);
+      ++st.bricks_rendered;
+      continue;
+    }
     t = Clock::now();
     BrickResult result = renderer.render(*data, job);
     st.render_seconds += seconds_since(t);
@@ -88,6 +119,13 @@ FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volu
     t = Clock::now();
     compositor.composite(result.tile);
     st.composite_seconds += seconds_since(t);
+  }
+  if (whole_frame) {
+    // Renders and composites in one; counted as render time.
+    const auto t = Clock::now();
+    st.samples = whole_frame.renderer->render_frame(frame_bricks, *whole_frame.compositor,
+                                                    frame.render.tau < 1 && frame.render.pass_alpha);
+    st.render_seconds += seconds_since(t);
   }
   out.image = compositor.finish();
   st.wall_seconds = seconds_since(t_frame);

@@ -22,11 +22,12 @@ vk::raii::PipelineLayout make_layout(const vk::raii::Device& device, const vk::r
   return vk::raii::PipelineLayout(device, info);
 }
 
-vk::raii::DescriptorPool make_pool(const vk::raii::Device& device, std::span<const vk::DescriptorType> types) {
+vk::raii::DescriptorPool make_pool(const vk::raii::Device& device, std::span<const vk::DescriptorType> types,
+                                   std::uint32_t sets = 1) {
   std::vector<vk::DescriptorPoolSize> sizes;
-  for (const auto t : types) sizes.emplace_back(t, 1);
+  for (const auto t : types) sizes.emplace_back(t, sets);
   return vk::raii::DescriptorPool(
-      device, vk::DescriptorPoolCreateInfo(vk::DescriptorPoolCreateFlagBits::eFreeDescriptorSet, 1, sizes));
+      device, vk::DescriptorPoolCreateInfo(vk::DescriptorPoolCreateFlagBits::eFreeDescriptorSet, sets, sizes));
 }
 
 vk::raii::DescriptorSet make_set(const vk::raii::Device& device, const vk::raii::DescriptorPool& pool,
@@ -62,19 +63,34 @@ const vk::raii::Pipeline& ComputeProgram::pipeline(const std::vector<std::int32_
   return pipelines_.emplace(constants, std::move(p)).first->second;
 }
 
-void ComputeProgram::bind_buffer(std::uint32_t binding, vk::Buffer buffer) {
-  const vk::DescriptorBufferInfo info(buffer, 0, VK_WHOLE_SIZE);
-  const vk::WriteDescriptorSet write(*set_, binding, 0, types_.at(binding), nullptr, info);
+ComputeProgram::SetBatch ComputeProgram::allocate_sets(std::uint32_t count) const {
+  vk::raii::DescriptorPool pool = make_pool(context_.device(), types_, count);
+  const std::vector<vk::DescriptorSetLayout> layouts(count, *set_layout_);
+  vk::raii::DescriptorSets sets(context_.device(), vk::DescriptorSetAllocateInfo(*pool, layouts));
+  return SetBatch{std::move(pool), std::move(sets)};
+}
+
+void ComputeProgram::bind_buffer(std::uint32_t binding, vk::Buffer buffer) { bind_buffer(*set_, binding, buffer); }
+
+void ComputeProgram::bind_image(std::uint32_t binding, vk::ImageView view, vk::Sampler sampler) {
+  bind_image(*set_, binding, view, sampler);
+}
+
+void ComputeProgram::bind_buffer(vk::DescriptorSet set, std::uint32_t binding, vk::Buffer buffer,
+                                 vk::DeviceSize offset, vk::DeviceSize range) const {
+  const vk::DescriptorBufferInfo info(buffer, offset, range);
+  const vk::WriteDescriptorSet write(set, binding, 0, types_.at(binding), nullptr, info);
   context_.device().updateDescriptorSets(write, nullptr);
 }
 
-void ComputeProgram::bind_image(std::uint32_t binding, vk::ImageView view, vk::Sampler sampler) {
+void ComputeProgram::bind_image(vk::DescriptorSet set, std::uint32_t binding, vk::ImageView view,
+                                vk::Sampler sampler) const {
   // Storage images are read in the General layout, sampled ones in ShaderReadOnlyOptimal.
   const vk::ImageLayout layout = types_.at(binding) == vk::DescriptorType::eStorageImage
                                      ? vk::ImageLayout::eGeneral
                                      : vk::ImageLayout::eShaderReadOnlyOptimal;
   const vk::DescriptorImageInfo info(sampler, view, layout);
-  const vk::WriteDescriptorSet write(*set_, binding, 0, types_.at(binding), info);
+  const vk::WriteDescriptorSet write(set, binding, 0, types_.at(binding), info);
   context_.device().updateDescriptorSets(write, nullptr);
 }
 

@@ -30,6 +30,19 @@ class ComputeProgram {
   void bind_buffer(std::uint32_t binding, vk::Buffer buffer);
   void bind_image(std::uint32_t binding, vk::ImageView view, vk::Sampler sampler);
 
+  // More sets of this program's layout, from a pool of their own, freed together: several
+  // dispatches with different resources recorded into one command buffer each need their own
+  // (a set may not change once a recorded command uses it).
+  struct SetBatch {
+    vk::raii::DescriptorPool pool;
+    vk::raii::DescriptorSets sets;  // after pool: freed before it
+  };
+  SetBatch allocate_sets(std::uint32_t count) const;
+  // `range` bytes of `buffer` from `offset` (a multiple of minStorageBufferOffsetAlignment).
+  void bind_buffer(vk::DescriptorSet set, std::uint32_t binding, vk::Buffer buffer, vk::DeviceSize offset = 0,
+                   vk::DeviceSize range = VK_WHOLE_SIZE) const;
+  void bind_image(vk::DescriptorSet set, std::uint32_t binding, vk::ImageView view, vk::Sampler sampler) const;
+
  private:
   const VulkanContext& context_;
   std::vector<vk::DescriptorType> types_;

@@ -11,6 +11,7 @@
 #include "host/vulkan/compute_program.h"
 #include "host/vulkan/host_buffer.h"
 #include "host/vulkan/vulkan_context.h"
+#include "host/vulkan/vulkan_frame.h"
 #include "shaders/embedded_spirv.h"
 
 namespace bc {
@@ -38,7 +39,7 @@ std::int32_t shader_format(TileFormat f) {
 
 constexpr auto kStorage = vk::BufferUsageFlagBits::eStorageBuffer;
 
-class VulkanCompositor final : public Compositor {
+class VulkanCompositor final : public Compositor, public VulkanFrameCompositor {
  public:
   explicit VulkanCompositor(std::shared_ptr<VulkanContext> context)
       : context_(std::move(context)),
@@ -65,17 +66,30 @@ class VulkanCompositor final : public Compositor {
     if (tile.pixels.size() != bytes) throw std::invalid_argument("VulkanCompositor: tile size does not match its rect");
     grow(tile_, kTile, bytes, HostBuffer::Use::Upload);
     std::memcpy(tile_->data(), tile.pixels.data(), bytes);
-    const JobConstants jc{{r.x, r.y, r.width, r.height}, width_};
-    const vk::raii::Pipeline& pipeline = program_.pipeline({shader_format(tile.format)});
+    use_tile_buffer(tile_->buffer());
     commands_.run([&](const vk::raii::CommandBuffer& cmd) {
-      cmd.bindPipeline(vk::PipelineBindPoint::eCompute, *pipeline);
-      cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *program_.layout(), 0, program_.descriptor_set(), nullptr);
-      cmd.pushConstants<JobConstants>(*program_.layout(), vk::ShaderStageFlagBits::eCompute, 0, jc);
-      cmd.dispatch(static_cast<std::uint32_t>((r.width + 7) / 8), static_cast<std::uint32_t>((r.height + 7) / 8), 1);
+      record_dispatch(cmd, r, tile.format);
       const vk::MemoryBarrier to_host(vk::AccessFlagBits::eShaderWrite, vk::AccessFlagBits::eHostRead);
       cmd.pipelineBarrier(vk::PipelineStageFlagBits::eComputeShader, vk::PipelineStageFlagBits::eHost, {}, to_host,
                           nullptr, nullptr);
     });
+  }
+
+  const VulkanContext& vulkan_context() const override { return *context_; }
+  vk::Buffer accumulated() const override {
+    if (!image_) throw Error("VulkanCompositor: accumulated() before begin()");
+    return image_->buffer();
+  }
+  int image_width() const override { return width_; }
+
+  void record_composite(const vk::raii::CommandBuffer& cmd, vk::Buffer tile, const TileRect& r,
+                        TileFormat format) override {
+    if (!image_) throw Error("VulkanCompositor: record_composite() before begin()");
+    if (r.x < 0 || r.y < 0 || r.x + r.width > width_ || r.y + r.height > height_)
+      throw std::invalid_argument("VulkanCompositor: tile outside the image");
+    if (r.empty()) return;
+    use_tile_buffer(tile);
+    record_dispatch(cmd, r, format);
   }
 
   // The image buffer is host-visible and coherent, and every composite() waits for the device,
@@ -101,12 +115,31 @@ class VulkanCompositor final : public Compositor {
     buffer.reset();
     buffer.emplace(*context_, std::max<std::size_t>(bytes, 256), kStorage, use);
     program_.bind_buffer(binding, buffer->buffer());
+    if (binding == kTile) bound_tile_ = buffer->buffer();
+  }
+
+  // Points the tile binding at `tile` unless it already is: rewriting a set that a recording
+  // command buffer has bound would invalidate that buffer.
+  void use_tile_buffer(vk::Buffer tile) {
+    if (tile == bound_tile_) return;
+    program_.bind_buffer(kTile, tile);
+    bound_tile_ = tile;
+  }
+
+  void record_dispatch(const vk::raii::CommandBuffer& cmd, const TileRect& r, TileFormat format) {
+    const JobConstants jc{{r.x, r.y, r.width, r.height}, width_};
+    const vk::raii::Pipeline& pipeline = program_.pipeline({shader_format(format)});
+    cmd.bindPipeline(vk::PipelineBindPoint::eCompute, *pipeline);
+    cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *program_.layout(), 0, program_.descriptor_set(), nullptr);
+    cmd.pushConstants<JobConstants>(*program_.layout(), vk::ShaderStageFlagBits::eCompute, 0, jc);
+    cmd.dispatch(static_cast<std::uint32_t>((r.width + 7) / 8), static_cast<std::uint32_t>((r.height + 7) / 8), 1);
   }
 
   std::shared_ptr<VulkanContext> context_;  // first: outlives every object below
   CommandRunner commands_;
   ComputeProgram program_;
   std::optional<HostBuffer> image_, tile_;
+  vk::Buffer bound_tile_;  // what the tile binding points at: tile_, or the fast path's tiles
   int width_ = 0, height_ = 0;
 };
 

@@ -239,6 +239,9 @@ TEST(VulkanBrickRenderer, WholeFrameWithVulkanCompositorEqualsCpu) {
   const auto volume = test::smooth_volume({29, 23, 19}, VoxelType::UInt16);
   Scene scene = test::brick_perspective_scene(volume->info(), {-25, -40, 45}, 8);
   scene.render.tau = 0.9;
+  // The whole-frame path cannot skip opaque footprints (vulkan_frame.h): without the skip both
+  // take the same samples.
+  scene.render.skip_opaque = false;
   const FrameSetup frame(scene, volume->info(), volume->default_window());
   CpuBrickRenderer cpu(2);
   CpuCompositor cpu_compositor;

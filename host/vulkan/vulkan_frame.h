@@ -1,0 +1,53 @@
+#pragma once
+// The whole-frame fast path: when the brick renderer and the compositor are both Vulkan on one
+// VulkanContext, render_local_frame records every brick's render dispatch and composite dispatch
+// into one command buffer, with one submit and one wait, instead of ~2 round trips a brick.
+// Each render reads the alpha in front of its brick straight from the compositor's accumulated
+// image on the device; the tiles never leave the device.
+#include <cstdint>
+#include <span>
+
+#include <vulkan/vulkan_raii.hpp>
+
+#include "agent/brick_renderer.h"
+#include "host/render/tile.h"
+
+namespace bc {
+
+class VulkanContext;
+
+// What the Vulkan compositor offers the fast path (its Compositor interface still does the
+// rest: begin() before, finish() after).
+class VulkanFrameCompositor {
+ public:
+  virtual ~VulkanFrameCompositor() = default;
+  virtual const VulkanContext& vulkan_context() const = 0;
+  // The accumulated image of begin(): premultiplied rgba32f, row-major, `image_width()` wide.
+  virtual vk::Buffer accumulated() const = 0;
+  virtual int image_width() const = 0;
+  // Records the composite of the tile at offset 0 of `tile` (in `format`) over `rect`. `tile`
+  // must be the same buffer for every call recorded into one command buffer (the descriptor set
+  // may not change once bound); the caller records the barriers around it.
+  virtual void record_composite(const vk::raii::CommandBuffer& cmd, vk::Buffer tile, const TileRect& rect,
+                                TileFormat format) = 0;
+};
+
+struct VulkanFrameBrick {
+  const BrickData* data;
+  BrickJob job;  // alpha_in unused: the alpha is read from the compositor's image
+};
+
+// What the Vulkan brick renderer offers the fast path.
+class VulkanFrameRenderer {
+ public:
+  virtual ~VulkanFrameRenderer() = default;
+  virtual const VulkanContext& vulkan_context() const = 0;
+  // Renders and composites `bricks` in their order (each after everything in front of it) into
+  // `compositor`'s image, in one submission, after begin_frame(); waits for it and returns the
+  // samples taken. `alpha_in`: rays start from the accumulated alpha (SPEC §4), as a BrickJob's
+  // alpha_in would give them.
+  virtual std::uint64_t render_frame(std::span<const VulkanFrameBrick> bricks, VulkanFrameCompositor& compositor,
+                                     bool alpha_in) = 0;
+};
+
+}  // namespace bc
