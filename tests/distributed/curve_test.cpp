@@ -7,8 +7,7 @@ namespace bc {
 namespace {
 
 TEST(Curve, OnlyAllowedAgentsGetJobsAndTheSecuredRunRenders) {
-  const Scene scene = test::distributed_scene();
-  std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
+  const test::Reference ref(test::distributed_scene());
   const CurveKeys server = generate_key_pair(), allowed = generate_key_pair(), stranger = generate_key_pair();
   write_key_files(test::temp_path("server"), server);
   write_key_files(test::temp_path("allowed"), allowed);
@@ -16,7 +15,7 @@ TEST(Curve, OnlyAllowedAgentsGetJobsAndTheSecuredRunRenders) {
   ManagerOptions o = test::quick_manager("dynamic");
   o.curve = server;
   o.allowed_keys = {allowed.public_key};
-  Manager manager(scene, volume, o);
+  Manager manager(ref.scene, ref.volume, o);
   const auto strangers = test::start_agents(manager, 1, {"--key", test::temp_path("stranger.key"), "--server-key",
                                                          test::temp_path("server.pub")});
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the stranger knocks first
@@ -26,22 +25,21 @@ TEST(Curve, OnlyAllowedAgentsGetJobsAndTheSecuredRunRenders) {
   manager.dismiss_agents();
   ASSERT_EQ(f.agents.size(), 1u) << "only the allowed agent may join";
   EXPECT_EQ(f.agents[0].jobs, f.output.stats.bricks_rendered);
-  EXPECT_LE(max_abs_difference(f.output.image, test::in_process_image(scene, *volume)), 1e-6);
+  EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-6);
 }
 
 TEST(Curve, BindingBeyondLoopbackWithoutCurveIsRefused) {
-  const Scene scene = test::distributed_scene();
-  std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
+  const test::Reference ref(test::distributed_scene());
   ManagerOptions o = test::quick_manager("dynamic");
   o.bind = {"tcp://0.0.0.0:*"};
   try {
-    Manager m(scene, volume, o);
+    Manager m(ref.scene, ref.volume, o);
     FAIL() << "bound 0.0.0.0 without CURVE";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("without CURVE"), std::string::npos);
   }
   o.insecure = true;
-  EXPECT_NO_THROW(Manager(scene, volume, o));
+  EXPECT_NO_THROW(Manager(ref.scene, ref.volume, o));
 }
 
 }  // namespace

@@ -43,6 +43,15 @@ inline Image in_process_image(const Scene& scene, const VolumeSource& volume) {
   return render_local_frame(frame, volume, renderer, compositor).image;
 }
 
+// The scene, its volume and the in-process image every distributed frame must reproduce.
+struct Reference {
+  Scene scene;
+  std::shared_ptr<const VolumeSource> volume;
+  Image expected;
+
+  explicit Reference(Scene s) : scene(std::move(s)), volume(open_volume(scene.volume)), expected(in_process_image(scene, *volume)) {}
+};
+
 inline std::string temp_path(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / "brickcast_distributed_test";
   std::filesystem::create_directories(dir);

@@ -15,14 +15,12 @@ namespace {
 class EveryPolicy : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(EveryPolicy, DistributedEqualsInProcess) {
-  const Scene scene = test::distributed_scene();
-  std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
-  const Image expected = test::in_process_image(scene, *volume);
-  Manager manager(scene, volume, test::quick_manager(GetParam()));
+  const test::Reference ref(test::distributed_scene());
+  Manager manager(ref.scene, ref.volume, test::quick_manager(GetParam()));
   const auto agents = test::start_agents(manager, 2);
   const ManagedFrame f = manager.render_frame();
   manager.dismiss_agents();
-  EXPECT_LE(max_abs_difference(f.output.image, expected), 1e-6);
+  EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-6);
   EXPECT_EQ(f.malformed, 0);
   int jobs = 0;
   for (const auto& a : f.agents) jobs += a.jobs;
@@ -32,26 +30,23 @@ TEST_P(EveryPolicy, DistributedEqualsInProcess) {
 INSTANTIATE_TEST_SUITE_P(Policies, EveryPolicy, ::testing::Values("sequential", "dynamic", "dynamic-eh", "combined"));
 
 TEST(DistributedRender, EarlyTerminationWithAlphaPassingEqualsInProcess) {
-  const Scene scene = test::distributed_scene(0.95);
-  std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
-  const Image expected = test::in_process_image(scene, *volume);
-  Manager manager(scene, volume, test::quick_manager("dynamic"));
+  const test::Reference ref(test::distributed_scene(0.95));
+  Manager manager(ref.scene, ref.volume, test::quick_manager("dynamic"));
   const auto agents = test::start_agents(manager, 2);
   const ManagedFrame f = manager.render_frame();
   manager.dismiss_agents();
-  EXPECT_LE(max_abs_difference(f.output.image, expected), 1e-6);
+  EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-6);
 }
 
 TEST(DistributedRender, InlineBrickDataEqualsInProcess) {
-  const Scene scene = test::distributed_scene();
-  std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
+  const test::Reference ref(test::distributed_scene());
   ManagerOptions o = test::quick_manager("dynamic");
   o.data = BrickDataMode::Inline;
-  Manager manager(scene, volume, o);
+  Manager manager(ref.scene, ref.volume, o);
   const auto agents = test::start_agents(manager, 1);
   const ManagedFrame f = manager.render_frame();
   manager.dismiss_agents();
-  EXPECT_LE(max_abs_difference(f.output.image, test::in_process_image(scene, *volume)), 1e-6);
+  EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-6);
 }
 
 // Faults are injected at an agent's tenth job, so the agent surely has work in flight.
@@ -59,6 +54,13 @@ struct FaultAtTenthJob {
   std::map<int, pid_t> pids;
   std::map<int, int> sends;
   std::optional<pid_t> victim;
+
+  // Sends `signal` to the agent at its tenth job.
+  void arm(ManagerOptions& o, int signal) {
+    o.on_event = [this, signal](const nlohmann::json& e) {
+      if (const auto pid = on_event(e)) ::kill(*pid, signal);
+    };
+  }
 
   // Returns the pid to hit, once.
   std::optional<pid_t> on_event(const nlohmann::json& e) {
@@ -72,41 +74,33 @@ struct FaultAtTenthJob {
 };
 
 TEST(Faults, AnAgentKilledMidFrameLeavesTheImageIdentical) {
-  const Scene scene = test::distributed_scene();
-  std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
-  const Image expected = test::in_process_image(scene, *volume);
+  const test::Reference ref(test::distributed_scene());
   // `dynamic` sends no rescue copies: the frame can only finish once the loss is detected.
   ManagerOptions o = test::quick_manager("dynamic");
   FaultAtTenthJob fault;
-  o.on_event = [&](const nlohmann::json& e) {
-    if (const auto pid = fault.on_event(e)) ::kill(*pid, SIGKILL);
-  };
-  Manager manager(scene, volume, o);
+  fault.arm(o, SIGKILL);
+  Manager manager(ref.scene, ref.volume, o);
   const auto agents = test::start_agents(manager, 3);
   const ManagedFrame f = manager.render_frame();
   manager.dismiss_agents();
   ASSERT_TRUE(fault.victim) << "no agent got ten jobs";
-  EXPECT_LE(max_abs_difference(f.output.image, expected), 1e-6);
+  EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-6);
   EXPECT_EQ(f.agents_lost, 1);
 }
 
 TEST(Faults, AnAgentPausedPastTheLivenessGetsABackupAndTheImageIsIdentical) {
-  const Scene scene = test::distributed_scene();
-  std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
-  const Image expected = test::in_process_image(scene, *volume);
+  const test::Reference ref(test::distributed_scene());
   ManagerOptions o = test::quick_manager("combined");
   o.trace_path = test::temp_path("paused.jsonl");
   FaultAtTenthJob fault;
-  o.on_event = [&](const nlohmann::json& e) {
-    if (const auto pid = fault.on_event(e)) ::kill(*pid, SIGSTOP);
-  };
-  Manager manager(scene, volume, o);
+  fault.arm(o, SIGSTOP);
+  Manager manager(ref.scene, ref.volume, o);
   const auto agents = test::start_agents(manager, 2);
   const ManagedFrame f = manager.render_frame();
   ASSERT_TRUE(fault.victim) << "no agent got ten jobs";
   ::kill(*fault.victim, SIGCONT);
   manager.dismiss_agents();
-  EXPECT_LE(max_abs_difference(f.output.image, expected), 1e-6);
+  EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-6);
   int extra_copies = 0;
   for (const auto& line : test::read_trace(o.trace_path))
     if (line["event"] == "send" && line["kind"] != "primary") ++extra_copies;
@@ -114,16 +108,12 @@ TEST(Faults, AnAgentPausedPastTheLivenessGetsABackupAndTheImageIsIdentical) {
 }
 
 TEST(Faults, AnAgentGivenUpOnReconnectsAndWorksOnTheNextFrame) {
-  const Scene scene = test::distributed_scene();
-  std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
-  const Image expected = test::in_process_image(scene, *volume);
+  const test::Reference ref(test::distributed_scene());
   // `dynamic` sends no rescues: the first frame ends only once the paused agent is lost.
   ManagerOptions o = test::quick_manager("dynamic");
   FaultAtTenthJob fault;
-  o.on_event = [&](const nlohmann::json& e) {
-    if (const auto pid = fault.on_event(e)) ::kill(*pid, SIGSTOP);
-  };
-  Manager manager(scene, volume, o);
+  fault.arm(o, SIGSTOP);
+  Manager manager(ref.scene, ref.volume, o);
   const auto agents = test::start_agents(manager, 2);
   const ManagedFrame first = manager.render_frame();
   ASSERT_TRUE(fault.victim);
@@ -140,17 +130,16 @@ TEST(Faults, AnAgentGivenUpOnReconnectsAndWorksOnTheNextFrame) {
       if (a.jobs > 0) second_frame_pids.insert(a.pid);
   } while (!second_frame_pids.count(*fault.victim) && std::chrono::steady_clock::now() < deadline);
   manager.dismiss_agents();
-  EXPECT_LE(max_abs_difference(first.output.image, expected), 1e-6);
-  EXPECT_LE(max_abs_difference(second.output.image, expected), 1e-6);
+  EXPECT_LE(max_abs_difference(first.output.image, ref.expected), 1e-6);
+  EXPECT_LE(max_abs_difference(second.output.image, ref.expected), 1e-6);
   EXPECT_TRUE(second_frame_pids.count(*fault.victim)) << "the agent never came back";
 }
 
 TEST(MixedPools, CpuAndVulkanAgentsShareAFrameWithTheSameImage) {
-  const Scene scene = test::distributed_scene();
-  std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
+  const test::Reference ref(test::distributed_scene());
   ManagerOptions o = test::quick_manager("speed-aware");
   o.min_agents = 2;
-  Manager manager(scene, volume, o);
+  Manager manager(ref.scene, ref.volume, o);
   AgentPool vulkan = test::cpu_agents(1);
   vulkan.device = "vulkan";
   const auto cpu_agent = test::start_agents(manager, 1);
@@ -165,7 +154,7 @@ TEST(MixedPools, CpuAndVulkanAgentsShareAFrameWithTheSameImage) {
   }
   EXPECT_EQ(kinds, (std::set<std::string>{"cpu", "vulkan"}));
   // The CPU and Vulkan casters take the same samples; they differ by float rounding only.
-  EXPECT_LE(max_abs_difference(f.output.image, test::in_process_image(scene, *volume)), 1e-4);
+  EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-4);
 }
 
 }  // namespace

@@ -67,10 +67,8 @@ std::vector<zmq::message_t> pixels(std::int64_t count, float value) {
 }
 
 TEST(MisbehavingAgents, MalformedMessagesDropTheirSenderAndLeaveTheImageIdentical) {
-  const Scene scene = test::distributed_scene();
-  std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
-  const Image expected = test::in_process_image(scene, *volume);
-  Manager manager(scene, volume, test::quick_manager("dynamic"));
+  const test::Reference ref(test::distributed_scene());
+  Manager manager(ref.scene, ref.volume, test::quick_manager("dynamic"));
   std::optional<ManagedFrame> result;
   std::thread run([&] { result = manager.render_frame(); });
 
@@ -127,15 +125,14 @@ TEST(MisbehavingAgents, MalformedMessagesDropTheirSenderAndLeaveTheImageIdentica
   manager.dismiss_agents();
   ASSERT_TRUE(result);
   EXPECT_EQ(result->malformed, int(misbehaviours.size()));
-  EXPECT_LE(max_abs_difference(result->output.image, expected), 1e-6);
+  EXPECT_LE(max_abs_difference(result->output.image, ref.expected), 1e-6);
 }
 
 TEST(FailingBricks, ABrickThatFailsOnEveryAttemptFailsTheFrameNamingIt) {
-  const Scene scene = test::distributed_scene();
-  std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
+  const test::Reference ref(test::distributed_scene());
   ManagerOptions o = test::quick_manager("dynamic");
   o.max_attempts = 2;
-  Manager manager(scene, volume, o);
+  Manager manager(ref.scene, ref.volume, o);
   std::string error;
   std::atomic<bool> over{false};
   std::thread run([&] {
@@ -162,11 +159,10 @@ TEST(FailingBricks, ABrickThatFailsOnEveryAttemptFailsTheFrameNamingIt) {
 }
 
 TEST(NoAgents, TheManagerSaysSoAndGivesUpAfterItsTimeout) {
-  const Scene scene = test::distributed_scene();
-  std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
+  const test::Reference ref(test::distributed_scene());
   ManagerOptions o = test::quick_manager("dynamic");
   o.no_agents_timeout_s = 0.5;
-  Manager manager(scene, volume, o);
+  Manager manager(ref.scene, ref.volume, o);
   try {
     manager.render_frame();
     FAIL() << "rendered with no agents";

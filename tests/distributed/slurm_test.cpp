@@ -15,11 +15,10 @@ TEST(Slurm, AnSbatchArrayOfAgentsRendersTheFrame) {
     if (std::getenv("BRICKCAST_REQUIRE_SLURM")) FAIL() << "Slurm is required here but sinfo does not answer";
     GTEST_SKIP() << "no Slurm cluster (tools/slurm/local_cluster.sh start)";
   }
-  const Scene scene = test::distributed_scene();
-  std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
+  const test::Reference ref(test::distributed_scene());
   ManagerOptions o = test::quick_manager("combined");
   o.no_agents_timeout_s = 60;
-  Manager manager(scene, volume, o);
+  Manager manager(ref.scene, ref.volume, o);
   AgentPool pool;
   pool.kind = AgentPool::Kind::Slurm;
   pool.count = 2;
@@ -28,7 +27,7 @@ TEST(Slurm, AnSbatchArrayOfAgentsRendersTheFrame) {
   const ManagedFrame f = manager.render_frame();
   manager.dismiss_agents();
   EXPECT_GE(f.agents.size(), 1u);
-  EXPECT_LE(max_abs_difference(f.output.image, test::in_process_image(scene, *volume)), 1e-6);
+  EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-6);
 }
 
 }  // namespace
