@@ -24,6 +24,7 @@
 #include "host/vulkan/vulkan_context.h"
 #include "scheduler/scheduler.h"
 #include "scheduler/simulator/trace_writer.h"
+#include "scheduler/trace_format.h"
 
 namespace bc {
 
@@ -82,6 +83,13 @@ json scene_document(const Scene& s) {
 }
 
 zmq::message_t frame_of(const std::string& s) { return zmq::message_t(s.data(), s.size()); }
+
+// An agent starts rendering a job: the busy span names the copy it renders.
+json busy_event(int agent, sched::CopyKind kind) {
+  json e = sched::trace::agent(0, agent, "busy");
+  e["kind"] = sched::to_string(kind);
+  return e;
+}
 
 struct Connection {
   int index = 0;  // agent-N, in order of arrival
@@ -154,6 +162,7 @@ class Manager::Impl {
 
  private:
   double now_s() const { return std::chrono::duration<double>(Clock::now() - t0_).count(); }
+  // Stamps the event with the frame's clock (the builders' time argument is overwritten).
   void trace(json line) {
     if (!trace_ && !o_.on_event) return;
     line["t"] = now_s();
@@ -286,7 +295,7 @@ void Manager::Impl::start_frame() {
       ++result_.output.stats.bricks_skipped_empty;
     }
     if (!reason) continue;
-    trace({{"event", "skip"}, {"brick", b}, {"reason", reason}});
+    trace(sched::trace::skip(0, static_cast<sched::BrickId>(b), reason));
     ++finished_;
     feed(sched::Event::skipped(static_cast<sched::BrickId>(b)));
   }
@@ -359,7 +368,7 @@ ManagedFrame Manager::Impl::render_frame() {
   for (auto& [id, c] : conns_) result_.agents.push_back(c.report);
   std::sort(result_.agents.begin(), result_.agents.end(), [](auto& a, auto& b) { return a.name < b.name; });
   if (trace_) {
-    trace_->record({{"t", st.wall_seconds}, {"event", "end"}, {"makespan", st.wall_seconds}});
+    trace_->record(sched::trace::end(st.wall_seconds));
     trace_->close();
     trace_.reset();
   }
@@ -385,7 +394,7 @@ void Manager::Impl::handle(proto::Received r) {
     c.silent = false;
     spdlog::info("manager: agent-{} answers again", c.index);
     for (sched::AgentId s : c.slots) feed(sched::Event::resumed(s));
-    trace({{"event", "agent"}, {"agent", c.index}, {"state", "ready"}});
+    trace(sched::trace::agent(0, c.index, "ready"));
   }
   std::visit(
       [&](auto& m) {
@@ -437,7 +446,10 @@ void Manager::Impl::join(Connection& c) {
     c.slots.push_back(slot);
     feed(sched::Event::joined(slot, 1.0 * slots));
   }
-  trace({{"event", "agent"}, {"agent", c.index}, {"state", "ready"}, {"name", c.report.name}, {"pid", c.report.pid}});
+  json ready = sched::trace::agent(0, c.index, "ready");
+  ready["name"] = c.report.name;
+  ready["pid"] = c.report.pid;
+  trace(ready);
 }
 
 void Manager::Impl::send_job(sched::BrickId b, sched::AgentId slot, sched::CopyKind kind,
@@ -464,9 +476,11 @@ void Manager::Impl::send_job(sched::BrickId b, sched::AgentId slot, sched::CopyK
   ++c->report.copies;
   c->queue.push_back({b, job.attempt, kind});
   if (c->queue.size() == 1)
-    trace({{"event", "agent"}, {"agent", c->index}, {"state", "busy"}, {"kind", sched::to_string(kind)}});
-  trace({{"event", "send"}, {"brick", b}, {"agent", c->index}, {"slot", slot}, {"copy", int(copies_[b].size()) - 1},
-         {"kind", sched::to_string(kind)}, {"attempt", job.attempt}});
+    trace(busy_event(c->index, kind));
+  json sent = sched::trace::send(0, b, c->index, int(copies_[b].size()) - 1, kind);
+  sent["slot"] = slot;
+  sent["attempt"] = job.attempt;
+  trace(sent);
 }
 
 void Manager::Impl::on_tile(Connection& c, const proto::TileResult& t, std::vector<zmq::message_t>& payload) {
@@ -513,7 +527,10 @@ void Manager::Impl::on_tile(Connection& c, const proto::TileResult& t, std::vect
   auto sorted = c.seconds_per_cost;
   std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
   const double spc = std::max(1e-6, sorted[sorted.size() / 2]) * double(c.slots.size());
-  trace({{"event", "result"}, {"brick", b}, {"agent", c.index}, {"slot", slot}, {"render_s", render_s}});
+  json returned = sched::trace::result(0, b, c.index);
+  returned["slot"] = slot;
+  returned["render_s"] = render_s;
+  trace(returned);
   if (!held_[b]) {
     held_[b] = std::move(tile);
     ++c.report.jobs;
@@ -577,7 +594,7 @@ void Manager::Impl::drop(const std::string& id, const char* why, bool farewell) 
       } else {
         ++cp;
       }
-  trace({{"event", "agent"}, {"agent", c.index}, {"state", "lost"}});
+  trace(sched::trace::agent(0, c.index, "lost"));
   for (sched::AgentId s : c.slots) {
     slot_owner_[s] = nullptr;
     feed(sched::Event::lost(s));
@@ -600,7 +617,7 @@ void Manager::Impl::heartbeats() {
     } else if (!c.silent && quiet > beat * o_.silent_after) {
       c.silent = true;
       spdlog::warn("manager: {} silent for {:.1f} s", c.report.name, std::chrono::duration<double>(quiet).count());
-      trace({{"event", "agent"}, {"agent", c.index}, {"state", "paused"}});
+      trace(sched::trace::agent(0, c.index, "paused"));
       for (sched::AgentId s : c.slots) feed(sched::Event::silent(s));
     }
   }
@@ -617,9 +634,9 @@ void Manager::Impl::copy_gone(Connection* c, sched::BrickId b, std::uint16_t att
   if (!was_rendering || c->silent) return;  // a silent agent stays shown as paused
   // The agent renders its jobs in order: the next one starts now.
   if (c->queue.empty())
-    trace({{"event", "agent"}, {"agent", c->index}, {"state", "ready"}});
+    trace(sched::trace::agent(0, c->index, "ready"));
   else
-    trace({{"event", "agent"}, {"agent", c->index}, {"state", "busy"}, {"kind", sched::to_string(c->queue.front().kind)}});
+    trace(busy_event(c->index, c->queue.front().kind));
 }
 
 void Manager::Impl::feed(const sched::Event& e) {
@@ -641,7 +658,7 @@ void Manager::Impl::carry_out() {
           alpha.resize(static_cast<std::size_t>(rects_[d.brick].pixel_count()));
           compositor_->read_alpha(rects_[d.brick], alpha);
           if (r.skip_opaque && footprint_is_opaque(frame_, grid_, grid_.index(d.brick), rects_[d.brick], alpha)) {
-            trace({{"event", "skip"}, {"brick", d.brick}, {"reason", "opaque"}});
+            trace(sched::trace::skip(0, d.brick, "opaque"));
             ++result_.output.stats.bricks_skipped_opaque;
             ++finished_;
             feed(sched::Event::skipped(d.brick));
@@ -663,7 +680,7 @@ void Manager::Impl::carry_out() {
           if (Connection* c = slot_owner_[cp->slot])
             proto::send(router_, proto::Cancel{frame_id_, std::uint32_t(d.brick), cp->attempt}, {}, c->routing_id);
           Connection* owner = slot_owner_[cp->slot];
-          trace({{"event", "cancel"}, {"brick", d.brick}, {"agent", owner ? owner->index : -1}});
+          trace(sched::trace::cancel(0, d.brick, owner ? owner->index : -1));
           const std::uint16_t attempt = cp->attempt;
           cp = copies.erase(cp);
           if (owner) copy_gone(owner, d.brick, attempt);
@@ -677,7 +694,7 @@ void Manager::Impl::carry_out() {
           held_[d.brick].reset();
           --result_.output.stats.bricks_rendered;
         }
-        trace({{"event", "drop"}, {"brick", d.brick}});
+        trace(sched::trace::drop(0, d.brick, "budget"));
         break;
       case sched::Decision::Kind::kComposite: {
         if (held_[d.brick]) {
@@ -685,7 +702,7 @@ void Manager::Impl::carry_out() {
           held_[d.brick].reset();
         }
         ++finished_;
-        trace({{"event", "composite"}, {"brick", d.brick}});
+        trace(sched::trace::composite(0, d.brick));
         feed(sched::Event::composited(d.brick));
         break;
       }

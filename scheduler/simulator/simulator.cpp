@@ -9,6 +9,7 @@
 
 #include "host/error.h"
 #include "scheduler/scheduler.h"
+#include "scheduler/trace_format.h"
 
 namespace bc::sched::sim {
 
@@ -57,7 +58,7 @@ class Simulation {
     write_start();
     for (BrickId b : s_.skip) {
       if (sched_.state(b) == BrickState::kSkipped) continue;
-      if (trace_) trace_->record({{"t", 0.0}, {"event", "skip"}, {"brick", b}, {"reason", "empty"}});
+      if (trace_) trace_->record(trace::skip(0.0, b, "empty"));
       deliver(0, Event::skipped(b));
     }
     for (std::size_t a = 0; a < s_.agents.size(); ++a) {
@@ -132,7 +133,7 @@ class Simulation {
                         : r.job.brick != kNoBrick ? "busy" : "ready";
     if (r.shown == state) return;
     runs_[a].shown = state;
-    if (trace_) trace_->record({{"t", t}, {"event", "agent"}, {"agent", a}, {"state", state}});
+    if (trace_) trace_->record(trace::agent(t, a, state));
   }
 
   // Account the job's computing up to `until` and take it off the agent.
@@ -165,7 +166,7 @@ class Simulation {
           break;
         case Decision::Kind::kDrop:
           ++result_.drops;
-          if (trace_) trace_->record({{"t", t}, {"event", "drop"}, {"brick", d.brick}, {"reason", "budget"}});
+          if (trace_) trace_->record(trace::drop(t, d.brick, "budget"));
           break;
       }
     }
@@ -184,7 +185,7 @@ class Simulation {
     ++result_.sends;
     const int copy = copies_sent_[d.brick]++;
     if (trace_)
-      trace_->record({{"t", t}, {"event", "send"}, {"brick", d.brick}, {"agent", d.agent}, {"copy", copy}, {"kind", to_string(d.copy)}});
+      trace_->record(trace::send(t, d.brick, d.agent, copy, d.copy));
     if (r.lost) return;  // sent to an agent that is gone but not yet known to be: it vanishes
     Job j;
     j.brick = d.brick;
@@ -207,7 +208,7 @@ class Simulation {
 
   void cancel_job(double t, const Decision& d) {
     ++result_.cancels;
-    if (trace_) trace_->record({{"t", t}, {"event", "cancel"}, {"brick", d.brick}, {"agent", d.agent}});
+    if (trace_) trace_->record(trace::cancel(t, d.brick, d.agent));
     AgentRun& r = runs_[d.agent];
     if (r.job.brick != d.brick) return;
     end_job(d.agent, t, false);
@@ -252,7 +253,7 @@ class Simulation {
         if (r.lost || r.job.serial != e.serial) break;  // cancelled or lost meanwhile
         const BrickId b = r.job.brick;
         end_job(e.agent, t, true);
-        if (trace_) trace_->record({{"t", t}, {"event", "result"}, {"brick", b}, {"agent", e.agent}});
+        if (trace_) trace_->record(trace::result(t, b, e.agent));
         show(t, e.agent);
         deliver(t, Event::result(b, e.agent));
         break;
@@ -261,7 +262,7 @@ class Simulation {
         compositing_ = false;
         last_composite_ = t;
         result_.composite_times.push_back(t);
-        if (trace_) trace_->record({{"t", t}, {"event", "composite"}, {"brick", e.brick}});
+        if (trace_) trace_->record(trace::composite(t, e.brick));
         deliver(t, Event::composited(e.brick));
         start_compositing(t);
         break;
@@ -302,7 +303,7 @@ class Simulation {
     result_.backups = sched_.backup_count();
     result_.rescues = sched_.rescue_count();
     result_.past_horizon = makespan > s_.horizon_s;
-    if (trace_) trace_->record({{"t", makespan}, {"event", "end"}, {"makespan", makespan}});
+    if (trace_) trace_->record(trace::end(makespan));
     return result_;
   }
 
