@@ -92,7 +92,7 @@ RenderDone RenderWorker::render(const RenderTask& task) {
     if (task.job.inline_voxels) {
       auto d = std::make_shared<BrickData>();
       d->brick = brick;
-      d->points = a.grid->points(brick);
+      d->points = a.grid->points(brick, a.frame->ghost);
       d->type = a.info.type;
       if (task.voxels.size() != std::size_t(d->points.count()) * voxel_size(d->type))
         throw Error("brick " + std::to_string(task.job.brick) + ": inline voxels of " + std::to_string(task.voxels.size()) +
@@ -100,11 +100,7 @@ RenderDone RenderWorker::render(const RenderTask& task) {
       d->voxels = task.voxels;
       data = std::move(d);
     } else {
-      data = cache_.find(a.volume_key, task.job.brick);
-      if (!data) {
-        data = std::make_shared<BrickData>(load_brick(*a.volume, *a.grid, brick));
-        cache_.insert(a.volume_key, task.job.brick, data);
-      }
+      data = fetch_brick(*a.volume, *a.grid, brick, a.frame->ghost, &cache_, a.volume_key);
     }
     if (task.job.has_alpha && task.alpha.size() != std::size_t(task.job.rect.pixel_count()))
       throw Error("alpha_in holds " + std::to_string(task.alpha.size()) + " values for a rect of " +

@@ -410,6 +410,7 @@ void CpuBrickRenderer::begin_frame(const FrameSetup& frame, const BrickGrid& gri
 
 BrickResult CpuBrickRenderer::render(const BrickData& brick, const BrickJob& job) {
   if (!frame_) throw Error("CpuBrickRenderer: render() before begin_frame()");
+  require_points(brick, *grid_, job.brick, frame_->ghost);
   const TileRect& rect = job.rect;
   std::vector<float> rgba(static_cast<std::size_t>(rect.pixel_count()) * 4, 0.0f);
   const MarchContext m{*frame_, rays_, *tf_, brick, job, owned_box(*grid_, job.brick), grid_->cells(job.brick)};

@@ -96,12 +96,7 @@ FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volu
     }
     if (read_alpha && frame.render.pass_alpha) job.alpha_in = alpha;
     t = Clock::now();
-    const std::string cache_key = "brick_size=" + std::to_string(grid.brick_size());
-    std::shared_ptr<const BrickData> data = cache ? cache->find(cache_key, id) : nullptr;
-    if (!data) {
-      data = std::make_shared<BrickData>(load_brick(volume, grid, brick));
-      if (cache) cache->insert(cache_key, id, data);
-    }
+    std::shared_ptr<const BrickData> data = fetch_brick(volume, grid, brick, frame.ghost, cache, "local");
     st.load_seconds += seconds_since(t);
     if (whole_frame) {
       frame_bricks.push_back({data.get(), job});

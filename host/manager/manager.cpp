@@ -78,6 +78,10 @@ json scene_document(const Scene& s) {
   doc["render"]["skip_empty"] = s.render.skip_empty;
   doc["render"]["skip_opaque"] = s.render.skip_opaque;
   doc["render"]["pass_alpha"] = s.render.pass_alpha;
+  doc["render"]["preintegrated"] = s.render.preintegrated;
+  doc["render"]["preintegration_table"] = s.render.preintegration_table;
+  doc["shading"] = {{"enabled", s.shading.enabled}, {"ambient", s.shading.ambient}, {"diffuse", s.shading.diffuse},
+                    {"specular", s.shading.specular}, {"shininess", s.shading.shininess}};
   if (s.window) doc["window"] = *s.window;
   return doc;
 }
@@ -466,7 +470,7 @@ void Manager::Impl::send_job(sched::BrickId b, sched::AgentId slot, sched::CopyK
     payload.emplace_back(alpha.data(), alpha.size() * sizeof(float));
   }
   if (o_.data == BrickDataMode::Inline) {
-    const BrickData d = load_brick(*volume_, grid_, grid_.index(b));
+    const BrickData d = load_brick(*volume_, grid_, grid_.index(b), frame_.ghost);
     job.inline_voxels = true;
     payload.emplace_back(d.voxels.data(), d.voxels.size());
   }

@@ -29,6 +29,17 @@ struct RenderSettings {
   bool skip_empty = true;           // skip bricks the transfer function makes fully transparent
   bool skip_opaque = true;          // skip bricks behind an opaque footprint (with tau < 1)
   bool pass_alpha = true;           // rays start from the alpha in front of the brick (with tau < 1)
+  bool preintegrated = false;       // SPEC §11: samples look up a pre-integrated segment table
+  int preintegration_table = 256;   // N: the table has N x N entries (SPEC §11)
+};
+
+// SPEC §10: the headlight of gradient shading; off unless enabled.
+struct ShadingSettings {
+  bool enabled = false;
+  double ambient = 0.3;
+  double diffuse = 0.7;
+  double specular = 0.3;
+  double shininess = 32;
 };
 
 struct Scene {
@@ -38,6 +49,7 @@ struct Scene {
   Camera camera;
   ImageSpec image;
   RenderSettings render;
+  ShadingSettings shading;
 };
 
 const char* to_string(Interpolation);

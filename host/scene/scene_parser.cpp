@@ -252,6 +252,20 @@ RenderSettings parse_render(ObjectReader r) {
   if (r.has("skip_empty")) s.skip_empty = r.boolean("skip_empty");
   if (r.has("skip_opaque")) s.skip_opaque = r.boolean("skip_opaque");
   if (r.has("pass_alpha")) s.pass_alpha = r.boolean("pass_alpha");
+  if (r.has("preintegrated")) s.preintegrated = r.boolean("preintegrated");
+  if (r.has("preintegration_table")) s.preintegration_table = int(r.integer("preintegration_table", 2, 4096));
+  r.finish();
+  return s;
+}
+
+// SPEC §10: weights in [0, 1e3], shininess in [1, 1e4].
+ShadingSettings parse_shading(ObjectReader r) {
+  ShadingSettings s;
+  if (r.has("enabled")) s.enabled = r.boolean("enabled");
+  s.ambient = r.number("ambient", 0, 1e3, s.ambient);
+  s.diffuse = r.number("diffuse", 0, 1e3, s.diffuse);
+  s.specular = r.number("specular", 0, 1e3, s.specular);
+  s.shininess = r.number("shininess", 1, 1e4, s.shininess);
   r.finish();
   return s;
 }
@@ -271,6 +285,7 @@ Scene parse_scene(const json& doc, const std::string& source, const std::filesys
   scene.camera = parse_camera(r.object("camera"));
   scene.image = parse_image(r.object("image"));
   if (r.has("render")) scene.render = parse_render(r.object("render"));
+  if (r.has("shading")) scene.shading = parse_shading(r.object("shading"));
   r.finish();
   return scene;
 }

@@ -2,25 +2,36 @@
 
 namespace bc {
 
-std::shared_ptr<const BrickData> BrickCache::find(const std::string& volume_key, std::int64_t brick) {
-  const auto it = entries_.find({volume_key, brick});
+std::shared_ptr<const BrickData> BrickCache::find(const std::string& volume_key, const Index3& brick,
+                                                  const GridBox& points) {
+  const auto it = entries_.find({volume_key, brick, points.lo, points.hi});
   if (it == entries_.end()) return nullptr;
   order_.splice(order_.begin(), order_, it->second.second);
   return it->second.first;
 }
 
-void BrickCache::insert(const std::string& volume_key, std::int64_t brick, std::shared_ptr<const BrickData> data) {
+void BrickCache::insert(const std::string& volume_key, std::shared_ptr<const BrickData> data) {
   const std::uint64_t size = data->voxels.size();
-  if (size > budget_ || entries_.count({volume_key, brick})) return;
+  Key key{volume_key, data->brick, data->points.lo, data->points.hi};
+  if (size > budget_ || entries_.count(key)) return;
   while (bytes_ + size > budget_ && !order_.empty()) {
     const auto victim = entries_.find(order_.back());
     bytes_ -= victim->second.first->voxels.size();
     entries_.erase(victim);
     order_.pop_back();
   }
-  order_.push_front({volume_key, brick});
+  order_.push_front(std::move(key));
   entries_.emplace(order_.front(), std::make_pair(std::move(data), order_.begin()));
   bytes_ += size;
+}
+
+std::shared_ptr<const BrickData> fetch_brick(const VolumeSource& volume, const BrickGrid& grid, const Index3& brick,
+                                             int ghost, BrickCache* cache, const std::string& volume_key) {
+  if (cache)
+    if (auto hit = cache->find(volume_key, brick, grid.points(brick, ghost))) return hit;
+  auto data = std::make_shared<const BrickData>(load_brick(volume, grid, brick, ghost));
+  if (cache) cache->insert(volume_key, data);
+  return data;
 }
 
 }  // namespace bc

@@ -1,10 +1,13 @@
 #pragma once
 // Bricks an agent has read, kept across frames up to a byte budget (least recently used out).
+// A brick is keyed by its volume, its index and the exact box of grid points it holds, so a
+// frame with another brick size or another ghost width (SPEC §5) never gets a stale one.
 #include <cstdint>
 #include <list>
 #include <map>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <utility>
 
 #include "host/volume/brick_data.h"
@@ -15,17 +18,24 @@ class BrickCache {
  public:
   explicit BrickCache(std::uint64_t budget_bytes) : budget_(budget_bytes) {}
 
-  // The brick of `volume_key`, or nullptr.
-  std::shared_ptr<const BrickData> find(const std::string& volume_key, std::int64_t brick);
-  void insert(const std::string& volume_key, std::int64_t brick, std::shared_ptr<const BrickData> data);
+  // The brick `brick` of `volume_key` holding exactly `points`, or nullptr.
+  std::shared_ptr<const BrickData> find(const std::string& volume_key, const Index3& brick, const GridBox& points);
+  // Keeps `data` under (volume_key, data->brick, data->points).
+  void insert(const std::string& volume_key, std::shared_ptr<const BrickData> data);
   std::uint64_t bytes() const { return bytes_; }
 
  private:
-  using Key = std::pair<std::string, std::int64_t>;
+  using Key = std::tuple<std::string, Index3, Index3, Index3>;  // volume, brick, points.lo, points.hi
   std::uint64_t budget_;
   std::uint64_t bytes_ = 0;
   std::list<Key> order_;  // most recent first
   std::map<Key, std::pair<std::shared_ptr<const BrickData>, std::list<Key>::iterator>> entries_;
 };
+
+// The brick as this frame's renderer needs it: its grid points plus `ghost` layers each side
+// (SPEC §5; FrameSetup::ghost). From `cache` when it holds it (cache may be null), else read
+// from `volume` and kept there.
+std::shared_ptr<const BrickData> fetch_brick(const VolumeSource& volume, const BrickGrid& grid, const Index3& brick,
+                                             int ghost, BrickCache* cache, const std::string& volume_key);
 
 }  // namespace bc

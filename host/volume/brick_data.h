@@ -18,6 +18,11 @@ struct BrickData {
   std::vector<std::byte> voxels;
 };
 
+// Reads the grid points of `brick` plus `ghost` layers each side (SPEC §5, clipped to the grid).
 BrickData load_brick(const VolumeSource& volume, const BrickGrid& grid, const Index3& brick, int ghost = 0);
+
+// Throws bc::Error unless `data` holds exactly the points of brick `brick` with `ghost` layers:
+// a renderer given fewer would read outside its buffer, one given a stale brick a wrong image.
+void require_points(const BrickData& data, const BrickGrid& grid, const Index3& brick, int ghost);
 
 }  // namespace bc

@@ -8,6 +8,7 @@ add_executable(brickcast_render_tests
   extremes_test.cpp
   accuracy_study_test.cpp
   quality_choice_test.cpp
+  ghost_reads_test.cpp
 )
 target_include_directories(brickcast_render_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_render_tests PRIVATE

@@ -104,6 +104,57 @@ TEST(SceneParser, OutOfRangeValuesAreErrorsNamingTheKeyAndValue) {
   EXPECT_NE(error_of(doc).find("render.brick_size: out of range: 0"), std::string::npos);
 }
 
+TEST(SceneParser, ShadingAndPreintegrationKeysHaveTheSpecDefaults) {
+  const Scene s = parse_scene(minimal_scene(), "scene.json", "/data");
+  EXPECT_FALSE(s.shading.enabled);
+  EXPECT_EQ(s.shading.ambient, 0.3);
+  EXPECT_EQ(s.shading.diffuse, 0.7);
+  EXPECT_EQ(s.shading.specular, 0.3);
+  EXPECT_EQ(s.shading.shininess, 32);
+  EXPECT_FALSE(s.render.preintegrated);
+  EXPECT_EQ(s.render.preintegration_table, 256);
+}
+
+TEST(SceneParser, ReadsShadingAndPreintegrationKeys) {
+  json doc = minimal_scene();
+  doc["shading"] = json::parse(R"({"enabled": true, "ambient": 0.1, "diffuse": 2, "specular": 1000, "shininess": 1})");
+  doc["render"] = json::parse(R"({"preintegrated": true, "preintegration_table": 4096})");
+  const Scene s = parse_scene(doc, "scene.json", "/data");
+  EXPECT_TRUE(s.shading.enabled);
+  EXPECT_EQ(s.shading.ambient, 0.1);
+  EXPECT_EQ(s.shading.diffuse, 2);
+  EXPECT_EQ(s.shading.specular, 1000);
+  EXPECT_EQ(s.shading.shininess, 1);
+  EXPECT_TRUE(s.render.preintegrated);
+  EXPECT_EQ(s.render.preintegration_table, 4096);
+}
+
+TEST(SceneParser, BadShadingAndPreintegrationKeysNameTheirPath) {
+  auto error_with = [](const char* key, const char* value) {
+    json doc = minimal_scene();
+    apply_override(doc, std::string(key) + "=" + value);
+    return error_of(doc);
+  };
+  EXPECT_EQ(error_with("shading.enabeld", "true"), "scene.json: shading.enabeld: unknown key");
+  EXPECT_EQ(error_with("shading.enabled", "1"), "scene.json: shading.enabled: must be true or false, got 1");
+  EXPECT_NE(error_with("shading.ambient", "-0.1").find("shading.ambient: out of range: -0.1"), std::string::npos);
+  EXPECT_NE(error_with("shading.specular", "1001").find("shading.specular: out of range: 1001"), std::string::npos);
+  EXPECT_NE(error_with("shading.diffuse", "\"x\"").find("shading.diffuse: must be a number"), std::string::npos);
+  EXPECT_NE(error_with("shading.shininess", "0.5").find("shading.shininess: out of range: 0.5"), std::string::npos);
+  EXPECT_NE(error_with("shading.shininess", "10001").find("shading.shininess: out of range"), std::string::npos);
+  EXPECT_EQ(error_with("render.preintegrated", "\"yes\""),
+            "scene.json: render.preintegrated: must be true or false, got \"yes\"");
+  EXPECT_NE(error_with("render.preintegration_table", "1").find("render.preintegration_table: out of range: 1"),
+            std::string::npos);
+  EXPECT_NE(error_with("render.preintegration_table", "4097").find("render.preintegration_table: out of range"),
+            std::string::npos);
+  EXPECT_NE(error_with("render.preintegration_table", "2.5").find("render.preintegration_table: must be an integer"),
+            std::string::npos);
+  json doc = minimal_scene();
+  doc["shading"] = true;
+  EXPECT_EQ(error_of(doc), "scene.json: shading: must be an object");
+}
+
 TEST(SceneParser, ASizeOneAxisIsRefused) {
   json doc = minimal_scene();
   doc["volume"]["dims"] = {64, 1, 64};
