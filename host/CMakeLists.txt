@@ -34,6 +34,7 @@ target_sources(brickcast_render PRIVATE
   render/tile_footprint.cpp
   render/brick_visibility.cpp
   render/image.cpp
+  render/preintegration_table.cpp
   composite/cpu_compositor.cpp
 )
 add_subdirectory(vulkan)

@@ -9,6 +9,7 @@ add_executable(brickcast_render_tests
   accuracy_study_test.cpp
   quality_choice_test.cpp
   ghost_reads_test.cpp
+  preintegration_table_test.cpp
 )
 target_include_directories(brickcast_render_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_render_tests PRIVATE
