@@ -84,21 +84,38 @@ layout(push_constant) uniform Job {
 float low_half(uint u) { return kVoxelType == 2 ? float(int(u << 16) >> 16) : float(u & 0xffffu); }
 float high_half(uint u) { return kVoxelType == 2 ? float(int(u) >> 16) : float(u >> 16); }
 
-// The 8 corners of the cell at local index l (grid index - points_lo), in the volume's values.
-void cell_corners(ivec3 l, out float v[8]) {
+// A cell's texels as loaded (cell_texels.h): .a the texel at the cell's index (uint8: its
+// rgba16 channels), .b float32's second texel (the z + 1 plane). Loaded one sample ahead of its
+// use (see march), so the load is its own step.
+struct CellTexel {
+  uvec4 a;
+  uvec4 b;
+};
+CellTexel load_cell(ivec3 l) {
+  CellTexel t;
   if (kVoxelType == 3) {
-    const vec4 lo = uintBitsToFloat(imageLoad(cells32, ivec3(2 * l.x, l.yz)));
-    const vec4 hi = uintBitsToFloat(imageLoad(cells32, ivec3(2 * l.x + 1, l.yz)));
+    t.a = imageLoad(cells32, ivec3(2 * l.x, l.yz));
+    t.b = imageLoad(cells32, ivec3(2 * l.x + 1, l.yz));
+  } else {
+    t.a = kVoxelType == 0 ? imageLoad(cells16, l) : imageLoad(cells32, l);
+    t.b = uvec4(0u);
+  }
+  return t;
+}
+
+// The 8 corners of a loaded cell, in the volume's values.
+void cell_corners(CellTexel c, out float v[8]) {
+  const uvec4 t = c.a;
+  if (kVoxelType == 3) {
+    const vec4 lo = uintBitsToFloat(t), hi = uintBitsToFloat(c.b);
     v = float[8](lo.x, lo.y, lo.z, lo.w, hi.x, hi.y, hi.z, hi.w);
     return;
   }
   if (kVoxelType == 0) {
-    const uvec4 t = imageLoad(cells16, l);
     v = float[8](float(t.x & 0xffu), float(t.x >> 8), float(t.y & 0xffu), float(t.y >> 8), float(t.z & 0xffu),
                  float(t.z >> 8), float(t.w & 0xffu), float(t.w >> 8));
     return;
   }
-  const uvec4 t = imageLoad(cells32, l);
   v = float[8](low_half(t.x), high_half(t.x), low_half(t.y), high_half(t.y), low_half(t.z), high_half(t.z),
                low_half(t.w), high_half(t.w));
 }
@@ -137,6 +154,9 @@ BC_TF_SEGMENT(12) BC_TF_SEGMENT(13) BC_TF_SEGMENT(14) BC_TF_SEGMENT(15) BC_TF_SE
 // Orthographic projection: a constant, as lavapipe would run the perspective ray's double
 // square root and division for every ray otherwise. After the segments' ids (7 .. 176).
 layout(constant_id = 177) const bool kOrthographic = false;
+
+// Texels loaded ahead of their sample (march): 2 measured fastest on ml256 (1: +15%, 3: +5%).
+const int kAhead = 2;
 // Step into segment m: its opening point lies at or below x.
 #define BC_TF_STEP(m)                                                                           \
   if (m <= kTfCount) {                                                                          \
@@ -229,6 +249,19 @@ uint march(ivec2 local, out vec4 rgba) {
     delta[a] = float(s);
   }
   const int count = int(last - first) + 1;
+  // Trilinear: the cells of samples j + 1 .. j + kAhead and their texels are loaded while
+  // sample j is computed. Lavapipe's sample step is ~280 instructions, about the core's reorder
+  // window: a load at the head of its own step stalls that step on a cache miss (a brick's
+  // texels, 2.2 MB at 64 cells, do not stay in L2); issued steps early, the miss overlaps.
+  // The cell is clamped to the brick (float rounding may put g a hair outside it), so the
+  // loads past the last sample read texels of the brick too.
+  ivec3 ahead_c[kAhead];
+  CellTexel ahead_t[kAhead];
+  for (int q = 0; q < kAhead; ++q) {
+    precise vec3 gq = g0 + float(q) * delta;
+    ahead_c[q] = clamp(ivec3(floor(gq)), cell_lo, cell_hi);
+    if (kInterpolation == kTrilinear) ahead_t[q] = load_cell(ahead_c[q] - points_lo);
+  }
   vec3 C = vec3(0.0);
   float A = 0.0;
   uint samples = 0u;
@@ -253,12 +286,15 @@ uint march(ivec2 local, out vec4 rgba) {
         const float f = textureLod(float_voxels, tc, 0.0).r;
         value = kVoxelType == 0 ? f * 255.0 : kVoxelType == 1 ? f * 65535.0 : kVoxelType == 2 ? f * 32767.0 : f;
       } else {
-        // The cell is clamped to the brick: float rounding may put g a hair outside it.
-        const ivec3 c = clamp(ivec3(floor(g)), cell_lo, cell_hi);
+        const ivec3 c = ahead_c[0];
+        const CellTexel t = ahead_t[0];
+        for (int q = 0; q + 1 < kAhead; ++q) ahead_c[q] = ahead_c[q + 1], ahead_t[q] = ahead_t[q + 1];
+        precise vec3 g1 = g0 + float(j + kAhead) * delta;
+        ahead_c[kAhead - 1] = clamp(ivec3(floor(g1)), cell_lo, cell_hi);
+        ahead_t[kAhead - 1] = load_cell(ahead_c[kAhead - 1] - points_lo);
         precise vec3 w = g - vec3(c);
-        const ivec3 l = c - points_lo;
         float v[8];
-        cell_corners(l, v);
+        cell_corners(t, v);
         if (kVoxelType == 3) {
           bool nan = false;
           for (int q = 0; q < 8; ++q) {
