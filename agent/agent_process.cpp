@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstring>
 #include <memory>
+#include <mutex>
 #include <thread>
 
 #include <spdlog/spdlog.h>
@@ -44,6 +45,10 @@ class Agent {
     worker_ = std::make_unique<RenderWorker>(std::move(renderer), context_, wake_endpoint_, o.cache_bytes);
   }
 
+  ~Agent() {
+    if (survey_thread_.joinable()) survey_thread_.join();
+  }
+
   int run() {
     connect();
     Clock::duration backoff = heartbeat();
@@ -54,7 +59,10 @@ class Agent {
       const auto wait = std::max(Clock::duration::zero(), next_heartbeat - now);
       zmq::pollitem_t items[] = {{socket_.handle(), 0, ZMQ_POLLIN, 0}, {wake_.handle(), 0, ZMQ_POLLIN, 0}};
       zmq::poll(items, 2, std::chrono::duration_cast<std::chrono::milliseconds>(wait) + std::chrono::milliseconds(1));
-      if (items[1].revents & ZMQ_POLLIN) drain_worker();
+      if (items[1].revents & ZMQ_POLLIN) {
+        drain_worker();
+        finish_survey();
+      }
       if (items[0].revents & ZMQ_POLLIN) {
         while (socket_.get(zmq::sockopt::events) & ZMQ_POLLIN) {
           proto::Received r = proto::receive(socket_, false);
@@ -111,12 +119,67 @@ class Agent {
     assets_.reset();
   }
 
+  // A survey reads the whole volume (once per volume and brick size: brick_ranges caches it), so
+  // it runs on its own thread while this one keeps answering heartbeats.
+  void start_survey(const proto::Survey& s, std::string scene_json) {
+    if (survey_thread_.joinable()) survey_thread_.join();
+    survey_thread_ = std::jthread([this, s, scene_json = std::move(scene_json), opened = opened_]() mutable {
+      SurveyDone done{s, {}, {}, {}};
+      try {
+        done.survey = survey_volume(scene_json, s.want_window, s.want_ranges, opened);
+      } catch (const std::exception& e) {
+        done.error = e.what();
+      }
+      done.opened = std::move(opened);
+      {
+        std::lock_guard lock(survey_mutex_);
+        survey_done_ = std::move(done);
+      }
+      zmq::socket_t wake(context_, zmq::socket_type::push);
+      wake.set(zmq::sockopt::linger, 0);
+      wake.connect(wake_endpoint_);
+      wake.send(zmq::str_buffer("survey"), zmq::send_flags::dontwait);
+    });
+  }
+
+  void finish_survey() {
+    std::optional<SurveyDone> done;
+    {
+      std::lock_guard lock(survey_mutex_);
+      done.swap(survey_done_);
+    }
+    if (!done) return;
+    if (!done->error.empty()) {
+      spdlog::error("agent: survey {}: {}", done->request.id, done->error);
+      proto::send(socket_, proto::Failed{done->request.id, proto::Failed::kSurveyFailure, 0}, one_frame(done->error));
+      return;
+    }
+    opened_ = std::move(done->opened);
+    proto::SurveyResult r;
+    r.id = done->request.id;
+    std::vector<zmq::message_t> payload;
+    if (done->survey.window) {
+      r.has_window = true;
+      r.lo = done->survey.window->lo;
+      r.hi = done->survey.window->hi;
+    }
+    if (done->survey.ranges) {
+      r.has_ranges = true;
+      r.bricks = static_cast<std::uint32_t>(done->survey.ranges->size());
+      const auto bytes = proto::encode_ranges(*done->survey.ranges);
+      payload.emplace_back(bytes.data(), bytes.size());
+    } else {
+      payload.emplace_back(0);
+    }
+    proto::send(socket_, r, std::move(payload));
+  }
+
   // False when the manager said bye.
   bool handle(proto::Envelope e) {
     if (std::holds_alternative<proto::Bye>(e.message)) return false;
     if (const auto* s = std::get_if<proto::Scene>(&e.message)) {
       try {
-        auto a = std::make_shared<FrameAssets>(load_frame_assets(e.payload[0].to_string(), e.payload[1].to_string(), assets_.get()));
+        auto a = std::make_shared<FrameAssets>(load_frame_assets(e.payload[0].to_string(), e.payload[1].to_string(), opened_));
         assets_ = std::move(a);
         frame_ = s->frame;
         proto::send(socket_, proto::SceneReady{s->frame});
@@ -141,6 +204,8 @@ class Agent {
       } else {
         worker_->submit(std::move(task));
       }
+    } else if (const auto* sv = std::get_if<proto::Survey>(&e.message)) {
+      start_survey(*sv, e.payload[0].to_string());
     } else if (const auto* c = std::get_if<proto::Cancel>(&e.message)) {
       worker_->cancel(c->frame, c->brick, c->attempt);
     }
@@ -185,6 +250,16 @@ class Agent {
   std::string wake_endpoint_;
   std::unique_ptr<RenderWorker> worker_;
   std::shared_ptr<const FrameAssets> assets_;
+  OpenedVolume opened_;  // the volume bricks and surveys are read from (Shared mode)
+  struct SurveyDone {
+    proto::Survey request;
+    VolumeSurvey survey;
+    OpenedVolume opened;
+    std::string error;
+  };
+  std::mutex survey_mutex_;
+  std::optional<SurveyDone> survey_done_;
+  std::jthread survey_thread_;  // last member: joined before the rest is destroyed
   std::uint32_t frame_ = 0;
   Clock::time_point last_heard_;
 };

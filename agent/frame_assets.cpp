@@ -1,9 +1,13 @@
 #include "agent/frame_assets.h"
 
+#include <algorithm>
+#include <limits>
+
 #include <nlohmann/json.hpp>
 
 #include "host/error.h"
 #include "host/scene/scene_parser.h"
+#include "host/volume/volume_spec.h"
 
 namespace bc {
 
@@ -19,7 +23,43 @@ json frame_terms(BrickDataMode mode, const VolumeInfo& info, const ValueRange& w
             {"type", std::string(to_string(info.type))}}}};
 }
 
-FrameAssets load_frame_assets(const std::string& scene_json, const std::string& terms_json, const FrameAssets* previous) {
+namespace {
+
+std::shared_ptr<const VolumeSource> open_for(const Scene& scene, const std::string& key, OpenedVolume& opened) {
+  if (!opened.volume || opened.key != key) opened = {key, open_volume(scene.volume)};
+  return opened.volume;
+}
+
+// SPEC §1: min and max of the whole volume's finite values. Every grid point belongs to some
+// brick's points, so the bricks' finite ranges together give exactly that (no finite value: 0, 0).
+ValueRange window_of(const std::vector<BrickValueRange>& ranges) {
+  ValueRange w{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+  for (const BrickValueRange& r : ranges)
+    if (r.lo <= r.hi) {
+      w.lo = std::min(w.lo, r.lo);
+      w.hi = std::max(w.hi, r.hi);
+    }
+  return w.lo <= w.hi ? w : ValueRange{0.0, 0.0};
+}
+
+}  // namespace
+
+VolumeSurvey survey_volume(const std::string& scene_json, bool want_window, bool want_ranges, OpenedVolume& opened) {
+  const json doc = json::parse(scene_json, nullptr, false);
+  if (doc.is_discarded()) throw Error("survey message: not valid JSON");
+  const Scene scene = parse_scene(doc, "scene from manager", "/");
+  const auto volume = open_for(scene, doc.at("volume").dump(), opened);
+  VolumeSurvey out;
+  if (want_ranges) out.ranges = brick_ranges(scene.volume, *volume, BrickGrid(volume->info().dims, scene.render.brick_size));
+  if (want_window) {
+    // A procedural source's default window is its type's stored range, not its data's.
+    if (out.ranges && scene.volume.kind != VolumeSpec::Kind::Procedural) out.window = window_of(*out.ranges);
+    else out.window = volume->default_window();
+  }
+  return out;
+}
+
+FrameAssets load_frame_assets(const std::string& scene_json, const std::string& terms_json, OpenedVolume& opened) {
   const json doc = json::parse(scene_json, nullptr, false);
   const json terms = json::parse(terms_json, nullptr, false);
   if (doc.is_discarded() || terms.is_discarded()) throw Error("scene message: not valid JSON");
@@ -42,10 +82,7 @@ FrameAssets load_frame_assets(const std::string& scene_json, const std::string& 
     throw Error(std::string("scene message: bad frame terms: ") + e.what());
   }
   if (a.mode == BrickDataMode::Shared) {
-    if (previous && previous->volume && previous->volume_key == a.volume_key)
-      a.volume = previous->volume;
-    else
-      a.volume = open_volume(a.scene.volume);
+    a.volume = open_for(a.scene, a.volume_key, opened);
     const VolumeInfo& got = a.volume->info();
     if (got.dims != a.info.dims || got.type != a.info.type)
       throw Error("volume " + a.volume->describe() + ": differs from the manager's (dims or type)");

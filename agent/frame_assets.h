@@ -5,11 +5,13 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json_fwd.hpp>
 
 #include "host/render/frame_setup.h"
 #include "host/volume/brick_grid.h"
+#include "host/volume/brick_ranges.h"
 #include "host/volume/volume_source.h"
 
 namespace bc {
@@ -31,8 +33,23 @@ struct FrameAssets {
   std::optional<BrickGrid> grid;
 };
 
+// A volume the agent has open and the scene key it was opened for: reused while the key stays.
+struct OpenedVolume {
+  std::string key;
+  std::shared_ptr<const VolumeSource> volume;
+};
+
 // Parses the two payloads of a Scene message; opens the volume in Shared mode, reusing
-// `previous` when its volume is the same. Throws bc::Error.
-FrameAssets load_frame_assets(const std::string& scene_json, const std::string& terms_json, const FrameAssets* previous);
+// `opened` when its volume is the same (and leaving the one it opened there). Throws bc::Error.
+FrameAssets load_frame_assets(const std::string& scene_json, const std::string& terms_json, OpenedVolume& opened);
+
+// What a Survey message asks for, from the agent's own reading of the volume (the manager never
+// reads voxels): the SPEC §1 default window and the value range of every brick of
+// render.brick_size (brick_ranges.h: cached beside the file, so a later survey is a file read).
+struct VolumeSurvey {
+  std::optional<ValueRange> window;
+  std::optional<std::vector<BrickValueRange>> ranges;
+};
+VolumeSurvey survey_volume(const std::string& scene_json, bool want_window, bool want_ranges, OpenedVolume& opened);
 
 }  // namespace bc

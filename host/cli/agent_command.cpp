@@ -14,6 +14,7 @@ struct AgentCommandOptions {
   AgentOptions agent;
   std::string key_file, server_key_file;
   double give_up = 0;
+  std::uint64_t brick_cache_mib = 1024;
 };
 }  // namespace
 
@@ -28,6 +29,8 @@ void register_agent_command(CLI::App& app) {
   cmd->add_option("--server-key", o->server_key_file, "The manager's public key file (with --key)");
   cmd->add_option("--give-up", o->give_up, "Exit after the manager has been unreachable this many seconds (0: never)");
   cmd->add_option("--heartbeat", o->agent.heartbeat_s, "Heartbeat interval in seconds");
+  cmd->add_option("--brick-cache", o->brick_cache_mib,
+                  "MiB of bricks kept between jobs and frames (least recently used out; Shared mode)");
   cmd->callback([o] {
     if (!o->key_file.empty()) {
       if (o->server_key_file.empty()) throw Error("--key needs --server-key: the manager's public key");
@@ -35,6 +38,7 @@ void register_agent_command(CLI::App& app) {
       o->agent.server_public_key = read_public_key(o->server_key_file);
     }
     if (o->give_up > 0) o->agent.give_up_s = o->give_up;
+    o->agent.cache_bytes = o->brick_cache_mib << 20;
     const int status = run_agent(o->agent);
     if (status != 0) std::exit(status);
   });

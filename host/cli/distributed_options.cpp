@@ -53,12 +53,12 @@ ManagerOptions manager_options(const DistributedOptions& o, const std::string& c
   return m;
 }
 
-ManagedFrame run_distributed(const Scene& scene, std::shared_ptr<const VolumeSource> volume, const DistributedOptions& o,
+ManagedFrame run_distributed(const Scene& scene, const DistributedOptions& o,
                              const std::string& compositor, const std::string& device, int frames,
                              std::vector<double>& frame_seconds) {
   ManagerOptions mo = manager_options(o, compositor, device);
   mo.min_agents = o.min_agents > 0 ? o.min_agents : (o.agents.empty() ? 1 : parse_agent_pool(o.agents).count);
-  Manager manager(scene, std::move(volume), mo);
+  Manager manager(scene, mo);
   for (const auto& ep : manager.endpoints()) spdlog::info("manager: listening on {}", ep);
   std::unique_ptr<AgentLauncher> agents;
   if (!o.agents.empty()) {

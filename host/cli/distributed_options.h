@@ -34,7 +34,8 @@ ManagerOptions manager_options(const DistributedOptions& o, const std::string& c
 
 // Runs `frames` frames (the same scene; agents keep their bricks) with a manager and, when
 // o.agents is set, the agents it starts; returns the last, and each frame's wall seconds.
-ManagedFrame run_distributed(const Scene& scene, std::shared_ptr<const VolumeSource> volume, const DistributedOptions& o,
+// The manager reads no voxel in Shared mode (manager.h).
+ManagedFrame run_distributed(const Scene& scene, const DistributedOptions& o,
                              const std::string& compositor, const std::string& device, int frames,
                              std::vector<double>& frame_seconds);
 

@@ -33,10 +33,9 @@ void register_manager_command(CLI::App& app) {
   add_distributed_options(cmd, o->distributed, true);
   cmd->callback([o] {
     const Scene scene = load_scene(o->scene, o->overrides);
-    std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
     std::vector<double> frame_seconds;
-    const ManagedFrame f = run_distributed(scene, volume, o->distributed, o->compositor, o->device, 1, frame_seconds);
-    write_outputs(o->output, f.output, scene, volume->describe(), agents_json(f));
+    const ManagedFrame f = run_distributed(scene, o->distributed, o->compositor, o->device, 1, frame_seconds);
+    write_outputs(o->output, f.output, scene, describe_volume(scene.volume, read_volume_info(scene.volume)), agents_json(f));
     print_agent_summary(f);
   });
 }

@@ -90,7 +90,11 @@ nlohmann::json quality_json(const QualityChoice& q) {
 
 void run_render(const RenderOptions& o) {
   Scene scene = load_scene(o.scene, o.overrides);
-  std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
+  const bool distributed = !o.distributed.agents.empty();
+  // With agents in Shared mode this process reads no voxel (the manager's rule) unless
+  // --quality renders its preview here.
+  std::shared_ptr<const VolumeSource> volume;
+  if (!distributed || !o.quality.empty()) volume = open_volume(scene.volume);
   nlohmann::json extra = nlohmann::json::object();
   if (!o.quality.empty()) {
     const QualityChoice q = choose_settings(scene, *volume, parse_quality(o.quality),
@@ -102,12 +106,12 @@ void run_render(const RenderOptions& o) {
                 q.met ? "" : ", the budget was not met: the most accurate setting");
   }
   std::vector<double> frame_seconds;
-  if (!o.distributed.agents.empty()) {
-    const ManagedFrame f = run_distributed(scene, volume, o.distributed, o.compositor.empty() ? "cpu" : o.compositor,
+  if (distributed) {
+    const ManagedFrame f = run_distributed(scene, o.distributed, o.compositor.empty() ? "cpu" : o.compositor,
                                            o.device, o.frames, frame_seconds);
     extra.update(agents_json(f));
     extra["frame_seconds"] = frame_seconds;
-    write_outputs(o.output, f.output, scene, volume->describe(), extra);
+    write_outputs(o.output, f.output, scene, describe_volume(scene.volume, read_volume_info(scene.volume)), extra);
     print_agent_summary(f);
     return;
   }

@@ -1,6 +1,7 @@
 #include "host/manager/manager.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -19,6 +20,7 @@
 #include "host/render/brick_visibility.h"
 #include "host/render/tile_footprint.h"
 #include "host/volume/brick_data.h"
+#include "host/volume/brick_ranges.h"
 #include "host/volume/volume_source.h"
 #include "host/vulkan/vulkan_compositor.h"
 #include "host/vulkan/vulkan_context.h"
@@ -123,13 +125,15 @@ struct Copy {
 
 class Manager::Impl {
  public:
-  Impl(const Scene& scene, std::shared_ptr<const VolumeSource> volume, ManagerOptions options)
+  Impl(const Scene& scene, ManagerOptions options)
       : scene_(scene),
-        volume_(std::move(volume)),
         o_(std::move(options)),
-        window_(scene.window ? ValueRange{(*scene.window)[0], (*scene.window)[1]} : volume_->default_window()),
-        frame_(scene, volume_->info(), window_),
-        grid_(volume_->info().dims, scene.render.brick_size),
+        // Inline mode ships voxels, so it must read them; Shared mode reads only the header.
+        volume_(o_.data == BrickDataMode::Inline ? std::shared_ptr<const VolumeSource>(open_volume(scene.volume)) : nullptr),
+        info_(volume_ ? volume_->info() : read_volume_info(scene.volume)),
+        // The camera and the grid alone fix the DAG and the footprints; the window comes later.
+        frame_(scene, info_, ValueRange{}),
+        grid_(info_.dims, scene.render.brick_size),
         dag_(visibility_dag(frame_, grid_)),
         router_(context_, zmq::socket_type::router) {
     for (const auto& ep : o_.bind)
@@ -147,9 +151,14 @@ class Manager::Impl {
       router_.bind(ep);
       endpoints_.push_back(router_.get(zmq::sockopt::last_endpoint));
     }
-    if (scene_.render.skip_empty) ranges_ = brick_ranges(scene_.volume, *volume_, grid_);
     scene_json_ = scene_document(scene_).dump();
-    terms_json_ = frame_terms(o_.data, volume_->info(), window_).dump();
+    if (scene_.window) window_ = ValueRange{(*scene_.window)[0], (*scene_.window)[1]};
+    if (volume_) {
+      // Inline: brick by brick (brick_ranges.h), never the whole volume in one buffer.
+      if (scene_.render.skip_empty) ranges_ = brick_ranges(scene_.volume, *volume_, grid_);
+      if (!window_) window_ = volume_->default_window();
+    }
+    if (facts_known()) volume_facts_known();
   }
 
   const std::vector<std::string>& endpoints() const { return endpoints_; }
@@ -158,7 +167,7 @@ class Manager::Impl {
     return o_.curve ? o_.curve->public_key : none;
   }
 
-  ManagedFrame render_frame();
+  ManagedFrame render_frame(std::optional<Stripe> stripe);
   void dismiss_agents() {
     for (auto& [id, c] : conns_) proto::send(router_, proto::Bye{}, {}, id);
     conns_.clear();
@@ -179,7 +188,15 @@ class Manager::Impl {
     return double(c.count()) / full;
   }
 
-  void start_frame();
+  bool facts_known() const { return window_ && (!scene_.render.skip_empty || ranges_); }
+  void volume_facts_known();  // the window (and ranges) are in: the frame terms can be built
+  // Asks agents for the window and ranges until one answers (docs/protocol.md, survey).
+  void survey();
+  void send_survey();
+  void on_survey_result(Connection& c, const proto::SurveyResult& m, std::vector<zmq::message_t>& payload);
+  void wait_for_agents();  // throws when no agent has been connected for no_agents_timeout_s
+
+  void start_frame(std::optional<Stripe> stripe);
   void send_scene(const std::string& id);  // the frame's scene and terms
   void handle(proto::Received r);
   void on_hello(const std::string& id, const proto::Hello& h);
@@ -199,9 +216,10 @@ class Manager::Impl {
   void copy_gone(Connection* c, sched::BrickId b, std::uint16_t attempt);
 
   Scene scene_;
-  std::shared_ptr<const VolumeSource> volume_;
   ManagerOptions o_;
-  ValueRange window_;
+  std::shared_ptr<const VolumeSource> volume_;  // Inline mode only
+  VolumeInfo info_;
+  std::optional<ValueRange> window_;
   FrameSetup frame_;
   BrickGrid grid_;
   sched::VisibilityDag dag_;
@@ -210,7 +228,12 @@ class Manager::Impl {
   zmq::socket_t router_;
   std::vector<std::string> endpoints_;
   std::string scene_json_, terms_json_;
-  std::vector<BrickValueRange> ranges_;  // with render.skip_empty
+  std::optional<std::vector<BrickValueRange>> ranges_;  // with render.skip_empty
+  std::uint32_t survey_id_ = 0;
+  std::string survey_agent_;  // routing id of the agent asked, empty when none is
+  std::string survey_error_;  // the last agent's reason for failing it
+  std::array<int, 2> survey_counts_{0, 0};  // malformed messages and agents lost while surveying
+  std::optional<Stripe> stripe_;  // this frame's rows, when striped
 
   std::uint32_t frame_id_ = 0;
   Clock::time_point t0_;
@@ -235,19 +258,99 @@ class Manager::Impl {
   int in_flight_ = 0;  // copies outstanding on agents
 };
 
-Manager::Manager(const Scene& scene, std::shared_ptr<const VolumeSource> volume, ManagerOptions options)
-    : impl_(std::make_unique<Impl>(scene, std::move(volume), std::move(options))) {}
+Manager::Manager(const Scene& scene, ManagerOptions options) : impl_(std::make_unique<Impl>(scene, std::move(options))) {}
 Manager::~Manager() = default;
 const std::vector<std::string>& Manager::endpoints() const { return impl_->endpoints(); }
 const std::string& Manager::public_key() const { return impl_->public_key(); }
-ManagedFrame Manager::render_frame() { return impl_->render_frame(); }
+ManagedFrame Manager::render_frame(std::optional<Stripe> stripe) { return impl_->render_frame(stripe); }
 void Manager::dismiss_agents() { impl_->dismiss_agents(); }
 
-void Manager::Impl::start_frame() {
+void Manager::Impl::volume_facts_known() {
+  frame_ = FrameSetup(scene_, info_, *window_);
+  terms_json_ = frame_terms(o_.data, info_, *window_).dump();
+}
+
+void Manager::Impl::send_survey() {
+  // The longest-connected agent is asked; if it is lost or cannot read the volume, the next.
+  const auto first = std::min_element(conns_.begin(), conns_.end(),
+                                      [](const auto& a, const auto& b) { return a.second.index < b.second.index; });
+  if (first == conns_.end()) return;
+  survey_agent_ = first->first;
+  proto::Survey s;
+  s.id = ++survey_id_;
+  s.want_window = !window_;
+  s.want_ranges = scene_.render.skip_empty && !ranges_;
+  std::vector<zmq::message_t> payload;
+  payload.push_back(frame_of(scene_json_));
+  proto::send(router_, s, std::move(payload), survey_agent_);
+  spdlog::info("manager: asked {} for the volume's {}", first->second.report.name,
+               s.want_window && s.want_ranges ? "window and brick ranges" : s.want_window ? "window" : "brick ranges");
+}
+
+void Manager::Impl::survey() {
+  result_ = ManagedFrame{};  // what goes wrong while surveying is reported with the first frame
+  no_agents_since_ = Clock::now();
+  auto next_heartbeat = Clock::now();
+  while (!facts_known()) {
+    if (!frame_error_.empty()) throw Error(frame_error_);
+    if (survey_agent_.empty() || !conns_.count(survey_agent_)) send_survey();
+    zmq::pollitem_t items[] = {{router_.handle(), 0, ZMQ_POLLIN, 0}};
+    zmq::poll(items, 1, std::chrono::milliseconds(100));
+    if (items[0].revents & ZMQ_POLLIN)
+      while (router_.get(zmq::sockopt::events) & ZMQ_POLLIN) handle(proto::receive(router_, true));
+    if (Clock::now() >= next_heartbeat) {
+      heartbeats();
+      next_heartbeat = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o_.heartbeat_s));
+    }
+    wait_for_agents();
+  }
+  volume_facts_known();
+  survey_counts_ = {result_.malformed, result_.agents_lost};
+}
+
+void Manager::Impl::on_survey_result(Connection& c, const proto::SurveyResult& m, std::vector<zmq::message_t>& payload) {
+  if (c.routing_id != survey_agent_ || m.id != survey_id_) return;  // an answer we no longer wait for
+  const bool want_window = !window_, want_ranges = scene_.render.skip_empty && !ranges_;
+  if (m.has_window != want_window || m.has_ranges != want_ranges)
+    return misbehaved(c.routing_id, "survey result does not answer what was asked");
+  if (m.has_window && !(std::isfinite(m.lo) && std::isfinite(m.hi) && m.lo <= m.hi))
+    return misbehaved(c.routing_id, "survey result: window is not finite lo <= hi");
+  std::optional<std::vector<BrickValueRange>> ranges;
+  if (m.has_ranges) {
+    if (m.bricks != std::uint64_t(grid_.brick_count()))
+      return misbehaved(c.routing_id, "survey result: " + std::to_string(m.bricks) + " brick ranges for " +
+                                          std::to_string(grid_.brick_count()) + " bricks");
+    ranges = proto::decode_ranges(payload[0].data(), payload[0].size(), m.bricks);
+    if (!ranges) return misbehaved(c.routing_id, "survey result: malformed brick ranges");
+    for (const BrickValueRange& r : *ranges)
+      if (std::isnan(r.lo) || std::isnan(r.hi) || (r.lo <= r.hi && !(std::isfinite(r.lo) && std::isfinite(r.hi))))
+        return misbehaved(c.routing_id, "survey result: a brick range is not finite lo <= hi (or empty)");
+  }
+  if (m.has_window) window_ = ValueRange{m.lo, m.hi};
+  if (ranges) ranges_ = std::move(ranges);
+  spdlog::info("manager: {} surveyed the volume", c.report.name);
+  survey_agent_.clear();
+}
+
+void Manager::Impl::wait_for_agents() {
+  if (!conns_.empty()) {
+    no_agents_since_ = Clock::now();
+    return;
+  }
+  if (o_.no_agents_timeout_s > 0 && Clock::now() - no_agents_since_ > std::chrono::duration<double>(o_.no_agents_timeout_s))
+    throw Error("manager: no agents connected to " + endpoints_.front() + " for " + std::to_string(int(o_.no_agents_timeout_s)) +
+                " s; start agents with: brickcast agent --connect " + endpoints_.front() +
+                (survey_error_.empty() ? std::string() : " (the last one could not read the volume: " + survey_error_ + ")"));
+}
+
+void Manager::Impl::start_frame(std::optional<Stripe> stripe) {
+  stripe_ = stripe;
   ++frame_id_;
   t0_ = Clock::now();
   no_agents_since_ = t0_;
   result_ = ManagedFrame{};
+  result_.malformed = std::exchange(survey_counts_[0], 0);
+  result_.agents_lost = std::exchange(survey_counts_[1], 0);
   finished_ = 0;
   in_flight_ = 0;
   started_ = false;
@@ -263,6 +366,7 @@ void Manager::Impl::start_frame() {
   cfg.tile_bytes.resize(n);
   for (std::size_t b = 0; b < n; ++b) {
     rects_[b] = tile_footprint(frame_, grid_, grid_.index(static_cast<std::int64_t>(b)));
+    if (stripe_) rects_[b] = clip_to_stripe(rects_[b], *stripe_);
     cfg.brick_cost[b] = brick_cost(static_cast<sched::BrickId>(b));
     cfg.tile_bytes[b] = std::uint64_t(rects_[b].pixel_count()) * bytes_per_pixel(scene_.render.tile_format);
   }
@@ -273,7 +377,7 @@ void Manager::Impl::start_frame() {
     compositor_ = make_vulkan_compositor(VulkanContext::create(o_.device));
   else
     compositor_ = std::make_unique<CpuCompositor>();
-  compositor_->begin(scene_.image.width, scene_.image.height);
+  compositor_->begin(scene_.image.width, stripe_ ? stripe_->rows : scene_.image.height);
   if (!o_.trace_path.empty()) {
     trace_ = std::make_unique<sched::sim::JsonLinesWriter>(o_.trace_path);
     json start{{"event", "start"}, {"t", 0.0}, {"grid", dag_.shape().counts}, {"policy", o_.policy}, {"agents", json::array()},
@@ -294,7 +398,7 @@ void Manager::Impl::start_frame() {
     if (rects_[b].empty()) {
       reason = "offscreen";
       ++result_.output.stats.bricks_offscreen;
-    } else if (!ranges_.empty() && brick_is_empty(ranges_[b], frame_)) {
+    } else if (ranges_ && brick_is_empty((*ranges_)[b], frame_)) {
       reason = "empty";
       ++result_.output.stats.bricks_skipped_empty;
     }
@@ -322,8 +426,9 @@ void Manager::Impl::send_scene(const std::string& id) {
   proto::send(router_, proto::Scene{frame_id_}, std::move(payload), id);
 }
 
-ManagedFrame Manager::Impl::render_frame() {
-  start_frame();
+ManagedFrame Manager::Impl::render_frame(std::optional<Stripe> stripe) {
+  if (!facts_known()) survey();
+  start_frame(stripe);
   Progress progress(o_.progress, o_.log_progress, dag_.brick_count());
   auto next_heartbeat = Clock::now();
   carry_out();
@@ -349,14 +454,7 @@ ManagedFrame Manager::Impl::render_frame() {
     carry_out();
     progress.update(now_s(), finished_, in_flight_, static_cast<int>(conns_.size()));
     if (o_.on_progress) o_.on_progress(finished_, dag_.brick_count());
-    if (conns_.empty()) {
-      if (o_.no_agents_timeout_s > 0 && Clock::now() - no_agents_since_ > std::chrono::duration<double>(o_.no_agents_timeout_s))
-        throw Error("manager: no agents connected to " + endpoints_.front() + " for " +
-                    std::to_string(int(o_.no_agents_timeout_s)) + " s; start agents with: brickcast agent --connect " +
-                    endpoints_.front());
-    } else {
-      no_agents_since_ = Clock::now();
-    }
+    wait_for_agents();
   }
   progress.finish(now_s());
   result_.output.image = compositor_->finish();
@@ -390,6 +488,9 @@ void Manager::Impl::handle(proto::Received r) {
     on_hello(e.routing_id, *h);
     return;
   }
+  // Before the first frame starts (a survey) there is no scene, job or tile to answer.
+  if (!scheduler_ && (std::holds_alternative<proto::SceneReady>(e.message) || std::holds_alternative<proto::TileResult>(e.message)))
+    return;
   const auto it = conns_.find(e.routing_id);
   if (it == conns_.end()) return;  // a peer we dropped or never greeted: it will time out and say hello again
   Connection& c = it->second;
@@ -403,7 +504,8 @@ void Manager::Impl::handle(proto::Received r) {
   std::visit(
       [&](auto& m) {
         using T = std::decay_t<decltype(m)>;
-        if constexpr (std::is_same_v<T, proto::SceneReady>) on_scene_ready(c, m);
+        if constexpr (std::is_same_v<T, proto::SurveyResult>) on_survey_result(c, m, e.payload);
+        else if constexpr (std::is_same_v<T, proto::SceneReady>) on_scene_ready(c, m);
         else if constexpr (std::is_same_v<T, proto::TileResult>) on_tile(c, m, e.payload);
         else if constexpr (std::is_same_v<T, proto::Failed>) on_failed(c, m, e.payload);
         else if constexpr (std::is_same_v<T, proto::Bye>) drop(e.routing_id, "said bye");
@@ -425,7 +527,7 @@ void Manager::Impl::on_hello(const std::string& id, const proto::Hello& h) {
   c.report.pid = h.pid;
   spdlog::info("manager: {} joined (pid {}), {} in flight", c.report.name, h.pid, h.inflight);
   conns_.emplace(id, std::move(c));
-  send_scene(id);
+  if (scheduler_) send_scene(id);  // else the frame has not started: start_frame sends it
 }
 
 void Manager::Impl::on_scene_ready(Connection& c, const proto::SceneReady& m) {
@@ -549,6 +651,13 @@ void Manager::Impl::on_tile(Connection& c, const proto::TileResult& t, std::vect
 
 void Manager::Impl::on_failed(Connection& c, const proto::Failed& f, std::vector<zmq::message_t>& payload) {
   const std::string why = payload[0].to_string();
+  if (f.brick == proto::Failed::kSurveyFailure) {
+    if (c.routing_id != survey_agent_ || f.frame != survey_id_) return;
+    spdlog::error("manager: {} cannot survey the volume: {}", c.report.name, why);
+    survey_error_ = why;
+    drop(c.routing_id, "cannot read the volume");  // the next agent is asked
+    return;
+  }
   if (f.brick == proto::Failed::kSceneFailure) {
     spdlog::error("manager: {} cannot load the scene: {}", c.report.name, why);
     drop(c.routing_id, "cannot load the scene");
@@ -660,7 +769,7 @@ void Manager::Impl::carry_out() {
         const RenderSettings& r = scene_.render;
         if (r.tau < 1 && (r.pass_alpha || r.skip_opaque) && scheduler_->flag(d.brick) == 0) {
           alpha.resize(static_cast<std::size_t>(rects_[d.brick].pixel_count()));
-          compositor_->read_alpha(rects_[d.brick], alpha);
+          compositor_->read_alpha(stripe_ ? in_stripe(rects_[d.brick], *stripe_) : rects_[d.brick], alpha);
           if (r.skip_opaque && footprint_is_opaque(frame_, grid_, grid_.index(d.brick), rects_[d.brick], alpha)) {
             trace(sched::trace::skip(0, d.brick, "opaque"));
             ++result_.output.stats.bricks_skipped_opaque;
@@ -702,6 +811,7 @@ void Manager::Impl::carry_out() {
         break;
       case sched::Decision::Kind::kComposite: {
         if (held_[d.brick]) {
+          if (stripe_) held_[d.brick]->rect = in_stripe(held_[d.brick]->rect, *stripe_);
           compositor_->composite(*held_[d.brick]);
           held_[d.brick].reset();
         }

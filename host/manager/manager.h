@@ -16,11 +16,10 @@
 #include "agent/agent_process.h"
 #include "agent/frame_assets.h"
 #include "host/frame/local_frame.h"
+#include "host/frame/stripes.h"
 #include "host/scene/scene.h"
 
 namespace bc {
-
-class VolumeSource;
 
 struct ManagerOptions {
   std::vector<std::string> bind{"tcp://127.0.0.1:*"};
@@ -69,9 +68,15 @@ struct ManagedFrame {
   std::uint64_t peak_held_bytes = 0;
 };
 
+// The manager never reads a voxel in Shared mode: it knows the volume by its header
+// (read_volume_info) and asks an agent, with a survey message, for what needs the voxels: the
+// SPEC §1 default window (unless the scene sets one) and, with render.skip_empty, each brick's
+// value range. The answer is kept for every later frame. In Inline mode it opens the volume
+// itself and reads one brick at a time to ship it (a compressed file is decoded into memory
+// whole by its source: use Shared mode for those).
 class Manager {
  public:
-  Manager(const Scene& scene, std::shared_ptr<const VolumeSource> volume, ManagerOptions options);
+  Manager(const Scene& scene, ManagerOptions options);
   ~Manager();
   Manager(const Manager&) = delete;
   Manager& operator=(const Manager&) = delete;
@@ -81,7 +86,8 @@ class Manager {
   const std::string& public_key() const;
 
   // Renders the frame with whatever agents connect; throws bc::Error when it cannot finish.
-  ManagedFrame render_frame();
+  // With `stripe`, only its rows (host/frame/stripes.h): the image is the stripe.
+  ManagedFrame render_frame(std::optional<Stripe> stripe = std::nullopt);
   // Tells every connected agent goodbye (they exit).
   void dismiss_agents();
 

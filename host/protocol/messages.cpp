@@ -6,7 +6,7 @@ namespace bc::protocol {
 
 namespace {
 
-enum class Type : std::uint16_t { Hello = 1, Scene, SceneReady, Job, Tile, Heartbeat, Cancel, Bye, Failed };
+enum class Type : std::uint16_t { Hello = 1, Scene, SceneReady, Job, Tile, Heartbeat, Cancel, Bye, Failed, Survey, SurveyResult };
 
 template <typename T> constexpr Type type_of();
 template <> constexpr Type type_of<Hello>() { return Type::Hello; }
@@ -18,6 +18,8 @@ template <> constexpr Type type_of<Heartbeat>() { return Type::Heartbeat; }
 template <> constexpr Type type_of<Cancel>() { return Type::Cancel; }
 template <> constexpr Type type_of<Bye>() { return Type::Bye; }
 template <> constexpr Type type_of<Failed>() { return Type::Failed; }
+template <> constexpr Type type_of<Survey>() { return Type::Survey; }
+template <> constexpr Type type_of<SurveyResult>() { return Type::SurveyResult; }
 
 void put_rect(wire::Writer& w, const TileRect& r) { w.put<std::int32_t>(r.x).put<std::int32_t>(r.y).put<std::int32_t>(r.width).put<std::int32_t>(r.height); }
 bool get_rect(wire::Reader& r, TileRect& t) { return r.get(t.x) && r.get(t.y) && r.get(t.width) && r.get(t.height); }
@@ -44,6 +46,13 @@ void body(wire::Writer&, const Heartbeat&) {}
 void body(wire::Writer& w, const Cancel& m) { w.put(m.frame).put(m.brick).put(m.attempt); }
 void body(wire::Writer&, const Bye&) {}
 void body(wire::Writer& w, const Failed& m) { w.put(m.frame).put(m.brick).put(m.attempt); }
+void body(wire::Writer& w, const Survey& m) {
+  w.put(m.id).put<std::uint8_t>(m.want_window ? 1 : 0).put<std::uint8_t>(m.want_ranges ? 1 : 0);
+}
+void body(wire::Writer& w, const SurveyResult& m) {
+  w.put(m.id).put<std::uint8_t>(m.has_window ? 1 : 0).put<std::uint8_t>(m.has_ranges ? 1 : 0);
+  w.put(m.lo).put(m.hi).put(m.bricks);
+}
 
 bool read_body(wire::Reader& r, Hello& m) {
   std::uint8_t kind = 0, n = 0;
@@ -80,6 +89,20 @@ bool read_body(wire::Reader&, Heartbeat&) { return true; }
 bool read_body(wire::Reader& r, Cancel& m) { return r.get(m.frame) && r.get(m.brick) && r.get(m.attempt); }
 bool read_body(wire::Reader&, Bye&) { return true; }
 bool read_body(wire::Reader& r, Failed& m) { return r.get(m.frame) && r.get(m.brick) && r.get(m.attempt); }
+bool read_body(wire::Reader& r, Survey& m) {
+  std::uint8_t w = 0, g = 0;
+  if (!(r.get(m.id) && r.get(w) && r.get(g))) return false;
+  m.want_window = w != 0;
+  m.want_ranges = g != 0;
+  return w <= 1 && g <= 1;
+}
+bool read_body(wire::Reader& r, SurveyResult& m) {
+  std::uint8_t w = 0, g = 0;
+  if (!(r.get(m.id) && r.get(w) && r.get(g) && r.get(m.lo) && r.get(m.hi) && r.get(m.bricks))) return false;
+  m.has_window = w != 0;
+  m.has_ranges = g != 0;
+  return w <= 1 && g <= 1;
+}
 
 template <typename T>
 Decoded decode_as(wire::Reader& r) {
@@ -120,6 +143,8 @@ Decoded decode(const void* data, std::size_t size) {
     case Type::Cancel: return decode_as<Cancel>(r);
     case Type::Bye: return decode_as<Bye>(r);
     case Type::Failed: return decode_as<Failed>(r);
+    case Type::Survey: return decode_as<Survey>(r);
+    case Type::SurveyResult: return decode_as<SurveyResult>(r);
   }
   return {std::nullopt, "unknown message type " + std::to_string(type)};
 }
@@ -130,15 +155,39 @@ std::size_t payload_frames(const Message& m) {
         using T = std::decay_t<decltype(msg)>;
         if constexpr (std::is_same_v<T, Scene>) return 2;
         if constexpr (std::is_same_v<T, Job>) return std::size_t(msg.has_alpha) + std::size_t(msg.inline_voxels);
-        if constexpr (std::is_same_v<T, TileResult> || std::is_same_v<T, Failed>) return 1;
+        if constexpr (std::is_same_v<T, TileResult> || std::is_same_v<T, Failed> || std::is_same_v<T, Survey> ||
+                      std::is_same_v<T, SurveyResult>)
+          return 1;
         return 0;
       },
       m);
 }
 
 const char* type_name(const Message& m) {
-  static constexpr const char* names[] = {"hello", "scene", "scene-ready", "job", "tile", "heartbeat", "cancel", "bye", "failed"};
+  static constexpr const char* names[] = {"hello", "scene", "scene-ready", "job", "tile", "heartbeat",
+                                          "cancel", "bye", "failed", "survey", "survey-result"};
+  static_assert(std::size(names) == std::variant_size_v<Message>);
   return names[m.index()];
+}
+
+std::vector<std::byte> encode_ranges(const std::vector<BrickValueRange>& ranges) {
+  wire::Writer w;
+  for (const BrickValueRange& r : ranges)
+    w.put(r.lo).put(r.hi).put<std::uint8_t>(static_cast<std::uint8_t>((r.pos_inf ? 1 : 0) | (r.neg_inf ? 2 : 0)));
+  return w.take();
+}
+
+std::optional<std::vector<BrickValueRange>> decode_ranges(const void* data, std::size_t size, std::size_t count) {
+  if (count > size / kRangeBytes || size != count * kRangeBytes) return std::nullopt;
+  wire::Reader r(data, size);
+  std::vector<BrickValueRange> out(count);
+  for (BrickValueRange& b : out) {
+    std::uint8_t flags = 0;
+    if (!(r.get(b.lo) && r.get(b.hi) && r.get(flags)) || flags > 3) return std::nullopt;
+    b.pos_inf = flags & 1;
+    b.neg_inf = flags & 2;
+  }
+  return out;
 }
 
 }  // namespace bc::protocol

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "host/render/tile.h"
+#include "host/volume/brick_ranges.h"
 
 namespace bc::protocol {
 
@@ -63,16 +64,34 @@ struct Cancel {
   std::uint16_t attempt = 0;
 };
 struct Bye {};
-// agent -> manager: the job (or, with brick = kNoBrick, the scene) could not be rendered.
-// Payload frame: the error message.
+// manager -> agent: the facts about the volume that need its voxels, which the manager never
+// reads (SPEC §1 default window, per-brick value ranges for skipping). Payload frame: the scene
+// JSON (the volume key and render.brick_size say which volume and bricks).
+struct Survey {
+  std::uint32_t id = 0;
+  bool want_window = false;
+  bool want_ranges = false;
+};
+// agent -> manager: the answer. Payload frame: `bricks` ranges of kRangeBytes each (encode_ranges)
+// when has_ranges, else empty.
+struct SurveyResult {
+  std::uint32_t id = 0;
+  bool has_window = false;
+  bool has_ranges = false;
+  double lo = 0, hi = 0;  // the window, when has_window
+  std::uint32_t bricks = 0;
+};
+// agent -> manager: the job (or, with brick = kSceneFailure, the scene; kSurveyFailure, the
+// survey `frame`) could not be done. Payload frame: the error message.
 struct Failed {
   static constexpr std::uint32_t kSceneFailure = 0xffffffffu;
+  static constexpr std::uint32_t kSurveyFailure = 0xfffffffeu;
   std::uint32_t frame = 0;
   std::uint32_t brick = 0;
   std::uint16_t attempt = 0;
 };
 
-using Message = std::variant<Hello, Scene, SceneReady, Job, TileResult, Heartbeat, Cancel, Bye, Failed>;
+using Message = std::variant<Hello, Scene, SceneReady, Job, TileResult, Heartbeat, Cancel, Bye, Failed, Survey, SurveyResult>;
 
 std::vector<std::byte> encode(const Message& m);
 
@@ -86,5 +105,11 @@ Decoded decode(const void* data, std::size_t size);
 std::size_t payload_frames(const Message& m);
 
 const char* type_name(const Message& m);
+
+// Brick value ranges on the wire: f64 lo, f64 hi, u8 flags (1: +Inf, 2: -Inf) each.
+constexpr std::size_t kRangeBytes = 17;
+std::vector<std::byte> encode_ranges(const std::vector<BrickValueRange>& ranges);
+// Empty when `size` is not count * kRangeBytes or a flag byte has unknown bits.
+std::optional<std::vector<BrickValueRange>> decode_ranges(const void* data, std::size_t size, std::size_t count);
 
 }  // namespace bc::protocol

@@ -388,6 +388,17 @@ std::unique_ptr<VolumeSource> decode_into_memory(const fs::path& path, Format fo
 
 }  // namespace
 
+VolumeInfo read_file_volume_info(const VolumeSpec& spec) {
+  const fs::path& path = spec.path;
+  const auto format = format_of(path);
+  if (!format)
+    fail(path, "unknown extension '" + path.extension().string() + "' (expected .nii, .nii.gz, .nrrd, .nhdr, .mhd or .mha)");
+  Header h = read_header(path, *format);
+  apply_overrides(h.info, spec);
+  validate_info(h.info, "file " + path.string());
+  return h.info;
+}
+
 std::unique_ptr<VolumeSource> open_file_volume(const VolumeSpec& spec) {
   const fs::path& path = spec.path;
   const auto format = format_of(path);

@@ -13,4 +13,8 @@ namespace bc {
 // the file and the problem.
 std::unique_ptr<VolumeSource> open_file_volume(const VolumeSpec& spec);
 
+// The header of spec.path (dims, spacing, origin, type, with the scene's overrides), without
+// reading or decoding its voxels.
+VolumeInfo read_file_volume_info(const VolumeSpec& spec);
+
 }  // namespace bc

@@ -43,4 +43,19 @@ std::unique_ptr<VolumeSource> open_volume(const VolumeSpec& spec) {
   throw Error("volume: unknown kind");
 }
 
+VolumeInfo read_volume_info(const VolumeSpec& spec) {
+  switch (spec.kind) {
+    // Opening a procedural or raw source reads no voxel.
+    case VolumeSpec::Kind::Procedural: return open_procedural(spec)->info();
+    case VolumeSpec::Kind::Raw: require_file(spec.path); return open_raw_volume(spec)->info();
+    case VolumeSpec::Kind::File: require_file(spec.path); return read_file_volume_info(spec);
+  }
+  throw Error("volume: unknown kind");
+}
+
+std::string describe_volume(const VolumeSpec& spec, const VolumeInfo& info) {
+  const std::string name = spec.kind == VolumeSpec::Kind::Procedural ? spec.procedural : spec.path.filename().string();
+  return name + " " + dims_string(info.dims) + " " + std::string(to_string(info.type));
+}
+
 }  // namespace bc

@@ -33,4 +33,11 @@ class VolumeSource {
 // Opens what a scene's `volume` key describes. Throws bc::Error naming the file and problem.
 std::unique_ptr<VolumeSource> open_volume(const VolumeSpec& spec);
 
+// What open_volume(spec).info() gives, from the header alone: no voxel is read or decoded (a
+// compressed file's header is inflated, its data is not). The manager knows a volume by this.
+VolumeInfo read_volume_info(const VolumeSpec& spec);
+
+// "ch2better.nii.gz 301x370x316 uint8", as VolumeSource::describe() says it.
+std::string describe_volume(const VolumeSpec& spec, const VolumeInfo& info);
+
 }  // namespace bc

@@ -15,7 +15,7 @@ TEST(Curve, OnlyAllowedAgentsGetJobsAndTheSecuredRunRenders) {
   ManagerOptions o = test::quick_manager("dynamic");
   o.curve = server;
   o.allowed_keys = {allowed.public_key};
-  Manager manager(ref.scene, ref.volume, o);
+  Manager manager(ref.scene, o);
   const auto strangers = test::start_agents(manager, 1, {"--key", test::temp_path("stranger.key"), "--server-key",
                                                          test::temp_path("server.pub")});
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the stranger knocks first
@@ -33,13 +33,13 @@ TEST(Curve, BindingBeyondLoopbackWithoutCurveIsRefused) {
   ManagerOptions o = test::quick_manager("dynamic");
   o.bind = {"tcp://0.0.0.0:*"};
   try {
-    Manager m(ref.scene, ref.volume, o);
+    Manager m(ref.scene, o);
     FAIL() << "bound 0.0.0.0 without CURVE";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("without CURVE"), std::string::npos);
   }
   o.insecure = true;
-  EXPECT_NO_THROW(Manager(ref.scene, ref.volume, o));
+  EXPECT_NO_THROW(Manager(ref.scene, o));
 }
 
 }  // namespace

@@ -16,7 +16,7 @@ class EveryPolicy : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(EveryPolicy, DistributedEqualsInProcess) {
   const test::Reference ref(test::distributed_scene());
-  Manager manager(ref.scene, ref.volume, test::quick_manager(GetParam()));
+  Manager manager(ref.scene, test::quick_manager(GetParam()));
   const auto agents = test::start_agents(manager, 2);
   const ManagedFrame f = manager.render_frame();
   manager.dismiss_agents();
@@ -31,7 +31,7 @@ INSTANTIATE_TEST_SUITE_P(Policies, EveryPolicy, ::testing::Values("sequential", 
 
 TEST(DistributedRender, EarlyTerminationWithAlphaPassingEqualsInProcess) {
   const test::Reference ref(test::distributed_scene(0.95));
-  Manager manager(ref.scene, ref.volume, test::quick_manager("dynamic"));
+  Manager manager(ref.scene, test::quick_manager("dynamic"));
   const auto agents = test::start_agents(manager, 2);
   const ManagedFrame f = manager.render_frame();
   manager.dismiss_agents();
@@ -42,7 +42,7 @@ TEST(DistributedRender, InlineBrickDataEqualsInProcess) {
   const test::Reference ref(test::distributed_scene());
   ManagerOptions o = test::quick_manager("dynamic");
   o.data = BrickDataMode::Inline;
-  Manager manager(ref.scene, ref.volume, o);
+  Manager manager(ref.scene, o);
   const auto agents = test::start_agents(manager, 1);
   const ManagedFrame f = manager.render_frame();
   manager.dismiss_agents();
@@ -79,7 +79,7 @@ TEST(Faults, AnAgentKilledMidFrameLeavesTheImageIdentical) {
   ManagerOptions o = test::quick_manager("dynamic");
   FaultAtTenthJob fault;
   fault.arm(o, SIGKILL);
-  Manager manager(ref.scene, ref.volume, o);
+  Manager manager(ref.scene, o);
   const auto agents = test::start_agents(manager, 3);
   const ManagedFrame f = manager.render_frame();
   manager.dismiss_agents();
@@ -94,7 +94,7 @@ TEST(Faults, AnAgentPausedPastTheLivenessGetsABackupAndTheImageIsIdentical) {
   o.trace_path = test::temp_path("paused.jsonl");
   FaultAtTenthJob fault;
   fault.arm(o, SIGSTOP);
-  Manager manager(ref.scene, ref.volume, o);
+  Manager manager(ref.scene, o);
   const auto agents = test::start_agents(manager, 2);
   const ManagedFrame f = manager.render_frame();
   ASSERT_TRUE(fault.victim) << "no agent got ten jobs";
@@ -113,7 +113,7 @@ TEST(Faults, AnAgentGivenUpOnReconnectsAndWorksOnTheNextFrame) {
   ManagerOptions o = test::quick_manager("dynamic");
   FaultAtTenthJob fault;
   fault.arm(o, SIGSTOP);
-  Manager manager(ref.scene, ref.volume, o);
+  Manager manager(ref.scene, o);
   const auto agents = test::start_agents(manager, 2);
   const ManagedFrame first = manager.render_frame();
   ASSERT_TRUE(fault.victim);
@@ -139,7 +139,7 @@ TEST(MixedPools, CpuAndVulkanAgentsShareAFrameWithTheSameImage) {
   const test::Reference ref(test::distributed_scene());
   ManagerOptions o = test::quick_manager("speed-aware");
   o.min_agents = 2;
-  Manager manager(ref.scene, ref.volume, o);
+  Manager manager(ref.scene, o);
   AgentPool vulkan = test::cpu_agents(1);
   vulkan.device = "vulkan";
   const auto cpu_agent = test::start_agents(manager, 1);

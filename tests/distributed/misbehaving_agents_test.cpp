@@ -17,11 +17,14 @@ namespace {
 
 namespace proto = protocol;
 
-// A client that speaks the protocol correctly until its first job, then answers it with
-// whatever `reply` sends.
+// A client that speaks the protocol correctly until its first job (a survey it answers as a
+// real agent does), then answers the job with whatever `reply` sends.
 struct FakeAgent {
   zmq::socket_t socket;
   std::function<void(zmq::socket_t&, const proto::Job&)> reply;
+  OpenedVolume opened;
+  bool survey_answered = false;
+  int survey_bricks_off_by = 0;  // nonzero: a malformed survey result (that many bricks too few)
 
   FakeAgent(zmq::context_t& ctx, const std::string& endpoint, std::function<void(zmq::socket_t&, const proto::Job&)> r)
       : socket(ctx, zmq::socket_type::dealer), reply(std::move(r)) {
@@ -41,6 +44,26 @@ struct FakeAgent {
     proto::Received r = proto::receive(socket, false);
     if (!r.envelope) return false;
     if (const auto* s = std::get_if<proto::Scene>(&r.envelope->message)) proto::send(socket, proto::SceneReady{s->frame});
+    if (const auto* s = std::get_if<proto::Survey>(&r.envelope->message)) {
+      const VolumeSurvey v = survey_volume(r.envelope->payload[0].to_string(), s->want_window, s->want_ranges, opened);
+      proto::SurveyResult a;
+      a.id = s->id;
+      a.has_window = bool(v.window);
+      if (v.window) a.lo = v.window->lo, a.hi = v.window->hi;
+      a.has_ranges = bool(v.ranges);
+      std::vector<zmq::message_t> payload;
+      if (v.ranges) {
+        auto ranges = *v.ranges;
+        ranges.resize(ranges.size() - std::size_t(survey_bricks_off_by));
+        a.bricks = std::uint32_t(ranges.size());
+        const auto bytes = proto::encode_ranges(ranges);
+        payload.emplace_back(bytes.data(), bytes.size());
+      } else {
+        payload.emplace_back(0);
+      }
+      proto::send(socket, a, std::move(payload));
+      survey_answered = true;
+    }
     if (const auto* j = std::get_if<proto::Job>(&r.envelope->message)) {
       reply(socket, *j);
       return true;
@@ -68,7 +91,7 @@ std::vector<zmq::message_t> pixels(std::int64_t count, float value) {
 
 TEST(MisbehavingAgents, MalformedMessagesDropTheirSenderAndLeaveTheImageIdentical) {
   const test::Reference ref(test::distributed_scene());
-  Manager manager(ref.scene, ref.volume, test::quick_manager("dynamic"));
+  Manager manager(ref.scene, test::quick_manager("dynamic"));
   std::optional<ManagedFrame> result;
   std::thread run([&] { result = manager.render_frame(); });
 
@@ -128,11 +151,30 @@ TEST(MisbehavingAgents, MalformedMessagesDropTheirSenderAndLeaveTheImageIdentica
   EXPECT_LE(max_abs_difference(result->output.image, ref.expected), 1e-6);
 }
 
+TEST(MisbehavingAgents, AMalformedSurveyResultDropsItsSenderAndTheNextAgentSurveys) {
+  const test::Reference ref(test::distributed_scene());
+  Manager manager(ref.scene, test::quick_manager("dynamic"));
+  std::optional<ManagedFrame> result;
+  std::thread run([&] { result = manager.render_frame(); });
+  zmq::context_t ctx;
+  FakeAgent fake(ctx, manager.endpoints().front(), [](zmq::socket_t&, const proto::Job&) {});
+  fake.survey_bricks_off_by = 1;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (!fake.survey_answered && std::chrono::steady_clock::now() < deadline) fake.step();
+  ASSERT_TRUE(fake.survey_answered) << "the first agent was never asked to survey";
+  const auto agents = test::start_agents(manager, 2);
+  run.join();
+  manager.dismiss_agents();
+  ASSERT_TRUE(result);
+  EXPECT_EQ(result->malformed, 1);
+  EXPECT_LE(max_abs_difference(result->output.image, ref.expected), 1e-6);
+}
+
 TEST(FailingBricks, ABrickThatFailsOnEveryAttemptFailsTheFrameNamingIt) {
   const test::Reference ref(test::distributed_scene());
   ManagerOptions o = test::quick_manager("dynamic");
   o.max_attempts = 2;
-  Manager manager(ref.scene, ref.volume, o);
+  Manager manager(ref.scene, o);
   std::string error;
   std::atomic<bool> over{false};
   std::thread run([&] {
@@ -162,7 +204,7 @@ TEST(NoAgents, TheManagerSaysSoAndGivesUpAfterItsTimeout) {
   const test::Reference ref(test::distributed_scene());
   ManagerOptions o = test::quick_manager("dynamic");
   o.no_agents_timeout_s = 0.5;
-  Manager manager(ref.scene, ref.volume, o);
+  Manager manager(ref.scene, o);
   try {
     manager.render_frame();
     FAIL() << "rendered with no agents";

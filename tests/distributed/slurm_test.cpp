@@ -18,7 +18,7 @@ TEST(Slurm, AnSbatchArrayOfAgentsRendersTheFrame) {
   const test::Reference ref(test::distributed_scene());
   ManagerOptions o = test::quick_manager("combined");
   o.no_agents_timeout_s = 60;
-  Manager manager(ref.scene, ref.volume, o);
+  Manager manager(ref.scene, o);
   AgentPool pool;
   pool.kind = AgentPool::Kind::Slurm;
   pool.count = 2;

@@ -1,0 +1,38 @@
+#pragma once
+// Images larger than the memory budget are rendered in horizontal stripes: each stripe is a frame
+// restricted to its rows (every brick's footprint clipped to them, bricks composited in the
+// same obstacle-flag order, SPEC §6), accumulated in a stripe-sized image and handed on before
+// the next stripe starts. A pixel's value depends only on its own ray and the alpha in front of
+// it, so a striped image equals the whole one exactly.
+#include <cstdint>
+#include <vector>
+
+#include "host/render/tile.h"
+
+namespace bc {
+
+struct Stripe {
+  int y0 = 0;    // first image row
+  int rows = 0;
+  bool operator==(const Stripe&) const = default;
+};
+
+// Bytes per pixel of a stripe being rendered: the accumulated RGBA32F (16), one tile as the
+// renderer builds it in float (16) and encoded (at most 16), and the alpha passed in front (4).
+inline constexpr std::uint64_t kStripeBytesPerPixel = 52;
+
+// The default budget for the stripe being rendered (--image-budget): 512² and 4096² frames fit
+// in one stripe, 8192² takes 7.
+inline constexpr std::uint64_t kDefaultImageBudgetBytes = std::uint64_t(512) << 20;
+
+// Stripes of as many rows as fit `budget_bytes` at kStripeBytesPerPixel (at least one row), top
+// to bottom; a single stripe when the whole image fits.
+std::vector<Stripe> plan_stripes(int width, int height, std::uint64_t budget_bytes);
+
+// The part of `rect` (image pixels) inside the stripe's rows, in image pixels; empty if none.
+TileRect clip_to_stripe(const TileRect& rect, const Stripe& stripe);
+
+// `rect` (image pixels, inside the stripe) in the stripe's own pixels: image row y0 is row 0.
+TileRect in_stripe(TileRect rect, const Stripe& stripe);
+
+}  // namespace bc
