@@ -155,8 +155,6 @@ BC_TF_SEGMENT(12) BC_TF_SEGMENT(13) BC_TF_SEGMENT(14) BC_TF_SEGMENT(15) BC_TF_SE
 // square root and division for every ray otherwise. After the segments' ids (7 .. 176).
 layout(constant_id = 177) const bool kOrthographic = false;
 
-// Texels loaded ahead of their sample (march): 2 measured fastest on ml256 (1: +15%, 3: +5%).
-const int kAhead = 2;
 // Step into segment m: its opening point lies at or below x.
 #define BC_TF_STEP(m)                                                                           \
   if (m <= kTfCount) {                                                                          \
@@ -222,6 +220,57 @@ bool owns_sample(dvec3 o, dvec3 d, double k, double dt, dvec3 lo, dvec3 hi, ivec
   return true;
 }
 
+// The trilinear sample loop as a pipeline (march): sample j's step composites j, looks up the
+// colour of j + 1, interpolates the scalar of j + 2 and loads the texel of j + 2 + kAhead.
+// Lavapipe's sample step is ~300 instructions, about the core's reorder window, so one
+// sample's chain (load, interpolate, divide, look up, square root, composite) ran nearly
+// serially, stalling on every cache miss (a brick's texels, 2.2 MB at 64 cells, do not stay in
+// L2); as stages of different samples, the chains overlap. Measured on ml256: loads ahead only
+// 210 -> 164 ms/frame, the scalar too 158, the colour too 150, kAhead 1 (vs 2, 3) 146. The
+// cell is clamped to the brick (float rounding may put g a hair outside it), so the loads past
+// the last sample read texels of the brick too.
+const int kAhead = 1;
+struct CellRing {
+  ivec3 c[kAhead];  // cells of the next kAhead samples, c[0] the next
+  CellTexel t[kAhead];
+};
+
+// The normalised scalar of trilinear sample j (position g0 + j delta, as the CPU caster
+// computes it), taking its cell from the ring and loading sample j + kAhead's; `skip` when a
+// corner is NaN (SPEC §1).
+float trilinear_scalar(int j, inout CellRing ring, vec3 g0, vec3 delta, ivec3 cell_lo, ivec3 cell_hi,
+                       ivec3 points_lo, out bool skip) {
+  const float lo_f = frame.shading.x, hi_f = frame.shading.y;
+  const ivec3 c = ring.c[0];
+  const CellTexel t = ring.t[0];
+  for (int q = 0; q + 1 < kAhead; ++q) ring.c[q] = ring.c[q + 1], ring.t[q] = ring.t[q + 1];
+  precise vec3 ga = g0 + float(j + kAhead) * delta;
+  ring.c[kAhead - 1] = clamp(ivec3(floor(ga)), cell_lo, cell_hi);
+  ring.t[kAhead - 1] = load_cell(ring.c[kAhead - 1] - points_lo);
+  precise vec3 g = g0 + float(j) * delta;
+  precise vec3 w = g - vec3(c);
+  float v[8];
+  cell_corners(t, v);
+  skip = false;
+  if (kVoxelType == 3) {
+    for (int q = 0; q < 8; ++q) {
+      skip = skip || isnan(v[q]);
+      v[q] = bc_replace_infinity(v[q], lo_f, hi_f);
+    }
+  }
+  precise float x00 = v[0] + w.x * (v[1] - v[0]), x10 = v[2] + w.x * (v[3] - v[2]);
+  precise float x01 = v[4] + w.x * (v[5] - v[4]), x11 = v[6] + w.x * (v[7] - v[6]);
+  precise float y0 = x00 + w.y * (x10 - x00), y1 = x01 + w.y * (x11 - x01);
+  precise float z = y0 + w.z * (y1 - y0);
+  return bc_normalise(z, lo_f, hi_f);
+}
+
+// A sample's colour from its scalar: rgb and the corrected opacity (SPEC §2).
+vec4 colour_of(float s, float exponent) {
+  const vec4 tfv = transfer(s);
+  return vec4(tfv.rgb, bc_corrected_alpha(tfv.a, exponent, kAlphaMode));
+}
+
 // Marches one pixel of the tile; returns the samples taken and writes its premultiplied rgba.
 uint march(ivec2 local, out vec4 rgba) {
   rgba = vec4(0.0);
@@ -249,74 +298,64 @@ uint march(ivec2 local, out vec4 rgba) {
     delta[a] = float(s);
   }
   const int count = int(last - first) + 1;
-  // Trilinear: the cells of samples j + 1 .. j + kAhead and their texels are loaded while
-  // sample j is computed. Lavapipe's sample step is ~280 instructions, about the core's reorder
-  // window: a load at the head of its own step stalls that step on a cache miss (a brick's
-  // texels, 2.2 MB at 64 cells, do not stay in L2); issued steps early, the miss overlaps.
-  // The cell is clamped to the brick (float rounding may put g a hair outside it), so the
-  // loads past the last sample read texels of the brick too.
-  ivec3 ahead_c[kAhead];
-  CellTexel ahead_t[kAhead];
+  CellRing ring;
   for (int q = 0; q < kAhead; ++q) {
     precise vec3 gq = g0 + float(q) * delta;
-    ahead_c[q] = clamp(ivec3(floor(gq)), cell_lo, cell_hi);
-    if (kInterpolation == kTrilinear) ahead_t[q] = load_cell(ahead_c[q] - points_lo);
+    ring.c[q] = clamp(ivec3(floor(gq)), cell_lo, cell_hi);
+    if (kInterpolation == kTrilinear) ring.t[q] = load_cell(ring.c[q] - points_lo);
+  }
+  // Trilinear: the pipeline's first stages (see kAhead) for samples 0 and 1.
+  bool next_skip = false, colour_skip = false;
+  float next_s = 0.0;
+  vec4 next_colour = vec4(0.0);
+  if (kInterpolation == kTrilinear) {
+    const float s0 = trilinear_scalar(0, ring, g0, delta, cell_lo, cell_hi, points_lo, colour_skip);
+    next_colour = colour_of(s0, exponent);
+    next_s = trilinear_scalar(1, ring, g0, delta, cell_lo, cell_hi, points_lo, next_skip);
   }
   vec3 C = vec3(0.0);
   float A = 0.0;
   uint samples = 0u;
   for (int j = 0; j < count; ++j) {
     ++samples;
-    float value;
+    float s = 0.0;
+    bool skip = false;  // SPEC §1: a NaN value (or corner) makes the sample transparent
     if (kInterpolation == kNearest) {
       ivec3 n;
       for (int a = 0; a < 3; ++a) {
         precise double g = bc_grid_position(o[a], d[a], first + double(j), dt) + 0.5lf;
         n[a] = clamp(int(floor(g)), 0, frame.dims[a] - 1);
       }
-      value = voxel(n - points_lo);
+      float value = voxel(n - points_lo);
       if (kVoxelType == 3) value = bc_replace_infinity(value, lo_f, hi_f);
-    } else {
+      skip = kVoxelType == 3 && isnan(value);
+      s = bc_normalise(value, lo_f, hi_f);
+    } else if (kInterpolation == kTrilinearHardware) {
       precise vec3 g = g0 + float(j) * delta;
-      if (kInterpolation == kTrilinearHardware) {
-        // Clamped to the brick as the exact path clamps its cell; texel centres sit half a
-        // texel in, normalised by the image's extent (it may exceed the brick's points).
-        const vec3 gc = clamp(g, vec3(job.cell_lo.xyz), vec3(job.cell_hi.xyz));
-        const vec3 tc = (gc - vec3(points_lo) + 0.5) / vec3(job.image_ext.xyz);
-        const float f = textureLod(float_voxels, tc, 0.0).r;
-        value = kVoxelType == 0 ? f * 255.0 : kVoxelType == 1 ? f * 65535.0 : kVoxelType == 2 ? f * 32767.0 : f;
-      } else {
-        const ivec3 c = ahead_c[0];
-        const CellTexel t = ahead_t[0];
-        for (int q = 0; q + 1 < kAhead; ++q) ahead_c[q] = ahead_c[q + 1], ahead_t[q] = ahead_t[q + 1];
-        precise vec3 g1 = g0 + float(j + kAhead) * delta;
-        ahead_c[kAhead - 1] = clamp(ivec3(floor(g1)), cell_lo, cell_hi);
-        ahead_t[kAhead - 1] = load_cell(ahead_c[kAhead - 1] - points_lo);
-        precise vec3 w = g - vec3(c);
-        float v[8];
-        cell_corners(t, v);
-        if (kVoxelType == 3) {
-          bool nan = false;
-          for (int q = 0; q < 8; ++q) {
-            nan = nan || isnan(v[q]);
-            v[q] = bc_replace_infinity(v[q], lo_f, hi_f);
-          }
-          if (nan) continue;  // SPEC §1: a NaN corner makes the sample transparent
-        }
-        precise float x00 = v[0] + w.x * (v[1] - v[0]), x10 = v[2] + w.x * (v[3] - v[2]);
-        precise float x01 = v[4] + w.x * (v[5] - v[4]), x11 = v[6] + w.x * (v[7] - v[6]);
-        precise float y0 = x00 + w.y * (x10 - x00), y1 = x01 + w.y * (x11 - x01);
-        precise float z = y0 + w.z * (y1 - y0);
-        value = z;
-      }
+      // Clamped to the brick as the exact path clamps its cell; texel centres sit half a
+      // texel in, normalised by the image's extent (it may exceed the brick's points).
+      const vec3 gc = clamp(g, vec3(job.cell_lo.xyz), vec3(job.cell_hi.xyz));
+      const vec3 tc = (gc - vec3(points_lo) + 0.5) / vec3(job.image_ext.xyz);
+      const float f = textureLod(float_voxels, tc, 0.0).r;
+      const float value =
+          kVoxelType == 0 ? f * 255.0 : kVoxelType == 1 ? f * 65535.0 : kVoxelType == 2 ? f * 32767.0 : f;
+      skip = kVoxelType == 3 && isnan(value);
+      s = bc_normalise(value, lo_f, hi_f);
     }
-    if (kVoxelType == 3 && isnan(value)) continue;
-    const float s = bc_normalise(value, lo_f, hi_f);
-    const vec4 tfv = transfer(s);
-    const float alpha = bc_corrected_alpha(tfv.a, exponent, kAlphaMode);
+    vec4 colour;
+    if (kInterpolation == kTrilinear) {
+      colour = next_colour;
+      skip = colour_skip;
+      next_colour = colour_of(next_s, exponent);
+      colour_skip = next_skip;
+      next_s = trilinear_scalar(j + 2, ring, g0, delta, cell_lo, cell_hi, points_lo, next_skip);
+    } else {
+      colour = colour_of(s, exponent);
+    }
+    if (skip) continue;
     precise float t = 1.0 - A;
-    precise float ta = t * alpha;
-    precise vec3 Cn = C + ta * tfv.rgb;
+    precise float ta = t * colour.a;
+    precise vec3 Cn = C + ta * colour.rgb;
     precise float An = A + ta;
     C = Cn;
     A = An;
