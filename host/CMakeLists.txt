@@ -41,7 +41,7 @@ add_subdirectory(vulkan)
 
 # Image files.
 find_package(tinyexr REQUIRED)
-add_library(brickcast_image_io image_io/image_writers.cpp)
+add_library(brickcast_image_io image_io/image_writers.cpp image_io/png_stream_writer.cpp)
 target_include_directories(brickcast_image_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_image_io PUBLIC brickcast_render PRIVATE PkgConfig::SPNG tinyexr::tinyexr ZLIB::ZLIB)
 

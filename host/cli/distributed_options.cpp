@@ -55,7 +55,8 @@ ManagerOptions manager_options(const DistributedOptions& o, const std::string& c
 
 ManagedFrame run_distributed(const Scene& scene, const DistributedOptions& o,
                              const std::string& compositor, const std::string& device, int frames,
-                             std::vector<double>& frame_seconds) {
+                             std::vector<double>& frame_seconds, const std::vector<Stripe>& stripes,
+                             StripedOutputs* striped) {
   ManagerOptions mo = manager_options(o, compositor, device);
   mo.min_agents = o.min_agents > 0 ? o.min_agents : (o.agents.empty() ? 1 : parse_agent_pool(o.agents).count);
   Manager manager(scene, mo);
@@ -76,7 +77,33 @@ ManagedFrame run_distributed(const Scene& scene, const DistributedOptions& o,
   }
   ManagedFrame f;
   for (int i = 0; i < frames; ++i) {
-    f = manager.render_frame();
+    if (stripes.size() <= 1) {
+      f = manager.render_frame();
+    } else {
+      f = ManagedFrame{};
+      for (const Stripe& s : stripes) {
+        ManagedFrame part = manager.render_frame(s);
+        add_stripe_stats(f.output.stats, part.output.stats);
+        f.backups += part.backups;
+        f.rescues += part.rescues;
+        f.malformed += part.malformed;
+        f.late_results += part.late_results;
+        f.agents_lost += part.agents_lost;
+        f.peak_held_bytes = std::max(f.peak_held_bytes, part.peak_held_bytes);
+        for (const AgentReport& a : part.agents) {
+          auto same = std::find_if(f.agents.begin(), f.agents.end(), [&](const AgentReport& b) { return b.name == a.name; });
+          if (same == f.agents.end()) {
+            f.agents.push_back(a);
+            continue;
+          }
+          same->jobs += a.jobs;
+          same->copies += a.copies;
+          same->busy_seconds += a.busy_seconds;
+          same->samples += a.samples;
+        }
+        if (i + 1 == frames) striped->add(s, part.output.image);
+      }
+    }
     frame_seconds.push_back(f.output.stats.wall_seconds);
   }
   manager.dismiss_agents();

@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "host/cli/frame_report.h"
 #include "host/manager/agent_launcher.h"
 #include "host/manager/manager.h"
 
@@ -34,10 +35,13 @@ ManagerOptions manager_options(const DistributedOptions& o, const std::string& c
 
 // Runs `frames` frames (the same scene; agents keep their bricks) with a manager and, when
 // o.agents is set, the agents it starts; returns the last, and each frame's wall seconds.
-// The manager reads no voxel in Shared mode (manager.h).
+// The manager reads no voxel in Shared mode (manager.h). With more than one stripe, each frame
+// is rendered stripe by stripe, the last frame's stripes go to `striped` and the returned image
+// is empty; the figures add up over the stripes.
 ManagedFrame run_distributed(const Scene& scene, const DistributedOptions& o,
                              const std::string& compositor, const std::string& device, int frames,
-                             std::vector<double>& frame_seconds);
+                             std::vector<double>& frame_seconds, const std::vector<Stripe>& stripes = {},
+                             StripedOutputs* striped = nullptr);
 
 // Per-agent figures for stats JSON, and printed as a summary.
 nlohmann::json agents_json(const ManagedFrame& f);

@@ -1,5 +1,6 @@
 #include "host/cli/frame_report.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -14,13 +15,63 @@ void add_output_options(CLI::App* cmd, OutputOptions& o) {
   cmd->add_option("--exr", o.exr, "EXR output: premultiplied RGBA32F before the background");
   cmd->add_option("--stats", o.stats, "Write frame statistics as JSON");
   cmd->add_flag("--srgb", o.srgb, "Encode the PNG as sRGB instead of linear");
+  cmd->add_option("--image-budget", o.image_budget_mib,
+                  "MiB for the image being rendered: larger images go in horizontal stripes, the PNG written row by row")
+      ->check(CLI::Range(1, 1 << 20));
+}
+
+std::vector<Stripe> output_stripes(const OutputOptions& o, const Scene& scene) {
+  return plan_stripes(scene.image.width, scene.image.height, o.image_budget_bytes());
+}
+
+StripedOutputs::StripedOutputs(const OutputOptions& o, const Scene& scene) : o_(o) {
+  const std::uint64_t pixels = std::uint64_t(scene.image.width) * std::uint64_t(scene.image.height);
+  if (!o.exr.empty()) {
+    // The assembled image and tinyexr's planar copy of it.
+    const std::uint64_t need = pixels * 32;
+    if (need > o.image_budget_bytes())
+      throw Error("--exr " + o.exr + ": tinyexr writes only whole images; " + std::to_string(scene.image.width) + "x" +
+                  std::to_string(scene.image.height) + " needs " + std::to_string((need + (1u << 20) - 1) >> 20) +
+                  " MiB (the image and its planar copy), over --image-budget " + std::to_string(o.image_budget_mib) +
+                  ": raise --image-budget or leave out --exr");
+    exr_.emplace(scene.image.width, scene.image.height);
+  }
+  if (!o.png.empty()) png_ = std::make_unique<PngStreamWriter>(o.png, scene.image.width, scene.image.height, scene.image.background, o.srgb);
+}
+
+void StripedOutputs::add(const Stripe& stripe, const Image& rows) {
+  if (png_) png_->write_rows(rows);
+  if (exr_) std::copy(rows.rgba.begin(), rows.rgba.end(), exr_->rgba.begin() + std::ptrdiff_t(stripe.y0) * exr_->width * 4);
+}
+
+void StripedOutputs::finish() {
+  if (png_) png_->finish();
+  if (exr_) write_exr(o_.exr, *exr_);
+}
+
+void add_stripe_stats(FrameStats& total, const FrameStats& s) {
+  total.wall_seconds += s.wall_seconds;
+  total.render_seconds += s.render_seconds;
+  total.composite_seconds += s.composite_seconds;
+  total.load_seconds += s.load_seconds;
+  total.samples += s.samples;
+  total.tile_bytes += s.tile_bytes;
+  total.bricks_total = s.bricks_total;
+  total.bricks_rendered += s.bricks_rendered;
+  total.bricks_offscreen += s.bricks_offscreen;
+  total.bricks_skipped_empty += s.bricks_skipped_empty;
+  total.bricks_skipped_opaque += s.bricks_skipped_opaque;
+  total.renderer = s.renderer;
+  total.device = s.device;
+  total.compositor = s.compositor;
 }
 
 void write_outputs(const OutputOptions& o, const FrameOutput& frame, const Scene& scene, const std::string& volume,
                    const nlohmann::json& extra) {
   const FrameStats& st = frame.stats;
-  if (!o.png.empty()) write_png(o.png, frame.image, scene.image.background, o.srgb);
-  if (!o.exr.empty()) write_exr(o.exr, frame.image);
+  const bool whole = frame.image.width > 0;
+  if (whole && !o.png.empty()) write_png(o.png, frame.image, scene.image.background, o.srgb);
+  if (whole && !o.exr.empty()) write_exr(o.exr, frame.image);
   if (!o.stats.empty()) {
     nlohmann::json j = {{"wall_seconds", st.wall_seconds},
                         {"render_seconds", st.render_seconds},

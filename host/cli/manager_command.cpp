@@ -1,6 +1,7 @@
 // `brickcast manager SCENE --bind ENDPOINT`: a manager for agents started elsewhere (by hand,
 // by Slurm with tools/slurm/, or with --agents).
 #include <memory>
+#include <optional>
 
 #include "host/cli/commands.h"
 #include "host/cli/distributed_options.h"
@@ -34,8 +35,15 @@ void register_manager_command(CLI::App& app) {
   cmd->callback([o] {
     const Scene scene = load_scene(o->scene, o->overrides);
     std::vector<double> frame_seconds;
-    const ManagedFrame f = run_distributed(scene, o->distributed, o->compositor, o->device, 1, frame_seconds);
-    write_outputs(o->output, f.output, scene, describe_volume(scene.volume, read_volume_info(scene.volume)), agents_json(f));
+    const std::vector<Stripe> stripes = output_stripes(o->output, scene);
+    std::optional<StripedOutputs> striped;
+    if (stripes.size() > 1) striped.emplace(o->output, scene);
+    const ManagedFrame f = run_distributed(scene, o->distributed, o->compositor, o->device, 1, frame_seconds, stripes,
+                                           striped ? &*striped : nullptr);
+    if (striped) striped->finish();
+    nlohmann::json extra = agents_json(f);
+    if (striped) extra["stripes"] = stripes.size();
+    write_outputs(o->output, f.output, scene, describe_volume(scene.volume, read_volume_info(scene.volume)), extra);
     print_agent_summary(f);
   });
 }

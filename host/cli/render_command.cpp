@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,7 @@
 #include "host/cli/distributed_options.h"
 #include "host/cli/frame_report.h"
 #include "host/composite/cpu_compositor.h"
+#include "host/error.h"
 #include "host/frame/local_frame.h"
 #include "host/scene/scene_parser.h"
 #include "host/study/quality_choice.h"
@@ -37,9 +39,16 @@ struct RenderOptions {
   DistributedOptions distributed;
 };
 
+// With more than one stripe, the last frame's stripes go to `striped` as they are rendered and
+// the returned image is empty.
 FrameOutput render_in_process(const RenderOptions& o, const VolumeSpec& spec, const FrameSetup& frame,
-                              const VolumeSource& volume, std::vector<double>& frame_seconds) {
+                              const VolumeSource& volume, const std::vector<Stripe>& stripes, StripedOutputs* striped,
+                              std::vector<double>& frame_seconds) {
   if (o.renderer == "reference") {
+    if (stripes.size() > 1)
+      throw Error("--renderer reference renders the whole image at once: " + std::to_string(frame.image.width) + "x" +
+                  std::to_string(frame.image.height) + " does not fit --image-budget " +
+                  std::to_string(o.output.image_budget_mib) + " MiB; use cpu or vulkan, or raise the budget");
     const auto t0 = std::chrono::steady_clock::now();
     ReferenceResult ref = render_reference(frame, volume);
     FrameOutput out;
@@ -72,7 +81,16 @@ FrameOutput render_in_process(const RenderOptions& o, const VolumeSpec& spec, co
                               : std::vector<BrickValueRange>{};
   FrameOutput out;
   for (int i = 0; i < o.frames; ++i) {
-    out = render_local_frame(frame, volume, *renderer, *compositor, &cache, ranges);
+    if (stripes.size() == 1) {
+      out = render_local_frame(frame, volume, *renderer, *compositor, &cache, ranges);
+    } else {
+      out = FrameOutput{};
+      for (const Stripe& s : stripes) {
+        const FrameOutput part = render_local_frame(frame, volume, *renderer, *compositor, &cache, ranges, s);
+        add_stripe_stats(out.stats, part.stats);
+        if (i + 1 == o.frames) striped->add(s, part.image);
+      }
+    }
     frame_seconds.push_back(out.stats.wall_seconds);
   }
   return out;
@@ -106,9 +124,18 @@ void run_render(const RenderOptions& o) {
                 q.met ? "" : ", the budget was not met: the most accurate setting");
   }
   std::vector<double> frame_seconds;
+  const std::vector<Stripe> stripes = output_stripes(o.output, scene);
+  // Opened before rendering: an EXR that cannot fit is refused before any work is done.
+  std::optional<StripedOutputs> striped;
+  if (stripes.size() > 1) {
+    striped.emplace(o.output, scene);
+    extra["stripes"] = stripes.size();
+    extra["stripe_rows"] = stripes.front().rows;
+  }
   if (distributed) {
     const ManagedFrame f = run_distributed(scene, o.distributed, o.compositor.empty() ? "cpu" : o.compositor,
-                                           o.device, o.frames, frame_seconds);
+                                           o.device, o.frames, frame_seconds, stripes, striped ? &*striped : nullptr);
+    if (striped) striped->finish();
     extra.update(agents_json(f));
     extra["frame_seconds"] = frame_seconds;
     write_outputs(o.output, f.output, scene, describe_volume(scene.volume, read_volume_info(scene.volume)), extra);
@@ -116,7 +143,9 @@ void run_render(const RenderOptions& o) {
     return;
   }
   const FrameSetup frame(scene, volume->info(), volume->default_window());
-  const FrameOutput out = render_in_process(o, scene.volume, frame, *volume, frame_seconds);
+  const FrameOutput out =
+      render_in_process(o, scene.volume, frame, *volume, stripes, striped ? &*striped : nullptr, frame_seconds);
+  if (striped) striped->finish();
   extra["frame_seconds"] = frame_seconds;
   write_outputs(o.output, out, scene, volume->describe(), extra);
 }

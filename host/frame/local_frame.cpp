@@ -48,7 +48,8 @@ sched::VisibilityDag visibility_dag(const FrameSetup& frame, const BrickGrid& gr
 }
 
 FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volume, BrickRenderer& renderer,
-                               Compositor& compositor, BrickCache* cache, std::span<const BrickValueRange> ranges) {
+                               Compositor& compositor, BrickCache* cache, std::span<const BrickValueRange> ranges,
+                               std::optional<Stripe> stripe) {
   const auto t_frame = Clock::now();
   const BrickGrid grid(frame.volume.dims, frame.render.brick_size);
   const sched::VisibilityDag dag = visibility_dag(frame, grid);
@@ -60,13 +61,13 @@ FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volu
   st.bricks_total = grid.brick_count();
 
   renderer.begin_frame(frame, grid);
-  compositor.begin(frame.image.width, frame.image.height);
+  compositor.begin(frame.image.width, stripe ? stripe->rows : frame.image.height);
   std::vector<float> alpha;
   // One submission for the whole frame instead of ~2 round trips a brick. Its renders read the
   // alpha in front on the device, so the opaque-footprint skip (host-side alpha) cannot run
   // there: those bricks are rendered, their rays ending at their first sample, and the image
   // stays within the 1 - tau bound.
-  const WholeFrame whole_frame = whole_frame_path(renderer, compositor);
+  const WholeFrame whole_frame = stripe ? WholeFrame{} : whole_frame_path(renderer, compositor);
   std::vector<VulkanFrameBrick> frame_bricks;
   std::vector<std::shared_ptr<const BrickData>> frame_data;  // alive until render_frame has run
   // Only early termination reads the alpha in front; the opaque skip needs it too.
@@ -76,6 +77,9 @@ FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volu
   for (const sched::BrickId id : dag.topological_order()) {
     const Index3 brick = grid.index(id);
     BrickJob job{brick, tile_footprint(frame, grid, brick), {}};
+    if (stripe) job.rect = clip_to_stripe(job.rect, *stripe);
+    // Where the compositor keeps the rect: image rows, or the stripe's own.
+    const TileRect held = stripe ? in_stripe(job.rect, *stripe) : job.rect;
     if (job.rect.empty()) {
       ++st.bricks_offscreen;
       continue;
@@ -87,7 +91,7 @@ FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volu
     auto t = Clock::now();
     if (read_alpha) {
       alpha.resize(static_cast<std::size_t>(job.rect.pixel_count()));
-      compositor.read_alpha(job.rect, alpha);
+      compositor.read_alpha(held, alpha);
     }
     st.composite_seconds += seconds_since(t);
     if (read_alpha && frame.render.skip_opaque && footprint_is_opaque(frame, grid, brick, job.rect, alpha)) {
@@ -112,6 +116,7 @@ FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volu
     st.tile_bytes += result.tile.pixels.size();
     ++st.bricks_rendered;
     t = Clock::now();
+    if (stripe) result.tile.rect = held;
     compositor.composite(result.tile);
     st.composite_seconds += seconds_since(t);
   }

@@ -3,12 +3,14 @@
 // scheduler/), each rendered by a BrickRenderer from the alpha accumulated in front of it and
 // composited at once. The distributed manager produces the same image from the same pieces.
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 
 #include "host/volume/brick_cache.h"
 #include "agent/brick_renderer.h"
 #include "host/composite/compositor.h"
+#include "host/frame/stripes.h"
 #include "host/render/frame_setup.h"
 #include "host/render/image.h"
 #include "host/volume/brick_ranges.h"
@@ -43,8 +45,10 @@ sched::VisibilityDag visibility_dag(const FrameSetup& frame, const BrickGrid& gr
 
 // `cache`, when given, keeps the bricks read from `volume` for later frames of the same volume;
 // `ranges` (brick_ranges.h), when given, lets render.skip_empty skip transparent bricks.
+// With `stripe`, only its rows (stripes.h): every footprint clipped to them, the image the
+// stripe; the per-brick path then (the Vulkan whole-frame path composites in image rows).
 FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volume, BrickRenderer& renderer,
                                Compositor& compositor, BrickCache* cache = nullptr,
-                               std::span<const BrickValueRange> ranges = {});
+                               std::span<const BrickValueRange> ranges = {}, std::optional<Stripe> stripe = std::nullopt);
 
 }  // namespace bc

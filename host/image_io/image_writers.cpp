@@ -7,17 +7,20 @@
 #include <memory>
 #include <vector>
 
-#include <spng.h>
 #include <tinyexr.h>
 
 #include "host/error.h"
+#include "host/image_io/png_stream_writer.h"
 
 namespace bc {
 
 namespace {
 
 std::filesystem::path temporary_beside(const std::filesystem::path& file) {
-  return file.parent_path() / ("." + file.filename().string() + ".partial");
+  std::string name = ".";  // appended: GCC 12 warns (-Wrestrict, a false positive) on "." + string
+  name += file.filename().string();
+  name += ".partial";
+  return file.parent_path() / name;
 }
 
 void commit(const std::filesystem::path& tmp, const std::filesystem::path& file) {
@@ -29,38 +32,12 @@ void commit(const std::filesystem::path& tmp, const std::filesystem::path& file)
   }
 }
 
-double to_srgb(double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055; }
-
 }  // namespace
 
 void write_png(const std::filesystem::path& file, const Image& image, const std::array<double, 3>& background, bool srgb) {
-  std::vector<unsigned char> rgb(static_cast<std::size_t>(image.width) * image.height * 3);
-  for (std::size_t i = 0, n = std::size_t(image.width) * image.height; i < n; ++i) {
-    const float* p = image.rgba.data() + 4 * i;
-    for (int c = 0; c < 3; ++c) {
-      double v = p[c] + (1.0 - p[3]) * background[c];
-      v = std::clamp(srgb ? to_srgb(std::clamp(v, 0.0, 1.0)) : v, 0.0, 1.0);
-      rgb[3 * i + c] = static_cast<unsigned char>(std::lround(v * 255.0));
-    }
-  }
-  const auto tmp = temporary_beside(file);
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(tmp.c_str(), "wb"), &std::fclose);
-  if (!f) throw Error(file.string() + ": cannot open for writing");
-  std::unique_ptr<spng_ctx, void (*)(spng_ctx*)> ctx(spng_ctx_new(SPNG_CTX_ENCODER), &spng_ctx_free);
-  spng_ihdr ihdr{};
-  ihdr.width = static_cast<std::uint32_t>(image.width);
-  ihdr.height = static_cast<std::uint32_t>(image.height);
-  ihdr.bit_depth = 8;
-  ihdr.color_type = SPNG_COLOR_TYPE_TRUECOLOR;
-  int err = spng_set_png_file(ctx.get(), f.get());
-  if (!err) err = spng_set_ihdr(ctx.get(), &ihdr);
-  if (!err) err = spng_encode_image(ctx.get(), rgb.data(), rgb.size(), SPNG_FMT_PNG, SPNG_ENCODE_FINALIZE);
-  const bool closed = std::fclose(f.release()) == 0;
-  if (err || !closed) {
-    std::filesystem::remove(tmp);
-    throw Error(file.string() + ": PNG encoding failed: " + (err ? spng_strerror(err) : "write error"));
-  }
-  commit(tmp, file);
+  PngStreamWriter png(file, image.width, image.height, background, srgb);
+  png.write_rows(image);
+  png.finish();
 }
 
 void write_exr(const std::filesystem::path& file, const Image& image) {

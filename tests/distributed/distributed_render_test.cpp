@@ -2,6 +2,7 @@
 // frame survives agents that are killed or paused.
 #include <signal.h>
 
+#include <algorithm>
 #include <atomic>
 #include <map>
 #include <set>
@@ -47,6 +48,25 @@ TEST(DistributedRender, InlineBrickDataEqualsInProcess) {
   const ManagedFrame f = manager.render_frame();
   manager.dismiss_agents();
   EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-6);
+}
+
+TEST(DistributedRender, AFrameInStripesEqualsTheWholeFrame) {
+  // Each stripe is a frame of its own (scene, jobs clipped to its rows, obstacle-flag order).
+  const test::Reference ref(test::distributed_scene());
+  Manager manager(ref.scene, test::quick_manager("combined"));
+  const auto agents = test::start_agents(manager, 2);
+  const int w = ref.scene.image.width, h = ref.scene.image.height;
+  const auto stripes = plan_stripes(w, h, std::uint64_t(w) * kStripeBytesPerPixel * 9);
+  ASSERT_GT(stripes.size(), 5u);
+  Image stacked(w, h);
+  for (const Stripe& s : stripes) {
+    const ManagedFrame f = manager.render_frame(s);
+    ASSERT_EQ(f.output.image.height, s.rows);
+    EXPECT_EQ(f.malformed, 0);
+    std::copy(f.output.image.rgba.begin(), f.output.image.rgba.end(), stacked.pixel(0, s.y0));
+  }
+  manager.dismiss_agents();
+  EXPECT_LE(max_abs_difference(stacked, ref.expected), 1e-6);
 }
 
 // Faults are injected at an agent's tenth job, so the agent surely has work in flight.

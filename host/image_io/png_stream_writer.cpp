@@ -1,0 +1,90 @@
+#include "host/image_io/png_stream_writer.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <spng.h>
+
+#include "host/error.h"
+
+namespace bc {
+
+namespace {
+// GCC 12 warns (-Wrestrict, a false positive) on "." + string + ".partial": appended instead.
+std::filesystem::path partial_beside(const std::filesystem::path& file) {
+  std::string name = ".";
+  name += file.filename().string();
+  name += ".partial";
+  return file.parent_path() / name;
+}
+double to_srgb(double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055; }
+}  // namespace
+
+PngStreamWriter::PngStreamWriter(const std::filesystem::path& file, int width, int height,
+                                 const std::array<double, 3>& background, bool srgb)
+    : file_(file),
+      tmp_(partial_beside(file)),
+      width_(width),
+      height_(height),
+      background_(background),
+      srgb_(srgb),
+      out_(std::fopen(tmp_.c_str(), "wb"), &std::fclose),
+      ctx_(spng_ctx_new(SPNG_CTX_ENCODER), &spng_ctx_free),
+      row_(std::size_t(width) * 3) {
+  if (!out_) throw Error(file.string() + ": cannot open for writing");
+  if (!ctx_) fail("cannot create a PNG encoder");
+  spng_ihdr ihdr{};
+  ihdr.width = static_cast<std::uint32_t>(width);
+  ihdr.height = static_cast<std::uint32_t>(height);
+  ihdr.bit_depth = 8;
+  ihdr.color_type = SPNG_COLOR_TYPE_TRUECOLOR;
+  int err = spng_set_png_file(ctx_.get(), out_.get());
+  if (!err) err = spng_set_ihdr(ctx_.get(), &ihdr);
+  // Progressive: the rows come through spng_encode_row; the PNG is finalised after the last.
+  if (!err) err = spng_encode_image(ctx_.get(), nullptr, 0, SPNG_FMT_PNG, SPNG_ENCODE_PROGRESSIVE | SPNG_ENCODE_FINALIZE);
+  if (err) fail(spng_strerror(err));
+}
+
+PngStreamWriter::~PngStreamWriter() {
+  if (finished_) return;
+  ctx_.reset();
+  out_.reset();
+  std::error_code ec;
+  std::filesystem::remove(tmp_, ec);
+}
+
+void PngStreamWriter::fail(const std::string& why) {
+  throw Error(file_.string() + ": PNG encoding failed: " + why);
+}
+
+void PngStreamWriter::write_rows(const Image& rows) {
+  if (rows.width != width_ || next_row_ + rows.height > height_) fail("rows do not fit the image");
+  for (int y = 0; y < rows.height; ++y) {
+    const float* p = rows.pixel(0, y);
+    for (int x = 0; x < width_; ++x, p += 4)
+      for (int c = 0; c < 3; ++c) {
+        double v = p[c] + (1.0 - p[3]) * background_[c];
+        v = std::clamp(srgb_ ? to_srgb(std::clamp(v, 0.0, 1.0)) : v, 0.0, 1.0);
+        row_[std::size_t(3) * x + c] = static_cast<unsigned char>(std::lround(v * 255.0));
+      }
+    const int err = spng_encode_row(ctx_.get(), row_.data(), row_.size());
+    ++next_row_;
+    // The last row ends the image: libspng answers SPNG_EOI.
+    if (err && !(err == SPNG_EOI && next_row_ == height_)) fail(spng_strerror(err));
+  }
+}
+
+void PngStreamWriter::finish() {
+  if (next_row_ != height_) fail(std::to_string(next_row_) + " of " + std::to_string(height_) + " rows written");
+  ctx_.reset();
+  if (std::fclose(out_.release()) != 0) fail("write error");
+  std::error_code ec;
+  std::filesystem::rename(tmp_, file_, ec);
+  if (ec) {
+    std::filesystem::remove(tmp_, ec);
+    throw Error(file_.string() + ": cannot write: " + ec.message());
+  }
+  finished_ = true;
+}
+
+}  // namespace bc
