@@ -17,8 +17,11 @@
 #include <tbb/task_arena.h>
 
 #include "host/error.h"
+#include "agent/cpu/simd_math.h"
 #include "host/render/grid_ray.h"
+#include "host/render/preintegration_table.h"
 #include "host/render/sampling.h"
+#include "host/render/shading.h"
 #include "host/render/voxel_access.h"
 
 namespace bc {
@@ -89,9 +92,18 @@ struct MarchContext {
   const BrickJob& job;
   OwnedBox box;
   GridBox cells;
+  OwnedBox domain;                  // SPEC §1 D: whether p_{k-1} counts for pre-integration
+  const float* table = nullptr;     // SPEC §11 entries, 4 floats each (PreintegrationTable layout), or null
+  int table_n = 0;
+  const float* gradients = nullptr;  // SPEC §10 per grid point of brick.points, 4 floats each, or null
+  shading::Headlight<float> light{};
 
   GridRay ray(int x, int y) const {
     return rays.empty() ? to_grid(frame.rays.ray(x, y), frame.volume) : rays[std::size_t(y) * frame.image.width + x];
+  }
+  // The unit world direction of a grid ray (grid units are world units over the spacing).
+  void world_direction(const GridRay& r, float out[3]) const {
+    for (int a = 0; a < 3; ++a) out[a] = float(r.d[a] * frame.volume.spacing[a]);
   }
 };
 
@@ -105,6 +117,64 @@ inline float corrected(float a, float exponent) {
   else return sampling::corrected_alpha(a, exponent);
 }
 
+// A voxel as float with SPEC §1's +-Inf replacement (NaN kept).
+template <typename T>
+inline float voxel_value(const VoxelView<T>& view, std::int64_t i, std::int64_t j, std::int64_t k, float lo, float hi) {
+  const float v = float(view.at(i, j, k));
+  if constexpr (std::is_same_v<T, float>) return sampling::replace_infinity(v, lo, hi);
+  return v;
+}
+
+// SPEC §1 value at grid position g (global grid units) in double, for the one sample per ray
+// and brick that lies outside the brick: pre-integration's p_{k-1} in the ghost layers.
+// NaN when a corner (nearest: the value) is NaN.
+template <typename T>
+float value_at(const VoxelView<T>& view, const Index3& dims, const double g[3], bool nearest, float lo, float hi) {
+  if (nearest) {
+    std::int64_t n[3];
+    for (int a = 0; a < 3; ++a)
+      n[a] = std::clamp<std::int64_t>(std::int64_t(std::floor(g[a] + 0.5)), 0, dims[a] - 1);
+    return voxel_value(view, n[0], n[1], n[2], lo, hi);
+  }
+  std::int64_t c[3];
+  double w[3];
+  for (int a = 0; a < 3; ++a) {
+    c[a] = std::min<std::int64_t>(std::int64_t(std::floor(g[a])), dims[a] - 2);
+    w[a] = g[a] - double(c[a]);
+  }
+  double v = 0;
+  for (int corner = 0; corner < 8; ++corner) {
+    const int dx = corner & 1, dy = (corner >> 1) & 1, dz = (corner >> 2) & 1;
+    const float f = voxel_value(view, c[0] + dx, c[1] + dy, c[2] + dz, lo, hi);
+    if (std::isnan(f)) return f;
+    v += (dx ? w[0] : 1 - w[0]) * (dy ? w[1] : 1 - w[1]) * (dz ? w[2] : 1 - w[2]) * double(f);
+  }
+  return float(v);
+}
+
+// SPEC §11: s_f for a ray's first sample k in the brick: s(p_{k-1}) when k > 1 and p_{k-1} is
+// in D, else NaN (the caller then takes s_f = s_b, as for a NaN corner).
+template <typename T>
+float front_value(const MarchContext& m, const VoxelView<T>& view, const GridRay& ray, std::int64_t k, bool nearest) {
+  const FrameSetup& f = m.frame;
+  if (k <= 1 || !owns_sample(ray, k - 1, f.dt, m.domain)) return std::numeric_limits<float>::quiet_NaN();
+  double g[3];
+  for (int a = 0; a < 3; ++a) g[a] = grid_position(ray, k - 1, f.dt, a);
+  return value_at(view, f.volume.dims, g, nearest, float(f.window.lo), float(f.window.hi));
+}
+
+// The premultiplied (r, g, b, a) of SPEC §11's table at scalars (s_f, s_b), bilinear.
+inline __m128 table_lookup(const MarchContext& m, float s_front, float s_back) {
+  int i0, j0;
+  float wi, wj;
+  table_cell(s_front, m.table_n, i0, wi);
+  table_cell(s_back, m.table_n, j0, wj);
+  const float* e00 = m.table + 4 * (std::size_t(i0) * m.table_n + std::size_t(j0));
+  const float* e10 = e00 + 4 * std::size_t(m.table_n);
+  auto lerp = [](__m128 x, __m128 y, float t) { return _mm_add_ps(x, _mm_mul_ps(_mm_set1_ps(t), _mm_sub_ps(y, x))); };
+  return lerp(lerp(_mm_loadu_ps(e00), _mm_loadu_ps(e00 + 4), wj), lerp(_mm_loadu_ps(e10), _mm_loadu_ps(e10 + 4), wj), wi);
+}
+
 // Nearest-neighbour sampling, one ray at a time: positions in double, as the reference takes them.
 template <typename T, AlphaMode Mode>
 std::uint64_t march_rows_nearest(const MarchContext& m, int row_begin, int row_end, float* out) {
@@ -116,6 +186,7 @@ std::uint64_t march_rows_nearest(const MarchContext& m, int row_begin, int row_e
   const double one_minus_tau = 1 - f.render.tau;
   const Index3& dims = f.volume.dims;
   const TileRect& rect = m.job.rect;
+  const bool shade = m.gradients, preint = m.table;
   std::uint64_t samples = 0;
 
   for (int ty = row_begin; ty < row_end; ++ty) {
@@ -123,27 +194,42 @@ std::uint64_t march_rows_nearest(const MarchContext& m, int row_begin, int row_e
       const std::int64_t pix = std::int64_t(ty) * rect.width + tx;
       const GridRay ray = m.ray(rect.x + tx, rect.y + ty);
       const auto range = owned_samples(ray, m.box, f.dt);
+      float dir[3];
+      m.world_direction(ray, dir);
       // Accumulated in double as transmittance: a ray composites hundreds of samples, and
       // float sums drift past the 1e-5 the reference comparison allows.
       double C[3] = {0, 0, 0}, trans = 1;
       const double T_in = m.job.alpha_in.empty() ? 1.0 : 1.0 - m.job.alpha_in[pix];
+      float previous = range.first <= range.last && preint ? front_value(m, view, ray, range.first, true) : 0.0f;
       for (std::int64_t k = range.first; k <= range.last; ++k) {
         ++samples;
         std::int64_t n[3];
         for (int a = 0; a < 3; ++a)
           n[a] = std::clamp<std::int64_t>(std::int64_t(std::floor(grid_position(ray, k, f.dt, a) + 0.5)), 0,
                                           dims[a] - 1);
-        float value = float(view.at(n[0], n[1], n[2]));
-        if constexpr (std::is_same_v<T, float>) {
-          if (std::isnan(value)) continue;  // SPEC §1: a NaN voxel makes the sample transparent
-          value = sampling::replace_infinity(value, lo, hi);
+        const float value = voxel_value(view, n[0], n[1], n[2], lo, hi);
+        const float front = previous;
+        previous = value;
+        if (std::isnan(value)) continue;  // SPEC §1: a NaN voxel makes the sample transparent
+        const float s = sampling::normalise(value, lo, hi);
+        float cosine = -1;
+        if (shade) {
+          const float* g = m.gradients + 4 * ((n[0] - view.lo[0]) + view.nx * (n[1] - view.lo[1]) + view.nxy * (n[2] - view.lo[2]));
+          cosine = shading::headlight_cosine(g, dir);
         }
-        const auto rgba = m.tf(sampling::normalise(value, lo, hi));
-        const double t = trans * corrected<Mode>(rgba[3], exponent);
-        C[0] += t * rgba[0];
-        C[1] += t * rgba[1];
-        C[2] += t * rgba[2];
-        trans -= t;
+        float c[3], alpha;  // premultiplied
+        if (preint) {
+          alignas(16) float e[4];
+          _mm_store_ps(e, table_lookup(m, std::isnan(front) ? s : sampling::normalise(front, lo, hi), s));
+          alpha = e[3];
+          for (int ch = 0; ch < 3; ++ch) c[ch] = cosine < 0 ? e[ch] : m.light.premultiplied(e[ch], alpha, cosine);
+        } else {
+          const auto rgba = m.tf(s);
+          alpha = corrected<Mode>(rgba[3], exponent);
+          for (int ch = 0; ch < 3; ++ch) c[ch] = alpha * (cosine < 0 ? rgba[ch] : m.light.straight(rgba[ch], cosine));
+        }
+        for (int ch = 0; ch < 3; ++ch) C[ch] += trans * c[ch];
+        trans -= trans * alpha;
         // SPEC §4: terminate on the accumulated alpha, counting what lies in front.
         if (terminate && T_in * trans <= one_minus_tau) break;
       }
@@ -182,14 +268,15 @@ inline void corners_u8(const std::uint8_t* const p[4][4], __m128 v[8]) {
 
 // Trilinear sampling, 4 x-adjacent rays marched in lockstep, SIMD across the rays: one ray's
 // samples form a long dependency chain, four give the core independent work. Each lane keeps
-// its own exact run [first, last]; lane j-th samples are first + j.
-template <typename T, AlphaMode Mode>
+// its own exact run [first, last]; lane j-th samples are first + j. Shade (SPEC §10) and
+// Preint (§11) are template switches, so the plain path compiles exactly as without them.
+template <typename T, AlphaMode Mode, bool Shade, bool Preint>
 std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row_end, float* out) {
   constexpr bool kFloat = std::is_same_v<T, float>;
   const FrameSetup& f = m.frame;
   const VoxelView<T> view(m.brick.voxels.data(), m.brick.points);
   const float lo = float(f.window.lo), hi = float(f.window.hi);
-  const float exponent = float(f.opacity_exponent);
+  const __m128 exponent4 = _mm_set1_ps(float(f.opacity_exponent));
   const bool terminate = f.render.tau < 1;
   const __m128d one_minus_tau = _mm_set1_pd(1 - f.render.tau);
   // The brick's cells relative to its first grid point, as floats: clamping g to them before
@@ -203,6 +290,7 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
   const __m128 lo4 = _mm_set1_ps(lo), hi4 = _mm_set1_ps(hi), range4 = _mm_set1_ps(hi - lo);
   const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1);
   const __m128 inf = _mm_set1_ps(std::numeric_limits<float>::infinity()), minus_inf = _mm_sub_ps(zero, inf);
+  const __m128 sign_bit = _mm_set1_ps(-0.0f);
   const bool flat = hi == lo;
   constexpr int kChunk = 16;
   const std::size_t tf_points = m.tf.s.size();
@@ -210,12 +298,19 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
   const bool few_points = tf_points <= kFewPoints;
   __m128 tf_s[kFewPoints];
   for (std::size_t i = 0; i < tf_points && few_points; ++i) tf_s[i] = _mm_set1_ps(m.tf.s[i]);
+  const __m128 ambient4 = _mm_set1_ps(m.light.ambient), diffuse4 = _mm_set1_ps(m.light.diffuse);
+  const __m128 specular4 = _mm_set1_ps(m.light.specular), shininess4 = _mm_set1_ps(m.light.shininess);
   const TileRect& rect = m.job.rect;
   std::uint64_t samples = 0;
+  // SPEC §1 normalisation; max(s, 0) also turns a NaN value into 0 for the lookup.
+  auto normalise4 = [&](__m128 x) {
+    return flat ? _mm_and_ps(_mm_cmpge_ps(x, lo4), one)
+                : _mm_min_ps(_mm_max_ps(_mm_div_ps(_mm_sub_ps(x, lo4), range4), zero), one);
+  };
 
   for (int ty = row_begin; ty < row_end; ++ty) {
     for (int tx0 = 0; tx0 < rect.width; tx0 += 4) {
-      alignas(16) float g0[3][4] = {}, step[3][4] = {}, count[4] = {};
+      alignas(16) float g0[3][4] = {}, step[3][4] = {}, count[4] = {}, dir[3][4] = {}, front[4] = {};
       alignas(16) double T_in[4] = {1, 1, 1, 1};
       int end[4] = {0, 0, 0, 0};  // samples each lane takes
       int steps = 0;
@@ -231,11 +326,17 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
           g0[a][l] = float(grid_position(ray, range.first, f.dt, a) - double(view.lo[a]));
           step[a][l] = float(f.dt * ray.d[a]);
         }
+        if constexpr (Shade) {
+          float d[3];
+          m.world_direction(ray, d);
+          for (int a = 0; a < 3; ++a) dir[a][l] = d[a];
+        }
+        if constexpr (Preint) front[l] = front_value(m, view, ray, range.first, false);
         if (!m.job.alpha_in.empty()) T_in[l] = 1.0 - m.job.alpha_in[std::int64_t(ty) * rect.width + tx0 + l];
       }
       if (steps == 0) continue;
-      __m128 G0[3], S[3];
-      for (int a = 0; a < 3; ++a) G0[a] = _mm_load_ps(g0[a]), S[a] = _mm_load_ps(step[a]);
+      __m128 G0[3], S[3], D[3];
+      for (int a = 0; a < 3; ++a) G0[a] = _mm_load_ps(g0[a]), S[a] = _mm_load_ps(step[a]), D[a] = _mm_load_ps(dir[a]);
       const __m128 count4 = _mm_load_ps(count);
       const __m128d T_in01 = _mm_load_pd(T_in), T_in23 = _mm_load_pd(T_in + 2);
       // Accumulated in double as transmittance: a ray composites hundreds of samples, and
@@ -243,6 +344,7 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
       __m128d trans[2] = {_mm_set1_pd(1), _mm_set1_pd(1)};
       __m128d C[3][2] = {};
       __m128 done = zero;  // lanes stopped early
+      __m128 previous = _mm_load_ps(front);  // Preint: the value before this chunk's first step
 
       // Three passes over chunks of steps: values, then colour and opacity, then compositing.
       // One pass per sample would be a dependency chain longer than the core's reorder window;
@@ -250,6 +352,7 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
       for (int j0 = 0; j0 < steps; j0 += kChunk) {
         const int n = std::min(kChunk, steps - j0);
         __m128 value[kChunk];
+        __m128 cosine[kChunk];  // Shade: SPEC §10 x per lane, < 0 where the gradient is 0
         for (int jj = 0; jj < n; ++jj) {
           const __m128 fj = _mm_set1_ps(float(j0 + jj));
           __m128 w[3];
@@ -263,8 +366,10 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
             _mm_store_si128(reinterpret_cast<__m128i*>(c[a]), ci);
           }
           const T* p[4][4];  // the rows (y, z) = (0, 0), (1, 0), (0, 1), (1, 1), then the lane
+          std::ptrdiff_t base[4];
           for (int l = 0; l < 4; ++l) {
-            p[0][l] = view.data + (c[0][l] + nx * c[1][l] + nxy * c[2][l]);
+            base[l] = c[0][l] + nx * c[1][l] + nxy * c[2][l];
+            p[0][l] = view.data + base[l];
             p[1][l] = p[0][l] + nx;
             p[2][l] = p[0][l] + nxy;
             p[3][l] = p[0][l] + nxy + nx;
@@ -286,52 +391,106 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
           const __m128 x00 = lerp(v[0], v[1], w[0]), x10 = lerp(v[2], v[3], w[0]);
           const __m128 x01 = lerp(v[4], v[5], w[0]), x11 = lerp(v[6], v[7], w[0]);
           value[jj] = lerp(lerp(x00, x10, w[1]), lerp(x01, x11, w[1]), w[2]);
+          if constexpr (Shade) {
+            // SPEC §10: trilinear over the cell's 8 corner gradients, one lane at a time (a
+            // corner's gradient is one 4-float load), then across the lanes.
+            alignas(16) float wl[3][4];
+            for (int a = 0; a < 3; ++a) _mm_store_ps(wl[a], w[a]);
+            __m128 grad[4];
+            for (int l = 0; l < 4; ++l) {
+              const float* q = m.gradients + 4 * base[l];
+              const std::ptrdiff_t oy = 4 * nx, oz = 4 * nxy;
+              const __m128 wx = _mm_set1_ps(wl[0][l]), wy = _mm_set1_ps(wl[1][l]), wz = _mm_set1_ps(wl[2][l]);
+              const __m128 y0 = lerp(lerp(_mm_loadu_ps(q), _mm_loadu_ps(q + 4), wx),
+                                     lerp(_mm_loadu_ps(q + oy), _mm_loadu_ps(q + oy + 4), wx), wy);
+              const __m128 y1 = lerp(lerp(_mm_loadu_ps(q + oz), _mm_loadu_ps(q + oz + 4), wx),
+                                     lerp(_mm_loadu_ps(q + oz + oy), _mm_loadu_ps(q + oz + oy + 4), wx), wy);
+              grad[l] = lerp(y0, y1, wz);
+            }
+            _MM_TRANSPOSE4_PS(grad[0], grad[1], grad[2], grad[3]);
+            // x = |n . d| with n = g / |g|, scaled by the largest component first.
+            const __m128 m4 = _mm_max_ps(_mm_max_ps(_mm_andnot_ps(sign_bit, grad[0]), _mm_andnot_ps(sign_bit, grad[1])),
+                                         _mm_andnot_ps(sign_bit, grad[2]));
+            const __m128 lit = _mm_cmpgt_ps(m4, zero);
+            const __m128 inv = _mm_div_ps(one, _mm_max_ps(m4, _mm_set1_ps(1e-30f)));
+            const __m128 gx = _mm_mul_ps(grad[0], inv), gy = _mm_mul_ps(grad[1], inv), gz = _mm_mul_ps(grad[2], inv);
+            const __m128 len = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(gx, gx), _mm_mul_ps(gy, gy)), _mm_mul_ps(gz, gz)));
+            const __m128 dot = _mm_add_ps(_mm_add_ps(_mm_mul_ps(gx, D[0]), _mm_mul_ps(gy, D[1])), _mm_mul_ps(gz, D[2]));
+            const __m128 x = _mm_min_ps(one, _mm_div_ps(_mm_andnot_ps(sign_bit, dot), _mm_max_ps(len, one)));
+            cosine[jj] = _mm_or_ps(_mm_and_ps(lit, x), _mm_andnot_ps(lit, _mm_set1_ps(-1.0f)));
+          }
         }
 
         __m128 colour[kChunk][4];  // r, g, b, alpha across the lanes; alpha 0 where transparent
         for (int jj = 0; jj < n; ++jj) {
-          // SPEC §1 normalisation; max(s, 0) also turns a NaN value into 0 for the lookup.
           const __m128 x = value[jj];
-          const __m128 s4 = flat ? _mm_and_ps(_mm_cmpge_ps(x, lo4), one)
-                                 : _mm_min_ps(_mm_max_ps(_mm_div_ps(_mm_sub_ps(x, lo4), range4), zero), one);
-          alignas(16) float sv[4];
-          alignas(16) std::int32_t seg[4];
-          _mm_store_ps(sv, s4);
-          if (few_points) {
-            // The segment is the number of control points at or below s: counted across the
-            // lanes without a branch, where a scan per lane mispredicts.
-            __m128i count = _mm_setzero_si128();
-            for (std::size_t i = 0; i < tf_points; ++i)
-              count = _mm_sub_epi32(count, _mm_castps_si128(_mm_cmple_ps(tf_s[i], s4)));
-            _mm_store_si128(reinterpret_cast<__m128i*>(seg), count);
-          } else {
-            for (int l = 0; l < 4; ++l) seg[l] = int(&m.tf.segment(sv[l]) - m.tf.segments.data());
-          }
+          const __m128 s4 = normalise4(x);
           __m128* rgba = colour[jj];
-          for (int l = 0; l < 4; ++l) {
-            const CpuFloatTf::Segment& g = m.tf.segments[std::size_t(seg[l])];
-            const __m128 d = _mm_set1_ps(sv[l] - g.s0);
-            rgba[l] = _mm_add_ps(_mm_load_ps(g.value), _mm_mul_ps(d, _mm_load_ps(g.slope)));
-          }
-          _MM_TRANSPOSE4_PS(rgba[0], rgba[1], rgba[2], rgba[3]);
-          const __m128 a = rgba[3];
-          __m128 alpha;
-          if constexpr (Mode == AlphaMode::Exact) {
-            alpha = _mm_min_ps(_mm_max_ps(a, zero), one);
-          } else if constexpr (Mode == AlphaMode::Half) {
-            const __m128 inner = _mm_sub_ps(one, _mm_sqrt_ps(_mm_max_ps(_mm_sub_ps(one, a), zero)));
-            const __m128 opaque = _mm_cmpge_ps(a, one);
-            alpha = _mm_or_ps(_mm_and_ps(opaque, one), _mm_andnot_ps(opaque, _mm_and_ps(_mm_cmpgt_ps(a, zero), inner)));
+          if constexpr (Preint) {
+            // SPEC §11: s_f from the step before (NaN: none, or a NaN corner: s_f = s_b).
+            const __m128 fx = jj == 0 ? previous : value[jj - 1];
+            const __m128 has_front = _mm_cmpord_ps(fx, fx);
+            const __m128 sf4 = _mm_or_ps(_mm_and_ps(has_front, normalise4(fx)), _mm_andnot_ps(has_front, s4));
+            alignas(16) float sb[4], sf[4];
+            _mm_store_ps(sb, s4);
+            _mm_store_ps(sf, sf4);
+            for (int l = 0; l < 4; ++l) rgba[l] = table_lookup(m, sf[l], sb[l]);
+            _MM_TRANSPOSE4_PS(rgba[0], rgba[1], rgba[2], rgba[3]);  // premultiplied
           } else {
-            alignas(16) float av[4];
-            _mm_store_ps(av, a);
-            for (float& q : av) q = sampling::corrected_alpha(q, exponent);
-            alpha = _mm_load_ps(av);
+            alignas(16) float sv[4];
+            alignas(16) std::int32_t seg[4];
+            _mm_store_ps(sv, s4);
+            if (few_points) {
+              // The segment is the number of control points at or below s: counted across the
+              // lanes without a branch, where a scan per lane mispredicts.
+              __m128i count = _mm_setzero_si128();
+              for (std::size_t i = 0; i < tf_points; ++i)
+                count = _mm_sub_epi32(count, _mm_castps_si128(_mm_cmple_ps(tf_s[i], s4)));
+              _mm_store_si128(reinterpret_cast<__m128i*>(seg), count);
+            } else {
+              for (int l = 0; l < 4; ++l) seg[l] = int(&m.tf.segment(sv[l]) - m.tf.segments.data());
+            }
+            for (int l = 0; l < 4; ++l) {
+              const CpuFloatTf::Segment& g = m.tf.segments[std::size_t(seg[l])];
+              const __m128 d = _mm_set1_ps(sv[l] - g.s0);
+              rgba[l] = _mm_add_ps(_mm_load_ps(g.value), _mm_mul_ps(d, _mm_load_ps(g.slope)));
+            }
+            _MM_TRANSPOSE4_PS(rgba[0], rgba[1], rgba[2], rgba[3]);
+            const __m128 a = rgba[3];
+            __m128 alpha;
+            if constexpr (Mode == AlphaMode::Exact) {
+              alpha = _mm_min_ps(_mm_max_ps(a, zero), one);
+            } else if constexpr (Mode == AlphaMode::Half) {
+              const __m128 inner = _mm_sub_ps(one, _mm_sqrt_ps(_mm_max_ps(_mm_sub_ps(one, a), zero)));
+              const __m128 opaque = _mm_cmpge_ps(a, one);
+              alpha = _mm_or_ps(_mm_and_ps(opaque, one), _mm_andnot_ps(opaque, _mm_and_ps(_mm_cmpgt_ps(a, zero), inner)));
+            } else {
+              alpha = simd::corrected_alpha_ps(a, exponent4);
+            }
+            rgba[3] = alpha;
+          }
+          if constexpr (Shade) {
+            // SPEC §10 headlight (§11 on premultiplied entries); unshaded where x < 0.
+            const __m128 xc = cosine[jj];
+            const __m128 lit = _mm_cmpge_ps(xc, zero);
+            const __m128 factor = _mm_add_ps(ambient4, _mm_mul_ps(diffuse4, xc));
+            const __m128 highlight = _mm_mul_ps(specular4, simd::pow_unit_ps(_mm_max_ps(xc, zero), shininess4));
+            const __m128 cap = Preint ? rgba[3] : one;
+            const __m128 add = Preint ? _mm_mul_ps(rgba[3], highlight) : highlight;
+            for (int ch = 0; ch < 3; ++ch) {
+              const __m128 shaded = _mm_min_ps(cap, _mm_add_ps(_mm_mul_ps(rgba[ch], factor), add));
+              rgba[ch] = _mm_or_ps(_mm_and_ps(lit, shaded), _mm_andnot_ps(lit, rgba[ch]));
+            }
           }
           // SPEC §1: a NaN value (a NaN corner) makes the sample transparent.
-          if constexpr (kFloat) alpha = _mm_and_ps(alpha, _mm_cmpord_ps(x, x));
-          rgba[3] = alpha;
+          if constexpr (kFloat) {
+            const __m128 valid = _mm_cmpord_ps(x, x);
+            rgba[3] = _mm_and_ps(rgba[3], valid);
+            if constexpr (Preint)
+              for (int ch = 0; ch < 3; ++ch) rgba[ch] = _mm_and_ps(rgba[ch], valid);
+          }
         }
+        if constexpr (Preint) previous = value[n - 1];
 
         for (int jj = 0; jj < n; ++jj) {
           const int j = j0 + jj;
@@ -339,15 +498,17 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
           const __m128* rgba = colour[jj];
           const __m128 alpha = _mm_and_ps(rgba[3], active);
           const __m128d alpha2[2] = {_mm_cvtps_pd(alpha), _mm_cvtps_pd(_mm_movehl_ps(alpha, alpha))};
-          __m128d weight[2];
+          __m128d weight[2], colour_weight[2];
           for (int h = 0; h < 2; ++h) {
             weight[h] = _mm_mul_pd(trans[h], alpha2[h]);
+            // Premultiplied entries (§11) are weighted by the transmittance alone.
+            colour_weight[h] = Preint ? trans[h] : weight[h];
             trans[h] = _mm_sub_pd(trans[h], weight[h]);
           }
           for (int ch = 0; ch < 3; ++ch) {
-            const __m128 cv = rgba[ch];
-            C[ch][0] = _mm_add_pd(C[ch][0], _mm_mul_pd(weight[0], _mm_cvtps_pd(cv)));
-            C[ch][1] = _mm_add_pd(C[ch][1], _mm_mul_pd(weight[1], _mm_cvtps_pd(_mm_movehl_ps(cv, cv))));
+            const __m128 cv = Preint ? _mm_and_ps(rgba[ch], active) : rgba[ch];
+            C[ch][0] = _mm_add_pd(C[ch][0], _mm_mul_pd(colour_weight[0], _mm_cvtps_pd(cv)));
+            C[ch][1] = _mm_add_pd(C[ch][1], _mm_mul_pd(colour_weight[1], _mm_cvtps_pd(_mm_movehl_ps(cv, cv))));
           }
           // SPEC §4: terminate on the accumulated alpha, counting what lies in front.
           if (terminate) {
@@ -380,6 +541,30 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
   return samples;
 }
 
+// SPEC §10 gradients of the grid points the brick's samples interpolate (its cells' corners),
+// 4 floats a point over the brick's whole buffer (the rest unused), from the ghost layer.
+template <typename T>
+void brick_gradients(const FrameSetup& f, const BrickData& brick, const GridBox& cells, std::vector<float>& out,
+                     tbb::task_arena& arena) {
+  const VoxelView<T> view(brick.voxels.data(), brick.points);
+  const float lo = float(f.window.lo), hi = float(f.window.hi);
+  const Index3& dims = f.volume.dims;
+  const float h[3] = {float(f.volume.spacing.x), float(f.volume.spacing.y), float(f.volume.spacing.z)};
+  out.assign(std::size_t(brick.points.count()) * 4, 0.0f);
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<std::int64_t>(cells.lo[2], cells.hi[2] + 1), [&](const auto& zs) {
+      for (std::int64_t k = zs.begin(); k < zs.end(); ++k)
+        for (std::int64_t j = cells.lo[1]; j <= cells.hi[1]; ++j)
+          for (std::int64_t i = cells.lo[0]; i <= cells.hi[0]; ++i) {
+            float* g = &out[4 * std::size_t((i - view.lo[0]) + view.nx * (j - view.lo[1]) + view.nxy * (k - view.lo[2]))];
+            g[0] = shading::axis_gradient<float>([&](std::int64_t q) { return voxel_value(view, q, j, k, lo, hi); }, i, dims[0], h[0]);
+            g[1] = shading::axis_gradient<float>([&](std::int64_t q) { return voxel_value(view, i, q, k, lo, hi); }, j, dims[1], h[1]);
+            g[2] = shading::axis_gradient<float>([&](std::int64_t q) { return voxel_value(view, i, j, q, lo, hi); }, k, dims[2], h[2]);
+          }
+    });
+  });
+}
+
 }  // namespace
 
 CpuBrickRenderer::CpuBrickRenderer(int threads)
@@ -394,6 +579,10 @@ void CpuBrickRenderer::begin_frame(const FrameSetup& frame, const BrickGrid& gri
   frame_.emplace(frame);
   grid_.emplace(grid);
   tf_ = std::make_shared<CpuFloatTf>(frame.transfer_function);
+  table_.clear();
+  if (frame.render.preintegrated)
+    table_ = PreintegrationTable(frame.transfer_function, frame.opacity_exponent, frame.render.preintegration_table)
+                 .float_entries();
   // Every brick a pixel's ray meets would build the same ray again (4-7 bricks a pixel here):
   // build each once per frame, exactly as render() would, while the image is not huge.
   const int w = frame.image.width, h = frame.image.height;
@@ -413,7 +602,17 @@ BrickResult CpuBrickRenderer::render(const BrickData& brick, const BrickJob& job
   require_points(brick, *grid_, job.brick, frame_->ghost);
   const TileRect& rect = job.rect;
   std::vector<float> rgba(static_cast<std::size_t>(rect.pixel_count()) * 4, 0.0f);
-  const MarchContext m{*frame_, rays_, *tf_, brick, job, owned_box(*grid_, job.brick), grid_->cells(job.brick)};
+  const GridBox cells = grid_->cells(job.brick);
+  MarchContext m{*frame_, rays_, *tf_, brick, job, owned_box(*grid_, job.brick), cells, domain_box(frame_->volume)};
+  const bool shade = frame_->shading.enabled, preint = !table_.empty();
+  std::vector<float> gradients;
+  if (shade) {
+    dispatch_voxel_type(brick.type, [&](auto tag) { brick_gradients<decltype(tag)>(*frame_, brick, cells, gradients, *arena_); });
+    m.gradients = gradients.data();
+    const ShadingSettings& l = frame_->shading;
+    m.light = {float(l.ambient), float(l.diffuse), float(l.specular), float(l.shininess)};
+  }
+  if (preint) m.table = table_.data(), m.table_n = frame_->render.preintegration_table;
   const bool nearest = frame_->render.interpolation == Interpolation::Nearest;
   const float exponent = float(frame_->opacity_exponent);
   const AlphaMode mode = exponent == 1.0f ? AlphaMode::Exact : exponent == 0.5f ? AlphaMode::Half : AlphaMode::General;
@@ -422,9 +621,14 @@ BrickResult CpuBrickRenderer::render(const BrickData& brick, const BrickJob& job
     tbb::parallel_for(tbb::blocked_range<int>(0, rect.height, 2), [&](const tbb::blocked_range<int>& rows) {
       const std::uint64_t n = dispatch_voxel_type(brick.type, [&](auto tag) {
         using T = decltype(tag);
+        auto trilinear = [&]<AlphaMode M, bool S>() {
+          // Pre-integration's table already holds the corrected opacity: one alpha mode.
+          if (preint) return march_rows_trilinear<T, AlphaMode::Exact, S, true>(m, rows.begin(), rows.end(), rgba.data());
+          return march_rows_trilinear<T, M, S, false>(m, rows.begin(), rows.end(), rgba.data());
+        };
         auto march = [&]<AlphaMode M>() {
-          return nearest ? march_rows_nearest<T, M>(m, rows.begin(), rows.end(), rgba.data())
-                         : march_rows_trilinear<T, M>(m, rows.begin(), rows.end(), rgba.data());
+          if (nearest) return march_rows_nearest<T, M>(m, rows.begin(), rows.end(), rgba.data());
+          return shade ? trilinear.template operator()<M, true>() : trilinear.template operator()<M, false>();
         };
         switch (mode) {
           case AlphaMode::Exact: return march.template operator()<AlphaMode::Exact>();

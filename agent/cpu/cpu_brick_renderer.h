@@ -32,6 +32,7 @@ class CpuBrickRenderer final : public BrickRenderer {
   std::optional<FrameSetup> frame_;
   std::optional<BrickGrid> grid_;
   std::shared_ptr<const CpuFloatTf> tf_;
+  std::vector<float> table_;  // SPEC §11 entries as floats, when the frame pre-integrates
   // The frame's rays in grid units, one per pixel; empty beyond kMaxCachedRays pixels.
   static constexpr std::int64_t kMaxCachedRays = std::int64_t(4096) * 4096;
   std::vector<GridRay> rays_;

@@ -10,6 +10,9 @@ add_executable(brickcast_render_tests
   quality_choice_test.cpp
   ghost_reads_test.cpp
   preintegration_table_test.cpp
+  shading_test.cpp
+  preintegration_render_test.cpp
+  simd_math_test.cpp
 )
 target_include_directories(brickcast_render_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_render_tests PRIVATE

@@ -74,6 +74,21 @@ TEST(BrickedMatchesReference, OrthographicDownAnAxisWithRaysOnBrickFaces) {
   }
 }
 
+TEST(BrickedMatchesReference, OpacityExponentsOtherThanOneAndAHalfTakeTheFastPathWithinTheBound) {
+  // Steps 0.25, 0.3 and 2 (exponents 1/4, 0.3, 2): the caster's vectorised log/exp
+  // (agent/cpu/simd_math.h) instead of expm1/log1p per sample.
+  const auto u8 = test::smooth_volume({37, 53, 29}, VoxelType::UInt8);
+  const auto f32 = test::smooth_volume({37, 53, 29}, VoxelType::Float32, {1, 1, 1}, {0, 0, 0}, true);
+  for (const VolumeSource* volume : {u8.get(), f32.get()})
+    for (const double step : {0.25, 0.3, 2.0})
+      for (const std::int64_t brick : {7, 64}) {
+        Scene scene = test::perspective_scene(volume->info(), {-30, -45, 60});
+        scene.render.step = step;
+        scene.render.brick_size = brick;
+        EXPECT_LE(bricked_vs_reference(scene, *volume), 1e-5) << "step " << step << " brick " << brick;
+      }
+}
+
 TEST(EarlyTermination, ErrorOnEveryChannelIsAtMostOneMinusTau) {
   const auto volume = test::smooth_volume({37, 53, 29}, VoxelType::UInt8);
   Scene scene = test::perspective_scene(volume->info(), {-30, -45, 60});
