@@ -286,6 +286,12 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
     cell_lo[a] = _mm_set1_ps(float(m.cells.lo[a] - view.lo[a]));
     cell_hi[a] = _mm_set1_ps(float(m.cells.hi[a] - 1 - view.lo[a]));
   }
+  // Pre-integration's p_{k-1} may lie in the ghost layers: any cell of the view.
+  __m128 view_lo[3], view_hi[3];
+  for (int a = 0; a < 3; ++a) {
+    view_lo[a] = _mm_setzero_ps();
+    view_hi[a] = _mm_set1_ps(float(m.brick.points.extent(a) - 2));
+  }
   const std::ptrdiff_t nx = view.nx, nxy = view.nxy;
   const __m128 lo4 = _mm_set1_ps(lo), hi4 = _mm_set1_ps(hi), range4 = _mm_set1_ps(hi - lo);
   const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1);
@@ -300,12 +306,55 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
   for (std::size_t i = 0; i < tf_points && few_points; ++i) tf_s[i] = _mm_set1_ps(m.tf.s[i]);
   const __m128 ambient4 = _mm_set1_ps(m.light.ambient), diffuse4 = _mm_set1_ps(m.light.diffuse);
   const __m128 specular4 = _mm_set1_ps(m.light.specular), shininess4 = _mm_set1_ps(m.light.shininess);
+  // SPEC §10 allows any shininess in [1, 1e4]; whole ones (the default 32) take binary powering.
+  const unsigned integer_shininess =
+      m.light.shininess == std::floor(m.light.shininess) ? static_cast<unsigned>(m.light.shininess) : 0u;
   const TileRect& rect = m.job.rect;
   std::uint64_t samples = 0;
   // SPEC §1 normalisation; max(s, 0) also turns a NaN value into 0 for the lookup.
   auto normalise4 = [&](__m128 x) {
     return flat ? _mm_and_ps(_mm_cmpge_ps(x, lo4), one)
                 : _mm_min_ps(_mm_max_ps(_mm_div_ps(_mm_sub_ps(x, lo4), range4), zero), one);
+  };
+
+  auto lerp = [](__m128 x, __m128 y, __m128 t) { return _mm_add_ps(x, _mm_mul_ps(t, _mm_sub_ps(y, x))); };
+  // SPEC §1 trilinear value of each lane at step fj (positions G0 + fj S relative to the view),
+  // its cell clamped to [clamp_lo, clamp_hi]; the weights and the cell's first point come back.
+  auto interpolate = [&](__m128 fj, const __m128 G0[3], const __m128 S[3], const __m128 clamp_lo[3],
+                         const __m128 clamp_hi[3], __m128 w[3], std::ptrdiff_t base[4]) {
+    alignas(16) std::int32_t c[3][4];
+    for (int a = 0; a < 3; ++a) {
+      const __m128 g = _mm_add_ps(G0[a], _mm_mul_ps(fj, S[a]));
+      // The cell is clamped (to the brick): float rounding may put g a hair outside it.
+      // Truncation equals floor there (clamp_lo >= 0).
+      const __m128i ci = _mm_cvttps_epi32(_mm_min_ps(_mm_max_ps(g, clamp_lo[a]), clamp_hi[a]));
+      w[a] = _mm_sub_ps(g, _mm_cvtepi32_ps(ci));
+      _mm_store_si128(reinterpret_cast<__m128i*>(c[a]), ci);
+    }
+    const T* p[4][4];  // the rows (y, z) = (0, 0), (1, 0), (0, 1), (1, 1), then the lane
+    for (int l = 0; l < 4; ++l) {
+      base[l] = c[0][l] + nx * c[1][l] + nxy * c[2][l];
+      p[0][l] = view.data + base[l];
+      p[1][l] = p[0][l] + nx;
+      p[2][l] = p[0][l] + nxy;
+      p[3][l] = p[0][l] + nxy + nx;
+    }
+    __m128 v[8];
+    if constexpr (std::is_same_v<T, std::uint8_t>) {
+      corners_u8(p, v);
+    } else {
+      for (int r = 0; r < 4; ++r) corner_pairs<T>(p[r], v[2 * r], v[2 * r + 1]);
+    }
+    if constexpr (kFloat)
+      for (__m128& q : v) {
+        // SPEC §1: +-Inf become hi and lo; NaN stays and makes the value NaN.
+        const __m128 pos = _mm_cmpeq_ps(q, inf), neg = _mm_cmpeq_ps(q, minus_inf);
+        q = _mm_or_ps(_mm_andnot_ps(_mm_or_ps(pos, neg), q),
+                      _mm_or_ps(_mm_and_ps(pos, hi4), _mm_and_ps(neg, lo4)));
+      }
+    const __m128 x00 = lerp(v[0], v[1], w[0]), x10 = lerp(v[2], v[3], w[0]);
+    const __m128 x01 = lerp(v[4], v[5], w[0]), x11 = lerp(v[6], v[7], w[0]);
+    return lerp(lerp(x00, x10, w[1]), lerp(x01, x11, w[1]), w[2]);
   };
 
   for (int ty = row_begin; ty < row_end; ++ty) {
@@ -331,7 +380,8 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
           m.world_direction(ray, d);
           for (int a = 0; a < 3; ++a) dir[a][l] = d[a];
         }
-        if constexpr (Preint) front[l] = front_value(m, view, ray, range.first, false);
+        // SPEC §11: p_{k-1} of the first sample counts when k > 1 and it is in D (exact, in double).
+        if constexpr (Preint) front[l] = range.first > 1 && owns_sample(ray, range.first - 1, f.dt, m.domain) ? 1.0f : 0.0f;
         if (!m.job.alpha_in.empty()) T_in[l] = 1.0 - m.job.alpha_in[std::int64_t(ty) * rect.width + tx0 + l];
       }
       if (steps == 0) continue;
@@ -344,7 +394,15 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
       __m128d trans[2] = {_mm_set1_pd(1), _mm_set1_pd(1)};
       __m128d C[3][2] = {};
       __m128 done = zero;  // lanes stopped early
-      __m128 previous = _mm_load_ps(front);  // Preint: the value before this chunk's first step
+      __m128 previous = zero;  // Preint: the value before this chunk's first step; NaN: none
+      if constexpr (Preint) {
+        // The step before each lane's first, in the ghost layers: its cell clamped to the view.
+        __m128 w[3];
+        std::ptrdiff_t base[4];
+        const __m128 v = interpolate(_mm_set1_ps(-1.0f), G0, S, view_lo, view_hi, w, base);
+        const __m128 has = _mm_cmpgt_ps(_mm_load_ps(front), zero);
+        previous = _mm_or_ps(_mm_and_ps(has, v), _mm_andnot_ps(has, _mm_set1_ps(std::numeric_limits<float>::quiet_NaN())));
+      }
 
       // Three passes over chunks of steps: values, then colour and opacity, then compositing.
       // One pass per sample would be a dependency chain longer than the core's reorder window;
@@ -354,43 +412,9 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
         __m128 value[kChunk];
         __m128 cosine[kChunk];  // Shade: SPEC §10 x per lane, < 0 where the gradient is 0
         for (int jj = 0; jj < n; ++jj) {
-          const __m128 fj = _mm_set1_ps(float(j0 + jj));
           __m128 w[3];
-          alignas(16) std::int32_t c[3][4];
-          for (int a = 0; a < 3; ++a) {
-            const __m128 g = _mm_add_ps(G0[a], _mm_mul_ps(fj, S[a]));
-            // The cell is clamped to the brick: float rounding may put g a hair outside it.
-            // Truncation equals floor there (cell_lo >= 0).
-            const __m128i ci = _mm_cvttps_epi32(_mm_min_ps(_mm_max_ps(g, cell_lo[a]), cell_hi[a]));
-            w[a] = _mm_sub_ps(g, _mm_cvtepi32_ps(ci));
-            _mm_store_si128(reinterpret_cast<__m128i*>(c[a]), ci);
-          }
-          const T* p[4][4];  // the rows (y, z) = (0, 0), (1, 0), (0, 1), (1, 1), then the lane
           std::ptrdiff_t base[4];
-          for (int l = 0; l < 4; ++l) {
-            base[l] = c[0][l] + nx * c[1][l] + nxy * c[2][l];
-            p[0][l] = view.data + base[l];
-            p[1][l] = p[0][l] + nx;
-            p[2][l] = p[0][l] + nxy;
-            p[3][l] = p[0][l] + nxy + nx;
-          }
-          __m128 v[8];
-          if constexpr (std::is_same_v<T, std::uint8_t>) {
-            corners_u8(p, v);
-          } else {
-            for (int r = 0; r < 4; ++r) corner_pairs<T>(p[r], v[2 * r], v[2 * r + 1]);
-          }
-          if constexpr (kFloat)
-            for (__m128& q : v) {
-              // SPEC §1: +-Inf become hi and lo; NaN stays and makes the value NaN.
-              const __m128 pos = _mm_cmpeq_ps(q, inf), neg = _mm_cmpeq_ps(q, minus_inf);
-              q = _mm_or_ps(_mm_andnot_ps(_mm_or_ps(pos, neg), q),
-                            _mm_or_ps(_mm_and_ps(pos, hi4), _mm_and_ps(neg, lo4)));
-            }
-          auto lerp = [](__m128 x, __m128 y, __m128 t) { return _mm_add_ps(x, _mm_mul_ps(t, _mm_sub_ps(y, x))); };
-          const __m128 x00 = lerp(v[0], v[1], w[0]), x10 = lerp(v[2], v[3], w[0]);
-          const __m128 x01 = lerp(v[4], v[5], w[0]), x11 = lerp(v[6], v[7], w[0]);
-          value[jj] = lerp(lerp(x00, x10, w[1]), lerp(x01, x11, w[1]), w[2]);
+          value[jj] = interpolate(_mm_set1_ps(float(j0 + jj)), G0, S, cell_lo, cell_hi, w, base);
           if constexpr (Shade) {
             // SPEC §10: trilinear over the cell's 8 corner gradients, one lane at a time (a
             // corner's gradient is one 4-float load), then across the lanes.
@@ -408,15 +432,17 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
               grad[l] = lerp(y0, y1, wz);
             }
             _MM_TRANSPOSE4_PS(grad[0], grad[1], grad[2], grad[3]);
-            // x = |n . d| with n = g / |g|, scaled by the largest component first.
+            // x = |n . d| with n = g / |g|, scaled by about the largest component first so the
+            // length neither overflows nor underflows (x does not depend on the scale, so the
+            // 12-bit reciprocal is enough); then |g . d| / |g| with a refined 1/sqrt.
             const __m128 m4 = _mm_max_ps(_mm_max_ps(_mm_andnot_ps(sign_bit, grad[0]), _mm_andnot_ps(sign_bit, grad[1])),
                                          _mm_andnot_ps(sign_bit, grad[2]));
             const __m128 lit = _mm_cmpgt_ps(m4, zero);
-            const __m128 inv = _mm_div_ps(one, _mm_max_ps(m4, _mm_set1_ps(1e-30f)));
+            const __m128 inv = _mm_rcp_ps(_mm_max_ps(m4, _mm_set1_ps(1e-30f)));
             const __m128 gx = _mm_mul_ps(grad[0], inv), gy = _mm_mul_ps(grad[1], inv), gz = _mm_mul_ps(grad[2], inv);
-            const __m128 len = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(gx, gx), _mm_mul_ps(gy, gy)), _mm_mul_ps(gz, gz)));
+            const __m128 len2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(gx, gx), _mm_mul_ps(gy, gy)), _mm_mul_ps(gz, gz));
             const __m128 dot = _mm_add_ps(_mm_add_ps(_mm_mul_ps(gx, D[0]), _mm_mul_ps(gy, D[1])), _mm_mul_ps(gz, D[2]));
-            const __m128 x = _mm_min_ps(one, _mm_div_ps(_mm_andnot_ps(sign_bit, dot), _mm_max_ps(len, one)));
+            const __m128 x = _mm_min_ps(one, _mm_mul_ps(_mm_andnot_ps(sign_bit, dot), simd::rsqrt_ps(_mm_max_ps(len2, _mm_set1_ps(1e-30f)))));
             cosine[jj] = _mm_or_ps(_mm_and_ps(lit, x), _mm_andnot_ps(lit, _mm_set1_ps(-1.0f)));
           }
         }
@@ -474,7 +500,9 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
             const __m128 xc = cosine[jj];
             const __m128 lit = _mm_cmpge_ps(xc, zero);
             const __m128 factor = _mm_add_ps(ambient4, _mm_mul_ps(diffuse4, xc));
-            const __m128 highlight = _mm_mul_ps(specular4, simd::pow_unit_ps(_mm_max_ps(xc, zero), shininess4));
+            const __m128 xp = _mm_max_ps(xc, zero);
+            const __m128 highlight = _mm_mul_ps(
+                specular4, integer_shininess ? simd::pow_int_ps(xp, integer_shininess) : simd::pow_unit_ps(xp, shininess4));
             const __m128 cap = Preint ? rgba[3] : one;
             const __m128 add = Preint ? _mm_mul_ps(rgba[3], highlight) : highlight;
             for (int ch = 0; ch < 3; ++ch) {
@@ -550,7 +578,8 @@ void brick_gradients(const FrameSetup& f, const BrickData& brick, const GridBox&
   const float lo = float(f.window.lo), hi = float(f.window.hi);
   const Index3& dims = f.volume.dims;
   const float h[3] = {float(f.volume.spacing.x), float(f.volume.spacing.y), float(f.volume.spacing.z)};
-  out.assign(std::size_t(brick.points.count()) * 4, 0.0f);
+  // Only the cells' corners are written and read: a kept buffer is not cleared.
+  if (out.size() < std::size_t(brick.points.count()) * 4) out.resize(std::size_t(brick.points.count()) * 4);
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<std::int64_t>(cells.lo[2], cells.hi[2] + 1), [&](const auto& zs) {
       for (std::int64_t k = zs.begin(); k < zs.end(); ++k)
@@ -605,10 +634,9 @@ BrickResult CpuBrickRenderer::render(const BrickData& brick, const BrickJob& job
   const GridBox cells = grid_->cells(job.brick);
   MarchContext m{*frame_, rays_, *tf_, brick, job, owned_box(*grid_, job.brick), cells, domain_box(frame_->volume)};
   const bool shade = frame_->shading.enabled, preint = !table_.empty();
-  std::vector<float> gradients;
   if (shade) {
-    dispatch_voxel_type(brick.type, [&](auto tag) { brick_gradients<decltype(tag)>(*frame_, brick, cells, gradients, *arena_); });
-    m.gradients = gradients.data();
+    dispatch_voxel_type(brick.type, [&](auto tag) { brick_gradients<decltype(tag)>(*frame_, brick, cells, gradients_, *arena_); });
+    m.gradients = gradients_.data();
     const ShadingSettings& l = frame_->shading;
     m.light = {float(l.ambient), float(l.diffuse), float(l.specular), float(l.shininess)};
   }

@@ -33,6 +33,7 @@ class CpuBrickRenderer final : public BrickRenderer {
   std::optional<BrickGrid> grid_;
   std::shared_ptr<const CpuFloatTf> tf_;
   std::vector<float> table_;  // SPEC §11 entries as floats, when the frame pre-integrates
+  std::vector<float> gradients_;  // SPEC §10 the current brick's grid-point gradients (kept: no reallocation per brick)
   // The frame's rays in grid units, one per pixel; empty beyond kMaxCachedRays pixels.
   static constexpr std::int64_t kMaxCachedRays = std::int64_t(4096) * 4096;
   std::vector<GridRay> rays_;

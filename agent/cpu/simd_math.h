@@ -91,4 +91,22 @@ inline __m128 pow_unit_ps(__m128 x, __m128 p) {
   return _mm_and_ps(positive, exp_nonpositive_ps(y));
 }
 
+// x^p for an integer p >= 1 by binary powering (p up to 1e4: at most 14 squarings): a few
+// multiplies where log and exp cost dozens; relative error about p ulps, as the log form's.
+inline __m128 pow_int_ps(__m128 x, unsigned p) {
+  __m128 result = _mm_set1_ps(1.0f);
+  for (; p; p >>= 1) {
+    if (p & 1) result = _mm_mul_ps(result, x);
+    if (p > 1) x = _mm_mul_ps(x, x);
+  }
+  return result;
+}
+
+// 1/sqrt(x) for normal positive x: the 12-bit estimate and one Newton step (about 2 ulps).
+inline __m128 rsqrt_ps(__m128 x) {
+  const __m128 r = _mm_rsqrt_ps(x);
+  return _mm_mul_ps(_mm_mul_ps(_mm_set1_ps(0.5f), r),
+                    _mm_sub_ps(_mm_set1_ps(3.0f), _mm_mul_ps(_mm_mul_ps(x, r), r)));
+}
+
 }  // namespace bc::simd

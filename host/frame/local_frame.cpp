@@ -84,7 +84,7 @@ FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volu
       ++st.bricks_offscreen;
       continue;
     }
-    if (skip_empty && brick_is_empty(ranges[id], frame)) {
+    if (skip_empty && brick_is_empty(ranges, grid, brick, frame)) {
       ++st.bricks_skipped_empty;
       continue;
     }

@@ -398,7 +398,7 @@ void Manager::Impl::start_frame(std::optional<Stripe> stripe) {
     if (rects_[b].empty()) {
       reason = "offscreen";
       ++result_.output.stats.bricks_offscreen;
-    } else if (ranges_ && brick_is_empty((*ranges_)[b], frame_)) {
+    } else if (ranges_ && brick_is_empty(*ranges_, grid_, grid_.index(std::int64_t(b)), frame_)) {
       reason = "empty";
       ++result_.output.stats.bricks_skipped_empty;
     }

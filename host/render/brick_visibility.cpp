@@ -1,6 +1,7 @@
 #include "host/render/brick_visibility.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "host/render/grid_ray.h"
 #include "host/render/sampling.h"
@@ -19,6 +20,30 @@ bool brick_is_empty(const BrickValueRange& r, const FrameSetup& frame) {
   if (r.neg_inf) s0 = std::min(s0, sampling::normalise(lo, lo, hi)), s1 = std::max(s1, sampling::normalise(lo, lo, hi));
   if (r.pos_inf) s0 = std::min(s0, sampling::normalise(hi, lo, hi)), s1 = std::max(s1, sampling::normalise(hi, lo, hi));
   return frame.transfer_function.max_alpha(s0, s1) <= 0;
+}
+
+bool brick_is_empty(std::span<const BrickValueRange> ranges, const BrickGrid& grid, const Index3& brick,
+                    const FrameSetup& frame) {
+  const BrickValueRange& own = ranges[std::size_t(grid.id(brick))];
+  if (!frame.render.preintegrated) return brick_is_empty(own, frame);
+  // Segments run between scalars of p_{k-1} and p_k: their union over the reach holds them all.
+  const std::int64_t layers = static_cast<std::int64_t>(std::ceil(frame.render.step));
+  const std::int64_t reach = (layers + grid.brick_size() - 1) / grid.brick_size();
+  BrickValueRange merged = own;
+  Index3 n;
+  for (n[2] = std::max<std::int64_t>(0, brick[2] - reach); n[2] <= std::min(grid.counts()[2] - 1, brick[2] + reach); ++n[2])
+    for (n[1] = std::max<std::int64_t>(0, brick[1] - reach); n[1] <= std::min(grid.counts()[1] - 1, brick[1] + reach); ++n[1])
+      for (n[0] = std::max<std::int64_t>(0, brick[0] - reach); n[0] <= std::min(grid.counts()[0] - 1, brick[0] + reach); ++n[0]) {
+        const BrickValueRange& r = ranges[std::size_t(grid.id(n))];
+        if (r.lo <= r.hi) {
+          const bool had_finite = merged.lo <= merged.hi;
+          merged.lo = had_finite ? std::min(merged.lo, r.lo) : r.lo;
+          merged.hi = had_finite ? std::max(merged.hi, r.hi) : r.hi;
+        }
+        merged.pos_inf = merged.pos_inf || r.pos_inf;
+        merged.neg_inf = merged.neg_inf || r.neg_inf;
+      }
+  return brick_is_empty(merged, frame);
 }
 
 bool footprint_is_opaque(const FrameSetup& frame, const BrickGrid& grid, const Index3& brick, const TileRect& rect,

@@ -14,6 +14,12 @@ namespace bc {
 // infinities as lo and hi) meets only zero opacity in the transfer function (SPEC §2).
 bool brick_is_empty(const BrickValueRange& range, const FrameSetup& frame);
 
+// The same for brick `brick` of `grid`, given every brick's range: with pre-integration a
+// segment's front scalar comes from p_{k-1}, up to ceil(step) layers outside the brick
+// (SPEC §11), so the ranges of the neighbours within that reach count too. Callers use this.
+bool brick_is_empty(std::span<const BrickValueRange> ranges, const BrickGrid& grid, const Index3& brick,
+                    const FrameSetup& frame);
+
 // True when early termination is on and every pixel of `rect` whose ray takes a sample in the
 // brick has accumulated alpha >= tau: each such ray would stop at its first sample (SPEC §4).
 // Pixels whose rays miss the brick are ignored: their alpha may still be growing, and the

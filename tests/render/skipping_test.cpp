@@ -2,6 +2,7 @@
 // bricks behind an opaque footprint are skipped, without changing the image beyond its bound.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <fstream>
 #include <thread>
 
@@ -9,6 +10,7 @@
 #include "host/composite/cpu_compositor.h"
 #include "host/frame/local_frame.h"
 #include "host/render/brick_visibility.h"
+#include "host/render/tile_footprint.h"
 #include "host/volume/brick_ranges.h"
 #include "host/volume/volume_source.h"
 #include "host/volume/volume_spec.h"
@@ -39,6 +41,44 @@ TEST(SkipEmpty, TransparentBricksAreSkippedAndTheImageIsUnchanged) {
   EXPECT_EQ(max_abs_difference(skipped.image, all.image), 0.0);
   scene.render.skip_empty = false;
   EXPECT_EQ(render(scene, *volume, ranges).stats.bricks_skipped_empty, 0);
+}
+
+TEST(SkipEmpty, WithPreintegrationABrickNextToAnOpaqueNeighbourIsNotEmpty) {
+  // x <= 8: 0 (transparent), x >= 9: 255 (opaque). Brick 0 on x (points 0..8) is empty for
+  // point sampling; pre-integrated, a ray running in -x takes segments from s = 1 at p_{k-1}
+  // in brick 1 to s = 0 at p_k in brick 0 (SPEC §11), which have opacity.
+  VolumeInfo info;
+  info.dims = {33, 17, 17};
+  info.type = VoxelType::UInt8;
+  std::vector<std::byte> bytes(std::size_t(info.point_count()));
+  for (std::size_t n = 0; n < bytes.size(); ++n) bytes[n] = std::byte(n % 33 >= 9 ? 255 : 0);
+  MemoryVolumeSource volume(info, std::move(bytes), "step edge");
+  Scene scene = test::orthographic_scene(info, {-1, 0.1, 0.05}, 24);
+  scene.window = std::array<double, 2>{0, 255};
+  scene.transfer_function = TransferFunction({{0, 0, 0, 0, 0}, {0.4, 1, 0, 0, 0}, {0.5, 0, 1, 0, 0.9}, {0.6, 0, 0, 1, 0}});
+  scene.render.brick_size = 8;
+  scene.render.step = 2;
+  const BrickGrid grid(info.dims, 8);
+  const auto ranges = compute_brick_ranges(volume, grid);
+  const FrameSetup point(scene, info, volume.default_window());
+  EXPECT_TRUE(brick_is_empty(ranges, grid, {0, 1, 1}, point)) << "point sampling: nothing to see in brick 0";
+  scene.render.preintegrated = true;
+  const FrameSetup preint(scene, info, volume.default_window());
+  EXPECT_FALSE(brick_is_empty(ranges, grid, {0, 1, 1}, preint));
+  const FrameOutput all = render(scene, volume, {});
+  const FrameOutput skipped = render(scene, volume, ranges);
+  EXPECT_EQ(max_abs_difference(skipped.image, all.image), 0.0);
+  // The rule per brick alone would skip it, yet its tile is not transparent.
+  EXPECT_TRUE(brick_is_empty(ranges[std::size_t(grid.id({0, 1, 1}))], preint));
+  CpuBrickRenderer renderer(1);
+  renderer.begin_frame(preint, grid);
+  const BrickData data = load_brick(volume, grid, {0, 1, 1}, preint.ghost);
+  const BrickResult r = renderer.render(data, BrickJob{{0, 1, 1}, tile_footprint(preint, grid, {0, 1, 1}), {}});
+  std::vector<float> rgba(r.tile.pixels.size() / 4);
+  std::memcpy(rgba.data(), r.tile.pixels.data(), r.tile.pixels.size());
+  float alpha = 0;
+  for (std::size_t i = 3; i < rgba.size(); i += 4) alpha = std::max(alpha, rgba[i]);
+  EXPECT_GT(alpha, 0.1f);
 }
 
 TEST(SkipEmpty, RangesCountInfinitiesAsTheWindowEnds) {
