@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "agent/frame_assets_decoded.h"
 #include "host/error.h"
 #include "host/scene/scene_parser.h"
 #include "host/volume/volume_spec.h"
@@ -26,7 +27,7 @@ json frame_terms(BrickDataMode mode, const VolumeInfo& info, const ValueRange& w
 namespace {
 
 std::shared_ptr<const VolumeSource> open_for(const Scene& scene, const std::string& key, OpenedVolume& opened) {
-  if (!opened.volume || opened.key != key) opened = {key, open_volume(scene.volume)};
+  if (!opened.volume || opened.key != key) opened = {key, open_agent_volume(scene.volume)};
   return opened.volume;
 }
 

@@ -1,12 +1,10 @@
-// The manager never holds the volume (issue #5): in Shared mode it reads the header only and
-// asks an agent for the window and brick ranges. A gzip-compressed volume would be decoded whole
-// by any process that opened it, so a manager that read its voxels would grow by at least the
-// volume's size; the test runs the manager as its own process and bounds its peak RSS.
+// The manager never holds the volume and agents hold only their bricks (issue #5). In Shared mode
+// the manager reads the header only and asks an agent for the window and brick ranges; agents
+// read compressed files from a decoded raw copy. A gzip-compressed volume is decoded whole by
+// any process that opens it, so a process that held its voxels would grow by at least the
+// volume's size: manager and agent run as processes of their own and their peak RSS is bounded.
 #include <gtest/gtest.h>
 
-#include <spawn.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
 #include <zlib.h>
 
 #include <cstdio>
@@ -15,8 +13,7 @@
 
 #include "host/image_io/image_writers.h"
 #include "tests/distributed/distributed_fixture.h"
-
-extern char** environ;
+#include "tests/frame/child_process.h"
 
 namespace bc {
 namespace {
@@ -43,49 +40,69 @@ std::filesystem::path write_compressed_volume(const std::filesystem::path& dir) 
   return path;
 }
 
-pid_t spawn(const std::vector<std::string>& args) {
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  EXPECT_EQ(posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ), 0);
-  return pid;
-}
+class CompressedVolume : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = test::temp_path("manager_memory");
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    volume_file_ = write_compressed_volume(dir_);
+    std::ofstream(scene_file()) << R"({
+      "volume": {"file": ")" << volume_file_.string() << R"("},
+      "transfer_function": {"points": [[0, 0, 0, 0, 0], [0.5, 0.2, 0.4, 0.9, 0], [0.9, 1, 0.8, 0.3, 0.3], [1, 1, 1, 1, 0.6]]},
+      "camera": {"projection": "orthographic", "eye": [700, -300, 500], "target": [160, 160, 160], "up": [0, 0, 1], "height": 600},
+      "image": {"width": 48, "height": 40},
+      "render": {"step": 2, "tau": 1, "brick_size": 64}
+    })";
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
 
-TEST(ManagerMemory, SharedModeManagerNeverLoadsTheVoxelsOfACompressedVolume) {
-  const std::filesystem::path dir = test::temp_path("manager_memory");
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  const auto volume_file = write_compressed_volume(dir);
-  const std::int64_t voxel_bytes = std::int64_t(kN) * kN * kN * 4;
-  const auto scene_file = dir / "scene.json";
-  std::ofstream(scene_file) << R"({
-    "volume": {"file": ")" << volume_file.string() << R"("},
-    "transfer_function": {"points": [[0, 0, 0, 0, 0], [0.5, 0.2, 0.4, 0.9, 0], [0.9, 1, 0.8, 0.3, 0.3], [1, 1, 1, 1, 0.6]]},
-    "camera": {"projection": "orthographic", "eye": [700, -300, 500], "target": [160, 160, 160], "up": [0, 0, 1], "height": 600},
-    "image": {"width": 48, "height": 40},
-    "render": {"step": 2, "tau": 1, "brick_size": 64}
-  })";
-  const std::string endpoint = "ipc://" + (dir / "manager.sock").string();
-  const auto exr = dir / "out.exr";
-  const pid_t manager = spawn({BRICKCAST_EXE, "manager", scene_file.string(), "--bind", endpoint, "-o", "",
-                               "--exr", exr.string(), "--wait-agents", "60"});
-  const pid_t agent = spawn({BRICKCAST_EXE, "agent", "--connect", endpoint, "--device", "cpu", "--threads", "2", "--give-up", "60"});
-  int status = 0;
-  rusage usage{};
-  ASSERT_EQ(wait4(manager, &status, 0, &usage), manager);
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "manager status " << status;
-  int agent_status = 0;
-  waitpid(agent, &agent_status, 0);
-  const std::int64_t peak = std::int64_t(usage.ru_maxrss) * 1024;  // ru_maxrss is in KiB
-  std::printf("manager peak RSS %.1f MB, volume %.1f MB decoded\n", peak / 1e6, voxel_bytes / 1e6);
-  EXPECT_LT(peak, voxel_bytes / 2);
+  std::filesystem::path scene_file() const { return dir_ / "scene.json"; }
+  std::filesystem::path cache() const { return dir_ / "cache"; }
+
+  struct Peaks {
+    std::int64_t manager = 0, agent = 0;
+  };
+  // A manager process and one agent process (a 16 MiB brick cache), each on its own.
+  Peaks render(const std::filesystem::path& exr) const {
+    const std::string endpoint = "ipc://" + (dir_ / "manager.sock").string();
+    const std::vector<std::string> env{"XDG_CACHE_HOME=" + cache().string()};  // agents keep decoded copies there
+    const pid_t manager = test::start_child({BRICKCAST_EXE, "manager", scene_file().string(), "--bind", endpoint, "-o", "",
+                                             "--exr", exr.string(), "--wait-agents", "60"}, env);
+    const pid_t agent = test::start_child({BRICKCAST_EXE, "agent", "--connect", endpoint, "--device", "cpu", "--threads", "2",
+                                           "--give-up", "60", "--brick-cache", "16"}, env);
+    Peaks p;
+    p.manager = test::wait_child_peak(manager, "manager");
+    p.agent = test::wait_child_peak(agent, "agent");
+    return p;
+  }
+
+  static constexpr std::int64_t kVoxelBytes = std::int64_t(kN) * kN * kN * 4;
+  std::filesystem::path dir_, volume_file_;
+};
+
+TEST_F(CompressedVolume, TheSharedModeManagerNeverLoadsItsVoxels) {
+  const auto exr = dir_ / "out.exr";
+  const Peaks p = render(exr);
+  std::printf("manager peak RSS %.1f MB, volume %.1f MB decoded\n", p.manager / 1e6, kVoxelBytes / 1e6);
+  EXPECT_LT(p.manager, kVoxelBytes / 2);
 
   // The window and ranges the agent surveyed give the in-process image exactly.
-  Scene scene = load_scene(scene_file.string(), {});
+  Scene scene = load_scene(scene_file().string(), {});
   const auto volume = open_volume(scene.volume);
   EXPECT_LE(max_abs_difference(read_exr(exr), test::in_process_image(scene, *volume)), 1e-6);
-  std::filesystem::remove_all(dir);
+}
+
+TEST_F(CompressedVolume, AnAgentHoldsOnlyItsBricksOnceItHasADecodedCopy) {
+  // The first run decodes the file (the agent's peak holds the whole volume once) and keeps a
+  // raw copy; the second reads bricks from it, holding at most its 16 MiB brick cache.
+  const Peaks first = render(dir_ / "first.exr");
+  const Peaks second = render(dir_ / "second.exr");
+  std::printf("agent peak RSS %.1f MB decoding, %.1f MB from the decoded copy; volume %.1f MB\n", first.agent / 1e6,
+              second.agent / 1e6, kVoxelBytes / 1e6);
+  EXPECT_GT(first.agent, kVoxelBytes) << "the first run must decode the whole volume";
+  EXPECT_LT(second.agent, kVoxelBytes / 2);
+  EXPECT_EQ(max_abs_difference(read_exr(dir_ / "first.exr"), read_exr(dir_ / "second.exr")), 0.0);
 }
 
 }  // namespace

@@ -3,10 +3,6 @@
 // the whole RGBA32F image alone would be 1 GiB, and its PNG equals the whole frame's.
 #include <gtest/gtest.h>
 
-#include <spawn.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
-
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
@@ -19,8 +15,7 @@
 #include "host/image_io/image_writers.h"
 #include "host/scene/scene_parser.h"
 #include "host/volume/volume_source.h"
-
-extern char** environ;
+#include "tests/frame/child_process.h"
 
 namespace bc {
 namespace {
@@ -50,16 +45,7 @@ TEST(LargeImage, An8192SquareRendersInStripesWithinTheBudgetAndEqualsTheWholeFra
   const std::string budget = std::to_string(budget_mib);
   std::vector<std::string> args{BRICKCAST_EXE, "render", scene_file.string(), "--renderer", "cpu", "--threads", "2",
                                 "--image-budget", budget, "-o", striped_png.string(), "--stats", (dir / "s.json").string()};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ), 0);
-  int status = 0;
-  rusage usage{};
-  ASSERT_EQ(wait4(pid, &status, 0, &usage), pid);
-  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "brickcast render status " << status;
-  const double peak_mib = usage.ru_maxrss / 1024.0;
+  const double peak_mib = double(test::wait_child_peak(test::start_child(args), "brickcast render")) / (1 << 20);
   const double whole_image_mib = 8192.0 * 8192.0 * 16 / (1 << 20);
   std::printf("8192^2 in stripes: peak RSS %.1f MiB (budget %llu MiB; the whole RGBA32F image is %.0f MiB)\n", peak_mib,
               (unsigned long long)budget_mib, whole_image_mib);
