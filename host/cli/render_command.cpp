@@ -103,7 +103,8 @@ nlohmann::json quality_json(const QualityChoice& q) {
           {"margin_db", q.margin_db},
           {"preview", {q.preview_width, q.preview_height}},
           {"candidates", q.candidates},
-          {"chosen", {{"step", q.render.step}, {"tau", q.render.tau}, {"tile_format", to_string(q.render.tile_format)}}}};
+          {"chosen", {{"step", q.render.step}, {"tau", q.render.tau}, {"tile_format", to_string(q.render.tile_format)},
+                       {"preintegrated", q.render.preintegrated}}}};
 }
 
 void run_render(const RenderOptions& o) {
@@ -119,8 +120,9 @@ void run_render(const RenderOptions& o) {
                                             o.renderer == "vulkan" ? "vulkan" : "cpu", o.device);
     scene.render = q.render;
     extra["quality"] = quality_json(q);
-    std::printf("brickcast: --quality %s: step %g, tau %g, %s (preview PSNR %.1f dB%s)\n", o.quality.c_str(),
-                q.render.step, q.render.tau, to_string(q.render.tile_format), q.predicted_psnr,
+    std::printf("brickcast: --quality %s: step %g%s, tau %g, %s (preview PSNR %.1f dB%s)\n", o.quality.c_str(),
+                q.render.step, q.render.preintegrated ? " pre-integrated" : "", q.render.tau,
+                to_string(q.render.tile_format), q.predicted_psnr,
                 q.met ? "" : ", the budget was not met: the most accurate setting");
   }
   std::vector<double> frame_seconds;

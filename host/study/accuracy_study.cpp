@@ -71,6 +71,22 @@ std::vector<StudySetting> study_settings(const Scene& scene, const StudyOptions&
     r.interpolation = Interpolation::Nearest;
     add("interpolation", "interpolation=nearest", "cpu", r);
   }
+  // SPEC §11: pre-integration is meant to hold the error at large steps, so it is swept over the
+  // steps, and its table size (the only transfer-function table we use: point sampling evaluates
+  // the exact segments) at the coarsest step, where the table's resolution matters most.
+  for (const double step : {2.0, 1.0, 0.5}) {
+    RenderSettings r = base;
+    r.step = step;
+    r.preintegrated = true;
+    add("preintegration", "preintegrated step=" + number(step), "cpu", r);
+  }
+  for (const int n : {64, 1024, 4096}) {
+    RenderSettings r = base;
+    r.step = 2.0;
+    r.preintegrated = true;
+    r.preintegration_table = n;
+    add("preintegration_table", "preintegrated step=2 table=" + std::to_string(n), "cpu", r);
+  }
   for (const std::string& renderer : options.renderers) {
     if (renderer == "cpu") continue;
     add("renderer", "renderer=" + renderer, renderer, base);

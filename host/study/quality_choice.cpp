@@ -60,11 +60,18 @@ QualityChoice choose_settings(const Scene& scene, const VolumeSource& volume, do
     double ms, psnr;
   };
   std::vector<Candidate> tried;
-  for (const double step : {2.0, 1.0, 0.5, 0.25, 0.125})
+  // Pre-integration (SPEC §11) is a candidate only at the coarse steps, where it pays.
+  struct Sampling {
+    double step;
+    bool preintegrated;
+  };
+  const Sampling samplings[] = {{2.0, false}, {2.0, true}, {1.0, false}, {1.0, true}, {0.5, false}, {0.25, false}, {0.125, false}};
+  for (const Sampling& sampling : samplings)
     for (const double tau : {1.0, 0.999, 0.99, 0.95})
       for (const TileFormat format : {TileFormat::RGBA32F, TileFormat::RGBA16F, TileFormat::RGBA8}) {
         Scene s = preview;
-        s.render.step = step;
+        s.render.step = sampling.step;
+        s.render.preintegrated = sampling.preintegrated;
         s.render.tau = tau;
         s.render.tile_format = format;
         const FrameSetup frame(s, volume.info(), window);
