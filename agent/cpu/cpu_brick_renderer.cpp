@@ -17,6 +17,7 @@
 #include <tbb/task_arena.h>
 
 #include "host/error.h"
+#include "agent/cpu/opacity_table.h"
 #include "agent/cpu/simd_math.h"
 #include "host/render/grid_ray.h"
 #include "host/render/preintegration_table.h"
@@ -96,6 +97,7 @@ struct MarchContext {
   const float* table = nullptr;     // SPEC §11 entries, 4 floats each (PreintegrationTable layout), or null
   int table_n = 0;
   const float* gradients = nullptr;  // SPEC §10 per grid point of brick.points, 4 floats each, or null
+  const OpacityTable* opacity_table = nullptr;  // SPEC §2 for exponents other than 1 and 1/2, when it is accurate
   shading::Headlight<float> light{};
 
   GridRay ray(int x, int y) const {
@@ -491,7 +493,7 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
               const __m128 opaque = _mm_cmpge_ps(a, one);
               alpha = _mm_or_ps(_mm_and_ps(opaque, one), _mm_andnot_ps(opaque, _mm_and_ps(_mm_cmpgt_ps(a, zero), inner)));
             } else {
-              alpha = simd::corrected_alpha_ps(a, exponent4);
+              alpha = m.opacity_table ? (*m.opacity_table)(a) : simd::corrected_alpha_ps(a, exponent4);
             }
             rgba[3] = alpha;
           }
@@ -609,6 +611,11 @@ void CpuBrickRenderer::begin_frame(const FrameSetup& frame, const BrickGrid& gri
   grid_.emplace(grid);
   tf_ = std::make_shared<CpuFloatTf>(frame.transfer_function);
   table_.clear();
+  // The trilinear packets' opacity for exponents other than 1 and 1/2 (as render() picks them).
+  const float exponent = float(frame.opacity_exponent);
+  opacity_table_.reset();
+  if (exponent != 1.0f && exponent != 0.5f)
+    if (auto t = OpacityTable::build(double(exponent))) opacity_table_ = std::make_shared<const OpacityTable>(std::move(*t));
   if (frame.render.preintegrated)
     table_ = PreintegrationTable(frame.transfer_function, frame.opacity_exponent, frame.render.preintegration_table)
                  .float_entries();
@@ -641,6 +648,7 @@ BrickResult CpuBrickRenderer::render(const BrickData& brick, const BrickJob& job
     m.light = {float(l.ambient), float(l.diffuse), float(l.specular), float(l.shininess)};
   }
   if (preint) m.table = table_.data(), m.table_n = frame_->render.preintegration_table;
+  m.opacity_table = opacity_table_.get();
   const bool nearest = frame_->render.interpolation == Interpolation::Nearest;
   const float exponent = float(frame_->opacity_exponent);
   const AlphaMode mode = exponent == 1.0f ? AlphaMode::Exact : exponent == 0.5f ? AlphaMode::Half : AlphaMode::General;

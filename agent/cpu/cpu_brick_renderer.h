@@ -14,6 +14,7 @@
 namespace bc {
 
 struct CpuFloatTf;
+class OpacityTable;
 
 class CpuBrickRenderer final : public BrickRenderer {
  public:
@@ -33,6 +34,7 @@ class CpuBrickRenderer final : public BrickRenderer {
   std::optional<BrickGrid> grid_;
   std::shared_ptr<const CpuFloatTf> tf_;
   std::vector<float> table_;  // SPEC §11 entries as floats, when the frame pre-integrates
+  std::shared_ptr<const OpacityTable> opacity_table_;  // SPEC §2 per frame, for exponents other than 1 and 1/2
   std::vector<float> gradients_;  // SPEC §10 the current brick's grid-point gradients (kept: no reallocation per brick)
   // The frame's rays in grid units, one per pixel; empty beyond kMaxCachedRays pixels.
   static constexpr std::int64_t kMaxCachedRays = std::int64_t(4096) * 4096;

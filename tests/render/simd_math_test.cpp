@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "agent/cpu/opacity_table.h"
 #include "agent/cpu/simd_math.h"
 #include "host/render/sampling.h"
 
@@ -75,6 +76,40 @@ TEST(SimdMath, SpecularPowerIsWithinItsBound) {
   }
   std::printf("fast x^p: max relative error %.3g per unit of (1 + p |ln x|)\n", worst);
   EXPECT_EQ(_mm_cvtss_f32(simd::pow_unit_ps(_mm_setzero_ps(), _mm_set1_ps(32))), 0.0f);
+}
+
+}  // namespace
+}  // namespace bc
+
+namespace bc {
+namespace {
+
+TEST(OpacityTable, IsWithinItsStatedBoundOrNotBuilt) {
+  for (const double e : {0.05, 0.25, 0.3, 0.75, 1.5, 2.0, 4.0}) {
+    const auto table = OpacityTable::build(e);
+    ASSERT_TRUE(table) << "exponent " << e << " should be tabulated";
+    EXPECT_LE(table->bound(), OpacityTable::kMaxError);
+    double worst = 0;
+    for (int i = -10; i <= 200010; i += 4) {
+      alignas(16) float in[4], out[4];
+      for (int l = 0; l < 4; ++l) in[l] = float(i + l) / 200000;
+      _mm_store_ps(out, (*table)(_mm_load_ps(in)));
+      for (int l = 0; l < 4; ++l) {
+        const double want = sampling::corrected_alpha<double>(in[l], double(float(e)));
+        worst = std::max(worst, std::abs(double(out[l]) - want));
+        if (in[l] <= 0) {
+          ASSERT_EQ(out[l], 0.0f);
+        }
+        if (in[l] >= 1) {
+          ASSERT_EQ(out[l], 1.0f);
+        }
+      }
+    }
+    std::printf("opacity table, exponent %g: bound %.3g, max error %.3g\n", e, table->bound(), worst);
+    // The interpolation bound plus the float rounding of the entries and the lerp.
+    EXPECT_LE(worst, table->bound() + 9e-8);  // measured <= 7.1e-8 in all
+  }
+  EXPECT_FALSE(OpacityTable::build(100.0)) << "F is too curved at e = 100: the log/exp path takes it";
 }
 
 }  // namespace
