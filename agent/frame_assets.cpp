@@ -27,13 +27,13 @@ json frame_terms(BrickDataMode mode, const VolumeInfo& info, const ValueRange& w
 namespace {
 
 std::shared_ptr<const VolumeSource> open_for(const Scene& scene, const std::string& key, OpenedVolume& opened) {
-  if (!opened.volume || opened.key != key) opened = {key, open_agent_volume(scene.volume)};
+  if (!opened.volume || opened.key != key) opened = {key, open_brick_source(scene.volume)};
   return opened.volume;
 }
 
-// SPEC §1: min and max of the whole volume's finite values. Every grid point belongs to some
-// brick's points, so the bricks' finite ranges together give exactly that (no finite value: 0, 0).
-ValueRange window_of(const std::vector<BrickValueRange>& ranges) {
+}  // namespace
+
+ValueRange window_of_ranges(const std::vector<BrickValueRange>& ranges) {
   ValueRange w{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
   for (const BrickValueRange& r : ranges)
     if (r.lo <= r.hi) {
@@ -42,8 +42,6 @@ ValueRange window_of(const std::vector<BrickValueRange>& ranges) {
     }
   return w.lo <= w.hi ? w : ValueRange{0.0, 0.0};
 }
-
-}  // namespace
 
 VolumeSurvey survey_volume(const std::string& scene_json, bool want_window, bool want_ranges, OpenedVolume& opened) {
   const json doc = json::parse(scene_json, nullptr, false);
@@ -54,7 +52,7 @@ VolumeSurvey survey_volume(const std::string& scene_json, bool want_window, bool
   if (want_ranges) out.ranges = brick_ranges(scene.volume, *volume, BrickGrid(volume->info().dims, scene.render.brick_size));
   if (want_window) {
     // A procedural source's default window is its type's stored range, not its data's.
-    if (out.ranges && scene.volume.kind != VolumeSpec::Kind::Procedural) out.window = window_of(*out.ranges);
+    if (out.ranges && scene.volume.kind != VolumeSpec::Kind::Procedural) out.window = window_of_ranges(*out.ranges);
     else out.window = volume->default_window();
   }
   return out;

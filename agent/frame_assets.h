@@ -46,6 +46,11 @@ FrameAssets load_frame_assets(const std::string& scene_json, const std::string& 
 // What a Survey message asks for, from the agent's own reading of the volume (the manager never
 // reads voxels): the SPEC §1 default window and the value range of every brick of
 // render.brick_size (brick_ranges.h: cached beside the file, so a later survey is a file read).
+// SPEC §1 default window of a file volume from its bricks' ranges: every grid point lies in some
+// brick, so their finite ranges together are the volume's (no finite value: 0, 0). Procedural
+// sources use their type's stored range instead.
+ValueRange window_of_ranges(const std::vector<BrickValueRange>& ranges);
+
 struct VolumeSurvey {
   std::optional<ValueRange> window;
   std::optional<std::vector<BrickValueRange>> ranges;

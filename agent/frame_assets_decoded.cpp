@@ -74,7 +74,7 @@ void write_raw(const VolumeSource& source, const fs::path& raw) {
 
 }  // namespace
 
-std::shared_ptr<const VolumeSource> open_agent_volume(const VolumeSpec& spec) {
+std::shared_ptr<const VolumeSource> open_brick_source(const VolumeSpec& spec) {
   if (spec.kind != VolumeSpec::Kind::File) return open_volume(spec);  // raw and procedural hold no voxels
   const auto dir = cache_dir();
   if (!dir) return open_volume(spec);

@@ -1,10 +1,10 @@
 #pragma once
-// How an agent opens a scene's volume. A compressed file is decoded whole into memory by its
-// source (host/volume/itk_volume_source.h), so an agent reading bricks from it would hold every
-// voxel. An agent instead decodes it once into a raw file in its cache ($XDG_CACHE_HOME/brickcast,
+// How a process that reads bricks opens a scene's volume (an agent; the manager in Inline mode).
+// A compressed file is decoded whole into memory by its source (host/volume/itk_volume_source.h),
+// so reading bricks from it would hold every voxel. Instead it is decoded once into a raw file in its cache ($XDG_CACHE_HOME/brickcast,
 // default ~/.cache/brickcast; checked against the file's size and modification time) and reads
-// bricks from that with pread: after the one decode it holds only the bricks it renders (its
-// brick cache), and a later run on the same host skips the decode. Where no cache folder can be
+// bricks from that with pread: after the one decode the process holds only the bricks it reads
+// (an agent: its brick cache), and a later run on the same host skips the decode. Where no cache folder can be
 // written, the decoded volume stays in memory as before.
 #include <memory>
 
@@ -13,6 +13,6 @@
 
 namespace bc {
 
-std::shared_ptr<const VolumeSource> open_agent_volume(const VolumeSpec& spec);
+std::shared_ptr<const VolumeSource> open_brick_source(const VolumeSpec& spec);
 
 }  // namespace bc

@@ -12,6 +12,7 @@
 #include <spdlog/spdlog.h>
 #include <zmq.hpp>
 
+#include "agent/frame_assets_decoded.h"
 #include "host/composite/cpu_compositor.h"
 #include "host/error.h"
 #include "host/manager/progress.h"
@@ -129,7 +130,8 @@ class Manager::Impl {
       : scene_(scene),
         o_(std::move(options)),
         // Inline mode ships voxels, so it must read them; Shared mode reads only the header.
-        volume_(o_.data == BrickDataMode::Inline ? std::shared_ptr<const VolumeSource>(open_volume(scene.volume)) : nullptr),
+        // A compressed file is read from a decoded raw copy (agent/frame_assets_decoded.h).
+        volume_(o_.data == BrickDataMode::Inline ? open_brick_source(scene.volume) : nullptr),
         info_(volume_ ? volume_->info() : read_volume_info(scene.volume)),
         // The camera and the grid alone fix the DAG and the footprints; the window comes later.
         frame_(scene, info_, ValueRange{}),
@@ -156,7 +158,10 @@ class Manager::Impl {
     if (volume_) {
       // Inline: brick by brick (brick_ranges.h), never the whole volume in one buffer.
       if (scene_.render.skip_empty) ranges_ = brick_ranges(scene_.volume, *volume_, grid_);
-      if (!window_) window_ = volume_->default_window();
+      // From the ranges when there are any (no second pass over the file), as an agent does.
+      if (!window_)
+        window_ = ranges_ && scene_.volume.kind != VolumeSpec::Kind::Procedural ? window_of_ranges(*ranges_)
+                                                                              : volume_->default_window();
     }
     if (facts_known()) volume_facts_known();
   }

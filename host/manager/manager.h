@@ -72,8 +72,8 @@ struct ManagedFrame {
 // (read_volume_info) and asks an agent, with a survey message, for what needs the voxels: the
 // SPEC §1 default window (unless the scene sets one) and, with render.skip_empty, each brick's
 // value range. The answer is kept for every later frame. In Inline mode it opens the volume
-// itself and reads one brick at a time to ship it (a compressed file is decoded into memory
-// whole by its source: use Shared mode for those).
+// itself and reads one brick at a time to ship it (a compressed file from a decoded raw copy,
+// agent/frame_assets_decoded.h: decoded whole once, on the first run on that host).
 class Manager {
  public:
   Manager(const Scene& scene, ManagerOptions options);

@@ -64,11 +64,11 @@ class CompressedVolume : public ::testing::Test {
     std::int64_t manager = 0, agent = 0;
   };
   // A manager process and one agent process (a 16 MiB brick cache), each on its own.
-  Peaks render(const std::filesystem::path& exr) const {
+  Peaks render(const std::filesystem::path& exr, const std::string& data = "shared") const {
     const std::string endpoint = "ipc://" + (dir_ / "manager.sock").string();
     const std::vector<std::string> env{"XDG_CACHE_HOME=" + cache().string()};  // agents keep decoded copies there
     const pid_t manager = test::start_child({BRICKCAST_EXE, "manager", scene_file().string(), "--bind", endpoint, "-o", "",
-                                             "--exr", exr.string(), "--wait-agents", "60"}, env);
+                                             "--exr", exr.string(), "--wait-agents", "60", "--data", data}, env);
     const pid_t agent = test::start_child({BRICKCAST_EXE, "agent", "--connect", endpoint, "--device", "cpu", "--threads", "2",
                                            "--give-up", "60", "--brick-cache", "16"}, env);
     Peaks p;
@@ -103,6 +103,20 @@ TEST_F(CompressedVolume, AnAgentHoldsOnlyItsBricksOnceItHasADecodedCopy) {
   EXPECT_GT(first.agent, kVoxelBytes) << "the first run must decode the whole volume";
   EXPECT_LT(second.agent, kVoxelBytes / 2);
   EXPECT_EQ(max_abs_difference(read_exr(dir_ / "first.exr"), read_exr(dir_ / "second.exr")), 0.0);
+}
+
+TEST_F(CompressedVolume, AnInlineModeManagerShipsBricksFromTheDecodedCopy) {
+  // Inline mode must read voxels: a compressed file is decoded once into the raw copy, and from
+  // then on the manager holds one brick at a time.
+  const Peaks first = render(dir_ / "first.exr", "inline");
+  const Peaks second = render(dir_ / "second.exr", "inline");
+  std::printf("inline manager peak RSS %.1f MB decoding, %.1f MB from the decoded copy\n", first.manager / 1e6,
+              second.manager / 1e6);
+  EXPECT_GT(first.manager, kVoxelBytes);
+  EXPECT_LT(second.manager, kVoxelBytes / 2);
+  Scene scene = load_scene(scene_file().string(), {});
+  const auto volume = open_volume(scene.volume);
+  EXPECT_LE(max_abs_difference(read_exr(dir_ / "second.exr"), test::in_process_image(scene, *volume)), 1e-6);
 }
 
 }  // namespace
