@@ -36,6 +36,8 @@ layout(std140, set = 0, binding = 0) uniform Frame {
   ivec4 image;    // width, height, orthographic (0 | 1), transfer-function point count
   ivec4 dims;     // grid points per axis
   vec4 shading;   // window lo, window hi, opacity exponent, 1 - tau
+  vec4 light;     // SPEC §10 headlight: ambient, diffuse, specular, shininess
+  ivec4 table;    // SPEC §11: N of the pre-integration table, -, -, -
 } frame;
 
 // The alpha in front of the brick: an uploaded alpha_in over the tile, or the compositor's
@@ -71,6 +73,12 @@ layout(std140, set = 0, binding = 4) uniform Tf {
 layout(set = 0, binding = 5) uniform sampler3D float_voxels;
 layout(set = 0, binding = 6, rgba16ui) uniform readonly restrict uimage3D cells16;
 layout(set = 0, binding = 7, rgba32ui) uniform readonly restrict uimage3D cells32;
+// SPEC §10 shading: the gradient (x, y, z, -) of each grid point of the brick's cells, at the
+// local index of the point (gradient_texels.h), built on the host in the CPU caster's float.
+layout(set = 0, binding = 8, rgba32f) uniform readonly restrict image3D gradients;
+// SPEC §11 pre-integration: the frame's table as float, entry (i, j) at texel (j, i, 0)
+// (PreintegrationTable::float_entries, one row of the image per front index).
+layout(set = 0, binding = 9, rgba32f) uniform readonly restrict image3D table;
 
 layout(push_constant) uniform Job {
   ivec4 rect;        // tile: x, y, width, height
@@ -79,6 +87,7 @@ layout(push_constant) uniform Job {
   ivec4 points_lo;   // grid index of voxel (0,0,0) of the image
   ivec4 image_ext;   // the image's extent (it may exceed the brick's points)
   ivec4 alpha_at;    // alpha_in index of tile pixel (x, y): alpha_at.x + y * alpha_at.y + x * alpha_at.z
+  ivec4 points_ext;  // the brick's points per axis (its ghost layers included)
 } job;
 
 float low_half(uint u) { return kVoxelType == 2 ? float(int(u << 16) >> 16) : float(u & 0xffffu); }
@@ -154,6 +163,9 @@ BC_TF_SEGMENT(12) BC_TF_SEGMENT(13) BC_TF_SEGMENT(14) BC_TF_SEGMENT(15) BC_TF_SE
 // Orthographic projection: a constant, as lavapipe would run the perspective ray's double
 // square root and division for every ray otherwise. After the segments' ids (7 .. 176).
 layout(constant_id = 177) const bool kOrthographic = false;
+// SPEC §10 gradient shading and §11 pre-integration; false: the shader is the unshaded one.
+layout(constant_id = 178) const bool kShade = false;
+layout(constant_id = 179) const bool kPreint = false;
 
 // Step into segment m: its opening point lies at or below x.
 #define BC_TF_STEP(m)                                                                           \
@@ -235,11 +247,50 @@ struct CellRing {
   CellTexel t[kAhead];
 };
 
-// The normalised scalar of trilinear sample j (position g0 + j delta, as the CPU caster
-// computes it), taking its cell from the ring and loading sample j + kAhead's; `skip` when a
-// corner is NaN (SPEC §1).
-float trilinear_scalar(int j, inout CellRing ring, vec3 g0, vec3 delta, ivec3 cell_lo, ivec3 cell_hi,
-                       ivec3 points_lo, out bool skip) {
+// One sample as the pipeline carries it: its normalised scalar, whether it is transparent
+// (SPEC §1: a NaN corner), the headlight cosine (SPEC §10, < 0: unshaded) and the front
+// scalar of its segment (SPEC §11).
+struct Sample {
+  float s;
+  bool skip;
+  float cosine;
+  float front;
+};
+
+// SPEC §10: x = |n . d| for a gradient and the unit world direction d, as the CPU caster's
+// lanes compute it (scaled by the largest component, times its reciprocal); -1 where the
+// gradient is 0.
+float headlight_cosine(vec3 grad, vec3 dir) {
+  const float m = max(max(abs(grad.x), abs(grad.y)), abs(grad.z));
+  precise float inv = 1.0 / max(m, 1e-30);
+  precise vec3 q = grad * inv;
+  precise float len = sqrt((q.x * q.x + q.y * q.y) + q.z * q.z);
+  precise float dot_ = (q.x * dir.x + q.y * dir.y) + q.z * dir.z;
+  precise float x = min(1.0, abs(dot_) / max(len, 1.0));
+  return m > 0.0 ? x : -1.0;
+}
+
+vec4 lerp4(vec4 x, vec4 y, float t) {
+  precise vec4 r = x + t * (y - x);
+  return r;
+}
+
+// SPEC §10: the gradient at a sample, trilinear over its cell's corner gradients (local cell
+// l, weights w), in the CPU caster's order: along x, then y, then z.
+vec3 sample_gradient(ivec3 l, vec3 w) {
+  const vec4 q000 = imageLoad(gradients, l), q100 = imageLoad(gradients, l + ivec3(1, 0, 0));
+  const vec4 q010 = imageLoad(gradients, l + ivec3(0, 1, 0)), q110 = imageLoad(gradients, l + ivec3(1, 1, 0));
+  const vec4 q001 = imageLoad(gradients, l + ivec3(0, 0, 1)), q101 = imageLoad(gradients, l + ivec3(1, 0, 1));
+  const vec4 q011 = imageLoad(gradients, l + ivec3(0, 1, 1)), q111 = imageLoad(gradients, l + ivec3(1, 1, 1));
+  const vec4 y0 = lerp4(lerp4(q000, q100, w.x), lerp4(q010, q110, w.x), w.y);
+  const vec4 y1 = lerp4(lerp4(q001, q101, w.x), lerp4(q011, q111, w.x), w.y);
+  return lerp4(y0, y1, w.z).xyz;
+}
+
+// Trilinear sample j (position g0 + j delta, as the CPU caster computes it): takes its cell
+// from the ring and loads sample j + kAhead's; its scalar, skip and (kShade) cosine.
+Sample trilinear_sample(int j, inout CellRing ring, vec3 g0, vec3 delta, ivec3 cell_lo, ivec3 cell_hi,
+                        ivec3 points_lo, vec3 dir) {
   const float lo_f = frame.shading.x, hi_f = frame.shading.y;
   const ivec3 c = ring.c[0];
   const CellTexel t = ring.t[0];
@@ -251,10 +302,11 @@ float trilinear_scalar(int j, inout CellRing ring, vec3 g0, vec3 delta, ivec3 ce
   precise vec3 w = g - vec3(c);
   float v[8];
   cell_corners(t, v);
-  skip = false;
+  Sample r;
+  r.skip = false;
   if (kVoxelType == 3) {
     for (int q = 0; q < 8; ++q) {
-      skip = skip || isnan(v[q]);
+      r.skip = r.skip || isnan(v[q]);
       v[q] = bc_replace_infinity(v[q], lo_f, hi_f);
     }
   }
@@ -262,13 +314,135 @@ float trilinear_scalar(int j, inout CellRing ring, vec3 g0, vec3 delta, ivec3 ce
   precise float x01 = v[4] + w.x * (v[5] - v[4]), x11 = v[6] + w.x * (v[7] - v[6]);
   precise float y0 = x00 + w.y * (x10 - x00), y1 = x01 + w.y * (x11 - x01);
   precise float z = y0 + w.z * (y1 - y0);
-  return bc_normalise(z, lo_f, hi_f);
+  r.s = bc_normalise(z, lo_f, hi_f);
+  r.cosine = kShade ? headlight_cosine(sample_gradient(c - points_lo, w), dir) : -1.0;
+  r.front = 0.0;  // take_front sets it (kPreint); a constant otherwise, so it costs nothing
+  return r;
 }
 
-// A sample's colour from its scalar: rgb and the corrected opacity (SPEC §2).
-vec4 colour_of(float s, float exponent) {
-  const vec4 tfv = transfer(s);
+// SPEC §11: the table cell of a scalar, as table_cell (preintegration_table.h) in float.
+void table_cell(float s, int n, out int i0, out float w) {
+  precise float x = s * float(n - 1);
+  i0 = clamp(int(x), 0, n - 2);
+  precise float r = x - float(i0);
+  w = r;
+}
+
+// SPEC §11: the premultiplied (r, g, b, a) of the segment from scalar `front` to `back`,
+// bilinear in the table as the CPU caster's table_lookup.
+vec4 table_lookup(float front, float back) {
+  const int n = frame.table.x;
+  int i0, j0;
+  float wi, wj;
+  table_cell(front, n, i0, wi);
+  table_cell(back, n, j0, wj);
+  const vec4 e00 = imageLoad(table, ivec3(j0, i0, 0)), e01 = imageLoad(table, ivec3(j0 + 1, i0, 0));
+  const vec4 e10 = imageLoad(table, ivec3(j0, i0 + 1, 0)), e11 = imageLoad(table, ivec3(j0 + 1, i0 + 1, 0));
+  return lerp4(lerp4(e00, e01, wj), lerp4(e10, e11, wj), wi);
+}
+
+// A sample's colour: rgb and the corrected opacity (SPEC §2).
+vec4 colour_of(Sample q, float exponent) {
+  const vec4 tfv = transfer(q.s);
   return vec4(tfv.rgb, bc_corrected_alpha(tfv.a, exponent, kAlphaMode));
+}
+
+// With shading or pre-integration, a sample's colour: the table's premultiplied segment
+// (SPEC §11) or colour_of, shaded by the headlight where its cosine is >= 0 (SPEC §10). Its
+// own function, applied after colour_of by a statement of its own (lit): a branch on the
+// constants inside colour_of, even a dead one, changed lavapipe's plain loop (+4% on ml256).
+vec4 colour_lit(Sample q, float exponent) {
+  vec4 c = kPreint ? table_lookup(q.front, q.s) : colour_of(q, exponent);
+  if (kShade && q.cosine >= 0.0) {
+    const float x = q.cosine;
+    precise float factor = frame.light.x + frame.light.y * x;
+    precise float highlight = frame.light.z * pow(x, frame.light.w);
+    const float cap = kPreint ? c.a : 1.0;
+    precise float add = kPreint ? c.a * highlight : highlight;
+    precise vec3 shaded = min(vec3(cap), c.rgb * factor + add);
+    c.rgb = shaded;
+  }
+  return c;
+}
+
+// The colour of a sample into `colour`.
+void colour_into(out vec4 colour, Sample q, float exponent) {
+  colour = colour_of(q, exponent);
+  if (kShade || kPreint) colour = colour_lit(q, exponent);
+}
+
+// SPEC §11: whether p_{k-1}, in front of a ray's first sample k in the brick, counts: k > 1
+// and p_{k-1} in D (positions in double, as the CPU caster decides it).
+bool has_front(dvec3 o, dvec3 d, double k, double dt) {
+  if (k <= 1.0lf) return false;
+  for (int a = 0; a < 3; ++a)
+    if (!bc_owns(bc_grid_position(o[a], d[a], k - 1.0lf, dt), 0.0lf, double(frame.dims[a] - 1), true)) return false;
+  return true;
+}
+
+// SPEC §11: the value at p_{k-1} (NaN: none, or a NaN corner), from the ghost layers. Nearest:
+// the voxel of the double position, as the CPU caster's front_value. Trilinear: as its lanes,
+// at g0 - delta in float with the cell clamped to the brick's points.
+float front_value(dvec3 o, dvec3 d, double k, double dt, vec3 g0, vec3 delta, ivec3 points_lo) {
+  const float nan_ = uintBitsToFloat(0x7fc00000u);
+  const float lo_f = frame.shading.x, hi_f = frame.shading.y;
+  if (!has_front(o, d, k, dt)) return nan_;
+  if (kInterpolation == kNearest) {
+    ivec3 n;
+    for (int a = 0; a < 3; ++a)
+      n[a] = clamp(int(floor(bc_grid_position(o[a], d[a], k - 1.0lf, dt) + 0.5lf)), 0, frame.dims[a] - 1);
+    const float f = voxel(n - points_lo);
+    return kVoxelType == 3 ? bc_replace_infinity(f, lo_f, hi_f) : f;
+  }
+  precise vec3 g = g0 + -1.0 * delta;
+  const ivec3 c = clamp(ivec3(floor(g)), points_lo, points_lo + job.points_ext.xyz - 2);
+  precise vec3 w = g - vec3(c);
+  float v[8];
+  cell_corners(load_cell(c - points_lo), v);
+  bool nan = false;
+  if (kVoxelType == 3) {
+    for (int q = 0; q < 8; ++q) {
+      nan = nan || isnan(v[q]);
+      v[q] = bc_replace_infinity(v[q], lo_f, hi_f);
+    }
+  }
+  precise float x00 = v[0] + w.x * (v[1] - v[0]), x10 = v[2] + w.x * (v[3] - v[2]);
+  precise float x01 = v[4] + w.x * (v[5] - v[4]), x11 = v[6] + w.x * (v[7] - v[6]);
+  precise float y0 = x00 + w.y * (x10 - x00), y1 = x01 + w.y * (x11 - x01);
+  precise float z = y0 + w.z * (y1 - y0);
+  return nan ? nan_ : z;
+}
+
+// SPEC §11: a sample's front scalar is the one before it (`previous`) unless that had none or
+// a NaN corner (NaN); then its own. `previous` becomes this sample's.
+void take_front(inout Sample q, inout float previous) {
+  q.front = isnan(previous) ? q.s : previous;
+  previous = q.skip ? uintBitsToFloat(0x7fc00000u) : q.s;
+}
+
+// The pipeline's next sample becomes q: its cosine only with kShade, its front (and `previous`)
+// only with kPreint.
+void carry(inout Sample next, Sample q, inout float previous) {
+  next.s = q.s;
+  next.skip = q.skip;
+  if (kShade) next.cosine = q.cosine;
+  if (kPreint) {
+    take_front(q, previous);
+    next.front = q.front;
+  }
+}
+
+// SPEC §10: the headlight cosine of a nearest sample, as shading::headlight_cosine (the CPU
+// caster's nearest path): divided by the largest component, then by the length.
+float nearest_cosine(ivec3 l, vec3 dir) {
+  const vec3 grad = imageLoad(gradients, l).xyz;
+  const float m = max(max(abs(grad.x), abs(grad.y)), abs(grad.z));
+  if (!(m > 0.0)) return -1.0;
+  precise vec3 q = grad / m;
+  precise float len = sqrt((q.x * q.x + q.y * q.y) + q.z * q.z);
+  precise float dot_ = (q.x * dir.x + q.y * dir.y) + q.z * dir.z;
+  precise float x = abs(dot_) / len;
+  return min(1.0, x);
 }
 
 // Marches one pixel of the tile; returns the samples taken and writes its premultiplied rgba.
@@ -298,28 +472,42 @@ uint march(ivec2 local, out vec4 rgba) {
     delta[a] = float(s);
   }
   const int count = int(last - first) + 1;
+  // SPEC §10: the ray's unit world direction, as the CPU caster's (grid direction times spacing).
+  vec3 dir = vec3(0.0);
+  if (kShade) {
+    precise dvec3 wd = d * frame.spacing.xyz;
+    dir = vec3(wd);
+  }
+  // SPEC §11: the front of the first sample's segment (NaN: none, s_f = s_b).
+  const float front = kPreint ? front_value(o, d, first, dt, g0, delta, points_lo) : 0.0;
   CellRing ring;
   for (int q = 0; q < kAhead; ++q) {
     precise vec3 gq = g0 + float(q) * delta;
     ring.c[q] = clamp(ivec3(floor(gq)), cell_lo, cell_hi);
     if (kInterpolation == kTrilinear) ring.t[q] = load_cell(ring.c[q] - points_lo);
   }
+  // The scalar of the sample before (kPreint), NaN where it has none or a NaN corner.
+  float previous = isnan(front) ? front : bc_normalise(front, lo_f, hi_f);
   // Trilinear: the pipeline's first stages (see kAhead) for samples 0 and 1.
-  bool next_skip = false, colour_skip = false;
-  float next_s = 0.0;
+  // Only what a step reads before writing is carried across steps, and a field only when it is
+  // used (carry): lavapipe's divergent loop keeps every variable written in it live, with a
+  // select, even one that is always the same constant.
+  Sample next = Sample(0.0, false, -1.0, 0.0);
+  bool colour_skip = false;
   vec4 next_colour = vec4(0.0);
   if (kInterpolation == kTrilinear) {
-    const float s0 = trilinear_scalar(0, ring, g0, delta, cell_lo, cell_hi, points_lo, colour_skip);
-    next_colour = colour_of(s0, exponent);
-    next_s = trilinear_scalar(1, ring, g0, delta, cell_lo, cell_hi, points_lo, next_skip);
+    Sample q0 = trilinear_sample(0, ring, g0, delta, cell_lo, cell_hi, points_lo, dir);
+    if (kPreint) take_front(q0, previous);
+    colour_into(next_colour, q0, exponent);
+    colour_skip = q0.skip;
+    carry(next, trilinear_sample(1, ring, g0, delta, cell_lo, cell_hi, points_lo, dir), previous);
   }
   vec3 C = vec3(0.0);
   float A = 0.0;
   uint samples = 0u;
   for (int j = 0; j < count; ++j) {
     ++samples;
-    float s = 0.0;
-    bool skip = false;  // SPEC §1: a NaN value (or corner) makes the sample transparent
+    Sample q = Sample(0.0, false, -1.0, 0.0);  // skip: SPEC §1, a NaN value (or corner) is transparent
     if (kInterpolation == kNearest) {
       ivec3 n;
       for (int a = 0; a < 3; ++a) {
@@ -328,8 +516,10 @@ uint march(ivec2 local, out vec4 rgba) {
       }
       float value = voxel(n - points_lo);
       if (kVoxelType == 3) value = bc_replace_infinity(value, lo_f, hi_f);
-      skip = kVoxelType == 3 && isnan(value);
-      s = bc_normalise(value, lo_f, hi_f);
+      q.skip = kVoxelType == 3 && isnan(value);
+      q.s = bc_normalise(value, lo_f, hi_f);
+      if (kShade) q.cosine = nearest_cosine(n - points_lo, dir);
+      if (kPreint) take_front(q, previous);
     } else if (kInterpolation == kTrilinearHardware) {
       precise vec3 g = g0 + float(j) * delta;
       // Clamped to the brick as the exact path clamps its cell; texel centres sit half a
@@ -339,23 +529,30 @@ uint march(ivec2 local, out vec4 rgba) {
       const float f = textureLod(float_voxels, tc, 0.0).r;
       const float value =
           kVoxelType == 0 ? f * 255.0 : kVoxelType == 1 ? f * 65535.0 : kVoxelType == 2 ? f * 32767.0 : f;
-      skip = kVoxelType == 3 && isnan(value);
-      s = bc_normalise(value, lo_f, hi_f);
+      q.skip = kVoxelType == 3 && isnan(value);
+      q.s = bc_normalise(value, lo_f, hi_f);
     }
     vec4 colour;
     if (kInterpolation == kTrilinear) {
       colour = next_colour;
-      skip = colour_skip;
-      next_colour = colour_of(next_s, exponent);
-      colour_skip = next_skip;
-      next_s = trilinear_scalar(j + 2, ring, g0, delta, cell_lo, cell_hi, points_lo, next_skip);
+      q.skip = colour_skip;
+      colour_into(next_colour, next, exponent);
+      colour_skip = next.skip;
+      carry(next, trilinear_sample(j + 2, ring, g0, delta, cell_lo, cell_hi, points_lo, dir), previous);
     } else {
-      colour = colour_of(s, exponent);
+      colour_into(colour, q, exponent);
     }
-    if (skip) continue;
+    if (q.skip) {
+      // SPEC §4: a transparent sample is taken and counts for termination, as the CPU caster
+      // (it matters for a ray's first sample). Its own branch: the plain types' loop is unchanged.
+      precise float remaining = T_in * (1.0 - A);
+      if (kTerminate && remaining <= one_minus_tau) break;
+      continue;
+    }
+    // Premultiplied by the opacity here, or already (the pre-integrated table's entries).
     precise float t = 1.0 - A;
     precise float ta = t * colour.a;
-    precise vec3 Cn = C + ta * colour.rgb;
+    precise vec3 Cn = C + (kPreint ? t : ta) * colour.rgb;
     precise float An = A + ta;
     C = Cn;
     A = An;

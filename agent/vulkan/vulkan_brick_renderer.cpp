@@ -19,6 +19,8 @@
 #include "host/vulkan/vulkan_context.h"
 #include "host/vulkan/vulkan_frame.h"
 #include "agent/vulkan/cell_texels.h"
+#include "agent/vulkan/gradient_texels.h"
+#include "host/render/preintegration_table.h"
 #include "shaders/embedded_spirv.h"
 
 namespace bc {
@@ -27,12 +29,13 @@ namespace {
 
 // The shader's bindings (render_brick.comp, set 0), in binding order.
 enum Binding : std::uint32_t {
-  kFrame, kAlphaIn, kTileOut, kCounts, kTf, kFilteredVoxels, kCells16, kCells32, kBindingCount
+  kFrame, kAlphaIn, kTileOut, kCounts, kTf, kFilteredVoxels, kCells16, kCells32, kGradients, kTable, kBindingCount
 };
 constexpr std::array<vk::DescriptorType, kBindingCount> kBindingTypes = {
     vk::DescriptorType::eUniformBuffer,        vk::DescriptorType::eStorageBuffer,
     vk::DescriptorType::eStorageBuffer,        vk::DescriptorType::eStorageBuffer,
     vk::DescriptorType::eUniformBuffer,        vk::DescriptorType::eCombinedImageSampler,
+    vk::DescriptorType::eStorageImage,         vk::DescriptorType::eStorageImage,
     vk::DescriptorType::eStorageImage,         vk::DescriptorType::eStorageImage};
 
 constexpr std::size_t kTfCapacity = 256;  // render_brick.comp's kTfCapacity
@@ -47,8 +50,10 @@ struct FrameUniforms {
   std::int32_t image[4];  // width, height, orthographic, tf point count
   std::int32_t dims[4];
   float shading[4];  // lo, hi, opacity exponent, 1 - tau
+  float light[4];    // SPEC §10: ambient, diffuse, specular, shininess
+  std::int32_t table[4];  // SPEC §11: N, -, -, -
 };
-static_assert(sizeof(FrameUniforms) == 272);
+static_assert(sizeof(FrameUniforms) == 304);
 
 // Push-constant block `Job` of render_brick.comp.
 struct JobConstants {
@@ -58,6 +63,7 @@ struct JobConstants {
   std::int32_t points_lo[4];
   std::int32_t image_ext[4];
   std::int32_t alpha_at[4];  // where alpha_in holds the alpha of tile pixel (x, y), see the shader
+  std::int32_t points_ext[4];
 };
 
 // Specialisation-constant values of render_brick.comp, in constant_id order.
@@ -135,6 +141,11 @@ struct ResidentBrick {
   std::size_t bytes;
   std::uint64_t last_use;
   SampledImage3D image;
+  // SPEC §10 shading: the gradients of its points (gradient_texels.h), made on the first
+  // shaded frame and kept while the spacing and window they were made for stay.
+  std::optional<SampledImage3D> gradients;
+  glm::dvec3 gradient_spacing{0};
+  float gradient_lo = 0, gradient_hi = 0;
 
   bool holds(const BrickData& b, float window_lo, float window_hi) const {
     return b.points == points && b.type == type && b.voxels.size() == voxels.size() && window_lo == lo &&
@@ -154,7 +165,8 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
         // All image bindings are in the layout whatever the voxel type: the unused ones read these.
         placeholders_{SampledImage3D(*context_, vk::Format::eR32Sfloat, {1, 1, 1}, vk::Filter::eNearest),
                       SampledImage3D(*context_, vk::Format::eR16G16B16A16Uint, {1, 1, 1}, vk::Filter::eNearest, true),
-                      SampledImage3D(*context_, vk::Format::eR32G32B32A32Uint, {1, 1, 1}, vk::Filter::eNearest, true)} {
+                      SampledImage3D(*context_, vk::Format::eR32G32B32A32Uint, {1, 1, 1}, vk::Filter::eNearest, true)},
+        float_placeholder_(*context_, kGradientTexelFormat, {1, 1, 1}, vk::Filter::eNearest, true) {
     program_.bind_buffer(kFrame, frame_buffer_.buffer());
     program_.bind_buffer(kTf, tf_.buffer());
     grow(alpha_in_, kAlphaIn, 256, HostBuffer::Use::Upload);
@@ -164,8 +176,11 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
       for (SampledImage3D& image : placeholders_)
         image.transition(cmd, read_layout(image.format()), vk::PipelineStageFlagBits::eComputeShader,
                          vk::AccessFlagBits::eShaderRead);
+      float_placeholder_.transition(cmd, vk::ImageLayout::eGeneral, vk::PipelineStageFlagBits::eComputeShader,
+                                    vk::AccessFlagBits::eShaderRead);
     });
     bind_placeholders();
+    program_.bind_image(kTable, float_placeholder_.view(), float_placeholder_.sampler());
   }
 
   std::string name() const override { return "vulkan"; }
@@ -196,6 +211,14 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
     u.shading[1] = float(f.window.hi);
     u.shading[2] = float(f.opacity_exponent);
     u.shading[3] = float(1 - f.render.tau);
+    // SPEC §10 / §11, as the CPU caster converts them.
+    shade_ = f.shading.enabled;
+    preint_ = f.render.preintegrated;
+    u.light[0] = float(f.shading.ambient);
+    u.light[1] = float(f.shading.diffuse);
+    u.light[2] = float(f.shading.specular);
+    u.light[3] = float(f.shading.shininess);
+    u.table[0] = preint_ ? f.render.preintegration_table : 0;
     std::memcpy(frame_buffer_.data(), &u, sizeof u);
 
     // Transfer function as the CPU caster's float segments (CpuFloatTf), same arithmetic.
@@ -223,6 +246,10 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
 
     const Interpolation interp = f.render.interpolation;
     const bool hardware = interp == Interpolation::TrilinearHardware;
+    if (hardware && (shade_ || preint_))
+      throw Error("vulkan renderer: interpolation \"trilinear-hw\" has no shading or pre-integration (SPEC §10, §11): "
+                  "use \"trilinear\"");
+    if (preint_) upload_table(f);
     if (hardware && !context_->supports_linear_filter(filtered_format(f.volume.type)))
       throw Error("Vulkan device '" + context_->device_name() + "' cannot filter " +
                   vk::to_string(filtered_format(f.volume.type)) + " images: use interpolation \"trilinear\"");
@@ -252,6 +279,8 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
         constants.push_back(used ? std::bit_cast<std::int32_t>(tf[4 * (2 * kTfSegments + m) + c]) : 0);
     }
     constants.push_back(cam.projection == Camera::Projection::Orthographic ? 1 : 0);  // constant_id 177
+    constants.push_back(shade_ ? 1 : 0);                                               // 178
+    constants.push_back(preint_ ? 1 : 0);                                              // 179
     pipeline_ = &program_.pipeline(constants);
     frame_.emplace(f);
     grid_.emplace(grid);
@@ -268,10 +297,14 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
     if (!job.alpha_in.empty() && job.alpha_in.size() != pixels)
       throw Error("VulkanBrickRenderer: alpha_in does not match the tile rectangle");
 
+    require_points(brick, *grid_, job.brick, f.ghost);
     const bool hardware = f.render.interpolation == Interpolation::TrilinearHardware;
     bool upload = false;
     SampledImage3D& voxels = device_voxels(brick, hardware, upload);
     program_.bind_image(image_binding(image_format_), voxels.view(), voxels.sampler());
+    bool upload_gradients = false;
+    SampledImage3D* gradients = shade_ ? &device_gradients(brick, voxels, upload_gradients) : nullptr;
+    program_.bind_image(kGradients, gradients ? gradients->view() : float_placeholder_.view(), float_placeholder_.sampler());
     if (!job.alpha_in.empty()) {
       grow(alpha_in_, kAlphaIn, pixels * sizeof(float), HostBuffer::Use::Upload);
       std::memcpy(alpha_in_->data(), job.alpha_in.data(), pixels * sizeof(float));
@@ -283,6 +316,7 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
     const JobConstants jc = job_constants(brick, job, voxels, !job.alpha_in.empty());
     commands_.run([&](const vk::raii::CommandBuffer& cmd) {
       if (upload) record_image_upload(cmd, voxels);
+      if (upload_gradients) record_upload(cmd, *gradients, *gradient_staging_, gradient_extent_);
       cmd.bindPipeline(vk::PipelineBindPoint::eCompute, **pipeline_);
       cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *program_.layout(), 0, program_.descriptor_set(), nullptr);
       cmd.pushConstants<JobConstants>(*program_.layout(), vk::ShaderStageFlagBits::eCompute, 0, jc);
@@ -340,12 +374,20 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
         const BrickData& brick = *bricks[i].data;
         const BrickJob& job = bricks[i].job;
         if (job.rect.empty()) continue;
+        require_points(brick, *grid_, job.brick, f.ghost);
         bool upload = false;
         SampledImage3D& voxels = device_voxels(brick, hardware, upload, &retired);
         if (upload) {
           record_image_upload(cmd, voxels);
           staging.push_back(std::move(*staging_));
           staging_.reset();
+        }
+        bool upload_gradients = false;
+        SampledImage3D* gradients = shade_ ? &device_gradients(brick, voxels, upload_gradients, &retired) : nullptr;
+        if (upload_gradients) {
+          record_upload(cmd, *gradients, *gradient_staging_, gradient_extent_);
+          staging.push_back(std::move(*gradient_staging_));
+          gradient_staging_.reset();
         }
         const vk::DescriptorSet set = *sets.sets[i];
         program_.bind_buffer(set, kFrame, frame_buffer_.buffer());
@@ -357,6 +399,10 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
         for (SampledImage3D& image : placeholders_)
           program_.bind_image(set, image_binding(image.format()), image.view(), image.sampler());
         program_.bind_image(set, image_binding(image_format_), voxels.view(), voxels.sampler());
+        const SampledImage3D& gradient_image = gradients ? *gradients : float_placeholder_;
+        program_.bind_image(set, kGradients, gradient_image.view(), gradient_image.sampler());
+        const SampledImage3D& table_image = preint_ ? *table_image_ : float_placeholder_;
+        program_.bind_image(set, kTable, table_image.view(), table_image.sampler());
 
         JobConstants jc = job_constants(brick, job, voxels, alpha_in);
         // The alpha channel of the accumulated rgba image over the tile's rect.
@@ -405,6 +451,7 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
       jc.cell_hi[a] = to_i32(cells.hi[a], "a brick's cells");
       jc.points_lo[a] = to_i32(brick.points.lo[a], "a brick's points");
       jc.image_ext[a] = static_cast<std::int32_t>(voxels.extent()[a]);
+      jc.points_ext[a] = to_i32(brick.points.extent(a), "a brick's points");
       if (grid_->is_last(job.brick, a)) jc.cell_lo[3] |= 1 << a;
     }
     jc.cell_hi[3] = alpha_in ? 1 : 0;
@@ -439,20 +486,16 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
         return it->second.image;
       }
       resident_bytes_ -= it->second.bytes;
-      if (retired) retired->push_back(std::move(it->second.image));
+      if (retired) {
+        retired->push_back(std::move(it->second.image));
+        if (it->second.gradients) retired->push_back(std::move(*it->second.gradients));
+      }
       resident_.erase(it);
     }
     const std::size_t bytes = stage_voxels(brick, hardware);
     upload = true;
     if (bytes > kResidentBytes) return streaming_image(retired);
-    while (resident_bytes_ + bytes > kResidentBytes) {
-      const auto lru = std::min_element(resident_.begin(), resident_.end(), [](const auto& a, const auto& b) {
-        return a.second.last_use < b.second.last_use;
-      });
-      resident_bytes_ -= lru->second.bytes;
-      if (retired) retired->push_back(std::move(lru->second.image));
-      resident_.erase(lru);
-    }
+    evict(bytes, std::nullopt, retired);
     ResidentBrick& r =
         resident_
             .try_emplace(brick.brick, brick.points, brick.type, brick.voxels, lo, hi, bytes, ++use_clock_,
@@ -494,6 +537,22 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
     return bytes;
   }
 
+  // Drops least recently used bricks (never `keep`) until `bytes` more fit the budget.
+  void evict(std::size_t bytes, std::optional<Index3> keep, std::vector<SampledImage3D>* retired) {
+    while (resident_bytes_ + bytes > kResidentBytes) {
+      auto lru = resident_.end();
+      for (auto it = resident_.begin(); it != resident_.end(); ++it)
+        if (it->first != keep && (lru == resident_.end() || it->second.last_use < lru->second.last_use)) lru = it;
+      if (lru == resident_.end()) return;
+      resident_bytes_ -= lru->second.bytes;
+      if (retired) {
+        retired->push_back(std::move(lru->second.image));
+        if (lru->second.gradients) retired->push_back(std::move(*lru->second.gradients));
+      }
+      resident_.erase(lru);
+    }
+  }
+
   // The image for bricks too large to keep: grown only, so the smaller last bricks of an axis
   // reuse it.
   SampledImage3D& streaming_image(std::vector<SampledImage3D>* retired) {
@@ -510,19 +569,90 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
   }
 
   void record_image_upload(const vk::raii::CommandBuffer& cmd, SampledImage3D& image) {
+    record_upload(cmd, image, *staging_, upload_extent_);
+  }
+
+  // Records the copy of `staging` (x fastest, extent `e`) into `image` at its origin, with the
+  // barriers to and from the transfer.
+  static void record_upload(const vk::raii::CommandBuffer& cmd, SampledImage3D& image, const HostBuffer& staging,
+                            const std::array<std::uint32_t, 3>& e) {
     image.transition(cmd, vk::ImageLayout::eTransferDstOptimal, vk::PipelineStageFlagBits::eTransfer,
                      vk::AccessFlagBits::eTransferWrite);
-    const auto& e = upload_extent_;
     const vk::BufferImageCopy region(0, e[0], e[1], vk::ImageSubresourceLayers(vk::ImageAspectFlagBits::eColor, 0, 0, 1),
                                      vk::Offset3D(0, 0, 0), vk::Extent3D(e[0], e[1], e[2]));
-    cmd.copyBufferToImage(staging_->buffer(), image.image(), vk::ImageLayout::eTransferDstOptimal, region);
+    cmd.copyBufferToImage(staging.buffer(), image.image(), vk::ImageLayout::eTransferDstOptimal, region);
     image.transition(cmd, read_layout(image.format()), vk::PipelineStageFlagBits::eComputeShader,
                      vk::AccessFlagBits::eShaderRead);
+  }
+
+  // SPEC §10: the device image of the brick's gradients: its resident brick's (made, or made
+  // again, when missing or built for another spacing or window), else the shared streaming one;
+  // `upload` set with the texels in gradient_staging_. After device_voxels for the same brick.
+  SampledImage3D& device_gradients(const BrickData& brick, const SampledImage3D& voxels, bool& upload,
+                                   std::vector<SampledImage3D>* retired = nullptr) {
+    const FrameSetup& f = *frame_;
+    const float lo = float(f.window.lo), hi = float(f.window.hi);
+    const auto it = resident_.find(brick.brick);
+    ResidentBrick* r = it != resident_.end() && &it->second.image == &voxels ? &it->second : nullptr;
+    if (r && r->gradients && r->gradient_spacing == f.volume.spacing && r->gradient_lo == lo && r->gradient_hi == hi) {
+      upload = false;
+      return *r->gradients;
+    }
+    const std::size_t bytes = gradient_texel_bytes(brick.points);
+    if (!gradient_staging_ || gradient_staging_->size() < bytes) {
+      gradient_staging_.reset();
+      gradient_staging_.emplace(*context_, std::max<std::size_t>(bytes, 256), vk::BufferUsageFlagBits::eTransferSrc,
+                                HostBuffer::Use::Upload);
+    }
+    pack_gradient_texels(f, brick, grid_->cells(brick.brick), std::span(gradient_staging_->data(), bytes));
+    gradient_extent_ = gradient_texel_extent(brick.points);
+    upload = true;
+    if (r && r->bytes + bytes <= kResidentBytes) {
+      if (!r->gradients) {
+        evict(bytes, brick.brick, retired);
+        r->gradients.emplace(*context_, kGradientTexelFormat, gradient_extent_, vk::Filter::eNearest, true);
+        r->bytes += bytes;
+        resident_bytes_ += bytes;
+      }
+      r->gradient_spacing = f.volume.spacing;
+      r->gradient_lo = lo, r->gradient_hi = hi;
+      return *r->gradients;
+    }
+    // Too large to keep, or the brick itself streams: one image, grown only.
+    std::array<std::uint32_t, 3> extent = gradient_extent_;
+    if (gradient_stream_ && gradient_stream_->extent()[0] >= extent[0] && gradient_stream_->extent()[1] >= extent[1] &&
+        gradient_stream_->extent()[2] >= extent[2])
+      return *gradient_stream_;
+    if (gradient_stream_)
+      for (int a = 0; a < 3; ++a) extent[a] = std::max(extent[a], gradient_stream_->extent()[a]);
+    if (gradient_stream_ && retired) retired->push_back(std::move(*gradient_stream_));
+    gradient_stream_.reset();
+    gradient_stream_.emplace(*context_, kGradientTexelFormat, extent, vk::Filter::eNearest, true);
+    return *gradient_stream_;
+  }
+
+  // SPEC §11: the frame's table (PreintegrationTable, the one source of truth), its float copy
+  // uploaded as an N x N x 1 image, bound for render().
+  void upload_table(const FrameSetup& f) {
+    const int n = f.render.preintegration_table;
+    const std::vector<float> entries =
+        PreintegrationTable(f.transfer_function, f.opacity_exponent, n).float_entries();
+    const std::array<std::uint32_t, 3> extent = {std::uint32_t(n), std::uint32_t(n), 1};
+    if (!table_image_ || table_image_->extent() != extent) {
+      table_image_.reset();
+      table_image_.emplace(*context_, kGradientTexelFormat, extent, vk::Filter::eNearest, true);
+    }
+    HostBuffer staging(*context_, entries.size() * sizeof(float), vk::BufferUsageFlagBits::eTransferSrc,
+                       HostBuffer::Use::Upload);
+    std::memcpy(staging.data(), entries.data(), entries.size() * sizeof(float));
+    commands_.run([&](const vk::raii::CommandBuffer& cmd) { record_upload(cmd, *table_image_, staging, extent); });
+    program_.bind_image(kTable, table_image_->view(), table_image_->sampler());
   }
 
   void bind_placeholders() {
     for (SampledImage3D& image : placeholders_)
       program_.bind_image(image_binding(image.format()), image.view(), image.sampler());
+    program_.bind_image(kGradients, float_placeholder_.view(), float_placeholder_.sampler());
   }
 
   std::shared_ptr<VulkanContext> context_;  // first: outlives every object below
@@ -532,8 +662,13 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
   HostBuffer frame_buffer_;
   HostBuffer tf_;
   std::array<SampledImage3D, 3> placeholders_;  // one per image binding, in binding order
+  SampledImage3D float_placeholder_;            // RGBA32F: gradients and table when unused
   std::optional<HostBuffer> staging_, alpha_in_, tile_, counts_;  // counts_: samples per pixel
   std::optional<SampledImage3D> voxel_image_;  // streaming: a brick too large to keep resident
+  std::optional<SampledImage3D> gradient_stream_, table_image_;  // SPEC §10 streaming gradients, §11 table
+  std::optional<HostBuffer> gradient_staging_;
+  std::array<std::uint32_t, 3> gradient_extent_{};  // texels in gradient_staging_
+  bool shade_ = false, preint_ = false;
   std::map<Index3, ResidentBrick> resident_;    // by brick index, in image_format_
   std::size_t resident_bytes_ = 0;
   std::uint64_t use_clock_ = 0;

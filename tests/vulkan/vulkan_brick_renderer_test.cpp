@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "agent/cpu/cpu_brick_renderer.h"
+#include "agent/reference/reference_renderer.h"
 #include "agent/vulkan/vulkan_brick_renderer.h"
 #include "host/composite/cpu_compositor.h"
 #include "host/error.h"
@@ -61,7 +62,7 @@ Comparison compare_bricks(const Scene& scene, const VolumeSource& volume,
       compositor.read_alpha(job.rect, alpha);
       job.alpha_in = alpha;
     }
-    const BrickData data = load_brick(volume, grid, brick);
+    const BrickData data = load_brick(volume, grid, brick, frame.ghost);
     const BrickResult a = cpu.render(data, job);
     const BrickResult b = vulkan->render(data, job);
     EXPECT_EQ(b.tile.rect, job.rect);
@@ -254,6 +255,116 @@ TEST(VulkanBrickRenderer, WholeFrameWithVulkanCompositorEqualsCpu) {
   EXPECT_EQ(b.stats.samples, a.stats.samples);
   EXPECT_GT(a.stats.samples, 0u);
   EXPECT_LE(max_abs_difference(a.image, b.image), 1e-4);
+}
+
+// SPEC §10 gradient shading and §11 pre-integration on the device: per brick, the CPU caster's
+// samples and tiles within 1e-4 (expect_same_as_cpu), for two brick sizes; bricks carry the
+// ghost layers the frame asks for (G = 1 shading, ceil(step) pre-integration).
+struct LitCase {
+  std::int64_t brick;
+  double step;
+};
+class LitEveryBrickSize : public ::testing::TestWithParam<LitCase> {};
+
+Scene lit_scene(const VolumeInfo& info, const LitCase& c, bool shade, bool preint) {
+  Scene scene = test::brick_perspective_scene(info, {-30, -45, 60}, c.brick);
+  scene.render.step = c.step;
+  scene.render.tau = 0.95;  // early termination from alpha_in too
+  scene.shading.enabled = shade;
+  scene.render.preintegrated = preint;
+  scene.render.preintegration_table = 64;
+  return scene;
+}
+
+TEST_P(LitEveryBrickSize, ShadedUint8EqualsCpu) {
+  const auto volume = test::smooth_volume({29, 23, 19}, VoxelType::UInt8);
+  expect_same_as_cpu(lit_scene(volume->info(), GetParam(), true, false), *volume);
+}
+
+TEST_P(LitEveryBrickSize, ShadedOrthographicAnisotropicUint16EqualsCpu) {
+  const auto volume = test::smooth_volume({29, 23, 19}, VoxelType::UInt16, {0.7, 1.3, 2.1}, {-5, 3, 1});
+  Scene scene = test::brick_orthographic_scene(volume->info(), {0.6, -0.5, -0.62}, 60, GetParam().brick);
+  scene.render.step = GetParam().step;
+  scene.shading.enabled = true;
+  scene.shading.shininess = 7.5;  // not a whole power
+  expect_same_as_cpu(scene, *volume);
+}
+
+TEST_P(LitEveryBrickSize, ShadedFloat32WithNanAndInfinityEqualsCpu) {
+  const auto volume = test::smooth_volume({29, 23, 19}, VoxelType::Float32, {1, 1, 1}, {0, 0, 0}, true);
+  expect_same_as_cpu(lit_scene(volume->info(), GetParam(), true, false), *volume);
+}
+
+TEST_P(LitEveryBrickSize, PreintegratedInt16EqualsCpu) {
+  const auto volume = test::smooth_volume({29, 23, 19}, VoxelType::Int16);
+  expect_same_as_cpu(lit_scene(volume->info(), GetParam(), false, true), *volume);
+}
+
+TEST_P(LitEveryBrickSize, PreintegratedFloat32WithNanAndInfinityEqualsCpu) {
+  const auto volume = test::smooth_volume({29, 23, 19}, VoxelType::Float32, {1, 1, 1}, {0, 0, 0}, true);
+  expect_same_as_cpu(lit_scene(volume->info(), GetParam(), false, true), *volume);
+}
+
+TEST_P(LitEveryBrickSize, ShadedAndPreintegratedUint8EqualsCpu) {
+  const auto volume = test::smooth_volume({29, 23, 19}, VoxelType::UInt8);
+  expect_same_as_cpu(lit_scene(volume->info(), GetParam(), true, true), *volume);
+}
+
+TEST_P(LitEveryBrickSize, ShadedAndPreintegratedNearestEqualsCpu) {
+  const auto volume = test::smooth_volume({29, 23, 19}, VoxelType::UInt16);
+  Scene scene = lit_scene(volume->info(), GetParam(), true, true);
+  scene.render.interpolation = Interpolation::Nearest;
+  expect_same_as_cpu(scene, *volume);
+}
+
+INSTANTIATE_TEST_SUITE_P(Bricks, LitEveryBrickSize, ::testing::Values(LitCase{7, 0.5}, LitCase{16, 1.7}),
+                         [](const auto& info) { return "brick" + std::to_string(info.param.brick); });
+
+// The whole frame on the device (Vulkan renderer and compositor) against the double-precision
+// reference: the same samples, and the image within the unshaded contract's 1e-5 (float
+// compositing on the device; the CPU caster's own bound against the reference is 1e-5 too).
+double vulkan_frame_vs_reference(const Scene& scene, const VolumeSource& volume) {
+  const FrameSetup frame(scene, volume.info(), volume.default_window());
+  const ReferenceResult ref = render_reference(frame, volume);
+  const auto vulkan = make_vulkan_brick_renderer(test::vulkan_context());
+  const auto compositor = make_vulkan_compositor(test::vulkan_context());
+  const FrameOutput out = render_local_frame(frame, volume, *vulkan, *compositor);
+  EXPECT_EQ(out.stats.samples, ref.samples);
+  EXPECT_GT(ref.samples, 0u);
+  return max_abs_difference(out.image, ref.image);
+}
+
+TEST(VulkanBrickRenderer, ShadedFrameEqualsTheReference) {
+  const auto volume = test::smooth_volume({37, 53, 29}, VoxelType::UInt8);
+  Scene scene = test::perspective_scene(volume->info(), {-30, -45, 60});
+  scene.shading.enabled = true;
+  scene.render.skip_opaque = false;  // the whole-frame path takes every sample (vulkan_frame.h)
+  for (const std::int64_t brick : {7, 16}) {
+    scene.render.brick_size = brick;
+    EXPECT_LE(vulkan_frame_vs_reference(scene, *volume), 1e-5) << "brick " << brick;
+  }
+}
+
+TEST(VulkanBrickRenderer, PreintegratedFrameEqualsTheReference) {
+  const auto volume = test::smooth_volume({37, 53, 29}, VoxelType::UInt16);
+  Scene scene = test::perspective_scene(volume->info(), {-30, -45, 60});
+  scene.render.preintegrated = true;
+  scene.render.skip_opaque = false;
+  for (const double step : {0.5, 1.7}) {
+    scene.render.step = step;
+    scene.render.brick_size = 16;
+    EXPECT_LE(vulkan_frame_vs_reference(scene, *volume), 1e-5) << "step " << step;
+  }
+}
+
+TEST(VulkanBrickRenderer, HardwareTrilinearWithShadingIsAnError) {
+  const auto volume = test::smooth_volume({9, 9, 9}, VoxelType::UInt8);
+  Scene scene = test::perspective_scene(volume->info(), {-30, -45, 60});
+  scene.render.interpolation = Interpolation::TrilinearHardware;
+  scene.shading.enabled = true;
+  const FrameSetup frame(scene, volume->info(), volume->default_window());
+  const auto vulkan = make_vulkan_brick_renderer(test::vulkan_context());
+  EXPECT_THROW(vulkan->begin_frame(frame, BrickGrid(frame.volume.dims, frame.render.brick_size)), Error);
 }
 
 TEST(VulkanBrickRenderer, RenderBeforeBeginFrameIsAnError) {
