@@ -313,6 +313,9 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
       m.light.shininess == std::floor(m.light.shininess) ? static_cast<unsigned>(m.light.shininess) : 0u;
   const TileRect& rect = m.job.rect;
   std::uint64_t samples = 0;
+  const __m128 table_scale = _mm_set1_ps(float(m.table_n - 1)), table_last = _mm_set1_ps(float(m.table_n - 2));
+  const __m128 table_n4 = _mm_set1_ps(float(m.table_n));
+  const std::size_t table_row = 4 * std::size_t(m.table_n);
   // SPEC §1 normalisation; max(s, 0) also turns a NaN value into 0 for the lookup.
   auto normalise4 = [&](__m128 x) {
     return flat ? _mm_and_ps(_mm_cmpge_ps(x, lo4), one)
@@ -459,10 +462,25 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
             const __m128 fx = jj == 0 ? previous : value[jj - 1];
             const __m128 has_front = _mm_cmpord_ps(fx, fx);
             const __m128 sf4 = _mm_or_ps(_mm_and_ps(has_front, normalise4(fx)), _mm_andnot_ps(has_front, s4));
-            alignas(16) float sb[4], sf[4];
-            _mm_store_ps(sb, s4);
-            _mm_store_ps(sf, sf4);
-            for (int l = 0; l < 4; ++l) rgba[l] = table_lookup(m, sf[l], sb[l]);
+            // Bilinear cells and weights of the 4 lanes at once (table_cell's rule: s >= 0, so
+            // truncation is floor; the cell is at most N - 2), then 4 entry loads per lane.
+            const __m128 xi = _mm_mul_ps(sf4, table_scale), xj = _mm_mul_ps(s4, table_scale);
+            const __m128i i0 = _mm_cvttps_epi32(_mm_min_ps(xi, table_last)), j0 = _mm_cvttps_epi32(_mm_min_ps(xj, table_last));
+            const __m128 fi = _mm_cvtepi32_ps(i0), fj = _mm_cvtepi32_ps(j0);
+            alignas(16) float wi[4], wj[4];
+            alignas(16) std::int32_t entry[4];
+            _mm_store_ps(wi, _mm_sub_ps(xi, fi));
+            _mm_store_ps(wj, _mm_sub_ps(xj, fj));
+            // i0 N + j0 < 2^24: exact in float.
+            _mm_store_si128(reinterpret_cast<__m128i*>(entry), _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(fi, table_n4), fj)));
+            for (int l = 0; l < 4; ++l) {
+              const float* e00 = m.table + 4 * std::size_t(entry[l]);
+              const float* e10 = e00 + table_row;
+              const __m128 b = _mm_set1_ps(wj[l]);
+              const __m128 front0 = lerp(_mm_loadu_ps(e00), _mm_loadu_ps(e00 + 4), b);
+              const __m128 front1 = lerp(_mm_loadu_ps(e10), _mm_loadu_ps(e10 + 4), b);
+              rgba[l] = lerp(front0, front1, _mm_set1_ps(wi[l]));
+            }
             _MM_TRANSPOSE4_PS(rgba[0], rgba[1], rgba[2], rgba[3]);  // premultiplied
           } else {
             alignas(16) float sv[4];
@@ -610,15 +628,26 @@ void CpuBrickRenderer::begin_frame(const FrameSetup& frame, const BrickGrid& gri
   frame_.emplace(frame);
   grid_.emplace(grid);
   tf_ = std::make_shared<CpuFloatTf>(frame.transfer_function);
-  table_.clear();
+  // SPEC §11 table: built once per frame unless the previous frame's has the same inputs
+  // (transfer function, dt / d_ref, N), as for a series of frames of one scene.
+  const bool same_table = frame.render.preintegrated && !table_.empty() && table_inputs_.exponent == frame.opacity_exponent &&
+                          table_inputs_.n == frame.render.preintegration_table &&
+                          std::equal(table_inputs_.points.begin(), table_inputs_.points.end(),
+                                     frame.transfer_function.points().begin(), frame.transfer_function.points().end(),
+                                     [](const TfPoint& a, const TfPoint& b) {
+                                       return a.s == b.s && a.r == b.r && a.g == b.g && a.b == b.b && a.a == b.a;
+                                     });
+  if (!same_table) table_.clear();
   // The trilinear packets' opacity for exponents other than 1 and 1/2 (as render() picks them).
   const float exponent = float(frame.opacity_exponent);
   opacity_table_.reset();
   if (exponent != 1.0f && exponent != 0.5f)
     if (auto t = OpacityTable::build(double(exponent))) opacity_table_ = std::make_shared<const OpacityTable>(std::move(*t));
-  if (frame.render.preintegrated)
+  if (frame.render.preintegrated && !same_table) {
     table_ = PreintegrationTable(frame.transfer_function, frame.opacity_exponent, frame.render.preintegration_table)
                  .float_entries();
+    table_inputs_ = {frame.transfer_function.points(), frame.opacity_exponent, frame.render.preintegration_table};
+  }
   // Every brick a pixel's ray meets would build the same ray again (4-7 bricks a pixel here):
   // build each once per frame, exactly as render() would, while the image is not huge.
   const int w = frame.image.width, h = frame.image.height;

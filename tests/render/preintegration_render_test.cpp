@@ -124,6 +124,33 @@ TEST(Preintegration, NonIntegerStepReadsCeilStepGhostLayers) {
   }
 }
 
+TEST(Preintegration, ARendererReusedAcrossFramesRebuildsTheTableWhenItsInputsChange) {
+  // The CPU caster keeps the table between frames with the same transfer function, dt and N;
+  // any change must give the image a fresh renderer gives.
+  const auto volume = test::smooth_volume({37, 53, 29}, VoxelType::UInt8);
+  Scene scene = test::perspective_scene(volume->info(), {-30, -45, 60});
+  scene.render.preintegrated = true;
+  scene.render.brick_size = 16;
+  auto render_with = [&](CpuBrickRenderer& r, const Scene& s) {
+    CpuCompositor compositor;
+    return render_local_frame(FrameSetup(s, volume->info(), volume->default_window()), *volume, r, compositor).image;
+  };
+  CpuBrickRenderer reused(2);
+  const Image first = render_with(reused, scene);
+  std::vector<Scene> changes(4, scene);
+  changes[0].transfer_function = TransferFunction({{0, 0, 0, 0, 0}, {1, 1, 0.5, 0.2, 0.4}});
+  changes[1].render.step = 0.75;
+  changes[2].render.preintegration_table = 32;
+  changes[3].render.reference_distance = 2;
+  for (std::size_t i = 0; i < changes.size(); ++i) {
+    CpuBrickRenderer fresh(2);
+    const Image want = render_with(fresh, changes[i]);
+    EXPECT_EQ(max_abs_difference(render_with(reused, changes[i]), want), 0.0) << "change " << i;
+    EXPECT_GT(max_abs_difference(want, first), 1e-3) << "change " << i << " must change the image";
+    EXPECT_EQ(max_abs_difference(render_with(reused, scene), first), 0.0) << "back from change " << i;
+  }
+}
+
 // f = distance from the centre over 40 voxels: rays cross its level sets monotonically (but at
 // the silhouette), the setting pre-integration is made for.
 std::unique_ptr<VolumeSource> distance_volume() {
