@@ -127,42 +127,18 @@ inline float voxel_value(const VoxelView<T>& view, std::int64_t i, std::int64_t 
   return v;
 }
 
-// SPEC §1 value at grid position g (global grid units) in double, for the one sample per ray
-// and brick that lies outside the brick: pre-integration's p_{k-1} in the ghost layers.
-// NaN when a corner (nearest: the value) is NaN.
+// SPEC §11, nearest sampling: s_f's value for a ray's first sample k in the brick, the voxel
+// nearest p_{k-1} (in the ghost layers) when k > 1 and p_{k-1} is in D, else NaN (the caller
+// then takes s_f = s_b, as for a NaN voxel). The trilinear packets interpolate it themselves.
 template <typename T>
-float value_at(const VoxelView<T>& view, const Index3& dims, const double g[3], bool nearest, float lo, float hi) {
-  if (nearest) {
-    std::int64_t n[3];
-    for (int a = 0; a < 3; ++a)
-      n[a] = std::clamp<std::int64_t>(std::int64_t(std::floor(g[a] + 0.5)), 0, dims[a] - 1);
-    return voxel_value(view, n[0], n[1], n[2], lo, hi);
-  }
-  std::int64_t c[3];
-  double w[3];
-  for (int a = 0; a < 3; ++a) {
-    c[a] = std::min<std::int64_t>(std::int64_t(std::floor(g[a])), dims[a] - 2);
-    w[a] = g[a] - double(c[a]);
-  }
-  double v = 0;
-  for (int corner = 0; corner < 8; ++corner) {
-    const int dx = corner & 1, dy = (corner >> 1) & 1, dz = (corner >> 2) & 1;
-    const float f = voxel_value(view, c[0] + dx, c[1] + dy, c[2] + dz, lo, hi);
-    if (std::isnan(f)) return f;
-    v += (dx ? w[0] : 1 - w[0]) * (dy ? w[1] : 1 - w[1]) * (dz ? w[2] : 1 - w[2]) * double(f);
-  }
-  return float(v);
-}
-
-// SPEC §11: s_f for a ray's first sample k in the brick: s(p_{k-1}) when k > 1 and p_{k-1} is
-// in D, else NaN (the caller then takes s_f = s_b, as for a NaN corner).
-template <typename T>
-float front_value(const MarchContext& m, const VoxelView<T>& view, const GridRay& ray, std::int64_t k, bool nearest) {
+float front_value_nearest(const MarchContext& m, const VoxelView<T>& view, const GridRay& ray, std::int64_t k) {
   const FrameSetup& f = m.frame;
   if (k <= 1 || !owns_sample(ray, k - 1, f.dt, m.domain)) return std::numeric_limits<float>::quiet_NaN();
-  double g[3];
-  for (int a = 0; a < 3; ++a) g[a] = grid_position(ray, k - 1, f.dt, a);
-  return value_at(view, f.volume.dims, g, nearest, float(f.window.lo), float(f.window.hi));
+  std::int64_t n[3];
+  for (int a = 0; a < 3; ++a)
+    n[a] = std::clamp<std::int64_t>(std::int64_t(std::floor(grid_position(ray, k - 1, f.dt, a) + 0.5)), 0,
+                                    f.volume.dims[a] - 1);
+  return voxel_value(view, n[0], n[1], n[2], float(f.window.lo), float(f.window.hi));
 }
 
 // The premultiplied (r, g, b, a) of SPEC §11's table at scalars (s_f, s_b), bilinear.
@@ -202,7 +178,7 @@ std::uint64_t march_rows_nearest(const MarchContext& m, int row_begin, int row_e
       // float sums drift past the 1e-5 the reference comparison allows.
       double C[3] = {0, 0, 0}, trans = 1;
       const double T_in = m.job.alpha_in.empty() ? 1.0 : 1.0 - m.job.alpha_in[pix];
-      float previous = range.first <= range.last && preint ? front_value(m, view, ray, range.first, true) : 0.0f;
+      float previous = range.first <= range.last && preint ? front_value_nearest(m, view, ray, range.first) : 0.0f;
       for (std::int64_t k = range.first; k <= range.last; ++k) {
         ++samples;
         std::int64_t n[3];
