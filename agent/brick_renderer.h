@@ -32,6 +32,9 @@ class BrickRenderer {
   virtual ~BrickRenderer() = default;
   // Fixes the frame (camera, transfer function, settings) for the following render() calls.
   virtual void begin_frame(const FrameSetup& frame, const BrickGrid& grid) = 0;
+  // Called after begin_frame when the frame's renders touch only image rows [y0, y0 + rows) (a
+  // striped frame, host/frame/stripes.h): per-frame caches may then cover those rows only.
+  virtual void restrict_rows(int /*y0*/, int /*rows*/) {}
   virtual BrickResult render(const BrickData& brick, const BrickJob& job) = 0;
   virtual std::string name() const = 0;    // "cpu" | "vulkan"
   virtual std::string device() const = 0;  // e.g. "cpu (2 threads)", "llvmpipe (LLVM 15.0.6, 256 bits)"

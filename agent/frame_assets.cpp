@@ -14,14 +14,16 @@ namespace bc {
 
 using nlohmann::json;
 
-json frame_terms(BrickDataMode mode, const VolumeInfo& info, const ValueRange& window) {
-  return {{"data", mode == BrickDataMode::Inline ? "inline" : "shared"},
+json frame_terms(BrickDataMode mode, const VolumeInfo& info, const ValueRange& window, std::optional<Stripe> rows) {
+  json terms = {{"data", mode == BrickDataMode::Inline ? "inline" : "shared"},
           {"window", {window.lo, window.hi}},
           {"volume",
            {{"dims", info.dims},
             {"spacing", {info.spacing.x, info.spacing.y, info.spacing.z}},
             {"origin", {info.origin.x, info.origin.y, info.origin.z}},
             {"type", std::string(to_string(info.type))}}}};
+  if (rows) terms["rows"] = {rows->y0, rows->rows};
+  return terms;
 }
 
 namespace {
@@ -77,6 +79,10 @@ FrameAssets load_frame_assets(const std::string& scene_json, const std::string& 
     const auto type = parse_voxel_type(v.at("type").get<std::string>());
     if (!type) throw Error("scene message: unknown voxel type");
     a.info.type = *type;
+    if (terms.contains("rows")) {
+      a.rows = Stripe{terms["rows"].at(0).get<int>(), terms["rows"].at(1).get<int>()};
+      if (a.rows->y0 < 0 || a.rows->rows < 1) throw Error("scene message: bad frame terms: rows out of range");
+    }
   } catch (const json::exception& e) {
     throw Error(std::string("scene message: bad frame terms: ") + e.what());
   }

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "host/frame/stripes.h"
 #include "host/render/frame_setup.h"
 #include "host/volume/brick_grid.h"
 #include "host/volume/brick_ranges.h"
@@ -20,7 +21,9 @@ enum class BrickDataMode { Shared, Inline };  // agents read bricks themselves, 
 
 // The second payload frame of the Scene message: how bricks travel, the resolved window and the
 // volume's geometry (the agent needs them even when it never opens the volume).
-nlohmann::json frame_terms(BrickDataMode mode, const VolumeInfo& info, const ValueRange& window);
+// With `rows`, the frame is one stripe of the image (host/frame/stripes.h): its jobs lie in those rows.
+nlohmann::json frame_terms(BrickDataMode mode, const VolumeInfo& info, const ValueRange& window,
+                           std::optional<Stripe> rows = std::nullopt);
 
 struct FrameAssets {
   Scene scene;
@@ -31,6 +34,7 @@ struct FrameAssets {
   std::string volume_key;                      // the scene's volume key, to reuse an open volume
   std::optional<FrameSetup> frame;
   std::optional<BrickGrid> grid;
+  std::optional<Stripe> rows;  // a striped frame's rows
 };
 
 // A volume the agent has open and the scene key it was opened for: reused while the key stays.

@@ -85,6 +85,7 @@ RenderDone RenderWorker::render(const RenderTask& task) {
       throw Error("job for brick " + std::to_string(task.job.brick) + " of " + std::to_string(a.grid->brick_count()));
     if (current_assets_ != task.assets) {
       renderer_->begin_frame(*a.frame, *a.grid);
+      if (a.rows) renderer_->restrict_rows(a.rows->y0, a.rows->rows);
       current_assets_ = task.assets;
     }
     const Index3 brick = a.grid->index(task.job.brick);

@@ -87,7 +87,7 @@ namespace {
 
 struct MarchContext {
   const FrameSetup& frame;
-  const std::vector<GridRay>& rays;  // per pixel of the image, or empty: generate each
+  const std::vector<GridRay>& rays;  // per pixel of image rows rays_y0.., or empty: generate each
   const CpuFloatTf& tf;
   const BrickData& brick;
   const BrickJob& job;
@@ -101,8 +101,10 @@ struct MarchContext {
   shading::Headlight<float> light{};
 
   GridRay ray(int x, int y) const {
-    return rays.empty() ? to_grid(frame.rays.ray(x, y), frame.volume) : rays[std::size_t(y) * frame.image.width + x];
+    return rays.empty() ? to_grid(frame.rays.ray(x, y), frame.volume)
+                        : rays[std::size_t(y - rays_y0) * frame.image.width + x];
   }
+  int rays_y0 = 0;  // the first image row `rays` holds
   // The unit world direction of a grid ray (grid units are world units over the spacing).
   void world_direction(const GridRay& r, float out[3]) const {
     for (int a = 0; a < 3; ++a) out[a] = float(r.d[a] * frame.volume.spacing[a]);
@@ -624,16 +626,27 @@ void CpuBrickRenderer::begin_frame(const FrameSetup& frame, const BrickGrid& gri
                  .float_entries();
     table_inputs_ = {frame.transfer_function.points(), frame.opacity_exponent, frame.render.preintegration_table};
   }
+  restrict_rows(0, frame.image.height);
+}
+
+void CpuBrickRenderer::restrict_rows(int y0, int rows) {
+  rays_y0_ = y0;
+  rays_rows_ = rows;
+  rays_pending_ = true;
+}
+
+void CpuBrickRenderer::build_rays() {
   // Every brick a pixel's ray meets would build the same ray again (4-7 bricks a pixel here):
   // build each once per frame, exactly as render() would, while the image is not huge.
-  const int w = frame.image.width, h = frame.image.height;
+  rays_pending_ = false;
+  const int w = frame_->image.width, y0 = rays_y0_;
   rays_.clear();
-  if (std::int64_t(w) * h > kMaxCachedRays) return;
-  rays_.resize(std::size_t(w) * h);
+  if (std::int64_t(w) * rays_rows_ > kMaxCachedRays) return;
+  rays_.resize(std::size_t(w) * rays_rows_);
   arena_->execute([&] {
-    tbb::parallel_for(tbb::blocked_range<int>(0, h, 8), [&](const tbb::blocked_range<int>& rows) {
-      for (int y = rows.begin(); y < rows.end(); ++y)
-        for (int x = 0; x < w; ++x) rays_[std::size_t(y) * w + x] = to_grid(frame_->rays.ray(x, y), frame_->volume);
+    tbb::parallel_for(tbb::blocked_range<int>(0, rays_rows_, 8), [&](const tbb::blocked_range<int>& rows) {
+      for (int r = rows.begin(); r < rows.end(); ++r)
+        for (int x = 0; x < w; ++x) rays_[std::size_t(r) * w + x] = to_grid(frame_->rays.ray(x, y0 + r), frame_->volume);
     });
   });
 }
@@ -642,9 +655,15 @@ BrickResult CpuBrickRenderer::render(const BrickData& brick, const BrickJob& job
   if (!frame_) throw Error("CpuBrickRenderer: render() before begin_frame()");
   require_points(brick, *grid_, job.brick, frame_->ghost);
   const TileRect& rect = job.rect;
+  if (rays_pending_) build_rays();
+  // A rect outside the cached rows generates its rays (never read past the cache).
+  static const std::vector<GridRay> no_rays;
+  const bool cached = rect.y >= rays_y0_ && rect.y + rect.height <= rays_y0_ + rays_rows_;
   std::vector<float> rgba(static_cast<std::size_t>(rect.pixel_count()) * 4, 0.0f);
   const GridBox cells = grid_->cells(job.brick);
-  MarchContext m{*frame_, rays_, *tf_, brick, job, owned_box(*grid_, job.brick), cells, domain_box(frame_->volume)};
+  MarchContext m{*frame_, cached ? rays_ : no_rays, *tf_, brick, job, owned_box(*grid_, job.brick), cells,
+                 domain_box(frame_->volume)};
+  m.rays_y0 = rays_y0_;
   const bool shade = frame_->shading.enabled, preint = !table_.empty();
   if (shade) {
     dispatch_voxel_type(brick.type, [&](auto tag) { brick_gradients<decltype(tag)>(*frame_, brick, cells, gradients_, *arena_); });

@@ -23,6 +23,7 @@ class CpuBrickRenderer final : public BrickRenderer {
   ~CpuBrickRenderer() override;
 
   void begin_frame(const FrameSetup& frame, const BrickGrid& grid) override;
+  void restrict_rows(int y0, int rows) override;
   BrickResult render(const BrickData& brick, const BrickJob& job) override;
   std::string name() const override { return "cpu"; }
   std::string device() const override;
@@ -41,9 +42,14 @@ class CpuBrickRenderer final : public BrickRenderer {
   } table_inputs_;  // what table_ was built from
   std::shared_ptr<const OpacityTable> opacity_table_;  // SPEC §2 per frame, for exponents other than 1 and 1/2
   std::vector<float> gradients_;  // SPEC §10 the current brick's grid-point gradients (kept: no reallocation per brick)
-  // The frame's rays in grid units, one per pixel; empty beyond kMaxCachedRays pixels.
+  // The frame's rays in grid units, one per pixel of rows [rays_y0_, rays_y0_ + rays_rows_);
+  // empty beyond kMaxCachedRays pixels. Built at the first render after begin_frame or
+  // restrict_rows (a striped frame caches its stripe's rows only).
   static constexpr std::int64_t kMaxCachedRays = std::int64_t(4096) * 4096;
+  void build_rays();
   std::vector<GridRay> rays_;
+  int rays_y0_ = 0, rays_rows_ = 0;
+  bool rays_pending_ = false;
 };
 
 }  // namespace bc

@@ -61,6 +61,7 @@ FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volu
   st.bricks_total = grid.brick_count();
 
   renderer.begin_frame(frame, grid);
+  if (stripe) renderer.restrict_rows(stripe->y0, stripe->rows);
   compositor.begin(frame.image.width, stripe ? stripe->rows : frame.image.height);
   std::vector<float> alpha;
   // One submission for the whole frame instead of ~2 round trips a brick. Its renders read the

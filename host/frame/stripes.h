@@ -18,11 +18,12 @@ struct Stripe {
 };
 
 // Bytes per pixel of a stripe being rendered: the accumulated RGBA32F (16), one tile as the
-// renderer builds it in float (16) and encoded (at most 16), and the alpha passed in front (4).
-inline constexpr std::uint64_t kStripeBytesPerPixel = 52;
+// renderer builds it in float (16) and encoded (at most 16), the alpha passed in front (4), and
+// the CPU caster's cached ray (48, for the stripe's rows: BrickRenderer::restrict_rows).
+inline constexpr std::uint64_t kStripeBytesPerPixel = 100;
 
-// The default budget for the stripe being rendered (--image-budget): 512² and 4096² frames fit
-// in one stripe, 8192² takes 7.
+// The default budget for the stripe being rendered (--image-budget): frames up to 2048² fit in
+// one stripe, 4096² takes 4 and 8192² 13.
 inline constexpr std::uint64_t kDefaultImageBudgetBytes = std::uint64_t(512) << 20;
 
 // Stripes of as many rows as fit `budget_bytes` at kStripeBytesPerPixel (at least one row), top

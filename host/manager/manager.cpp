@@ -350,6 +350,7 @@ void Manager::Impl::wait_for_agents() {
 
 void Manager::Impl::start_frame(std::optional<Stripe> stripe) {
   stripe_ = stripe;
+  terms_json_ = frame_terms(o_.data, info_, *window_, stripe_).dump();  // agents learn the stripe's rows
   ++frame_id_;
   t0_ = Clock::now();
   no_agents_since_ = t0_;
