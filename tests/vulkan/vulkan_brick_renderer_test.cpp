@@ -357,6 +357,25 @@ TEST(VulkanBrickRenderer, PreintegratedFrameEqualsTheReference) {
   }
 }
 
+TEST(VulkanBrickRenderer, ResidentGradientsFollowTheSpacing) {
+  // Same voxels, other spacing: the bricks' images stay resident between the frames, their
+  // gradients (SPEC §10, divided by the spacing) must be made again.
+  const auto a = test::smooth_volume({29, 23, 19}, VoxelType::UInt8);
+  const auto b = test::smooth_volume({29, 23, 19}, VoxelType::UInt8, {0.5, 1, 2});
+  Scene scene = test::perspective_scene(b->info(), {-30, -45, 60});
+  scene.shading.enabled = true;
+  scene.render.brick_size = 8;
+  const FrameSetup frame_a(scene, a->info(), a->default_window()), frame_b(scene, b->info(), b->default_window());
+  const auto reused = make_vulkan_brick_renderer(test::vulkan_context());
+  const auto fresh = make_vulkan_brick_renderer(test::vulkan_context());
+  CpuCompositor compositor;
+  const FrameOutput first = render_local_frame(frame_a, *a, *reused, compositor);
+  const FrameOutput second = render_local_frame(frame_b, *b, *reused, compositor);
+  const FrameOutput expected = render_local_frame(frame_b, *b, *fresh, compositor);
+  EXPECT_EQ(second.image.rgba, expected.image.rgba);
+  EXPECT_GT(max_abs_difference(first.image, second.image), 0.01);  // the spacing does show
+}
+
 TEST(VulkanBrickRenderer, HardwareTrilinearWithShadingIsAnError) {
   const auto volume = test::smooth_volume({9, 9, 9}, VoxelType::UInt8);
   Scene scene = test::perspective_scene(volume->info(), {-30, -45, 60});
