@@ -22,9 +22,12 @@ struct Stripe {
 // the CPU caster's cached ray (48, for the stripe's rows: BrickRenderer::restrict_rows).
 inline constexpr std::uint64_t kStripeBytesPerPixel = 100;
 
-// The default budget for the stripe being rendered (--image-budget): frames up to 2048² fit in
-// one stripe, 4096² takes 4 and 8192² 13.
-inline constexpr std::uint64_t kDefaultImageBudgetBytes = std::uint64_t(512) << 20;
+// The default budget for the stripe being rendered (--image-budget): frames up to 1024² fit in
+// one stripe, 2048² takes 4, 4096² 13 and 8192² 51. Stripes this small are also faster than
+// whole large images: their ~20 MB buffers are reused by malloc, where buffers above its 32 MiB
+// mmap threshold come fresh from the kernel each time, page faults and all (4096², cpu: 0.06 s
+// a frame in 13 stripes against 0.95 s whole).
+inline constexpr std::uint64_t kDefaultImageBudgetBytes = std::uint64_t(128) << 20;
 
 // Stripes of as many rows as fit `budget_bytes` at kStripeBytesPerPixel (at least one row), top
 // to bottom; a single stripe when the whole image fits.

@@ -32,6 +32,8 @@ TEST(PlanStripes, CoverEveryRowOnceWithinTheBudget) {
 
 TEST(PlanStripes, OneStripeWhenTheImageFitsAndOneRowWhenNothingDoes) {
   EXPECT_EQ(plan_stripes(512, 512, kDefaultImageBudgetBytes), (std::vector<Stripe>{{0, 512}}));
+  EXPECT_EQ(plan_stripes(1024, 1024, kDefaultImageBudgetBytes).size(), 1u);  // normal frames: the unstriped path
+  EXPECT_GT(plan_stripes(8192, 8192, kDefaultImageBudgetBytes).size(), 1u);
   EXPECT_EQ(plan_stripes(1, 1, 1), (std::vector<Stripe>{{0, 1}}));
   EXPECT_EQ(plan_stripes(4, 3, 1).size(), 3u);
 }
