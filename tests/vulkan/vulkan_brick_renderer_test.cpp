@@ -376,6 +376,36 @@ TEST(VulkanBrickRenderer, ResidentGradientsFollowTheSpacing) {
   EXPECT_GT(max_abs_difference(first.image, second.image), 0.01);  // the spacing does show
 }
 
+TEST(VulkanBrickRenderer, PreintegrationTableFollowsItsInputs) {
+  // The device table is kept between frames with the same transfer function, dt / d_ref and
+  // N; after a change of any, the next frame equals a fresh renderer's.
+  const auto volume = test::smooth_volume({29, 23, 19}, VoxelType::UInt8);
+  Scene scene = test::perspective_scene(volume->info(), {-30, -45, 60});
+  scene.render.preintegrated = true;
+  scene.render.preintegration_table = 32;
+  scene.render.brick_size = 8;
+  std::vector<Scene> series(4, scene);
+  std::vector<TfPoint> points = scene.transfer_function.points();
+  points.back().a = 0.5 * points.back().a + 0.25;
+  series[1].transfer_function = TransferFunction(points);
+  series[2] = series[1];
+  series[2].render.step = 0.7;  // dt / d_ref
+  series[3] = series[2];
+  series[3].render.preintegration_table = 48;
+  const auto kept = make_vulkan_brick_renderer(test::vulkan_context());
+  CpuCompositor compositor;
+  Image previous;
+  for (std::size_t i = 0; i < series.size(); ++i) {
+    const FrameSetup frame(series[i], volume->info(), volume->default_window());
+    const FrameOutput a = render_local_frame(frame, *volume, *kept, compositor);
+    const auto fresh = make_vulkan_brick_renderer(test::vulkan_context());
+    const FrameOutput b = render_local_frame(frame, *volume, *fresh, compositor);
+    EXPECT_EQ(a.image.rgba, b.image.rgba) << "frame " << i;
+    if (i > 0) EXPECT_GT(max_abs_difference(previous, a.image), 1e-4) << "frame " << i << " changes nothing";
+    previous = a.image;
+  }
+}
+
 TEST(VulkanBrickRenderer, HardwareTrilinearWithShadingIsAnError) {
   const auto volume = test::smooth_volume({9, 9, 9}, VoxelType::UInt8);
   Scene scene = test::perspective_scene(volume->info(), {-30, -45, 60});
