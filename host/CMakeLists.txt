@@ -35,6 +35,7 @@ target_sources(brickcast_render PRIVATE
   render/brick_visibility.cpp
   render/image.cpp
   render/preintegration_table.cpp
+  render/domain_samples.cpp
   composite/cpu_compositor.cpp
 )
 add_subdirectory(vulkan)

@@ -7,6 +7,7 @@
 
 #include "host/error.h"
 #include "host/image_io/image_writers.h"
+#include "host/render/domain_samples.h"
 
 namespace bc::cli {
 
@@ -66,10 +67,14 @@ void add_stripe_stats(FrameStats& total, const FrameStats& s) {
   total.compositor = s.compositor;
 }
 
-void write_outputs(const OutputOptions& o, const FrameOutput& frame, const Scene& scene, const std::string& volume,
+void write_outputs(const OutputOptions& o, const FrameOutput& frame, const Scene& scene, const VolumeInfo& info,
+                   const std::string& volume,
                    const nlohmann::json& extra) {
   const FrameStats& st = frame.stats;
   const bool whole = frame.image.width > 0;
+  // The window does not change which samples lie in the volume, so any window serves here.
+  const std::int64_t in_volume = samples_in_domain(FrameSetup(scene, info, ValueRange{0, 1}));
+  const std::int64_t saved = std::max<std::int64_t>(0, in_volume - std::int64_t(st.samples));
   if (whole && !o.png.empty()) write_png(o.png, frame.image, scene.image.background, o.srgb);
   if (whole && !o.exr.empty()) write_exr(o.exr, frame.image);
   if (!o.stats.empty()) {
@@ -78,6 +83,8 @@ void write_outputs(const OutputOptions& o, const FrameOutput& frame, const Scene
                         {"composite_seconds", st.composite_seconds},
                         {"load_seconds", st.load_seconds},
                         {"samples", st.samples},
+                        {"samples_in_volume", in_volume},
+                        {"samples_saved", saved},
                         {"bricks_total", st.bricks_total},
                         {"bricks_rendered", st.bricks_rendered},
                         {"bricks_offscreen", st.bricks_offscreen},
@@ -105,9 +112,10 @@ void write_outputs(const OutputOptions& o, const FrameOutput& frame, const Scene
   }
   std::printf("brickcast: %s, %dx%d, %s on %s, compositor %s\n", volume.c_str(), scene.image.width, scene.image.height,
               st.renderer.c_str(), st.device.c_str(), st.compositor.c_str());
-  std::printf("  %.3f s wall (%.3f s rendering), %.2f M samples, bricks %lld rendered / %lld total "
+  std::printf("  %.3f s wall (%.3f s rendering), %.2f M samples (%.2f M saved of %.2f M in the volume), bricks %lld rendered / %lld total "
               "(skipped: %lld empty, %lld opaque, %lld off-screen)\n",
-              st.wall_seconds, st.render_seconds, double(st.samples) * 1e-6, (long long)st.bricks_rendered,
+              st.wall_seconds, st.render_seconds, double(st.samples) * 1e-6, double(saved) * 1e-6,
+              double(in_volume) * 1e-6, (long long)st.bricks_rendered,
               (long long)st.bricks_total, (long long)st.bricks_skipped_empty, (long long)st.bricks_skipped_opaque,
               (long long)st.bricks_offscreen);
   if (!o.png.empty()) std::printf("  wrote %s\n", o.png.c_str());

@@ -13,6 +13,7 @@
 #include "host/frame/stripes.h"
 #include "host/image_io/png_stream_writer.h"
 #include "host/scene/scene.h"
+#include "host/volume/volume_info.h"
 
 namespace bc::cli {
 
@@ -51,7 +52,8 @@ void add_stripe_stats(FrameStats& total, const FrameStats& stripe);
 
 // Stats JSON: the frame's figures, the settings, and `extra` (e.g. per-agent figures). The
 // images are written from frame.image unless it is empty (a striped frame wrote them already).
-void write_outputs(const OutputOptions& o, const FrameOutput& frame, const Scene& scene, const std::string& volume,
+void write_outputs(const OutputOptions& o, const FrameOutput& frame, const Scene& scene, const VolumeInfo& info,
+                   const std::string& volume,
                    const nlohmann::json& extra = nlohmann::json::object());
 
 }  // namespace bc::cli

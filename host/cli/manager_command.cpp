@@ -43,7 +43,8 @@ void register_manager_command(CLI::App& app) {
     if (striped) striped->finish();
     nlohmann::json extra = agents_json(f);
     if (striped) extra["stripes"] = stripes.size();
-    write_outputs(o->output, f.output, scene, describe_volume(scene.volume, read_volume_info(scene.volume)), extra);
+    const VolumeInfo info = read_volume_info(scene.volume);
+    write_outputs(o->output, f.output, scene, info, describe_volume(scene.volume, info), extra);
     print_agent_summary(f);
   });
 }

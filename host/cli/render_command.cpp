@@ -140,7 +140,8 @@ void run_render(const RenderOptions& o) {
     if (striped) striped->finish();
     extra.update(agents_json(f));
     extra["frame_seconds"] = frame_seconds;
-    write_outputs(o.output, f.output, scene, describe_volume(scene.volume, read_volume_info(scene.volume)), extra);
+    const VolumeInfo info = read_volume_info(scene.volume);
+    write_outputs(o.output, f.output, scene, info, describe_volume(scene.volume, info), extra);
     print_agent_summary(f);
     return;
   }
@@ -149,7 +150,7 @@ void run_render(const RenderOptions& o) {
       render_in_process(o, scene.volume, frame, *volume, stripes, striped ? &*striped : nullptr, frame_seconds);
   if (striped) striped->finish();
   extra["frame_seconds"] = frame_seconds;
-  write_outputs(o.output, out, scene, volume->describe(), extra);
+  write_outputs(o.output, out, scene, volume->info(), volume->describe(), extra);
 }
 
 }  // namespace

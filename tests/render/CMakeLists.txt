@@ -13,6 +13,7 @@ add_executable(brickcast_render_tests
   shading_test.cpp
   preintegration_render_test.cpp
   simd_math_test.cpp
+  domain_samples_test.cpp
 )
 target_include_directories(brickcast_render_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_render_tests PRIVATE
