@@ -14,7 +14,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 MARKS = {"baseline": "*", "step": "o", "tau": "s", "tile_format": "^", "interpolation": "D", "brick_size": "v",
-         "renderer": "P", "grid": "."}
+         "renderer": "P", "preintegration": "X", "preintegration_table": "x", "grid": "."}
 
 
 def main():
@@ -22,7 +22,10 @@ def main():
     title = sys.argv[3] if len(sys.argv) > 3 else ""
     cap = max([p["psnr"] for p in points if p["psnr"] is not None] or [100]) + 5
     fig, ax = plt.subplots(figsize=(9, 5.5))
-    for axis, mark in MARKS.items():
+    # Axes without a mark of their own still get drawn, so no setting silently drops out.
+    axes = list(MARKS) + sorted({p["axis"] for p in points} - set(MARKS))
+    for axis in axes:
+        mark = MARKS.get(axis, "h")
         pts = [p for p in points if p["axis"] == axis]
         if pts:
             ax.scatter([p["median_ms"] for p in pts], [p["psnr"] if p["psnr"] is not None else cap for p in pts],

@@ -74,12 +74,21 @@ std::vector<StudySetting> study_settings(const Scene& scene, const StudyOptions&
   // SPEC §11: pre-integration is meant to hold the error at large steps, so it is swept over the
   // steps, and its table size (the only transfer-function table we use: point sampling evaluates
   // the exact segments) at the coarsest step, where the table's resolution matters most.
-  for (const double step : {2.0, 1.0, 0.5}) {
-    RenderSettings r = base;
-    r.step = step;
-    r.preintegrated = true;
-    add("preintegration", "preintegrated step=" + number(step), "cpu", r);
-  }
+  // Also at tau 1 (when the scene terminates early), where early termination's error does not
+  // hide what pre-integration changes; point sampling at tau 1 and steps 1 and 0.5 is in the
+  // grid below, step 2 is added here.
+  std::vector<double> taus{base.tau};
+  if (base.tau != 1.0) taus.push_back(1.0);
+  for (const double tau : taus)
+    for (const double step : {2.0, 1.0, 0.5}) {
+      RenderSettings r = base;
+      r.step = step;
+      r.tau = tau;
+      const std::string suffix = "step=" + number(step) + (tau != base.tau ? " tau=1" : "");
+      if (tau != base.tau && step == 2.0) add("preintegration", "point " + suffix, "cpu", r);
+      r.preintegrated = true;
+      add("preintegration", "preintegrated " + suffix, "cpu", r);
+    }
   for (const int n : {64, 1024, 4096}) {
     RenderSettings r = base;
     r.step = 2.0;
