@@ -6,21 +6,11 @@
 #include "agent/reference/reference_renderer.h"
 #include "host/composite/cpu_compositor.h"
 #include "host/frame/local_frame.h"
+#include "tests/render/split_comparison.h"
 #include "tests/render/test_scenes.h"
 
 namespace bc {
 namespace {
-
-double bricked_vs_reference(const Scene& scene, const VolumeSource& volume, FrameStats* stats = nullptr) {
-  const FrameSetup frame(scene, volume.info(), volume.default_window());
-  const ReferenceResult ref = render_reference(frame, volume);
-  CpuBrickRenderer renderer(2);
-  CpuCompositor compositor;
-  const FrameOutput out = render_local_frame(frame, volume, renderer, compositor);
-  EXPECT_EQ(out.stats.samples, ref.samples) << "the split must take exactly the reference's samples";
-  if (stats) *stats = out.stats;
-  return max_abs_difference(out.image, ref.image);
-}
 
 class BrickSizes : public ::testing::TestWithParam<std::int64_t> {};
 
@@ -28,14 +18,14 @@ TEST_P(BrickSizes, PerspectiveOnDimsBricksDoNotDivide) {
   const auto volume = test::smooth_volume({37, 53, 29}, VoxelType::UInt8);
   Scene scene = test::perspective_scene(volume->info(), {-30, -45, 60});
   scene.render.brick_size = GetParam();
-  EXPECT_LE(bricked_vs_reference(scene, *volume), 1e-5);
+  EXPECT_LE(test::bricked_vs_reference(scene, *volume).max_error, 1e-5);
 }
 
 TEST_P(BrickSizes, OrthographicWithAnisotropicSpacing) {
   const auto volume = test::smooth_volume({37, 53, 29}, VoxelType::UInt16, {0.7, 1.3, 2.1}, {-5, 3, 1});
   Scene scene = test::orthographic_scene(volume->info(), {0.6, -0.5, -0.62}, 90);
   scene.render.brick_size = GetParam();
-  EXPECT_LE(bricked_vs_reference(scene, *volume), 1e-5);
+  EXPECT_LE(test::bricked_vs_reference(scene, *volume).max_error, 1e-5);
 }
 
 TEST_P(BrickSizes, EyeInsideTheVolume) {
@@ -44,8 +34,7 @@ TEST_P(BrickSizes, EyeInsideTheVolume) {
   scene.camera.target = {30, 40, 20};
   scene.camera.fov_y = 100;
   scene.render.brick_size = GetParam();
-  FrameStats st;
-  EXPECT_LE(bricked_vs_reference(scene, *volume, &st), 1e-5);
+  EXPECT_LE(test::bricked_vs_reference(scene, *volume).max_error, 1e-5);
 }
 
 INSTANTIATE_TEST_SUITE_P(Split, BrickSizes, ::testing::Values(1, 7, 16, 64));
@@ -56,7 +45,7 @@ TEST(BrickedMatchesReference, EyeExactlyOnABrickCorner) {
   scene.camera.target = {30, 25, 3};
   scene.camera.fov_y = 120;
   scene.render.brick_size = 8;
-  EXPECT_LE(bricked_vs_reference(scene, *volume), 1e-5);
+  EXPECT_LE(test::bricked_vs_reference(scene, *volume).max_error, 1e-5);
 }
 
 TEST(BrickedMatchesReference, OrthographicDownAnAxisWithRaysOnBrickFaces) {
@@ -68,9 +57,9 @@ TEST(BrickedMatchesReference, OrthographicDownAnAxisWithRaysOnBrickFaces) {
     scene.camera.eye = scene.camera.target - dir * 20.0;
     scene.render.brick_size = 8;
     scene.render.step = 1;
-    FrameStats st;
-    EXPECT_LE(bricked_vs_reference(scene, *volume, &st), 1e-5) << "direction " << dir.x << "," << dir.y << "," << dir.z;
-    EXPECT_GT(st.samples, 0u);
+    const test::SplitComparison c = test::bricked_vs_reference(scene, *volume);
+    EXPECT_LE(c.max_error, 1e-5) << "direction " << dir.x << "," << dir.y << "," << dir.z;
+    EXPECT_GT(c.stats.samples, 0u);
   }
 }
 
@@ -85,7 +74,7 @@ TEST(BrickedMatchesReference, OpacityExponentsOtherThanOneAndAHalfTakeTheFastPat
         Scene scene = test::perspective_scene(volume->info(), {-30, -45, 60});
         scene.render.step = step;
         scene.render.brick_size = brick;
-        EXPECT_LE(bricked_vs_reference(scene, *volume), 1e-5) << "step " << step << " brick " << brick;
+        EXPECT_LE(test::bricked_vs_reference(scene, *volume).max_error, 1e-5) << "step " << step << " brick " << brick;
       }
 }
 

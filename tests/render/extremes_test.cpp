@@ -16,27 +16,11 @@
 #include "host/render/sampling.h"
 #include "host/scene/scene_parser.h"
 #include "host/volume/volume_source.h"
+#include "tests/render/split_comparison.h"
 #include "tests/render/test_scenes.h"
 
 namespace bc {
 namespace {
-
-struct Compared {
-  double difference;
-  Image image;
-  std::uint64_t samples;
-};
-
-Compared compare(const Scene& scene, const VolumeSource& volume, ValueRange window) {
-  const FrameSetup frame(scene, volume.info(), window);
-  const ReferenceResult ref = render_reference(frame, volume);
-  CpuBrickRenderer renderer(2);
-  CpuCompositor compositor;
-  FrameOutput out = render_local_frame(frame, volume, renderer, compositor);
-  EXPECT_EQ(out.stats.samples, ref.samples);
-  return {max_abs_difference(out.image, ref.image), std::move(out.image), out.stats.samples};
-}
-Compared compare(const Scene& scene, const VolumeSource& volume) { return compare(scene, volume, volume.default_window()); }
 
 void expect_valid(const Image& im) {
   for (std::size_t i = 0; i < im.rgba.size(); i += 4) {
@@ -70,10 +54,10 @@ TEST(Extremes, StepOfOneThousandthVoxel) {
   Scene scene = test::perspective_scene(volume->info(), {-10, -12, 14}, 6, 5);
   scene.render.step = 1e-3;
   scene.render.brick_size = 4;
-  const Compared c = compare(scene, *volume);
-  EXPECT_LE(c.difference, 1e-5);
-  EXPECT_GT(c.samples, 20000u);
-  expect_valid(c.image);
+  const test::SplitComparison c = test::bricked_vs_reference(scene, *volume);
+  EXPECT_LE(c.max_error, 1e-5);
+  EXPECT_GT(c.stats.samples, 20000u);
+  expect_valid(c.bricked);
 }
 
 TEST(Extremes, StepOfSixtyFourVoxels) {
@@ -81,9 +65,9 @@ TEST(Extremes, StepOfSixtyFourVoxels) {
   Scene scene = test::orthographic_scene(volume->info(), {1, 0.1, 0.05}, 60, 12, 10);
   scene.render.step = 64;
   scene.render.brick_size = 16;
-  const Compared c = compare(scene, *volume);
-  EXPECT_LE(c.difference, 1e-5);
-  expect_valid(c.image);
+  const test::SplitComparison c = test::bricked_vs_reference(scene, *volume);
+  EXPECT_LE(c.max_error, 1e-5);
+  expect_valid(c.bricked);
 }
 
 TEST(Extremes, OpacityExactlyZeroAndExactlyOne) {
@@ -91,18 +75,18 @@ TEST(Extremes, OpacityExactlyZeroAndExactlyOne) {
   Scene scene = test::orthographic_scene(volume->info(), {0.3, 0.4, -1}, 40, 16, 16);
   scene.render.brick_size = 4;
   scene.transfer_function = TransferFunction({{0, 0.2, 0.4, 0.6, 1.0}, {1, 0.2, 0.4, 0.6, 1.0}});
-  const Compared opaque = compare(scene, *volume);
-  EXPECT_LE(opaque.difference, 1e-5);
+  const test::SplitComparison opaque = test::bricked_vs_reference(scene, *volume);
+  EXPECT_LE(opaque.max_error, 1e-5);
   int hit = 0;
-  for (std::size_t i = 3; i < opaque.image.rgba.size(); i += 4)
-    if (opaque.image.rgba[i] > 0) {
-      EXPECT_EQ(opaque.image.rgba[i], 1.0f) << "an opaque slab makes every hit pixel exactly opaque";
+  for (std::size_t i = 3; i < opaque.bricked.rgba.size(); i += 4)
+    if (opaque.bricked.rgba[i] > 0) {
+      EXPECT_EQ(opaque.bricked.rgba[i], 1.0f) << "an opaque slab makes every hit pixel exactly opaque";
       ++hit;
     }
   EXPECT_GT(hit, 0);
   scene.transfer_function = TransferFunction({{0, 1, 1, 1, 0.0}, {1, 1, 1, 1, 0.0}});
-  const Compared clear = compare(scene, *volume);
-  for (float v : clear.image.rgba) EXPECT_EQ(v, 0.0f);
+  const test::SplitComparison clear = test::bricked_vs_reference(scene, *volume);
+  for (float v : clear.bricked.rgba) EXPECT_EQ(v, 0.0f);
 }
 
 TEST(Extremes, SmallestVolumesAndBrickSizeOne) {
@@ -112,7 +96,7 @@ TEST(Extremes, SmallestVolumesAndBrickSizeOne) {
     scene.render.step = 0.1;
     for (const std::int64_t b : {1, 4}) {
       scene.render.brick_size = b;
-      EXPECT_LE(compare(scene, *volume).difference, 1e-5) << dims[0] << "x" << dims[1] << "x" << dims[2] << " b" << b;
+      EXPECT_LE(test::bricked_vs_reference(scene, *volume).max_error, 1e-5) << dims[0] << "x" << dims[1] << "x" << dims[2] << " b" << b;
     }
   }
 }
@@ -121,9 +105,9 @@ TEST(Extremes, OneByOneImage) {
   const auto volume = test::smooth_volume({17, 17, 17}, VoxelType::UInt8);
   Scene scene = test::perspective_scene(volume->info(), {-20, -25, 30}, 1, 1);
   scene.render.brick_size = 4;
-  const Compared c = compare(scene, *volume);
-  EXPECT_LE(c.difference, 1e-5);
-  EXPECT_GT(c.samples, 0u);
+  const test::SplitComparison c = test::bricked_vs_reference(scene, *volume);
+  EXPECT_LE(c.max_error, 1e-5);
+  EXPECT_GT(c.stats.samples, 0u);
 }
 
 TEST(Extremes, CameraAMillionUnitsAway) {
@@ -132,11 +116,11 @@ TEST(Extremes, CameraAMillionUnitsAway) {
   Scene ortho = test::orthographic_scene(v, {0.5, -0.7, 0.4}, 30, 16, 12);
   ortho.camera.eye = ortho.camera.target - glm::normalize(glm::dvec3(0.5, -0.7, 0.4)) * 1e6;
   ortho.render.brick_size = 4;
-  EXPECT_LE(compare(ortho, *volume).difference, 1e-5);
+  EXPECT_LE(test::bricked_vs_reference(ortho, *volume).max_error, 1e-5);
   Scene persp = test::perspective_scene(v, ortho.camera.eye, 16, 12);
   persp.camera.fov_y = 0.002;
   persp.render.brick_size = 4;
-  EXPECT_LE(compare(persp, *volume).difference, 1e-5);
+  EXPECT_LE(test::bricked_vs_reference(persp, *volume).max_error, 1e-5);
 }
 
 TEST(Extremes, CameraAMillionthFromAFaceAndOnACorner) {
@@ -145,12 +129,12 @@ TEST(Extremes, CameraAMillionthFromAFaceAndOnACorner) {
   near.camera.target = {16, 8, 8};
   near.camera.fov_y = 90;
   near.render.brick_size = 4;
-  EXPECT_LE(compare(near, *volume).difference, 1e-5);
+  EXPECT_LE(test::bricked_vs_reference(near, *volume).max_error, 1e-5);
   Scene corner = test::perspective_scene(volume->info(), {0, 0, 0}, 12, 10);
   corner.camera.target = {16, 16, 16};
   corner.camera.fov_y = 80;
   corner.render.brick_size = 4;
-  EXPECT_LE(compare(corner, *volume).difference, 1e-5);
+  EXPECT_LE(test::bricked_vs_reference(corner, *volume).max_error, 1e-5);
 }
 
 std::unique_ptr<VolumeSource> with_special_values(const Index3& dims) {
@@ -166,9 +150,9 @@ TEST(Extremes, NanAndInfinityVoxels) {
   const auto volume = with_special_values({19, 17, 15});
   Scene scene = test::perspective_scene(volume->info(), {-20, -25, 30}, 16, 12);
   scene.render.brick_size = 5;
-  const Compared c = compare(scene, *volume);
-  EXPECT_LE(c.difference, 1e-5);
-  expect_valid(c.image);
+  const test::SplitComparison c = test::bricked_vs_reference(scene, *volume);
+  EXPECT_LE(c.max_error, 1e-5);
+  expect_valid(c.bricked);
   const ValueRange w = volume->default_window();
   EXPECT_TRUE(std::isfinite(w.lo) && std::isfinite(w.hi)) << "the default window ignores NaN and Inf";
 }
@@ -177,8 +161,8 @@ TEST(Extremes, WindowWithLoEqualHi) {
   const auto volume = test::smooth_volume({17, 17, 17}, VoxelType::UInt8);
   Scene scene = test::perspective_scene(volume->info(), {-20, -25, 30}, 12, 10);
   scene.render.brick_size = 4;
-  const Compared c = compare(scene, *volume, {128, 128});
-  EXPECT_LE(c.difference, 1e-5);
+  const test::SplitComparison c = test::bricked_vs_reference(scene, *volume, ValueRange{128, 128});
+  EXPECT_LE(c.max_error, 1e-5);
   EXPECT_EQ(sampling::normalise(127.0, 128.0, 128.0), 0.0);
   EXPECT_EQ(sampling::normalise(128.0, 128.0, 128.0), 1.0);
 }
@@ -192,7 +176,7 @@ TEST(Extremes, RepeatedTransferFunctionPointsAreRightContinuous) {
   Scene scene = test::perspective_scene(volume->info(), {-20, -25, 30}, 12, 10);
   scene.transfer_function = tf;
   scene.render.brick_size = 4;
-  EXPECT_LE(compare(scene, *volume).difference, 1e-5);
+  EXPECT_LE(test::bricked_vs_reference(scene, *volume).max_error, 1e-5);
 }
 
 TEST(Extremes, SpacingOfAMillionthAndOfAMillion) {
@@ -201,9 +185,9 @@ TEST(Extremes, SpacingOfAMillionthAndOfAMillion) {
     const VolumeInfo& v = volume->info();
     Scene scene = test::perspective_scene(v, v.origin + glm::dvec3(-20, -25, 30) * sp, 12, 10);
     scene.render.brick_size = 4;
-    const Compared c = compare(scene, *volume);
-    EXPECT_LE(c.difference, 1e-5) << "spacing " << sp;
-    EXPECT_GT(c.samples, 0u);
+    const test::SplitComparison c = test::bricked_vs_reference(scene, *volume);
+    EXPECT_LE(c.max_error, 1e-5) << "spacing " << sp;
+    EXPECT_GT(c.stats.samples, 0u);
   }
 }
 

@@ -14,22 +14,11 @@
 #include "host/composite/cpu_compositor.h"
 #include "host/frame/local_frame.h"
 #include "host/volume/volume_source.h"
+#include "tests/render/split_comparison.h"
 #include "tests/render/test_scenes.h"
 
 namespace bc {
 namespace {
-
-double bricked_vs_reference(const Scene& scene, const VolumeSource& volume, Image* bricked = nullptr) {
-  const FrameSetup frame(scene, volume.info(), volume.default_window());
-  const ReferenceResult ref = render_reference(frame, volume);
-  CpuBrickRenderer renderer(2);
-  CpuCompositor compositor;
-  FrameOutput out = render_local_frame(frame, volume, renderer, compositor);
-  EXPECT_EQ(out.stats.samples, ref.samples) << "the split must take exactly the reference's samples";
-  const double e = max_abs_difference(out.image, ref.image);
-  if (bricked) *bricked = std::move(out.image);
-  return e;
-}
 
 struct Case {
   std::int64_t brick;
@@ -44,7 +33,7 @@ TEST_P(PreintegratedSplit, PerspectiveUint8EqualsTheReference) {
   scene.render.preintegrated = true;
   scene.render.brick_size = GetParam().brick;
   scene.render.step = GetParam().step;
-  const double e = bricked_vs_reference(scene, *volume);
+  const double e = test::bricked_vs_reference(scene, *volume).max_error;
   std::printf("pre-integrated uint8, brick %lld, step %g: max error %.3g\n", (long long)GetParam().brick, GetParam().step, e);
   EXPECT_LE(e, 1e-5);
 }
@@ -56,7 +45,7 @@ TEST_P(PreintegratedSplit, OrthographicAnisotropicUint16EqualsTheReference) {
   scene.render.preintegration_table = 64;
   scene.render.brick_size = GetParam().brick;
   scene.render.step = GetParam().step;
-  const double e = bricked_vs_reference(scene, *volume);
+  const double e = test::bricked_vs_reference(scene, *volume).max_error;
   std::printf("pre-integrated uint16 anisotropic, brick %lld, step %g: max error %.3g\n", (long long)GetParam().brick,
               GetParam().step, e);
   EXPECT_LE(e, 1e-5);
@@ -70,8 +59,9 @@ TEST_P(PreintegratedSplit, Float32WithNaNAndInfinitiesEyeInsideEqualsTheReferenc
   scene.render.preintegrated = true;
   scene.render.brick_size = GetParam().brick;
   scene.render.step = GetParam().step;
-  Image image;
-  const double e = bricked_vs_reference(scene, *volume, &image);
+  const test::SplitComparison c = test::bricked_vs_reference(scene, *volume);
+  const double e = c.max_error;
+  const Image& image = c.bricked;
   std::printf("pre-integrated float32 NaN/Inf, brick %lld, step %g: max error %.3g\n", (long long)GetParam().brick,
               GetParam().step, e);
   EXPECT_LE(e, 1e-5);
@@ -85,9 +75,9 @@ TEST_P(PreintegratedSplit, ShadedAndNearestEqualTheReference) {
   scene.shading.enabled = true;
   scene.render.brick_size = GetParam().brick;
   scene.render.step = GetParam().step;
-  const double shaded = bricked_vs_reference(scene, *volume);
+  const double shaded = test::bricked_vs_reference(scene, *volume).max_error;
   scene.render.interpolation = Interpolation::Nearest;
-  const double nearest = bricked_vs_reference(scene, *volume);
+  const double nearest = test::bricked_vs_reference(scene, *volume).max_error;
   std::printf("pre-integrated + shaded, brick %lld, step %g: max error %.3g (nearest %.3g)\n",
               (long long)GetParam().brick, GetParam().step, shaded, nearest);
   EXPECT_LE(shaded, 1e-5);
@@ -118,7 +108,7 @@ TEST(Preintegration, NonIntegerStepReadsCeilStepGhostLayers) {
     scene.render.step = 3.3;
     const FrameSetup frame(scene, volume->info(), volume->default_window());
     ASSERT_EQ(frame.ghost, 4);
-    const double e = bricked_vs_reference(scene, *volume);
+    const double e = test::bricked_vs_reference(scene, *volume).max_error;
     std::printf("pre-integrated %s, brick 5, step 3.3: max error %.3g\n", std::string(to_string(type)).c_str(), e);
     EXPECT_LE(e, 3e-5);
   }

@@ -12,26 +12,11 @@
 #include "host/frame/local_frame.h"
 #include "host/volume/volume_source.h"
 #include "host/volume/volume_spec.h"
+#include "tests/render/split_comparison.h"
 #include "tests/render/test_scenes.h"
 
 namespace bc {
 namespace {
-
-struct Compared {
-  double max_error = 0;
-  Image bricked, reference;
-};
-
-Compared bricked_vs_reference(const Scene& scene, const VolumeSource& volume) {
-  const FrameSetup frame(scene, volume.info(), volume.default_window());
-  ReferenceResult ref = render_reference(frame, volume);
-  CpuBrickRenderer renderer(2);
-  CpuCompositor compositor;
-  FrameOutput out = render_local_frame(frame, volume, renderer, compositor);
-  EXPECT_EQ(out.stats.samples, ref.samples) << "the split must take exactly the reference's samples";
-  const double e = max_abs_difference(out.image, ref.image);
-  return {e, std::move(out.image), std::move(ref.image)};
-}
 
 Scene shaded(Scene s) {
   s.shading.enabled = true;
@@ -52,7 +37,7 @@ TEST_P(ShadedBrickSizes, PerspectiveUint8EqualsTheReference) {
   const auto volume = test::smooth_volume({37, 53, 29}, VoxelType::UInt8);
   Scene scene = shaded(test::perspective_scene(volume->info(), {-30, -45, 60}));
   scene.render.brick_size = GetParam();
-  const double e = bricked_vs_reference(scene, *volume).max_error;
+  const double e = test::bricked_vs_reference(scene, *volume).max_error;
   std::printf("shaded uint8 perspective, brick %lld: max error %.3g\n", (long long)GetParam(), e);
   EXPECT_LE(e, kShadedBound);
 }
@@ -62,7 +47,7 @@ TEST_P(ShadedBrickSizes, OrthographicAnisotropicUint16EqualsTheReference) {
   Scene scene = shaded(test::orthographic_scene(volume->info(), {0.6, -0.5, -0.62}, 90));
   scene.render.brick_size = GetParam();
   scene.render.step = 0.25;
-  const double e = bricked_vs_reference(scene, *volume).max_error;
+  const double e = test::bricked_vs_reference(scene, *volume).max_error;
   std::printf("shaded uint16 orthographic anisotropic step 0.25, brick %lld: max error %.3g\n", (long long)GetParam(), e);
   EXPECT_LE(e, kShadedBound);
 }
@@ -73,7 +58,7 @@ TEST_P(ShadedBrickSizes, Float32WithNaNAndInfinitiesEqualsTheReferenceWithoutNaN
   scene.camera.target = {30, 40, 20};
   scene.camera.fov_y = 100;
   scene.render.brick_size = GetParam();
-  const Compared c = bricked_vs_reference(scene, *volume);
+  const test::SplitComparison c = test::bricked_vs_reference(scene, *volume);
   std::printf("shaded float32 with NaN/Inf, eye inside, brick %lld: max error %.3g\n", (long long)GetParam(), c.max_error);
   EXPECT_LE(c.max_error, kShadedBound);
   for (const float v : c.bricked.rgba) ASSERT_FALSE(std::isnan(v)) << "a NaN neighbour leaked into the image";
@@ -85,7 +70,7 @@ TEST_P(ShadedBrickSizes, NearestEqualsTheReference) {
   Scene scene = shaded(test::perspective_scene(volume->info(), {-30, -45, 60}));
   scene.render.interpolation = Interpolation::Nearest;
   scene.render.brick_size = GetParam();
-  const double e = bricked_vs_reference(scene, *volume).max_error;
+  const double e = test::bricked_vs_reference(scene, *volume).max_error;
   std::printf("shaded nearest, brick %lld: max error %.3g\n", (long long)GetParam(), e);
   EXPECT_LE(e, kShadedBound);
 }
@@ -100,7 +85,7 @@ TEST_P(ShadedBrickSizes, MarschnerLobbEqualsTheReference) {
   const auto volume = open_volume(spec);
   Scene scene = shaded(test::orthographic_scene(volume->info(), {-1, -1, -1}, 70));
   scene.render.brick_size = GetParam();
-  const double e = bricked_vs_reference(scene, *volume).max_error;
+  const double e = test::bricked_vs_reference(scene, *volume).max_error;
   std::printf("shaded marschner-lobb 41^3, brick %lld: max error %.3g\n", (long long)GetParam(), e);
   EXPECT_LE(e, kShadedBound);
 }
@@ -166,7 +151,7 @@ TEST(Shading, NaNNeighboursGiveNoNaN) {
   MemoryVolumeSource volume(info, std::move(bytes), "nan-heavy");
   Scene scene = shaded(test::perspective_scene(info, {-20, -25, 30}));
   scene.render.brick_size = 5;
-  const Compared c = bricked_vs_reference(scene, volume);
+  const test::SplitComparison c = test::bricked_vs_reference(scene, volume);
   for (const float v : c.bricked.rgba) ASSERT_FALSE(std::isnan(v));
   for (const float v : c.reference.rgba) ASSERT_FALSE(std::isnan(v));
   EXPECT_LE(c.max_error, kShadedBound);
