@@ -608,13 +608,9 @@ void CpuBrickRenderer::begin_frame(const FrameSetup& frame, const BrickGrid& gri
   tf_ = std::make_shared<CpuFloatTf>(frame.transfer_function);
   // SPEC §11 table: built once per frame unless the previous frame's has the same inputs
   // (transfer function, dt / d_ref, N), as for a series of frames of one scene.
-  const bool same_table = frame.render.preintegrated && !table_.empty() && table_inputs_.exponent == frame.opacity_exponent &&
-                          table_inputs_.n == frame.render.preintegration_table &&
-                          std::equal(table_inputs_.points.begin(), table_inputs_.points.end(),
-                                     frame.transfer_function.points().begin(), frame.transfer_function.points().end(),
-                                     [](const TfPoint& a, const TfPoint& b) {
-                                       return a.s == b.s && a.r == b.r && a.g == b.g && a.b == b.b && a.a == b.a;
-                                     });
+  const PreintegrationInputs inputs{frame.transfer_function.points(), frame.opacity_exponent,
+                                    frame.render.preintegration_table};
+  const bool same_table = frame.render.preintegrated && !table_.empty() && table_inputs_ == inputs;
   if (!same_table) table_.clear();
   // The trilinear packets' opacity for exponents other than 1 and 1/2 (as render() picks them).
   const float exponent = float(frame.opacity_exponent);
@@ -624,7 +620,7 @@ void CpuBrickRenderer::begin_frame(const FrameSetup& frame, const BrickGrid& gri
   if (frame.render.preintegrated && !same_table) {
     table_ = PreintegrationTable(frame.transfer_function, frame.opacity_exponent, frame.render.preintegration_table)
                  .float_entries();
-    table_inputs_ = {frame.transfer_function.points(), frame.opacity_exponent, frame.render.preintegration_table};
+    table_inputs_ = inputs;
   }
   restrict_rows(0, frame.image.height);
 }

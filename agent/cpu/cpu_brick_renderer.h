@@ -10,6 +10,7 @@
 
 #include "agent/brick_renderer.h"
 #include "host/render/grid_ray.h"
+#include "host/render/preintegration_table.h"
 
 namespace bc {
 
@@ -35,11 +36,7 @@ class CpuBrickRenderer final : public BrickRenderer {
   std::optional<BrickGrid> grid_;
   std::shared_ptr<const CpuFloatTf> tf_;
   std::vector<float> table_;  // SPEC §11 entries as floats, when the frame pre-integrates
-  struct TableInputs {
-    std::vector<TfPoint> points;
-    double exponent = 0;
-    int n = 0;
-  } table_inputs_;  // what table_ was built from
+  PreintegrationInputs table_inputs_;  // what table_ was built from
   std::shared_ptr<const OpacityTable> opacity_table_;  // SPEC §2 per frame, for exponents other than 1 and 1/2
   std::vector<float> gradients_;  // SPEC §10 the current brick's grid-point gradients (kept: no reallocation per brick)
   // The frame's rays in grid units, one per pixel of rows [rays_y0_, rays_y0_ + rays_rows_);

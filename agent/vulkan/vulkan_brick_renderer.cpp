@@ -637,12 +637,8 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
     const int n = f.render.preintegration_table;
     // Kept while its inputs (transfer function, dt / d_ref, N) stay, as for a series of frames
     // of one scene: building it is ~4M double sub-samples at N = 256.
-    const auto& points = f.transfer_function.points();
-    const bool same = table_image_ && table_inputs_.exponent == f.opacity_exponent && table_inputs_.n == n &&
-                      std::equal(table_inputs_.points.begin(), table_inputs_.points.end(), points.begin(), points.end(),
-                                 [](const TfPoint& a, const TfPoint& b) {
-                                   return a.s == b.s && a.r == b.r && a.g == b.g && a.b == b.b && a.a == b.a;
-                                 });
+    const PreintegrationInputs inputs{f.transfer_function.points(), f.opacity_exponent, n};
+    const bool same = table_image_ && table_inputs_ == inputs;
     if (same) {
       program_.bind_image(kTable, table_image_->view(), table_image_->sampler());
       return;
@@ -658,7 +654,7 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
                        HostBuffer::Use::Upload);
     std::memcpy(staging.data(), entries.data(), entries.size() * sizeof(float));
     commands_.run([&](const vk::raii::CommandBuffer& cmd) { record_upload(cmd, *table_image_, staging, extent); });
-    table_inputs_ = {points, f.opacity_exponent, n};
+    table_inputs_ = inputs;
     program_.bind_image(kTable, table_image_->view(), table_image_->sampler());
   }
 
@@ -680,11 +676,7 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
   std::optional<SampledImage3D> voxel_image_;  // streaming: a brick too large to keep resident
   std::optional<SampledImage3D> gradient_stream_, table_image_;  // SPEC §10 streaming gradients, §11 table
   std::optional<HostBuffer> gradient_staging_;
-  struct {
-    std::vector<TfPoint> points;
-    double exponent = 0;
-    int n = 0;
-  } table_inputs_;  // what table_image_ holds
+  PreintegrationInputs table_inputs_;  // what table_image_ holds
   std::array<std::uint32_t, 3> gradient_extent_{};  // texels in gradient_staging_
   bool shade_ = false, preint_ = false;
   std::map<Index3, ResidentBrick> resident_;    // by brick index, in image_format_

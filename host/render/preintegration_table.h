@@ -13,6 +13,14 @@
 
 namespace bc {
 
+// What a table is built from (SPEC §11): renderers keep theirs while these stay the same.
+struct PreintegrationInputs {
+  std::vector<TfPoint> points;
+  double opacity_exponent = 0;  // dt / d_ref
+  int n = 0;
+  bool operator==(const PreintegrationInputs&) const = default;
+};
+
 class PreintegrationTable {
  public:
   static constexpr int kSubSamples = 64;  // M

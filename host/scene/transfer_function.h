@@ -7,6 +7,7 @@ namespace bc {
 
 struct TfPoint {
   double s = 0, r = 0, g = 0, b = 0, a = 0;
+  bool operator==(const TfPoint&) const = default;
 };
 
 class TransferFunction {
