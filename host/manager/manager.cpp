@@ -272,7 +272,6 @@ void Manager::dismiss_agents() { impl_->dismiss_agents(); }
 
 void Manager::Impl::volume_facts_known() {
   frame_ = FrameSetup(scene_, info_, *window_);
-  terms_json_ = frame_terms(o_.data, info_, *window_).dump();
 }
 
 void Manager::Impl::send_survey() {
@@ -379,10 +378,13 @@ void Manager::Impl::start_frame(std::optional<Stripe> stripe) {
   cfg.held_budget_bytes = o_.held_budget_bytes;
   scheduler_ = std::make_unique<sched::Scheduler>(dag_, cfg);
   slot_owner_.clear();
-  if (o_.compositor == "vulkan")
-    compositor_ = make_vulkan_compositor(VulkanContext::create(o_.device));
-  else
-    compositor_ = std::make_unique<CpuCompositor>();
+  // Made once: a Vulkan context per frame (or per stripe) would cost a device creation each.
+  if (!compositor_) {
+    if (o_.compositor == "vulkan")
+      compositor_ = make_vulkan_compositor(VulkanContext::create(o_.device));
+    else
+      compositor_ = std::make_unique<CpuCompositor>();
+  }
   compositor_->begin(scene_.image.width, stripe_ ? stripe_->rows : scene_.image.height);
   if (!o_.trace_path.empty()) {
     trace_ = std::make_unique<sched::sim::JsonLinesWriter>(o_.trace_path);
