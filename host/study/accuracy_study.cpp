@@ -153,7 +153,7 @@ std::vector<StudyPoint> run_study(const Scene& scene, const VolumeSource& volume
     const FrameSetup frame(s, volume.info(), window);
     const std::int64_t b = s.render.brick_size;
     if (!caches[b]) caches[b] = std::make_unique<BrickCache>(std::uint64_t(4) << 30);
-    if (!ranges.count(b)) ranges[b] = compute_brick_ranges(volume, BrickGrid(volume.info().dims, b));
+    if (!ranges.count(b)) ranges[b] = brick_ranges(scene.volume, volume, BrickGrid(volume.info().dims, b));
     BrickRenderer& renderer = renderer_for(setting.renderer);
     CpuCompositor compositor;
     StudyPoint p{setting, 0, {}, 0, 0, 0, 0, 0, false};

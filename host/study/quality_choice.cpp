@@ -53,7 +53,7 @@ QualityChoice choose_settings(const Scene& scene, const VolumeSource& volume, do
   if (renderer_name == "vulkan") renderer = make_vulkan_brick_renderer(VulkanContext::create(device));
   else renderer = std::make_unique<CpuBrickRenderer>();
   BrickCache cache(std::uint64_t(2) << 30);
-  const auto ranges = compute_brick_ranges(volume, BrickGrid(volume.info().dims, scene.render.brick_size));
+  const auto ranges = brick_ranges(scene.volume, volume, BrickGrid(volume.info().dims, scene.render.brick_size));
 
   struct Candidate {
     RenderSettings render;
