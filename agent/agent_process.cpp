@@ -188,6 +188,10 @@ class Agent {
         proto::send(socket_, proto::Failed{s->frame, proto::Failed::kSceneFailure, 0}, one_frame(ex.what()));
       }
     } else if (const auto* j = std::get_if<proto::Job>(&e.message)) {
+      if (!assets_ || j->frame != frame_) {  // refused before its payloads are copied
+        proto::send(socket_, proto::Failed{j->frame, j->brick, j->attempt}, one_frame("no scene for this frame"));
+        return true;
+      }
       RenderTask task{*j, assets_, {}, {}};
       std::size_t next = 0;
       if (j->has_alpha) {
@@ -199,11 +203,7 @@ class Agent {
         const zmq::message_t& m = e.payload[next++];
         task.voxels.assign(static_cast<const std::byte*>(m.data()), static_cast<const std::byte*>(m.data()) + m.size());
       }
-      if (!assets_ || j->frame != frame_) {
-        proto::send(socket_, proto::Failed{j->frame, j->brick, j->attempt}, one_frame("no scene for this frame"));
-      } else {
-        worker_->submit(std::move(task));
-      }
+      worker_->submit(std::move(task));
     } else if (const auto* sv = std::get_if<proto::Survey>(&e.message)) {
       start_survey(*sv, e.payload[0].to_string());
     } else if (const auto* c = std::get_if<proto::Cancel>(&e.message)) {

@@ -45,11 +45,6 @@ std::vector<RenderDone> RenderWorker::take_done() {
   return std::exchange(done_, {});
 }
 
-std::size_t RenderWorker::queued() const {
-  std::lock_guard lock(mutex_);
-  return queue_.size() + (running_ ? 1 : 0);
-}
-
 void RenderWorker::run(zmq::context_t& context) {
   zmq::socket_t wake(context, zmq::socket_type::push);
   wake.set(zmq::sockopt::linger, 0);

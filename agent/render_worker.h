@@ -48,7 +48,6 @@ class RenderWorker {
   // Drops the job if it has not started; a started one finishes and is reported as cancelled.
   void cancel(std::uint32_t frame, std::uint32_t brick, std::uint16_t attempt);
   std::vector<RenderDone> take_done();
-  std::size_t queued() const;
   const BrickRenderer& renderer() const { return *renderer_; }
 
  private:
