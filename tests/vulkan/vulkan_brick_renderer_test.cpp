@@ -401,7 +401,9 @@ TEST(VulkanBrickRenderer, PreintegrationTableFollowsItsInputs) {
     const auto fresh = make_vulkan_brick_renderer(test::vulkan_context());
     const FrameOutput b = render_local_frame(frame, *volume, *fresh, compositor);
     EXPECT_EQ(a.image.rgba, b.image.rgba) << "frame " << i;
-    if (i > 0) EXPECT_GT(max_abs_difference(previous, a.image), 1e-4) << "frame " << i << " changes nothing";
+    if (i > 0) {
+      EXPECT_GT(max_abs_difference(previous, a.image), 1e-4) << "frame " << i << " changes nothing";
+    }
     previous = a.image;
   }
 }
