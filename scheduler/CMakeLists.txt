@@ -12,6 +12,7 @@ add_library(brickcast_scheduler
   simulator/lower_bound.cpp
   simulator/trace_writer.cpp
   simulator/report.cpp
+  simulator/random_pool.cpp
 )
 target_include_directories(brickcast_scheduler PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(brickcast_scheduler PUBLIC nlohmann_json::nlohmann_json)
@@ -21,3 +22,8 @@ set_source_files_properties(simulator/report.cpp PROPERTIES COMPILE_DEFINITIONS
 # Cost per scheduling decision at 32^3 bricks and hundreds of agents.
 add_executable(brickcast_scheduler_bench bench/scheduler_bench.cpp)
 target_link_libraries(brickcast_scheduler_bench PRIVATE brickcast_scheduler benchmark::benchmark)
+
+# The random-pool benchmark and a scenario runner that needs no `brickcast` build:
+# `brickcast_scheduler_pools --random 200 --seed 1` (the table of docs/scheduling.md).
+add_executable(brickcast_scheduler_pools bench/pools.cpp)
+target_link_libraries(brickcast_scheduler_pools PRIVATE brickcast_scheduler)

@@ -1,7 +1,9 @@
 #include "scheduler/simulator/lower_bound.h"
 
 #include <algorithm>
+#include <functional>
 #include <map>
+#include <numeric>
 #include <set>
 
 namespace bc::sched::sim {
@@ -70,6 +72,37 @@ LowerBounds lower_bounds(const Scenario& s) {
   for (int i = 0; i < 200 && hi - lo > 1e-9 * hi; ++i) ((capacity(0.5 * (lo + hi)) >= work) ? hi : lo) = 0.5 * (lo + hi);
   lb.capacity = hi + tail;
 
+  // Indivisible bricks: a brick runs on one agent at a time, so the k costliest bricks get at
+  // most the k largest agent capacities; for every k the sum of those must cover the k
+  // costliest costs (the uniform-machines bound, with owners' schedules). Each condition is
+  // monotone in T, so one bisection finds the first T that meets them all. k = n is the
+  // capacity bound again; k small binds pools of few fast agents and costly bricks.
+  std::vector<double> costs;
+  for (BrickId b = 0; b < n; ++b)
+    if (!skipped[b]) costs.push_back(s.brick_cost[b]);
+  std::sort(costs.begin(), costs.end(), std::greater<>());
+  std::vector<double> need(costs.size());
+  std::partial_sum(costs.begin(), costs.end(), need.begin());
+  std::vector<double> caps(s.agents.size());
+  auto covers = [&](double t) {
+    for (std::size_t a = 0; a < s.agents.size(); ++a) {
+      const AgentSpec& ag = s.agents[a];
+      caps[a] = ag.availability.available_between(ag.join_at + send, std::min(t, ag.lost_at)) / ag.seconds_per_cost;
+    }
+    std::sort(caps.begin(), caps.end(), std::greater<>());
+    double have = 0;
+    for (std::size_t k = 0; k < need.size(); ++k) {
+      if (k < caps.size()) have += caps[k];
+      if (have < need[k] * (1 - 1e-12)) return false;
+    }
+    return true;
+  };
+  lo = 0;
+  hi = std::max(1.0, lb.capacity);
+  while (!covers(hi) && hi < 1e15) hi *= 2;
+  for (int i = 0; i < 200 && hi - lo > 1e-9 * hi; ++i) (covers(0.5 * (lo + hi)) ? hi : lo) = 0.5 * (lo + hi);
+  lb.indivisible = hi + tail;
+
   const double fastest_first = earliest_finish(agents, 0, min_cost, send);
   if (s.submissions_per_s > 0) {
     const double last_submission = static_cast<double>(jobs - 1) / s.submissions_per_s;
@@ -78,7 +111,7 @@ LowerBounds lower_bounds(const Scenario& s) {
   for (BrickId b = 0; b < n; ++b)
     if (!skipped[b]) lb.costliest_brick = std::max(lb.costliest_brick, earliest_finish(agents, 0, s.brick_cost[b], send) + s.return_transfer_s(b) + s.composite_s);
   lb.compositing = fastest_first + min_return + static_cast<double>(jobs) * s.composite_s;
-  lb.all_policies = std::max({lb.capacity, lb.submission, lb.costliest_brick, lb.compositing});
+  lb.all_policies = std::max({lb.capacity, lb.indivisible, lb.submission, lb.costliest_brick, lb.compositing});
 
   // Critical path: composited time of each brick, in visibility order.
   const VisibilityDag dag(s.grid, s.view);

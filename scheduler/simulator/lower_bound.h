@@ -2,6 +2,8 @@
 // Makespan lower bounds for a scenario (docs/scheduling.md).
 //   every policy:  the largest of
 //     capacity        - the time by which the agents' available capacity covers the total work
+//     indivisible     - for every k, the k largest agent capacities cover the k costliest bricks
+//                       (a brick runs on one agent at a time)
 //     submission      - n submissions at the manager's rate, then the cheapest job
 //     costliest brick - the costliest brick on whichever agent finishes it first
 //     compositing     - n tiles through the one compositor
@@ -15,10 +17,11 @@ namespace bc::sched::sim {
 
 struct LowerBounds {
   double capacity = 0;
+  double indivisible = 0;
   double submission = 0;
   double costliest_brick = 0;
   double compositing = 0;
-  double all_policies = 0;   // max of the four above
+  double all_policies = 0;   // max of the five above
   double critical_path = 0;  // for policies that hold no tiles
 };
 

@@ -1,13 +1,17 @@
 #include "scheduler/simulator/report.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
-#include "host/error.h"
+#include "scheduler/error.h"
+#include "scheduler/simulator/random_pool.h"
 #include "scheduler/simulator/trace_writer.h"
 
 #ifndef BRICKCAST_PLOT_SCRIPT
@@ -24,7 +28,7 @@ PolicyConfig parse_or_throw(const std::string& name) {
   } catch (const std::invalid_argument& e) {
     std::string known;
     for (const auto& p : policy_names()) known += (known.empty() ? "" : ", ") + p;
-    throw bc::Error(std::string("--policy: ") + e.what() + " (known: " + known + ")");
+    throw sched::Error(std::string("--policy: ") + e.what() + " (known: " + known + ")");
   }
 }
 
@@ -56,8 +60,9 @@ std::string format_table(const Report& r) {
                 r.scenario.grid.brick_count(), r.scenario.agents.size(), static_cast<unsigned long long>(r.scenario.seed));
   o << line;
   std::snprintf(line, sizeof line,
-                "lower bound, every policy: %.1f s (capacity %.1f, submission %.1f, costliest brick %.1f, compositing %.1f)\n",
-                lb.all_policies, lb.capacity, lb.submission, lb.costliest_brick, lb.compositing);
+                "lower bound, every policy: %.1f s (capacity %.1f, indivisible bricks %.1f, submission %.1f, costliest brick %.1f, "
+                "compositing %.1f)\n",
+                lb.all_policies, lb.capacity, lb.indivisible, lb.submission, lb.costliest_brick, lb.compositing);
   o << line;
   std::snprintf(line, sizeof line, "lower bound, policies holding no tiles: %.1f s (critical path %.1f)\n",
                 std::max(lb.all_policies, lb.critical_path), lb.critical_path);
@@ -105,6 +110,7 @@ nlohmann::json report_json(const Report& r) {
         {"rescues", p.rescues},
         {"cancels", p.cancels},
         {"drops", p.drops},
+        {"wasted_agent_seconds", p.wasted_agent_s},
         {"past_horizon", p.past_horizon},
     };
     if (p.makespan < best_makespan) {
@@ -120,6 +126,7 @@ nlohmann::json report_json(const Report& r) {
       {"lower_bound",
        {{"all_policies", lb.all_policies},
         {"capacity", lb.capacity},
+        {"indivisible", lb.indivisible},
         {"submission", lb.submission},
         {"costliest_brick", lb.costliest_brick},
         {"compositing", lb.compositing},
@@ -131,6 +138,7 @@ nlohmann::json report_json(const Report& r) {
 }
 
 void run_simulate(const SimulateOptions& options, std::ostream& out) {
+  if (options.random_pools > 0) return run_random_pools(options, out);
   const std::uint64_t* seed = options.seed ? &*options.seed : nullptr;
   const Scenario scenario = load_scenario(options.scenario_path, seed);
   const std::vector<std::string>& policies = options.policies.empty() ? scenario.policies : options.policies;
@@ -146,9 +154,9 @@ void run_simulate(const SimulateOptions& options, std::ostream& out) {
 
   if (!options.json_path.empty()) {
     std::ofstream f(options.json_path);
-    if (!f) throw bc::Error("--json " + options.json_path + ": cannot open the file for writing");
+    if (!f) throw sched::Error("--json " + options.json_path + ": cannot open the file for writing");
     f << report_json(report).dump(2) << '\n';
-    if (!f) throw bc::Error("--json " + options.json_path + ": writing failed");
+    if (!f) throw sched::Error("--json " + options.json_path + ": writing failed");
   }
   if (!options.plot_prefix.empty()) {
     const char* env = std::getenv("BRICKCAST_PLOT_SCRIPT");
@@ -156,8 +164,97 @@ void run_simulate(const SimulateOptions& options, std::ostream& out) {
     const std::string cmd = "/usr/bin/python3 " + shell_quote(script) + " --out " + shell_quote(options.plot_prefix) + " " +
                             shell_quote(trace_path);
     if (std::system(cmd.c_str()) != 0)
-      throw bc::Error("--plot: the plot script failed (" + cmd + "); it needs /usr/bin/python3 with matplotlib");
+      throw sched::Error("--plot: the plot script failed (" + cmd + "); it needs /usr/bin/python3 with matplotlib");
     out << "plots: " << options.plot_prefix << "-progress.png, " << options.plot_prefix << "-timeline.png\n";
+  }
+}
+
+namespace {
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  // Nearest rank: the p90 of 200 values is the 180th.
+  const auto k = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
+  return v[std::clamp<std::size_t>(k, 1, v.size()) - 1];
+}
+
+}  // namespace
+
+void run_random_pools(const SimulateOptions& options, std::ostream& out) {
+  const std::uint64_t seed = options.seed.value_or(1);
+  const std::vector<std::string> policies = options.policies.empty() ? policy_names() : options.policies;
+  for (const auto& p : policies) parse_or_throw(p);
+  if (!options.write_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(options.write_dir, ec);
+    if (ec) throw sched::Error("--write " + options.write_dir + ": " + ec.message());
+  }
+  const std::vector<std::string> paper{"sequential", "dynamic", "dynamic-eh"};
+  const std::size_t np = policies.size();
+  std::vector<std::vector<double>> ratio(np);
+  std::vector<int> best(np, 0), behind(np, 0), drops(np, 0);
+  std::vector<double> wasted(np, 0), computed(np, 0);
+  std::vector<double> raised;  // how much the indivisible-brick bound raised the bound, where it did
+  std::vector<std::pair<double, std::string>> worst;  // the last policy's worst pools, for the note
+  nlohmann::json all = nlohmann::json::array();
+  for (int i = 0; i < options.random_pools; ++i) {
+    const nlohmann::json doc = random_pool(seed, i);
+    const Scenario s = parse_scenario(doc, doc["name"].get<std::string>());
+    if (!options.write_dir.empty()) {
+      const std::string path = options.write_dir + "/" + s.name + ".json";
+      std::ofstream f(path);
+      f << doc.dump(2) << '\n';
+      if (!f) throw sched::Error("--write " + path + ": writing failed");
+    }
+    const Report r = run_policies(s, policies, nullptr);
+    const double bound = r.bounds.all_policies;
+    const LowerBounds& lb = r.bounds;
+    const double old_bound = std::max({lb.capacity, lb.submission, lb.costliest_brick, lb.compositing});
+    if (bound > old_bound * 1.001) raised.push_back(bound / old_bound);
+    double best_makespan = kNever, best_paper = kNever;
+    for (const PolicyResult& p : r.results) {
+      best_makespan = std::min(best_makespan, p.makespan);
+      if (std::find(paper.begin(), paper.end(), p.policy) != paper.end()) best_paper = std::min(best_paper, p.makespan);
+    }
+    for (std::size_t k = 0; k < np; ++k) {
+      const PolicyResult& p = r.results[k];
+      ratio[k].push_back(p.makespan / bound);
+      best[k] += p.makespan <= best_makespan * (1 + 1e-9);
+      behind[k] += best_paper < kNever && p.makespan > 1.05 * best_paper;
+      drops[k] += p.drops;
+      wasted[k] += p.wasted_agent_s;
+      computed[k] += p.utilisation;  // summed for the mean below
+    }
+    worst.emplace_back(r.results.back().makespan / bound, s.name + ": " + s.description);
+    if (!options.json_path.empty()) all.push_back(report_json(r));
+  }
+  char line[256];
+  std::snprintf(line, sizeof line, "%d random pools, seed %llu (makespan / lower bound valid for every policy)\n",
+                options.random_pools, static_cast<unsigned long long>(seed));
+  out << line;
+  std::snprintf(line, sizeof line, "%-16s %7s %7s %7s %6s %12s %7s %12s %9s\n", "policy", "median", "p90", "max", "best",
+                ">5% behind", "drops", "wasted[a-s]", "mean util");
+  out << line;
+  for (std::size_t k = 0; k < np; ++k) {
+    std::snprintf(line, sizeof line, "%-16s %7.3f %7.3f %7.3f %6d %12d %7d %12.0f %8.1f%%\n", policies[k].c_str(),
+                  quantile(ratio[k], 0.5), quantile(ratio[k], 0.9), quantile(ratio[k], 1.0), best[k], behind[k], drops[k],
+                  wasted[k], 100 * computed[k] / std::max(1, options.random_pools));
+    out << line;
+  }
+  std::snprintf(line, sizeof line, "the indivisible-brick bound raised the bound on %zu of %d pools (median x%.3f, max x%.3f)\n",
+                raised.size(), options.random_pools, quantile(raised, 0.5), quantile(raised, 1.0));
+  out << line;
+  std::sort(worst.begin(), worst.end(), std::greater<>());
+  out << "worst pools for " << policies.back() << ":\n";
+  for (std::size_t i = 0; i < std::min<std::size_t>(5, worst.size()); ++i) {
+    std::snprintf(line, sizeof line, "  %.3f  ", worst[i].first);
+    out << line << worst[i].second << '\n';
+  }
+  if (!options.json_path.empty()) {
+    std::ofstream f(options.json_path);
+    f << all.dump(1) << '\n';
+    if (!f) throw sched::Error("--json " + options.json_path + ": writing failed");
   }
 }
 

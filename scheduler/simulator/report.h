@@ -22,6 +22,8 @@ struct SimulateOptions {
   std::string json_path;
   std::string plot_prefix;            // writes PREFIX-progress.png and PREFIX-timeline.png
   std::optional<std::uint64_t> seed;
+  int random_pools = 0;               // > 0: the random-pool benchmark instead of a scenario file
+  std::string write_dir;              // random pools: write each pool's scenario file here
 };
 
 struct Report {
@@ -35,7 +37,13 @@ struct Report {
 Report run_policies(const Scenario& scenario, const std::vector<std::string>& policies, TraceSink* trace);
 std::string format_table(const Report& report);
 nlohmann::json report_json(const Report& report);
-// The whole command; throws bc::Error on bad input.
+// The whole command; throws bc::sched::Error on bad input.
 void run_simulate(const SimulateOptions& options, std::ostream& out);
+
+// The random-pool benchmark (issue #17): `count` pools from random_pool(seed, i), every
+// policy on each; per policy the makespan over the all-policy bound (median, p90, max), how
+// often it is best, how often it is more than 5 % behind the best of the paper's policies,
+// drops and wasted agent-seconds. `json_path` (optional) gets every pool's report.
+void run_random_pools(const SimulateOptions& options, std::ostream& out);
 
 }  // namespace bc::sched::sim

@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "host/error.h"
+#include "scheduler/error.h"
 #include "scheduler/policy.h"
 #include "scheduler/simulator/random.h"
 
@@ -27,7 +27,7 @@ class Reader {
   }
 
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw bc::Error("scenario " + source_ + ": " + (key.empty() ? (path_.empty() ? "the document" : "'" + path_ + "'")
+    throw sched::Error("scenario " + source_ + ": " + (key.empty() ? (path_.empty() ? "the document" : "'" + path_ + "'")
                                                                 : "key '" + at(key) + "'") + " " + what);
   }
   std::string at(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
@@ -292,12 +292,12 @@ Scenario parse_scenario(const json& doc, const std::string& source, const std::u
 
 Scenario load_scenario(const std::string& path, const std::uint64_t* seed_override) {
   std::ifstream in(path);
-  if (!in) throw bc::Error("scenario " + path + ": cannot open the file");
+  if (!in) throw sched::Error("scenario " + path + ": cannot open the file");
   json doc;
   try {
     doc = json::parse(in);
   } catch (const json::parse_error& e) {
-    throw bc::Error("scenario " + path + ": not valid JSON: " + e.what());
+    throw sched::Error("scenario " + path + ": not valid JSON: " + e.what());
   }
   return parse_scenario(doc, path, seed_override);
 }

@@ -54,7 +54,7 @@ struct Scenario {
 };
 
 // `source` names the file in error messages. seed_override (when set) replaces "seed".
-// Throws bc::Error naming the file, the key and the value at fault.
+// Throws bc::sched::Error naming the file, the key and the value at fault.
 Scenario parse_scenario(const nlohmann::json& doc, const std::string& source, const std::uint64_t* seed_override = nullptr);
 Scenario load_scenario(const std::string& path, const std::uint64_t* seed_override = nullptr);
 

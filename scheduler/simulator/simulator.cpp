@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "host/error.h"
+#include "scheduler/error.h"
 #include "scheduler/scheduler.h"
 #include "scheduler/trace_format.h"
 
@@ -73,7 +73,7 @@ class Simulation {
     }
     while (!sched_.done()) {
       if (queue_.empty())
-        throw bc::Error("simulation of " + s_.name + " under " + result_.policy + " stalled with " + std::to_string(finished()) + " of " +
+        throw sched::Error("simulation of " + s_.name + " under " + result_.policy + " stalled with " + std::to_string(finished()) + " of " +
                         std::to_string(dag_.brick_count()) + " bricks done (are all agents lost?)");
       const SimEvent e = queue_.top();
       queue_.pop();
@@ -143,6 +143,7 @@ class Simulation {
     const double computed = r.availability.available_between(r.job.arrive_at, stop);
     compute_s_ += computed;
     if (useful) useful_s_ += computed;
+    returned_compute_s_[r.job.brick] = computed;  // written off again if its tile is dropped
     busy_s_ += until - r.job.sent_at;
     r.job = Job{};
   }
@@ -166,6 +167,8 @@ class Simulation {
           break;
         case Decision::Kind::kDrop:
           ++result_.drops;
+          result_.wasted_agent_s += returned_compute_s_[d.brick];
+          useful_s_ -= returned_compute_s_[d.brick];
           if (trace_) trace_->record(trace::drop(t, d.brick, "budget"));
           break;
       }
@@ -318,6 +321,7 @@ class Simulation {
   std::int64_t submissions_ = 0;
   std::vector<Decision> decisions_;
   std::deque<BrickId> composite_queue_;
+  std::vector<double> returned_compute_s_ = std::vector<double>(static_cast<std::size_t>(s_.grid.brick_count()), 0.0);
   std::vector<int> copies_sent_ = std::vector<int>(static_cast<std::size_t>(s_.grid.brick_count()), 0);
   bool compositing_ = false;
   bool wakeup_pending_ = false;

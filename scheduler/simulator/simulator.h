@@ -34,6 +34,7 @@ struct PolicyResult {
   std::int32_t rescues = 0;
   std::int32_t cancels = 0;
   std::int32_t drops = 0;  // tiles discarded because holding them would break the budget
+  double wasted_agent_s = 0;  // agent-seconds spent computing the tiles that were dropped
   std::vector<double> composite_times;  // when each brick was composited, in order
   bool past_horizon = false;             // ran past the laid-out owner schedules
 };

@@ -9,9 +9,9 @@ namespace bc::sched::sim {
 
 class JsonLinesWriter : public TraceSink {
  public:
-  explicit JsonLinesWriter(const std::string& path);  // throws bc::Error if it cannot write
+  explicit JsonLinesWriter(const std::string& path);  // throws bc::sched::Error if it cannot write
   void record(const nlohmann::json& line) override;
-  void close();  // flushes; throws bc::Error if the write failed
+  void close();  // flushes; throws bc::sched::Error if the write failed
 
  private:
   std::string path_;

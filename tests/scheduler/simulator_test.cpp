@@ -6,7 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "host/error.h"
+#include "scheduler/error.h"
 #include "scheduler/simulator/lower_bound.h"
 #include "scheduler/simulator/report.h"
 #include "scheduler/simulator/simulator.h"
@@ -78,7 +78,7 @@ TEST(Simulator, EveryPolicyObeysEveryInvariantOnRandomScenarios) {
       PolicyResult r;
       try {
         r = simulate(s, parse_policy(name), &trace);
-      } catch (const bc::Error& e) {
+      } catch (const bc::sched::Error& e) {
         FAIL() << e.what() << "\n" << doc.dump();
       }
       const auto errors = bc::test::check_trace(trace.lines);
@@ -149,7 +149,7 @@ TEST(Simulator, ScenarioErrorsNameTheFileTheKeyAndTheValue) {
   auto message = [](const json& doc) {
     try {
       parse_scenario(doc, "s.json");
-    } catch (const bc::Error& e) {
+    } catch (const bc::sched::Error& e) {
       return std::string(e.what());
     }
     return std::string("no error");
