@@ -18,8 +18,8 @@ const char* to_string(CopyKind k);
 
 struct Event {
   enum class Kind : std::uint8_t {
-    kAgentJoined,     // agent, seconds_per_cost; the agent is idle from now on
-    kAgentReady,      // agent has no job and may take one (a job it had is gone)
+    kAgentJoined,     // agent, seconds_per_cost; the agent is idle from now on (unless paused)
+    kAgentReady,      // agent has no job (a job it had is gone); a paused or silent agent stays so
     kAgentLost,       // agent is gone for good, its job with it
     kAgentPaused,     // the agent's owner uses it: its job waits, it takes no new one
     kAgentSilent,     // the agent stopped answering: treated as paused until it resumes
@@ -33,8 +33,12 @@ struct Event {
   AgentId agent = kNoAgent;
   BrickId brick = kNoBrick;
   double seconds_per_cost = 0;
+  // kAgentJoined only: the agent joins paused (its owner has it now). One event, so that no
+  // job can be placed on it between "joined" and "paused".
+  bool joins_paused = false;
 
   static Event joined(AgentId a, double spc) { return {Kind::kAgentJoined, a, kNoBrick, spc}; }
+  static Event joined(AgentId a, double spc, bool paused) { return {Kind::kAgentJoined, a, kNoBrick, spc, paused}; }
   static Event ready(AgentId a) { return {Kind::kAgentReady, a, kNoBrick, 0}; }
   static Event lost(AgentId a) { return {Kind::kAgentLost, a, kNoBrick, 0}; }
   static Event paused(AgentId a) { return {Kind::kAgentPaused, a, kNoBrick, 0}; }

@@ -210,7 +210,11 @@ void Scheduler::take_job_away(AgentId a) {
 }
 
 double Scheduler::straggler_threshold(BrickId b, AgentId a) const {
-  const double typical = time_per_cost_.empty() ? job_time(b, a) : time_per_cost_.median() * cost(b);
+  // From the job's expected time on its own agent (its measured speed) as well as from the
+  // median: a median swollen by slow agents or long pauses must not hide a fast agent's
+  // stalled job for long.
+  const double own = job_time(b, a);
+  const double typical = time_per_cost_.empty() ? own : std::min(own, time_per_cost_.median() * cost(b));
   return config_.policy.backup_factor * typical;
 }
 
@@ -223,8 +227,11 @@ void Scheduler::send(double now, BrickId b, AgentId a, CopyKind kind, std::vecto
   const double arrive = now + job_time(b, a);
   const double own = bi.copies == 0 ? arrive : std::min(arrive, expect_composited_[b]);
   expect_composited_[b] = std::max(own, fronts_expected_composited(now, b));
-  bi.agents[bi.copies++] = a;
   AgentInfo& ag = agents_[a];
+  // Never place work on an agent last known paused, silent, lost or busy.
+  if (!eligible(ag) || bi.copies >= kMaxCopies)
+    throw std::logic_error("Scheduler: brick " + std::to_string(b) + " placed on agent " + std::to_string(a) + " that cannot take it");
+  bi.agents[bi.copies++] = a;
   ag.job = b;
   ag.copy = kind;
   ag.sent_at = now;
@@ -252,7 +259,8 @@ double Scheduler::fronts_expected_composited(double now, BrickId b) const {
     if (st == BrickState::kComposited || st == BrickState::kSkipped) continue;
     if (st == BrickState::kPending) return kInf;
     // Overdue (it or something before it is late, by how much nobody knows): guess one more
-    // typical job from now.
+    // typical job from now. (A front on a known-paused agent keeps its projection until it is
+    // overdue: treating it as late at once throttles speculation on §5.4, 1141 -> 1558 s.)
     const double typical = time_per_cost_.empty() ? 0.0 : time_per_cost_.median() * cost(f);
     t = std::max(t, expect_composited_[f] < now ? now + typical : expect_composited_[f]);
   }
@@ -289,14 +297,15 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
       take_job_away(e.agent);
       ag = AgentInfo{};
       ag.joined = true;
+      ag.paused = e.joins_paused;
       ag.seconds_per_cost = e.seconds_per_cost > 0 ? e.seconds_per_cost : 1.0;
       fastest_spc_ = std::min(fastest_spc_, ag.seconds_per_cost);
       update_idle(e.agent);
       break;
     }
     case Event::Kind::kAgentReady:
+      // Only resumed (or a new join) ends a pause: a failed or late job says nothing of it.
       take_job_away(e.agent);
-      agents_[e.agent].paused = false;
       update_idle(e.agent);
       break;
     case Event::Kind::kAgentLost:
@@ -342,8 +351,10 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
         out.push_back({Decision::Kind::kComposite, b, kNoAgent, CopyKind::kPrimary});
       } else if (!reserve(b)) {
         // Came back before it is combinable and the budget is full (its speculation was
-        // expected to return after its front neighbours): discard it, render it again later.
+        // expected to return after its front neighbours and could not be reserved when that
+        // broke): discard it, render it again later.
         ++drops_;
+        dropped_agent_s_ += took;
         bi.dropped = true;
         enter_pending(b);
         out.push_back({Decision::Kind::kDrop, b, kNoAgent, CopyKind::kPrimary});
@@ -501,7 +512,24 @@ void Scheduler::dispatch_backups(double now, std::vector<Decision>& out) {
   stragglers_.resize(kept);
 }
 
+void Scheduler::reserve_at_risk(double now) {
+  std::size_t kept = 0;
+  for (BrickId b : optimistic_) {
+    const BrickInfo& bi = bricks_[b];
+    if (bi.state != BrickState::kInFlight || bi.flag == 0 || bi.reserved) continue;
+    // Its first copy back: on schedule at its projection, else (overdue or paused) any time.
+    double back = kInf;
+    for (int i = 0; i < bi.copies; ++i) {
+      const AgentInfo& ag = agents_[bi.agents[i]];
+      back = std::min(back, ag.paused ? kInf : std::max(now, ag.expected_done));
+    }
+    if (back > fronts_expected_composited(now, b) + kTimeSlack || !reserve(b)) optimistic_[kept++] = b;
+  }
+  optimistic_.resize(kept);
+}
+
 void Scheduler::dispatch(double now, std::vector<Decision>& out) {
+  if (!optimistic_.empty()) reserve_at_risk(now);
   if (config_.policy.rescues) dispatch_rescues(now, out);
   deferral_wakeup_ = kInf;
   std::vector<AgentId> spoken_for;
@@ -520,11 +548,14 @@ void Scheduler::dispatch(double now, std::vector<Decision>& out) {
     if (heap_used == 1) reserve(b);  // dynamic-eh: next_candidate checked that it fits
     if (heap_used == 2) {
       // A brick dropped once was expected wrongly: it goes again only with a reservation.
-      const bool expect_held = bricks_[b].dropped || now + job_time(b, a) < fronts_expected_composited(now, b);
+      // A tie counts as held: results come back in any order.
+      const bool expect_held =
+          bricks_[b].dropped || now + job_time(b, a) <= fronts_expected_composited(now, b) + kTimeSlack;
       if (expect_held && !reserve(b)) {
         deferred.push_back(b);
         continue;
       }
+      if (!bricks_[b].reserved) optimistic_.push_back(b);
     }
     send(now, b, a, CopyKind::kPrimary, out);
   }

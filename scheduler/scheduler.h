@@ -64,6 +64,11 @@ class Scheduler {
   std::int32_t backup_count() const { return backups_sent_; }
   std::int32_t rescue_count() const { return rescues_sent_; }
   std::int32_t drop_count() const { return drops_; }
+  // Agent-seconds between sending and receiving the copies whose tiles were dropped (the
+  // manager's stats report it; the simulator counts the exact computing seconds itself).
+  double dropped_agent_seconds() const { return dropped_agent_s_; }
+  // Live copies of one brick at most: primary, one backup, one rescue (the trace's max_copies).
+  static constexpr int max_copies() { return kMaxCopies; }
   const VisibilityDag& dag() const { return dag_; }
   const SchedulerConfig& config() const { return config_; }
   // The policy's priority order: rank 0 is sent first among eligible bricks.
@@ -124,6 +129,7 @@ class Scheduler {
   void dispatch_rescues(double now, std::vector<Decision>& out);
   void dispatch_backups(double now, std::vector<Decision>& out);
   bool rate_ok(double now) const;
+  void reserve_at_risk(double now);
   double straggler_threshold(BrickId b, AgentId a) const;
 
   VisibilityDag dag_;
@@ -154,7 +160,11 @@ class Scheduler {
   std::int32_t backups_sent_ = 0;
   std::int32_t rescues_sent_ = 0;
   std::int32_t drops_ = 0;
-  // Speculation: when each sent brick is expected to be composited (its own expected return,
+  double dropped_agent_s_ = 0;
+  // Speculative copies in flight without a reservation (expected back after their front
+  // neighbours are composited). Re-examined as the expectation changes; reserved late when
+  // it breaks (a front neighbour overdue or on a paused agent), so the tile can be held.
+  std::vector<BrickId> optimistic_;  // Speculation: when each sent brick is expected to be composited (its own expected return,
   // or its front neighbours' expected composite time, whichever is later). A speculative
   // copy reserves budget only when it is expected to return before it is combinable.
   std::vector<double> expect_composited_;

@@ -72,7 +72,7 @@ LowerBounds lower_bounds(const Scenario& s) {
   for (int i = 0; i < 200 && hi - lo > 1e-9 * hi; ++i) ((capacity(0.5 * (lo + hi)) >= work) ? hi : lo) = 0.5 * (lo + hi);
   lb.capacity = hi + tail;
 
-  // Indivisible bricks: a brick runs on one agent at a time, so the k costliest bricks get at
+  // Indivisible bricks. A brick runs on one agent at a time, so the k costliest bricks get at
   // most the k largest agent capacities; for every k the sum of those must cover the k
   // costliest costs (the uniform-machines bound, with owners' schedules). Each condition is
   // monotone in T, so one bisection finds the first T that meets them all. k = n is the
@@ -83,12 +83,20 @@ LowerBounds lower_bounds(const Scenario& s) {
   std::sort(costs.begin(), costs.end(), std::greater<>());
   std::vector<double> need(costs.size());
   std::partial_sum(costs.begin(), costs.end(), need.begin());
+  // Whole bricks: an agent finishes at most as many bricks as the cheapest ones its capacity
+  // covers, and together they must finish all of them (binds pools of equal bricks on equal
+  // agents, where n bricks on m agents take ceil(n / m) rounds, not n / m).
+  std::vector<double> cheapest(costs.rbegin(), costs.rend());
+  std::partial_sum(cheapest.begin(), cheapest.end(), cheapest.begin());
   std::vector<double> caps(s.agents.size());
   auto covers = [&](double t) {
+    std::size_t whole = 0;
     for (std::size_t a = 0; a < s.agents.size(); ++a) {
       const AgentSpec& ag = s.agents[a];
       caps[a] = ag.availability.available_between(ag.join_at + send, std::min(t, ag.lost_at)) / ag.seconds_per_cost;
+      whole += static_cast<std::size_t>(std::upper_bound(cheapest.begin(), cheapest.end(), caps[a] * (1 + 1e-12)) - cheapest.begin());
     }
+    if (whole < cheapest.size()) return false;
     std::sort(caps.begin(), caps.end(), std::greater<>());
     double have = 0;
     for (std::size_t k = 0; k < need.size(); ++k) {

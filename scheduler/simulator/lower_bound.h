@@ -3,7 +3,8 @@
 //   every policy:  the largest of
 //     capacity        - the time by which the agents' available capacity covers the total work
 //     indivisible     - for every k, the k largest agent capacities cover the k costliest bricks
-//                       (a brick runs on one agent at a time)
+//                       (a brick runs on one agent at a time), and the agents' whole bricks
+//                       (each finishes at most the cheapest bricks its capacity covers) add up to n
 //     submission      - n submissions at the manager's rate, then the cheapest job
 //     costliest brick - the costliest brick on whichever agent finishes it first
 //     compositing     - n tiles through the one compositor

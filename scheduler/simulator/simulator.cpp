@@ -230,10 +230,13 @@ class Simulation {
     switch (e.kind) {
       case EvKind::kJoin: {
         if (runs_[e.agent].lost) break;  // lost before it ever joined
-        runs_[e.agent].joined = true;
+        AgentRun& r = runs_[e.agent];
+        r.joined = true;
         show(t, e.agent);
-        deliver(t, Event::joined(e.agent, s_.agents[e.agent].seconds_per_cost));
-        owner_changed(t, e.agent);
+        // Joined and, if the manager can know it, paused in one event: no job may reach an
+        // agent whose owner has it at the moment it joins.
+        r.reported_paused = s_.manager_knows_owner && !r.availability.available_at(t);
+        deliver(t, Event::joined(e.agent, s_.agents[e.agent].seconds_per_cost, r.reported_paused));
         break;
       }
       case EvKind::kOwner:
