@@ -58,6 +58,8 @@ class Scheduler {
   BrickState state(BrickId b) const { return bricks_[b].state; }
   std::uint8_t flag(BrickId b) const { return bricks_[b].flag; }
   std::uint64_t held_bytes() const { return held_bytes_; }
+  // Budget set aside for copies in flight whose tiles may come back before they are combinable.
+  std::uint64_t reserved_bytes() const { return committed_bytes_ - held_bytes_; }
   std::uint64_t peak_held_bytes() const { return peak_held_bytes_; }
   std::int32_t held_tiles() const { return held_tiles_; }
   std::int32_t peak_held_tiles() const { return peak_held_tiles_; }

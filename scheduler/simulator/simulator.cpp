@@ -114,8 +114,11 @@ class Simulation {
     else start["eye"] = s_.view.eye;
     json agents = json::array();
     for (std::size_t a = 0; a < s_.agents.size(); ++a)
-      agents.push_back({{"id", a}, {"name", s_.agents[a].name}, {"seconds_per_cost", s_.agents[a].seconds_per_cost}});
+      agents.push_back({{"id", a}, {"name", s_.agents[a].name}, {"seconds_per_cost", s_.agents[a].seconds_per_cost}, {"inflight", 1}});
     start["agents"] = agents;
+    // What an independent checker needs without knowing the policy's code: live copies of a
+    // brick at most (primary, backup, rescue), and each agent's jobs at most ("inflight").
+    start["max_copies"] = Scheduler::max_copies();
     start["tile_bytes"] = s_.tile_bytes;
     start["brick_cost"] = s_.brick_cost;
     start["held_tile_budget_bytes"] = s_.held_budget_bytes == std::numeric_limits<std::uint64_t>::max()

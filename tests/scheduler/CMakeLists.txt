@@ -1,6 +1,7 @@
 add_executable(brickcast_scheduler_tests
   visibility_dag_test.cpp
   trace_checker.cpp
+  trace_checker_test.cpp
   scheduler_test.cpp
   simulator_test.cpp
 )

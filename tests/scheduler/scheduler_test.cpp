@@ -108,7 +108,7 @@ TEST(Scheduler, DynamicEhSendsCountOneBricksOnlyWhenNoCountZeroBrickIsLeft) {
   EXPECT_EQ(rest, (std::vector<BrickId>{1, 2, 3, 6}));
 }
 
-TEST(Scheduler, SpeculationNeverHoldsMoreTileBytesThanTheBudgetAndDropsTheExcess) {
+TEST(Scheduler, SpeculationReservesTheBudgetAtSendSoEveryTileThatComesBackIsHeld) {
   SchedulerConfig c;
   c.tile_bytes.assign(8, 100);
   c.held_budget_bytes = 250;  // two tiles
@@ -116,17 +116,63 @@ TEST(Scheduler, SpeculationNeverHoldsMoreTileBytesThanTheBudgetAndDropsTheExcess
   std::vector<Decision> all;
   for (AgentId a = 0; a < 8; ++a)
     for (const auto& x : d.on(0, Event::joined(a, 1))) all.push_back(x);
-  ASSERT_EQ(sent(all).size(), 8u) << "each is expected back after its front neighbour";
-  // Against expectation, bricks 7..1 come back before brick 0.
+  // Every copy is due back at t = 1, as are its front neighbours: a tie may go either way,
+  // so each speculative copy reserves, and only two fit the budget.
+  ASSERT_EQ(sent(all), (std::vector<BrickId>{0, 1, 2}));
+  EXPECT_EQ(d.sched.reserved_bytes(), 200u);
   int drops = 0;
-  for (BrickId b = 7; b >= 1; --b) {
+  for (BrickId b : {2, 1}) {  // against the order: both come back before brick 0
     for (const auto& x : d.on(1, Event::result(b, b))) drops += x.kind == K::kDrop;
     EXPECT_LE(d.sched.held_bytes(), 250u);
   }
+  EXPECT_EQ(drops, 0);
   EXPECT_EQ(d.sched.held_tiles(), 2);
-  EXPECT_EQ(drops, 5);
-  EXPECT_EQ(d.sched.state(7), BrickState::kHeld);
-  EXPECT_NE(d.sched.state(5), BrickState::kHeld) << "a dropped brick is pending again";
+  EXPECT_EQ(d.sched.drop_count(), 0);
+}
+
+TEST(Scheduler, SpeculativeCopyIsReservedAsSoonAsItsFrontNeighbourFallsBehind) {
+  // Orthographic along +x: three independent chains 0->1, 2->3, 4->5.
+  SchedulerConfig c;
+  c.tile_bytes.assign(6, 100);
+  c.held_budget_bytes = 100;  // one tile
+  Driver d({{2, 3, 1}}, Viewpoint{true, {0, 0, 0}, {1, 0, 0}}, "speculative:speed_aware=false", c);
+  d.on(0, Event::joined(0, 1));
+  d.on(0, Event::joined(1, 1));
+  d.on(0, Event::joined(2, 1));  // bricks 0, 2, 4: back at t = 1
+  const auto spec = d.on(0, Event::joined(3, 3));
+  ASSERT_EQ(sent(spec).size(), 1u);
+  const BrickId b = sent(spec)[0];  // back at t = 3, after its front neighbour: not reserved
+  EXPECT_EQ(d.sched.reserved_bytes(), 0u);
+  for (BrickId head : {0, 2, 4})  // the other chains go on; the median is 1 s
+    if (head != b - 1) d.complete(1, d.on(1, Event::result(head, head / 2)));
+  // The front neighbour of b, due at t = 1, is still out at 2.5: expected no earlier than 3.5,
+  // after b's own return at 3, so b's tile is now expected to be held and is reserved.
+  d.tick(2.5);
+  EXPECT_EQ(d.sched.reserved_bytes(), 100u);
+  const auto back = d.on(3, Event::result(b, 3));
+  EXPECT_FALSE(has(back, K::kDrop, b));
+  EXPECT_EQ(d.sched.state(b), BrickState::kHeld);
+}
+
+TEST(Scheduler, AgentThatJoinsPausedGetsNoJobUntilItResumes) {
+  Driver d({{1, 1, 1}}, kCorner, "combined");
+  EXPECT_TRUE(d.on(0, Event::joined(0, 1, /*paused=*/true)).empty());
+  const auto ds = d.on(5, Event::resumed(0));
+  EXPECT_EQ(sent(ds), std::vector<BrickId>{0});
+}
+
+TEST(Scheduler, NoWorkIsPlacedOnAnAgentLastKnownPausedOrSilentEvenWhenItsJobIsGone) {
+  for (const bool silent : {false, true}) {
+    Driver d({{2, 1, 1}}, Viewpoint{true, {0, 0, 0}, {0, 0, 1}}, "dynamic");  // two independent bricks
+    d.on(0, Event::joined(0, 1));                                           // brick 0
+    d.on(1, silent ? Event::silent(0) : Event::paused(0));
+    // Its job fails (or comes back late): the agent has no job, but it is still paused.
+    const auto ds = d.on(2, Event::ready(0));
+    EXPECT_TRUE(sent(ds).empty()) << (silent ? "silent" : "paused");
+    const auto other = d.on(2, Event::joined(1, 1));
+    ASSERT_EQ(sent(other).size(), 1u);
+    EXPECT_EQ(other[0].agent, 1) << "the brick goes to the agent that is not paused";
+  }
 }
 
 TEST(Scheduler, SkippedBrickClearsItsBackNeighboursFlagsAtOnce) {

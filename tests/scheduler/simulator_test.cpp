@@ -8,6 +8,7 @@
 
 #include "scheduler/error.h"
 #include "scheduler/simulator/lower_bound.h"
+#include "scheduler/simulator/random_pool.h"
 #include "scheduler/simulator/report.h"
 #include "scheduler/simulator/simulator.h"
 #include "tests/scheduler/trace_checker.h"
@@ -168,6 +169,72 @@ TEST(Simulator, ScenarioErrorsNameTheFileTheKeyAndTheValue) {
   bad = good;
   bad["direction"] = {0, 0, 1};
   EXPECT_NE(message(bad).find("exactly one of"), std::string::npos) << message(bad);
+}
+
+TEST(Simulator, InformedManagerSendsNoJobToAnAgentPausedWhenItJoins) {
+  // Agent 0 (the fastest) is taken by its owner from t = 0 to 100; the manager knows. It must
+  // not get a job before it is back, under any policy.
+  const json doc = {{"grid", {2, 2, 1}},
+                    {"eye", {-1, -1, -1}},
+                    {"agents", {{{"name", "fast"}, {"seconds_per_cost", 1}, {"availability", {{"unavailable", {{0, 100}}}}}},
+                                {{"name", "slow"}, {"count", 2}, {"seconds_per_cost", 5}}}},
+                    {"manager_knows_owner", true}};
+  const Scenario s = parse_scenario(doc, "paused-at-start");
+  for (const std::string& name : policy_names()) {
+    Recorder trace;
+    simulate(s, parse_policy(name), &trace);
+    for (const json& l : trace.lines)
+      if (l["event"] == "send" && l["agent"] == 0) {
+        EXPECT_GE(l["t"].get<double>(), 100.0) << name << ": " << l.dump();
+      }
+    EXPECT_TRUE(bc::test::check_trace(trace.lines).empty()) << name;
+  }
+}
+
+TEST(Simulator, TraceStartSaysTheCopiesAndJobsPerAgentACheckerMayAllow) {
+  const json doc = {{"grid", {2, 1, 1}}, {"eye", {-1, -1, -1}}, {"agents", {{{"count", 2}, {"seconds_per_cost", 1}}}}};
+  Recorder trace;
+  simulate(parse_scenario(doc, "start"), parse_policy("combined"), &trace);
+  const json& start = trace.lines.front();
+  EXPECT_EQ(start["max_copies"], 3);
+  ASSERT_EQ(start["agents"].size(), 2u);
+  for (const json& a : start["agents"]) EXPECT_EQ(a["inflight"], 1);
+}
+
+TEST(RandomPool, SameSeedAndIndexGiveTheSameScenarioAndTheSetCoversTheIssuesSpace) {
+  EXPECT_EQ(random_pool(3, 17).dump(), random_pool(3, 17).dump());
+  EXPECT_NE(random_pool(3, 17).dump(), random_pool(3, 18).dump());
+  EXPECT_NE(random_pool(3, 17).dump(), random_pool(4, 17).dump());
+  // The same run, pool by pool, from a scenario parsed twice.
+  const Scenario a = parse_scenario(random_pool(3, 17), "a"), b = parse_scenario(random_pool(3, 17), "b");
+  EXPECT_EQ(simulate(a, parse_policy("combined")).makespan, simulate(b, parse_policy("combined")).makespan);
+
+  int flat = 0, blind = 0, informed = 0, interrupted = 0, classes[4] = {0, 0, 0, 0};
+  int min_agents = 1000, max_agents = 0, min_budget = 1000, max_budget = 0, max_bricks = 0;
+  for (int i = 0; i < 200; ++i) {
+    const json doc = random_pool(1, i);
+    const Scenario s = parse_scenario(doc, "pool");  // every pool is a valid scenario
+    flat += s.grid.counts[2] == 1;
+    (s.manager_knows_owner ? informed : blind) += 1;
+    ++classes[doc["agents"].size()];
+    interrupted += std::any_of(s.agents.begin(), s.agents.end(), [](const AgentSpec& x) { return !x.availability.unavailable().empty(); });
+    min_agents = std::min<int>(min_agents, static_cast<int>(s.agents.size()));
+    max_agents = std::max<int>(max_agents, static_cast<int>(s.agents.size()));
+    const int budget = static_cast<int>(s.held_budget_bytes / s.tile_bytes[0]);
+    min_budget = std::min(min_budget, budget);
+    max_budget = std::max(max_budget, budget);
+    max_bricks = std::max(max_bricks, s.grid.brick_count());
+  }
+  EXPECT_GT(flat, 20);
+  EXPECT_GT(blind, 50);
+  EXPECT_GT(informed, 50);
+  EXPECT_GT(interrupted, 100);
+  for (int c = 1; c <= 3; ++c) EXPECT_GT(classes[c], 20) << c << " speed classes";
+  EXPECT_LE(min_agents, 4);
+  EXPECT_GE(max_agents, 30);
+  EXPECT_LE(min_budget, 5);
+  EXPECT_GE(max_budget, 50);
+  EXPECT_GE(max_bricks, 200);
 }
 
 }  // namespace

@@ -28,7 +28,9 @@ struct Replay {
   std::vector<int> backups;
   std::vector<std::set<int>> live;   // agents holding a live copy of the brick
   std::vector<std::set<int>> ghost;  // copies on lost agents, until the brick is sent again
-  std::map<int, int> job_of;        // agent -> brick
+  std::map<int, std::set<int>> jobs_of;  // agent -> bricks it holds
+  std::map<int, int> inflight;           // agent -> jobs it may hold (start line or agent event; 1)
+  int max_copies = 3;                    // live copies of one brick at most (start line)
   std::set<int> dropping;           // results about to be dropped
   std::set<int> lost_agents;
   std::vector<std::string> errors;
@@ -115,6 +117,10 @@ std::vector<std::string> check_trace(const std::vector<json>& lines) {
     for (int b = 0; b < n; ++b) r.tile[b] = st["tile_bytes"][b].get<double>();
   if (starts(st, "held_tile_budget_bytes")) r.budget = st["held_tile_budget_bytes"].get<double>();
   r.interval = st.value("submission_interval_s", 0.0);
+  if (starts(st, "max_copies")) r.max_copies = st["max_copies"].get<int>();
+  if (st.contains("agents") && st["agents"].is_array())
+    for (const json& a : st["agents"])
+      if (a.contains("id") && a.contains("inflight")) r.inflight[a["id"].get<int>()] = a["inflight"].get<int>();
   const bool level_barrier = r.policy == "sequential";
   const bool flag_zero_only = r.policy == "dynamic" || r.policy == "critical-path" || r.policy == "speed-aware" || r.policy == "backup";
   const bool eh = r.policy == "dynamic-eh";
@@ -143,7 +149,12 @@ std::vector<std::string> check_trace(const std::vector<json>& lines) {
     if (ev == "send") {
       const std::string kind = e.value("kind", "primary");
       if (r.finished[b] || r.returned[b]) r.error(t, "sent brick " + std::to_string(b) + " that is already done");
-      if (r.job_of.count(a)) r.error(t, "sent brick " + std::to_string(b) + " to agent " + std::to_string(a) + " that holds a job");
+      const int limit = r.inflight.count(a) ? r.inflight[a] : 1;
+      if (static_cast<int>(r.jobs_of[a].size()) >= limit)
+        r.error(t, "sent brick " + std::to_string(b) + " to agent " + std::to_string(a) + " that holds " +
+                       std::to_string(r.jobs_of[a].size()) + " of its " + std::to_string(limit) + " jobs");
+      if (static_cast<int>(r.live[b].size()) >= r.max_copies)
+        r.error(t, "sent a copy of brick " + std::to_string(b) + " beyond max_copies " + std::to_string(r.max_copies));
       if (t < last_send + r.interval - 1e-6) r.error(t, "submissions closer than the rate limit");
       last_send = t;
       if (kind == "backup" && ++r.backups[b] > 1) r.error(t, "second backup of brick " + std::to_string(b));
@@ -166,12 +177,14 @@ std::vector<std::string> check_trace(const std::vector<json>& lines) {
               }
         }
       }
-      r.ghost[b].clear();
+      // A primary goes again only once the manager has written the lost copies off; a backup
+      // or rescue may go while a copy on an agent lost unbeknown to it is still counted.
+      if (kind == "primary") r.ghost[b].clear();
       if (r.lost_agents.count(a)) {
         r.ghost[b].insert(a);
       } else {
         r.live[b].insert(a);
-        r.job_of[a] = b;
+        r.jobs_of[a].insert(b);
       }
     } else if (ev == "result") {
       if (!r.live[b].count(a)) r.error(t, "result of brick " + std::to_string(b) + " from agent " + std::to_string(a) + " that had no live copy");
@@ -188,13 +201,13 @@ std::vector<std::string> check_trace(const std::vector<json>& lines) {
       if (dropped) r.dropping.insert(b);
       else r.returned[b] = 1;
       r.live[b].erase(a);
-      r.job_of.erase(a);
+      r.jobs_of[a].erase(b);
     } else if (ev == "cancel") {
       // A copy on an agent lost unbeknown to the manager may be cancelled too.
       if (!r.live[b].count(a) && !r.ghost[b].erase(a))
         r.error(t, "cancel of brick " + std::to_string(b) + " on agent " + std::to_string(a) + " without a copy");
       r.live[b].erase(a);
-      r.job_of.erase(a);
+      r.jobs_of[a].erase(b);
     } else if (ev == "composite") {
       if (r.composited[b]) r.error(t, "brick " + std::to_string(b) + " composited twice");
       if (r.finished[b] && !r.composited[b]) r.error(t, "skipped brick " + std::to_string(b) + " composited");
@@ -211,15 +224,16 @@ std::vector<std::string> check_trace(const std::vector<json>& lines) {
       if (!r.dropping.erase(b)) r.error(t, "drop of brick " + std::to_string(b) + " that did not just come back");
     } else if (ev == "agent") {
       const std::string state = e.value("state", "");
+      if (e.contains("inflight")) r.inflight[a] = e["inflight"].get<int>();  // real runs say it here
       if (state == "lost") {
         r.lost_agents.insert(a);
-        if (r.job_of.count(a)) {
-          r.live[r.job_of[a]].erase(a);
-          r.ghost[r.job_of[a]].insert(a);
-          r.job_of.erase(a);
+        for (int held : r.jobs_of[a]) {
+          r.live[held].erase(a);
+          r.ghost[held].insert(a);
         }
+        r.jobs_of.erase(a);
       }
-      if (state == "busy" && !r.job_of.count(a)) r.error(t, "agent " + std::to_string(a) + " busy without a job");
+      if (state == "busy" && r.jobs_of[a].empty()) r.error(t, "agent " + std::to_string(a) + " busy without a job");
     } else if (ev == "end") {
       ended = true;
       if (std::abs(e.value("makespan", -1.0) - last_composite) > 1e-6) r.error(t, "makespan is not the last composite time");
