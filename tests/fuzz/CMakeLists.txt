@@ -9,8 +9,10 @@ endif()
 set(brickcast_fuzz_sanitizers -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 
 # Only what some harness links: coverage + sanitizers, no libFuzzer main.
-foreach(lib brickcast_scheduler brickcast_volume brickcast_render brickcast_protocol)
-  target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link ${brickcast_fuzz_sanitizers})
+foreach(lib brickcast_io brickcast_scheduler brickcast_volume brickcast_render brickcast_protocol)
+  if(TARGET ${lib})
+    target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link ${brickcast_fuzz_sanitizers})
+  endif()
 endforeach()
 
 # Debian's ITK headers refuse clang unless told the compiler's features (itk_clang_shim.h).
@@ -30,5 +32,5 @@ endfunction()
 brickcast_fuzzer(protocol brickcast_protocol)
 brickcast_fuzzer(survey_result brickcast_protocol brickcast_render)
 brickcast_fuzzer(scene brickcast_render)
-brickcast_fuzzer(range_cache brickcast_volume)
+brickcast_fuzzer(range_cache brickcast_volume nlohmann_json::nlohmann_json)
 brickcast_fuzzer(volume_header brickcast_volume)

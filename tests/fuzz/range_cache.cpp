@@ -1,16 +1,20 @@
 // The brick range cache (host/volume/brick_ranges.cpp): brick_ranges() reading
-// NAME.brickcast-ranges-bN.json beside a volume. Input: the cache file's text. The volume is a
-// fixed 5x5x5 uint8 raw file (8 bricks of 2) whose size and time are fixed, so a seed's
-// "stamp" matches it and the fuzzer gets past the stamp check to the ranges. A cache is only a
-// cache: whatever it holds, brick_ranges() must give one range per brick and throw nothing.
-#include <fcntl.h>
-#include <sys/stat.h>
-
+// NAME.brickcast-ranges-bN.json beside a volume. Input: the cache file's text, in which the
+// string "@STAMP@" (quotes included) stands for the stamp of the fixture volume, a 5x5x5 uint8
+// raw file (8 bricks of 2): the stamp (size, time, inode...) differs from run to run, so the
+// harness takes it from a cache brick_ranges() writes itself, and seeds get past the stamp
+// check to the ranges. A cache is only a cache: whatever it holds, brick_ranges() must give one
+// range per brick and throw nothing.
 #include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <fstream>
 #include <memory>
+#include <string>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
 
 #include "host/volume/brick_grid.h"
 #include "host/volume/brick_ranges.h"
@@ -25,6 +29,7 @@ struct Fixture {
   std::unique_ptr<bc::VolumeSource> volume;
   bc::BrickGrid grid{{5, 5, 5}, 2};
   std::filesystem::path cache;
+  std::string stamp;  // JSON of the fixture's stamp
 
   Fixture() {
     spec.kind = bc::VolumeSpec::Kind::Raw;
@@ -34,17 +39,16 @@ struct Fixture {
     std::array<std::uint8_t, 125> voxels{};
     for (std::size_t i = 0; i < voxels.size(); ++i) voxels[i] = static_cast<std::uint8_t>(i * 7);
     bc::fuzz::write_file(spec.path, voxels);
-    // 2023-11-14 22:13:20 UTC exactly: make_seeds.py writes the stamp this gives.
-    const struct timespec times[2] = {{1700000000, 0}, {1700000000, 0}};
-    if (::utimensat(AT_FDCWD, spec.path.c_str(), times, 0) != 0) {
-      std::perror("range_cache fuzz: utimensat");
-      std::abort();
-    }
     volume = bc::open_volume(spec);
     cache = spec.path.parent_path() / "vol.raw.brickcast-ranges-b2.json";
-    if (std::getenv("BRICKCAST_FUZZ_PRINT_STAMP"))
-      std::printf("stamp: size %ju mtime %lld\n", std::uintmax_t(std::filesystem::file_size(spec.path)),
-                  static_cast<long long>(std::filesystem::last_write_time(spec.path).time_since_epoch().count()));
+    (void)bc::brick_ranges(spec, *volume, grid);  // no cache yet: computes and writes one
+    std::ifstream in(cache);
+    const auto doc = nlohmann::json::parse(in, nullptr, false);
+    if (doc.is_discarded() || !doc.is_object() || !doc.contains("stamp")) {
+      std::fprintf(stderr, "range_cache fuzz: brick_ranges wrote no cache with a stamp at %s\n", cache.c_str());
+      std::abort();
+    }
+    stamp = doc["stamp"].dump();
   }
 };
 
@@ -52,7 +56,11 @@ struct Fixture {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static Fixture f;
-  bc::fuzz::write_file(f.cache, std::span(data, size));
+  std::string text(reinterpret_cast<const char*>(data), size);
+  static constexpr std::string_view kToken = "\"@STAMP@\"";
+  for (std::size_t at = 0; (at = text.find(kToken, at)) != std::string::npos; at += f.stamp.size())
+    text.replace(at, kToken.size(), f.stamp);
+  bc::fuzz::write_file(f.cache, text);
   try {
     const auto ranges = bc::brick_ranges(f.spec, *f.volume, f.grid);
     if (ranges.size() != static_cast<std::size_t>(f.grid.brick_count())) {
