@@ -121,6 +121,29 @@ TEST(Simulator, PaperTable2DynamicBeatsSequential) {
   }
 }
 
+// Issue #17: on the paper's scenarios `combined` is no worse than before it (Table 2: 7875 s
+// on 5x5x4 and 8250 s on 10x10x1; at the all-policy bound on section 5.3, within the 5 s
+// it needs with section 5.4's pauses). The owners of the Table 2 reconstruction switch on a
+// 125 s lattice, so a straggler rule that moves one backup moves these by 250-500 s.
+TEST(Simulator, CombinedIsNoWorseThanBeforeIssue17OnThePapersScenarios) {
+  struct Pin {
+    const char* file;
+    double at_most_over_bound;  // makespan - all-policy bound, seconds
+    double at_most;             // makespan, seconds
+  };
+  const Pin pins[] = {{"/table2-5x5x4.json", 1e9, 7875},       {"/table2-10x10x1.json", 1e9, 8250},
+                      {"/section5.3-60s.json", 0, 1e9},        {"/section5.3-120s.json", 0, 1e9},
+                      {"/section5.3-180s.json", 0, 1e9},       {"/section5.4-pause0.json", 0, 1e9},
+                      {"/section5.4-pause120.json", 5, 1e9},   {"/section5.4-pause480.json", 5, 1e9}};
+  for (const Pin& pin : pins) {
+    const Scenario s = load_scenario(std::string(BRICKCAST_SCENARIO_DIR) + pin.file);
+    const double bound = lower_bounds(s).all_policies;
+    const double makespan = simulate(s, parse_policy("combined")).makespan;
+    EXPECT_LE(makespan, pin.at_most + 1e-6) << pin.file;
+    EXPECT_LE(makespan, bound + pin.at_most_over_bound + 1e-6) << pin.file << " (bound " << bound << " s)";
+  }
+}
+
 TEST(Simulator, EveryShippedScenarioRunsAndTheBestPolicyHoldsWithinTheBudget) {
   for (const char* file : {"/table2-5x5x4.json", "/table2-10x10x1.json", "/section5.3-60s.json", "/section5.3-120s.json",
                            "/section5.3-180s.json", "/section5.4-pause0.json", "/section5.4-pause120.json",
