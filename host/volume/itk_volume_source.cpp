@@ -174,8 +174,9 @@ void check_gzip_length(const fs::path& path, const fs::path& data, std::int64_t 
 // ITK's NIfTI reader takes a truncated .nii.gz without complaint: count the decompressed bytes.
 void check_gzip_nifti_length(const fs::path& path, std::int64_t voxel_bytes) {
   const auto n = parse_nifti_header(gzip_prefix(path, 352));
-  if (!n) return;  // ITK has accepted the header; nothing more we can check
-  check_gzip_length(path, path, 0, checked_add(static_cast<std::int64_t>(n->vox_offset), voxel_bytes, "file " + path.string()));
+  // A header ITK accepts but we cannot parse: the stream must still hold the voxels, at least.
+  const std::int64_t offset = n ? static_cast<std::int64_t>(n->vox_offset) : 0;
+  check_gzip_length(path, path, 0, checked_add(offset, voxel_bytes, "file " + path.string()));
 }
 
 // ITK's MetaImage reader also takes truncated compressed data without complaint.
@@ -367,8 +368,150 @@ std::optional<RawLayout> raw_layout(const fs::path& path, Format format, Header&
   return std::nullopt;
 }
 
+// --- What ITK decodes into memory (compressed, text or multi-file data) gets a buffer of the
+// header's size: refuse a header whose voxels could not come from the bytes there are, before
+// that buffer is allocated (a few bytes claiming 2000^3 voxels must not cost 8 GB).
+
+// Deflate expands at most 1032:1; the gzip and zlib wrappers only add bytes.
+constexpr std::int64_t kMaxDeflateRatio = 1032;
+// More files than any volume has slices: a pattern beyond it is refused rather than stat'ed.
+constexpr std::int64_t kMaxDataFiles = std::int64_t{1} << 16;
+
+// The least encoded bytes that can hold `voxel_bytes` in a NRRD encoding (or MetaImage's
+// "raw"/"zlib"); 0 where nothing can be said.
+std::int64_t min_encoded_bytes(const std::string& encoding, std::int64_t voxel_bytes, VoxelType type, const fs::path& path) {
+  if (encoding == "raw") return voxel_bytes;
+  if (encoding == "hex") return checked_mul(voxel_bytes, 2, "file " + path.string());
+  if (encoding == "ascii" || encoding == "text" || encoding == "txt")
+    return voxel_bytes / static_cast<std::int64_t>(voxel_size(type));  // a character per value at least
+  if (encoding == "gzip" || encoding == "gz" || encoding == "zlib") return (voxel_bytes + kMaxDeflateRatio - 1) / kMaxDeflateRatio;
+  return 0;
+}
+
+std::int64_t existing_file_size(const fs::path& header, const fs::path& data) {
+  const std::int64_t n = size_of_file(data);
+  if (n < 0) fail(header, "data file " + data.string() + " is missing");
+  return n;
+}
+
+// The total size of the files a multi-file data set names: "LIST" then one name per line after
+// the line of `key_line_at`, or a pattern "FORMAT MIN MAX [STEP ...]" with one %d-style
+// conversion. nullopt when the value is neither (ITK refuses those itself).
+std::optional<std::int64_t> multi_file_bytes(const fs::path& header, const std::string& value, const std::string& text,
+                                             std::size_t key_line_at) {
+  const fs::path dir = header.parent_path();
+  auto resolve = [&](const std::string& name) { return fs::path(name).is_absolute() ? fs::path(name) : dir / name; };
+  std::int64_t total = 0;
+  if (value.rfind("LIST", 0) == 0) {
+    std::size_t pos = text.find('\n', key_line_at);
+    std::int64_t files = 0;
+    while (pos != std::string::npos && pos + 1 < text.size()) {
+      const auto eol = text.find('\n', pos + 1);
+      const std::string name = trim(text.substr(pos + 1, eol == std::string::npos ? std::string::npos : eol - pos - 1));
+      pos = eol;
+      if (name.empty()) continue;
+      if (++files > kMaxDataFiles) fail(header, "more than " + std::to_string(kMaxDataFiles) + " data files in its LIST");
+      total += existing_file_size(header, resolve(name));
+    }
+    return total;
+  }
+  std::istringstream in(value);
+  std::string format;
+  long long first = 0, last = 0, step = 1;
+  if (!(in >> format >> first >> last)) return std::nullopt;
+  if (!(in >> step)) step = 1;
+  const auto pct = format.find('%');
+  if (pct == std::string::npos || format.find('%', pct + 1) != std::string::npos) return std::nullopt;
+  std::size_t conv = pct + 1;
+  while (conv < format.size() && std::isdigit(static_cast<unsigned char>(format[conv]))) ++conv;
+  if (conv >= format.size() || (format[conv] != 'd' && format[conv] != 'i' && format[conv] != 'u') || conv - pct > 3)
+    return std::nullopt;
+  if (step == 0 || (last - first) / step < 0) return std::nullopt;
+  if ((last - first) / step >= kMaxDataFiles)
+    fail(header, "data file pattern '" + value + "' names more than " + std::to_string(kMaxDataFiles) + " files");
+  const int width = conv > pct + 1 ? std::stoi(format.substr(pct + 1, conv - pct - 1)) : 0;
+  const bool zero_pad = conv > pct + 1 && format[pct + 1] == '0';
+  for (long long i = first; step > 0 ? i <= last : i >= last; i += step) {
+    std::string number = std::to_string(i);
+    if (static_cast<int>(number.size()) < width) number.insert(0, std::size_t(width) - number.size(), zero_pad ? '0' : ' ');
+    total += existing_file_size(header, resolve(format.substr(0, pct) + number + format.substr(conv + 1)));
+  }
+  return total;
+}
+
+// Where the value of a header line `key` (lowercased, spaces removed) starts its line.
+std::size_t key_line(const std::string& text, const std::string& key, char separator) {
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    const auto eol = text.find('\n', pos);
+    const std::string line = text.substr(pos, eol == std::string::npos ? std::string::npos : eol - pos);
+    const auto sep = line.find(separator);
+    if (sep != std::string::npos) {
+      std::string k = lower(trim(line.substr(0, sep)));
+      k.erase(std::remove(k.begin(), k.end(), ' '), k.end());
+      if (k == key) return pos;
+    }
+    if (eol == std::string::npos) break;
+    pos = eol + 1;
+  }
+  return std::string::npos;
+}
+
+void check_source_bytes(const fs::path& path, Format format, Header& h, std::int64_t voxel_bytes) {
+  std::string encoding = "raw";
+  std::optional<std::int64_t> have;
+  std::string where = "the file";
+  switch (format) {
+    case Format::NiftiGz: return;  // counted exactly (check_gzip_nifti_length)
+    case Format::Nifti: {
+      const auto n = parse_nifti_header(read_prefix(path, 352));
+      have = size_of_file(path) - (n ? static_cast<std::int64_t>(n->vox_offset) : 348);
+      break;
+    }
+    case Format::Nrrd: {
+      const NrrdHeader nh = parse_nrrd_header(path);
+      encoding = nh.encoding;
+      // ITK's NrrdIO is built without bzip2 (it would fail after our allocation), and bzip2's
+      // expansion has no useful bound.
+      if (encoding == "bzip2" || encoding == "bz2") fail(path, "encoding " + encoding + ": bzip2-encoded NRRD data is not supported");
+      if (const auto data = nrrd_single_data_file(path, nh)) {
+        have = existing_file_size(path, *data) - (*data == path ? nh.header_bytes : 0);
+        if (*data != path) where = "data file " + data->string();
+      } else {
+        const std::string text = read_prefix(path, 1 << 20);
+        have = multi_file_bytes(path, nh.data_file, text, key_line(text, "datafile", ':'));
+        where = "the data files";
+      }
+      break;
+    }
+    case Format::Meta: {
+      auto* meta = static_cast<itk::MetaImageIO&>(*h.io).GetMetaImagePointer();
+      const std::string element_file = meta->ElementDataFileName();
+      if (meta->CompressedData()) encoding = "zlib";
+      if (lower(element_file) == "local") {
+        have = size_of_file(path) - meta_local_offset(path).value_or(0);
+      } else if (element_file.rfind("LIST", 0) == 0 || element_file.find('%') != std::string::npos) {
+        const std::string text = read_prefix(path, 1 << 20);
+        have = multi_file_bytes(path, element_file, text, key_line(text, "elementdatafile", '='));
+        where = "the data files";
+      } else {
+        const fs::path data = fs::path(element_file).is_absolute() ? fs::path(element_file) : path.parent_path() / element_file;
+        have = existing_file_size(path, data);
+        where = "data file " + data.string();
+      }
+      break;
+    }
+  }
+  const std::int64_t need = min_encoded_bytes(encoding, voxel_bytes, h.info.type, path);
+  if (have && *have < need)
+    fail(path, "truncated data: dims " + dims_string(h.info.dims) + " " + std::string(to_string(h.info.type)) + " need " +
+                   std::to_string(voxel_bytes) + " bytes of voxels, which " + encoding + " data of " +
+                   std::to_string(std::max<std::int64_t>(0, *have)) + " bytes (" + where + ") cannot hold");
+}
+
 std::unique_ptr<VolumeSource> decode_into_memory(const fs::path& path, Format format, Header& h, std::int64_t voxel_bytes) {
   check_decode_limit(path, h.info, voxel_bytes);
+  check_source_bytes(path, format, h, voxel_bytes);
   if (format == Format::NiftiGz) check_gzip_nifti_length(path, voxel_bytes);
   std::vector<std::byte> voxels(static_cast<std::size_t>(voxel_bytes));
   try {

@@ -7,6 +7,8 @@
 // must be bc::Error; allocations are bounded by libFuzzer's -malloc_limit_mb (tools/fuzz.sh),
 // so a header that sizes a buffer far beyond its file is a finding.
 #include <array>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string_view>
 #include <vector>
@@ -31,11 +33,18 @@ T take(std::span<const std::uint8_t>& s) {
   return v;
 }
 
+// BRICKCAST_FUZZ_VERBOSE=1 prints each refusal (to see which check an input reaches).
+void refused(const bc::Error& e) {
+  static const bool verbose = std::getenv("BRICKCAST_FUZZ_VERBOSE") != nullptr;
+  if (verbose) std::fprintf(stderr, "refused: %s\n", e.what());
+}
+
 void exercise(const bc::VolumeSpec& spec) {
   try {
     const bc::VolumeInfo header = bc::read_volume_info(spec);
     (void)header;
-  } catch (const bc::Error&) {
+  } catch (const bc::Error& e) {
+    refused(e);
   }
   try {
     const auto source = bc::open_volume(spec);
@@ -44,7 +53,8 @@ void exercise(const bc::VolumeSpec& spec) {
     std::vector<std::byte> voxels(static_cast<std::size_t>(corner.count()) * bc::voxel_size(info.type));
     source->read(corner, voxels);
     (void)source->default_window();
-  } catch (const bc::Error&) {
+  } catch (const bc::Error& e) {
+    refused(e);
   }
 }
 
