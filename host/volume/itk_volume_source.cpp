@@ -112,6 +112,7 @@ struct NiftiHeader {
   bool swap = false;
   bool single_file = false;  // magic "n+1"
   std::int16_t datatype = 0;
+  std::int16_t bitpix = 0;
   float vox_offset = 0, slope = 0, inter = 0;
 };
 
@@ -132,6 +133,7 @@ std::optional<NiftiHeader> parse_nifti_header(const std::string& h) {
   }
   n.single_file = h.compare(344, 3, "n+1") == 0;
   n.datatype = field(70, std::int16_t{});
+  n.bitpix = field(72, std::int16_t{});
   n.vox_offset = field(108, float{});
   n.slope = field(112, float{});
   n.inter = field(116, float{});
@@ -149,6 +151,53 @@ std::optional<RawLayout> nifti_layout(const fs::path& path, VoxelType type) {
   if (n->datatype != expected) return std::nullopt;
   const bool big = (std::endian::native == std::endian::little) == n->swap;
   return RawLayout{path, static_cast<std::int64_t>(n->vox_offset), big ? std::endian::big : std::endian::little};
+}
+
+// ITK's NIfTI reader aborts the whole process (vnl's assert_finite, in an SVD of the
+// orientation) on a non-finite or degenerate sform or qform: refuse those before ITK sees them.
+void check_nifti_orientation(const fs::path& path, const std::string& h) {
+  if (h.size() < 348) return;  // ITK refuses it itself
+  bool swap = false;
+  auto read = [&](std::size_t at, auto value) {
+    std::memcpy(&value, h.data() + at, sizeof(value));
+    if (swap) {
+      auto* b = reinterpret_cast<std::byte*>(&value);
+      std::reverse(b, b + sizeof(value));
+    }
+    return value;
+  };
+  if (read(0, std::int32_t{}) != 348) {
+    swap = true;
+    if (read(0, std::int32_t{}) != 348) return;  // not NIfTI-1: ITK refuses it
+  }
+  auto finite = [&](const char* field, std::size_t at, int count) {
+    for (int i = 0; i < count; ++i) {
+      const float v = read(at + 4 * std::size_t(i), float{});
+      if (!std::isfinite(v))
+        fail(path, std::string("NIfTI header: ") + field + "[" + std::to_string(i) + "] is " + std::to_string(v) + " (must be finite)");
+    }
+  };
+  finite("pixdim", 76, 4);  // qfac and the spacings
+  const auto qform_code = read(252, std::int16_t{}), sform_code = read(254, std::int16_t{});
+  if (qform_code != 0) {
+    finite("quatern_b,c,d", 256, 3);
+    finite("qoffset_x,y,z", 268, 3);
+  }
+  if (sform_code != 0) {
+    finite("srow_x", 280, 4);
+    finite("srow_y", 296, 4);
+    finite("srow_z", 312, 4);
+    for (int c = 0; c < 3; ++c) {
+      double length2 = 0;
+      for (int r = 0; r < 3; ++r) {
+        const double v = read(280 + 16 * std::size_t(r) + 4 * std::size_t(c), float{});
+        length2 += v * v;
+      }
+      if (!(length2 > 0))
+        fail(path, "NIfTI header: sform (sform_code " + std::to_string(sform_code) + ") has a zero column " + std::to_string(c) +
+                       " (srow_x/y/z[" + std::to_string(c) + "] all 0): no orientation");
+    }
+  }
 }
 
 // Compressed data must be decoded into memory: refuse it before decoding anything if it would
@@ -171,12 +220,19 @@ void check_gzip_length(const fs::path& path, const fs::path& data, std::int64_t 
   if (!intact) fail(path, "truncated data: the gzip stream ends early or is corrupt after " + std::to_string(found) + " decompressed bytes");
 }
 
+// The bytes a NIfTI file stores its voxels in: bitpix per voxel, which is not the decoded size
+// when ITK rescales (scl_slope) to float32. A header ITK accepts but we cannot parse: a byte per
+// voxel at least.
+std::int64_t nifti_stored_bytes(const fs::path& path, const std::optional<NiftiHeader>& n, const VolumeInfo& info) {
+  const std::int64_t per_voxel = n && n->bitpix >= 8 ? n->bitpix / 8 : 1;
+  return checked_mul(info.point_count(), per_voxel, "file " + path.string());
+}
+
 // ITK's NIfTI reader takes a truncated .nii.gz without complaint: count the decompressed bytes.
-void check_gzip_nifti_length(const fs::path& path, std::int64_t voxel_bytes) {
+void check_gzip_nifti_length(const fs::path& path, const VolumeInfo& info) {
   const auto n = parse_nifti_header(gzip_prefix(path, 352));
-  // A header ITK accepts but we cannot parse: the stream must still hold the voxels, at least.
   const std::int64_t offset = n ? static_cast<std::int64_t>(n->vox_offset) : 0;
-  check_gzip_length(path, path, 0, checked_add(offset, voxel_bytes, "file " + path.string()));
+  check_gzip_length(path, path, 0, checked_add(offset, nifti_stored_bytes(path, n, info), "file " + path.string()));
 }
 
 // ITK's MetaImage reader also takes truncated compressed data without complaint.
@@ -289,6 +345,8 @@ Header read_header(const fs::path& path, Format format) {
     case Format::Meta: h.io = itk::MetaImageIO::New(); break;
   }
   const char* kind = format == Format::Nrrd ? "NRRD" : format == Format::Meta ? "MetaImage" : "NIfTI-1";
+  if (format == Format::Nifti) check_nifti_orientation(path, read_prefix(path, 348));
+  if (format == Format::NiftiGz) check_nifti_orientation(path, gzip_prefix(path, 348));
   try {
     if (!h.io->CanReadFile(path.c_str())) fail(path, std::string("not a readable ") + kind + " file");
     h.io->SetFileName(path.string());
@@ -465,8 +523,13 @@ void check_source_bytes(const fs::path& path, Format format, Header& h, std::int
     case Format::NiftiGz: return;  // counted exactly (check_gzip_nifti_length)
     case Format::Nifti: {
       const auto n = parse_nifti_header(read_prefix(path, 352));
-      have = size_of_file(path) - (n ? static_cast<std::int64_t>(n->vox_offset) : 348);
-      break;
+      const std::int64_t offset = n ? static_cast<std::int64_t>(n->vox_offset) : 348;
+      const std::int64_t stored = nifti_stored_bytes(path, n, h.info), found = size_of_file(path) - offset;
+      if (found < stored)
+        fail(path, "truncated data: dims " + dims_string(h.info.dims) + " need " + std::to_string(stored) + " bytes of voxels (bitpix " +
+                       std::to_string(n ? n->bitpix : 8) + "), the file has " + std::to_string(std::max<std::int64_t>(0, found)) +
+                       " after its " + std::to_string(offset) + "-byte header");
+      return;
     }
     case Format::Nrrd: {
       const NrrdHeader nh = parse_nrrd_header(path);
@@ -512,7 +575,7 @@ void check_source_bytes(const fs::path& path, Format format, Header& h, std::int
 std::unique_ptr<VolumeSource> decode_into_memory(const fs::path& path, Format format, Header& h, std::int64_t voxel_bytes) {
   check_decode_limit(path, h.info, voxel_bytes);
   check_source_bytes(path, format, h, voxel_bytes);
-  if (format == Format::NiftiGz) check_gzip_nifti_length(path, voxel_bytes);
+  if (format == Format::NiftiGz) check_gzip_nifti_length(path, h.info);
   std::vector<std::byte> voxels(static_cast<std::size_t>(voxel_bytes));
   try {
     itk::ImageIORegion region(h.io->GetNumberOfDimensions());
