@@ -16,6 +16,7 @@
 #include "host/scene/scene_parser.h"
 #include "host/volume/volume_source.h"
 #include "tests/frame/child_process.h"
+#include "tests/frame/png_decode.h"
 
 namespace bc {
 namespace {
@@ -62,6 +63,13 @@ TEST(LargeImage, An8192SquareRendersInStripesWithinTheBudgetAndEqualsTheWholeFra
   {
     const FrameOutput whole = render_local_frame(frame, *volume, renderer, compositor);
     write_png(whole_png, whole.image, scene.image.background);
+  }
+  // Equal bytes prove nothing if both files are empty or broken: each must be an 8192² PNG.
+  for (const auto& png : {striped_png, whole_png}) {
+    const auto decoded = test::decode_png(png);
+    ASSERT_TRUE(decoded.has_value()) << png << " is missing, empty or not a PNG";
+    EXPECT_EQ(decoded->width, 8192u) << png;
+    EXPECT_EQ(decoded->height, 8192u) << png;
   }
   EXPECT_TRUE(slurp(striped_png) == slurp(whole_png)) << "the striped PNG differs from the whole frame's";
   const auto stats = nlohmann::json::parse(slurp(dir / "s.json"));

@@ -8,6 +8,7 @@
 #include "host/error.h"
 #include "host/image_io/image_writers.h"
 #include "host/image_io/png_stream_writer.h"
+#include "tests/frame/png_decode.h"
 
 namespace bc {
 namespace {
@@ -48,6 +49,15 @@ TEST(PngStreamWriter, RowsInUnevenPiecesGiveTheSameFileAsTheWholeImage) {
   }
   EXPECT_EQ(png.rows_written(), 29);
   png.finish();
+  // Equal bytes mean nothing if both files are empty or broken: each must decode to the image.
+  for (const char* name : {"rows.png", "whole.png"}) {
+    const auto decoded = test::decode_png(dir / name);
+    ASSERT_TRUE(decoded.has_value()) << name << " is missing, empty or not a PNG";
+    EXPECT_EQ(decoded->width, 37u) << name;
+    EXPECT_EQ(decoded->height, 29u) << name;
+    // The gradient shows: column 0 is the background alone, the last column is not.
+    EXPECT_NE(decoded->rgb[0], decoded->rgb[3 * 36]) << name;
+  }
   EXPECT_TRUE(slurp(dir / "rows.png") == slurp(dir / "whole.png"));
   std::filesystem::remove_all(dir);
 }

@@ -65,6 +65,9 @@ Striped render_striped(const FrameSetup& frame, const VolumeSource& volume, int 
     EXPECT_EQ(part.image.height, s.rows);
     std::copy(part.image.rgba.begin(), part.image.rgba.end(), out.image.pixel(0, s.y0));
     out.stats.samples += part.stats.samples;
+    out.stats.bricks_rendered += part.stats.bricks_rendered;
+    out.stats.bricks_skipped_empty += part.stats.bricks_skipped_empty;
+    out.stats.bricks_skipped_opaque += part.stats.bricks_skipped_opaque;
   }
   return out;
 }
@@ -102,6 +105,17 @@ TEST(StripedFrame, WithSkippingStaysWithinTheEarlyTerminationBound) {
   const auto ranges = compute_brick_ranges(*volume, grid);
   const FrameOutput whole = render_whole(frame, *volume, ranges);
   const Striped striped = render_striped(frame, *volume, 5, ranges);
+  // The test is about skipping: it must happen, in the stripes and (for the bound to be about
+  // the stripes' own skips) more often than in the whole frame, and save samples.
+  EXPECT_GT(whole.stats.bricks_skipped_opaque, 0);
+  EXPECT_GT(striped.stats.bricks_skipped_opaque, whole.stats.bricks_skipped_opaque)
+      << "a stripe sees footprints opaque in its rows only";
+  Scene no_skip = scene;
+  no_skip.render.skip_opaque = false;
+  const FrameSetup frame_no_skip(no_skip, volume->info(), volume->default_window());
+  const Striped unskipped = render_striped(frame_no_skip, *volume, 5, ranges);
+  EXPECT_EQ(unskipped.stats.bricks_skipped_opaque, 0);
+  EXPECT_LT(striped.stats.samples, unskipped.stats.samples) << "skipped bricks take no samples";
   EXPECT_LE(max_abs_difference(striped.image, whole.image), 1 - scene.render.tau);
 }
 

@@ -2,6 +2,8 @@
 // front holds exactly the settings no other setting beats on both time and accuracy.
 #include <gtest/gtest.h>
 
+#include <optional>
+
 #include "host/render/image.h"
 #include "host/study/accuracy_study.h"
 #include "tests/render/test_scenes.h"
@@ -18,14 +20,17 @@ TEST(AccuracyStudy, FinerStepsAreCloserAndTheParetoFrontIsUndominated) {
   o.renderers = {"cpu"};
   const auto points = run_study(scene, *volume, o);
   ASSERT_EQ(points.size(), study_settings(scene, o).size());
-  double coarse = -1, fine = -1;
+  // Empty until found: a study without these settings must fail here, not compare defaults.
+  std::optional<double> coarse, fine;
   for (const auto& p : points) {
     if (p.setting.label == "step=2") coarse = p.rmse;
     if (p.setting.label == "step=0.125") fine = p.rmse;
     EXPECT_GT(p.samples, 0u);
     EXPECT_GE(p.max_abs, p.rmse);
   }
-  EXPECT_LT(fine, coarse / 4) << "step 1/8 matches the reference's sampling and must be far closer than step 2";
+  ASSERT_TRUE(coarse.has_value()) << "no setting labelled step=2";
+  ASSERT_TRUE(fine.has_value()) << "no setting labelled step=0.125";
+  EXPECT_LT(*fine, *coarse / 4) << "step 1/8 matches the reference's sampling and must be far closer than step 2";
   for (const auto& p : points) {
     bool dominated = false;
     for (const auto& q : points)

@@ -2,10 +2,13 @@
 // in obstacle-flag order equals the double-precision reference to 1e-5 (rgba32f, tau = 1).
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "agent/cpu/cpu_brick_renderer.h"
 #include "agent/reference/reference_renderer.h"
 #include "host/composite/cpu_compositor.h"
 #include "host/frame/local_frame.h"
+#include "host/render/grid_ray.h"
 #include "tests/render/split_comparison.h"
 #include "tests/render/test_scenes.h"
 
@@ -48,17 +51,49 @@ TEST(BrickedMatchesReference, EyeExactlyOnABrickCorner) {
   EXPECT_LE(test::bricked_vs_reference(scene, *volume).max_error, 1e-5);
 }
 
+// Rays whose grid origin lies on a brick face (one axis across the ray a multiple of the brick
+// size) or on a brick edge (both), counted over the image; `along` is the ray's axis.
+struct FaceRays {
+  int on_face_only = 0, on_edge = 0;
+};
+FaceRays rays_on_brick_faces(const FrameSetup& frame, int along, double brick) {
+  FaceRays out;
+  for (int y = 0; y < frame.image.height; ++y)
+    for (int x = 0; x < frame.image.width; ++x) {
+      const GridRay r = to_grid(frame.rays.ray(x, y), frame.volume);
+      int on = 0;
+      for (int a = 0; a < 3; ++a)
+        if (a != along && r.o[a] == brick * std::round(r.o[a] / brick)) ++on;
+      out.on_face_only += on == 1;
+      out.on_edge += on == 2;
+    }
+  return out;
+}
+
 TEST(BrickedMatchesReference, OrthographicDownAnAxisWithRaysOnBrickFaces) {
-  // 33^3 points, height 32, 32x32 pixels: pixel centres land on integer x and y, i.e. on the
-  // faces between bricks of 8 cells; samples land on the z planes of the grid too.
+  // 33^3 points, bricks of 8 cells, 32x32 pixels over a height of 32: pixel centres 1 apart.
+  // SPEC §3 puts them at half-integers from the camera, so the camera sits half a pixel off
+  // the volume's centre (16.5 across the ray): rays at the integers 1..32 across the view,
+  // exactly (every term is a short binary fraction), i.e. on the faces 8, 16, 24 between
+  // bricks and 32 = dims - 1, the last brick's closed face; samples land on z planes too.
   const auto volume = test::smooth_volume({33, 33, 33}, VoxelType::UInt8);
   for (const glm::dvec3 dir : {glm::dvec3(0, 0, 1), glm::dvec3(0, 0, -1), glm::dvec3(1, 0, 0), glm::dvec3(0, -1, 0)}) {
+    SCOPED_TRACE(testing::Message() << "direction " << dir.x << "," << dir.y << "," << dir.z);
+    const int along = dir.x != 0 ? 0 : dir.y != 0 ? 1 : 2;
     Scene scene = test::orthographic_scene(volume->info(), dir, 32, 32, 32);
+    for (int a = 0; a < 3; ++a)
+      if (a != along) scene.camera.target[a] += 0.5;
     scene.camera.eye = scene.camera.target - dir * 20.0;
     scene.render.brick_size = 8;
     scene.render.step = 1;
+    const FrameSetup frame(scene, volume->info(), volume->default_window());
+    // Of the 32 positions 1..32 on each axis across, 4 (8, 16, 24, 32) are brick faces:
+    // 4 x 4 rays on edges, 2 x 4 x 28 on one face only.
+    const FaceRays faces = rays_on_brick_faces(frame, along, 8);
+    EXPECT_EQ(faces.on_edge, 16);
+    EXPECT_EQ(faces.on_face_only, 224);
     const test::SplitComparison c = test::bricked_vs_reference(scene, *volume);
-    EXPECT_LE(c.max_error, 1e-5) << "direction " << dir.x << "," << dir.y << "," << dir.z;
+    EXPECT_LE(c.max_error, 1e-5);
     EXPECT_GT(c.stats.samples, 0u);
   }
 }

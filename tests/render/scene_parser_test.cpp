@@ -34,9 +34,13 @@ std::string error_of(const json& doc) {
 TEST(SceneParser, ReadsEveryDocumentedKey) {
   json doc = minimal_scene();
   doc["window"] = {10, 200};
-  doc["image"]["background"] = {0.1, 0.2, 0.3};
+  doc["image"] = json::parse(R"({"width": 71, "height": 33, "background": [0.1, 0.2, 0.3]})");
+  // Every value differs from its default, so a key the parser ignored shows as the default.
+  doc["camera"] = json::parse(R"({"projection": "orthographic", "eye": [1.5, -2, 3], "target": [4, 5.25, -6],
+                                 "up": [0, 1, 0], "fov_y": 55, "height": 12.5})");
   doc["render"] = json::parse(R"({"step": 0.25, "tau": 0.95, "interpolation": "nearest", "tile_format": "rgba16f",
-                                 "brick_size": 32, "reference_distance": 2})");
+                                 "brick_size": 32, "reference_distance": 2,
+                                 "skip_empty": false, "skip_opaque": false, "pass_alpha": false})");
   doc["volume"]["spacing"] = {1, 2, 3};
   doc["volume"]["origin"] = {-1, 0, 1};
   const Scene s = parse_scene(doc, "scene.json", "/data");
@@ -46,15 +50,46 @@ TEST(SceneParser, ReadsEveryDocumentedKey) {
   EXPECT_EQ(s.volume.spacing->y, 2);
   EXPECT_EQ(s.volume.origin->x, -1);
   EXPECT_EQ((*s.window)[1], 200);
+  EXPECT_EQ(s.image.width, 71);
+  EXPECT_EQ(s.image.height, 33);
+  EXPECT_EQ(s.image.background[0], 0.1);
+  EXPECT_EQ(s.image.background[1], 0.2);
   EXPECT_EQ(s.image.background[2], 0.3);
+  EXPECT_EQ(s.camera.projection, Camera::Projection::Orthographic);
+  EXPECT_EQ(s.camera.eye, glm::dvec3(1.5, -2, 3));
+  EXPECT_EQ(s.camera.target, glm::dvec3(4, 5.25, -6));
+  EXPECT_EQ(s.camera.up, glm::dvec3(0, 1, 0));
+  EXPECT_EQ(s.camera.fov_y, 55);
+  EXPECT_EQ(s.camera.height, 12.5);
+  EXPECT_FALSE(s.render.skip_empty);
+  EXPECT_FALSE(s.render.skip_opaque);
+  EXPECT_FALSE(s.render.pass_alpha);
   EXPECT_EQ(s.render.step, 0.25);
   EXPECT_EQ(s.render.tau, 0.95);
   EXPECT_EQ(s.render.interpolation, Interpolation::Nearest);
   EXPECT_EQ(s.render.tile_format, TileFormat::RGBA16F);
   EXPECT_EQ(s.render.brick_size, 32);
   EXPECT_EQ(s.render.reference_distance, 2);
-  EXPECT_EQ(s.camera.fov_y, 30);
   EXPECT_EQ(s.transfer_function.points().size(), 2u);
+  EXPECT_EQ(s.transfer_function.points()[1], (TfPoint{1, 1, 1, 1, 1}));
+}
+
+TEST(SceneParser, ReadsThePerspectiveProjectionAndTheSkipFlagsTurnedOn) {
+  // The other value of each key above, so neither value is the parser's constant.
+  json doc = minimal_scene();
+  doc["camera"]["projection"] = "perspective";
+  doc["render"] = json::parse(R"({"skip_empty": true, "skip_opaque": true, "pass_alpha": true})");
+  const Scene s = parse_scene(doc, "scene.json", "/data");
+  EXPECT_EQ(s.camera.projection, Camera::Projection::Perspective);
+  EXPECT_EQ(s.camera.eye, glm::dvec3(100, 100, 100));
+  EXPECT_EQ(s.camera.target, glm::dvec3(20, 20, 20));
+  EXPECT_EQ(s.camera.up, glm::dvec3(0, 0, 1));
+  EXPECT_EQ(s.camera.fov_y, 30);
+  EXPECT_EQ(s.image.width, 64);
+  EXPECT_EQ(s.image.height, 48);
+  EXPECT_TRUE(s.render.skip_empty);
+  EXPECT_TRUE(s.render.skip_opaque);
+  EXPECT_TRUE(s.render.pass_alpha);
 }
 
 TEST(SceneParser, RelativeVolumePathsAreTakenFromTheSceneFolder) {

@@ -2,6 +2,8 @@
 // every pixel whose ray meets the brick.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <functional>
 #include <random>
 
 #include "host/composite/cpu_compositor.h"
@@ -19,17 +21,32 @@ TEST(TileEncoding, EachFormatRoundTripsWithinItsPrecision) {
   const TileRect rect{3, 4, 17, 9};
   std::vector<float> rgba(rect.pixel_count() * 4);
   for (float& v : rgba) v = u(rng);
-  const std::pair<TileFormat, double> formats[] = {
-      {TileFormat::RGBA32F, 0.0}, {TileFormat::RGBA16F, 1.0 / 2048}, {TileFormat::RGBA8, 0.5 / 255 + 1e-7}};
+  // Values near 0 too, where half floats are subnormal.
+  for (std::size_t i = 0; i < 64; ++i) rgba[i] = std::ldexp(u(rng), -int(i % 24));
+  // Bounds: round to nearest is off by at most half a step. Half floats (11 significant bits):
+  // a value in [2^e, 2^(e+1)) is off by at most 2^(e-11) <= |v| * 2^-11, and below 2^-14, the
+  // subnormal step 2^-24, by 2^-25. RGBA8 steps are 1/255.
+  auto half_bound = [](double v) { return std::max(std::abs(v) * 0x1p-11, 0x1p-25); };
+  const std::pair<TileFormat, std::function<double(double)>> formats[] = {
+      {TileFormat::RGBA32F, [](double) { return 0.0; }},
+      {TileFormat::RGBA16F, half_bound},
+      {TileFormat::RGBA8, [](double) { return 0.5 / 255 + 1e-7; }}};
   for (const auto& [format, bound] : formats) {
     const Tile t = Tile::encode(rect, format, rgba);
     EXPECT_EQ(t.pixels.size(), std::size_t(rect.pixel_count()) * bytes_per_pixel(format));
-    double worst = 0;
+    double worst = 0, worst_over_bound = 0;
     for (std::int64_t i = 0; i < rect.pixel_count(); ++i) {
       const auto p = t.pixel(i);
-      for (int c = 0; c < 4; ++c) worst = std::max(worst, std::abs(double(p[c]) - rgba[4 * i + c]));
+      for (int c = 0; c < 4; ++c) {
+        const double v = rgba[4 * i + c], e = std::abs(double(p[c]) - v);
+        worst = std::max(worst, e);
+        if (e > bound(v)) worst_over_bound = std::max(worst_over_bound, e / bound(v));
+      }
     }
-    EXPECT_LE(worst, bound) << to_string(format);
+    EXPECT_EQ(worst_over_bound, 0.0) << to_string(format) << ": an error past half a step (ratio shown)";
+    if (format == TileFormat::RGBA16F) {
+      EXPECT_LE(worst, 1.0 / 4096) << "values in [0, 1]: half of 2^-11";
+    }
   }
 }
 

@@ -15,6 +15,7 @@
 #include "host/composite/cpu_compositor.h"
 #include "host/error.h"
 #include "host/frame/local_frame.h"
+#include "host/render/grid_ray.h"
 #include "host/render/tile_footprint.h"
 #include "host/vulkan/vulkan_compositor.h"
 #include "tests/vulkan/vulkan_test_device.h"
@@ -148,13 +149,32 @@ TEST(VulkanBrickRenderer, EyeExactlyOnABrickCorner) {
 }
 
 TEST(VulkanBrickRenderer, OrthographicDownAnAxisWithRaysOnBrickFaces) {
-  // 25^3 points, height 24 over 24 rows: pixel centres on integer grid lines, i.e. on brick faces.
+  // 25^3 points, height 24 over 24 x 24 pixels: pixel centres 1 apart, at half-integers from
+  // the camera (SPEC §3), so the camera sits half a pixel off the centre (12.5 across the ray):
+  // rays exactly at the integers 1..24 across, 8, 16 and 24 (= dims - 1) on brick faces.
   const auto volume = test::smooth_volume({25, 25, 25}, VoxelType::UInt8);
   for (const glm::dvec3 dir : {glm::dvec3(0, 0, 1), glm::dvec3(-1, 0, 0)}) {
+    SCOPED_TRACE(testing::Message() << "direction " << dir.x << "," << dir.y << "," << dir.z);
+    const int along = dir.x != 0 ? 0 : 2;
     Scene scene = test::brick_orthographic_scene(volume->info(), dir, 24, 8);
+    for (int a = 0; a < 3; ++a)
+      if (a != along) scene.camera.target[a] += 0.5;
     scene.camera.eye = scene.camera.target - dir * 20.0;
     scene.image.width = scene.image.height = 24;
     scene.render.step = 1;
+    const FrameSetup frame(scene, volume->info(), volume->default_window());
+    int on_edge = 0, on_face_only = 0;
+    for (int y = 0; y < 24; ++y)
+      for (int x = 0; x < 24; ++x) {
+        const GridRay r = to_grid(frame.rays.ray(x, y), frame.volume);
+        int on = 0;
+        for (int a = 0; a < 3; ++a)
+          if (a != along && r.o[a] == 8 * std::round(r.o[a] / 8)) ++on;
+        on_edge += on == 2;
+        on_face_only += on == 1;
+      }
+    EXPECT_EQ(on_edge, 3 * 3);            // 8, 16, 24 on both axes across
+    EXPECT_EQ(on_face_only, 2 * 3 * 21);  // one of them on one axis, any other of 1..24 on the other
     expect_same_as_cpu(scene, *volume);
   }
 }

@@ -5,6 +5,9 @@
 // 1 - tau of the per-brick one.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "agent/vulkan/vulkan_brick_renderer.h"
 #include "host/composite/cpu_compositor.h"
 #include "host/frame/local_frame.h"
@@ -28,6 +31,25 @@ Frames render_both(const Scene& scene, const VolumeSource& volume) {
   f.per_brick = render_local_frame(frame, volume, *renderer, cpu_compositor);
   f.whole_frame = render_local_frame(frame, volume, *renderer, *vulkan_compositor);
   return f;
+}
+
+// How far the two images differ beyond what skipping allows, per pixel (0 when within it).
+// Both paths take the same samples until a ray's alpha A_s reaches tau (SPEC §4); only then may
+// the per-brick path skip a brick (its whole footprint at A >= tau) that the whole-frame path
+// renders, each such ray ending at its first sample. So C = C_s + (1 - A_s) R and
+// A = A_s + (1 - A_s) R_a in both, the tails R (premultiplied, colour <= alpha: straight colours
+// are at most 1) differing: |C_whole - C_brick| <= max(A_whole, A_brick) - A_s
+// <= max(A_whole, A_brick) - tau, and the images are equal where neither alpha reaches tau.
+// With this scene's opacities that is far below the contract's global 1 - tau (0.5 at tau 0.5).
+double worst_past_skip_bound(const Image& a, const Image& b, double tau) {
+  double worst = 0;
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x) {
+      const float *p = a.pixel(x, y), *q = b.pixel(x, y);
+      const double bound = std::max(0.0, std::max(double(p[3]), double(q[3])) - tau);
+      for (int c = 0; c < 4; ++c) worst = std::max(worst, std::abs(double(p[c]) - double(q[c])) - bound);
+    }
+  return worst;
 }
 
 TEST(VulkanFrame, WholeFrameEqualsPerBrickWithoutTermination) {
@@ -59,7 +81,11 @@ TEST(VulkanFrame, WholeFrameWithTerminationStaysWithinTheBound) {
       scene.render.skip_opaque = skip_opaque;
       const Frames f = render_both(scene, *volume);
       EXPECT_EQ(f.whole_frame.stats.bricks_skipped_opaque, 0);
+      if (skip_opaque) {
+        EXPECT_GT(f.per_brick.stats.bricks_skipped_opaque, 0) << "the bound below is about skipped bricks";
+      }
       EXPECT_LE(max_abs_difference(f.per_brick.image, f.whole_frame.image), 1 - tau);
+      EXPECT_LE(worst_past_skip_bound(f.per_brick.image, f.whole_frame.image, tau), 1e-6);
       // Without the skip both paths take the same samples, from the same alpha in front.
       if (!skip_opaque) {
         EXPECT_EQ(f.whole_frame.stats.samples, f.per_brick.stats.samples);
