@@ -6,6 +6,7 @@ add_executable(brickcast_volume_tests
   value_range_test.cpp
   colin27_test.cpp
   ghost_layers_test.cpp
+  fuzz_regressions_test.cpp
   test_files.cpp
 )
 target_link_libraries(brickcast_volume_tests PRIVATE brickcast_volume GTest::gtest_main ZLIB::ZLIB)
