@@ -25,6 +25,10 @@ cmake --build "$build_dir" -j"${JOBS:-2}" --target "${targets[@]}"
 
 work=$(mktemp -d "${TMPDIR:-/tmp}/brickcast-fuzz.XXXXXX")
 trap 'rm -rf "$work"' EXIT
+# The harnesses' scratch files (scene, volume and cache files they write per input): in memory
+# where there is /dev/shm, 2-3x faster (the range cache is written with fsync).
+scratch=/dev/shm
+[ -d "$scratch" ] && [ -w "$scratch" ] || scratch=$work
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 limits=(-rss_limit_mb=2048 -timeout=10)
@@ -39,7 +43,7 @@ for h in "${harnesses[@]}"; do
   [ -d "$regressions" ] && mapfile -t files < <(find "$regressions" -maxdepth 1 -type f | sort)
   if [ ${#files[@]} -gt 0 ]; then
     echo "fuzz: $h: ${#files[@]} regression input(s)"
-    if ! "$bin" "${limits[@]}" "${files[@]}" > "$log" 2>&1; then
+    if ! TMPDIR=$scratch "$bin" "${limits[@]}" "${files[@]}" > "$log" 2>&1; then
       tail -n 60 "$log"
       echo "fuzz: $h: a regression input fails again (one of ${files[*]})"
       failed+=("$h")
@@ -50,7 +54,7 @@ for h in "${harnesses[@]}"; do
   if [ -d "$regressions/pending" ]; then
     for f in "$regressions"/pending/*; do
       [ -f "$f" ] || continue
-      if "$bin" "${limits[@]}" "$f" > "$log" 2>&1; then
+      if TMPDIR=$scratch "$bin" "${limits[@]}" "$f" > "$log" 2>&1; then
         echo "fuzz: $h: pending ${f#$here/} passes now: move it to ${regressions#$here/}/"
       else
         echo "fuzz: $h: pending ${f#$here/} still fails (a known bug, not fixed yet)"
@@ -61,9 +65,10 @@ for h in "${harnesses[@]}"; do
   artifacts="$work/artifacts/$h"
   mkdir -p "$corpus" "$artifacts"
   cp -r "$here/tests/fuzz/corpus/$h/." "$corpus/"
+  [ ${#files[@]} -eq 0 ] || cp "${files[@]}" "$corpus/"  # fixed bugs' inputs are good seeds too
   echo "fuzz: $h for $seconds s"
   rc=0
-  "$bin" "${limits[@]}" -max_total_time="$seconds" -print_final_stats=1 -artifact_prefix="$artifacts/" \
+  TMPDIR=$scratch "$bin" "${limits[@]}" -max_total_time="$seconds" -print_final_stats=1 -artifact_prefix="$artifacts/" \
     "$corpus" > "$log" 2>&1 || rc=$?
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)
   rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -n 1)
