@@ -34,6 +34,7 @@ PolicyConfig preset(const std::string& name) {
     p.speculation = true;
     p.backups = true;
     p.rescues = true;
+    p.measured_speed = true;
   } else {
     throw std::invalid_argument("unknown policy '" + name + "'");
   }
@@ -88,6 +89,8 @@ PolicyConfig parse_policy(const std::string& spec) {
       p.backups = parse_bool(key, value);
     } else if (key == "rescues") {
       p.rescues = parse_bool(key, value);
+    } else if (key == "measured_speed") {
+      p.measured_speed = parse_bool(key, value);
     } else if (key == "critical_path") {
       p.priority = parse_bool(key, value) ? Priority::kCriticalPath : Priority::kVisibility;
     } else {

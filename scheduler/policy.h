@@ -28,12 +28,19 @@ struct PolicyConfig {
   // Leave a slow idle agent idle when a faster agent, projected free soon, would finish the
   // brick earlier (earliest-finish-time placement).
   bool speed_aware = false;
-  // A second copy of a job that has run longer than backup_factor x the median brick time,
-  // on an idle agent projected to finish it earlier; first result wins.
+  // A second copy of a job that has run longer than backup_factor x the smaller of the
+  // median brick time and its expected time on its own agent, on the agent expected to
+  // finish it first (an idle one, or a faster one projected free soon); first result wins.
   bool backups = false;
   double backup_factor = 1.5;
-  // A copy of the job of an agent known to be paused or silent, at once.
+  // A copy of the job of an agent known to be paused or silent, at once, on the agent
+  // expected to finish it first.
   bool rescues = false;
+  // Each agent's seconds per cost measured from its results (the time from send to result,
+  // less the expected transfer, owners' interruptions included; the declared figure counts
+  // as one brick's worth of evidence) instead of the declared figure alone: for
+  // fastest-first, placement, projections and the straggler threshold.
+  bool measured_speed = false;
 };
 
 // Throws std::invalid_argument naming the unknown policy or key.

@@ -85,6 +85,15 @@ void Scheduler::update_idle(AgentId a) {
   if (eligible(ag)) idle_.insert({ag.seconds_per_cost, a});
 }
 
+void Scheduler::update_speed(AgentInfo& ag) {
+  // The declared figure weighs as one unit of cost measured at that speed.
+  ag.seconds_per_cost = config_.policy.measured_speed
+                            ? (ag.declared_spc + ag.measured_s) / (1.0 + ag.measured_cost)
+                            : ag.declared_spc;
+  ag.seconds_per_cost = std::max(ag.seconds_per_cost, 1e-9);
+  fastest_spc_ = std::min(fastest_spc_, ag.seconds_per_cost);
+}
+
 void Scheduler::set_busy_projection(AgentId a, bool busy) {
   AgentInfo& ag = agents_[a];
   busy_by_done_.erase({ag.expected_done, a});
@@ -210,9 +219,12 @@ void Scheduler::take_job_away(AgentId a) {
 }
 
 double Scheduler::straggler_threshold(BrickId b, AgentId a) const {
-  // From the job's expected time on its own agent (its measured speed) as well as from the
-  // median: a median swollen by slow agents or long pauses must not hide a fast agent's
-  // stalled job for long.
+  // From the job's expected time on its own agent as well as from the median: a median
+  // swollen by slow agents or long pauses must not hide a fast agent's stalled job for long.
+  // With measured_speed the agent's own figure includes its owner's usual interruptions, so
+  // a job is a straggler only when late against what that agent really achieves (with the
+  // declared figure alone, Table 2 10x10x1 fires 46 backups, mostly of fast agents' jobs
+  // onto slow ones, and ends 500 s later).
   const double own = job_time(b, a);
   const double typical = time_per_cost_.empty() ? own : std::min(own, time_per_cost_.median() * cost(b));
   return config_.policy.backup_factor * typical;
@@ -298,8 +310,8 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
       ag = AgentInfo{};
       ag.joined = true;
       ag.paused = e.joins_paused;
-      ag.seconds_per_cost = e.seconds_per_cost > 0 ? e.seconds_per_cost : 1.0;
-      fastest_spc_ = std::min(fastest_spc_, ag.seconds_per_cost);
+      ag.declared_spc = e.seconds_per_cost > 0 ? e.seconds_per_cost : 1.0;
+      update_speed(ag);
       update_idle(e.agent);
       break;
     }
@@ -326,8 +338,8 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
     case Event::Kind::kAgentSpeed: {
       AgentInfo& ag = agents_[e.agent];
       idle_.erase({ag.seconds_per_cost, e.agent});
-      if (e.seconds_per_cost > 0) ag.seconds_per_cost = e.seconds_per_cost;
-      fastest_spc_ = std::min(fastest_spc_, ag.seconds_per_cost);
+      if (e.seconds_per_cost > 0) ag.declared_spc = e.seconds_per_cost;
+      update_speed(ag);
       update_idle(e.agent);
       break;
     }
@@ -340,10 +352,16 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
       set_busy_projection(e.agent, false);
       ag.job = kNoBrick;
       drop_copy(b, e.agent);
-      update_idle(e.agent);
       BrickInfo& bi = bricks_[b];
-      if (bi.state != BrickState::kInFlight) break;
+      if (bi.state != BrickState::kInFlight) {
+        update_idle(e.agent);
+        break;
+      }
       time_per_cost_.add(took / std::max(cost(b), 1e-12));
+      ag.measured_s += std::max(0.0, took - config_.expected_transfer_s);
+      ag.measured_cost += cost(b);
+      update_speed(ag);  // before it joins the idle set, which is keyed by its speed
+      update_idle(e.agent);
       cancel_copies(b, e.agent, out);  // first result wins
       if (bi.flag == 0) {
         release_reservation(b);
@@ -462,7 +480,8 @@ AgentId Scheduler::placement(double now, BrickId b, std::vector<AgentId>& spoken
   return a;
 }
 
-void Scheduler::dispatch_rescues(double now, std::vector<Decision>& out) {
+void Scheduler::dispatch_rescues(double now, std::vector<Decision>& out, std::vector<AgentId>& spoken_for) {
+  std::vector<BrickId> waiting;  // for a faster agent projected free soon
   while (!rescue_queue_.empty() && !idle_.empty() && rate_ok(now)) {
     const BrickId b = rescue_queue_.front();
     rescue_queue_.pop_front();
@@ -471,8 +490,16 @@ void Scheduler::dispatch_rescues(double now, std::vector<Decision>& out) {
     bool all_stuck = true;
     for (int i = 0; i < bi.copies; ++i) all_stuck = all_stuck && agents_[bi.agents[i]].paused;
     if (!all_stuck) continue;
-    send(now, b, idle_.begin()->second, CopyKind::kRescue, out);
+    // To the agent expected to finish it first: the fastest idle one, unless (speed-aware) a
+    // faster busy agent projected free soon would finish it earlier; then it waits for that.
+    const AgentId a = placement(now, b, spoken_for);
+    if (a == kNoAgent) {
+      waiting.push_back(b);
+      continue;
+    }
+    send(now, b, a, CopyKind::kRescue, out);
   }
+  rescue_queue_.insert(rescue_queue_.begin(), waiting.begin(), waiting.end());
 }
 
 void Scheduler::dispatch_backups(double now, std::vector<Decision>& out) {
@@ -492,12 +519,19 @@ void Scheduler::dispatch_backups(double now, std::vector<Decision>& out) {
     stragglers_.push_back(b);
   }
   std::size_t kept = 0;
+  std::vector<AgentId> spoken_for;
   for (std::size_t i = 0; i < stragglers_.size(); ++i) {
     const BrickId b = stragglers_[i];
     const BrickInfo& bi = bricks_[b];
     if (bi.state != BrickState::kInFlight || bi.backup_sent || bi.copies != 1) continue;
     if (!idle_.empty() && rate_ok(now)) {
-      const AgentId a = idle_.begin()->second;
+      // The agent expected to finish it first, as for a primary (a faster agent projected free
+      // soon is waited for: a slow idle agent's backup of a fast agent's job rarely wins).
+      const AgentId a = placement(now, b, spoken_for);
+      if (a == kNoAgent) {
+        stragglers_[kept++] = b;
+        continue;
+      }
       const AgentInfo& original = agents_[bi.agents[0]];
       // An on-schedule original finishes at its projection; an overdue or paused one, who knows.
       const bool on_schedule = !original.paused && original.expected_done >= now;
@@ -510,6 +544,7 @@ void Scheduler::dispatch_backups(double now, std::vector<Decision>& out) {
     stragglers_[kept++] = b;
   }
   stragglers_.resize(kept);
+  for (AgentId f : spoken_for) spoken_[f] = 0;
 }
 
 void Scheduler::reserve_at_risk(double now) {
@@ -530,9 +565,9 @@ void Scheduler::reserve_at_risk(double now) {
 
 void Scheduler::dispatch(double now, std::vector<Decision>& out) {
   if (!optimistic_.empty()) reserve_at_risk(now);
-  if (config_.policy.rescues) dispatch_rescues(now, out);
   deferral_wakeup_ = kInf;
   std::vector<AgentId> spoken_for;
+  if (config_.policy.rescues) dispatch_rescues(now, out, spoken_for);
   std::vector<BrickId> deferred;
   RankHeap* heaps[3] = {&ready_, &count_one_, &speculable_};
   while (!idle_.empty() && rate_ok(now)) {

@@ -100,6 +100,9 @@ class Scheduler {
     CopyKind copy = CopyKind::kPrimary;
     double sent_at = 0;
     double expected_done = 0;
+    double declared_spc = 1;     // as joined (or last kAgentSpeed)
+    double measured_s = 0;       // sum over its used results of send-to-result less transfer
+    double measured_cost = 0;    // sum of those results' brick costs
   };
 
   double cost(BrickId b) const { return config_.brick_cost.empty() ? 1.0 : config_.brick_cost[b]; }
@@ -109,6 +112,7 @@ class Scheduler {
   }
   bool eligible(const AgentInfo& a) const { return a.joined && !a.lost && !a.paused && a.job == kNoBrick; }
   void update_idle(AgentId a);
+  void update_speed(AgentInfo& ag);  // seconds_per_cost from the declared and measured figures
   void set_busy_projection(AgentId a, bool busy);
 
   void offer(BrickId b);  // put b into every heap whose condition it meets
@@ -128,7 +132,7 @@ class Scheduler {
   double fronts_expected_composited(double now, BrickId b) const;
   AgentId placement(double now, BrickId b, std::vector<AgentId>& reserved_agents);
   void dispatch(double now, std::vector<Decision>& out);
-  void dispatch_rescues(double now, std::vector<Decision>& out);
+  void dispatch_rescues(double now, std::vector<Decision>& out, std::vector<AgentId>& spoken_for);
   void dispatch_backups(double now, std::vector<Decision>& out);
   bool rate_ok(double now) const;
   void reserve_at_risk(double now);

@@ -277,6 +277,38 @@ TEST(Scheduler, PausedAgentsJobGetsARescueCopyAtOnce) {
   EXPECT_TRUE(plain.on(0.5, Event::paused(0)).empty()) << "the paper's policies let the job wait";
 }
 
+TEST(Scheduler, RescueGoesToTheAgentExpectedToFinishItFirst) {
+  // Two independent bricks on two fast agents; a slow agent idles. When fast agent 0 pauses,
+  // its job goes not to the idle slow agent (done at 10.5) but waits for fast agent 1 (free
+  // at 1, done at 2).
+  Driver d({{2, 1, 1}}, Viewpoint{true, {0, 0, 0}, {0, 0, 1}}, "backup");
+  d.on(0, Event::joined(0, 1));
+  d.on(0, Event::joined(1, 1));
+  d.on(0, Event::joined(2, 10));
+  EXPECT_TRUE(sent(d.on(0.5, Event::paused(0)), CopyKind::kRescue).empty());
+  const auto ds = d.on(1, Event::result(1, 1));
+  ASSERT_EQ(sent(ds, CopyKind::kRescue), std::vector<BrickId>{0});
+  EXPECT_EQ(std::find_if(ds.begin(), ds.end(), [](auto& x) { return x.kind == K::kSend; })->agent, 1);
+}
+
+TEST(Scheduler, MeasuredSpeedServesTheAgentThatReallyFinishesFirst) {
+  // A chain 0 -> 1 -> 2. Agent 0 declares 1 s per cost but takes 5 s; agent 1 declares 2.
+  // Measured (the declared figure weighs as one brick: (1 + 5) / 2 = 3 s), agent 1 is the
+  // faster and gets brick 1; with declared speeds alone agent 0 keeps getting work.
+  for (const bool measured : {true, false}) {
+    Driver d({{3, 1, 1}}, kCorner, measured ? "dynamic:measured_speed=true" : "dynamic");
+    d.on(0, Event::joined(0, 1));
+    d.on(0, Event::joined(1, 2));
+    const auto ds = d.complete(5, d.on(5, Event::result(0, 0)));
+    const auto send = std::find_if(ds.begin(), ds.end(), [](auto& x) { return x.kind == K::kSend; });
+    ASSERT_NE(send, ds.end());
+    EXPECT_EQ(send->brick, 1);
+    EXPECT_EQ(send->agent, measured ? 1 : 0) << (measured ? "measured" : "declared");
+  }
+  EXPECT_TRUE(parse_policy("combined").measured_speed);
+  EXPECT_FALSE(parse_policy("dynamic").measured_speed) << "the paper's policies use the declared speeds";
+}
+
 TEST(Scheduler, PolicyNamesAndOptionsParse) {
   for (const auto& name : policy_names()) EXPECT_EQ(parse_policy(name).name, name);
   EXPECT_EQ(parse_policy("speculative:k=1").speculation_max_count, 1);
