@@ -209,9 +209,24 @@ void check_decode_limit(const fs::path& path, const VolumeInfo& info, std::int64
                    " GiB limit for compressed volumes");
 }
 
+// Deflate expands at most 1032:1; the gzip and zlib wrappers only add bytes.
+constexpr std::int64_t kMaxDeflateRatio = 1032;
+
+// Before decompressing anything: the compressed bytes of `data` from `offset` on must be able to
+// hold `expected` (a few bytes claiming gigabytes are refused at once, and a device such as
+// /dev/zero, which has no size, is never read for ever).
+void check_deflate_bound(const fs::path& path, const fs::path& data, std::int64_t offset, std::int64_t expected) {
+  const std::int64_t stored = std::max<std::int64_t>(0, size_of_file(data) - offset);
+  if (stored >= (expected + kMaxDeflateRatio - 1) / kMaxDeflateRatio) return;
+  fail(path, "truncated data: expected " + std::to_string(expected) + " bytes, but " + std::to_string(stored) +
+                 " compressed bytes" + (data == path ? std::string() : " in " + data.string()) + " decompress to at most " +
+                 std::to_string(stored * kMaxDeflateRatio));
+}
+
 // The readers below us take some truncated gzip streams without complaint (the missing voxels
 // come back as garbage): count the decompressed bytes of `data` from `offset` ourselves.
 void check_gzip_length(const fs::path& path, const fs::path& data, std::int64_t offset, std::int64_t expected) {
+  check_deflate_bound(path, data, offset, expected);
   bool intact = true;
   const std::int64_t found = gzip_decoded_size(data, offset, expected, intact);
   if (found < expected)
@@ -238,6 +253,7 @@ void check_gzip_nifti_length(const fs::path& path, const VolumeInfo& info) {
 // ITK's MetaImage reader also takes truncated compressed data without complaint.
 void check_zlib_length(const fs::path& path, const VolumeInfo& info, const fs::path& data, std::int64_t offset, std::int64_t voxel_bytes) {
   check_decode_limit(path, info, voxel_bytes);
+  check_deflate_bound(path, data, offset, voxel_bytes);
   bool intact = true;
   const std::int64_t found = zlib_decoded_size(data, offset, voxel_bytes, intact);
   if (found < voxel_bytes)
@@ -430,8 +446,6 @@ std::optional<RawLayout> raw_layout(const fs::path& path, Format format, Header&
 // header's size: refuse a header whose voxels could not come from the bytes there are, before
 // that buffer is allocated (a few bytes claiming 2000^3 voxels must not cost 8 GB).
 
-// Deflate expands at most 1032:1; the gzip and zlib wrappers only add bytes.
-constexpr std::int64_t kMaxDeflateRatio = 1032;
 // More files than any volume has slices: a pattern beyond it is refused rather than stat'ed.
 constexpr std::int64_t kMaxDataFiles = std::int64_t{1} << 16;
 

@@ -75,7 +75,16 @@ TEST(FuzzRegression, GzipNiftiWithAnOffsetWeCannotParseIsStillCounted) {
   const float offset = 0.0f;
   std::memcpy(h.data() + 108, &offset, sizeof offset);
   test::write_file(dir / "v.nii.gz", test::gzip(test::concat(h, Bytes(8))));
-  expect_refused(dir / "v.nii.gz", "truncated data: expected 4000000000 bytes, found 360 (decompressed)");
+  expect_refused(dir / "v.nii.gz", "truncated data: expected 4000000000 bytes, but ");
+  expect_refused(dir / "v.nii.gz", " compressed bytes decompress to at most ");
+}
+
+// Compressed data is bounded by deflate's 1032:1 before any of it is decompressed; a device
+// (no size) is refused rather than read until the claimed gigabytes come.
+TEST(FuzzRegression, GzipNrrdDataOnADeviceIsRefusedUnread) {
+  test::TempDir dir;
+  test::write_file(dir / "v.nhdr", test::as_bytes(kHugeNrrd + "gzip\ndata file: /dev/zero\n"));
+  expect_refused(dir / "v.nhdr", "truncated data: expected 4000000000 bytes, but 0 compressed bytes in /dev/zero decompress to at most 0");
 }
 
 TEST(FuzzRegression, CompressedMetaImageWithoutDataLineEndIsRefused) {
