@@ -124,8 +124,11 @@ void Scheduler::leave_pending(BrickId b) {
 void Scheduler::enter_pending(BrickId b) {
   bricks_[b].state = BrickState::kPending;
   bricks_[b].rescue_sent = false;
-  for (BrickId c : dag_.back(b))
-    if (c != kNoBrick) ++bricks_[c].unsent_front;
+  for (BrickId c : dag_.back(b)) {
+    if (c == kNoBrick) continue;
+    ++bricks_[c].unsent_front;
+    watch(last_now_, c);  // a front neighbour pending again: its tile will come back first
+  }
   offer(b);
 }
 
@@ -261,6 +264,10 @@ void Scheduler::send(double now, BrickId b, AgentId a, CopyKind kind, std::vecto
   sent_any_ = true;
   last_send_ = now;
   out.push_back({Decision::Kind::kSend, b, a, kind});
+  // Its projections moved: its own (a second copy) and its back neighbours' (their front).
+  watch(now, b);
+  for (BrickId c : dag_.back(b))
+    if (c != kNoBrick) watch(now, c);
 }
 
 double Scheduler::fronts_expected_composited(double now, BrickId b) const {
@@ -292,7 +299,6 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
     if (e.agent < 0) throw std::invalid_argument("Scheduler: event without an agent");
     if (e.kind == Event::Kind::kAgentJoined && static_cast<std::size_t>(e.agent) >= agents_.size()) {
       agents_.resize(e.agent + 1);
-      spoken_.resize(e.agent + 1, 0);
     }
     if (static_cast<std::size_t>(e.agent) >= agents_.size() || !agents_[e.agent].joined) {
       if (e.kind != Event::Kind::kAgentJoined)
@@ -334,6 +340,7 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
     case Event::Kind::kAgentResumed:
       agents_[e.agent].paused = false;
       update_idle(e.agent);
+      if (agents_[e.agent].job != kNoBrick) watch(now, agents_[e.agent].job);
       break;
     case Event::Kind::kAgentSpeed: {
       AgentInfo& ag = agents_[e.agent];
@@ -459,6 +466,12 @@ BrickId Scheduler::next_candidate(int& heap_used) {
   return kNoBrick;
 }
 
+void Scheduler::release_spoken(std::vector<AgentId>& spoken_for) {
+  for (AgentId f : spoken_for)
+    if (agents_[f].job != kNoBrick) busy_by_done_.insert({agents_[f].expected_done, f});
+  spoken_for.clear();
+}
+
 // The fastest idle agent, unless (speed-aware) a faster agent that is projected to be free
 // soon would finish the brick earlier: then kNoAgent, and that agent is spoken for.
 AgentId Scheduler::placement(double now, BrickId b, std::vector<AgentId>& spoken_for) {
@@ -471,8 +484,9 @@ AgentId Scheduler::placement(double now, BrickId b, std::vector<AgentId>& spoken
     if (done_at + c * fastest_spc_ >= mine) break;  // no later-free agent can beat `mine`
     const AgentInfo& fa = agents_[f];
     if (fa.paused || fa.seconds_per_cost >= spc || done_at + c * fa.seconds_per_cost >= mine) continue;
-    if (spoken_[f]) continue;
-    spoken_[f] = 1;
+    // Spoken for: out of the projection set until the dispatch ends (release_spoken), so the
+    // next deferred brick does not walk past it again (quadratic in the busy agents).
+    busy_by_done_.erase(it);
     spoken_for.push_back(f);
     deferral_wakeup_ = std::min(deferral_wakeup_, done_at + 1e-6);
     return kNoAgent;
@@ -544,27 +558,111 @@ void Scheduler::dispatch_backups(double now, std::vector<Decision>& out) {
     stragglers_[kept++] = b;
   }
   stragglers_.resize(kept);
-  for (AgentId f : spoken_for) spoken_[f] = 0;
+  release_spoken(spoken_for);
+}
+
+bool Scheduler::at_risk(double now, BrickId b) const {
+  const BrickInfo& bi = bricks_[b];
+  // Its first copy back: on schedule at its projection, else (overdue or paused) any time.
+  double back = kInf;
+  for (int i = 0; i < bi.copies; ++i) {
+    const AgentInfo& ag = agents_[bi.agents[i]];
+    back = std::min(back, ag.paused ? kInf : std::max(now, ag.expected_done));
+  }
+  return back <= fronts_expected_composited(now, b) + kTimeSlack;
+}
+
+// The earliest time >= now at which at_risk() may hold if nothing but the clock changes (no
+// later: a check too early costs a look, one too late a drop). With e = a front's expected
+// composite time, d = the first copy's projected return: at risk at once when d <= e; else
+// once that front is overdue (after e) and now + typical >= d.
+double Scheduler::risk_time(double now, BrickId b) const {
+  const BrickInfo& bi = bricks_[b];
+  double done = kInf;
+  for (int i = 0; i < bi.copies; ++i)
+    if (!agents_[bi.agents[i]].paused) done = std::min(done, agents_[bi.agents[i]].expected_done);
+  if (done == kInf) return kInf;  // every copy paused: watched again when one resumes
+  double t = kInf;
+  for (BrickId f : dag_.front(b)) {
+    if (f == kNoBrick) continue;
+    const BrickState st = bricks_[f].state;
+    if (st == BrickState::kComposited || st == BrickState::kSkipped) continue;
+    if (st == BrickState::kPending) return now;
+    const double e = expect_composited_[f];
+    if (e >= now && done <= e + kTimeSlack) return now;
+    t = std::min(t, std::max({now, e, done - risk_median_ * cost(f) - kTimeSlack}));
+  }
+  return t;
+}
+
+void Scheduler::watch(double at, BrickId b) {
+  BrickInfo& bi = bricks_[b];
+  if (!bi.optimistic || bi.risk_key < 0) return;  // not watched, or waiting for budget anyway
+  bi.risk_key = at;
+  if (at == kInf) return;
+  risk_heap_.push_back({at, b});
+  std::push_heap(risk_heap_.begin(), risk_heap_.end(), std::greater<>{});
+}
+
+void Scheduler::rekey_risks(double now) {
+  risk_median_ = 1.05 * time_per_cost_.median();  // re-keyed again only after 5 % growth
+  std::size_t kept = 0;
+  for (auto& [key, b] : risk_heap_) {
+    BrickInfo& bi = bricks_[b];
+    if (!bi.optimistic || bi.risk_key != key) continue;
+    key = bi.risk_key = std::min(key, risk_time(now, b));
+    risk_heap_[kept++] = {key, b};
+  }
+  risk_heap_.resize(kept);
+  std::make_heap(risk_heap_.begin(), risk_heap_.end(), std::greater<>{});
 }
 
 void Scheduler::reserve_at_risk(double now) {
-  std::size_t kept = 0;
-  for (BrickId b : optimistic_) {
-    const BrickInfo& bi = bricks_[b];
-    if (bi.state != BrickState::kInFlight || bi.flag == 0 || bi.reserved) continue;
-    // Its first copy back: on schedule at its projection, else (overdue or paused) any time.
-    double back = kInf;
-    for (int i = 0; i < bi.copies; ++i) {
-      const AgentInfo& ag = agents_[bi.agents[i]];
-      back = std::min(back, ag.paused ? kInf : std::max(now, ag.expected_done));
-    }
-    if (back > fronts_expected_composited(now, b) + kTimeSlack || !reserve(b)) optimistic_[kept++] = b;
+  auto still_optimistic = [&](BrickId b) {
+    BrickInfo& bi = bricks_[b];
+    bi.optimistic = bi.optimistic && bi.state == BrickState::kInFlight && bi.flag != 0 && !bi.reserved;
+    return bi.optimistic;
+  };
+  // The candidates: those due, and those at risk when the budget was full once it has freed
+  // (below the level they failed at they fail again). Taken in the order they were sent, so
+  // that when the budget runs short the same copies are reserved as by examining all of them.
+  std::vector<BrickId> due;
+  if (!at_risk_full_.empty() && committed_bytes_ < at_risk_full_level_) {
+    for (BrickId b : at_risk_full_)
+      if (still_optimistic(b)) due.push_back(b);
+    at_risk_full_.clear();
   }
-  optimistic_.resize(kept);
+  if (!risk_heap_.empty() && !time_per_cost_.empty() && time_per_cost_.median() > risk_median_) rekey_risks(now);
+  while (!risk_heap_.empty() && risk_heap_.front().first <= now + kTimeSlack) {
+    std::pop_heap(risk_heap_.begin(), risk_heap_.end(), std::greater<>{});
+    const auto [key, b] = risk_heap_.back();
+    risk_heap_.pop_back();
+    if (bricks_[b].risk_key == key && still_optimistic(b)) {
+      bricks_[b].risk_key = -1;  // taken out: watch() must not push it meanwhile
+      due.push_back(b);
+    }
+  }
+  if (due.empty()) return;
+  std::sort(due.begin(), due.end(), [&](BrickId x, BrickId y) { return bricks_[x].optimistic_seq < bricks_[y].optimistic_seq; });
+  for (BrickId b : due) {
+    BrickInfo& bi = bricks_[b];
+    if (!at_risk(now, b)) {
+      // Not yet: next when it may be; at once if the median (which moves with every result
+      // and is only bounded by risk_median_) may tip it at this very time.
+      bi.risk_key = 0;
+      const double t = risk_time(now, b);
+      watch(t <= now + kTimeSlack ? now : t, b);
+    } else if (reserve(b)) {
+      bi.optimistic = false;
+    } else {
+      at_risk_full_.push_back(b);  // risk_key stays -1
+    }
+  }
+  if (!at_risk_full_.empty()) at_risk_full_level_ = committed_bytes_;
 }
 
 void Scheduler::dispatch(double now, std::vector<Decision>& out) {
-  if (!optimistic_.empty()) reserve_at_risk(now);
+  reserve_at_risk(now);
   deferral_wakeup_ = kInf;
   std::vector<AgentId> spoken_for;
   if (config_.policy.rescues) dispatch_rescues(now, out, spoken_for);
@@ -590,12 +688,17 @@ void Scheduler::dispatch(double now, std::vector<Decision>& out) {
         deferred.push_back(b);
         continue;
       }
-      if (!bricks_[b].reserved) optimistic_.push_back(b);
     }
     send(now, b, a, CopyKind::kPrimary, out);
+    if (heap_used == 2 && !bricks_[b].reserved) {
+      bricks_[b].optimistic = true;
+      bricks_[b].optimistic_seq = ++optimistic_seq_;
+      bricks_[b].risk_key = 0;
+      watch(now, b);  // examined from the next dispatch on
+    }
   }
   for (BrickId b : deferred) offer(b);
-  for (AgentId f : spoken_for) spoken_[f] = 0;
+  release_spoken(spoken_for);
   if (config_.policy.backups) dispatch_backups(now, out);
 }
 

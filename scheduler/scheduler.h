@@ -88,6 +88,9 @@ class Scheduler {
     bool rescue_sent = false;
     bool reserved = false;          // counted in committed_bytes_
     bool dropped = false;           // its tile was dropped once for want of budget
+    bool optimistic = false;        // speculative, in flight, unreserved: watched by risk_heap_
+    double risk_key = 0;            // its live risk_heap_ entry; kInf: none; < 0: in at_risk_full_
+    std::int64_t optimistic_seq = 0;  // when it became optimistic (the order of examination)
     std::array<AgentId, kMaxCopies> agents{kNoAgent, kNoAgent, kNoAgent};
   };
 
@@ -130,19 +133,29 @@ class Scheduler {
 
   BrickId next_candidate(int& heap_used);
   double fronts_expected_composited(double now, BrickId b) const;
-  AgentId placement(double now, BrickId b, std::vector<AgentId>& reserved_agents);
+  // Busy agents a deferred brick waits for are taken out of busy_by_done_ (spoken for) until
+  // release_spoken() at the end of the dispatch.
+  AgentId placement(double now, BrickId b, std::vector<AgentId>& spoken_for);
+  void release_spoken(std::vector<AgentId>& spoken_for);
   void dispatch(double now, std::vector<Decision>& out);
   void dispatch_rescues(double now, std::vector<Decision>& out, std::vector<AgentId>& spoken_for);
   void dispatch_backups(double now, std::vector<Decision>& out);
   bool rate_ok(double now) const;
+  // Late reservations: an optimistic copy is re-examined when it may first come back before
+  // its front neighbours are composited (risk_time, for the inputs as they stand) and when
+  // an input changes (watch(): a copy of it or of a front sent, a front pending again, its
+  // agent resumed, the median grown past risk_median_), not at every event.
   void reserve_at_risk(double now);
+  bool at_risk(double now, BrickId b) const;
+  double risk_time(double now, BrickId b) const;
+  void watch(double at, BrickId b);
+  void rekey_risks(double now);
   double straggler_threshold(BrickId b, AgentId a) const;
 
   VisibilityDag dag_;
   SchedulerConfig config_;
   std::vector<BrickInfo> bricks_;
   std::vector<AgentInfo> agents_;
-  std::vector<char> spoken_;  // during one dispatch: busy agents a deferred brick waits for
   std::vector<std::int32_t> rank_of_;
   std::vector<BrickId> brick_at_;
   RankHeap ready_;        // pending, flag 0
@@ -168,9 +181,14 @@ class Scheduler {
   std::int32_t drops_ = 0;
   double dropped_agent_s_ = 0;
   // Speculative copies in flight without a reservation (expected back after their front
-  // neighbours are composited). Re-examined as the expectation changes; reserved late when
-  // it breaks (a front neighbour overdue or on a paused agent), so the tile can be held.
-  std::vector<BrickId> optimistic_;  // Speculation: when each sent brick is expected to be composited (its own expected return,
+  // neighbours are composited) are re-examined as the expectation changes and reserved late
+  // when it breaks (a front neighbour overdue or on a paused agent), so the tile can be held.
+  std::vector<std::pair<double, BrickId>> risk_heap_;  // (when to re-examine, brick), min-heap
+  std::vector<BrickId> at_risk_full_;    // at risk, but the budget was full: re-tried as it frees
+  std::uint64_t at_risk_full_level_ = 0;  // committed_bytes_ at which those last failed
+  double risk_median_ = 0;                // >= the median the keys were computed with
+  std::int64_t optimistic_seq_ = 0;
+  // Speculation: when each sent brick is expected to be composited (its own expected return,
   // or its front neighbours' expected composite time, whichever is later). A speculative
   // copy reserves budget only when it is expected to return before it is combinable.
   std::vector<double> expect_composited_;

@@ -60,12 +60,13 @@ void BM_Combined(benchmark::State& s) { frame(s, "combined"); }
 
 }  // namespace
 
-// Grid side (32: 32768 bricks), agents.
-BENCHMARK(BM_Dynamic)->Args({32, 256})->Args({32, 512})->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_DynamicEh)->Args({32, 256})->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_SpeedAware)->Args({32, 256})->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Speculative)->Args({32, 256})->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Backup)->Args({32, 256})->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Combined)->Args({32, 256})->Args({32, 512})->Unit(benchmark::kMillisecond);
+// Grid side (32: 32768 bricks), agents (issue #12: every policy <= 5 us per decision at 4096).
+#define BRICKCAST_AGENTS(b) b->Args({32, 256})->Args({32, 1024})->Args({32, 4096})->Unit(benchmark::kMillisecond)
+BRICKCAST_AGENTS(BENCHMARK(BM_Dynamic));
+BRICKCAST_AGENTS(BENCHMARK(BM_DynamicEh));
+BRICKCAST_AGENTS(BENCHMARK(BM_SpeedAware));
+BRICKCAST_AGENTS(BENCHMARK(BM_Speculative));
+BRICKCAST_AGENTS(BENCHMARK(BM_Backup));
+BRICKCAST_AGENTS(BENCHMARK(BM_Combined));
 
 BENCHMARK_MAIN();
