@@ -94,10 +94,28 @@ void Scheduler::update_speed(AgentInfo& ag) {
   fastest_spc_ = std::min(fastest_spc_, ag.seconds_per_cost);
 }
 
+namespace {
+// Busy agents are indexed by speed class: seconds per cost in [2^(k/2), 2^((k+1)/2)).
+int speed_class(double spc) { return static_cast<int>(std::floor(2.0 * std::log2(spc))); }
+double class_floor(int k) {
+  const int half = k >> 1;  // floor(k / 2), negative k included
+  return std::ldexp(k & 1 ? 1.4142135623730951 : 1.0, half) * (1 - 1e-12);
+}
+}  // namespace
+
 void Scheduler::set_busy_projection(AgentId a, bool busy) {
   AgentInfo& ag = agents_[a];
-  busy_by_done_.erase({ag.expected_done, a});
-  if (busy) busy_by_done_.insert({ag.expected_done, a});
+  if (ag.in_busy) {
+    const auto cls = busy_by_class_.find(ag.busy_class);
+    cls->second.erase({ag.expected_done, a});
+    if (cls->second.empty()) busy_by_class_.erase(cls);
+    ag.in_busy = false;
+  }
+  if (busy && !ag.paused) {  // a paused agent's projection means nothing: it is left out
+    ag.busy_class = speed_class(ag.seconds_per_cost);
+    busy_by_class_[ag.busy_class].insert({ag.expected_done, a});
+    ag.in_busy = true;
+  }
 }
 
 void Scheduler::offer(BrickId b) {
@@ -335,19 +353,23 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
     case Event::Kind::kAgentSilent:
       agents_[e.agent].paused = true;
       update_idle(e.agent);
+      set_busy_projection(e.agent, false);
       if (config_.policy.rescues && agents_[e.agent].job != kNoBrick) rescue_queue_.push_back(agents_[e.agent].job);
       break;
     case Event::Kind::kAgentResumed:
       agents_[e.agent].paused = false;
       update_idle(e.agent);
+      set_busy_projection(e.agent, agents_[e.agent].job != kNoBrick);
       if (agents_[e.agent].job != kNoBrick) watch(now, agents_[e.agent].job);
       break;
     case Event::Kind::kAgentSpeed: {
       AgentInfo& ag = agents_[e.agent];
       idle_.erase({ag.seconds_per_cost, e.agent});
+      set_busy_projection(e.agent, false);  // indexed by its speed
       if (e.seconds_per_cost > 0) ag.declared_spc = e.seconds_per_cost;
       update_speed(ag);
       update_idle(e.agent);
+      set_busy_projection(e.agent, ag.job != kNoBrick);
       break;
     }
     case Event::Kind::kResultReturned: {
@@ -467,8 +489,7 @@ BrickId Scheduler::next_candidate(int& heap_used) {
 }
 
 void Scheduler::release_spoken(std::vector<AgentId>& spoken_for) {
-  for (AgentId f : spoken_for)
-    if (agents_[f].job != kNoBrick) busy_by_done_.insert({agents_[f].expected_done, f});
+  for (AgentId f : spoken_for) set_busy_projection(f, agents_[f].job != kNoBrick);
   spoken_for.clear();
 }
 
@@ -479,19 +500,34 @@ AgentId Scheduler::placement(double now, BrickId b, std::vector<AgentId>& spoken
   if (!config_.policy.speed_aware) return a;
   const double c = cost(b);
   const double mine = now + c * spc;
-  for (auto it = busy_by_done_.lower_bound({now, kNoAgent}); it != busy_by_done_.end(); ++it) {
-    const auto [done_at, f] = *it;
-    if (done_at + c * fastest_spc_ >= mine) break;  // no later-free agent can beat `mine`
-    const AgentInfo& fa = agents_[f];
-    if (fa.paused || fa.seconds_per_cost >= spc || done_at + c * fa.seconds_per_cost >= mine) continue;
-    // Spoken for: out of the projection set until the dispatch ends (release_spoken), so the
-    // next deferred brick does not walk past it again (quadratic in the busy agents).
-    busy_by_done_.erase(it);
-    spoken_for.push_back(f);
-    deferral_wakeup_ = std::min(deferral_wakeup_, done_at + 1e-6);
-    return kNoAgent;
+  // The busy agent projected free first (then lowest id) that is faster than `a` and would
+  // finish b before `mine`: the first such in each speed class faster than `a`, the earliest
+  // of those. Within a class the walk stops once even the class's fastest could not win.
+  std::map<int, std::set<std::pair<double, AgentId>>>::iterator best_class = busy_by_class_.end();
+  std::set<std::pair<double, AgentId>>::iterator best;
+  for (auto cls = busy_by_class_.begin(); cls != busy_by_class_.end(); ++cls) {
+    const double floor_spc = std::max(fastest_spc_, class_floor(cls->first));
+    if (floor_spc >= spc) break;  // this class and the slower ones cannot beat `a`
+    auto& by_done = cls->second;
+    for (auto it = by_done.lower_bound({now, kNoAgent}); it != by_done.end(); ++it) {
+      const auto [done_at, f] = *it;
+      if (done_at + c * floor_spc >= mine) break;
+      if (best_class != busy_by_class_.end() && *it >= *best) break;
+      const double fspc = agents_[f].seconds_per_cost;
+      if (fspc >= spc || done_at + c * fspc >= mine) continue;
+      best_class = cls;
+      best = it;
+      break;
+    }
   }
-  return a;
+  if (best_class == busy_by_class_.end()) return a;
+  const auto [done_at, f] = *best;
+  // Spoken for: out of the projection index until the dispatch ends (release_spoken), so the
+  // next deferred brick does not walk past it again (quadratic in the busy agents).
+  set_busy_projection(f, false);
+  spoken_for.push_back(f);
+  deferral_wakeup_ = std::min(deferral_wakeup_, done_at + 1e-6);
+  return kNoAgent;
 }
 
 void Scheduler::dispatch_rescues(double now, std::vector<Decision>& out, std::vector<AgentId>& spoken_for) {

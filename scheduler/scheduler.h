@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <deque>
 #include <limits>
+#include <map>
 #include <optional>
 #include <queue>
 #include <set>
@@ -103,6 +104,8 @@ class Scheduler {
     CopyKind copy = CopyKind::kPrimary;
     double sent_at = 0;
     double expected_done = 0;
+    bool in_busy = false;        // in busy_by_class_[busy_class]
+    int busy_class = 0;
     double declared_spc = 1;     // as joined (or last kAgentSpeed)
     double measured_s = 0;       // sum over its used results of send-to-result less transfer
     double measured_cost = 0;    // sum of those results' brick costs
@@ -133,7 +136,7 @@ class Scheduler {
 
   BrickId next_candidate(int& heap_used);
   double fronts_expected_composited(double now, BrickId b) const;
-  // Busy agents a deferred brick waits for are taken out of busy_by_done_ (spoken for) until
+  // Busy agents a deferred brick waits for are taken out of busy_by_class_ (spoken for) until
   // release_spoken() at the end of the dispatch.
   AgentId placement(double now, BrickId b, std::vector<AgentId>& spoken_for);
   void release_spoken(std::vector<AgentId>& spoken_for);
@@ -162,7 +165,8 @@ class Scheduler {
   RankHeap count_one_;    // pending, obscure count 1 (dynamic-eh)
   RankHeap speculable_;   // pending, 0 < count <= k, every front neighbour sent
   std::set<std::pair<double, AgentId>> idle_;          // eligible agents, fastest first
-  std::set<std::pair<double, AgentId>> busy_by_done_;  // agents with a job, by projected end
+  // Agents with a job (not paused), by speed class (see set_busy_projection), then projected end.
+  std::map<int, std::set<std::pair<double, AgentId>>> busy_by_class_;
   // Primaries in flight, by the time they become stragglers.
   std::priority_queue<std::pair<double, BrickId>, std::vector<std::pair<double, BrickId>>, std::greater<>> straggle_at_;
   std::vector<BrickId> stragglers_;  // past the threshold, waiting for a suitable idle agent
