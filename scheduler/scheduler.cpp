@@ -74,6 +74,7 @@ Scheduler::Scheduler(const VisibilityDag& dag, SchedulerConfig config)
     bricks_[b].unsent_front = static_cast<std::uint8_t>(std::popcount(bricks_[b].flag));
     ++level_left_[dag_.level(b)];
   }
+  min_tile_ = config_.tile_bytes.empty() ? 0 : *std::min_element(config_.tile_bytes.begin(), config_.tile_bytes.end());
   for (BrickId b = 0; b < dag_.brick_count(); ++b) offer(b);
 }
 
@@ -495,7 +496,7 @@ void Scheduler::release_spoken(std::vector<AgentId>& spoken_for) {
 
 // The fastest idle agent, unless (speed-aware) a faster agent that is projected to be free
 // soon would finish the brick earlier: then kNoAgent, and that agent is spoken for.
-AgentId Scheduler::placement(double now, BrickId b, std::vector<AgentId>& spoken_for) {
+AgentId Scheduler::placement(double now, BrickId b, std::vector<AgentId>* spoken_for) {
   const auto [spc, a] = *idle_.begin();
   if (!config_.policy.speed_aware) return a;
   const double c = cost(b);
@@ -524,8 +525,10 @@ AgentId Scheduler::placement(double now, BrickId b, std::vector<AgentId>& spoken
   const auto [done_at, f] = *best;
   // Spoken for: out of the projection index until the dispatch ends (release_spoken), so the
   // next deferred brick does not walk past it again (quadratic in the busy agents).
-  set_busy_projection(f, false);
-  spoken_for.push_back(f);
+  if (spoken_for) {
+    set_busy_projection(f, false);
+    spoken_for->push_back(f);
+  }
   deferral_wakeup_ = std::min(deferral_wakeup_, done_at + 1e-6);
   return kNoAgent;
 }
@@ -542,7 +545,7 @@ void Scheduler::dispatch_rescues(double now, std::vector<Decision>& out, std::ve
     if (!all_stuck) continue;
     // To the agent expected to finish it first: the fastest idle one, unless (speed-aware) a
     // faster busy agent projected free soon would finish it earlier; then it waits for that.
-    const AgentId a = placement(now, b, spoken_for);
+    const AgentId a = placement(now, b, &spoken_for);
     if (a == kNoAgent) {
       waiting.push_back(b);
       continue;
@@ -569,16 +572,19 @@ void Scheduler::dispatch_backups(double now, std::vector<Decision>& out) {
     stragglers_.push_back(b);
   }
   std::size_t kept = 0;
-  std::vector<AgentId> spoken_for;
+  double waits_at_cost = -1;  // a brick of this cost waits: so does the next (idle set unchanged)
   for (std::size_t i = 0; i < stragglers_.size(); ++i) {
     const BrickId b = stragglers_[i];
     const BrickInfo& bi = bricks_[b];
     if (bi.state != BrickState::kInFlight || bi.backup_sent || bi.copies != 1) continue;
     if (!idle_.empty() && rate_ok(now)) {
       // The agent expected to finish it first, as for a primary (a faster agent projected free
-      // soon is waited for: a slow idle agent's backup of a fast agent's job rarely wins).
-      const AgentId a = placement(now, b, spoken_for);
+      // soon is waited for: a slow idle agent's backup of a fast agent's job rarely wins). Not
+      // spoken for: the agent, once free, serves pending bricks first, and speaking for one
+      // agent per straggler costs a walk per straggler at every event.
+      const AgentId a = cost(b) == waits_at_cost ? kNoAgent : placement(now, b, nullptr);
       if (a == kNoAgent) {
+        waits_at_cost = cost(b);
         stragglers_[kept++] = b;
         continue;
       }
@@ -587,6 +593,7 @@ void Scheduler::dispatch_backups(double now, std::vector<Decision>& out) {
       const bool on_schedule = !original.paused && original.expected_done >= now;
       if (!on_schedule || now + job_time(b, a) < original.expected_done) {
         send(now, b, a, CopyKind::kBackup, out);
+        waits_at_cost = -1;
         continue;
       }
       backup_wakeup_ = std::min(backup_wakeup_, original.expected_done + 1e-6);
@@ -594,7 +601,6 @@ void Scheduler::dispatch_backups(double now, std::vector<Decision>& out) {
     stragglers_[kept++] = b;
   }
   stragglers_.resize(kept);
-  release_spoken(spoken_for);
 }
 
 bool Scheduler::at_risk(double now, BrickId b) const {
@@ -663,11 +669,6 @@ void Scheduler::reserve_at_risk(double now) {
   // (below the level they failed at they fail again). Taken in the order they were sent, so
   // that when the budget runs short the same copies are reserved as by examining all of them.
   std::vector<BrickId> due;
-  if (!at_risk_full_.empty() && committed_bytes_ < at_risk_full_level_) {
-    for (BrickId b : at_risk_full_)
-      if (still_optimistic(b)) due.push_back(b);
-    at_risk_full_.clear();
-  }
   if (!risk_heap_.empty() && !time_per_cost_.empty() && time_per_cost_.median() > risk_median_) rekey_risks(now);
   while (!risk_heap_.empty() && risk_heap_.front().first <= now + kTimeSlack) {
     std::pop_heap(risk_heap_.begin(), risk_heap_.end(), std::greater<>{});
@@ -678,9 +679,11 @@ void Scheduler::reserve_at_risk(double now) {
       due.push_back(b);
     }
   }
-  if (due.empty()) return;
+  const bool freed = !at_risk_full_.empty() && committed_bytes_ < at_risk_full_level_;
+  if (due.empty() && !freed) return;
   std::sort(due.begin(), due.end(), [&](BrickId x, BrickId y) { return bricks_[x].optimistic_seq < bricks_[y].optimistic_seq; });
-  for (BrickId b : due) {
+  auto room = [&] { return config_.held_budget_bytes - committed_bytes_; };
+  auto examine = [&](BrickId b) {  // true: it stays (or goes) among those waiting for budget
     BrickInfo& bi = bricks_[b];
     if (!at_risk(now, b)) {
       // Not yet: next when it may be; at once if the median (which moves with every result
@@ -688,11 +691,32 @@ void Scheduler::reserve_at_risk(double now) {
       bi.risk_key = 0;
       const double t = risk_time(now, b);
       watch(t <= now + kTimeSlack ? now : t, b);
-    } else if (reserve(b)) {
-      bi.optimistic = false;
-    } else {
-      at_risk_full_.push_back(b);  // risk_key stays -1
+      return false;
     }
+    if (reserve(b)) {
+      bi.optimistic = false;
+      return false;
+    }
+    bi.risk_key = -1;
+    return true;
+  };
+  auto next_full = freed ? at_risk_full_.begin() : at_risk_full_.end();
+  for (std::size_t i = 0; i <= due.size(); ++i) {
+    // Those waiting for budget that were sent before due[i] (all of them after the last).
+    const std::int64_t before = i < due.size() ? bricks_[due[i]].optimistic_seq : std::numeric_limits<std::int64_t>::max();
+    while (next_full != at_risk_full_.end() && next_full->first < before) {
+      const BrickId b = next_full->second;
+      if (!still_optimistic(b)) {
+        next_full = at_risk_full_.erase(next_full);
+      } else if (room() < min_tile_) {
+        next_full = at_risk_full_.end();  // none of the rest fits either
+      } else if (tile(b) > room() || examine(b)) {
+        ++next_full;
+      } else {
+        next_full = at_risk_full_.erase(next_full);
+      }
+    }
+    if (i < due.size() && examine(due[i])) at_risk_full_.insert({bricks_[due[i]].optimistic_seq, due[i]});
   }
   if (!at_risk_full_.empty()) at_risk_full_level_ = committed_bytes_;
 }
@@ -708,7 +732,7 @@ void Scheduler::dispatch(double now, std::vector<Decision>& out) {
     int heap_used = 0;
     const BrickId b = next_candidate(heap_used);
     if (b == kNoBrick) break;
-    const AgentId a = placement(now, b, spoken_for);
+    const AgentId a = placement(now, b, &spoken_for);
     heaps[heap_used]->pop();
     if (a == kNoAgent) {
       deferred.push_back(b);

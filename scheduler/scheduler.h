@@ -136,9 +136,9 @@ class Scheduler {
 
   BrickId next_candidate(int& heap_used);
   double fronts_expected_composited(double now, BrickId b) const;
-  // Busy agents a deferred brick waits for are taken out of busy_by_class_ (spoken for) until
-  // release_spoken() at the end of the dispatch.
-  AgentId placement(double now, BrickId b, std::vector<AgentId>& spoken_for);
+  // Busy agents a deferred brick waits for are taken out of busy_by_class_ (spoken for, when
+  // spoken_for is given) until release_spoken() at the end of the dispatch.
+  AgentId placement(double now, BrickId b, std::vector<AgentId>* spoken_for);
   void release_spoken(std::vector<AgentId>& spoken_for);
   void dispatch(double now, std::vector<Decision>& out);
   void dispatch_rescues(double now, std::vector<Decision>& out, std::vector<AgentId>& spoken_for);
@@ -188,7 +188,9 @@ class Scheduler {
   // neighbours are composited) are re-examined as the expectation changes and reserved late
   // when it breaks (a front neighbour overdue or on a paused agent), so the tile can be held.
   std::vector<std::pair<double, BrickId>> risk_heap_;  // (when to re-examine, brick), min-heap
-  std::vector<BrickId> at_risk_full_;    // at risk, but the budget was full: re-tried as it frees
+  // At risk, but the budget was full: re-tried, in the order they were sent, as it frees.
+  std::set<std::pair<std::int64_t, BrickId>> at_risk_full_;
+  std::uint64_t min_tile_ = 0;            // the smallest tile: less budget left fits nothing
   std::uint64_t at_risk_full_level_ = 0;  // committed_bytes_ at which those last failed
   double risk_median_ = 0;                // >= the median the keys were computed with
   std::int64_t optimistic_seq_ = 0;
