@@ -11,7 +11,6 @@ target_link_libraries(brickcast_agent_cpu PUBLIC brickcast_render TBB::tbb PRIVA
 # The agent process: scene loading, brick cache, render thread, the DEALER loop.
 add_library(brickcast_agent
   frame_assets.cpp
-  frame_assets_decoded.cpp
   render_worker.cpp
   agent_process.cpp
 )

@@ -1,5 +1,12 @@
-# Volumes: files and procedural sources, brick access.
+# Files from and to outside: atomic writes, bounded JSON input. The base of every other library.
+add_library(brickcast_io io/atomic_file.cpp io/json_input.cpp)
+target_include_directories(brickcast_io PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(brickcast_io PUBLIC nlohmann_json::nlohmann_json)
+
+# Volumes: files and procedural sources, brick access, their caches.
 add_library(brickcast_volume
+  volume/volume_cache.cpp
+  volume/decoded_copy.cpp
   volume/brick_grid.cpp
   volume/brick_data.cpp
   volume/brick_cache.cpp
@@ -17,7 +24,7 @@ add_library(brickcast_volume
 )
 target_include_directories(brickcast_volume PUBLIC ${PROJECT_SOURCE_DIR})
 # ITK only privately: nothing outside itk_volume_source.cpp sees its headers.
-target_link_libraries(brickcast_volume PUBLIC glm::glm Threads::Threads PRIVATE nlohmann_json::nlohmann_json ${ITK_LIBRARIES} ZLIB::ZLIB)
+target_link_libraries(brickcast_volume PUBLIC brickcast_io glm::glm Threads::Threads PRIVATE nlohmann_json::nlohmann_json spdlog::spdlog ${ITK_LIBRARIES} ZLIB::ZLIB)
 
 # Scene, camera, sampling rule, tiles, images and the CPU compositor.
 add_library(brickcast_render

@@ -7,6 +7,7 @@
 
 #include "host/error.h"
 #include "host/image_io/image_writers.h"
+#include "host/io/atomic_file.h"
 #include "host/render/domain_samples.h"
 
 namespace bc::cli {
@@ -102,13 +103,7 @@ void write_outputs(const OutputOptions& o, const FrameOutput& frame, const Scene
                         {"interpolation", to_string(scene.render.interpolation)},
                         {"tile_format", to_string(scene.render.tile_format)}};
     j.update(extra);
-    const std::string tmp = o.stats + ".partial";
-    {
-      std::ofstream out(tmp);
-      out << j.dump(2) << "\n";
-      if (!out) throw Error(o.stats + ": cannot write stats");
-    }
-    std::filesystem::rename(tmp, o.stats);
+    write_file_atomically(o.stats, j.dump(2) + "\n");
   }
   std::printf("brickcast: %s, %dx%d, %s on %s, compositor %s\n", volume.c_str(), scene.image.width, scene.image.height,
               st.renderer.c_str(), st.device.c_str(), st.compositor.c_str());

@@ -3,13 +3,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <memory>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "host/cli/commands.h"
 #include "host/error.h"
+#include "host/io/atomic_file.h"
 #include "host/scene/scene_parser.h"
 #include "host/study/accuracy_study.h"
 #include "host/volume/volume_source.h"
@@ -34,7 +35,7 @@ void run_study_command(StudyCommandOptions& o) {
   const std::string name = std::filesystem::path(o.scene).stem().string();
   const auto csv_path = std::filesystem::path(o.out) / (name + "-study.csv");
   const auto json_path = std::filesystem::path(o.out) / (name + "-study.json");
-  std::ofstream csv(csv_path);
+  std::ostringstream csv;
   csv << "axis,label,renderer,step,tau,tile_format,interpolation,brick_size,median_ms,samples,tile_bytes,max_abs,rmse,psnr,pareto\n";
   nlohmann::json j = nlohmann::json::array();
   for (const StudyPoint& p : points) {
@@ -49,7 +50,8 @@ void run_study_command(StudyCommandOptions& o) {
                  {"tile_bytes", p.tile_bytes}, {"max_abs", p.max_abs}, {"rmse", p.rmse},
                  {"psnr", std::isfinite(p.psnr) ? nlohmann::json(p.psnr) : nlohmann::json(nullptr)}, {"pareto", p.pareto}});
   }
-  std::ofstream(json_path) << j.dump(2) << "\n";
+  write_file_atomically(csv_path, csv.str());
+  write_file_atomically(json_path, j.dump(2) + "\n");
   std::printf("%-42s %-7s %10s %12s %10s %9s\n", "setting", "render", "median ms", "samples", "max abs", "PSNR dB");
   for (const StudyPoint& p : points)
     std::printf("%-42s %-7s %10.1f %12llu %10.2e %9.2f%s\n", p.setting.label.c_str(), p.setting.renderer.c_str(), p.median_ms,

@@ -11,26 +11,11 @@
 
 #include "host/error.h"
 #include "host/image_io/png_stream_writer.h"
+#include "host/io/atomic_file.h"
 
 namespace bc {
 
 namespace {
-
-std::filesystem::path temporary_beside(const std::filesystem::path& file) {
-  std::string name = ".";  // appended: GCC 12 warns (-Wrestrict, a false positive) on "." + string
-  name += file.filename().string();
-  name += ".partial";
-  return file.parent_path() / name;
-}
-
-void commit(const std::filesystem::path& tmp, const std::filesystem::path& file) {
-  std::error_code ec;
-  std::filesystem::rename(tmp, file, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw Error(file.string() + ": cannot write: " + ec.message());
-  }
-}
 
 }  // namespace
 
@@ -69,15 +54,18 @@ void write_exr(const std::filesystem::path& file, const Image& image) {
   header.pixel_types = types;
   header.requested_pixel_types = requested;
   header.compression_type = TINYEXR_COMPRESSIONTYPE_ZIP;
-  const auto tmp = temporary_beside(file);
+  // Encoded in memory, then written through AtomicFile: tinyexr's own file writer checks no
+  // close or flush, so a full disk would leave a truncated EXR.
+  unsigned char* bytes = nullptr;
   const char* err = nullptr;
-  if (SaveEXRImageToFile(&exr, &header, tmp.c_str(), &err) != TINYEXR_SUCCESS) {
+  const std::size_t size = SaveEXRImageToMemory(&exr, &header, &bytes, &err);
+  const std::unique_ptr<unsigned char, void (*)(void*)> owned(bytes, &std::free);
+  if (size == 0) {
     const std::string message = err ? err : "unknown error";
     FreeEXRErrorMessage(err);
-    std::filesystem::remove(tmp);
-    throw Error(file.string() + ": EXR write failed: " + message);
+    throw Error(file.string() + ": EXR encoding failed: " + message);
   }
-  commit(tmp, file);
+  write_file_atomically(file, std::string_view(reinterpret_cast<const char*>(bytes), size));
 }
 
 Image read_exr(const std::filesystem::path& file) {

@@ -10,35 +10,26 @@
 namespace bc {
 
 namespace {
-// GCC 12 warns (-Wrestrict, a false positive) on "." + string + ".partial": appended instead.
-std::filesystem::path partial_beside(const std::filesystem::path& file) {
-  std::string name = ".";
-  name += file.filename().string();
-  name += ".partial";
-  return file.parent_path() / name;
-}
 double to_srgb(double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055; }
 }  // namespace
 
 PngStreamWriter::PngStreamWriter(const std::filesystem::path& file, int width, int height,
                                  const std::array<double, 3>& background, bool srgb)
     : file_(file),
-      tmp_(partial_beside(file)),
       width_(width),
       height_(height),
       background_(background),
       srgb_(srgb),
-      out_(std::fopen(tmp_.c_str(), "wb"), &std::fclose),
+      out_(std::make_unique<AtomicFile>(file)),
       ctx_(spng_ctx_new(SPNG_CTX_ENCODER), &spng_ctx_free),
       row_(std::size_t(width) * 3) {
-  if (!out_) throw Error(file.string() + ": cannot open for writing");
   if (!ctx_) fail("cannot create a PNG encoder");
   spng_ihdr ihdr{};
   ihdr.width = static_cast<std::uint32_t>(width);
   ihdr.height = static_cast<std::uint32_t>(height);
   ihdr.bit_depth = 8;
   ihdr.color_type = SPNG_COLOR_TYPE_TRUECOLOR;
-  int err = spng_set_png_file(ctx_.get(), out_.get());
+  int err = spng_set_png_file(ctx_.get(), out_->stream());
   if (!err) err = spng_set_ihdr(ctx_.get(), &ihdr);
   // Progressive: the rows come through spng_encode_row; the PNG is finalised after the last.
   if (!err) err = spng_encode_image(ctx_.get(), nullptr, 0, SPNG_FMT_PNG, SPNG_ENCODE_PROGRESSIVE | SPNG_ENCODE_FINALIZE);
@@ -46,11 +37,7 @@ PngStreamWriter::PngStreamWriter(const std::filesystem::path& file, int width, i
 }
 
 PngStreamWriter::~PngStreamWriter() {
-  if (finished_) return;
-  ctx_.reset();
-  out_.reset();
-  std::error_code ec;
-  std::filesystem::remove(tmp_, ec);
+  ctx_.reset();  // before the file it writes to; an unfinished file is removed with out_
 }
 
 void PngStreamWriter::fail(const std::string& why) {
@@ -77,14 +64,7 @@ void PngStreamWriter::write_rows(const Image& rows) {
 void PngStreamWriter::finish() {
   if (next_row_ != height_) fail(std::to_string(next_row_) + " of " + std::to_string(height_) + " rows written");
   ctx_.reset();
-  if (std::fclose(out_.release()) != 0) fail("write error");
-  std::error_code ec;
-  std::filesystem::rename(tmp_, file_, ec);
-  if (ec) {
-    std::filesystem::remove(tmp_, ec);
-    throw Error(file_.string() + ": cannot write: " + ec.message());
-  }
-  finished_ = true;
+  out_->commit();
 }
 
 }  // namespace bc

@@ -1,14 +1,15 @@
 #pragma once
 // A PNG written row by row (libspng's progressive encoding), so an image need never be in memory
 // whole: the final image C + (1 - A) * background, 8-bit RGB, linear unless srgb (SPEC §5).
-// Written to a temporary file beside the target and renamed into place by finish(); destroyed
-// unfinished, it removes the temporary file and the target is untouched.
+// Written through an AtomicFile (host/io/atomic_file.h) and renamed into place by finish();
+// destroyed unfinished, it removes the temporary file and the target is untouched.
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <vector>
 
+#include "host/io/atomic_file.h"
 #include "host/render/image.h"
 
 struct spng_ctx;
@@ -32,15 +33,14 @@ class PngStreamWriter {
  private:
   [[noreturn]] void fail(const std::string& why);
 
-  std::filesystem::path file_, tmp_;
+  std::filesystem::path file_;
   int width_, height_;
   std::array<double, 3> background_;
   bool srgb_;
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> out_;
+  std::unique_ptr<AtomicFile> out_;
   std::unique_ptr<spng_ctx, void (*)(spng_ctx*)> ctx_;
   std::vector<unsigned char> row_;
   int next_row_ = 0;
-  bool finished_ = false;
 };
 
 }  // namespace bc

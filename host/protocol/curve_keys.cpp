@@ -1,13 +1,13 @@
 #include "host/protocol/curve_keys.h"
 
-#include <sys/stat.h>
-
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include <zmq.h>
 
 #include "host/error.h"
+#include "host/io/atomic_file.h"
 
 namespace bc {
 
@@ -17,16 +17,16 @@ CurveKeys generate_key_pair() {
   return {pub, sec};
 }
 
-void write_key_files(const std::string& name, const CurveKeys& keys) {
-  {
-    std::ofstream key(name + ".key");
-    if (!key) throw Error(name + ".key: cannot write");
-    ::chmod((name + ".key").c_str(), 0600);
-    key << "public " << keys.public_key << "\nsecret " << keys.secret_key << "\n";
+void write_key_files(const std::string& name, const CurveKeys& keys, bool force) {
+  const std::string key = name + ".key", pub = name + ".pub";
+  for (const std::string& f : {key, pub}) {
+    std::error_code ec;
+    if (!force && std::filesystem::symlink_status(f, ec).type() != std::filesystem::file_type::not_found)
+      throw Error(f + ": exists; brickcast keygen will not overwrite a key (--force replaces it)");
   }
-  std::ofstream pub(name + ".pub");
-  if (!pub) throw Error(name + ".pub: cannot write");
-  pub << keys.public_key << "\n";
+  // The secret goes only into a file created 0600 (O_EXCL, never a link), renamed into place.
+  write_file_atomically(key, "public " + keys.public_key + "\nsecret " + keys.secret_key + "\n", 0600);
+  write_file_atomically(pub, keys.public_key + "\n", 0644);
 }
 
 namespace {

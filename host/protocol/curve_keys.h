@@ -11,7 +11,8 @@ struct CurveKeys {
 };
 
 CurveKeys generate_key_pair();
-void write_key_files(const std::string& name, const CurveKeys& keys);
+// Refuses to replace an existing NAME.key or NAME.pub unless `force`.
+void write_key_files(const std::string& name, const CurveKeys& keys, bool force = false);
 CurveKeys read_key_pair(const std::string& file);      // NAME.key
 std::string read_public_key(const std::string& file);  // NAME.pub (or the public line of NAME.key)
 

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "host/error.h"
+#include "host/io/json_input.h"
 
 namespace bc {
 
@@ -44,10 +45,10 @@ class ObjectReader {
 
   double number(const std::string& key, double lo, double hi) {
     const json& v = raw(key);
-    if (!v.is_number()) fail("must be a number, got " + v.dump(), key);
+    if (!v.is_number()) fail("must be a number, got " + brief_json(v), key);
     const double x = v.get<double>();
     if (!std::isfinite(x) || x < lo || x > hi)
-      fail("out of range: " + v.dump() + " (allowed " + num(lo) + " .. " + num(hi) + ")", key);
+      fail("out of range: " + brief_json(v) + " (allowed " + num(lo) + " .. " + num(hi) + ")", key);
     return x;
   }
   double number(const std::string& key, double lo, double hi, double fallback) {
@@ -56,34 +57,34 @@ class ObjectReader {
 
   std::int64_t integer(const std::string& key, std::int64_t lo, std::int64_t hi) {
     const json& v = raw(key);
-    if (!v.is_number_integer()) fail("must be an integer, got " + v.dump(), key);
+    if (!v.is_number_integer()) fail("must be an integer, got " + brief_json(v), key);
     const auto x = v.get<std::int64_t>();
-    if (x < lo || x > hi) fail("out of range: " + v.dump() + " (allowed " + std::to_string(lo) + " .. " + std::to_string(hi) + ")", key);
+    if (x < lo || x > hi) fail("out of range: " + brief_json(v) + " (allowed " + std::to_string(lo) + " .. " + std::to_string(hi) + ")", key);
     return x;
   }
 
   bool boolean(const std::string& key) {
     const json& v = raw(key);
-    if (!v.is_boolean()) fail("must be true or false, got " + v.dump(), key);
+    if (!v.is_boolean()) fail("must be true or false, got " + brief_json(v), key);
     return v.get<bool>();
   }
 
   std::string string(const std::string& key) {
     const json& v = raw(key);
-    if (!v.is_string()) fail("must be a string, got " + v.dump(), key);
+    if (!v.is_string()) fail("must be a string, got " + brief_json(v), key);
     return v.get<std::string>();
   }
 
   template <std::size_t N>
   std::array<double, N> numbers(const std::string& key, double lo, double hi) {
     const json& v = raw(key);
-    if (!v.is_array() || v.size() != N) fail("must be an array of " + std::to_string(N) + " numbers, got " + v.dump(), key);
+    if (!v.is_array() || v.size() != N) fail("must be an array of " + std::to_string(N) + " numbers, got " + brief_json(v), key);
     std::array<double, N> out{};
     for (std::size_t i = 0; i < N; ++i) {
-      if (!v[i].is_number()) fail("must be an array of " + std::to_string(N) + " numbers, got " + v.dump(), key);
+      if (!v[i].is_number()) fail("must be an array of " + std::to_string(N) + " numbers, got " + brief_json(v), key);
       out[i] = v[i].get<double>();
       if (!std::isfinite(out[i]) || out[i] < lo || out[i] > hi)
-        fail("element " + std::to_string(i) + " out of range: " + v[i].dump() + " (allowed " + num(lo) + " .. " + num(hi) + ")", key);
+        fail("element " + std::to_string(i) + " out of range: " + brief_json(v[i]) + " (allowed " + num(lo) + " .. " + num(hi) + ")", key);
     }
     return out;
   }
@@ -118,19 +119,21 @@ class ObjectReader {
 };
 
 constexpr double kHuge = 1e30;
+// Far more than any editor makes; bounds the per-frame table work and the scene message.
+constexpr std::size_t kMaxTfPoints = 4096;
 
 glm::dvec3 vec3(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
 
 Index3 dims_of(ObjectReader& r, const std::string& key) {
   const json& v = r.raw(key);
-  if (!v.is_array() || v.size() != 3) r.fail("must be an array of 3 integers, got " + v.dump(), key);
+  if (!v.is_array() || v.size() != 3) r.fail("must be an array of 3 integers, got " + brief_json(v), key);
   Index3 d{};
   for (int a = 0; a < 3; ++a) {
-    if (!v[a].is_number_integer()) r.fail("must be an array of 3 integers, got " + v.dump(), key);
+    if (!v[a].is_number_integer()) r.fail("must be an array of 3 integers, got " + brief_json(v), key);
     d[a] = v[a].get<std::int64_t>();
     if (d[a] < 2)
-      r.fail("axis " + std::to_string(a) + " is " + v[a].dump() + ": every axis needs at least 2 grid points (a size-1 axis has no cells)", key);
-    if (d[a] > (std::int64_t(1) << 31)) r.fail("axis " + std::to_string(a) + " is too large: " + v[a].dump(), key);
+      r.fail("axis " + std::to_string(a) + " is " + brief_json(v[a]) + ": every axis needs at least 2 grid points (a size-1 axis has no cells)", key);
+    if (d[a] > (std::int64_t(1) << 31)) r.fail("axis " + std::to_string(a) + " is too large: " + brief_json(v[a]), key);
   }
   return d;
 }
@@ -178,18 +181,20 @@ VolumeSpec parse_volume(ObjectReader r, const std::filesystem::path& base_dir) {
 TransferFunction parse_transfer_function(ObjectReader r) {
   const json& pts = r.raw("points");
   if (!pts.is_array() || pts.empty()) r.fail("must be a non-empty array of [s, r, g, b, a]", "points");
+  if (pts.size() > kMaxTfPoints)
+    r.fail(std::to_string(pts.size()) + " control points (at most " + std::to_string(kMaxTfPoints) + ")", "points");
   std::vector<TfPoint> points;
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const json& p = pts[i];
     const std::string where = "points[" + std::to_string(i) + "]";
-    if (!p.is_array() || p.size() != 5) r.fail("must be [s, r, g, b, a], got " + p.dump(), where);
+    if (!p.is_array() || p.size() != 5) r.fail("must be [s, r, g, b, a], got " + brief_json(p), where);
     double v[5];
     for (int c = 0; c < 5; ++c) {
-      if (!p[c].is_number()) r.fail("must be [s, r, g, b, a] numbers, got " + p.dump(), where);
+      if (!p[c].is_number()) r.fail("must be [s, r, g, b, a] numbers, got " + brief_json(p), where);
       v[c] = p[c].get<double>();
-      if (!(v[c] >= 0 && v[c] <= 1)) r.fail("values must lie in [0, 1], got " + p.dump(), where);
+      if (!(v[c] >= 0 && v[c] <= 1)) r.fail("values must lie in [0, 1], got " + brief_json(p), where);
     }
-    if (!points.empty() && v[0] < points.back().s) r.fail("s must not decrease (SPEC §2), got " + p.dump(), where);
+    if (!points.empty() && v[0] < points.back().s) r.fail("s must not decrease (SPEC §2), got " + brief_json(p), where);
     points.push_back({v[0], v[1], v[2], v[3], v[4]});
   }
   r.finish();
@@ -278,7 +283,7 @@ Scene parse_scene(const json& doc, const std::string& source, const std::filesys
   scene.volume = parse_volume(r.object("volume"), base_dir);
   if (r.has("window")) {
     const auto w = r.numbers<2>("window", -kHuge, kHuge);
-    if (w[1] < w[0]) r.fail("hi must not be below lo, got " + r.raw("window").dump(), "window");
+    if (w[1] < w[0]) r.fail("hi must not be below lo, got " + brief_json(r.raw("window")), "window");
     scene.window = w;
   }
   scene.transfer_function = parse_transfer_function(r.object("transfer_function"));
@@ -294,8 +299,12 @@ void apply_override(json& doc, const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) throw Error("--set " + assignment + ": expected path.to.key=JSON");
   const std::string path = assignment.substr(0, eq), text = assignment.substr(eq + 1);
-  json value = json::parse(text, nullptr, false);
-  if (value.is_discarded()) value = text;
+  json value = parse_json_or_discarded(text);
+  if (value.is_discarded()) {
+    // Deep or huge text is refused, not taken as a string.
+    if (text.size() > kMaxJsonBytes || text.find_first_of("[{") != std::string::npos) parse_json_input(text, "--set " + path);
+    value = text;
+  }
   json* node = &doc;
   std::size_t start = 0;
   while (true) {
@@ -314,10 +323,8 @@ void apply_override(json& doc, const std::string& assignment) {
 }
 
 Scene load_scene(const std::filesystem::path& file, std::span<const std::string> overrides) {
-  std::ifstream in(file);
-  if (!in) throw Error(file.string() + ": cannot open scene file");
-  json doc = json::parse(in, nullptr, false);
-  if (doc.is_discarded()) throw Error(file.string() + ": not valid JSON");
+  if (!std::filesystem::is_regular_file(file)) throw Error(file.string() + ": cannot open scene file");
+  json doc = read_json_file(file.string());
   for (const auto& o : overrides) apply_override(doc, o);
   return parse_scene(doc, file.string(), std::filesystem::absolute(file).parent_path());
 }

@@ -4,16 +4,20 @@
 #include <atomic>
 #include <thread>
 #include <cmath>
-#include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <limits>
 
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
+#include "host/error.h"
+#include "host/io/atomic_file.h"
+#include "host/io/json_input.h"
 #include "host/volume/brick_data.h"
+#include "host/volume/volume_cache.h"
 #include "host/volume/volume_source.h"
 #include "host/volume/volume_spec.h"
 
@@ -44,27 +48,42 @@ BrickValueRange range_of(const std::vector<std::byte>& bytes) {
 
 std::optional<std::filesystem::path> cache_file(const VolumeSpec& spec, std::int64_t brick_size, bool for_writing) {
   if (spec.kind == VolumeSpec::Kind::Procedural) return std::nullopt;
-  const std::string name = spec.path.filename().string() + ".brickcast-ranges-b" + std::to_string(brick_size) + ".json";
-  const auto beside = spec.path.parent_path() / name;
+  const std::string suffix = ".brickcast-ranges-b" + std::to_string(brick_size) + ".json";
+  const auto beside = spec.path.parent_path() / (spec.path.filename().string() + suffix);
   std::error_code ec;
   if (!for_writing && std::filesystem::exists(beside, ec)) return beside;
   if (for_writing && ::access(spec.path.parent_path().c_str(), W_OK) == 0) return beside;
-  const char* xdg = std::getenv("XDG_CACHE_HOME");
-  const char* home = std::getenv("HOME");
-  if ((!xdg || !*xdg) && (!home || !*home)) return std::nullopt;
-  const std::filesystem::path dir = (xdg && *xdg) ? std::filesystem::path(xdg) / "brickcast"
-                                                  : std::filesystem::path(home) / ".cache" / "brickcast";
-  // The absolute path, flattened, keeps two volumes of one name apart.
-  std::string flat = std::filesystem::absolute(spec.path).string();
-  std::replace(flat.begin(), flat.end(), '/', '_');
-  return dir / (flat + ".brickcast-ranges-b" + std::to_string(brick_size) + ".json");
+  const auto dir = user_cache_dir();
+  if (!dir) return std::nullopt;
+  return cache_path_for(*dir, spec.path, suffix);
 }
 
-nlohmann::json stamp(const VolumeSpec& spec) {
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(spec.path, ec);
-  const auto mtime = std::filesystem::last_write_time(spec.path, ec).time_since_epoch().count();
-  return {{"size", size}, {"mtime", mtime}};
+// A brick with no finite value has lo > hi (+Inf, -Inf), which JSON cannot hold: written as nulls.
+nlohmann::json bound(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+// The cached ranges when the file is one we wrote for this very volume; anything else (another
+// stamp, a wrong count, a malformed entry) is a miss, never an error.
+std::optional<std::vector<BrickValueRange>> read_cache(const std::filesystem::path& file, const VolumeSpec& spec, std::size_t n) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return std::nullopt;
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto doc = parse_json_or_discarded(text);
+  if (!doc.is_object() || !doc.contains("stamp") || doc["stamp"] != volume_stamp(spec) || !doc.contains("ranges")) return std::nullopt;
+  const auto& ranges = doc["ranges"];
+  if (!ranges.is_array() || ranges.size() != n) return std::nullopt;
+  std::vector<BrickValueRange> out(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& r = ranges[i];
+    if (!r.is_array() || r.size() != 4 || !r[2].is_boolean() || !r[3].is_boolean()) return std::nullopt;
+    if (r[0].is_null() && r[1].is_null()) {
+      out[i] = {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(), r[2].get<bool>(), r[3].get<bool>()};
+      continue;
+    }
+    if (!r[0].is_number() || !r[1].is_number()) return std::nullopt;
+    out[i] = {r[0].get<double>(), r[1].get<double>(), r[2].get<bool>(), r[3].get<bool>()};
+    if (!(std::isfinite(out[i].lo) && std::isfinite(out[i].hi) && out[i].lo <= out[i].hi)) return std::nullopt;
+  }
+  return out;
 }
 
 }  // namespace
@@ -94,29 +113,26 @@ std::vector<BrickValueRange> compute_brick_ranges(const VolumeSource& volume, co
 
 std::vector<BrickValueRange> brick_ranges(const VolumeSpec& spec, const VolumeSource& volume, const BrickGrid& grid) {
   const std::size_t n = static_cast<std::size_t>(grid.brick_count());
-  if (const auto file = cache_file(spec, grid.brick_size(), false)) {
-    std::ifstream in(*file);
-    const auto doc = nlohmann::json::parse(in, nullptr, false);
-    if (!doc.is_discarded() && doc.value("stamp", nlohmann::json()) == stamp(spec) && doc.contains("ranges") &&
-        doc["ranges"].size() == n) {
-      std::vector<BrickValueRange> out(n);
-      for (std::size_t i = 0; i < n; ++i) {
-        const auto& r = doc["ranges"][i];
-        out[i] = {r[0].get<double>(), r[1].get<double>(), r[2].get<bool>(), r[3].get<bool>()};
-      }
-      return out;
-    }
-  }
-  auto out = compute_brick_ranges(volume, grid);
-  if (const auto file = cache_file(spec, grid.brick_size(), true)) {
-    nlohmann::json ranges = nlohmann::json::array();
-    for (const auto& r : out) ranges.push_back({r.lo, r.hi, r.pos_inf, r.neg_inf});
+  if (const auto file = cache_file(spec, grid.brick_size(), false))
+    if (auto cached = read_cache(*file, spec, n)) return std::move(*cached);
+  const auto file = cache_file(spec, grid.brick_size(), true);
+  std::optional<CacheLock> lock;
+  if (file) {
     std::error_code ec;
     std::filesystem::create_directories(file->parent_path(), ec);
-    const auto tmp = file->string() + ".partial";
-    std::ofstream(tmp) << nlohmann::json{{"stamp", stamp(spec)}, {"ranges", ranges}}.dump() << "\n";
-    std::filesystem::rename(tmp, *file, ec);  // a cache: failing to keep it costs time only
-    if (ec) std::filesystem::remove(tmp, ec);
+    lock.emplace(*file);  // N agents on one host survey once: the others wait, then read it
+    if (auto cached = read_cache(*file, spec, n)) return std::move(*cached);
+  }
+  auto out = compute_brick_ranges(volume, grid);
+  if (file) {
+    nlohmann::json ranges = nlohmann::json::array();
+    for (const auto& r : out) ranges.push_back({bound(r.lo), bound(r.hi), r.pos_inf, r.neg_inf});
+    try {
+      write_file_atomically(*file, nlohmann::json{{"stamp", volume_stamp(spec)}, {"ranges", ranges}}.dump() + "\n",
+                            cache_mode_for(spec.path));
+    } catch (const Error&) {
+      // A cache: failing to keep it costs time only.
+    }
   }
   return out;
 }

@@ -7,7 +7,8 @@ add_executable(brickcast_volume_tests
   colin27_test.cpp
   ghost_layers_test.cpp
   fuzz_regressions_test.cpp
+  range_cache_test.cpp
   test_files.cpp
 )
-target_link_libraries(brickcast_volume_tests PRIVATE brickcast_volume GTest::gtest_main ZLIB::ZLIB)
+target_link_libraries(brickcast_volume_tests PRIVATE brickcast_volume GTest::gtest_main nlohmann_json::nlohmann_json ZLIB::ZLIB)
 gtest_discover_tests(brickcast_volume_tests)

@@ -1,0 +1,3 @@
+add_executable(brickcast_scene_tests scene_limits_test.cpp)
+target_link_libraries(brickcast_scene_tests PRIVATE brickcast_render GTest::gtest_main)
+gtest_discover_tests(brickcast_scene_tests)
