@@ -43,6 +43,9 @@ class Agent {
     wake_ = zmq::socket_t(context_, zmq::socket_type::pull);
     wake_.bind(wake_endpoint_);
     worker_ = std::make_unique<RenderWorker>(std::move(renderer), context_, wake_endpoint_, o.cache_bytes);
+    roots_ = effective_data_roots(o);
+    if (roots_.empty())
+      spdlog::warn("agent: no --data-root given for a remote manager: only procedural and inline volumes will render");
   }
 
   ~Agent() {
@@ -102,6 +105,7 @@ class Agent {
   void connect() {
     socket_ = zmq::socket_t(context_, zmq::socket_type::dealer);
     socket_.set(zmq::sockopt::linger, 0);
+    socket_.set(zmq::sockopt::maxmsgsize, kAgentMaxFrameBytes);
     if (o_.curve) {
       socket_.set(zmq::sockopt::curve_serverkey, o_.server_public_key);
       socket_.set(zmq::sockopt::curve_publickey, o_.curve->public_key);
@@ -123,10 +127,10 @@ class Agent {
   // it runs on its own thread while this one keeps answering heartbeats.
   void start_survey(const proto::Survey& s, std::string scene_json) {
     if (survey_thread_.joinable()) survey_thread_.join();
-    survey_thread_ = std::jthread([this, s, scene_json = std::move(scene_json), opened = opened_]() mutable {
+    survey_thread_ = std::jthread([this, s, scene_json = std::move(scene_json), opened = opened_, roots = roots_]() mutable {
       SurveyDone done{s, {}, {}, {}};
       try {
-        done.survey = survey_volume(scene_json, s.want_window, s.want_ranges, opened);
+        done.survey = survey_volume(scene_json, s.want_window, s.want_ranges, opened, roots);
       } catch (const std::exception& e) {
         done.error = e.what();
       }
@@ -179,7 +183,7 @@ class Agent {
     if (std::holds_alternative<proto::Bye>(e.message)) return false;
     if (const auto* s = std::get_if<proto::Scene>(&e.message)) {
       try {
-        auto a = std::make_shared<FrameAssets>(load_frame_assets(e.payload[0].to_string(), e.payload[1].to_string(), opened_));
+        auto a = std::make_shared<FrameAssets>(load_frame_assets(e.payload[0].to_string(), e.payload[1].to_string(), opened_, roots_));
         assets_ = std::move(a);
         frame_ = s->frame;
         proto::send(socket_, proto::SceneReady{s->frame});
@@ -192,17 +196,23 @@ class Agent {
         proto::send(socket_, proto::Failed{j->frame, j->brick, j->attempt}, one_frame("no scene for this frame"));
         return true;
       }
+      const zmq::message_t* alpha = j->has_alpha ? &e.payload[0] : nullptr;
+      const zmq::message_t* voxels = j->inline_voxels ? &e.payload[j->has_alpha ? 1 : 0] : nullptr;
+      const std::string refused = check_job(*assets_, *j, alpha ? alpha->data() : nullptr, alpha ? alpha->size() : 0,
+                                            voxels ? voxels->size() : 0);
+      if (!refused.empty()) {
+        spdlog::warn("agent: refused a job: {}", refused);
+        proto::send(socket_, proto::Failed{j->frame, j->brick, j->attempt}, one_frame("job refused: " + refused));
+        return true;
+      }
       RenderTask task{*j, assets_, {}, {}};
-      std::size_t next = 0;
-      if (j->has_alpha) {
-        const zmq::message_t& m = e.payload[next++];
-        task.alpha.resize(m.size() / sizeof(float));
-        if (m.size() % sizeof(float) == 0) std::memcpy(task.alpha.data(), m.data(), m.size());
+      if (alpha) {
+        task.alpha.resize(alpha->size() / sizeof(float));
+        std::memcpy(task.alpha.data(), alpha->data(), alpha->size());
       }
-      if (j->inline_voxels) {
-        const zmq::message_t& m = e.payload[next++];
-        task.voxels.assign(static_cast<const std::byte*>(m.data()), static_cast<const std::byte*>(m.data()) + m.size());
-      }
+      if (voxels)
+        task.voxels.assign(static_cast<const std::byte*>(voxels->data()),
+                           static_cast<const std::byte*>(voxels->data()) + voxels->size());
       worker_->submit(std::move(task));
     } else if (const auto* sv = std::get_if<proto::Survey>(&e.message)) {
       start_survey(*sv, e.payload[0].to_string());
@@ -250,6 +260,7 @@ class Agent {
   std::string wake_endpoint_;
   std::unique_ptr<RenderWorker> worker_;
   std::shared_ptr<const FrameAssets> assets_;
+  std::vector<std::filesystem::path> roots_;
   OpenedVolume opened_;  // the volume bricks and surveys are read from (Shared mode)
   struct SurveyDone {
     proto::Survey request;
@@ -265,6 +276,12 @@ class Agent {
 };
 
 }  // namespace
+
+std::vector<std::filesystem::path> effective_data_roots(const AgentOptions& o) {
+  if (!o.data_roots.empty()) return o.data_roots;
+  if (proto::is_loopback_endpoint(o.endpoint)) return {std::filesystem::current_path()};
+  return {};
+}
 
 int run_agent(const AgentOptions& options) {
   Agent agent(options);

@@ -3,8 +3,10 @@
 // is sent and renders the jobs it is given, several in flight. Heartbeats both ways (the
 // zguide's Paranoid Pirate): when the manager goes quiet for `liveness` intervals the agent
 // reconnects with exponential backoff.
+#include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "host/protocol/curve_keys.h"
 
@@ -18,13 +20,24 @@ struct AgentOptions {
   double heartbeat_s = 1.0;
   int liveness = 3;
   double reconnect_max_s = 16.0;
-  std::optional<double> give_up_s;  // exit when the manager stays unreachable this long
+  std::optional<double> give_up_s = 300;  // exit when the manager stays unreachable this long (empty: never)
   std::optional<CurveKeys> curve;   // this agent's key pair
   std::string server_public_key;    // the manager's, with curve
   // Bricks read in Shared mode, kept for later jobs and frames up to this many bytes (LRU);
   // an agent reads only the bricks it is sent jobs for.
   std::uint64_t cache_bytes = std::uint64_t(1) << 30;
+  // Folders whose files a manager may make this agent read (Shared mode): a manager, or whoever
+  // binds its port after it dies, must not make the agent open any file it can read. Empty: the
+  // current directory's tree for a loopback manager, nothing for a remote one.
+  std::vector<std::filesystem::path> data_roots;
 };
+
+// The roots in force for `o`: its own, or the default above.
+std::vector<std::filesystem::path> effective_data_roots(const AgentOptions& o);
+
+// The largest frame an agent accepts: a brick's inline voxels (512^3 float32 with ghost layers
+// fits) or a job's alpha over the largest image (host/render/frame_setup.h kMaxImagePixels).
+constexpr std::int64_t kAgentMaxFrameBytes = (std::int64_t(1) << 30) + (std::int64_t(1) << 16);
 
 // Returns the process exit status: 0 after the manager said bye, 1 after giving up.
 int run_agent(const AgentOptions& options);

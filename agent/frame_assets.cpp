@@ -1,12 +1,16 @@
 #include "agent/frame_assets.h"
 
 #include <algorithm>
+#include <cstring>
 #include <limits>
 
 #include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
 
-#include "agent/frame_assets_decoded.h"
+#include "host/volume/decoded_copy.h"
 #include "host/error.h"
+#include "host/render/tile_footprint.h"
+#include "host/io/json_input.h"
 #include "host/scene/scene_parser.h"
 #include "host/volume/volume_spec.h"
 
@@ -26,10 +30,64 @@ json frame_terms(BrickDataMode mode, const VolumeInfo& info, const ValueRange& w
   return terms;
 }
 
+void check_volume_access(const VolumeSpec& spec, const std::vector<std::filesystem::path>& roots) {
+  if (spec.kind == VolumeSpec::Kind::Procedural) return;
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  // Links resolved: a link inside a root that points outside it is outside.
+  const fs::path file = fs::weakly_canonical(spec.path, ec);
+  if (!ec)
+    for (const fs::path& root : roots) {
+      const fs::path r = fs::weakly_canonical(root, ec);
+      if (ec) continue;
+      const auto [end, _] = std::mismatch(r.begin(), r.end(), file.begin(), file.end());
+      if (end == r.end()) return;
+    }
+  throw Error("volume " + spec.path.string() + ": outside this agent's --data-root folders (" +
+              std::to_string(roots.size()) + " given); start the agent with --data-root DIR");
+}
+
+std::string check_job(const FrameAssets& a, const protocol::Job& job, const void* alpha, std::size_t alpha_bytes,
+                      std::size_t voxel_bytes) {
+  if (job.brick >= std::uint64_t(a.grid->brick_count()))
+    return "job for brick " + std::to_string(job.brick) + " of " + std::to_string(a.grid->brick_count());
+  const Index3 brick = a.grid->index(job.brick);
+  TileRect expected = tile_footprint(*a.frame, *a.grid, brick);
+  if (a.rows) expected = clip_to_stripe(expected, *a.rows);
+  if (!(job.rect == expected) || expected.empty()) return "job rect is not brick " + std::to_string(job.brick) + "'s footprint";
+  const std::size_t pixels = std::size_t(expected.pixel_count());
+  if (job.has_alpha) {
+    if (alpha_bytes != pixels * sizeof(float))
+      return "alpha_in of " + std::to_string(alpha_bytes) + " bytes for a rect of " + std::to_string(pixels) + " pixels";
+    const auto* p = static_cast<const unsigned char*>(alpha);
+    for (std::size_t i = 0; i < pixels; ++i) {
+      float v;
+      std::memcpy(&v, p + i * sizeof(float), sizeof(float));
+      if (!(v >= 0.0f && v <= 1.0f)) return "alpha_in value outside [0, 1]";
+    }
+  }
+  if (job.inline_voxels != (a.mode == BrickDataMode::Inline)) return "job's voxels do not match the frame's data mode";
+  if (job.inline_voxels) {
+    const std::size_t want = std::size_t(a.grid->points(brick, a.frame->ghost).count()) * voxel_size(a.info.type);
+    if (voxel_bytes != want)
+      return "inline voxels of " + std::to_string(voxel_bytes) + " bytes, expected " + std::to_string(want);
+  }
+  return {};
+}
+
 namespace {
 
 std::shared_ptr<const VolumeSource> open_for(const Scene& scene, const std::string& key, OpenedVolume& opened) {
-  if (!opened.volume || opened.key != key) opened = {key, open_brick_source(scene.volume)};
+  if (!opened.volume || opened.key != key) {
+    try {
+      opened = {key, open_brick_source(scene.volume)};
+    } catch (const std::exception& e) {
+      // What is wrong with the file (its size, its header's values) stays in this host's log:
+      // the manager, which may be anyone who reached our socket, learns only that it failed.
+      spdlog::error("agent: {}", e.what());
+      throw Error("volume " + scene.volume.path.string() + ": cannot be read on this agent (its log says why)");
+    }
+  }
   return opened.volume;
 }
 
@@ -45,10 +103,11 @@ ValueRange window_of_ranges(const std::vector<BrickValueRange>& ranges) {
   return w.lo <= w.hi ? w : ValueRange{0.0, 0.0};
 }
 
-VolumeSurvey survey_volume(const std::string& scene_json, bool want_window, bool want_ranges, OpenedVolume& opened) {
-  const json doc = json::parse(scene_json, nullptr, false);
-  if (doc.is_discarded()) throw Error("survey message: not valid JSON");
+VolumeSurvey survey_volume(const std::string& scene_json, bool want_window, bool want_ranges, OpenedVolume& opened,
+                           const std::vector<std::filesystem::path>& roots) {
+  const json doc = parse_json_input(scene_json, "survey message");
   const Scene scene = parse_scene(doc, "scene from manager", "/");
+  check_volume_access(scene.volume, roots);
   const auto volume = open_for(scene, doc.at("volume").dump(), opened);
   VolumeSurvey out;
   if (want_ranges) out.ranges = brick_ranges(scene.volume, *volume, BrickGrid(volume->info().dims, scene.render.brick_size));
@@ -60,10 +119,10 @@ VolumeSurvey survey_volume(const std::string& scene_json, bool want_window, bool
   return out;
 }
 
-FrameAssets load_frame_assets(const std::string& scene_json, const std::string& terms_json, OpenedVolume& opened) {
-  const json doc = json::parse(scene_json, nullptr, false);
-  const json terms = json::parse(terms_json, nullptr, false);
-  if (doc.is_discarded() || terms.is_discarded()) throw Error("scene message: not valid JSON");
+FrameAssets load_frame_assets(const std::string& scene_json, const std::string& terms_json, OpenedVolume& opened,
+                              const std::vector<std::filesystem::path>& roots) {
+  const json doc = parse_json_input(scene_json, "scene message");
+  const json terms = parse_json_input(terms_json, "scene message (frame terms)");
   FrameAssets a;
   a.scene = parse_scene(doc, "scene from manager", "/");
   a.volume_key = doc.at("volume").dump();
@@ -87,10 +146,11 @@ FrameAssets load_frame_assets(const std::string& scene_json, const std::string& 
     throw Error(std::string("scene message: bad frame terms: ") + e.what());
   }
   if (a.mode == BrickDataMode::Shared) {
+    check_volume_access(a.scene.volume, roots);
     a.volume = open_for(a.scene, a.volume_key, opened);
     const VolumeInfo& got = a.volume->info();
     if (got.dims != a.info.dims || got.type != a.info.type)
-      throw Error("volume " + a.volume->describe() + ": differs from the manager's (dims or type)");
+      throw Error("the volume differs from the manager's (dims or type)");
   }
   a.frame.emplace(a.scene, a.info, a.window);
   a.grid.emplace(a.info.dims, a.scene.render.brick_size);

@@ -2,6 +2,7 @@
 // What an agent needs to render a frame's bricks: the scene as the manager resolved it (window,
 // volume geometry), the volume when bricks are read locally, and the brick grid. The manager
 // builds the same FrameSetup from the same scene, so both sides sample identically.
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
@@ -10,6 +11,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "host/frame/stripes.h"
+#include "host/protocol/messages.h"
 #include "host/render/frame_setup.h"
 #include "host/volume/brick_grid.h"
 #include "host/volume/brick_ranges.h"
@@ -45,7 +47,19 @@ struct OpenedVolume {
 
 // Parses the two payloads of a Scene message; opens the volume in Shared mode, reusing
 // `opened` when its volume is the same (and leaving the one it opened there). Throws bc::Error.
-FrameAssets load_frame_assets(const std::string& scene_json, const std::string& terms_json, OpenedVolume& opened);
+// `roots`: the folders a Shared-mode volume may lie in (agent_process.h); a path outside them, or
+// a link that leads outside, is refused.
+FrameAssets load_frame_assets(const std::string& scene_json, const std::string& terms_json, OpenedVolume& opened,
+                              const std::vector<std::filesystem::path>& roots);
+
+// Throws bc::Error when the scene's volume file lies outside every root (procedural: never).
+void check_volume_access(const VolumeSpec& spec, const std::vector<std::filesystem::path>& roots);
+
+// Why a job cannot be rendered with these assets (empty: it can): every field checked as
+// strictly as the manager checks tiles. The rect must be the brick's own footprint (clipped to
+// the stripe), the payloads exactly their sizes, alpha values finite in [0, 1].
+std::string check_job(const FrameAssets& assets, const protocol::Job& job, const void* alpha, std::size_t alpha_bytes,
+                      std::size_t voxel_bytes);
 
 // What a Survey message asks for, from the agent's own reading of the volume (the manager never
 // reads voxels): the SPEC §1 default window and the value range of every brick of
@@ -59,6 +73,7 @@ struct VolumeSurvey {
   std::optional<ValueRange> window;
   std::optional<std::vector<BrickValueRange>> ranges;
 };
-VolumeSurvey survey_volume(const std::string& scene_json, bool want_window, bool want_ranges, OpenedVolume& opened);
+VolumeSurvey survey_volume(const std::string& scene_json, bool want_window, bool want_ranges, OpenedVolume& opened,
+                           const std::vector<std::filesystem::path>& roots);
 
 }  // namespace bc

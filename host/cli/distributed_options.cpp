@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <thread>
 
 #include <spdlog/spdlog.h>
@@ -70,6 +71,9 @@ ManagedFrame run_distributed(const Scene& scene, const DistributedOptions& o,
       const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
       args.insert(args.end(), {"--threads", std::to_string(std::max(1, cores / pool.count))});
     }
+    // The agents it starts may read the scene's volume file, and nothing else.
+    if (scene.volume.kind != VolumeSpec::Kind::Procedural)
+      args.insert(args.end(), {"--data-root", std::filesystem::absolute(scene.volume.path).parent_path().string()});
     if (!o.key_file.empty())
       throw Error("--agents with --key: start secured agents yourself (brickcast agent --key ... --server-key ...)");
     agents = launch_agents(pool, manager.endpoints().front(), args);
@@ -90,6 +94,7 @@ ManagedFrame run_distributed(const Scene& scene, const DistributedOptions& o,
         f.late_results += part.late_results;
         f.agents_lost += part.agents_lost;
         f.peak_held_bytes = std::max(f.peak_held_bytes, part.peak_held_bytes);
+        f.wasted_agent_seconds += part.wasted_agent_seconds;
         for (const AgentReport& a : part.agents) {
           auto same = std::find_if(f.agents.begin(), f.agents.end(), [&](const AgentReport& b) { return b.name == a.name; });
           if (same == f.agents.end()) {
@@ -117,7 +122,8 @@ nlohmann::json agents_json(const ManagedFrame& f) {
     agents.push_back({{"name", a.name}, {"kind", a.kind}, {"jobs", a.jobs}, {"copies", a.copies},
                       {"busy_seconds", a.busy_seconds}, {"busy_share", a.busy_seconds / wall}, {"samples", a.samples}});
   return {{"agents", agents}, {"backups", f.backups}, {"rescues", f.rescues}, {"malformed_messages", f.malformed},
-          {"late_results", f.late_results}, {"agents_lost", f.agents_lost}, {"peak_held_bytes", f.peak_held_bytes}};
+          {"late_results", f.late_results}, {"agents_lost", f.agents_lost}, {"peak_held_bytes", f.peak_held_bytes},
+          {"wasted_agent_seconds", f.wasted_agent_seconds}};
 }
 
 void print_agent_summary(const ManagedFrame& f) {

@@ -7,6 +7,7 @@
 
 #include "host/cli/commands.h"
 #include "host/error.h"
+#include "scheduler/error.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"brickcast: distributed bricked direct volume rendering"};
@@ -22,6 +23,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   } catch (const bc::Error& e) {
+    std::fprintf(stderr, "brickcast: error: %s\n", e.what());
+    return 1;
+  } catch (const bc::sched::Error& e) {  // the scheduler's own (a bad --trace path, a scenario)
     std::fprintf(stderr, "brickcast: error: %s\n", e.what());
     return 1;
   } catch (const std::exception& e) {

@@ -12,7 +12,7 @@
 #include <spdlog/spdlog.h>
 #include <zmq.hpp>
 
-#include "agent/frame_assets_decoded.h"
+#include "host/volume/decoded_copy.h"
 #include "host/composite/cpu_compositor.h"
 #include "host/error.h"
 #include "host/manager/progress.h"
@@ -36,11 +36,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using nlohmann::json;
 namespace proto = protocol;
-
-bool loopback(const std::string& endpoint) {
-  return endpoint.rfind("tcp://127.", 0) == 0 || endpoint.rfind("tcp://localhost:", 0) == 0 ||
-         endpoint.rfind("tcp://[::1]", 0) == 0 || endpoint.rfind("ipc://", 0) == 0 || endpoint.rfind("inproc://", 0) == 0;
-}
 
 // The scene as agents receive it: every key explicit, volume paths absolute.
 json scene_document(const Scene& s) {
@@ -115,6 +110,8 @@ struct Connection {
   };
   std::deque<Queued> queue;
   AgentReport report;
+  int failures_in_a_row = 0;  // failed jobs since its last tile
+  std::string user_id;        // its CURVE public key, when CURVE is on
 };
 
 struct Copy {
@@ -130,7 +127,7 @@ class Manager::Impl {
       : scene_(scene),
         o_(std::move(options)),
         // Inline mode ships voxels, so it must read them; Shared mode reads only the header.
-        // A compressed file is read from a decoded raw copy (agent/frame_assets_decoded.h).
+        // A compressed file is read from a decoded raw copy (host/volume/decoded_copy.h).
         volume_(o_.data == BrickDataMode::Inline ? open_brick_source(scene.volume) : nullptr),
         info_(volume_ ? volume_->info() : read_volume_info(scene.volume)),
         // The camera and the grid alone fix the DAG and the footprints; the window comes later.
@@ -139,10 +136,15 @@ class Manager::Impl {
         dag_(visibility_dag(frame_, grid_)),
         router_(context_, zmq::socket_type::router) {
     for (const auto& ep : o_.bind)
-      if (!o_.curve && !o_.insecure && !loopback(ep))
+      if (!o_.curve && !o_.insecure && !proto::is_loopback_endpoint(ep))
         throw Error("manager: refusing to bind " + ep + " without CURVE: give --curve keys (brickcast keygen) or --insecure");
     router_.set(zmq::sockopt::linger, 0);
     router_.set(zmq::sockopt::router_mandatory, 0);
+    // The largest frame an agent may legitimately send: a tile of the whole image at 16 bytes a
+    // pixel, or the survey's brick ranges. A peer sending more is disconnected by ZeroMQ.
+    router_.set(zmq::sockopt::maxmsgsize, std::max<std::int64_t>({std::int64_t(scene.image.width) * scene.image.height * 16,
+                                                                  grid_.brick_count() * std::int64_t(proto::kRangeBytes),
+                                                                  std::int64_t(1) << 16}));
     if (o_.curve) {
       zap_ = std::make_unique<ZapAuthenticator>(context_, o_.allowed_keys);
       router_.set(zmq::sockopt::curve_server, 1);
@@ -172,6 +174,7 @@ class Manager::Impl {
     return o_.curve ? o_.curve->public_key : none;
   }
 
+  int refused_handshakes() const { return zap_ ? zap_->refused() : 0; }
   ManagedFrame render_frame(std::optional<Stripe> stripe);
   void dismiss_agents() {
     for (auto& [id, c] : conns_) proto::send(router_, proto::Bye{}, {}, id);
@@ -247,10 +250,12 @@ class Manager::Impl {
   std::unique_ptr<sched::sim::JsonLinesWriter> trace_;
   std::map<std::string, Connection> conns_;
   std::set<std::string> banned_;  // routing ids dropped for misbehaving
+  std::string last_user_id_;      // the CURVE key of the message being handled
   std::vector<Connection*> slot_owner_;
   std::vector<std::vector<Copy>> copies_;  // per brick, outstanding
   std::vector<std::uint16_t> attempts_;
   std::vector<int> failures_;
+  std::vector<std::set<int>> failed_on_;  // per brick, the agents (by index) it failed on
   std::vector<std::optional<Tile>> held_;
   std::vector<TileRect> rects_;
   std::vector<sched::Decision> decisions_;
@@ -267,6 +272,7 @@ Manager::Manager(const Scene& scene, ManagerOptions options) : impl_(std::make_u
 Manager::~Manager() = default;
 const std::vector<std::string>& Manager::endpoints() const { return impl_->endpoints(); }
 const std::string& Manager::public_key() const { return impl_->public_key(); }
+int Manager::refused_handshakes() const { return impl_->refused_handshakes(); }
 ManagedFrame Manager::render_frame(std::optional<Stripe> stripe) { return impl_->render_frame(stripe); }
 void Manager::dismiss_agents() { impl_->dismiss_agents(); }
 
@@ -363,6 +369,7 @@ void Manager::Impl::start_frame(std::optional<Stripe> stripe) {
   copies_.assign(n, {});
   attempts_.assign(n, 0);
   failures_.assign(n, 0);
+  failed_on_.assign(n, {});
   held_.assign(n, std::nullopt);
   rects_.resize(n);
   sched::SchedulerConfig cfg;
@@ -389,7 +396,8 @@ void Manager::Impl::start_frame(std::optional<Stripe> stripe) {
   if (!o_.trace_path.empty()) {
     trace_ = std::make_unique<sched::sim::JsonLinesWriter>(o_.trace_path);
     json start{{"event", "start"}, {"t", 0.0}, {"grid", dag_.shape().counts}, {"policy", o_.policy}, {"agents", json::array()},
-               {"tile_bytes", cfg.tile_bytes}, {"brick_cost", cfg.brick_cost}, {"held_tile_budget_bytes", o_.held_budget_bytes}};
+               {"tile_bytes", cfg.tile_bytes}, {"brick_cost", cfg.brick_cost}, {"held_tile_budget_bytes", o_.held_budget_bytes},
+               {"max_copies", sched::Scheduler::max_copies()}};
     const Camera& cam = scene_.camera;
     if (cam.projection == Camera::Projection::Orthographic)
       start["direction"] = {frame_.rays.frame().forward.x, frame_.rays.frame().forward.y, frame_.rays.frame().forward.z};
@@ -475,6 +483,7 @@ ManagedFrame Manager::Impl::render_frame(std::optional<Stripe> stripe) {
   result_.backups = scheduler_->backup_count();
   result_.rescues = scheduler_->rescue_count();
   result_.peak_held_bytes = scheduler_->peak_held_bytes();
+  result_.wasted_agent_seconds = scheduler_->dropped_agent_seconds();
   for (auto& [id, c] : conns_) result_.agents.push_back(c.report);
   std::sort(result_.agents.begin(), result_.agents.end(), [](auto& a, auto& b) { return a.name < b.name; });
   if (trace_) {
@@ -487,6 +496,7 @@ ManagedFrame Manager::Impl::render_frame(std::optional<Stripe> stripe) {
 
 void Manager::Impl::handle(proto::Received r) {
   if (banned_.count(r.routing_id)) return;
+  last_user_id_ = r.user_id;
   if (!r.envelope) {
     misbehaved(r.routing_id, r.error);
     return;
@@ -498,6 +508,9 @@ void Manager::Impl::handle(proto::Received r) {
   }
   // Before the first frame starts (a survey) there is no scene, job or tile to answer.
   if (!scheduler_ && (std::holds_alternative<proto::SceneReady>(e.message) || std::holds_alternative<proto::TileResult>(e.message)))
+    return;
+  if (const auto* f = std::get_if<proto::Failed>(&e.message);
+      f && !scheduler_ && f->brick != proto::Failed::kSurveyFailure && f->brick != proto::Failed::kSceneFailure)
     return;
   const auto it = conns_.find(e.routing_id);
   if (it == conns_.end()) return;  // a peer we dropped or never greeted: it will time out and say hello again
@@ -529,8 +542,9 @@ void Manager::Impl::on_hello(const std::string& id, const proto::Hello& h) {
   c.index = next_agent_index_++;
   c.routing_id = id;
   c.hello = h;
+  c.user_id = last_user_id_;
   c.last_heard = Clock::now();
-  c.report.name = "agent-" + std::to_string(c.index) + " (" + h.device + ")";
+  c.report.name = "agent-" + std::to_string(c.index) + " (" + proto::printable(h.device, 64) + ")";
   c.report.kind = h.kind == proto::AgentKind::Vulkan ? "vulkan" : "cpu";
   c.report.pid = h.pid;
   spdlog::info("manager: {} joined (pid {}), {} in flight", c.report.name, h.pid, h.inflight);
@@ -558,9 +572,10 @@ void Manager::Impl::join(Connection& c) {
     const auto slot = static_cast<sched::AgentId>(slot_owner_.size());
     slot_owner_.push_back(&c);
     c.slots.push_back(slot);
-    feed(sched::Event::joined(slot, 1.0 * slots));
+    feed(sched::Event::joined(slot, 1.0 * slots, c.silent));  // a silent agent joins paused: no work for it
   }
   json ready = sched::trace::agent(0, c.index, "ready");
+  ready["inflight"] = slots;
   ready["name"] = c.report.name;
   ready["pid"] = c.report.pid;
   trace(ready);
@@ -631,6 +646,7 @@ void Manager::Impl::on_tile(Connection& c, const proto::TileResult& t, std::vect
   const sched::AgentId slot = copy->slot;
   copies.erase(copy);
   copy_gone(&c, b, t.attempt);
+  c.failures_in_a_row = 0;
   const double render_s = t.render_us * 1e-6;
   c.report.busy_seconds += render_s;
   c.report.samples += t.samples;
@@ -658,7 +674,7 @@ void Manager::Impl::on_tile(Connection& c, const proto::TileResult& t, std::vect
 }
 
 void Manager::Impl::on_failed(Connection& c, const proto::Failed& f, std::vector<zmq::message_t>& payload) {
-  const std::string why = payload[0].to_string();
+  const std::string why = proto::printable(payload[0].to_string_view());
   if (f.brick == proto::Failed::kSurveyFailure) {
     if (c.routing_id != survey_agent_ || f.frame != survey_id_) return;
     spdlog::error("manager: {} cannot survey the volume: {}", c.report.name, why);
@@ -671,7 +687,7 @@ void Manager::Impl::on_failed(Connection& c, const proto::Failed& f, std::vector
     drop(c.routing_id, "cannot load the scene");
     return;
   }
-  if (f.frame != frame_id_ || f.brick >= std::uint32_t(dag_.brick_count())) return;
+  if (!scheduler_ || f.frame != frame_id_ || f.brick >= copies_.size()) return;
   const auto b = static_cast<sched::BrickId>(f.brick);
   auto& copies = copies_[b];
   const auto copy = std::find_if(copies.begin(), copies.end(),
@@ -682,10 +698,21 @@ void Manager::Impl::on_failed(Connection& c, const proto::Failed& f, std::vector
   copy_gone(&c, b, f.attempt);
   spdlog::warn("manager: brick {} attempt {} failed on {}: {}", b, f.attempt, c.report.name, why);
   trace({{"event", "failed"}, {"brick", b}, {"agent", c.index}, {"error", why}});
-  if (++failures_[b] >= o_.max_attempts) {
+  ++failures_[b];
+  failed_on_[b].insert(c.index);
+  // An agent that fails every job, however fast, must not use up a brick's attempts while
+  // healthy agents wait: after max_attempts failures in a row it is given up on, and a brick
+  // fails the frame only once it failed on two agents (or on the only one there is).
+  const bool agent_broken = ++c.failures_in_a_row >= o_.max_attempts && conns_.size() > 1;
+  if (failures_[b] >= o_.max_attempts && (failed_on_[b].size() >= 2 || conns_.size() == 1)) {
     const Index3 i = grid_.index(b);
     frame_error_ = "brick " + std::to_string(b) + " (" + std::to_string(i[0]) + ", " + std::to_string(i[1]) + ", " +
                    std::to_string(i[2]) + ") failed on " + std::to_string(failures_[b]) + " attempts; last error: " + why;
+    return;
+  }
+  if (agent_broken) {
+    spdlog::error("manager: {} failed {} jobs in a row; giving up on it", c.report.name, c.failures_in_a_row);
+    drop(c.routing_id, "fails every job");
     return;
   }
   feed(sched::Event::ready(slot));
@@ -696,6 +723,9 @@ void Manager::Impl::misbehaved(const std::string& id, const std::string& why) {
   const auto it = conns_.find(id);
   spdlog::warn("manager: dropping {}: {}", it == conns_.end() ? std::string("an unknown peer") : it->second.report.name, why);
   banned_.insert(id);
+  // With CURVE the key is banned too: a reconnect gets a new routing id but not a new key.
+  const std::string& key = it != conns_.end() ? it->second.user_id : last_user_id_;
+  if (zap_ && !key.empty()) zap_->ban(key);
   if (it != conns_.end()) drop(id, "misbehaved");
 }
 

@@ -66,6 +66,7 @@ struct ManagedFrame {
   int late_results = 0; // duplicate or late tiles ignored
   int agents_lost = 0;
   std::uint64_t peak_held_bytes = 0;
+  double wasted_agent_seconds = 0;  // agent time spent on tiles dropped for the held-tile budget
 };
 
 // The manager never reads a voxel in Shared mode: it knows the volume by its header
@@ -73,7 +74,7 @@ struct ManagedFrame {
 // SPEC §1 default window (unless the scene sets one) and, with render.skip_empty, each brick's
 // value range. The answer is kept for every later frame. In Inline mode it opens the volume
 // itself and reads one brick at a time to ship it (a compressed file from a decoded raw copy,
-// agent/frame_assets_decoded.h: decoded whole once, on the first run on that host).
+// host/volume/decoded_copy.h: decoded whole once, on the first run on that host).
 class Manager {
  public:
   Manager(const Scene& scene, ManagerOptions options);
@@ -84,6 +85,8 @@ class Manager {
   // The endpoints bound, with wildcard ports resolved: what agents connect to.
   const std::vector<std::string>& endpoints() const;
   const std::string& public_key() const;
+  // CURVE handshakes refused so far (unknown or banned keys); 0 without CURVE.
+  int refused_handshakes() const;
 
   // Renders the frame with whatever agents connect; throws bc::Error when it cannot finish.
   // With `stripe`, only its rows (host/frame/stripes.h): the image is the stripe.

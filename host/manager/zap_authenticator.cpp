@@ -1,11 +1,13 @@
 #include "host/manager/zap_authenticator.h"
 
 #include <fstream>
+#include <sstream>
 
 #include <spdlog/spdlog.h>
 #include <zmq_addon.hpp>
 
 #include "host/error.h"
+#include "host/protocol/zmq_transport.h"
 
 namespace bc {
 
@@ -34,7 +36,15 @@ void ZapAuthenticator::run() {
     if (req.size() >= 7 && req[5].to_string() == "CURVE" && req[6].size() == 32) {
       char z85[41] = {};
       zmq_z85_encode(z85, static_cast<const std::uint8_t*>(req[6].data()), 32);
-      if (allowed_.count(z85)) {
+      bool banned;
+      {
+        std::lock_guard lock(mutex_);
+        banned = banned_.count(z85) > 0;
+      }
+      if (banned) {
+        ++refused_;
+        spdlog::warn("manager: refused banned agent key {}", z85);
+      } else if (allowed_.count(z85)) {
         status = "200", text = "OK", user = z85;
       } else {
         ++refused_;
@@ -52,18 +62,32 @@ void ZapAuthenticator::run() {
   }
 }
 
+void ZapAuthenticator::ban(const std::string& z85_key) {
+  std::lock_guard lock(mutex_);
+  banned_.insert(z85_key);
+}
+
 std::vector<std::string> read_allowed_keys(const std::string& file) {
   std::ifstream in(file);
   if (!in) throw Error(file + ": cannot open the allow-list of agent keys");
   std::vector<std::string> keys;
   std::string line;
   for (int n = 1; std::getline(in, line); ++n) {
-    if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
-    while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
-    while (!line.empty() && std::isspace(static_cast<unsigned char>(line.front()))) line.erase(line.begin());
-    if (line.empty()) continue;
-    if (line.size() != 40) throw Error(file + ":" + std::to_string(n) + ": not a Z85 public key (40 characters)");
-    keys.push_back(line);
+    std::istringstream words(line);
+    std::string key, rest;
+    if (!(words >> key)) continue;  // blank
+    std::getline(words, rest);
+    const auto tail = rest.find_first_not_of(" \t\r");
+    const bool rest_is_comment = tail == std::string::npos || rest[tail] == '#';
+    std::uint8_t decoded[32];
+    const bool is_key = key.size() == 40 && zmq_z85_decode(decoded, key.c_str()) != nullptr;
+    if (is_key && rest_is_comment) {
+      keys.push_back(key);
+      continue;
+    }
+    if (key[0] == '#') continue;  // a comment line
+    throw Error(file + ":" + std::to_string(n) + ": not a Z85 public key (40 characters): " +
+                protocol::printable(line, 80));
   }
   return keys;
 }

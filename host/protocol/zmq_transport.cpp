@@ -1,6 +1,5 @@
 #include "host/protocol/zmq_transport.h"
 
-#include <zmq_addon.hpp>
 
 namespace bc::protocol {
 
@@ -16,17 +15,40 @@ void send(zmq::socket_t& socket, const Message& message, std::vector<zmq::messag
 }
 
 Received receive(zmq::socket_t& socket, bool router) {
-  std::vector<zmq::message_t> frames;
   Received r;
-  if (!zmq::recv_multipart(socket, std::back_inserter(frames), zmq::recv_flags::dontwait)) {
-    r.error = "nothing to read";
+  std::vector<zmq::message_t> frames;
+  // At most kMaxFrames are kept; the rest of a longer message is read and dropped frame by
+  // frame, so a peer cannot make us hold an unbounded number of frames.
+  const std::size_t limit = kMaxFrames + (router ? 1 : 0);
+  std::size_t total = 0;
+  for (bool more = true; more;) {
+    zmq::message_t frame;
+    if (!socket.recv(frame, total == 0 ? zmq::recv_flags::dontwait : zmq::recv_flags::none)) {
+      if (total == 0) {
+        r.error = "nothing to read";
+        return r;
+      }
+      break;
+    }
+    more = frame.more();
+    if (total == 0 && router) r.routing_id = frame.to_string();
+    // The CURVE key the ZAP handler accepted (empty without CURVE): bans outlive routing ids.
+    // ZeroMQ attaches it to the peer's own frames, not to the routing id a ROUTER adds.
+    if (router && total == 1) {
+      try {
+        if (const char* user = frame.gets("User-Id")) r.user_id = user;
+      } catch (const zmq::error_t&) {
+      }
+    }
+    if (frames.size() < limit) frames.push_back(std::move(frame));
+    ++total;
+  }
+  if (total > limit) {
+    r.error = "a message of " + std::to_string(total - (router ? 1 : 0)) + " frames (at most " + std::to_string(kMaxFrames) + ")";
     return r;
   }
   std::size_t first = 0;
-  if (router) {
-    r.routing_id = frames.front().to_string();
-    first = 1;
-  }
+  if (router) first = 1;
   if (frames.size() <= first) {
     r.error = "empty message";
     return r;
@@ -46,6 +68,21 @@ Received receive(zmq::socket_t& socket, bool router) {
   for (std::size_t i = first + 1; i < frames.size(); ++i) e.payload.push_back(std::move(frames[i]));
   r.envelope = std::move(e);
   return r;
+}
+
+bool is_loopback_endpoint(const std::string& e) {
+  return e.rfind("tcp://127.", 0) == 0 || e.rfind("tcp://localhost:", 0) == 0 || e.rfind("tcp://[::1]", 0) == 0 ||
+         e.rfind("ipc://", 0) == 0 || e.rfind("inproc://", 0) == 0;
+}
+
+std::string printable(std::string_view text, std::size_t max_bytes) {
+  std::string out;
+  for (const char ch : text.substr(0, max_bytes)) {
+    const auto c = static_cast<unsigned char>(ch);
+    out += (c >= 0x20 && c < 0x7f) ? ch : '?';
+  }
+  if (text.size() > max_bytes) out += "...";
+  return out;
 }
 
 }  // namespace bc::protocol

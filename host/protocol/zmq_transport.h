@@ -5,6 +5,7 @@
 // make us read past what it sent.
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <zmq.hpp>
@@ -22,14 +23,26 @@ struct Envelope {
 struct Received {
   std::optional<Envelope> envelope;
   std::string routing_id;  // known even when the message was refused
+  std::string user_id;     // ROUTER with CURVE: the peer's public key (Z85), from the ZAP handler
   std::string error;       // why it was refused
 };
 
 void send(zmq::socket_t& socket, const Message& message, std::vector<zmq::message_t> payload = {},
           const std::string& routing_id = {});
 
+// The most frames a protocol message has: a header and at most two payload frames (a job's
+// alpha and voxels); one more is allowed as slack for future types.
+constexpr std::size_t kMaxFrames = 4;
+
 // Reads one multipart message (non-blocking: call after poll says the socket is readable).
 // `router`: the first frame is the peer's routing id.
 Received receive(zmq::socket_t& socket, bool router);
+
+// An endpoint on this machine only (127.x, localhost, [::1], ipc://, inproc://).
+bool is_loopback_endpoint(const std::string& endpoint);
+
+// A string from a peer (a device name, an error text) made safe for logs and terminals: bytes
+// outside printable ASCII become '?', and at most `max_bytes` are kept.
+std::string printable(std::string_view text, std::size_t max_bytes = 512);
 
 }  // namespace bc::protocol

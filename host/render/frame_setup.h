@@ -20,7 +20,16 @@ struct FrameSetup {
   double opacity_exponent = 1;  // dt / d_ref (SPEC §2)
   int ghost = 0;                // grid-point layers a brick reads beyond its own (SPEC §5, ghost_layers.h)
 
+  // Throws bc::Error (check_frame_work) when the frame's work is absurd.
   FrameSetup(const Scene& scene, const VolumeInfo& info, ValueRange default_window);
 };
+
+// What one frame may ask for. Samples per ray: 4096^3 at step 1/64 stays below; bricks: the
+// scheduler's ids are 32-bit and the manager keeps a few words per brick; pixels: 16384^2, so a
+// job's alpha frame (4 bytes a pixel) stays within an agent's 1 GiB message limit.
+constexpr double kMaxSamplesPerRay = 1e6;
+constexpr std::int64_t kMaxBricks = std::int64_t(1) << 22;
+constexpr std::int64_t kMaxImagePixels = std::int64_t(1) << 28;
+void check_frame_work(const FrameSetup& frame);
 
 }  // namespace bc

@@ -81,7 +81,8 @@ inline AgentPool cpu_agents(int n) {
 }
 
 inline std::unique_ptr<AgentLauncher> start_agents(const Manager& m, int n, std::vector<std::string> extra = {}) {
-  extra.insert(extra.end(), {"--threads", "1", "--inflight", "2"});
+  extra.insert(extra.end(), {"--threads", "1", "--inflight", "2", "--data-root",
+                             std::filesystem::temp_directory_path().string()});
   return launch_agents(cpu_agents(n), m.endpoints().front(), extra, BRICKCAST_EXE);
 }
 

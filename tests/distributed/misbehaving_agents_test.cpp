@@ -45,7 +45,7 @@ struct FakeAgent {
     if (!r.envelope) return false;
     if (const auto* s = std::get_if<proto::Scene>(&r.envelope->message)) proto::send(socket, proto::SceneReady{s->frame});
     if (const auto* s = std::get_if<proto::Survey>(&r.envelope->message)) {
-      const VolumeSurvey v = survey_volume(r.envelope->payload[0].to_string(), s->want_window, s->want_ranges, opened);
+      const VolumeSurvey v = survey_volume(r.envelope->payload[0].to_string(), s->want_window, s->want_ranges, opened, {});
       proto::SurveyResult a;
       a.id = s->id;
       a.has_window = bool(v.window);
