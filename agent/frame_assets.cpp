@@ -18,18 +18,6 @@ namespace bc {
 
 using nlohmann::json;
 
-json frame_terms(BrickDataMode mode, const VolumeInfo& info, const ValueRange& window, std::optional<Stripe> rows) {
-  json terms = {{"data", mode == BrickDataMode::Inline ? "inline" : "shared"},
-          {"window", {window.lo, window.hi}},
-          {"volume",
-           {{"dims", info.dims},
-            {"spacing", {info.spacing.x, info.spacing.y, info.spacing.z}},
-            {"origin", {info.origin.x, info.origin.y, info.origin.z}},
-            {"type", std::string(to_string(info.type))}}}};
-  if (rows) terms["rows"] = {rows->y0, rows->rows};
-  return terms;
-}
-
 void check_volume_access(const VolumeSpec& spec, const std::vector<std::filesystem::path>& roots) {
   if (spec.kind == VolumeSpec::Kind::Procedural) return;
   namespace fs = std::filesystem;
@@ -93,16 +81,6 @@ std::shared_ptr<const VolumeSource> open_for(const Scene& scene, const std::stri
 
 }  // namespace
 
-ValueRange window_of_ranges(const std::vector<BrickValueRange>& ranges) {
-  ValueRange w{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
-  for (const BrickValueRange& r : ranges)
-    if (r.lo <= r.hi) {
-      w.lo = std::min(w.lo, r.lo);
-      w.hi = std::max(w.hi, r.hi);
-    }
-  return w.lo <= w.hi ? w : ValueRange{0.0, 0.0};
-}
-
 VolumeSurvey survey_volume(const std::string& scene_json, bool want_window, bool want_ranges, OpenedVolume& opened,
                            const std::vector<std::filesystem::path>& roots) {
   const json doc = parse_json_input(scene_json, "survey message");
@@ -111,11 +89,7 @@ VolumeSurvey survey_volume(const std::string& scene_json, bool want_window, bool
   const auto volume = open_for(scene, doc.at("volume").dump(), opened);
   VolumeSurvey out;
   if (want_ranges) out.ranges = brick_ranges(scene.volume, *volume, BrickGrid(volume->info().dims, scene.render.brick_size));
-  if (want_window) {
-    // A procedural source's default window is its type's stored range, not its data's.
-    if (out.ranges && scene.volume.kind != VolumeSpec::Kind::Procedural) out.window = window_of_ranges(*out.ranges);
-    else out.window = volume->default_window();
-  }
+  if (want_window) out.window = default_window(scene.volume, *volume, out.ranges ? &*out.ranges : nullptr);
   return out;
 }
 
@@ -126,25 +100,11 @@ FrameAssets load_frame_assets(const std::string& scene_json, const std::string& 
   FrameAssets a;
   a.scene = parse_scene(doc, "scene from manager", "/");
   a.volume_key = doc.at("volume").dump();
-  try {
-    a.mode = terms.at("data").get<std::string>() == "inline" ? BrickDataMode::Inline : BrickDataMode::Shared;
-    a.window = {terms.at("window").at(0).get<double>(), terms.at("window").at(1).get<double>()};
-    const json& v = terms.at("volume");
-    for (int i = 0; i < 3; ++i) {
-      a.info.dims[i] = v.at("dims").at(i).get<std::int64_t>();
-      a.info.spacing[i] = v.at("spacing").at(i).get<double>();
-      a.info.origin[i] = v.at("origin").at(i).get<double>();
-    }
-    const auto type = parse_voxel_type(v.at("type").get<std::string>());
-    if (!type) throw Error("scene message: unknown voxel type");
-    a.info.type = *type;
-    if (terms.contains("rows")) {
-      a.rows = Stripe{terms["rows"].at(0).get<int>(), terms["rows"].at(1).get<int>()};
-      if (a.rows->y0 < 0 || a.rows->rows < 1) throw Error("scene message: bad frame terms: rows out of range");
-    }
-  } catch (const json::exception& e) {
-    throw Error(std::string("scene message: bad frame terms: ") + e.what());
-  }
+  const FrameTerms t = read_frame_terms(terms);
+  a.mode = t.mode;
+  a.window = t.window;
+  a.info = t.info;
+  a.rows = t.rows;
   if (a.mode == BrickDataMode::Shared) {
     check_volume_access(a.scene.volume, roots);
     a.volume = open_for(a.scene, a.volume_key, opened);

@@ -12,6 +12,7 @@
 
 #include "host/frame/stripes.h"
 #include "host/protocol/messages.h"
+#include "host/protocol/scene_message.h"
 #include "host/render/frame_setup.h"
 #include "host/volume/brick_grid.h"
 #include "host/volume/brick_ranges.h"
@@ -19,13 +20,6 @@
 
 namespace bc {
 
-enum class BrickDataMode { Shared, Inline };  // agents read bricks themselves, or get them with each job
-
-// The second payload frame of the Scene message: how bricks travel, the resolved window and the
-// volume's geometry (the agent needs them even when it never opens the volume).
-// With `rows`, the frame is one stripe of the image (host/frame/stripes.h): its jobs lie in those rows.
-nlohmann::json frame_terms(BrickDataMode mode, const VolumeInfo& info, const ValueRange& window,
-                           std::optional<Stripe> rows = std::nullopt);
 
 struct FrameAssets {
   Scene scene;
@@ -62,12 +56,8 @@ std::string check_job(const FrameAssets& assets, const protocol::Job& job, const
                       std::size_t voxel_bytes);
 
 // What a Survey message asks for, from the agent's own reading of the volume (the manager never
-// reads voxels): the SPEC §1 default window and the value range of every brick of
+// reads voxels): the contract §1 default window and the value range of every brick of
 // render.brick_size (brick_ranges.h: cached beside the file, so a later survey is a file read).
-// SPEC §1 default window of a file volume from its bricks' ranges: every grid point lies in some
-// brick, so their finite ranges together are the volume's (no finite value: 0, 0). Procedural
-// sources use their type's stored range instead.
-ValueRange window_of_ranges(const std::vector<BrickValueRange>& ranges);
 
 struct VolumeSurvey {
   std::optional<ValueRange> window;

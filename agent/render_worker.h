@@ -15,7 +15,7 @@
 #include <zmq.hpp>
 
 #include "host/volume/brick_cache.h"
-#include "agent/brick_renderer.h"
+#include "host/render/brick_renderer.h"
 #include "agent/frame_assets.h"
 #include "host/protocol/messages.h"
 

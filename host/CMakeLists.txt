@@ -59,7 +59,7 @@ target_include_directories(brickcast_frame PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_frame PUBLIC brickcast_render brickcast_scheduler brickcast_vulkan)
 
 # The manager–agent protocol over ZeroMQ.
-add_library(brickcast_protocol protocol/messages.cpp protocol/zmq_transport.cpp protocol/curve_keys.cpp)
+add_library(brickcast_protocol protocol/messages.cpp protocol/zmq_transport.cpp protocol/curve_keys.cpp protocol/scene_message.cpp)
 target_include_directories(brickcast_protocol PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_protocol PUBLIC brickcast_render cppzmq)
 
@@ -71,7 +71,7 @@ add_library(brickcast_manager
   manager/agent_launcher.cpp
 )
 target_include_directories(brickcast_manager PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(brickcast_manager PUBLIC brickcast_protocol brickcast_agent brickcast_frame brickcast_scheduler
+target_link_libraries(brickcast_manager PUBLIC brickcast_protocol brickcast_frame brickcast_scheduler
   brickcast_vulkan spdlog::spdlog)
 target_compile_definitions(brickcast_manager PRIVATE BRICKCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

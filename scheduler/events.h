@@ -54,7 +54,7 @@ struct Decision {
   enum class Kind : std::uint8_t {
     kSend,       // render brick on agent (copy says why)
     kCancel,     // stop agent's copy of brick: another copy won, or the brick was skipped
-    kComposite,  // composite brick's tile now (it is combinable, SPEC §6)
+    kComposite,  // composite brick's tile now (it is combinable, contract §6)
     kDrop,       // discard brick's tile that just came back: holding it would break the
                  // held-tile budget; the brick is pending again and will be re-sent
   };

@@ -1,5 +1,5 @@
 #pragma once
-// Scheduling policies (SPEC §7): a name picks a preset of features; `name:key=value,...`
+// Scheduling policies (contract §7): a name picks a preset of features; `name:key=value,...`
 // overrides a preset's parameters (e.g. `speculative:k=1`). The scheduler reads only this
 // struct, so a policy is data, not code.
 #include <cstdint>
@@ -16,9 +16,9 @@ enum class Priority : std::uint8_t {
 
 struct PolicyConfig {
   std::string name;
-  // SPEC §7 `sequential`: send only bricks whose lower levels are all composited.
+  // contract §7 `sequential`: send only bricks whose lower levels are all composited.
   bool level_barrier = false;
-  // SPEC §7 `dynamic-eh`: when no count-0 brick is pending, a count-1 brick may be sent.
+  // contract §7 `dynamic-eh`: when no count-0 brick is pending, a count-1 brick may be sent.
   bool exception_handling = false;
   // Beyond the paper: send a pending brick of obscure count <= k whose front neighbours
   // have all been sent, when no count-0 brick is pending; bounded by the held-tile budget.

@@ -167,7 +167,7 @@ void Scheduler::release_reservation(BrickId b) {
   bi.reserved = false;
 }
 
-// SPEC §6: compositing (or skipping) a brick clears the matching bit of its back neighbours.
+// contract §6: compositing (or skipping) a brick clears the matching bit of its back neighbours.
 void Scheduler::clear_front_bit(BrickId back, int axis, std::vector<Decision>& out) {
   BrickInfo& bi = bricks_[back];
   bi.flag = static_cast<std::uint8_t>(bi.flag & ~dag_.bit_towards(back, axis));
@@ -440,7 +440,7 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
       }
       release_reservation(b);
       bi.state = BrickState::kSkipped;
-      on_finished(b, out);  // SPEC §6: a skipped brick clears its back neighbours' bits
+      on_finished(b, out);  // contract §6: a skipped brick clears its back neighbours' bits
       break;
     }
   }
@@ -471,10 +471,10 @@ BrickId Scheduler::next_candidate(int& heap_used) {
 
   heap_used = 0;
   const BrickId b = ready_.top(pending_with([](const BrickInfo& bi) { return bi.flag == 0; }));
-  if (config_.policy.level_barrier)  // SPEC §7 sequential: every lower level composited
+  if (config_.policy.level_barrier)  // contract §7 sequential: every lower level composited
     return b != kNoBrick && dag_.level(b) <= lowest_open_level_ ? b : kNoBrick;
   if (b != kNoBrick) return b;
-  if (config_.policy.exception_handling) {  // SPEC §7 dynamic-eh
+  if (config_.policy.exception_handling) {  // contract §7 dynamic-eh
     heap_used = 1;
     const BrickId c = count_one_.top(pending_with([](const BrickInfo& bi) { return std::popcount(bi.flag) == 1; }));
     if (c != kNoBrick && fits(c)) return c;

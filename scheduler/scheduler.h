@@ -1,5 +1,5 @@
 #pragma once
-// The obstacle-flag scheduler (SPEC §6, §7; the paper's sections 4.1-4.4): events in,
+// The obstacle-flag scheduler (contract §6, §7; the paper's sections 4.1-4.4): events in,
 // decisions out. The caller passes the time with every call and carries out the decisions;
 // the scheduler keeps no clock, does no I/O and has no global state, so the simulator and the
 // ZeroMQ manager drive the very same object.
@@ -82,7 +82,7 @@ class Scheduler {
 
   struct BrickInfo {
     BrickState state = BrickState::kPending;
-    std::uint8_t flag = 0;          // SPEC §6 obstacle flag
+    std::uint8_t flag = 0;          // contract §6 obstacle flag
     std::uint8_t unsent_front = 0;  // front neighbours still kPending
     std::uint8_t copies = 0;
     bool backup_sent = false;

@@ -8,7 +8,7 @@ namespace bc::sched {
 
 namespace {
 
-// SPEC §6: the front neighbour's offset (-1, +1 or 0) on one axis for brick coordinate i.
+// contract §6: the front neighbour's offset (-1, +1 or 0) on one axis for brick coordinate i.
 int front_offset(const Viewpoint& view, int axis, std::int32_t i) {
   if (view.orthographic) {
     const double d = view.direction[axis];

@@ -1,5 +1,5 @@
 #pragma once
-// The front-neighbour DAG of SPEC §6 over a regular grid of bricks, for one viewpoint.
+// The front-neighbour DAG of contract §6 over a regular grid of bricks, for one viewpoint.
 // Brick coordinates are in brick units: brick (i, j, k) spans [i, i+1] x [j, j+1] x [k, k+1]
 // (the renderer divides grid units by the brick size; a smaller last brick changes nothing,
 // since only the comparison with its lower face and its upper face matter).
@@ -28,7 +28,7 @@ struct Viewpoint {
   std::array<double, 3> direction{0, 0, 1};  // orthographic: the view direction (forward)
 };
 
-// Obstacle-flag bits (SPEC §6), in this order: -x, +x, -y, +y, -z, +z. Bit "-x" means the
+// Obstacle-flag bits (contract §6), in this order: -x, +x, -y, +y, -z, +z. Bit "-x" means the
 // front neighbour on x is brick i-1.
 enum ObstacleBit : std::uint8_t {
   kMinusX = 1u << 0, kPlusX = 1u << 1, kMinusY = 1u << 2, kPlusY = 1u << 3, kMinusZ = 1u << 4, kPlusZ = 1u << 5

@@ -1,5 +1,5 @@
 #version 460
-// Composites one tile under the accumulated image (SPEC §5): C = C + (1 - A) C_tile,
+// Composites one tile under the accumulated image (contract §5): C = C + (1 - A) C_tile,
 // A = A + (1 - A) A_tile, as host/composite/cpu_compositor.cpp, with the tile decoded exactly
 // as Tile::pixel decodes it.
 #extension GL_GOOGLE_include_directive : require

@@ -1,5 +1,5 @@
 #version 460
-// One dispatch renders one brick's tile (SPEC §4–5): a port of agent/cpu/cpu_brick_renderer.cpp
+// One dispatch renders one brick's tile (contract §4–5): a port of agent/cpu/cpu_brick_renderer.cpp
 // that takes exactly its samples. Per pixel: the ray of RayGenerator::ray in double, the exact
 // run [first, last] of samples the brick owns (grid_ray.h, in double), then float marching
 // between them, front to back, from the alpha accumulated in front of the brick.
@@ -12,11 +12,11 @@ layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 // Specialisation constants, one pipeline per combination (cached by the host).
 layout(constant_id = 0) const int kVoxelType = 0;      // bc::VoxelType: 0 uint8, 1 uint16, 2 int16, 3 float32
 layout(constant_id = 1) const int kInterpolation = 0;  // 0 trilinear, 1 trilinear-hw, 2 nearest
-layout(constant_id = 2) const bool kTerminate = false; // tau < 1 (SPEC §4)
+layout(constant_id = 2) const bool kTerminate = false; // tau < 1 (contract §4)
 layout(constant_id = 3) const int kTileFormat = 0;     // kTileRGBA32F | kTileRGBA16F | kTileRGBA8
 layout(constant_id = 4) const bool kBalance = true;    // interleave workgroups (see main)
 layout(constant_id = 5) const int kTfCount = 0;        // transfer-function points, <= kTfCapacity
-// Opacity correction (SPEC §2) by exponent dt / d_ref: 0 exactly 1, 1 exactly 1/2, 2 any other.
+// Opacity correction (contract §2) by exponent dt / d_ref: 0 exactly 1, 1 exactly 1/2, 2 any other.
 // A constant, not a branch: lavapipe runs both sides of every divergent-looking branch.
 layout(constant_id = 6) const int kAlphaMode = 2;
 
@@ -36,8 +36,8 @@ layout(std140, set = 0, binding = 0) uniform Frame {
   ivec4 image;    // width, height, orthographic (0 | 1), transfer-function point count
   ivec4 dims;     // grid points per axis
   vec4 shading;   // window lo, window hi, opacity exponent, 1 - tau
-  vec4 light;     // SPEC §10 headlight: ambient, diffuse, specular, shininess
-  ivec4 table;    // SPEC §11: N of the pre-integration table, -, -, -
+  vec4 light;     // contract §10 headlight: ambient, diffuse, specular, shininess
+  ivec4 table;    // contract §11: N of the pre-integration table, -, -, -
 } frame;
 
 // The alpha in front of the brick: an uploaded alpha_in over the tile, or the compositor's
@@ -73,10 +73,10 @@ layout(std140, set = 0, binding = 4) uniform Tf {
 layout(set = 0, binding = 5) uniform sampler3D float_voxels;
 layout(set = 0, binding = 6, rgba16ui) uniform readonly restrict uimage3D cells16;
 layout(set = 0, binding = 7, rgba32ui) uniform readonly restrict uimage3D cells32;
-// SPEC §10 shading: the gradient (x, y, z, -) of each grid point of the brick's cells, at the
+// contract §10 shading: the gradient (x, y, z, -) of each grid point of the brick's cells, at the
 // local index of the point (gradient_texels.h), built on the host in the CPU caster's float.
 layout(set = 0, binding = 8, rgba32f) uniform readonly restrict image3D gradients;
-// SPEC §11 pre-integration: the frame's table as float, entry (i, j) at texel (j, i, 0)
+// contract §11 pre-integration: the frame's table as float, entry (i, j) at texel (j, i, 0)
 // (PreintegrationTable::float_entries, one row of the image per front index).
 layout(set = 0, binding = 9, rgba32f) uniform readonly restrict image3D table;
 
@@ -163,7 +163,7 @@ BC_TF_SEGMENT(12) BC_TF_SEGMENT(13) BC_TF_SEGMENT(14) BC_TF_SEGMENT(15) BC_TF_SE
 // Orthographic projection: a constant, as lavapipe would run the perspective ray's double
 // square root and division for every ray otherwise. After the segments' ids (7 .. 176).
 layout(constant_id = 177) const bool kOrthographic = false;
-// SPEC §10 gradient shading and §11 pre-integration; false: the shader is the unshaded one.
+// contract §10 gradient shading and §11 pre-integration; false: the shader is the unshaded one.
 layout(constant_id = 178) const bool kShade = false;
 layout(constant_id = 179) const bool kPreint = false;
 
@@ -201,7 +201,7 @@ vec4 transfer(float x) {
   return v;
 }
 
-// RayGenerator::ray then to_grid, in double with the host's operation order (SPEC §3).
+// RayGenerator::ray then to_grid, in double with the host's operation order (contract §3).
 void grid_ray(ivec2 p, out dvec3 o, out dvec3 d) {
   const double width = double(frame.image.x), height = double(frame.image.y);
   precise double aspect = width / height;
@@ -248,8 +248,8 @@ struct CellRing {
 };
 
 // One sample as the pipeline carries it: its normalised scalar, whether it is transparent
-// (SPEC §1: a NaN corner), the headlight cosine (SPEC §10, < 0: unshaded) and the front
-// scalar of its segment (SPEC §11).
+// (contract §1: a NaN corner), the headlight cosine (contract §10, < 0: unshaded) and the front
+// scalar of its segment (contract §11).
 struct Sample {
   float s;
   bool skip;
@@ -257,7 +257,7 @@ struct Sample {
   float front;
 };
 
-// SPEC §10: x = |n . d| for a gradient and the unit world direction d, as the CPU caster's
+// contract §10: x = |n . d| for a gradient and the unit world direction d, as the CPU caster's
 // lanes compute it (scaled by the largest component, times its reciprocal); -1 where the
 // gradient is 0.
 float headlight_cosine(vec3 grad, vec3 dir) {
@@ -275,7 +275,7 @@ vec4 lerp4(vec4 x, vec4 y, float t) {
   return r;
 }
 
-// SPEC §10: the gradient at a sample, trilinear over its cell's corner gradients (local cell
+// contract §10: the gradient at a sample, trilinear over its cell's corner gradients (local cell
 // l, weights w), in the CPU caster's order: along x, then y, then z.
 vec3 sample_gradient(ivec3 l, vec3 w) {
   const vec4 q000 = imageLoad(gradients, l), q100 = imageLoad(gradients, l + ivec3(1, 0, 0));
@@ -320,7 +320,7 @@ Sample trilinear_sample(int j, inout CellRing ring, vec3 g0, vec3 delta, ivec3 c
   return r;
 }
 
-// SPEC §11: the table cell of a scalar, as table_cell (preintegration_table.h) in float.
+// contract §11: the table cell of a scalar, as table_cell (preintegration_table.h) in float.
 void table_cell(float s, int n, out int i0, out float w) {
   precise float x = s * float(n - 1);
   i0 = clamp(int(x), 0, n - 2);
@@ -328,7 +328,7 @@ void table_cell(float s, int n, out int i0, out float w) {
   w = r;
 }
 
-// SPEC §11: the premultiplied (r, g, b, a) of the segment from scalar `front` to `back`,
+// contract §11: the premultiplied (r, g, b, a) of the segment from scalar `front` to `back`,
 // bilinear in the table as the CPU caster's table_lookup.
 vec4 table_lookup(float front, float back) {
   const int n = frame.table.x;
@@ -341,14 +341,14 @@ vec4 table_lookup(float front, float back) {
   return lerp4(lerp4(e00, e01, wj), lerp4(e10, e11, wj), wi);
 }
 
-// A sample's colour: rgb and the corrected opacity (SPEC §2).
+// A sample's colour: rgb and the corrected opacity (contract §2).
 vec4 colour_of(Sample q, float exponent) {
   const vec4 tfv = transfer(q.s);
   return vec4(tfv.rgb, bc_corrected_alpha(tfv.a, exponent, kAlphaMode));
 }
 
 // With shading or pre-integration, a sample's colour: the table's premultiplied segment
-// (SPEC §11) or colour_of, shaded by the headlight where its cosine is >= 0 (SPEC §10). Its
+// (contract §11) or colour_of, shaded by the headlight where its cosine is >= 0 (contract §10). Its
 // own function, applied after colour_of by a statement of its own (lit): a branch on the
 // constants inside colour_of, even a dead one, changed lavapipe's plain loop (+4% on ml256).
 vec4 colour_lit(Sample q, float exponent) {
@@ -371,7 +371,7 @@ void colour_into(out vec4 colour, Sample q, float exponent) {
   if (kShade || kPreint) colour = colour_lit(q, exponent);
 }
 
-// SPEC §11: whether p_{k-1}, in front of a ray's first sample k in the brick, counts: k > 1
+// contract §11: whether p_{k-1}, in front of a ray's first sample k in the brick, counts: k > 1
 // and p_{k-1} in D (positions in double, as the CPU caster decides it).
 bool has_front(dvec3 o, dvec3 d, double k, double dt) {
   if (k <= 1.0lf) return false;
@@ -380,7 +380,7 @@ bool has_front(dvec3 o, dvec3 d, double k, double dt) {
   return true;
 }
 
-// SPEC §11: the value at p_{k-1} (NaN: none, or a NaN corner), from the ghost layers. Nearest:
+// contract §11: the value at p_{k-1} (NaN: none, or a NaN corner), from the ghost layers. Nearest:
 // the voxel of the double position, as the CPU caster's front_value. Trilinear: as its lanes,
 // at g0 - delta in float with the cell clamped to the brick's points.
 float front_value(dvec3 o, dvec3 d, double k, double dt, vec3 g0, vec3 delta, ivec3 points_lo) {
@@ -413,7 +413,7 @@ float front_value(dvec3 o, dvec3 d, double k, double dt, vec3 g0, vec3 delta, iv
   return nan ? nan_ : z;
 }
 
-// SPEC §11: a sample's front scalar is the one before it (`previous`) unless that had none or
+// contract §11: a sample's front scalar is the one before it (`previous`) unless that had none or
 // a NaN corner (NaN); then its own. `previous` becomes this sample's.
 void take_front(inout Sample q, inout float previous) {
   q.front = isnan(previous) ? q.s : previous;
@@ -432,7 +432,7 @@ void carry(inout Sample next, Sample q, inout float previous) {
   }
 }
 
-// SPEC §10: the headlight cosine of a nearest sample, as shading::headlight_cosine (the CPU
+// contract §10: the headlight cosine of a nearest sample, as shading::headlight_cosine (the CPU
 // caster's nearest path): divided by the largest component, then by the length.
 float nearest_cosine(ivec3 l, vec3 dir) {
   const vec3 grad = imageLoad(gradients, l).xyz;
@@ -472,13 +472,13 @@ uint march(ivec2 local, out vec4 rgba) {
     delta[a] = float(s);
   }
   const int count = int(last - first) + 1;
-  // SPEC §10: the ray's unit world direction, as the CPU caster's (grid direction times spacing).
+  // contract §10: the ray's unit world direction, as the CPU caster's (grid direction times spacing).
   vec3 dir = vec3(0.0);
   if (kShade) {
     precise dvec3 wd = d * frame.spacing.xyz;
     dir = vec3(wd);
   }
-  // SPEC §11: the front of the first sample's segment (NaN: none, s_f = s_b).
+  // contract §11: the front of the first sample's segment (NaN: none, s_f = s_b).
   const float front = kPreint ? front_value(o, d, first, dt, g0, delta, points_lo) : 0.0;
   CellRing ring;
   for (int q = 0; q < kAhead; ++q) {
@@ -507,7 +507,7 @@ uint march(ivec2 local, out vec4 rgba) {
   uint samples = 0u;
   for (int j = 0; j < count; ++j) {
     ++samples;
-    Sample q = Sample(0.0, false, -1.0, 0.0);  // skip: SPEC §1, a NaN value (or corner) is transparent
+    Sample q = Sample(0.0, false, -1.0, 0.0);  // skip: contract §1, a NaN value (or corner) is transparent
     if (kInterpolation == kNearest) {
       ivec3 n;
       for (int a = 0; a < 3; ++a) {
@@ -543,7 +543,7 @@ uint march(ivec2 local, out vec4 rgba) {
       colour_into(colour, q, exponent);
     }
     if (q.skip) {
-      // SPEC §4: a transparent sample is taken and counts for termination, as the CPU caster
+      // contract §4: a transparent sample is taken and counts for termination, as the CPU caster
       // (it matters for a ray's first sample). Its own branch: the plain types' loop is unchanged.
       precise float remaining = T_in * (1.0 - A);
       if (kTerminate && remaining <= one_minus_tau) break;
@@ -556,7 +556,7 @@ uint march(ivec2 local, out vec4 rgba) {
     precise float An = A + ta;
     C = Cn;
     A = An;
-    // SPEC §4: terminate on the accumulated alpha, counting what lies in front.
+    // contract §4: terminate on the accumulated alpha, counting what lies in front.
     if (kTerminate) {
       precise float remaining = T_in * (1.0 - A);
       if (remaining <= one_minus_tau) break;

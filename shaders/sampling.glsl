@@ -1,16 +1,16 @@
-// The sampling rule of SPEC §1, §2 and §4 in GLSL: mirrors host/render/sampling.h and
+// The sampling rule of contract §1, §2 and §4 in GLSL: mirrors host/render/sampling.h and
 // host/render/grid_ray.h. Double where the C++ uses double (sample membership), float where the
 // CPU caster uses float. `precise` keeps every operation unfused, as -ffp-contract=off does on
 // the host, so both sides round identically.
 
-// SPEC §1: normalised scalar for a window [lo, hi].
+// contract §1: normalised scalar for a window [lo, hi].
 float bc_normalise(float f, float lo, float hi) {
   if (hi == lo) return f < lo ? 0.0 : 1.0;
   precise float s = (f - lo) / (hi - lo);
   return clamp(s, 0.0, 1.0);
 }
 
-// SPEC §1: +Inf and -Inf voxels become hi and lo before interpolation; NaN is kept.
+// contract §1: +Inf and -Inf voxels become hi and lo before interpolation; NaN is kept.
 float bc_replace_infinity(float f, float lo, float hi) {
   if (isinf(f)) return f > 0.0 ? hi : lo;
   return f;
@@ -52,7 +52,7 @@ float bc_expm1(float y) {
   return q;
 }
 
-// SPEC §2: opacity of a sample of thickness dt, alpha = 1 - (1 - a)^(dt / d_ref), with the
+// contract §2: opacity of a sample of thickness dt, alpha = 1 - (1 - a)^(dt / d_ref), with the
 // shortcuts of sampling::corrected_alpha. `mode` says which one the exponent takes (0: it is 1,
 // 1: it is 1/2, 2: neither); a compile-time constant in the caster, so only one path is built.
 float bc_corrected_alpha(float a, float exponent, int mode) {
@@ -69,7 +69,7 @@ float bc_corrected_alpha(float a, float exponent, int mode) {
   return a <= 0.0 ? 0.0 : a >= 1.0 ? 1.0 : alpha;
 }
 
-// SPEC §4: g in [lo, hi), or [lo, hi] on the last brick of an axis.
+// contract §4: g in [lo, hi), or [lo, hi] on the last brick of an axis.
 bool bc_owns(double g, double lo, double hi, bool inclusive_hi) {
   return g >= lo && (inclusive_hi ? g <= hi : g < hi);
 }

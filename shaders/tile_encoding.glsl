@@ -1,4 +1,4 @@
-// The three tile pixel encodings of host/render/tile.cpp (SPEC §5), bit for bit: rgba32f,
+// The three tile pixel encodings of host/render/tile.cpp (contract §5), bit for bit: rgba32f,
 // rgba16f as glm::packHalf1x16 / unpackHalf1x16 (round half up, not GLSL's packHalf2x16, whose
 // rounding is the driver's) and rgba8 as lround(clamp(v, 0, 1) * 255) and b / 255.
 const int kTileRGBA32F = 0;

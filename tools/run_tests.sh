@@ -13,16 +13,29 @@ trap 'bash "$here/tools/slurm/local_cluster.sh" stop' EXIT
 export BRICKCAST_REQUIRE_SLURM=1
 
 mkdir -p "$here/out"
+rm -f "$here/out/default.png"
 "$build_dir/brickcast" render "$here/scenes/default.json" --agents local:2 -o "$here/out/default.png"
+/usr/bin/python3 "$here/tools/check_png.py" "$here/out/default.png" 512 512
+
+# Every parser fuzzed for a bounded time under ASan + UBSan (tools/fuzz.sh builds build-fuzz).
+bash "$here/tools/fuzz.sh" "${FUZZ_SECONDS:-20}"
 
 if [ "${SANITIZERS:-1}" != 0 ]; then
   asan_dir=${ASAN_BUILD_DIR:-$here/build-asan}
   cmake -S "$here" -B "$asan_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBRICKCAST_SANITIZE=ON
-  cmake --build "$asan_dir" -j"${JOBS:-2}" --target brickcast_scheduler_tests brickcast_volume_tests brickcast_render_tests
-  for suite in scheduler volume render; do
+  # Not here: the frame and distributed suites start `brickcast` processes and drive Vulkan
+  # (lavapipe), so they would need a whole second build of the binary under ASan (and Mesa's
+  # own allocations reported as leaks); their parsers and message checks are covered here by the
+  # protocol and scene suites and by the fuzzers above, which run under ASan + UBSan.
+  cmake --build "$asan_dir" -j"${JOBS:-2}" --target brickcast_io_tests brickcast_scheduler_tests brickcast_volume_tests \
+    brickcast_scene_tests brickcast_protocol_tests brickcast_render_tests
+  for suite in io scheduler volume scene protocol render; do
     echo "sanitizers: $suite"
     UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 "$asan_dir/tests/$suite/brickcast_${suite}_tests" --gtest_brief=1
   done
 fi
 
-ctest --test-dir "$build_dir" --output-on-failure -j"${JOBS:-2}" --timeout 900
+ctest --test-dir "$build_dir" --output-on-failure --no-tests=error -j"${JOBS:-2}" --timeout 900
+
+# A short soak: a manager and 4 agents through kills, pauses and junk (tools/soak.sh runs 200 frames).
+bash "$here/tools/soak.sh" "${SOAK_FRAMES:-20}" 240

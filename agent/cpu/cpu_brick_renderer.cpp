@@ -28,7 +28,7 @@
 namespace bc {
 
 // The transfer function as float segments, evaluated with the rule of
-// TransferFunction::evaluate (SPEC §2) without per-sample conversions or divisions. Segment m
+// TransferFunction::evaluate (contract §2) without per-sample conversions or divisions. Segment m
 // holds where exactly m control points lie at or below s (the later of two equal points wins);
 // below the first and from the last point on, a segment is constant (slope 0). A table of 1024
 // bins gives m at each bin's lower edge, and a short scan settles the exact one.
@@ -93,11 +93,11 @@ struct MarchContext {
   const BrickJob& job;
   OwnedBox box;
   GridBox cells;
-  OwnedBox domain;                  // SPEC §1 D: whether p_{k-1} counts for pre-integration
-  const float* table = nullptr;     // SPEC §11 entries, 4 floats each (PreintegrationTable layout), or null
+  OwnedBox domain;                  // contract §1 D: whether p_{k-1} counts for pre-integration
+  const float* table = nullptr;     // contract §11 entries, 4 floats each (PreintegrationTable layout), or null
   int table_n = 0;
-  const float* gradients = nullptr;  // SPEC §10 per grid point of brick.points, 4 floats each, or null
-  const OpacityTable* opacity_table = nullptr;  // SPEC §2 for exponents other than 1 and 1/2, when it is accurate
+  const float* gradients = nullptr;  // contract §10 per grid point of brick.points, 4 floats each, or null
+  const OpacityTable* opacity_table = nullptr;  // contract §2 for exponents other than 1 and 1/2, when it is accurate
   shading::Headlight<float> light{};
 
   GridRay ray(int x, int y) const {
@@ -111,7 +111,7 @@ struct MarchContext {
   }
 };
 
-// SPEC §2 opacity correction with the exponent's case chosen once per brick, not per sample.
+// contract §2 opacity correction with the exponent's case chosen once per brick, not per sample.
 enum class AlphaMode { Exact, Half, General };
 
 template <AlphaMode Mode>
@@ -121,7 +121,7 @@ inline float corrected(float a, float exponent) {
   else return sampling::corrected_alpha(a, exponent);
 }
 
-// A voxel as float with SPEC §1's +-Inf replacement (NaN kept).
+// A voxel as float with contract §1's +-Inf replacement (NaN kept).
 template <typename T>
 inline float voxel_value(const VoxelView<T>& view, std::int64_t i, std::int64_t j, std::int64_t k, float lo, float hi) {
   const float v = float(view.at(i, j, k));
@@ -129,7 +129,7 @@ inline float voxel_value(const VoxelView<T>& view, std::int64_t i, std::int64_t 
   return v;
 }
 
-// SPEC §11, nearest sampling: s_f's value for a ray's first sample k in the brick, the voxel
+// contract §11, nearest sampling: s_f's value for a ray's first sample k in the brick, the voxel
 // nearest p_{k-1} (in the ghost layers) when k > 1 and p_{k-1} is in D, else NaN (the caller
 // then takes s_f = s_b, as for a NaN voxel). The trilinear packets interpolate it themselves.
 template <typename T>
@@ -143,7 +143,7 @@ float front_value_nearest(const MarchContext& m, const VoxelView<T>& view, const
   return voxel_value(view, n[0], n[1], n[2], float(f.window.lo), float(f.window.hi));
 }
 
-// The premultiplied (r, g, b, a) of SPEC §11's table at scalars (s_f, s_b), bilinear.
+// The premultiplied (r, g, b, a) of contract §11's table at scalars (s_f, s_b), bilinear.
 inline __m128 table_lookup(const MarchContext& m, float s_front, float s_back) {
   int i0, j0;
   float wi, wj;
@@ -190,7 +190,7 @@ std::uint64_t march_rows_nearest(const MarchContext& m, int row_begin, int row_e
         const float value = voxel_value(view, n[0], n[1], n[2], lo, hi);
         const float front = previous;
         previous = value;
-        if (std::isnan(value)) continue;  // SPEC §1: a NaN voxel makes the sample transparent
+        if (std::isnan(value)) continue;  // contract §1: a NaN voxel makes the sample transparent
         const float s = sampling::normalise(value, lo, hi);
         float cosine = -1;
         if (shade) {
@@ -210,7 +210,7 @@ std::uint64_t march_rows_nearest(const MarchContext& m, int row_begin, int row_e
         }
         for (int ch = 0; ch < 3; ++ch) C[ch] += trans * c[ch];
         trans -= trans * alpha;
-        // SPEC §4: terminate on the accumulated alpha, counting what lies in front.
+        // contract §4: terminate on the accumulated alpha, counting what lies in front.
         if (terminate && T_in * trans <= one_minus_tau) break;
       }
       float* o = out + 4 * pix;
@@ -248,7 +248,7 @@ inline void corners_u8(const std::uint8_t* const p[4][4], __m128 v[8]) {
 
 // Trilinear sampling, 4 x-adjacent rays marched in lockstep, SIMD across the rays: one ray's
 // samples form a long dependency chain, four give the core independent work. Each lane keeps
-// its own exact run [first, last]; lane j-th samples are first + j. Shade (SPEC §10) and
+// its own exact run [first, last]; lane j-th samples are first + j. Shade (contract §10) and
 // Preint (§11) are template switches, so the plain path compiles exactly as without them.
 template <typename T, AlphaMode Mode, bool Shade, bool Preint>
 std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row_end, float* out) {
@@ -286,7 +286,7 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
   for (std::size_t i = 0; i < tf_points && few_points; ++i) tf_s[i] = _mm_set1_ps(m.tf.s[i]);
   const __m128 ambient4 = _mm_set1_ps(m.light.ambient), diffuse4 = _mm_set1_ps(m.light.diffuse);
   const __m128 specular4 = _mm_set1_ps(m.light.specular), shininess4 = _mm_set1_ps(m.light.shininess);
-  // SPEC §10 allows any shininess in [1, 1e4]; whole ones (the default 32) take binary powering.
+  // contract §10 allows any shininess in [1, 1e4]; whole ones (the default 32) take binary powering.
   const unsigned integer_shininess =
       m.light.shininess == std::floor(m.light.shininess) ? static_cast<unsigned>(m.light.shininess) : 0u;
   const TileRect& rect = m.job.rect;
@@ -294,14 +294,14 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
   const __m128 table_scale = _mm_set1_ps(float(m.table_n - 1)), table_last = _mm_set1_ps(float(m.table_n - 2));
   const __m128 table_n4 = _mm_set1_ps(float(m.table_n));
   const std::size_t table_row = 4 * std::size_t(m.table_n);
-  // SPEC §1 normalisation; max(s, 0) also turns a NaN value into 0 for the lookup.
+  // contract §1 normalisation; max(s, 0) also turns a NaN value into 0 for the lookup.
   auto normalise4 = [&](__m128 x) {
     return flat ? _mm_and_ps(_mm_cmpge_ps(x, lo4), one)
                 : _mm_min_ps(_mm_max_ps(_mm_div_ps(_mm_sub_ps(x, lo4), range4), zero), one);
   };
 
   auto lerp = [](__m128 x, __m128 y, __m128 t) { return _mm_add_ps(x, _mm_mul_ps(t, _mm_sub_ps(y, x))); };
-  // SPEC §1 trilinear value of each lane at step fj (positions G0 + fj S relative to the view),
+  // contract §1 trilinear value of each lane at step fj (positions G0 + fj S relative to the view),
   // its cell clamped to [clamp_lo, clamp_hi]; the weights and the cell's first point come back.
   auto interpolate = [&](__m128 fj, const __m128 G0[3], const __m128 S[3], const __m128 clamp_lo[3],
                          const __m128 clamp_hi[3], __m128 w[3], std::ptrdiff_t base[4]) {
@@ -330,7 +330,7 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
     }
     if constexpr (kFloat)
       for (__m128& q : v) {
-        // SPEC §1: +-Inf become hi and lo; NaN stays and makes the value NaN.
+        // contract §1: +-Inf become hi and lo; NaN stays and makes the value NaN.
         const __m128 pos = _mm_cmpeq_ps(q, inf), neg = _mm_cmpeq_ps(q, minus_inf);
         q = _mm_or_ps(_mm_andnot_ps(_mm_or_ps(pos, neg), q),
                       _mm_or_ps(_mm_and_ps(pos, hi4), _mm_and_ps(neg, lo4)));
@@ -363,7 +363,7 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
           m.world_direction(ray, d);
           for (int a = 0; a < 3; ++a) dir[a][l] = d[a];
         }
-        // SPEC §11: p_{k-1} of the first sample counts when k > 1 and it is in D (exact, in double).
+        // contract §11: p_{k-1} of the first sample counts when k > 1 and it is in D (exact, in double).
         if constexpr (Preint) front[l] = range.first > 1 && owns_sample(ray, range.first - 1, f.dt, m.domain) ? 1.0f : 0.0f;
         if (!m.job.alpha_in.empty()) T_in[l] = 1.0 - m.job.alpha_in[std::int64_t(ty) * rect.width + tx0 + l];
       }
@@ -393,13 +393,13 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
       for (int j0 = 0; j0 < steps; j0 += kChunk) {
         const int n = std::min(kChunk, steps - j0);
         __m128 value[kChunk];
-        __m128 cosine[kChunk];  // Shade: SPEC §10 x per lane, < 0 where the gradient is 0
+        __m128 cosine[kChunk];  // Shade: contract §10 x per lane, < 0 where the gradient is 0
         for (int jj = 0; jj < n; ++jj) {
           __m128 w[3];
           std::ptrdiff_t base[4];
           value[jj] = interpolate(_mm_set1_ps(float(j0 + jj)), G0, S, cell_lo, cell_hi, w, base);
           if constexpr (Shade) {
-            // SPEC §10: trilinear over the cell's 8 corner gradients, one lane at a time (a
+            // contract §10: trilinear over the cell's 8 corner gradients, one lane at a time (a
             // corner's gradient is one 4-float load), then across the lanes.
             alignas(16) float wl[3][4];
             for (int a = 0; a < 3; ++a) _mm_store_ps(wl[a], w[a]);
@@ -436,7 +436,7 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
           const __m128 s4 = normalise4(x);
           __m128* rgba = colour[jj];
           if constexpr (Preint) {
-            // SPEC §11: s_f from the step before (NaN: none, or a NaN corner: s_f = s_b).
+            // contract §11: s_f from the step before (NaN: none, or a NaN corner: s_f = s_b).
             const __m128 fx = jj == 0 ? previous : value[jj - 1];
             const __m128 has_front = _mm_cmpord_ps(fx, fx);
             const __m128 sf4 = _mm_or_ps(_mm_and_ps(has_front, normalise4(fx)), _mm_andnot_ps(has_front, s4));
@@ -494,7 +494,7 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
             rgba[3] = alpha;
           }
           if constexpr (Shade) {
-            // SPEC §10 headlight (§11 on premultiplied entries); unshaded where x < 0.
+            // contract §10 headlight (§11 on premultiplied entries); unshaded where x < 0.
             const __m128 xc = cosine[jj];
             const __m128 lit = _mm_cmpge_ps(xc, zero);
             const __m128 factor = _mm_add_ps(ambient4, _mm_mul_ps(diffuse4, xc));
@@ -508,7 +508,7 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
               rgba[ch] = _mm_or_ps(_mm_and_ps(lit, shaded), _mm_andnot_ps(lit, rgba[ch]));
             }
           }
-          // SPEC §1: a NaN value (a NaN corner) makes the sample transparent.
+          // contract §1: a NaN value (a NaN corner) makes the sample transparent.
           if constexpr (kFloat) {
             const __m128 valid = _mm_cmpord_ps(x, x);
             rgba[3] = _mm_and_ps(rgba[3], valid);
@@ -536,7 +536,7 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
             C[ch][0] = _mm_add_pd(C[ch][0], _mm_mul_pd(colour_weight[0], _mm_cvtps_pd(cv)));
             C[ch][1] = _mm_add_pd(C[ch][1], _mm_mul_pd(colour_weight[1], _mm_cvtps_pd(_mm_movehl_ps(cv, cv))));
           }
-          // SPEC §4: terminate on the accumulated alpha, counting what lies in front.
+          // contract §4: terminate on the accumulated alpha, counting what lies in front.
           if (terminate) {
             const int stop01 = _mm_movemask_pd(_mm_cmple_pd(_mm_mul_pd(T_in01, trans[0]), one_minus_tau));
             const int stop23 = _mm_movemask_pd(_mm_cmple_pd(_mm_mul_pd(T_in23, trans[1]), one_minus_tau));
@@ -567,7 +567,7 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
   return samples;
 }
 
-// SPEC §10 gradients of the grid points the brick's samples interpolate (its cells' corners),
+// contract §10 gradients of the grid points the brick's samples interpolate (its cells' corners),
 // 4 floats a point over the brick's whole buffer (the rest unused), from the ghost layer.
 template <typename T>
 void brick_gradients(const FrameSetup& f, const BrickData& brick, const GridBox& cells, std::vector<float>& out,
@@ -606,7 +606,7 @@ void CpuBrickRenderer::begin_frame(const FrameSetup& frame, const BrickGrid& gri
   frame_.emplace(frame);
   grid_.emplace(grid);
   tf_ = std::make_shared<CpuFloatTf>(frame.transfer_function);
-  // SPEC §11 table: built once per frame unless the previous frame's has the same inputs
+  // contract §11 table: built once per frame unless the previous frame's has the same inputs
   // (transfer function, dt / d_ref, N), as for a series of frames of one scene.
   const PreintegrationInputs inputs{frame.transfer_function.points(), frame.opacity_exponent,
                                     frame.render.preintegration_table};

@@ -8,7 +8,7 @@
 
 #include <tbb/task_arena.h>
 
-#include "agent/brick_renderer.h"
+#include "host/render/brick_renderer.h"
 #include "host/render/grid_ray.h"
 #include "host/render/preintegration_table.h"
 
@@ -35,10 +35,10 @@ class CpuBrickRenderer final : public BrickRenderer {
   std::optional<FrameSetup> frame_;
   std::optional<BrickGrid> grid_;
   std::shared_ptr<const CpuFloatTf> tf_;
-  std::vector<float> table_;  // SPEC §11 entries as floats, when the frame pre-integrates
+  std::vector<float> table_;  // contract §11 entries as floats, when the frame pre-integrates
   PreintegrationInputs table_inputs_;  // what table_ was built from
-  std::shared_ptr<const OpacityTable> opacity_table_;  // SPEC §2 per frame, for exponents other than 1 and 1/2
-  std::vector<float> gradients_;  // SPEC §10 the current brick's grid-point gradients (kept: no reallocation per brick)
+  std::shared_ptr<const OpacityTable> opacity_table_;  // contract §2 per frame, for exponents other than 1 and 1/2
+  std::vector<float> gradients_;  // contract §10 the current brick's grid-point gradients (kept: no reallocation per brick)
   // The frame's rays in grid units, one per pixel of rows [rays_y0_, rays_y0_ + rays_rows_);
   // empty beyond kMaxCachedRays pixels. Built at the first render after begin_frame or
   // restrict_rows (a striped frame caches its stripe's rows only).

@@ -1,5 +1,5 @@
 #pragma once
-// The CPU caster's per-frame table of SPEC §2's corrected opacity F(a) = 1 - (1 - a)^e for
+// The CPU caster's per-frame table of contract §2's corrected opacity F(a) = 1 - (1 - a)^e for
 // exponents other than 1 and 1/2: linear interpolation in a over [0, kTop], where F is
 // smooth, so a sample costs two loads instead of a log and an exp. Built only when its
 // interpolation error bound (h^2/8 max |F''|, in double) is below kMaxError; opacities above

@@ -1,6 +1,6 @@
 #pragma once
-// Float log and exp across 4 SSE2 lanes for the CPU caster's sample loop: the SPEC §2 opacity
-// correction at exponents other than 1 and 1/2, and the specular power of SPEC §10. Cephes'
+// Float log and exp across 4 SSE2 lanes for the CPU caster's sample loop: the contract §2 opacity
+// correction at exponents other than 1 and 1/2, and the specular power of contract §10. Cephes'
 // single-precision polynomials (logf: degree 9 on [sqrt(1/2), sqrt(2)); expf: degree 7 on
 // |r| <= ln(2)/2 after a Cody-Waite reduction), so each result is within a few float ulps;
 // tests/render/simd_math_test.cpp measures the bound against host/render/sampling.h.
@@ -68,7 +68,7 @@ inline __m128 exp_nonpositive_ps(__m128 y) {
   return _mm_mul_ps(two_n, _mm_add_ps(em1_r, _mm_set1_ps(1.0f)));
 }
 
-// SPEC §2 opacity correction alpha = 1 - (1 - a)^e = -expm1(e ln(1 - a)), 0 for a <= 0 and 1
+// contract §2 opacity correction alpha = 1 - (1 - a)^e = -expm1(e ln(1 - a)), 0 for a <= 0 and 1
 // for a >= 1. ln(1 - a) carries the rounding error of 1 - a (recovered exactly, Fast2Sum) as
 // a first-order term, so small opacities keep their relative accuracy.
 inline __m128 corrected_alpha_ps(__m128 a, __m128 exponent) {
@@ -83,7 +83,7 @@ inline __m128 corrected_alpha_ps(__m128 a, __m128 exponent) {
                    _mm_andnot_ps(opaque, _mm_and_ps(positive, _mm_min_ps(_mm_max_ps(alpha, zero), one))));
 }
 
-// x^p for x in [0, 1] and p >= 1 (SPEC §10's specular power): 0 at x = 0.
+// x^p for x in [0, 1] and p >= 1 (contract §10's specular power): 0 at x = 0.
 inline __m128 pow_unit_ps(__m128 x, __m128 p) {
   const __m128 positive = _mm_cmpgt_ps(x, _mm_setzero_ps());
   const __m128 safe = _mm_max_ps(x, _mm_set1_ps(1e-30f));

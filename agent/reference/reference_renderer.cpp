@@ -29,7 +29,7 @@ struct ReferenceSampler {
     return sampling::replace_infinity(static_cast<double>(view.at(i, j, k)), lo, hi);
   }
 
-  // SPEC §1: trilinear over the cell c = min(floor(g), dims - 2); NaN if a corner is NaN.
+  // contract §1: trilinear over the cell c = min(floor(g), dims - 2); NaN if a corner is NaN.
   double trilinear(const double g[3]) const {
     std::int64_t c[3];
     double w[3];
@@ -59,14 +59,14 @@ struct ReferenceSampler {
       n[a] = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor(g[a] + 0.5)), 0, dims[a] - 1);
   }
 
-  // SPEC §10: the gradient at grid point (i, j, k), world units.
+  // contract §10: the gradient at grid point (i, j, k), world units.
   void point_gradient(std::int64_t i, std::int64_t j, std::int64_t k, const glm::dvec3& spacing, double out[3]) const {
     out[0] = shading::axis_gradient<double>([&](std::int64_t q) { return value(q, j, k); }, i, dims[0], spacing.x);
     out[1] = shading::axis_gradient<double>([&](std::int64_t q) { return value(i, q, k); }, j, dims[1], spacing.y);
     out[2] = shading::axis_gradient<double>([&](std::int64_t q) { return value(i, j, q); }, k, dims[2], spacing.z);
   }
 
-  // SPEC §10: the gradient at a sample, trilinear over its cell's corner gradients (nearest:
+  // contract §10: the gradient at a sample, trilinear over its cell's corner gradients (nearest:
   // the gradient of the grid point it takes).
   void gradient(const double g[3], bool nearest_point, const glm::dvec3& spacing, double out[3]) const {
     if (nearest_point) {
@@ -129,12 +129,12 @@ ReferenceResult render_reference(const FrameSetup& frame, const VolumeSource& vo
           const GridRay ray = to_grid(world, info);
           const auto range = sampling::sample_range(ray.o, ray.d, domain.lo, domain.hi, frame.dt);
           double C[3] = {0, 0, 0}, A = 0;
-          // SPEC §11: the value at p_{k-1} when it is in D (NaN: it has a NaN corner).
+          // contract §11: the value at p_{k-1} when it is in D (NaN: it has a NaN corner).
           double previous = std::numeric_limits<double>::quiet_NaN();
           if (table && range.first > 1 && owns_sample(ray, range.first - 1, frame.dt, domain))
             previous = value_at(ray, range.first - 1);
           for (std::int64_t k = range.first; k <= range.last; ++k) {
-            if (!owns_sample(ray, k, frame.dt, domain)) {  // SPEC §4: p_k in D
+            if (!owns_sample(ray, k, frame.dt, domain)) {  // contract §4: p_k in D
               previous = std::numeric_limits<double>::quiet_NaN();
               continue;
             }
@@ -144,9 +144,9 @@ ReferenceResult render_reference(const FrameSetup& frame, const VolumeSource& vo
             const double f = nearest ? sampler.nearest(g) : sampler.trilinear(g);
             const double f_front = previous;
             previous = f;
-            if (std::isnan(f)) continue;  // SPEC §1: fully transparent
+            if (std::isnan(f)) continue;  // contract §1: fully transparent
             const double s = sampling::normalise(f, frame.window.lo, frame.window.hi);
-            double cosine = -1;  // SPEC §10: < 0 leaves the sample unshaded
+            double cosine = -1;  // contract §10: < 0 leaves the sample unshaded
             if (shade) {
               double grad[3];
               sampler.gradient(g, nearest, info.spacing, grad);
@@ -166,7 +166,7 @@ ReferenceResult render_reference(const FrameSetup& frame, const VolumeSource& vo
             const double t = 1 - A;
             for (int ch = 0; ch < 3; ++ch) C[ch] += t * c[ch];
             A += t * alpha;
-            if (tau < 1 && A >= tau) break;  // SPEC §4 early ray termination
+            if (tau < 1 && A >= tau) break;  // contract §4 early ray termination
           }
           float* p = result.image.pixel(x, y);
           p[0] = float(C[0]), p[1] = float(C[1]), p[2] = float(C[2]), p[3] = float(A);

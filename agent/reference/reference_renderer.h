@@ -1,5 +1,5 @@
 #pragma once
-// The ground truth: SPEC §1–4 in double precision on the unsplit volume, one ray per pixel,
+// The ground truth: contract §1–4 in double precision on the unsplit volume, one ray per pixel,
 // no shortcuts beyond the early termination the scene asks for.
 #include <cstdint>
 

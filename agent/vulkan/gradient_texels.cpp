@@ -30,7 +30,7 @@ void pack_gradient_texels(const FrameSetup& frame, const BrickData& brick, const
   dispatch_voxel_type(brick.type, [&](auto tag) {
     using T = decltype(tag);
     const VoxelView<T> view(brick.voxels.data(), brick.points);
-    // SPEC §1: the values after the +-Inf replacement, NaN kept (axis_gradient zeroes it).
+    // contract §1: the values after the +-Inf replacement, NaN kept (axis_gradient zeroes it).
     auto value = [&](std::int64_t i, std::int64_t j, std::int64_t k) {
       const float v = float(view.at(i, j, k));
       if constexpr (std::is_same_v<T, float>) return sampling::replace_infinity(v, lo, hi);

@@ -50,8 +50,8 @@ struct FrameUniforms {
   std::int32_t image[4];  // width, height, orthographic, tf point count
   std::int32_t dims[4];
   float shading[4];  // lo, hi, opacity exponent, 1 - tau
-  float light[4];    // SPEC §10: ambient, diffuse, specular, shininess
-  std::int32_t table[4];  // SPEC §11: N, -, -, -
+  float light[4];    // contract §10: ambient, diffuse, specular, shininess
+  std::int32_t table[4];  // contract §11: N, -, -, -
 };
 static_assert(sizeof(FrameUniforms) == 304);
 
@@ -141,7 +141,7 @@ struct ResidentBrick {
   std::size_t bytes;
   std::uint64_t last_use;
   SampledImage3D image;
-  // SPEC §10 shading: the gradients of its points (gradient_texels.h), made on the first
+  // contract §10 shading: the gradients of its points (gradient_texels.h), made on the first
   // shaded frame and kept while the spacing and window they were made for stay.
   std::optional<SampledImage3D> gradients;
   glm::dvec3 gradient_spacing{0};
@@ -211,7 +211,7 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
     u.shading[1] = float(f.window.hi);
     u.shading[2] = float(f.opacity_exponent);
     u.shading[3] = float(1 - f.render.tau);
-    // SPEC §10 / §11, as the CPU caster converts them.
+    // contract §10 / §11, as the CPU caster converts them.
     shade_ = f.shading.enabled;
     preint_ = f.render.preintegrated;
     u.light[0] = float(f.shading.ambient);
@@ -247,7 +247,7 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
     const Interpolation interp = f.render.interpolation;
     const bool hardware = interp == Interpolation::TrilinearHardware;
     if (hardware && (shade_ || preint_))
-      throw Error("vulkan renderer: interpolation \"trilinear-hw\" has no shading or pre-integration (SPEC §10, §11): "
+      throw Error("vulkan renderer: interpolation \"trilinear-hw\" has no shading or pre-integration (contract §10, §11): "
                   "use \"trilinear\"");
     if (preint_) upload_table(f);
     if (hardware && !context_->supports_linear_filter(filtered_format(f.volume.type)))
@@ -508,7 +508,7 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
 
   // Writes the brick's voxels, in their own type, into the staging buffer: as cell texels
   // (cell_texels.h) for exact fetches, as they are for trilinear-hw; returns their bytes. For
-  // trilinear-hw on float32, +-Inf become hi / lo first (SPEC §1): the filter cannot replace
+  // trilinear-hw on float32, +-Inf become hi / lo first (contract §1): the filter cannot replace
   // them per corner.
   std::size_t stage_voxels(const BrickData& brick, bool hardware) {
     const std::size_t bytes =
@@ -585,7 +585,7 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
                      vk::AccessFlagBits::eShaderRead);
   }
 
-  // SPEC §10: the device image of the brick's gradients: its resident brick's (made, or made
+  // contract §10: the device image of the brick's gradients: its resident brick's (made, or made
   // again, when missing or built for another spacing or window), else the shared streaming one;
   // `upload` set with the texels in gradient_staging_. After device_voxels for the same brick.
   SampledImage3D& device_gradients(const BrickData& brick, const SampledImage3D& voxels, bool& upload,
@@ -631,7 +631,7 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
     return *gradient_stream_;
   }
 
-  // SPEC §11: the frame's table (PreintegrationTable, the one source of truth), its float copy
+  // contract §11: the frame's table (PreintegrationTable, the one source of truth), its float copy
   // uploaded as an N x N x 1 image, bound for render().
   void upload_table(const FrameSetup& f) {
     const int n = f.render.preintegration_table;
@@ -674,7 +674,7 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
   SampledImage3D float_placeholder_;            // RGBA32F: gradients and table when unused
   std::optional<HostBuffer> staging_, alpha_in_, tile_, counts_;  // counts_: samples per pixel
   std::optional<SampledImage3D> voxel_image_;  // streaming: a brick too large to keep resident
-  std::optional<SampledImage3D> gradient_stream_, table_image_;  // SPEC §10 streaming gradients, §11 table
+  std::optional<SampledImage3D> gradient_stream_, table_image_;  // contract §10 streaming gradients, §11 table
   std::optional<HostBuffer> gradient_staging_;
   PreintegrationInputs table_inputs_;  // what table_image_ holds
   std::array<std::uint32_t, 3> gradient_extent_{};  // texels in gradient_staging_

@@ -1,9 +1,9 @@
 #pragma once
 // The Vulkan brick caster: one compute dispatch of shaders/render_brick.comp renders one
-// brick's tile, taking exactly the CPU caster's samples (SPEC §4). Runs on lavapipe and GPUs.
+// brick's tile, taking exactly the CPU caster's samples (contract §4). Runs on lavapipe and GPUs.
 #include <memory>
 
-#include "agent/brick_renderer.h"
+#include "host/render/brick_renderer.h"
 
 namespace bc {
 

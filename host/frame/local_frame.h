@@ -1,5 +1,5 @@
 #pragma once
-// One frame rendered in this process: bricks in an obstacle-flag order (SPEC §6, the DAG of
+// One frame rendered in this process: bricks in an obstacle-flag order (contract §6, the DAG of
 // scheduler/), each rendered by a BrickRenderer from the alpha accumulated in front of it and
 // composited at once. The distributed manager produces the same image from the same pieces.
 #include <cstdint>
@@ -8,7 +8,7 @@
 #include <string>
 
 #include "host/volume/brick_cache.h"
-#include "agent/brick_renderer.h"
+#include "host/render/brick_renderer.h"
 #include "host/composite/compositor.h"
 #include "host/frame/stripes.h"
 #include "host/render/frame_setup.h"

@@ -1,7 +1,7 @@
 #pragma once
 // Images larger than the memory budget are rendered in horizontal stripes: each stripe is a frame
 // restricted to its rows (every brick's footprint clipped to them, bricks composited in the
-// same obstacle-flag order, SPEC §6), accumulated in a stripe-sized image and handed on before
+// same obstacle-flag order, contract §6), accumulated in a stripe-sized image and handed on before
 // the next stripe starts. A pixel's value depends only on its own ray and the alpha in front of
 // it, so a striped image equals the whole one exactly.
 #include <cstdint>

@@ -1,5 +1,5 @@
 #pragma once
-// Image output (SPEC §5). Both writers write to a temporary file beside the target and rename
+// Image output (contract §5). Both writers write to a temporary file beside the target and rename
 // it into place, so a failed write never leaves a partial file under the requested name.
 #include <array>
 #include <filesystem>

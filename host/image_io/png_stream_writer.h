@@ -1,6 +1,6 @@
 #pragma once
 // A PNG written row by row (libspng's progressive encoding), so an image need never be in memory
-// whole: the final image C + (1 - A) * background, 8-bit RGB, linear unless srgb (SPEC §5).
+// whole: the final image C + (1 - A) * background, 8-bit RGB, linear unless srgb (contract §5).
 // Written through an AtomicFile (host/io/atomic_file.h) and renamed into place by finish();
 // destroyed unfinished, it removes the temporary file and the target is untouched.
 #include <array>

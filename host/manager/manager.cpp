@@ -17,6 +17,7 @@
 #include "host/error.h"
 #include "host/manager/progress.h"
 #include "host/manager/zap_authenticator.h"
+#include "host/protocol/scene_message.h"
 #include "host/protocol/zmq_transport.h"
 #include "host/render/brick_visibility.h"
 #include "host/render/tile_footprint.h"
@@ -36,53 +37,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using nlohmann::json;
 namespace proto = protocol;
-
-// The scene as agents receive it: every key explicit, volume paths absolute.
-json scene_document(const Scene& s) {
-  json volume;
-  const VolumeSpec& v = s.volume;
-  switch (v.kind) {
-    case VolumeSpec::Kind::File: volume = {{"file", v.path.string()}}; break;
-    case VolumeSpec::Kind::Raw:
-      volume = {{"raw", v.path.string()}, {"dims", v.dims}, {"type", std::string(to_string(v.type))},
-                {"endian", v.endian == std::endian::big ? "big" : "little"}, {"header_bytes", v.header_bytes}};
-      break;
-    case VolumeSpec::Kind::Procedural:
-      volume = {{"procedural", v.procedural}, {"dims", v.dims}, {"type", std::string(to_string(v.type))}};
-      break;
-  }
-  if (v.spacing) volume["spacing"] = {v.spacing->x, v.spacing->y, v.spacing->z};
-  if (v.origin) volume["origin"] = {v.origin->x, v.origin->y, v.origin->z};
-  json points = json::array();
-  for (const TfPoint& p : s.transfer_function.points()) points.push_back({p.s, p.r, p.g, p.b, p.a});
-  const Camera& c = s.camera;
-  json camera = {{"projection", c.projection == Camera::Projection::Orthographic ? "orthographic" : "perspective"},
-                 {"eye", {c.eye.x, c.eye.y, c.eye.z}},
-                 {"target", {c.target.x, c.target.y, c.target.z}},
-                 {"up", {c.up.x, c.up.y, c.up.z}},
-                 {"fov_y", c.fov_y}};
-  if (c.projection == Camera::Projection::Orthographic) camera["height"] = c.height;
-  json doc = {{"volume", volume},
-              {"transfer_function", {{"points", points}}},
-              {"camera", camera},
-              {"image", {{"width", s.image.width}, {"height", s.image.height}, {"background", s.image.background}}},
-              {"render",
-               {{"step", s.render.step},
-                {"tau", s.render.tau},
-                {"interpolation", to_string(s.render.interpolation)},
-                {"tile_format", to_string(s.render.tile_format)},
-                {"brick_size", s.render.brick_size},
-                {"reference_distance", s.render.reference_distance}}}};
-  doc["render"]["skip_empty"] = s.render.skip_empty;
-  doc["render"]["skip_opaque"] = s.render.skip_opaque;
-  doc["render"]["pass_alpha"] = s.render.pass_alpha;
-  doc["render"]["preintegrated"] = s.render.preintegrated;
-  doc["render"]["preintegration_table"] = s.render.preintegration_table;
-  doc["shading"] = {{"enabled", s.shading.enabled}, {"ambient", s.shading.ambient}, {"diffuse", s.shading.diffuse},
-                    {"specular", s.shading.specular}, {"shininess", s.shading.shininess}};
-  if (s.window) doc["window"] = *s.window;
-  return doc;
-}
 
 zmq::message_t frame_of(const std::string& s) { return zmq::message_t(s.data(), s.size()); }
 
@@ -135,6 +89,11 @@ class Manager::Impl {
         grid_(info_.dims, scene.render.brick_size),
         dag_(visibility_dag(frame_, grid_)),
         router_(context_, zmq::socket_type::router) {
+    try {
+      sched::parse_policy(o_.policy);  // a typo in --policy is refused now, not at the first frame
+    } catch (const std::invalid_argument& e) {
+      throw Error("--policy " + o_.policy + ": " + e.what());
+    }
     for (const auto& ep : o_.bind)
       if (!o_.curve && !o_.insecure && !proto::is_loopback_endpoint(ep))
         throw Error("manager: refusing to bind " + ep + " without CURVE: give --curve keys (brickcast keygen) or --insecure");
@@ -160,10 +119,7 @@ class Manager::Impl {
     if (volume_) {
       // Inline: brick by brick (brick_ranges.h), never the whole volume in one buffer.
       if (scene_.render.skip_empty) ranges_ = brick_ranges(scene_.volume, *volume_, grid_);
-      // From the ranges when there are any (no second pass over the file), as an agent does.
-      if (!window_)
-        window_ = ranges_ && scene_.volume.kind != VolumeSpec::Kind::Procedural ? window_of_ranges(*ranges_)
-                                                                              : volume_->default_window();
+      if (!window_) window_ = default_window(scene_.volume, *volume_, ranges_ ? &*ranges_ : nullptr);
     }
     if (facts_known()) volume_facts_known();
   }
@@ -355,7 +311,7 @@ void Manager::Impl::wait_for_agents() {
 
 void Manager::Impl::start_frame(std::optional<Stripe> stripe) {
   stripe_ = stripe;
-  terms_json_ = frame_terms(o_.data, info_, *window_, stripe_).dump();  // agents learn the stripe's rows
+  terms_json_ = write_frame_terms({o_.data, *window_, info_, stripe_}).dump();  // agents learn the stripe's rows
   ++frame_id_;
   t0_ = Clock::now();
   no_agents_since_ = t0_;
@@ -373,7 +329,7 @@ void Manager::Impl::start_frame(std::optional<Stripe> stripe) {
   held_.assign(n, std::nullopt);
   rects_.resize(n);
   sched::SchedulerConfig cfg;
-  cfg.policy = sched::parse_policy(o_.policy);
+  cfg.policy = sched::parse_policy(o_.policy);  // checked in the constructor
   cfg.brick_cost.resize(n);
   cfg.tile_bytes.resize(n);
   for (std::size_t b = 0; b < n; ++b) {
@@ -408,7 +364,7 @@ void Manager::Impl::start_frame(std::optional<Stripe> stripe) {
     trace_->record(start);
   }
   // Bricks whose footprint misses the image, or whose values the transfer function makes
-  // transparent, have nothing to render: skipped at once (SPEC §7).
+  // transparent, have nothing to render: skipped at once (contract §7).
   for (std::size_t b = 0; b < n; ++b) {
     const char* reason = nullptr;
     if (rects_[b].empty()) {
@@ -801,7 +757,7 @@ void Manager::Impl::carry_out() {
     switch (d.kind) {
       case sched::Decision::Kind::kSend: {
         if (d.agent < 0 || std::size_t(d.agent) >= slot_owner_.size() || !slot_owner_[d.agent]) break;
-        // SPEC §4: a combinable brick's accumulated alpha is known exactly; rays start from it,
+        // contract §4: a combinable brick's accumulated alpha is known exactly; rays start from it,
         // and a footprint already opaque everywhere needs no rendering at all.
         std::vector<float> alpha;
         const RenderSettings& r = scene_.render;

@@ -13,8 +13,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "agent/agent_process.h"
-#include "agent/frame_assets.h"
+#include "host/protocol/curve_keys.h"
+#include "host/protocol/scene_message.h"
 #include "host/frame/local_frame.h"
 #include "host/frame/stripes.h"
 #include "host/scene/scene.h"
@@ -71,7 +71,7 @@ struct ManagedFrame {
 
 // The manager never reads a voxel in Shared mode: it knows the volume by its header
 // (read_volume_info) and asks an agent, with a survey message, for what needs the voxels: the
-// SPEC §1 default window (unless the scene sets one) and, with render.skip_empty, each brick's
+// contract §1 default window (unless the scene sets one) and, with render.skip_empty, each brick's
 // value range. The answer is kept for every later frame. In Inline mode it opens the volume
 // itself and reads one brick at a time to ship it (a compressed file from a decoded raw copy,
 // host/volume/decoded_copy.h: decoded whole once, on the first run on that host).

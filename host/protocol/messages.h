@@ -65,7 +65,7 @@ struct Cancel {
 };
 struct Bye {};
 // manager -> agent: the facts about the volume that need its voxels, which the manager never
-// reads (SPEC §1 default window, per-brick value ranges for skipping). Payload frame: the scene
+// reads (contract §1 default window, per-brick value ranges for skipping). Payload frame: the scene
 // JSON (the volume key and render.brick_size say which volume and bricks).
 struct Survey {
   std::uint32_t id = 0;

@@ -1,5 +1,5 @@
 #pragma once
-// How many samples the frame's rays take in the whole volume (SPEC §4) with nothing skipped and
+// How many samples the frame's rays take in the whole volume (contract §4) with nothing skipped and
 // no early termination: the baseline that "samples saved" (skipping, alpha passing and early
 // termination together) is counted against.
 #include <cstdint>

@@ -10,15 +10,15 @@ namespace bc {
 
 struct FrameSetup {
   VolumeInfo volume;
-  ValueRange window;  // [lo, hi] of SPEC §1 (the scene's, or the volume's default)
+  ValueRange window;  // [lo, hi] of contract §1 (the scene's, or the volume's default)
   TransferFunction transfer_function;
   RenderSettings render;
   ShadingSettings shading;
   ImageSpec image;
   RayGenerator rays;
-  double dt = 0;                // world units between samples: step * min(spacing) (SPEC §4)
-  double opacity_exponent = 1;  // dt / d_ref (SPEC §2)
-  int ghost = 0;                // grid-point layers a brick reads beyond its own (SPEC §5, ghost_layers.h)
+  double dt = 0;                // world units between samples: step * min(spacing) (contract §4)
+  double opacity_exponent = 1;  // dt / d_ref (contract §2)
+  int ghost = 0;                // grid-point layers a brick reads beyond its own (contract §5, ghost_layers.h)
 
   // Throws bc::Error (check_frame_work) when the frame's work is absurd.
   FrameSetup(const Scene& scene, const VolumeInfo& info, ValueRange default_window);

@@ -1,5 +1,5 @@
 #pragma once
-// SPEC §5: how many grid-point layers beyond its own a..a+b a brick reads on each side. The one
+// contract §5: how many grid-point layers beyond its own a..a+b a brick reads on each side. The one
 // place that decides it: the local frame, the agents (shared and inline bricks) and the manager
 // (inline bricks) all ask here, through FrameSetup::ghost.
 #include <algorithm>

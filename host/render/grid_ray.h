@@ -1,5 +1,5 @@
 #pragma once
-// Rays in grid units and the exact set of samples a box owns (SPEC §4).
+// Rays in grid units and the exact set of samples a box owns (contract §4).
 //
 // Every renderer decides membership on the same double-precision position
 // g_k = o + (k * dt) * d (grid units, no fused multiply-add), so the reference, the CPU caster
@@ -42,7 +42,7 @@ struct OwnedBox {
   bool closed[3];
 };
 
-// SPEC §4 ownership: brick i owns i*b <= g < (i+1)*b; the last on an axis also owns dims-1.
+// contract §4 ownership: brick i owns i*b <= g < (i+1)*b; the last on an axis also owns dims-1.
 inline OwnedBox owned_box(const BrickGrid& grid, const Index3& brick) {
   const GridBox cells = grid.cells(brick);
   OwnedBox box;
@@ -54,7 +54,7 @@ inline OwnedBox owned_box(const BrickGrid& grid, const Index3& brick) {
   return box;
 }
 
-// SPEC §1: the domain D = [0, dims-1] in grid units.
+// contract §1: the domain D = [0, dims-1] in grid units.
 inline OwnedBox domain_box(const VolumeInfo& v) {
   OwnedBox box;
   for (int a = 0; a < 3; ++a) {

@@ -1,5 +1,5 @@
 #pragma once
-// A float RGBA image: premultiplied colour and alpha before the background (SPEC §5).
+// A float RGBA image: premultiplied colour and alpha before the background (contract §5).
 #include <array>
 #include <vector>
 

@@ -1,5 +1,5 @@
 #pragma once
-// SPEC §11: the pre-integrated transfer function. Entry (i, j) is the premultiplied colour and
+// contract §11: the pre-integrated transfer function. Entry (i, j) is the premultiplied colour and
 // opacity of a segment of thickness dt whose scalar runs linearly from s_f = i/(N-1) to
 // s_b = j/(N-1): the front-to-back composite (§4) of M = 64 sub-samples at
 // s = s_f + (s_b - s_f)(m + 0.5)/M, each with the §2 opacity of thickness dt/M. Built in double
@@ -13,7 +13,7 @@
 
 namespace bc {
 
-// What a table is built from (SPEC §11): renderers keep theirs while these stay the same.
+// What a table is built from (contract §11): renderers keep theirs while these stay the same.
 struct PreintegrationInputs {
   std::vector<TfPoint> points;
   double opacity_exponent = 0;  // dt / d_ref
@@ -39,7 +39,7 @@ class PreintegrationTable {
   const std::vector<double>& entries() const { return rgba_; }
   std::vector<float> float_entries() const;
 
-  // Bilinear lookup at (s_f (N-1), s_b (N-1)) (SPEC §11); s_f and s_b in [0, 1].
+  // Bilinear lookup at (s_f (N-1), s_b (N-1)) (contract §11); s_f and s_b in [0, 1].
   std::array<double, 4> lookup(double s_front, double s_back) const;
 
  private:

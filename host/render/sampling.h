@@ -1,5 +1,5 @@
 #pragma once
-// The sampling rule of SPEC §1, §2 and §4, written once for every C++ renderer (the reference
+// The sampling rule of contract §1, §2 and §4, written once for every C++ renderer (the reference
 // in double, the CPU brick caster in float). shaders/sampling.glsl mirrors it for Vulkan; the
 // tests hold the three to the contract.
 #include <algorithm>
@@ -8,14 +8,14 @@
 
 namespace bc::sampling {
 
-// SPEC §1: normalised scalar from a voxel value, for a window [lo, hi].
+// contract §1: normalised scalar from a voxel value, for a window [lo, hi].
 template <typename Real>
 inline Real normalise(Real f, Real lo, Real hi) {
   if (hi == lo) return f < lo ? Real(0) : Real(1);
   return std::clamp((f - lo) / (hi - lo), Real(0), Real(1));
 }
 
-// SPEC §1: +Inf and -Inf voxels become hi and lo before interpolation (NaN is kept: it makes
+// contract §1: +Inf and -Inf voxels become hi and lo before interpolation (NaN is kept: it makes
 // the sample transparent).
 template <typename Real>
 inline Real replace_infinity(Real f, Real lo, Real hi) {
@@ -24,7 +24,7 @@ inline Real replace_infinity(Real f, Real lo, Real hi) {
   return f;
 }
 
-// SPEC §2: opacity of a sample of thickness dt from the slab opacity a of thickness d_ref,
+// contract §2: opacity of a sample of thickness dt from the slab opacity a of thickness d_ref,
 // alpha = 1 - (1 - a)^(dt/d_ref). The expm1/log1p form stays accurate for tiny exponents and
 // gives exactly 1 for a = 1; exponents 1 and 1/2 (step = reference distance, or half of it)
 // take exact shortcuts, the latter as a / (1 + sqrt(1 - a)) = 1 - sqrt(1 - a) without its
@@ -38,7 +38,7 @@ inline Real corrected_alpha(Real a, Real exponent) {
   return std::clamp(-std::expm1(exponent * std::log1p(-a)), Real(0), Real(1));
 }
 
-// SPEC §4: a grid-unit coordinate on one axis lies in the owned range [lo, hi) of a brick, or
+// contract §4: a grid-unit coordinate on one axis lies in the owned range [lo, hi) of a brick, or
 // [lo, hi] when the brick is the last on that axis (hi = dims - 1 then).
 template <typename Real>
 inline bool owns(Real g, Real lo, Real hi, bool inclusive_hi) {

@@ -1,5 +1,5 @@
 #pragma once
-// SPEC §10 gradient shading, written once for the C++ renderers (the reference in double, the
+// contract §10 gradient shading, written once for the C++ renderers (the reference in double, the
 // CPU caster in float); shaders/ mirrors it for Vulkan.
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
 #pragma once
-// The tile format (SPEC §5): premultiplied RGBA over a pixel rectangle, in one of three pixel
+// The tile format (contract §5): premultiplied RGBA over a pixel rectangle, in one of three pixel
 // encodings. The single definition of how tiles are laid out and encoded; renderers write it,
 // compositors and the wire protocol read it.
 #include <array>

@@ -1,5 +1,5 @@
 #pragma once
-// SPEC §5: the pixel rectangle a brick's tile covers.
+// contract §5: the pixel rectangle a brick's tile covers.
 #include "host/render/frame_setup.h"
 #include "host/render/tile.h"
 #include "host/volume/brick_grid.h"

@@ -1,6 +1,6 @@
 #pragma once
 // Reading a voxel of a brick (or whole-volume) buffer in its own type, and the two
-// interpolations of SPEC §1. Shared by the reference renderer (double) and the CPU brick
+// interpolations of contract §1. Shared by the reference renderer (double) and the CPU brick
 // caster (float).
 #include <cmath>
 #include <cstddef>

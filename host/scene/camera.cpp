@@ -47,7 +47,7 @@ RayGenerator::Projected RayGenerator::project(const glm::dvec3& p) const {
     v /= camera_.height * 0.5;
   }
   const double aspect = static_cast<double>(width_) / height_;
-  // Inverse of SPEC §3: u = (2(x+0.5)/W - 1) * W/H, v = 1 - 2(y+0.5)/H.
+  // Inverse of contract §3: u = (2(x+0.5)/W - 1) * W/H, v = 1 - 2(y+0.5)/H.
   out.x = (u / aspect + 1.0) * 0.5 * width_ - 0.5;
   out.y = (1.0 - v) * 0.5 * height_ - 0.5;
   return out;

@@ -1,5 +1,5 @@
 #pragma once
-// The pinhole and orthographic cameras of SPEC §3, in double precision. Renderers in float
+// The pinhole and orthographic cameras of contract §3, in double precision. Renderers in float
 // take their per-ray origin and direction from here, so every renderer shoots the same rays.
 #include <glm/vec3.hpp>
 
@@ -20,7 +20,7 @@ struct Ray {
   glm::dvec3 direction;  // unit length
 };
 
-// The orthonormal frame of SPEC §3: forward, right = forward x up, up' = right x forward.
+// The orthonormal frame of contract §3: forward, right = forward x up, up' = right x forward.
 struct CameraFrame {
   glm::dvec3 forward, right, up;
 };
@@ -34,7 +34,7 @@ class RayGenerator {
   int width() const { return width_; }
   int height() const { return height_; }
 
-  // The ray through pixel (x, y), row 0 at the top (SPEC §3).
+  // The ray through pixel (x, y), row 0 at the top (contract §3).
   Ray ray(int x, int y) const;
 
   // Pixel-space position (x + 0.5, y + 0.5 convention inverted) where world point p projects,

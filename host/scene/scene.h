@@ -20,20 +20,20 @@ struct ImageSpec {
 };
 
 struct RenderSettings {
-  double step = 0.5;                // voxels: dt = step * min(spacing) (SPEC §4)
+  double step = 0.5;                // voxels: dt = step * min(spacing) (contract §4)
   double tau = 1.0;                 // early termination threshold; 1 disables it
   Interpolation interpolation = Interpolation::Trilinear;
   TileFormat tile_format = TileFormat::RGBA32F;
   std::int64_t brick_size = 64;     // cells per brick side
-  double reference_distance = 1.0;  // voxels: d_ref = reference_distance * min(spacing) (SPEC §2)
+  double reference_distance = 1.0;  // voxels: d_ref = reference_distance * min(spacing) (contract §2)
   bool skip_empty = true;           // skip bricks the transfer function makes fully transparent
   bool skip_opaque = true;          // skip bricks behind an opaque footprint (with tau < 1)
   bool pass_alpha = true;           // rays start from the alpha in front of the brick (with tau < 1)
-  bool preintegrated = false;       // SPEC §11: samples look up a pre-integrated segment table
-  int preintegration_table = 256;   // N: the table has N x N entries (SPEC §11)
+  bool preintegrated = false;       // contract §11: samples look up a pre-integrated segment table
+  int preintegration_table = 256;   // N: the table has N x N entries (contract §11)
 };
 
-// SPEC §10: the headlight of gradient shading; off unless enabled.
+// contract §10: the headlight of gradient shading; off unless enabled.
 struct ShadingSettings {
   bool enabled = false;
   double ambient = 0.3;
@@ -44,7 +44,7 @@ struct ShadingSettings {
 
 struct Scene {
   VolumeSpec volume;
-  std::optional<std::array<double, 2>> window;  // [lo, hi]; default: SPEC §1
+  std::optional<std::array<double, 2>> window;  // [lo, hi]; default: contract §1
   TransferFunction transfer_function;
   Camera camera;
   ImageSpec image;

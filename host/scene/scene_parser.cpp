@@ -194,7 +194,7 @@ TransferFunction parse_transfer_function(ObjectReader r) {
       v[c] = p[c].get<double>();
       if (!(v[c] >= 0 && v[c] <= 1)) r.fail("values must lie in [0, 1], got " + brief_json(p), where);
     }
-    if (!points.empty() && v[0] < points.back().s) r.fail("s must not decrease (SPEC §2), got " + brief_json(p), where);
+    if (!points.empty() && v[0] < points.back().s) r.fail("s must not decrease (contract §2), got " + brief_json(p), where);
     points.push_back({v[0], v[1], v[2], v[3], v[4]});
   }
   r.finish();
@@ -263,7 +263,7 @@ RenderSettings parse_render(ObjectReader r) {
   return s;
 }
 
-// SPEC §10: weights in [0, 1e3], shininess in [1, 1e4].
+// contract §10: weights in [0, 1e3], shininess in [1, 1e4].
 ShadingSettings parse_shading(ObjectReader r) {
   ShadingSettings s;
   if (r.has("enabled")) s.enabled = r.boolean("enabled");

@@ -1,5 +1,5 @@
 #pragma once
-// The piecewise-linear transfer function of SPEC §2, evaluated exactly (no lookup table).
+// The piecewise-linear transfer function of contract §2, evaluated exactly (no lookup table).
 #include <array>
 #include <vector>
 
@@ -18,7 +18,7 @@ class TransferFunction {
 
   const std::vector<TfPoint>& points() const { return points_; }
 
-  // Straight (not premultiplied) colour and slab opacity at normalised scalar s (SPEC §2):
+  // Straight (not premultiplied) colour and slab opacity at normalised scalar s (contract §2):
   // linear between points, the end values outside, right-continuous where two points share s.
   template <typename Real>
   std::array<Real, 4> evaluate(Real s) const;

@@ -71,7 +71,7 @@ std::vector<StudySetting> study_settings(const Scene& scene, const StudyOptions&
     r.interpolation = Interpolation::Nearest;
     add("interpolation", "interpolation=nearest", "cpu", r);
   }
-  // SPEC §11: pre-integration is meant to hold the error at large steps, so it is swept over the
+  // contract §11: pre-integration is meant to hold the error at large steps, so it is swept over the
   // steps, and its table size (the only transfer-function table we use: point sampling evaluates
   // the exact segments) at the coarsest step, where the table's resolution matters most.
   // Also at tau 1 (when the scene terminates early), where early termination's error does not

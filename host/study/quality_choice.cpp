@@ -60,7 +60,7 @@ QualityChoice choose_settings(const Scene& scene, const VolumeSource& volume, do
     double ms, psnr;
   };
   std::vector<Candidate> tried;
-  // Pre-integration (SPEC §11) is a candidate only at the coarse steps, where it pays.
+  // Pre-integration (contract §11) is a candidate only at the coarse steps, where it pays.
   struct Sampling {
     double step;
     bool preintegrated;

@@ -1,7 +1,7 @@
 #pragma once
 // Bricks an agent has read, kept across frames up to a byte budget (least recently used out).
 // A brick is keyed by its volume, its index and the exact box of grid points it holds, so a
-// frame with another brick size or another ghost width (SPEC §5) never gets a stale one.
+// frame with another brick size or another ghost width (contract §5) never gets a stale one.
 #include <cstdint>
 #include <list>
 #include <map>
@@ -33,7 +33,7 @@ class BrickCache {
 };
 
 // The brick as this frame's renderer needs it: its grid points plus `ghost` layers each side
-// (SPEC §5; FrameSetup::ghost). From `cache` when it holds it (cache may be null), else read
+// (contract §5; FrameSetup::ghost). From `cache` when it holds it (cache may be null), else read
 // from `volume` and kept there.
 std::shared_ptr<const BrickData> fetch_brick(const VolumeSource& volume, const BrickGrid& grid, const Index3& brick,
                                              int ghost, BrickCache* cache, const std::string& volume_key);

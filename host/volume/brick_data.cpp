@@ -31,7 +31,7 @@ void require_points(const BrickData& data, const BrickGrid& grid, const Index3& 
   if (data.points == want && data.voxels.size() == std::size_t(want.count()) * voxel_size(data.type)) return;
   throw Error("brick (" + std::to_string(brick[0]) + ", " + std::to_string(brick[1]) + ", " + std::to_string(brick[2]) +
               "): holds grid points " + box_text(data.points) + " but this frame reads " + box_text(want) +
-              " (" + std::to_string(ghost) + " ghost layers, SPEC §5)");
+              " (" + std::to_string(ghost) + " ghost layers, contract §5)");
 }
 
 }  // namespace bc

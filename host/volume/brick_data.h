@@ -1,6 +1,6 @@
 #pragma once
 // The voxels of one brick, in the volume's own type, as a renderer receives them: exactly the
-// grid points of BrickGrid::points (SPEC §5), x fastest.
+// grid points of BrickGrid::points (contract §5), x fastest.
 #include <cstddef>
 #include <vector>
 
@@ -18,7 +18,7 @@ struct BrickData {
   std::vector<std::byte> voxels;
 };
 
-// Reads the grid points of `brick` plus `ghost` layers each side (SPEC §5, clipped to the grid).
+// Reads the grid points of `brick` plus `ghost` layers each side (contract §5, clipped to the grid).
 BrickData load_brick(const VolumeSource& volume, const BrickGrid& grid, const Index3& brick, int ghost = 0);
 
 // Throws bc::Error unless `data` holds exactly the points of brick `brick` with `ghost` layers:

@@ -1,6 +1,6 @@
 #pragma once
-// The split of a volume's cells into cubic bricks of `b` cells a side (SPEC §5), and which
-// grid points each brick owns (SPEC §4) and reads. Brick id = i + bx*(j + by*k), as in the
+// The split of a volume's cells into cubic bricks of `b` cells a side (contract §5), and which
+// grid points each brick owns (contract §4) and reads. Brick id = i + bx*(j + by*k), as in the
 // scheduler and the trace format.
 #include <array>
 #include <cstdint>
@@ -33,7 +33,7 @@ class BrickGrid {
   // side where they exist (gradients need one).
   GridBox points(const Index3& brick, int ghost = 0) const;
 
-  // True when the brick is the last on `axis`, so it also owns g = dims-1 (SPEC §4).
+  // True when the brick is the last on `axis`, so it also owns g = dims-1 (contract §4).
   bool is_last(const Index3& brick, int axis) const { return brick[axis] == counts_[axis] - 1; }
 
  private:

@@ -137,4 +137,20 @@ std::vector<BrickValueRange> brick_ranges(const VolumeSpec& spec, const VolumeSo
   return out;
 }
 
+ValueRange window_of_ranges(const std::vector<BrickValueRange>& ranges) {
+  ValueRange w{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+  for (const BrickValueRange& r : ranges)
+    if (r.lo <= r.hi) {
+      w.lo = std::min(w.lo, r.lo);
+      w.hi = std::max(w.hi, r.hi);
+    }
+  return w.lo <= w.hi ? w : ValueRange{0.0, 0.0};
+}
+
+ValueRange default_window(const VolumeSpec& spec, const VolumeSource& volume, const std::vector<BrickValueRange>* ranges) {
+  // A procedural source's default window is its type's stored range, not its data's.
+  if (ranges && spec.kind != VolumeSpec::Kind::Procedural) return window_of_ranges(*ranges);
+  return volume.default_window();
+}
+
 }  // namespace bc

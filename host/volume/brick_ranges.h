@@ -4,13 +4,14 @@
 // brick once, and cached beside a file volume (NAME.brickcast-ranges-bN.json, checked against
 // the file's size and modification time) or, where that folder is not writable, under
 // $XDG_CACHE_HOME/brickcast (default ~/.cache/brickcast). Used to skip bricks that the transfer
-// function makes empty (SPEC §7).
+// function makes empty (contract §7).
 #include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <vector>
 
 #include "host/volume/brick_grid.h"
+#include "host/volume/volume_info.h"
 
 namespace bc {
 
@@ -27,5 +28,14 @@ std::vector<BrickValueRange> compute_brick_ranges(const VolumeSource& volume, co
 // The ranges of every brick, from the cache when it matches the volume, else computed (and
 // cached when `spec` is a file).
 std::vector<BrickValueRange> brick_ranges(const VolumeSpec& spec, const VolumeSource& volume, const BrickGrid& grid);
+
+// The contract's §1.1 default window of a file volume from its bricks' ranges: every grid point
+// lies in some brick, so their finite ranges together are the volume's (no finite value: 0, 0).
+// Procedural sources use their type's stored range instead.
+ValueRange window_of_ranges(const std::vector<BrickValueRange>& ranges);
+
+// The default window of the spec's volume, the one rule for the manager and agents: from the
+// brick ranges when they are known (no second pass over the file), else the source's own.
+ValueRange default_window(const VolumeSpec& spec, const VolumeSource& volume, const std::vector<BrickValueRange>* ranges);
 
 }  // namespace bc

@@ -1,7 +1,7 @@
 // The only translation unit that includes ITK (it is slow to compile). ITK reads the headers
 // (dims, spacing, origin, voxel type); for raw-encoded data we locate the voxel bytes ourselves
 // and hand them to RawVolumeSource, which reads boxes straight from the file; compressed data
-// is decoded once by ITK into memory, in the file's own type (SPEC §1).
+// is decoded once by ITK into memory, in the file's own type (contract §1).
 #include "host/volume/itk_volume_source.h"
 
 #include <algorithm>

@@ -5,7 +5,7 @@
 
 namespace bc {
 
-// Written as SPEC §9 writes it, so tests can compare bit for bit.
+// Written as contract §9 writes it, so tests can compare bit for bit.
 double marschner_lobb(double x, double y, double z) {
   constexpr double pi = std::numbers::pi;
   const double r = std::sqrt(x * x + y * y);

@@ -1,5 +1,5 @@
 #pragma once
-// The Marschner–Lobb test signal exactly as SPEC §9 defines it.
+// The Marschner–Lobb test signal exactly as contract §9 defines it.
 namespace bc {
 
 // f(x, y, z) = (1 - sin(pi z / 2) + 0.25 (1 + cos(2 pi 6 cos(pi r / 2)))) / 2.5, r = sqrt(x^2 + y^2);

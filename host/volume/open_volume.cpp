@@ -19,7 +19,7 @@ std::unique_ptr<VolumeSource> open_procedural(const VolumeSpec& spec) {
   else if (spec.procedural == "shepp-logan") field = shepp_logan;
   else
     throw Error("volume.procedural: unknown source '" + spec.procedural + "' (expected shepp-logan or marschner-lobb)");
-  VolumeInfo info;  // SPEC §9: spacing 1, origin 0 unless the scene says otherwise
+  VolumeInfo info;  // contract §9: spacing 1, origin 0 unless the scene says otherwise
   info.dims = spec.dims;
   info.type = spec.type;
   apply_overrides(info, spec);

@@ -12,7 +12,7 @@
 namespace bc {
 namespace {
 
-// SPEC §9: grid index i of n maps to -1 + 2i/(n-1).
+// contract §9: grid index i of n maps to -1 + 2i/(n-1).
 double unit_coordinate(std::int64_t i, std::int64_t n) {
   return -1.0 + 2.0 * static_cast<double>(i) / static_cast<double>(n - 1);
 }

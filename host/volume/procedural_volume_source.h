@@ -1,5 +1,5 @@
 #pragma once
-// A volume computed on demand from a field f(x, y, z) in [0, 1] on [-1, 1]^3 (SPEC §9): any box
+// A volume computed on demand from a field f(x, y, z) in [0, 1] on [-1, 1]^3 (contract §9): any box
 // of any size is generated when asked, with no memory beyond the box itself.
 #include <string>
 
@@ -10,11 +10,11 @@ namespace bc {
 // A field over [-1, 1]^3 with values in [0, 1], in double precision.
 using UnitField = double (*)(double x, double y, double z);
 
-// How SPEC §9 stores f in [0, 1]: round(255 f), round(65535 f), round(32767 f) for int16, f as
+// How contract §9 stores f in [0, 1]: round(255 f), round(65535 f), round(32767 f) for int16, f as
 // float32 (f is clamped to [0, 1] first so rounding noise cannot wrap).
 void store_unit_value(double f, VoxelType type, std::byte* dst);
 
-// SPEC §1: the stored range of f in [0, 1] for `type`.
+// contract §1: the stored range of f in [0, 1] for `type`.
 ValueRange unit_value_range(VoxelType type);
 
 class ProceduralVolumeSource final : public VolumeSource {

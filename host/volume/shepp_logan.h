@@ -1,5 +1,5 @@
 #pragma once
-// The 3D Shepp–Logan head phantom (SPEC §9): Kak & Slaney's ten ellipsoids with the modified,
+// The 3D Shepp–Logan head phantom (contract §9): Kak & Slaney's ten ellipsoids with the modified,
 // higher-contrast intensities (Toft) as tabulated in M. Schabel's phantom3d.
 namespace bc {
 

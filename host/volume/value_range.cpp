@@ -19,7 +19,7 @@ void accumulate(std::span<const std::byte> bytes, double& lo, double& hi) {
     T v;
     std::memcpy(&v, bytes.data() + i * sizeof(T), sizeof(T));
     const double d = static_cast<double>(v);
-    if (!std::isfinite(d)) continue;  // SPEC §1: the window covers finite values only
+    if (!std::isfinite(d)) continue;  // contract §1: the window covers finite values only
     lo = std::min(lo, d);
     hi = std::max(hi, d);
   }

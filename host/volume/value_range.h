@@ -1,5 +1,5 @@
 #pragma once
-// The SPEC §1 default window of a file volume: min and max of its finite values, found by
+// The contract §1 default window of a file volume: min and max of its finite values, found by
 // reading it box by box (never the whole volume in one buffer) and computed at most once.
 #include <cstdint>
 #include <mutex>

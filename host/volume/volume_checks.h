@@ -1,5 +1,5 @@
 #pragma once
-// Checks every source applies before trusting a header or a scene: SPEC §1 dims >= 2, finite
+// Checks every source applies before trusting a header or a scene: contract §1 dims >= 2, finite
 // positive spacing, and byte counts computed in 64 bits with overflow checks, so that no
 // allocation or file offset is ever sized by an unchecked number.
 #include <cstdint>
@@ -23,7 +23,7 @@ std::int64_t grid_bytes(const Index3& dims, VoxelType type, const std::string& w
 // "301x370x316"
 std::string dims_string(const Index3& dims);
 
-// Throws unless every axis has >= 2 points (SPEC §1) and spacing is finite and > 0.
+// Throws unless every axis has >= 2 points (contract §1) and spacing is finite and > 0.
 // `what` names the file or scene key at fault.
 void validate_info(const VolumeInfo& info, const std::string& what);
 

@@ -1,5 +1,5 @@
 #pragma once
-// What every part of brickcast knows of a volume without reading its voxels (SPEC §1).
+// What every part of brickcast knows of a volume without reading its voxels (contract §1).
 #include <array>
 #include <cstdint>
 
@@ -20,7 +20,7 @@ struct VolumeInfo {
   GridBox whole() const { return GridBox{{0, 0, 0}, dims}; }
 };
 
-// The default window of SPEC §1: min and max of the volume's finite values (or, for a
+// The default window of contract §1: min and max of the volume's finite values (or, for a
 // procedural source, the stored range of f in [0, 1]).
 struct ValueRange {
   double lo = 0.0;

@@ -23,7 +23,7 @@ class VolumeSource {
   // then z, in the volume's own voxel type; dst.size() == box.count() * voxel_size(type).
   virtual void read(const GridBox& box, std::span<std::byte> dst) const = 0;
 
-  // SPEC §1 default window. May scan the whole volume once (brick by brick); cached after.
+  // contract §1 default window. May scan the whole volume once (brick by brick); cached after.
   virtual ValueRange default_window() const = 0;
 
   // A short human description ("ch2better.nii.gz", "marschner-lobb 256^3 uint8") for logs.

@@ -1,5 +1,5 @@
 #pragma once
-// The four voxel types of SPEC §1. Volumes keep their own type in memory and on the GPU.
+// The four voxel types of contract §1. Volumes keep their own type in memory and on the GPU.
 #include <cstddef>
 #include <cstdint>
 #include <optional>

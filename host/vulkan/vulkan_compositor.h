@@ -1,6 +1,6 @@
 #pragma once
 // The Vulkan compositor: the accumulated image lives in a GPU buffer and each tile is
-// composited under it by shaders/composite_tile.comp (SPEC §5), with CpuCompositor's results.
+// composited under it by shaders/composite_tile.comp (contract §5), with CpuCompositor's results.
 #include <memory>
 
 #include "host/composite/compositor.h"

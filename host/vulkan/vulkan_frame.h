@@ -9,7 +9,7 @@
 
 #include <vulkan/vulkan_raii.hpp>
 
-#include "agent/brick_renderer.h"
+#include "host/render/brick_renderer.h"
 #include "host/render/tile.h"
 
 namespace bc {
@@ -44,7 +44,7 @@ class VulkanFrameRenderer {
   virtual const VulkanContext& vulkan_context() const = 0;
   // Renders and composites `bricks` in their order (each after everything in front of it) into
   // `compositor`'s image, in one submission, after begin_frame(); waits for it and returns the
-  // samples taken. `alpha_in`: rays start from the accumulated alpha (SPEC §4), as a BrickJob's
+  // samples taken. `alpha_in`: rays start from the accumulated alpha (contract §4), as a BrickJob's
   // alpha_in would give them.
   virtual std::uint64_t render_frame(std::span<const VulkanFrameBrick> bricks, VulkanFrameCompositor& compositor,
                                      bool alpha_in) = 0;

@@ -200,7 +200,7 @@ class Simulation {
     j.sent_at = t;
     j.arrive_at = t + s_.send_transfer_s();
     if (std::binary_search(s_.pause_on_jobs.begin(), s_.pause_on_jobs.end(), submissions_) && s_.pause_on_jobs_s > 0) {
-      // SPEC §8: the agent that receives this job is interrupted on receiving it.
+      // contract §8: the agent that receives this job is interrupted on receiving it.
       r.availability.add({j.arrive_at, j.arrive_at + s_.pause_on_jobs_s});
       push(j.arrive_at, EvKind::kOwner, d.agent);
       push(j.arrive_at + s_.pause_on_jobs_s, EvKind::kOwner, d.agent);

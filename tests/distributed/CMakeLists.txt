@@ -8,7 +8,7 @@ add_executable(brickcast_distributed_tests
   hostile_manager_test.cpp
 )
 target_include_directories(brickcast_distributed_tests PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(brickcast_distributed_tests PRIVATE brickcast_manager brickcast_image_io GTest::gtest_main ZLIB::ZLIB)
+target_link_libraries(brickcast_distributed_tests PRIVATE brickcast_manager brickcast_agent brickcast_image_io GTest::gtest_main ZLIB::ZLIB)
 target_compile_definitions(brickcast_distributed_tests PRIVATE BRICKCAST_EXE="$<TARGET_FILE:brickcast>")
 add_dependencies(brickcast_distributed_tests brickcast)
 # Each test starts its own processes and binds its own port: they run one at a time.

@@ -70,7 +70,7 @@ class CompressedVolume : public ::testing::Test {
     const pid_t manager = test::start_child({BRICKCAST_EXE, "manager", scene_file().string(), "--bind", endpoint, "-o", "",
                                              "--exr", exr.string(), "--wait-agents", "60", "--data", data}, env);
     const pid_t agent = test::start_child({BRICKCAST_EXE, "agent", "--connect", endpoint, "--device", "cpu", "--threads", "2",
-                                           "--give-up", "60", "--brick-cache", "16"}, env);
+                                           "--give-up", "60", "--brick-cache", "16", "--data-root", scene_file().parent_path().string()}, env);
     Peaks p;
     p.manager = test::wait_child_peak(manager, "manager");
     p.agent = test::wait_child_peak(agent, "agent");

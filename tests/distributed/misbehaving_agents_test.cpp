@@ -8,6 +8,7 @@
 
 #include <zmq.hpp>
 
+#include "agent/frame_assets.h"
 #include "host/error.h"
 #include "host/protocol/zmq_transport.h"
 #include "tests/distributed/distributed_fixture.h"

@@ -94,7 +94,7 @@ TEST(StripedFrame, EqualsTheWholeFrameExactlyWithoutTheOpaqueSkip) {
 
 TEST(StripedFrame, WithSkippingStaysWithinTheEarlyTerminationBound) {
   // A stripe may skip a brick whose footprint is opaque in its rows only: a skipped ray would
-  // have taken one sample at A >= tau, so the difference is at most 1 - tau (SPEC §4).
+  // have taken one sample at A >= tau, so the difference is at most 1 - tau (contract §4).
   const auto volume = test::smooth_volume({37, 53, 29}, VoxelType::UInt8);
   Scene scene = test::brick_perspective_scene(volume->info(), {-30, -45, 60}, 8);
   scene.image.width = 96;

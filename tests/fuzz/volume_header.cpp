@@ -49,7 +49,7 @@ void exercise(const bc::VolumeSpec& spec) {
   try {
     const auto source = bc::open_volume(spec);
     const bc::VolumeInfo& info = source->info();
-    const bc::GridBox corner{{0, 0, 0}, {2, 2, 2}};  // every axis has >= 2 points (SPEC §1)
+    const bc::GridBox corner{{0, 0, 0}, {2, 2, 2}};  // every axis has >= 2 points (contract §1)
     std::vector<std::byte> voxels(static_cast<std::size_t>(corner.count()) * bc::voxel_size(info.type));
     source->read(corner, voxels);
     (void)source->default_window();

@@ -1,4 +1,4 @@
-// SPEC §4: splitting the volume changes nothing but rounding. The CPU brick caster composited
+// contract §4: splitting the volume changes nothing but rounding. The CPU brick caster composited
 // in obstacle-flag order equals the double-precision reference to 1e-5 (rgba32f, tau = 1).
 #include <gtest/gtest.h>
 
@@ -72,7 +72,7 @@ FaceRays rays_on_brick_faces(const FrameSetup& frame, int along, double brick) {
 
 TEST(BrickedMatchesReference, OrthographicDownAnAxisWithRaysOnBrickFaces) {
   // 33^3 points, bricks of 8 cells, 32x32 pixels over a height of 32: pixel centres 1 apart.
-  // SPEC §3 puts them at half-integers from the camera, so the camera sits half a pixel off
+  // contract §3 puts them at half-integers from the camera, so the camera sits half a pixel off
   // the volume's centre (16.5 across the ray): rays at the integers 1..32 across the view,
   // exactly (every term is a short binary fraction), i.e. on the faces 8, 16, 24 between
   // bricks and 32 = dims - 1, the last brick's closed face; samples land on z planes too.

@@ -1,6 +1,6 @@
 #pragma once
 // Closed-form oracle cases (issue #18): scenes whose expected image and sample count are
-// worked out here from SPEC §1-§5 and the §10 headlight alone, with plain arithmetic. Nothing
+// worked out here from contract §1-§5 and the §10 headlight alone, with plain arithmetic. Nothing
 // in the expectation comes from the project (no RayGenerator, grid_ray.h, sampling.h,
 // shading.h, TransferFunction::evaluate): a mistake shared by the reference, the CPU caster and
 // the shader shows here. Every ray is written out by hand; samples are marched here in world
@@ -34,7 +34,7 @@ struct HandRay {
   Vec o, d;
 };
 
-// A two-point transfer function (s = 0 and s = 1), straight colour: linear in between (SPEC §2).
+// A two-point transfer function (s = 0 and s = 1), straight colour: linear in between (contract §2).
 struct Line {
   Rgba at0, at1;
   Rgba operator()(double s) const {
@@ -47,7 +47,7 @@ struct Line {
   }
 };
 
-// SPEC §10 headlight for a field of constant world gradient (linear fields: central and
+// contract §10 headlight for a field of constant world gradient (linear fields: central and
 // one-sided differences are then exact everywhere).
 struct Light {
   double ambient, diffuse, specular, shininess;
@@ -104,7 +104,7 @@ inline std::shared_ptr<const VolumeSource> make_volume(const Grid& g, VoxelType 
   return std::make_shared<MemoryVolumeSource>(info, std::move(bytes), "closed-form");
 }
 
-// What a ray takes (SPEC §1-§4, §10), marched here: `field(g)` is the interpolated voxel value
+// What a ray takes (contract §1-§4, §10), marched here: `field(g)` is the interpolated voxel value
 // at grid position g (NaN where the cell has a NaN corner; +-Inf already replaced), [lo, hi]
 // the window, exponent = dt / d_ref.
 struct March {
@@ -133,11 +133,11 @@ inline March march(const HandRay& ray, const Grid& grid, double dt, double expon
     if (outside > 0) continue;
     ++m.samples;
     const double f = field(g);
-    if (std::isnan(f)) continue;  // SPEC §1: transparent
+    if (std::isnan(f)) continue;  // contract §1: transparent
     const double s = hi == lo ? (f < lo ? 0.0 : 1.0) : std::clamp((f - lo) / (hi - lo), 0.0, 1.0);
     const Rgba c = tf(s);
-    const double alpha = 1 - std::pow(1 - c[3], exponent);  // SPEC §2
-    double x = -1;  // SPEC §10: x = |n . d|, the sample unshaded when the gradient is 0
+    const double alpha = 1 - std::pow(1 - c[3], exponent);  // contract §2
+    double x = -1;  // contract §10: x = |n . d|, the sample unshaded when the gradient is 0
     if (light) {
       const Vec& n = light->gradient;
       const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
@@ -147,7 +147,7 @@ inline March march(const HandRay& ray, const Grid& grid, double dt, double expon
       const double straight =
           x < 0 ? c[ch]
                 : std::min(1.0, c[ch] * (light->ambient + light->diffuse * x) + light->specular * std::pow(x, light->shininess));
-      C[ch] += (1 - A) * alpha * straight;  // SPEC §4, front to back
+      C[ch] += (1 - A) * alpha * straight;  // contract §4, front to back
     }
     A += (1 - A) * alpha;
   }
@@ -167,13 +167,13 @@ inline void expect_marched(Case& c, const Grid& grid, double dt, double exponent
   }
 }
 
-// A linear field a.g + b in grid units: its trilinear interpolation is itself (SPEC §1).
+// A linear field a.g + b in grid units: its trilinear interpolation is itself (contract §1).
 inline std::function<double(const Vec&)> linear(Vec a, double b = 0) {
   return [=](const Vec& g) { return a[0] * g[0] + a[1] * g[1] + a[2] * g[2] + b; };
 }
 
 // A field of z only, given per z plane (+-Inf already replaced, NaN kept), interpolated as
-// SPEC §1 says: cell c = min(floor(g), dims - 2), weight g - c, NaN if a corner is NaN.
+// contract §1 says: cell c = min(floor(g), dims - 2), weight g - c, NaN if a corner is NaN.
 inline std::function<double(const Vec&)> planes_z(std::vector<double> plane) {
   return [plane](const Vec& g) {
     const auto n = std::int64_t(plane.size());
@@ -194,7 +194,7 @@ inline std::function<double(const Vec&)> planes_z_nearest(std::vector<double> pl
 
 // Looking down +z with up = (0, -1, 0): right = forward x up = (1, 0, 0), up' = right x forward
 // = (0, -1, 0). Pixel (x, y) of W x H: u = (2(x + 0.5)/W - 1) W/H, v = 1 - 2(y + 0.5)/H, origin
-// eye + (u h/2, -v h/2, 0) (SPEC §3).
+// eye + (u h/2, -v h/2, 0) (contract §3).
 inline std::vector<HandRay> ortho_down_z(const Vec& eye, double height, int w, int h) {
   std::vector<HandRay> rays;
   for (int y = 0; y < h; ++y)
@@ -223,7 +223,7 @@ inline Scene ortho_scene_down_z(const Vec& eye, double height, int w, int h) {
 const Line kConstant{{1, 0.5, 0.25, 0.2}, {1, 0.5, 0.25, 0.2}};
 const Line kRamp{{0, 1, 0.5, 0.0}, {1, 0, 0.5, 0.8}};
 
-// Constant slabs (SPEC §2): every sample the same, so A = 1 - (1 - a)^(N dt / d_ref) and
+// Constant slabs (contract §2): every sample the same, so A = 1 - (1 - a)^(N dt / d_ref) and
 // C = rgb A. Orthographic down +z, 2 x 2 rays at the domain's centre +- half the smaller x/y
 // spacing; the eye half a step in front of D, so samples sit at (j + 1/2) dt, j = 0 .. N - 1,
 // N = L / dt for a depth L = (nz - 1) sz that dt divides: every sample half a step from a face.
@@ -323,7 +323,7 @@ inline std::vector<Case> closed_form_cases() {
     out.push_back(std::move(c));
   }
 
-  // SPEC §10 on f = 2x + 3y + 6z (world), spacing (0.5, 1, 2): grid values i + 3j + 12k, world
+  // contract §10 on f = 2x + 3y + 6z (world), spacing (0.5, 1, 2): grid values i + 3j + 12k, world
   // gradient (2, 3, 6), |g| = 7. Constant TF colour (1, 0.6, 0.2): c' = min(1, c (0.5 + 0.6 x) +
   // 0.5 x^8), x = 6/7 down z (the red channel clamps at 1) and 2/7 along x.
   const Grid gs{{9, 9, 9}, {0.5, 1, 2}};
@@ -435,7 +435,7 @@ inline std::vector<Case> closed_form_cases() {
     }
   }
 
-  {  // SPEC §4 ownership, exactly: 4 x 4 rays, height 8, eye (5, 5, -2): origins at x, y in
+  {  // contract §4 ownership, exactly: 4 x 4 rays, height 8, eye (5, 5, -2): origins at x, y in
      // {2, 4, 6, 8}, exactly; 4 is the face between bricks of 4 cells, 8 = dims - 1 the last
      // brick's closed face. Rays (4|8, 4|8) run along brick edges, their samples at z = 4, 8, 12
      // on brick corners. dt = 0.5: z = -2 + k/2, k = 4 .. 36 on z = 0 .. 16, both faces of D
@@ -454,7 +454,7 @@ inline std::vector<Case> closed_form_cases() {
     out.push_back(std::move(c));
   }
 
-  // SPEC §3-4: the first sample is at t = dt (k >= 1), the origin never sampled, even inside D.
+  // contract §3-4: the first sample is at t = dt (k >= 1), the origin never sampled, even inside D.
   // Eye (4.3, 4.6, 6) inside, dt = 0.7: orthographic samples at z = 6 + 0.7 k, k = 1 .. 14
   // (15.8; 16.5 is outside); k = 0 would sample z = 6.
   {
@@ -488,7 +488,7 @@ inline std::vector<Case> closed_form_cases() {
     out.push_back(std::move(c));
   }
 
-  // SPEC §1 NaN and +-Inf: float32 planes f_k = 0.25 + 0.05 k (as float), plane 5 NaN, 10 +Inf,
+  // contract §1 NaN and +-Inf: float32 planes f_k = 0.25 + 0.05 k (as float), plane 5 NaN, 10 +Inf,
   // 13 -Inf. The default window is the finite min and max, [f_0, f_16]; +-Inf become hi and lo.
   // Samples at z = 0, 0.5, .., 16 (33 a ray): those at 4 .. 5.5 have a NaN corner (cells 4, 5)
   // and are transparent; nearest: only 4.5 and 5 (index floor(g + 0.5) = 5).
@@ -517,7 +517,7 @@ inline std::vector<Case> closed_form_cases() {
     out.push_back(std::move(c));
   }
 
-  {  // SPEC §1 window lo == hi = 8 on f = z: s = 0 below 8, 1 from 8 on (z = 8 itself: f = lo,
+  {  // contract §1 window lo == hi = 8 on f = z: s = 0 below 8, 1 from 8 on (z = 8 itself: f = lo,
      // not below it). Samples at z = 0, 0.5, .., 16: the 17 at z >= 8 are opaque:
      // A = 1 - (1 - 0.4)^(17 / 2), C = (1, 0.5, 0.25) A.
     const Line step_tf{{0, 0, 0, 0}, {1, 0.5, 0.25, 0.4}};
@@ -536,7 +536,7 @@ inline std::vector<Case> closed_form_cases() {
     c.samples = 4 * 33;
     out.push_back(std::move(c));
   }
-  {  // A constant volume's default window is [3, 3]: every sample s = 1 (SPEC §1).
+  {  // A constant volume's default window is [3, 3]: every sample s = 1 (contract §1).
     // 33 samples a ray: A = 1 - 0.6^(33 / 2).
     const Line step_tf{{0, 0, 0, 0}, {1, 0.5, 0.25, 0.4}};
     Case c;

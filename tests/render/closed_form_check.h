@@ -14,7 +14,7 @@
 namespace bc::test::oracle {
 
 inline FrameSetup frame_of(const Case& c) {
-  // The volume's own default window where the scene sets none (SPEC §1).
+  // The volume's own default window where the scene sets none (contract §1).
   return FrameSetup(c.scene, c.volume->info(), c.volume->default_window());
 }
 
@@ -26,7 +26,7 @@ inline void expect_image(const Case& c, const Image& image, std::uint64_t sample
   ASSERT_EQ(image.height, c.scene.image.height);
   ASSERT_EQ(c.expected.size(), std::size_t(image.width) * image.height);
   EXPECT_GT(c.samples, 0u);
-  // The camera (SPEC §3) gives the hand-written rays: exactly where the case says so.
+  // The camera (contract §3) gives the hand-written rays: exactly where the case says so.
   const FrameSetup frame = frame_of(c);
   for (int y = 0; y < image.height; ++y)
     for (int x = 0; x < image.width; ++x) {
@@ -38,7 +38,7 @@ inline void expect_image(const Case& c, const Image& image, std::uint64_t sample
         EXPECT_NEAR(r.direction[a], h.d[a], 1e-12) << "pixel " << x << "," << y << " ray direction axis " << a;
       }
     }
-  EXPECT_EQ(samples, c.samples) << "samples in D (SPEC §4)";
+  EXPECT_EQ(samples, c.samples) << "samples in D (contract §4)";
   double worst = 0;
   int wx = 0, wy = 0, wc = 0;
   for (int y = 0; y < image.height; ++y)

@@ -24,7 +24,7 @@ TEST(DomainSamples, EqualTheReferenceSampleCountWithoutEarlyTermination) {
 }
 
 TEST(DomainSamples, EqualACountMadeByHandForAxisAlignedOrthographicRays) {
-  // Both counts above come from owned_samples; this one from SPEC §3-4 alone. Dims 37 x 53 x 29,
+  // Both counts above come from owned_samples; this one from contract §3-4 alone. Dims 37 x 53 x 29,
   // spacing (1, 0.7, 1.3): D = [0, 36] x [0, 36.4] x [0, 36.4]; dt = 0.5 * 0.7 = 0.35.
   const auto volume = test::smooth_volume({37, 53, 29}, VoxelType::UInt8, {1.0, 0.7, 1.3});
   Scene s = test::orthographic_scene(volume->info(), {0, 0, 1}, 64, 8, 8);

@@ -1,4 +1,4 @@
-// The numerical extremes (SPEC §1–4), each held to a bound: the bricked CPU caster equals the
+// The numerical extremes (contract §1–4), each held to a bound: the bricked CPU caster equals the
 // double-precision reference, alpha stays in [0, 1], nothing is NaN.
 #include <gtest/gtest.h>
 

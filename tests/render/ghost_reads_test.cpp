@@ -1,4 +1,4 @@
-// SPEC §5: with shading or pre-integration on, a frame reads each brick with exactly its ghost
+// contract §5: with shading or pre-integration on, a frame reads each brick with exactly its ghost
 // layers (FrameSetup::ghost, the one source of it), never the whole volume.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// SPEC §11 pre-integration in the renderers: the bricked CPU caster equals the double
+// contract §11 pre-integration in the renderers: the bricked CPU caster equals the double
 // reference (the front sample p_{k-1} comes from the ceil(step) ghost layers), and at a large
 // step it follows a narrow transfer-function peak that point sampling misses.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// SPEC §11: the pre-integration table, entry by entry against its definition.
+// contract §11: the pre-integration table, entry by entry against its definition.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -17,7 +17,7 @@ TEST(PreintegrationTable, ConstantTransferFunctionGivesTheSpecTwoOpacityExactly)
   const TransferFunction tf({{0.0, 0.2, 0.6, 0.9, 0.35}});
   for (const double e : {0.25, 0.5, 1.0, 2.0, 3.7}) {
     const PreintegrationTable t(tf, e, 17);
-    const double alpha = 1 - std::pow(1 - 0.35, e);  // SPEC §2 for the whole segment
+    const double alpha = 1 - std::pow(1 - 0.35, e);  // contract §2 for the whole segment
     for (int i = 0; i < 17; ++i)
       for (int j = 0; j < 17; ++j) {
         const double* p = t.entry(i, j);

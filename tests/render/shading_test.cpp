@@ -1,4 +1,4 @@
-// SPEC §10 gradient shading: the bricked CPU caster (float, grid-point gradients from the
+// contract §10 gradient shading: the bricked CPU caster (float, grid-point gradients from the
 // ghost layer) against the double-precision reference, and what shading must and must not do.
 #include <gtest/gtest.h>
 
@@ -105,7 +105,7 @@ TEST(Shading, ChangesTheImage) {
   EXPECT_GT(max_abs_difference(a.image, b.image), 0.05);
   const ReferenceResult ra = render_reference(plain, *volume), rb = render_reference(lit, *volume);
   EXPECT_GT(max_abs_difference(ra.image, rb.image), 0.05);
-  // Opacity is unchanged by shading (SPEC §10).
+  // Opacity is unchanged by shading (contract §10).
   double alpha_diff = 0;
   for (std::size_t i = 3; i < a.image.rgba.size(); i += 4)
     alpha_diff = std::max(alpha_diff, double(std::abs(a.image.rgba[i] - b.image.rgba[i])));
@@ -139,7 +139,7 @@ TEST(Shading, ZeroGradientLeavesTheUnshadedColour) {
 
 TEST(Shading, NaNNeighboursGiveNoNaN) {
   // Every other voxel NaN: most samples are transparent, every gradient difference at a lit
-  // sample involves NaN neighbours (0 by SPEC §10); nothing may turn NaN.
+  // sample involves NaN neighbours (0 by contract §10); nothing may turn NaN.
   VolumeInfo info;
   info.dims = {16, 16, 16};
   info.type = VoxelType::Float32;

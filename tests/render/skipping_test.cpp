@@ -1,4 +1,4 @@
-// Only what the scene requires (SPEC §7): bricks the transfer function makes transparent and
+// Only what the scene requires (contract §7): bricks the transfer function makes transparent and
 // bricks behind an opaque footprint are skipped, without changing the image beyond its bound.
 #include <gtest/gtest.h>
 
@@ -46,7 +46,7 @@ TEST(SkipEmpty, TransparentBricksAreSkippedAndTheImageIsUnchanged) {
 TEST(SkipEmpty, WithPreintegrationABrickNextToAnOpaqueNeighbourIsNotEmpty) {
   // x <= 8: 0 (transparent), x >= 9: 255 (opaque). Brick 0 on x (points 0..8) is empty for
   // point sampling; pre-integrated, a ray running in -x takes segments from s = 1 at p_{k-1}
-  // in brick 1 to s = 0 at p_k in brick 0 (SPEC §11), which have opacity.
+  // in brick 1 to s = 0 at p_k in brick 0 (contract §11), which have opacity.
   VolumeInfo info;
   info.dims = {33, 17, 17};
   info.type = VoxelType::UInt8;

@@ -1,5 +1,5 @@
 #pragma once
-// The one comparison the split tests make (SPEC §4): the bricked CPU caster, composited in
+// The one comparison the split tests make (contract §4): the bricked CPU caster, composited in
 // obstacle-flag order, against the double-precision reference on the same frame; the sample
 // counts must be equal, the images equal but for rounding.
 #include <optional>
@@ -22,7 +22,7 @@ struct SplitComparison {
   FrameStats stats;  // of the bricked frame
 };
 
-// `window` stands in for the volume's default one (SPEC §1) when the test needs another.
+// `window` stands in for the volume's default one (contract §1) when the test needs another.
 inline SplitComparison bricked_vs_reference(const Scene& scene, const VolumeSource& volume,
                                             std::optional<ValueRange> window = std::nullopt) {
   const FrameSetup frame(scene, volume.info(), window ? *window : volume.default_window());

@@ -1,4 +1,4 @@
-// The tile format (SPEC §5): encodings round-trip within their precision, and footprints hold
+// The tile format (contract §5): encodings round-trip within their precision, and footprints hold
 // every pixel whose ray meets the brick.
 #include <gtest/gtest.h>
 

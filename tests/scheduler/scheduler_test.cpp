@@ -1,4 +1,4 @@
-// Unit tests of the Scheduler driven by hand: each pins one rule of SPEC §6-7 or one of the
+// Unit tests of the Scheduler driven by hand: each pins one rule of contract §6-7 or one of the
 // beyond-paper policies.
 #include <gtest/gtest.h>
 

@@ -56,7 +56,7 @@ struct Replay {
   bool available(int b) const { return !finished[b] && !returned[b] && live[b].empty() && ghost[b].empty(); }
 };
 
-// SPEC §6 on one axis: -1 (neighbour i-1), +1 (neighbour i+1) or 0.
+// contract §6 on one axis: -1 (neighbour i-1), +1 (neighbour i+1) or 0.
 int offset(bool ortho, double e_or_d, int i) {
   if (ortho) return e_or_d > 0 ? -1 : (e_or_d < 0 ? 1 : 0);
   if (e_or_d < i) return -1;

@@ -1,6 +1,6 @@
 #pragma once
 // An independent checker of simulation traces (the JSON-lines format of docs/scheduling.md).
-// It rebuilds the front neighbours from SPEC §6 on its own, replays the trace and reports
+// It rebuilds the front neighbours from contract §6 on its own, replays the trace and reports
 // every broken rule; it shares no code with the scheduler.
 #include <string>
 #include <vector>

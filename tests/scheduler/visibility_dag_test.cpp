@@ -1,4 +1,4 @@
-// Property tests of the SPEC §6 front-neighbour DAG against a geometric ray walk in brick
+// Property tests of the contract §6 front-neighbour DAG against a geometric ray walk in brick
 // units: along every ray, each brick it enters through a face must have the brick it came
 // from as its front neighbour on that axis, and no brick may come after one of its own
 // back-descendants. Also: the DAG is acyclic and the levels are longest chains.

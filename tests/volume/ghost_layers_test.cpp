@@ -1,4 +1,4 @@
-// SPEC §5 ghost layers: a brick reads G more grid-point layers each side, clipped to the grid;
+// contract §5 ghost layers: a brick reads G more grid-point layers each side, clipped to the grid;
 // the cache never hands out a brick read with another ghost width or brick size.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Procedural sources (SPEC §9): exact values, brick access consistency, size independence.
+// Procedural sources (contract §9): exact values, brick access consistency, size independence.
 #include <sys/resource.h>
 
 #include <cmath>
@@ -30,7 +30,7 @@ VolumeSpec procedural(const std::string& name, Index3 dims, VoxelType type) {
   return spec;
 }
 
-// SPEC §9 written out again, independently of the implementation.
+// contract §9 written out again, independently of the implementation.
 double spec_marschner_lobb(std::int64_t i, std::int64_t j, std::int64_t k, const Index3& n) {
   const double x = -1 + 2.0 * i / (n[0] - 1), y = -1 + 2.0 * j / (n[1] - 1), z = -1 + 2.0 * k / (n[2] - 1);
   const double pi = std::numbers::pi, r = std::sqrt(x * x + y * y);

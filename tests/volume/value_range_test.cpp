@@ -1,4 +1,4 @@
-// SPEC §1 default window of file volumes: min and max of the finite values, found box by box.
+// contract §1 default window of file volumes: min and max of the finite values, found box by box.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// The Vulkan caster takes exactly the CPU caster's samples (SPEC §4): per brick, the same
+// The Vulkan caster takes exactly the CPU caster's samples (contract §4): per brick, the same
 // sample count and tiles equal to 1e-4 per channel, over every voxel type, both projections,
 // an eye inside the volume, early termination from alpha_in, every tile format and bricks
 // that do not divide the dims.
@@ -150,7 +150,7 @@ TEST(VulkanBrickRenderer, EyeExactlyOnABrickCorner) {
 
 TEST(VulkanBrickRenderer, OrthographicDownAnAxisWithRaysOnBrickFaces) {
   // 25^3 points, height 24 over 24 x 24 pixels: pixel centres 1 apart, at half-integers from
-  // the camera (SPEC §3), so the camera sits half a pixel off the centre (12.5 across the ray):
+  // the camera (contract §3), so the camera sits half a pixel off the centre (12.5 across the ray):
   // rays exactly at the integers 1..24 across, 8, 16 and 24 (= dims - 1) on brick faces.
   const auto volume = test::smooth_volume({25, 25, 25}, VoxelType::UInt8);
   for (const glm::dvec3 dir : {glm::dvec3(0, 0, 1), glm::dvec3(-1, 0, 0)}) {
@@ -277,7 +277,7 @@ TEST(VulkanBrickRenderer, WholeFrameWithVulkanCompositorEqualsCpu) {
   EXPECT_LE(max_abs_difference(a.image, b.image), 1e-4);
 }
 
-// SPEC §10 gradient shading and §11 pre-integration on the device: per brick, the CPU caster's
+// contract §10 gradient shading and §11 pre-integration on the device: per brick, the CPU caster's
 // samples and tiles within 1e-4 (expect_same_as_cpu), for two brick sizes; bricks carry the
 // ghost layers the frame asks for (G = 1 shading, ceil(step) pre-integration).
 struct LitCase {
@@ -379,7 +379,7 @@ TEST(VulkanBrickRenderer, PreintegratedFrameEqualsTheReference) {
 
 TEST(VulkanBrickRenderer, ResidentGradientsFollowTheSpacing) {
   // Same voxels, other spacing: the bricks' images stay resident between the frames, their
-  // gradients (SPEC §10, divided by the spacing) must be made again.
+  // gradients (contract §10, divided by the spacing) must be made again.
   const auto a = test::smooth_volume({29, 23, 19}, VoxelType::UInt8);
   const auto b = test::smooth_volume({29, 23, 19}, VoxelType::UInt8, {0.5, 1, 2});
   Scene scene = test::perspective_scene(b->info(), {-30, -45, 60});

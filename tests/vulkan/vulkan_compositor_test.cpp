@@ -1,4 +1,4 @@
-// The Vulkan compositor equals the CPU compositor (SPEC §5) to 1e-6 on random tiles of every
+// The Vulkan compositor equals the CPU compositor (contract §5) to 1e-6 on random tiles of every
 // format, for the image and for the alpha it hands back to renderers.
 #include <random>
 #include <stdexcept>

@@ -34,7 +34,7 @@ Frames render_both(const Scene& scene, const VolumeSource& volume) {
 }
 
 // How far the two images differ beyond what skipping allows, per pixel (0 when within it).
-// Both paths take the same samples until a ray's alpha A_s reaches tau (SPEC §4); only then may
+// Both paths take the same samples until a ray's alpha A_s reaches tau (contract §4); only then may
 // the per-brick path skip a brick (its whole footprint at A >= tau) that the whole-frame path
 // renders, each such ray ending at its first sample. So C = C_s + (1 - A_s) R and
 // A = A_s + (1 - A_s) R_a in both, the tails R (premultiplied, colour <= alpha: straight colours

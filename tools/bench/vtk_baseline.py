@@ -15,7 +15,7 @@
 #
 # Differences from brickcast that are VTK's, not this script's: VTK's early ray termination
 # threshold is fixed (not render.tau), and its samples are not aligned to t = k*dt from the eye.
-# Opacity correction matches SPEC §2: ScalarOpacityUnitDistance = 1 voxel (reference_distance).
+# Opacity correction matches contract §2: ScalarOpacityUnitDistance = 1 voxel (reference_distance).
 import argparse
 import atexit
 import json
@@ -62,7 +62,7 @@ def start_xvfb():
 
 
 def marschner_lobb(dims):
-    """SPEC §9, stored as uint8 round(255 f); returned indexed [k, j, i] (x fastest, as VTK wants)."""
+    """contract §9, stored as uint8 round(255 f); returned indexed [k, j, i] (x fastest, as VTK wants)."""
     nx, ny, nz = dims
     x = -1.0 + 2.0 * np.arange(nx) / (nx - 1)
     y = -1.0 + 2.0 * np.arange(ny) / (ny - 1)
@@ -125,7 +125,7 @@ def main():
     prop = vtk.vtkVolumeProperty()
     prop.SetColor(ctf)
     prop.SetScalarOpacity(otf)
-    prop.SetScalarOpacityUnitDistance(1.0)  # a(s) is per voxel (SPEC §2, spacing 1)
+    prop.SetScalarOpacityUnitDistance(1.0)  # a(s) is per voxel (contract §2, spacing 1)
     prop.SetInterpolationTypeToLinear()
     prop.ShadeOff()
     prop.IndependentComponentsOn()

@@ -1,5 +1,5 @@
 #pragma once
-// What an agent's renderer does: one brick in, one tile out (SPEC §4–5). Implementations: the
+// What an agent's renderer does: one brick in, one tile out (contract §4–5). Implementations: the
 // CPU caster (agent/cpu) and the Vulkan compute caster (agent/vulkan). Both take the same
 // samples as the reference renderer; only float rounding differs.
 #include <cstdint>
@@ -18,7 +18,7 @@ struct BrickJob {
   TileRect rect;  // tile_footprint() of the brick
   // Accumulated alpha over rect (row-major) of everything in front of the brick, when the
   // caller knows it (the brick is combinable); empty means 0. Rays start from it, so early
-  // termination inside the brick is exact (SPEC §4).
+  // termination inside the brick is exact (contract §4).
   std::span<const float> alpha_in;
 };
 
