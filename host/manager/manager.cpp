@@ -623,8 +623,13 @@ void Manager::Impl::on_tile(Connection& c, const proto::TileResult& t, std::vect
     ++result_.output.stats.bricks_rendered;
     feed(sched::Event::result(b, slot));
   } else {
+    // Another copy's tile is held already. This is still this slot's result: told as a result
+    // the scheduler ignores it when it knows the brick returned, and takes it as the brick's
+    // return when it does not. Told as `ready` it would put the brick back in the queue, and
+    // with the tile held here every later copy would do the same: a brick sent forever (found
+    // by tools/soak.sh: 64,000 attempts of one brick).
     ++result_.late_results;
-    feed(sched::Event::ready(slot));
+    feed(sched::Event::result(b, slot));
   }
   for (sched::AgentId s : c.slots) feed(sched::Event::speed(s, spc));
 }

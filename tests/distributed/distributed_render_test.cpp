@@ -121,10 +121,28 @@ TEST(Faults, AnAgentPausedPastTheLivenessGetsABackupAndTheImageIsIdentical) {
   ::kill(*fault.victim, SIGCONT);
   manager.dismiss_agents();
   EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-6);
-  int extra_copies = 0;
-  for (const auto& line : test::read_trace(o.trace_path))
-    if (line["event"] == "send" && line["kind"] != "primary") ++extra_copies;
-  EXPECT_GE(extra_copies, 1) << "the paused agent's job needs a backup or rescue copy in the trace";
+  // A backup or rescue of a brick the paused agent held when it stopped, and that brick's
+  // result from another agent: `combined` may send backups of any straggler in any frame, so
+  // only a copy of the paused agent's own brick shows the pause was worked around.
+  const auto lines = test::read_trace(o.trace_path);
+  int victim = -1;
+  for (const auto& line : lines)
+    if (line["event"] == "agent" && line.contains("pid") && line["pid"] == std::uint32_t(*fault.victim)) victim = line["agent"];
+  ASSERT_GE(victim, 0) << "the paused agent is not in the trace";
+  std::set<int> held;  // bricks sent to the victim and never answered by it
+  for (const auto& line : lines) {
+    if (line["event"] == "send" && line["agent"] == victim) held.insert(int(line["brick"]));
+    if (line["event"] == "result" && line["agent"] == victim) held.erase(int(line["brick"]));
+  }
+  ASSERT_FALSE(held.empty()) << "the paused agent held no job when it stopped";
+  int copies_of_held = 0, results_elsewhere = 0;
+  for (const auto& line : lines) {
+    const bool of_held = line.contains("brick") && held.count(int(line["brick"]));
+    if (of_held && line["event"] == "send" && line["kind"] != "primary" && line["agent"] != victim) ++copies_of_held;
+    if (of_held && line["event"] == "result" && line["agent"] != victim) ++results_elsewhere;
+  }
+  EXPECT_GE(copies_of_held, 1) << "no backup or rescue of a brick the paused agent held";
+  EXPECT_GE(results_elsewhere, 1) << "no other agent returned a brick the paused agent held";
 }
 
 TEST(Faults, AnAgentGivenUpOnReconnectsAndWorksOnTheNextFrame) {

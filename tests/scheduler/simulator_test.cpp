@@ -151,7 +151,9 @@ TEST(Simulator, EveryShippedScenarioRunsAndTheBestPolicyHoldsWithinTheBudget) {
     const Scenario s = load_scenario(std::string(BRICKCAST_SCENARIO_DIR) + file);
     Recorder trace;
     const Report r = run_policies(s, {"sequential", "dynamic", "combined"}, &trace);
-    for (const auto& run : bc::test::split_runs(trace.lines)) {
+    const auto runs = bc::test::split_runs(trace.lines);
+    ASSERT_EQ(runs.size(), 3u) << file << ": one trace per policy run";
+    for (const auto& run : runs) {
       const auto errors = bc::test::check_trace(run);
       EXPECT_TRUE(errors.empty()) << file << ": " << (errors.empty() ? "" : errors.front());
     }

@@ -15,9 +15,7 @@ namespace {
 using test::Bytes;
 namespace fs = std::filesystem;
 
-std::string open_error(const fs::path& path) {
-  return test::error_of([&] { open_volume(test::file_spec(path)); });
-}
+using test::open_error;
 
 #define EXPECT_ERROR(path, text)                                                              \
   do {                                                                                        \

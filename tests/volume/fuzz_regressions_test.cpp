@@ -19,9 +19,7 @@ namespace {
 using test::Bytes;
 namespace fs = std::filesystem;
 
-std::string open_error(const fs::path& path) {
-  return test::error_of([&] { open_volume(test::file_spec(path)); });
-}
+using test::open_error;
 
 // The message starts with the file and says what is wrong; `text` is a part of it.
 void expect_refused(const fs::path& path, const std::string& text) {

@@ -15,18 +15,12 @@
 #include "host/volume/brick_ranges.h"
 #include "host/volume/volume_source.h"
 #include "host/volume/volume_spec.h"
+#include "test_files.h"
 
 namespace bc {
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("brickcast_range_cache_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
 
 VolumeSpec raw_spec(const fs::path& file, Index3 dims, VoxelType type) {
   VolumeSpec s;
@@ -54,7 +48,8 @@ fs::path write_nan_brick_volume(const fs::path& dir) {
 }
 
 TEST(RangeCache, AnAllNanBrickSurvivesTheCacheOnTheSecondRun) {
-  const fs::path d = fresh_dir("nan");
+  const test::TempDir tmp;
+  const fs::path d = tmp / "";
   const VolumeSpec spec = raw_spec(write_nan_brick_volume(d), {9, 9, 9}, VoxelType::Float32);
   const auto volume = open_volume(spec);
   const BrickGrid grid({9, 9, 9}, 4);
@@ -70,7 +65,8 @@ TEST(RangeCache, AnAllNanBrickSurvivesTheCacheOnTheSecondRun) {
 }
 
 TEST(RangeCache, TheSecondRunIsACacheHit) {
-  const fs::path d = fresh_dir("hit");
+  const test::TempDir tmp;
+  const fs::path d = tmp / "";
   const VolumeSpec spec = raw_spec(write_nan_brick_volume(d), {9, 9, 9}, VoxelType::Float32);
   const auto volume = open_volume(spec);
   const BrickGrid grid({9, 9, 9}, 4);
@@ -85,7 +81,8 @@ TEST(RangeCache, TheSecondRunIsACacheHit) {
 }
 
 TEST(RangeCache, TheSameFileReadAsAnotherRawLayoutGetsItsOwnRanges) {
-  const fs::path d = fresh_dir("layout");
+  const test::TempDir tmp;
+  const fs::path d = tmp / "";
   const fs::path f = write_nan_brick_volume(d);
   // One brick either way: 9^3 float32 at brick 8, and the same 2916 bytes as 9x9x18 uint16 at brick 17.
   const VolumeSpec as_float = raw_spec(f, {9, 9, 9}, VoxelType::Float32);
@@ -100,7 +97,8 @@ TEST(RangeCache, TheSameFileReadAsAnotherRawLayoutGetsItsOwnRanges) {
 }
 
 TEST(RangeCache, AMalformedCacheFileIsAMissNotAnError) {
-  const fs::path d = fresh_dir("bad");
+  const test::TempDir tmp;
+  const fs::path d = tmp / "";
   const VolumeSpec spec = raw_spec(write_nan_brick_volume(d), {9, 9, 9}, VoxelType::Float32);
   const auto volume = open_volume(spec);
   const BrickGrid grid({9, 9, 9}, 4);

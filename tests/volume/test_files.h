@@ -70,4 +70,9 @@ std::string error_of(F&& f) {
   return "";
 }
 
+// The error opening `path` raises ("no error" when it opens).
+inline std::string open_error(const std::filesystem::path& path) {
+  return error_of([&] { open_volume(file_spec(path)); });
+}
+
 }  // namespace bc::test

@@ -72,6 +72,8 @@ int main(int argc, char** argv) {
   app.add_option("--size", size, "Image width and height");
   app.add_option("--seed", seed, "Seed of the fault schedule");
   app.add_option("--exe", exe, "The brickcast binary agents run");
+  std::string trace;
+  app.add_option("--trace", trace, "The manager's trace of the frame in progress (the last one when it ends)");
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::err);
   try {
@@ -89,6 +91,7 @@ int main(int argc, char** argv) {
     bc::ManagerOptions mo;
     mo.log_progress = false;
     mo.no_agents_timeout_s = 30;
+    mo.trace_path = trace;
     bc::Manager manager(scene, mo);
     const std::string endpoint = manager.endpoints().front();
     auto start_agent = [&] {
@@ -156,6 +159,7 @@ int main(int argc, char** argv) {
         ++bad;
         std::fprintf(stderr, "soak: frame %d differs from the clean image by %g\n", f, d);
       }
+      if (f % 20 == 19) std::fprintf(stderr, "soak: %d frames\n", f + 1);
       rss.push_back(status_kib("VmRSS:"));
       fds.push_back(open_fds());
       ++done;
