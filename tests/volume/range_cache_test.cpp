@@ -47,12 +47,19 @@ fs::path write_nan_brick_volume(const fs::path& dir) {
   return f;
 }
 
+// The volume above, at brick size 4 (8 bricks), in a folder of its own.
+struct NanVolume {
+  test::TempDir tmp;
+  VolumeSpec spec = raw_spec(write_nan_brick_volume(tmp / ""), {9, 9, 9}, VoxelType::Float32);
+  std::shared_ptr<const VolumeSource> volume = open_volume(spec);
+  BrickGrid grid{{9, 9, 9}, 4};
+};
+
 TEST(RangeCache, AnAllNanBrickSurvivesTheCacheOnTheSecondRun) {
-  const test::TempDir tmp;
-  const fs::path d = tmp / "";
-  const VolumeSpec spec = raw_spec(write_nan_brick_volume(d), {9, 9, 9}, VoxelType::Float32);
-  const auto volume = open_volume(spec);
-  const BrickGrid grid({9, 9, 9}, 4);
+  const NanVolume v;
+  const VolumeSpec& spec = v.spec;
+  const auto& volume = v.volume;
+  const BrickGrid& grid = v.grid;
   const auto first = brick_ranges(spec, *volume, grid);
   ASSERT_TRUE(fs::exists(cache_of(spec.path, 4)));
   ASSERT_GT(first[4].lo, first[4].hi) << "brick 4 holds no finite value";
@@ -65,11 +72,10 @@ TEST(RangeCache, AnAllNanBrickSurvivesTheCacheOnTheSecondRun) {
 }
 
 TEST(RangeCache, TheSecondRunIsACacheHit) {
-  const test::TempDir tmp;
-  const fs::path d = tmp / "";
-  const VolumeSpec spec = raw_spec(write_nan_brick_volume(d), {9, 9, 9}, VoxelType::Float32);
-  const auto volume = open_volume(spec);
-  const BrickGrid grid({9, 9, 9}, 4);
+  const NanVolume v;
+  const VolumeSpec& spec = v.spec;
+  const auto& volume = v.volume;
+  const BrickGrid& grid = v.grid;
   brick_ranges(spec, *volume, grid);
   // Rewrite the cached ranges by hand with a marker value: a hit returns it.
   const fs::path cache = cache_of(spec.path, 4);
@@ -97,11 +103,10 @@ TEST(RangeCache, TheSameFileReadAsAnotherRawLayoutGetsItsOwnRanges) {
 }
 
 TEST(RangeCache, AMalformedCacheFileIsAMissNotAnError) {
-  const test::TempDir tmp;
-  const fs::path d = tmp / "";
-  const VolumeSpec spec = raw_spec(write_nan_brick_volume(d), {9, 9, 9}, VoxelType::Float32);
-  const auto volume = open_volume(spec);
-  const BrickGrid grid({9, 9, 9}, 4);
+  const NanVolume v;
+  const VolumeSpec& spec = v.spec;
+  const auto& volume = v.volume;
+  const BrickGrid& grid = v.grid;
   const auto good = brick_ranges(spec, *volume, grid);
   const fs::path cache = cache_of(spec.path, 4);
   std::ifstream in(cache);
