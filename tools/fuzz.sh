@@ -32,6 +32,9 @@ scratch=/dev/shm
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 limits=(-rss_limit_mb=2048 -timeout=10)
+# FUZZ_SEED fixes the mutation sequence (CI sets it, so a run there explores the same inputs
+# each time and a crash it finds is found again); unset, each run explores anew.
+if [ -n "${FUZZ_SEED:-}" ]; then limits+=(-seed="$FUZZ_SEED"); fi
 failed=()
 summary=()
 for h in "${harnesses[@]}"; do

@@ -18,7 +18,7 @@ rm -f "$here/out/default.png"
 /usr/bin/python3 "$here/tools/check_png.py" "$here/out/default.png" 512 512
 
 # Every parser fuzzed for a bounded time under ASan + UBSan (tools/fuzz.sh builds build-fuzz).
-bash "$here/tools/fuzz.sh" "${FUZZ_SECONDS:-20}"
+FUZZ_SEED=${FUZZ_SEED:-1} bash "$here/tools/fuzz.sh" "${FUZZ_SECONDS:-20}"
 
 if [ "${SANITIZERS:-1}" != 0 ]; then
   asan_dir=${ASAN_BUILD_DIR:-$here/build-asan}

@@ -273,6 +273,29 @@ struct NrrdHeader {
   bool complete = false;
 };
 
+// ITK's NrrdIO formats its errors with vsprintf into fixed buffers and copies header lines into
+// them: a header line of control bytes or hundreds of characters overflows its heap (found by
+// fuzz_volume_header: a `data file: LIST` entry of NULs). Such a header is refused before ITK
+// sees it. Names and fields of real NRRD headers are printable and far shorter.
+constexpr std::size_t kMaxNrrdLine = 255;
+void check_nrrd_text(const fs::path& path) {
+  const std::string text = read_prefix(path, 1 << 20);
+  std::size_t line = 1, length = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c == '\n') {
+      if (length == 0 || (length == 1 && i > 0 && text[i - 1] == '\r')) return;  // the empty line: data follows
+      ++line;
+      length = 0;
+      continue;
+    }
+    if (++length > kMaxNrrdLine)
+      fail(path, "NRRD header line " + std::to_string(line) + " is longer than " + std::to_string(kMaxNrrdLine) + " characters");
+    if (c < 0x20 && c != '\t' && c != '\r')
+      fail(path, "NRRD header line " + std::to_string(line) + " holds control byte " + std::to_string(int(c)));
+  }
+}
+
 NrrdHeader parse_nrrd_header(const fs::path& path) {
   NrrdHeader h;
   const std::string text = read_prefix(path, 1 << 20);
@@ -363,6 +386,7 @@ Header read_header(const fs::path& path, Format format) {
   const char* kind = format == Format::Nrrd ? "NRRD" : format == Format::Meta ? "MetaImage" : "NIfTI-1";
   if (format == Format::Nifti) check_nifti_orientation(path, read_prefix(path, 348));
   if (format == Format::NiftiGz) check_nifti_orientation(path, gzip_prefix(path, 348));
+  if (format == Format::Nrrd) check_nrrd_text(path);
   try {
     if (!h.io->CanReadFile(path.c_str())) fail(path, std::string("not a readable ") + kind + " file");
     h.io->SetFileName(path.string());

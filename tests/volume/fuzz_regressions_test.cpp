@@ -56,6 +56,16 @@ TEST(FuzzRegression, Bzip2NrrdIsRefused) {
   expect_refused(dir / "v.nrrd", "encoding bzip2: bzip2-encoded NRRD data is not supported");
 }
 
+TEST(FuzzRegression, NrrdHeaderLinesOfControlBytesOrGreatLengthAreRefusedBeforeItk) {
+  // ITK's NrrdIO copies header lines into fixed error buffers: a LIST entry of NULs overflowed its heap.
+  test::TempDir dir;
+  std::string nuls = "data file: LIST\n" + std::string(150, '\0') + "v.nrrd\n";
+  test::write_file(dir / "v.nrrd", test::as_bytes(kHugeNrrd + "raw\n" + nuls));
+  expect_refused(dir / "v.nrrd", "NRRD header line 7 holds control byte 0");
+  test::write_file(dir / "w.nrrd", test::as_bytes(kHugeNrrd + "raw\ncontent: " + std::string(300, 'x') + "\n\n"));
+  expect_refused(dir / "w.nrrd", "NRRD header line 6 is longer than 255 characters");
+}
+
 TEST(FuzzRegression, ScaledNiftiClaimingGigabytesIsRefused) {
   // scl_slope 2: ITK decodes (and rescales to float32) instead of our reading it from the file.
   test::TempDir dir;
