@@ -1,7 +1,7 @@
 // Real-browser test of `brickcast serve`'s page (Debian chromium driven by playwright-core).
 //
 //   node viewer_test.mjs --brickcast build/brickcast --scene scenes/ml256.json
-//        [--agents local:2] [--screenshot viewer.png] [--bench bench.json] [--timeout 120]
+//        [--agents local:2] [--screenshot viewer.png] [--bench bench.json] [--timeout S]
 //        [--render-args "--agents local:2"] [--keep DIR]
 //
 // It starts the server on a free loopback port, opens the page, waits for the first image,
@@ -25,7 +25,7 @@ const here = path.dirname(fileURLToPath(import.meta.url));
 const repo = path.resolve(here, "../..");
 
 function parseArgs(argv) {
-  const o = { agents: "local:2", timeout: 120, renderArgs: null, screenshot: process.env.BRICKCAST_SCREENSHOT || null,
+  const o = { agents: "local:2", timeout: null, renderArgs: null, screenshot: process.env.BRICKCAST_SCREENSHOT || null,
     bench: process.env.BRICKCAST_BENCH || null, brickcast: process.env.BRICKCAST || null, scene: null, keep: null };
   for (let i = 2; i < argv.length; i++) {
     const a = argv[i], v = () => { if (i + 1 >= argv.length) throw new Error(`${a} needs a value`); return argv[++i]; };
@@ -41,6 +41,7 @@ function parseArgs(argv) {
     else throw new Error(`unknown argument ${a}`);
   }
   if (!o.brickcast || !o.scene) throw new Error("usage: node viewer_test.mjs --brickcast PATH --scene SCENE.json [--agents local:2] [--screenshot out.png] [--bench out.json]");
+  o.timeout ??= o.bench ? 240 : 120; // seconds for everything, the server's start included
   o.brickcast = path.resolve(o.brickcast);
   o.scene = path.resolve(o.scene);
   return o;

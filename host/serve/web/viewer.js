@@ -239,10 +239,10 @@ function onMessage(msg) {
 function onHello(msg) {
   state.version = msg.version;
   state.scene = msg.scene;
-  state.quality = null;
+  state.quality = msg.quality ?? null;
   state.volume = msg.volume;
   state.histogram = msg.histogram;
-  state.defaultWindow = msg.scene.window ? state.defaultWindow : msg.window;
+  state.defaultWindow = msg.default_window ?? (msg.scene.window ? state.defaultWindow : msg.window);
   state.sceneColours = clone(msg.scene.transfer_function.points);
   state.camera = clone(msg.scene.camera);
   state.points = clone(msg.scene.transfer_function.points);
@@ -330,7 +330,7 @@ function showFrameInfo(m) {
     `${m.width}×${m.height}` + (m.kind === "coarse" ? ` (image ÷${fmt(m.scale)}, step ×${fmt(m.step_factor)})` : ""),
     `step ${fmt(st.step)} · tau ${fmt(st.tau)} · ${st.tile_format ?? "–"} · shading ${st.shading ? "on" : "off"}` +
       (st.preintegrated ? " · pre-integrated" : ""),
-    `${fmt(m.seconds, 3)} s` + (m.late ? ` · late tiles ${m.late}` : "") + (m.superseded != null ? ` · superseded so far ${m.superseded}` : ""),
+    `${fmt(m.seconds, 3)} s` + (m.predicted_seconds != null ? ` (predicted ${fmt(m.predicted_seconds, 3)} s)` : "") + (m.late ? ` · late tiles ${m.late}` : "") + (m.superseded != null ? ` · superseded so far ${m.superseded}` : ""),
   ];
   $("frame-info").innerHTML = parts.map((p) => `<div>${p}</div>`).join("");
 }
@@ -679,9 +679,17 @@ function syncInputs() {
   set("window-hi", hi);
   const q = state.quality;
   set("psnr", q && q.psnr != null ? q.psnr : "");
-  $("quality-info").textContent = q ? `quality budget: ${Object.entries(q).map(([k, v]) => `${k} ${typeof v === "number" ? fmt(v) : JSON.stringify(v)}`).join(" · ")}` : "";
+  $("quality-info").textContent = q ? qualityText(q) : "";
   sizeViewport();
   drawTF();
+}
+
+function qualityText(q) {
+  const c = q.chosen || {};
+  const chosen = [c.step != null && `step ${fmt(c.step)}`, c.tau != null && `tau ${fmt(c.tau)}`, c.tile_format,
+    c.preintegrated && "pre-integrated"].filter(Boolean).join(", ");
+  return `PSNR ${fmt(q.psnr)} dB → ${chosen || "?"}` +
+    (q.predicted_psnr != null ? ` (predicted ${fmt(q.predicted_psnr)} dB${q.met === false ? ", budget not met" : ""})` : "");
 }
 
 // ---- downloads carry the token ----
