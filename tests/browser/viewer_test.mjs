@@ -8,7 +8,8 @@
 // orbits by dragging (the image changes and an exact frame of the new version arrives), drags a
 // transfer-function point (the image changes), saves the scene and the frame's EXR through the
 // page's buttons, renders the saved scene with `brickcast render` and compares the two EXRs
-// (max |diff| <= 1e-6), types step 0 (the error is shown) then a good step (a frame arrives).
+// (max |diff| <= 1e-6: tools/compare_exr.py if the repo has it, else exr.mjs), types step 0
+// (the error is shown) then a good step (a frame arrives).
 // --bench adds a 60-step drag at 30 Hz and isolated view changes, timed from the page's send
 // to the image on screen. The server is always killed at the end. Exit 0 only if all passed.
 
@@ -20,6 +21,7 @@ import os from "node:os";
 import path from "node:path";
 import { fileURLToPath } from "node:url";
 import { chromium } from "playwright-core";
+import { compareExr } from "./exr.mjs";
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const repo = path.resolve(here, "../..");
@@ -141,10 +143,13 @@ async function viewCentre(page) {
   return { x: b.x + b.width / 2, y: b.y + b.height / 2, box: b };
 }
 
-async function compareExr(o, a, b) {
+// The repo's own comparison when it has one, else exr.mjs (a small reader for what tinyexr writes).
+function compareExrs(a, b) {
   const py = path.join(repo, "tools", "compare_exr.py");
-  if (fs.existsSync(py)) return run("/usr/bin/python3", [py, a, b, "--max-abs", "1e-6"], "compare_exr.py");
-  return run(o.brickcast, ["compare", a, b, "--max-abs", "1e-6"], "brickcast compare");
+  if (fs.existsSync(py)) return run("/usr/bin/python3", [py, a, b, "--max-abs", "1e-6"], "compare_exr.py").stdout.trim();
+  const r = compareExr(a, b);
+  if (!(r.maxAbs <= 1e-6)) fail(`the page's EXR differs from brickcast render's: max |diff| ${r.maxAbs} at ${JSON.stringify(r.at)}, ${r.nonzero} values differ`);
+  return `${r.width}x${r.height} ${r.channels.join("")}, max |diff| ${r.maxAbs} (${r.nonzero} values differ)`;
 }
 
 const median = (xs) => { const s = [...xs].sort((a, b) => a - b); return s.length ? (s.length % 2 ? s[(s.length - 1) / 2] : (s[s.length / 2 - 1] + s[s.length / 2]) / 2) : null; };
@@ -316,8 +321,7 @@ async function main() {
     const rendered = path.join(work, "render.exr");
     const renderArgs = o.renderArgs != null ? o.renderArgs.split(/\s+/).filter(Boolean) : ["--agents", o.agents];
     run(o.brickcast, ["render", scenePath, "-o", path.join(work, "render.png"), "--exr", rendered, ...renderArgs], "brickcast render of the saved scene");
-    const cmp = await compareExr(o, exrPath, rendered);
-    log("EXR of the page's frame equals brickcast render of the saved scene:", (cmp.stdout || "").trim().split("\n").pop());
+    log("EXR of the page's frame equals brickcast render of the saved scene:", compareExrs(exrPath, rendered).split("\n").pop());
 
     // 5. A bad value through the step input: the error is shown; a good one renders.
     const nErr = await page.evaluate(() => brickcast.errors.length);
