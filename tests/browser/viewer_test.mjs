@@ -335,7 +335,8 @@ async function main() {
     if (!shownText.includes(err)) fail(`#error says "${shownText}", the server said "${err}"`);
     if (!/step/.test(err)) fail(`the error does not name render.step: "${err}"`);
     log(`step 0 refused: "${err}"`);
-    const goodStep = (await page.evaluate(() => brickcast.scene.render?.step)) === 0.75 ? 0.6 : 0.75;
+    const originalStep = await page.evaluate(() => brickcast.scene.render?.step ?? null);
+    const goodStep = originalStep === 0.75 ? 0.6 : 0.75;
     await page.fill("#step", String(goodStep));
     await page.press("#step", "Enter");
     await page.locator("#step").evaluate((el) => el.blur());
@@ -346,6 +347,9 @@ async function main() {
     log(`step ${goodStep}: exact frame ${stepFrame.frame} v${vStep}`);
 
     if (o.bench) {
+      // Time the scene's own settings, not the step the error check left behind.
+      await page.evaluate((step) => brickcast.sendEdit({ render: { step } }), originalStep);
+      await exactOf(page, await settled(page, "the step restored"), "the step restored");
       const b = await benchmark(page, o);
       fs.writeFileSync(path.resolve(o.bench), JSON.stringify(b, null, 2) + "\n");
       log("bench:", JSON.stringify(b.summary));

@@ -316,6 +316,9 @@ async function showFrame(meta, buf) {
   badge.textContent = meta.kind === "exact" ? "exact" : `coarse 1/${meta.scale ?? "?"}`;
   badge.className = meta.kind;
   showFrameInfo(meta);
+  // The last progress message may predate the end of the frame: the frame itself says it is done.
+  $("progress-line").textContent = `frame ${meta.frame} (${meta.kind}, v${meta.version}): done` + (meta.bricks != null ? `, ${meta.bricks} bricks` : "");
+  $("progress").value = $("progress").max;
   if (meta.agents) showAgents(meta.agents, meta.lost);
 }
 
