@@ -80,4 +80,30 @@ add_library(brickcast_study study/accuracy_study.cpp study/quality_choice.cpp)
 target_include_directories(brickcast_study PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_study PUBLIC brickcast_frame brickcast_agent_cpu brickcast_vulkan)
 
+# The viewer: a session over a warm pool, served over HTTP and WebSocket by Boost.Beast
+# (header-only, in Debian's libboost-dev), with its page embedded in the binary.
+find_package(Boost 1.74 REQUIRED)
+set(web_dir ${CMAKE_CURRENT_SOURCE_DIR}/serve/web)
+set(web_assets "${web_dir}/index.html|/index.html|text/html")
+list(APPEND web_assets "${web_dir}/viewer.js|/viewer.js|text/javascript")
+list(APPEND web_assets "${web_dir}/viewer.css|/viewer.css|text/css")
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp "-DINPUTS=${web_assets}"
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+  DEPENDS ${web_dir}/index.html ${web_dir}/viewer.js ${web_dir}/viewer.css ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+  COMMENT "Embedding the viewer page"
+  VERBATIM)
+add_library(brickcast_serve
+  serve/page_messages.cpp
+  serve/coarse_model.cpp
+  serve/view_session.cpp
+  serve/manager_frames.cpp
+  serve/http_server.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp
+)
+target_include_directories(brickcast_serve PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(brickcast_serve PUBLIC brickcast_manager brickcast_study brickcast_image_io spdlog::spdlog
+  PRIVATE Boost::headers Threads::Threads)
+
 add_subdirectory(cli)

@@ -24,6 +24,8 @@ ALLOWED = {
                      "host/protocol", "scheduler"],
     "agent": ["host/io", "host/volume", "host/scene", "host/render", "host/composite", "host/vulkan", "host/frame",
               "host/protocol", "shaders", "scheduler"],
+    "host/serve": ["host/io", "host/volume", "host/scene", "host/render", "host/composite", "host/vulkan", "host/frame",
+                   "host/image_io", "host/protocol", "host/manager", "host/study", "scheduler"],
     "host/study": ["host/io", "host/volume", "host/scene", "host/render", "host/composite", "host/vulkan", "host/frame",
                    "host/image_io", "agent", "scheduler"],
 }

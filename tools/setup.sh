@@ -15,6 +15,7 @@ packages=(
   libinsighttoolkit5-dev zlib1g-dev libspng-dev libtinyexr-dev
   mricron-data python3 python3-numpy python3-matplotlib python3-zmq
   clang libclang-rt-14-dev
+  libboost-dev chromium
 )
 
 missing=()

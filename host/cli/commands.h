@@ -11,5 +11,6 @@ void register_manager_command(CLI::App& app);
 void register_agent_command(CLI::App& app);
 void register_keygen_command(CLI::App& app);
 void register_study_command(CLI::App& app);
+void register_serve_command(CLI::App& app);
 
 }  // namespace bc::cli

@@ -15,8 +15,8 @@
 
 namespace bc::cli {
 
-void add_distributed_options(CLI::App* cmd, DistributedOptions& o, bool bind_required) {
-  auto* bind = cmd->add_option("--bind", o.bind, "ZeroMQ endpoint(s) the manager binds (ROUTER), e.g. tcp://*:5555");
+void add_distributed_options(CLI::App* cmd, DistributedOptions& o, bool bind_required, const char* bind_flag) {
+  auto* bind = cmd->add_option(bind_flag, o.bind, "ZeroMQ endpoint(s) the manager binds (ROUTER), e.g. tcp://*:5555");
   if (bind_required) bind->required();
   cmd->add_option("--policy", o.policy, "Scheduling policy (brickcast simulate --help lists them)");
   cmd->add_option("--data", o.data, "shared: agents read bricks from the volume path; inline: the manager ships voxels")
@@ -54,31 +54,38 @@ ManagerOptions manager_options(const DistributedOptions& o, const std::string& c
   return m;
 }
 
+int min_agents(const DistributedOptions& o) {
+  return o.min_agents > 0 ? o.min_agents : (o.agents.empty() ? 1 : parse_agent_pool(o.agents).count);
+}
+
+std::unique_ptr<AgentLauncher> start_agents(const Scene& scene, const DistributedOptions& o, const Manager& manager) {
+  if (o.agents.empty()) return nullptr;
+  const AgentPool pool = parse_agent_pool(o.agents);
+  std::vector<std::string> args{"--inflight", std::to_string(o.inflight)};
+  // Local agents share this machine's cores rather than each taking all of them.
+  if (pool.kind == AgentPool::Kind::Local) {
+    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    args.insert(args.end(), {"--threads", std::to_string(std::max(1, cores / pool.count))});
+  }
+  // The agents it starts may read the scene's volume file, and nothing else.
+  if (scene.volume.kind != VolumeSpec::Kind::Procedural)
+    args.insert(args.end(), {"--data-root", std::filesystem::absolute(scene.volume.path).parent_path().string()});
+  if (!o.key_file.empty())
+    throw Error("--agents with --key: start secured agents yourself (brickcast agent --key ... --server-key ...)");
+  auto agents = launch_agents(pool, manager.endpoints().front(), args);
+  spdlog::info("manager: started {}", agents->describe());
+  return agents;
+}
+
 ManagedFrame run_distributed(const Scene& scene, const DistributedOptions& o,
                              const std::string& compositor, const std::string& device, int frames,
                              std::vector<double>& frame_seconds, const std::vector<Stripe>& stripes,
                              StripedOutputs* striped) {
   ManagerOptions mo = manager_options(o, compositor, device);
-  mo.min_agents = o.min_agents > 0 ? o.min_agents : (o.agents.empty() ? 1 : parse_agent_pool(o.agents).count);
+  mo.min_agents = min_agents(o);
   Manager manager(scene, mo);
   for (const auto& ep : manager.endpoints()) spdlog::info("manager: listening on {}", ep);
-  std::unique_ptr<AgentLauncher> agents;
-  if (!o.agents.empty()) {
-    const AgentPool pool = parse_agent_pool(o.agents);
-    std::vector<std::string> args{"--inflight", std::to_string(o.inflight)};
-    // Local agents share this machine's cores rather than each taking all of them.
-    if (pool.kind == AgentPool::Kind::Local) {
-      const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-      args.insert(args.end(), {"--threads", std::to_string(std::max(1, cores / pool.count))});
-    }
-    // The agents it starts may read the scene's volume file, and nothing else.
-    if (scene.volume.kind != VolumeSpec::Kind::Procedural)
-      args.insert(args.end(), {"--data-root", std::filesystem::absolute(scene.volume.path).parent_path().string()});
-    if (!o.key_file.empty())
-      throw Error("--agents with --key: start secured agents yourself (brickcast agent --key ... --server-key ...)");
-    agents = launch_agents(pool, manager.endpoints().front(), args);
-    spdlog::info("manager: started {}", agents->describe());
-  }
+  const std::unique_ptr<AgentLauncher> agents = start_agents(scene, o, manager);
   ManagedFrame f;
   for (int i = 0; i < frames; ++i) {
     if (stripes.size() <= 1) {

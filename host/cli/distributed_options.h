@@ -30,7 +30,14 @@ struct DistributedOptions {
   std::string agents;      // local:N[:DEVICE] | slurm:N[:DEVICE]
 };
 
-void add_distributed_options(CLI::App* cmd, DistributedOptions& o, bool bind_required);
+// `bind_flag`: the option naming the manager's endpoints (`serve` calls it --agent-bind: its
+// --bind is the web page's address).
+void add_distributed_options(CLI::App* cmd, DistributedOptions& o, bool bind_required, const char* bind_flag = "--bind");
+
+// Starts the agents o.agents asks for (nothing when it is empty), connected to the manager.
+std::unique_ptr<AgentLauncher> start_agents(const Scene& scene, const DistributedOptions& o, const Manager& manager);
+// o.min_agents, or the agents o.agents starts, else 1.
+int min_agents(const DistributedOptions& o);
 ManagerOptions manager_options(const DistributedOptions& o, const std::string& compositor, const std::string& device);
 
 // Runs `frames` frames (the same scene; agents keep their bricks) with a manager and, when

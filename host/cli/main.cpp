@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   bc::cli::register_agent_command(app);
   bc::cli::register_keygen_command(app);
   bc::cli::register_study_command(app);
+  bc::cli::register_serve_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

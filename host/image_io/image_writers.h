@@ -3,6 +3,7 @@
 // it into place, so a failed write never leaves a partial file under the requested name.
 #include <array>
 #include <filesystem>
+#include <string>
 
 #include "host/render/image.h"
 
@@ -15,6 +16,11 @@ void write_png(const std::filesystem::path& file, const Image& image, const std:
 // Premultiplied C, A before the background as 32-bit float R, G, B, A (tinyexr), first
 // scanline = row 0.
 void write_exr(const std::filesystem::path& file, const Image& image);
+
+// The same two encodings in memory (the viewer serves them). `fast` trades PNG size for speed
+// (zlib level 1): for frames shown once.
+std::string encode_png(const Image& image, const std::array<double, 3>& background, bool srgb = false, bool fast = false);
+std::string encode_exr(const Image& image);
 
 // Reads an EXR written by write_exr back (tests, tools).
 Image read_exr(const std::filesystem::path& file);

@@ -13,6 +13,15 @@ namespace {
 double to_srgb(double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055; }
 }  // namespace
 
+void final_rgb_row(const float* p, int width, const std::array<double, 3>& background, bool srgb, unsigned char* rgb) {
+  for (int x = 0; x < width; ++x, p += 4)
+    for (int c = 0; c < 3; ++c) {
+      double v = p[c] + (1.0 - p[3]) * background[c];
+      v = std::clamp(srgb ? to_srgb(std::clamp(v, 0.0, 1.0)) : v, 0.0, 1.0);
+      rgb[std::size_t(3) * x + c] = static_cast<unsigned char>(std::lround(v * 255.0));
+    }
+}
+
 PngStreamWriter::PngStreamWriter(const std::filesystem::path& file, int width, int height,
                                  const std::array<double, 3>& background, bool srgb)
     : file_(file),
@@ -47,13 +56,7 @@ void PngStreamWriter::fail(const std::string& why) {
 void PngStreamWriter::write_rows(const Image& rows) {
   if (rows.width != width_ || next_row_ + rows.height > height_) fail("rows do not fit the image");
   for (int y = 0; y < rows.height; ++y) {
-    const float* p = rows.pixel(0, y);
-    for (int x = 0; x < width_; ++x, p += 4)
-      for (int c = 0; c < 3; ++c) {
-        double v = p[c] + (1.0 - p[3]) * background_[c];
-        v = std::clamp(srgb_ ? to_srgb(std::clamp(v, 0.0, 1.0)) : v, 0.0, 1.0);
-        row_[std::size_t(3) * x + c] = static_cast<unsigned char>(std::lround(v * 255.0));
-      }
+    final_rgb_row(rows.pixel(0, y), width_, background_, srgb_, row_.data());
     const int err = spng_encode_row(ctx_.get(), row_.data(), row_.size());
     ++next_row_;
     // The last row ends the image: libspng answers SPNG_EOI.

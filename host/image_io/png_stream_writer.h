@@ -16,6 +16,11 @@ struct spng_ctx;
 
 namespace bc {
 
+// contract §5: one row of the final image, C + (1 - A) * background as 8-bit RGB (linear unless
+// srgb), from `width` premultiplied RGBA pixels. The one copy of the rule, for files and memory.
+void final_rgb_row(const float* rgba, int width, const std::array<double, 3>& background, bool srgb,
+                   unsigned char* rgb);
+
 class PngStreamWriter {
  public:
   PngStreamWriter(const std::filesystem::path& file, int width, int height, const std::array<double, 3>& background,

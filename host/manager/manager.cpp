@@ -114,15 +114,35 @@ class Manager::Impl {
       router_.bind(ep);
       endpoints_.push_back(router_.get(zmq::sockopt::last_endpoint));
     }
+    max_tile_pixels_ = std::int64_t(scene.image.width) * scene.image.height;
     scene_json_ = scene_document(scene_).dump();
     if (scene_.window) window_ = ValueRange{(*scene_.window)[0], (*scene_.window)[1]};
-    if (volume_) {
-      // Inline: brick by brick (brick_ranges.h), never the whole volume in one buffer.
-      if (scene_.render.skip_empty) ranges_ = brick_ranges(scene_.volume, *volume_, grid_);
-      if (!window_) window_ = default_window(scene_.volume, *volume_, ranges_ ? &*ranges_ : nullptr);
-    }
+    inline_facts();
     if (facts_known()) volume_facts_known();
   }
+
+  void set_scene(const Scene& scene) {
+    if (scene_document(scene)["volume"] != scene_document(scene_)["volume"])
+      throw Error("manager: the volume cannot change between frames (start a new manager for another volume)");
+    if (std::int64_t(scene.image.width) * scene.image.height > max_tile_pixels_)
+      throw Error("manager: image " + std::to_string(scene.image.width) + "x" + std::to_string(scene.image.height) +
+                  " is larger than the " + std::to_string(max_tile_pixels_) + " pixels the first scene fixed");
+    const bool same_grid = scene.render.brick_size == scene_.render.brick_size;
+    scene_ = scene;
+    scene_json_ = scene_document(scene_).dump();
+    if (!same_grid) {
+      grid_ = BrickGrid(info_.dims, scene_.render.brick_size);
+      ranges_.reset();  // brick ranges are per brick: asked again (a file read where cached)
+    }
+    window_ = scene_.window ? std::optional(ValueRange{(*scene_.window)[0], (*scene_.window)[1]}) : default_window_;
+    inline_facts();
+    // The camera and the grid fix the DAG and the footprints (start_frame rebuilds the rest).
+    frame_ = FrameSetup(scene_, info_, window_.value_or(ValueRange{}));
+    dag_ = visibility_dag(frame_, grid_);
+    if (facts_known()) volume_facts_known();
+  }
+
+  std::optional<ValueRange> window() const { return window_; }
 
   const std::vector<std::string>& endpoints() const { return endpoints_; }
   const std::string& public_key() const {
@@ -131,7 +151,7 @@ class Manager::Impl {
   }
 
   int refused_handshakes() const { return zap_ ? zap_->refused() : 0; }
-  ManagedFrame render_frame(std::optional<Stripe> stripe);
+  ManagedFrame render_frame(std::optional<Stripe> stripe, const std::function<bool()>& superseded);
   void dismiss_agents() {
     for (auto& [id, c] : conns_) proto::send(router_, proto::Bye{}, {}, id);
     conns_.clear();
@@ -153,14 +173,28 @@ class Manager::Impl {
   }
 
   bool facts_known() const { return window_ && (!scene_.render.skip_empty || ranges_); }
+  // Inline mode reads the voxels itself: brick by brick (brick_ranges.h), never the whole volume
+  // in one buffer.
+  void inline_facts() {
+    if (!volume_) return;
+    if (scene_.render.skip_empty && !ranges_) ranges_ = brick_ranges(scene_.volume, *volume_, grid_);
+    if (!window_) {
+      if (!default_window_) default_window_ = default_window(scene_.volume, *volume_, ranges_ ? &*ranges_ : nullptr);
+      window_ = default_window_;
+    }
+  }
   void volume_facts_known();  // the window (and ranges) are in: the frame terms can be built
-  // Asks agents for the window and ranges until one answers (docs/protocol.md, survey).
-  void survey();
+  // Asks agents for the window and ranges until one answers (docs/protocol.md, survey); false
+  // when `superseded` answered true first.
+  bool survey(const std::function<bool()>& superseded);
   void send_survey();
   void on_survey_result(Connection& c, const proto::SurveyResult& m, std::vector<zmq::message_t>& payload);
   void wait_for_agents();  // throws when no agent has been connected for no_agents_timeout_s
 
   void start_frame(std::optional<Stripe> stripe);
+  // Stops the frame in flight: its copies are cancelled on their agents; tiles still on their
+  // way carry its frame number and are dropped as late.
+  ManagedFrame abandon_frame();
   void send_scene(const std::string& id);  // the frame's scene and terms
   void handle(proto::Received r);
   void on_hello(const std::string& id, const proto::Hello& h);
@@ -183,7 +217,9 @@ class Manager::Impl {
   ManagerOptions o_;
   std::shared_ptr<const VolumeSource> volume_;  // Inline mode only
   VolumeInfo info_;
-  std::optional<ValueRange> window_;
+  std::optional<ValueRange> window_;          // the frame's: the scene's or default_window_
+  std::optional<ValueRange> default_window_;  // contract §1, surveyed (or read, Inline) once
+  std::int64_t max_tile_pixels_ = 0;
   FrameSetup frame_;
   BrickGrid grid_;
   sched::VisibilityDag dag_;
@@ -229,7 +265,11 @@ Manager::~Manager() = default;
 const std::vector<std::string>& Manager::endpoints() const { return impl_->endpoints(); }
 const std::string& Manager::public_key() const { return impl_->public_key(); }
 int Manager::refused_handshakes() const { return impl_->refused_handshakes(); }
-ManagedFrame Manager::render_frame(std::optional<Stripe> stripe) { return impl_->render_frame(stripe); }
+ManagedFrame Manager::render_frame(std::optional<Stripe> stripe, const std::function<bool()>& superseded) {
+  return impl_->render_frame(stripe, superseded);
+}
+void Manager::set_scene(const Scene& scene) { impl_->set_scene(scene); }
+std::optional<ValueRange> Manager::window() const { return impl_->window(); }
 void Manager::dismiss_agents() { impl_->dismiss_agents(); }
 
 void Manager::Impl::volume_facts_known() {
@@ -253,12 +293,13 @@ void Manager::Impl::send_survey() {
                s.want_window && s.want_ranges ? "window and brick ranges" : s.want_window ? "window" : "brick ranges");
 }
 
-void Manager::Impl::survey() {
+bool Manager::Impl::survey(const std::function<bool()>& superseded) {
   result_ = ManagedFrame{};  // what goes wrong while surveying is reported with the first frame
   no_agents_since_ = Clock::now();
   auto next_heartbeat = Clock::now();
   while (!facts_known()) {
     if (!frame_error_.empty()) throw Error(frame_error_);
+    if (superseded && superseded()) return false;
     if (survey_agent_.empty() || !conns_.count(survey_agent_)) send_survey();
     zmq::pollitem_t items[] = {{router_.handle(), 0, ZMQ_POLLIN, 0}};
     zmq::poll(items, 1, std::chrono::milliseconds(100));
@@ -272,6 +313,7 @@ void Manager::Impl::survey() {
   }
   volume_facts_known();
   survey_counts_ = {result_.malformed, result_.agents_lost};
+  return true;
 }
 
 void Manager::Impl::on_survey_result(Connection& c, const proto::SurveyResult& m, std::vector<zmq::message_t>& payload) {
@@ -292,7 +334,7 @@ void Manager::Impl::on_survey_result(Connection& c, const proto::SurveyResult& m
       if (std::isnan(r.lo) || std::isnan(r.hi) || (r.lo <= r.hi && !(std::isfinite(r.lo) && std::isfinite(r.hi))))
         return misbehaved(c.routing_id, "survey result: a brick range is not finite lo <= hi (or empty)");
   }
-  if (m.has_window) window_ = ValueRange{m.lo, m.hi};
+  if (m.has_window) default_window_ = window_ = ValueRange{m.lo, m.hi};
   if (ranges) ranges_ = std::move(ranges);
   spdlog::info("manager: {} surveyed the volume", c.report.name);
   survey_agent_.clear();
@@ -398,14 +440,19 @@ void Manager::Impl::send_scene(const std::string& id) {
   proto::send(router_, proto::Scene{frame_id_}, std::move(payload), id);
 }
 
-ManagedFrame Manager::Impl::render_frame(std::optional<Stripe> stripe) {
-  if (!facts_known()) survey();
+ManagedFrame Manager::Impl::render_frame(std::optional<Stripe> stripe, const std::function<bool()>& superseded) {
+  if (!facts_known() && !survey(superseded)) {
+    ManagedFrame abandoned;
+    abandoned.superseded = true;
+    return abandoned;
+  }
   start_frame(stripe);
   Progress progress(o_.progress, o_.log_progress, dag_.brick_count());
   auto next_heartbeat = Clock::now();
   carry_out();
   while (!scheduler_->done()) {
     if (!frame_error_.empty()) throw Error(frame_error_);
+    if (superseded && superseded()) return abandon_frame();
     const auto now = Clock::now();
     auto wake = next_heartbeat;
     if (const auto w = scheduler_->next_wakeup()) {
@@ -448,6 +495,37 @@ ManagedFrame Manager::Impl::render_frame(std::optional<Stripe> stripe) {
     trace_.reset();
   }
   return std::move(result_);
+}
+
+ManagedFrame Manager::Impl::abandon_frame() {
+  for (std::size_t b = 0; b < copies_.size(); ++b) {
+    for (const Copy& cp : copies_[b]) {
+      Connection* c = slot_owner_[cp.slot];
+      if (!c) continue;
+      proto::send(router_, proto::Cancel{frame_id_, std::uint32_t(b), cp.attempt}, {}, c->routing_id);
+      trace(sched::trace::cancel(0, static_cast<sched::BrickId>(b), c->index));
+    }
+    copies_[b].clear();
+  }
+  for (auto& [id, c] : conns_) {
+    c.queue.clear();
+    c.slots.clear();  // they rejoin the next frame's scheduler when they have its scene
+    c.ready = false;
+  }
+  slot_owner_.clear();
+  in_flight_ = 0;
+  held_.assign(held_.size(), std::nullopt);
+  scheduler_.reset();  // until the next frame starts, its tiles are late and jobs unanswerable
+  if (trace_) {
+    trace_->record(sched::trace::end(now_s()));
+    trace_->close();
+    trace_.reset();
+  }
+  ManagedFrame abandoned = std::move(result_);
+  abandoned.superseded = true;
+  abandoned.output.stats.wall_seconds = now_s();
+  for (auto& [id, c] : conns_) abandoned.agents.push_back(c.report);
+  return abandoned;
 }
 
 void Manager::Impl::handle(proto::Received r) {
@@ -752,6 +830,7 @@ void Manager::Impl::copy_gone(Connection* c, sched::BrickId b, std::uint16_t att
 }
 
 void Manager::Impl::feed(const sched::Event& e) {
+  if (!scheduler_) return;  // between an abandoned frame and the next: nothing to schedule
   scheduler_->handle(now_s(), e, decisions_);
 }
 

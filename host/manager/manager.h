@@ -67,6 +67,7 @@ struct ManagedFrame {
   int agents_lost = 0;
   std::uint64_t peak_held_bytes = 0;
   double wasted_agent_seconds = 0;  // agent time spent on tiles dropped for the held-tile budget
+  bool superseded = false;          // abandoned for a newer frame: no image
 };
 
 // The manager never reads a voxel in Shared mode: it knows the volume by its header
@@ -90,7 +91,17 @@ class Manager {
 
   // Renders the frame with whatever agents connect; throws bc::Error when it cannot finish.
   // With `stripe`, only its rows (host/frame/stripes.h): the image is the stripe.
-  ManagedFrame render_frame(std::optional<Stripe> stripe = std::nullopt);
+  // `superseded` is asked between messages: when it answers true the frame is abandoned (every
+  // copy still on an agent is cancelled, its late tiles are dropped by frame number) and the
+  // result has `superseded` set and no image.
+  ManagedFrame render_frame(std::optional<Stripe> stripe = std::nullopt, const std::function<bool()>& superseded = {});
+  // The scene of the next frames: camera, transfer function, window, image, render and shading
+  // settings may change; the volume may not, nor may the image outgrow the first scene's (the
+  // size of a tile an agent may send is fixed when the socket binds). Agents keep their bricks,
+  // and the survey is kept unless the brick size changes. Throws bc::Error naming the change.
+  void set_scene(const Scene& scene);
+  // The window frames use: the scene's, else the contract §1 default once surveyed.
+  std::optional<ValueRange> window() const;
   // Tells every connected agent goodbye (they exit).
   void dismiss_agents();
 

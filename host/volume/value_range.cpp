@@ -40,7 +40,41 @@ std::vector<GridBox> cover(const Index3& dims, std::int64_t voxel_bytes, std::in
   return boxes;
 }
 
+template <typename T>
+void count(std::span<const std::byte> bytes, ValueRange r, std::vector<std::uint64_t>& bins) {
+  const std::size_t n = bytes.size() / sizeof(T);
+  const double scale = r.hi > r.lo ? double(bins.size()) / (r.hi - r.lo) : 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    T v;
+    std::memcpy(&v, bytes.data() + i * sizeof(T), sizeof(T));
+    const double d = static_cast<double>(v);
+    if (!(d >= r.lo && d <= r.hi)) continue;  // NaN falls out here too
+    const auto b = static_cast<std::size_t>((d - r.lo) * scale);
+    ++bins[std::min(b, bins.size() - 1)];
+  }
+}
+
 }  // namespace
+
+std::vector<std::uint64_t> value_histogram(const VolumeSource& volume, ValueRange range, int bins, std::int64_t max_points) {
+  std::vector<std::uint64_t> out(static_cast<std::size_t>(std::max(1, bins)), 0);
+  const VolumeInfo& info = volume.info();
+  const std::int64_t slice = info.dims[0] * info.dims[1];
+  const std::int64_t slices = std::clamp<std::int64_t>(max_points / std::max<std::int64_t>(1, slice), 1, info.dims[2]);
+  const auto vs = static_cast<std::int64_t>(voxel_size(info.type));
+  std::vector<std::byte> buffer(static_cast<std::size_t>(slice * vs));
+  for (std::int64_t i = 0; i < slices; ++i) {
+    const std::int64_t z = slices == 1 ? info.dims[2] / 2 : i * (info.dims[2] - 1) / (slices - 1);
+    volume.read({{0, 0, z}, {info.dims[0], info.dims[1], z + 1}}, buffer);
+    switch (info.type) {
+      case VoxelType::UInt8: count<std::uint8_t>(buffer, range, out); break;
+      case VoxelType::UInt16: count<std::uint16_t>(buffer, range, out); break;
+      case VoxelType::Int16: count<std::int16_t>(buffer, range, out); break;
+      case VoxelType::Float32: count<float>(buffer, range, out); break;
+    }
+  }
+  return out;
+}
 
 ValueRange scan_value_range(const VolumeSource& volume, std::int64_t max_box_bytes) {
   const VolumeInfo& info = volume.info();
