@@ -74,6 +74,10 @@ Scheduler::Scheduler(const VisibilityDag& dag, SchedulerConfig config)
     bricks_[b].unsent_front = static_cast<std::uint8_t>(std::popcount(bricks_[b].flag));
     ++level_left_[dag_.level(b)];
   }
+  const auto& costs = config_.brick_cost;
+  uniform_cost_ = !config_.policy.speed_aware || config_.scan_placement ? false
+                  : costs.empty() || std::all_of(costs.begin(), costs.end(), [&](double x) { return x == costs.front(); });
+  if (!costs.empty()) unit_cost_ = costs.front();
   min_tile_ = config_.tile_bytes.empty() ? 0 : *std::min_element(config_.tile_bytes.begin(), config_.tile_bytes.end());
   for (BrickId b = 0; b < dag_.brick_count(); ++b) offer(b);
 }
@@ -107,14 +111,22 @@ double class_floor(int k) {
 void Scheduler::set_busy_projection(AgentId a, bool busy) {
   AgentInfo& ag = agents_[a];
   if (ag.in_busy) {
-    const auto cls = busy_by_class_.find(ag.busy_class);
-    cls->second.erase({ag.expected_done, a});
-    if (cls->second.empty()) busy_by_class_.erase(cls);
+    if (uniform_cost_) {
+      busy_index_.erase(a);
+    } else if (!config_.scan_placement) {
+      const auto cls = busy_by_class_.find(ag.busy_class);
+      cls->second.erase({ag.expected_done, a});
+      if (cls->second.empty()) busy_by_class_.erase(cls);
+    }
     ag.in_busy = false;
   }
   if (busy && !ag.paused) {  // a paused agent's projection means nothing: it is left out
-    ag.busy_class = speed_class(ag.seconds_per_cost);
-    busy_by_class_[ag.busy_class].insert({ag.expected_done, a});
+    if (uniform_cost_) {
+      busy_index_.insert(a, ag.expected_done, ag.expected_done + unit_cost_ * ag.seconds_per_cost);
+    } else if (!config_.scan_placement) {
+      ag.busy_class = speed_class(ag.seconds_per_cost);
+      busy_by_class_[ag.busy_class].insert({ag.expected_done, a});
+    }
     ag.in_busy = true;
   }
 }
@@ -490,7 +502,10 @@ BrickId Scheduler::next_candidate(int& heap_used) {
 }
 
 void Scheduler::release_spoken(std::vector<AgentId>& spoken_for) {
-  for (AgentId f : spoken_for) set_busy_projection(f, agents_[f].job != kNoBrick);
+  for (AgentId f : spoken_for) {
+    if (uniform_cost_) busy_index_.set_hidden(f, false);
+    else set_busy_projection(f, agents_[f].job != kNoBrick);
+  }
   spoken_for.clear();
 }
 
@@ -500,37 +515,53 @@ AgentId Scheduler::placement(double now, BrickId b, std::vector<AgentId>* spoken
   const auto [spc, a] = *idle_.begin();
   if (!config_.policy.speed_aware) return a;
   const double c = cost(b);
-  const double mine = now + c * spc;
-  // The busy agent projected free first (then lowest id) that is faster than `a` and would
-  // finish b before `mine`: the first such in each speed class faster than `a`, the earliest
-  // of those. Within a class the walk stops once even the class's fastest could not win.
-  std::map<int, std::set<std::pair<double, AgentId>>>::iterator best_class = busy_by_class_.end();
-  std::set<std::pair<double, AgentId>>::iterator best;
-  for (auto cls = busy_by_class_.begin(); cls != busy_by_class_.end(); ++cls) {
-    const double floor_spc = std::max(fastest_spc_, class_floor(cls->first));
-    if (floor_spc >= spc) break;  // this class and the slower ones cannot beat `a`
-    auto& by_done = cls->second;
-    for (auto it = by_done.lower_bound({now, kNoAgent}); it != by_done.end(); ++it) {
-      const auto [done_at, f] = *it;
-      if (done_at + c * floor_spc >= mine) break;
-      if (best_class != busy_by_class_.end() && *it >= *best) break;
-      const double fspc = agents_[f].seconds_per_cost;
-      if (fspc >= spc || done_at + c * fspc >= mine) continue;
-      best_class = cls;
-      best = it;
-      break;
-    }
-  }
-  if (best_class == busy_by_class_.end()) return a;
-  const auto [done_at, f] = *best;
+  BusyIndex::Entry best;
+  if (!faster_busy(now, c, spc, best)) return a;
+  const auto [done_at, f] = best;
   // Spoken for: out of the projection index until the dispatch ends (release_spoken), so the
   // next deferred brick does not walk past it again (quadratic in the busy agents).
   if (spoken_for) {
-    set_busy_projection(f, false);
+    if (uniform_cost_) busy_index_.set_hidden(f, true);
+    else set_busy_projection(f, false);
     spoken_for->push_back(f);
   }
   deferral_wakeup_ = std::min(deferral_wakeup_, done_at + 1e-6);
   return kNoAgent;
+}
+
+// Faster than the idle agent (seconds per cost < spc) is implied by end >= now and the finish.
+bool Scheduler::faster_busy(double now, double c, double spc, BusyIndex::Entry& best) {
+  const double mine = now + c * spc;
+  if (uniform_cost_) {
+    busy_index_.drop_overdue(now);
+    return busy_index_.earliest_below(mine, best);
+  }
+  bool found = false;
+  if (config_.scan_placement) {
+    for (AgentId f = 0; f < static_cast<AgentId>(agents_.size()); ++f) {
+      const AgentInfo& ag = agents_[f];
+      if (!ag.in_busy || ag.expected_done < now || ag.expected_done + c * ag.seconds_per_cost >= mine) continue;
+      if (!found || BusyIndex::Entry{ag.expected_done, f} < best) best = {ag.expected_done, f};
+      found = true;
+    }
+    return found;
+  }
+  // The first qualifying agent of each speed class, the earliest of those. Within a class the
+  // walk stops once even the class's fastest could not win: O(agents walked past).
+  for (auto cls = busy_by_class_.begin(); cls != busy_by_class_.end(); ++cls) {
+    const double floor_spc = std::max(fastest_spc_, class_floor(cls->first));
+    if (floor_spc >= spc) break;  // this class and the slower ones cannot beat the idle agent
+    for (auto it = cls->second.lower_bound({now, kNoAgent}); it != cls->second.end(); ++it) {
+      const auto [done_at, f] = *it;
+      if (done_at + c * floor_spc >= mine) break;
+      if (found && *it >= best) break;
+      if (done_at + c * agents_[f].seconds_per_cost >= mine) continue;
+      best = *it;
+      found = true;
+      break;
+    }
+  }
+  return found;
 }
 
 void Scheduler::dispatch_rescues(double now, std::vector<Decision>& out, std::vector<AgentId>& spoken_for) {

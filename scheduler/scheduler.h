@@ -6,7 +6,8 @@
 //
 // Cost: obstacle flags, obscure counts and the count of unsent front neighbours are updated in
 // O(1) per neighbour; the next brick comes from a lazy heap in O(log n); the idle agents are
-// kept fastest first in O(log A).
+// kept fastest first in O(log A); when every brick costs the same, speed-aware placement asks
+// a BusyIndex in O(log A) (else it walks speed classes).
 #include <cstdint>
 #include <deque>
 #include <limits>
@@ -17,6 +18,7 @@
 #include <utility>
 #include <vector>
 
+#include "scheduler/busy_index.h"
 #include "scheduler/events.h"
 #include "scheduler/policy.h"
 #include "scheduler/rank_heap.h"
@@ -41,6 +43,8 @@ struct SchedulerConfig {
   std::uint64_t held_budget_bytes = std::numeric_limits<std::uint64_t>::max();
   double min_send_interval_s = 0;                 // manager submission rate limit (1 / jobs per s)
   double expected_transfer_s = 0;                 // per job, both ways: used only in projections
+  // Tests only: place by scanning every agent, the definition the indexes must agree with.
+  bool scan_placement = false;
 };
 
 class Scheduler {
@@ -139,6 +143,9 @@ class Scheduler {
   // Busy agents a deferred brick waits for are taken out of busy_by_class_ (spoken for, when
   // spoken_for is given) until release_spoken() at the end of the dispatch.
   AgentId placement(double now, BrickId b, std::vector<AgentId>* spoken_for);
+  // The busy agent placement defers to, if any: the least (projected end, id) among those
+  // indexed with end >= now and end + c * its seconds per cost < now + c * spc.
+  bool faster_busy(double now, double c, double spc, BusyIndex::Entry& best);
   void release_spoken(std::vector<AgentId>& spoken_for);
   void dispatch(double now, std::vector<Decision>& out);
   void dispatch_rescues(double now, std::vector<Decision>& out, std::vector<AgentId>& spoken_for);
@@ -166,7 +173,11 @@ class Scheduler {
   RankHeap speculable_;   // pending, 0 < count <= k, every front neighbour sent
   std::set<std::pair<double, AgentId>> idle_;          // eligible agents, fastest first
   // Agents with a job (not paused), by speed class (see set_busy_projection), then projected end.
+  // Bricks of different costs only; with one cost busy_index_ instead.
   std::map<int, std::set<std::pair<double, AgentId>>> busy_by_class_;
+  bool uniform_cost_ = false;  // every brick costs unit_cost_
+  double unit_cost_ = 1;
+  BusyIndex busy_index_;
   // Primaries in flight, by the time they become stragglers.
   std::priority_queue<std::pair<double, BrickId>, std::vector<std::pair<double, BrickId>>, std::greater<>> straggle_at_;
   std::vector<BrickId> stragglers_;  // past the threshold, waiting for a suitable idle agent
