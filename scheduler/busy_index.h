@@ -31,6 +31,7 @@ class BusyIndex {
     n.done = done;
     n.prio = priority(a);
     n.best = {done, a};
+    n.shown = 1;
     n.member = true;
     n.generation = ++generation_;
     by_done_.push({done, a, n.generation});
@@ -76,6 +77,21 @@ class BusyIndex {
     return out != kNone;
   }
 
+  // How many shown members have key < limit.
+  std::int32_t count_below(double limit) const {
+    std::int32_t n = 0;
+    for (AgentId t = root_; t != kNoAgent;) {
+      const Node& x = nodes_[t];
+      if (x.key < limit) {
+        n += (x.left != kNoAgent ? nodes_[x.left].shown : 0) + (x.hidden ? 0 : 1);
+        t = x.right;
+      } else {
+        t = x.left;
+      }
+    }
+    return n;
+  }
+
  private:
   struct Node {
     double key = 0;
@@ -84,6 +100,7 @@ class BusyIndex {
     AgentId left = kNoAgent;
     AgentId right = kNoAgent;
     Entry best{0, kNoAgent};  // least (done, agent) shown in this subtree; kNone: none
+    std::int32_t shown = 0;   // members shown in this subtree
     std::uint64_t generation = 0;  // tells a live by_done_ entry from a stale one
     bool member = false;
     bool hidden = false;
@@ -113,8 +130,15 @@ class BusyIndex {
   void pull(AgentId n) {
     Node& x = nodes_[n];
     x.best = x.hidden ? kNone : Entry{x.done, n};
-    if (x.left != kNoAgent && nodes_[x.left].best < x.best) x.best = nodes_[x.left].best;
-    if (x.right != kNoAgent && nodes_[x.right].best < x.best) x.best = nodes_[x.right].best;
+    x.shown = x.hidden ? 0 : 1;
+    if (x.left != kNoAgent) {
+      x.best = std::min(x.best, nodes_[x.left].best);
+      x.shown += nodes_[x.left].shown;
+    }
+    if (x.right != kNoAgent) {
+      x.best = std::min(x.best, nodes_[x.right].best);
+      x.shown += nodes_[x.right].shown;
+    }
   }
   // Split t into (< pivot, >= pivot) in treap order.
   void split(AgentId t, AgentId pivot, AgentId& l, AgentId& r) {

@@ -759,11 +759,37 @@ void Scheduler::dispatch(double now, std::vector<Decision>& out) {
   if (config_.policy.rescues) dispatch_rescues(now, out, spoken_for);
   std::vector<BrickId> deferred;
   RankHeap* heaps[3] = {&ready_, &count_one_, &speculable_};
+  // With one brick cost the deferrals need no look-up each: for the fastest idle agent (finish
+  // by `mine`), placement would defer one brick to each shown busy agent with key < mine in
+  // turn, and those below the previous agent's `mine` are already spoken for. So count them
+  // (O(log A)) and defer that many bricks; which agent each waits for changes nothing but
+  // the wake-up, the earliest end among them all.
+  const bool counted = uniform_cost_ && config_.policy.speed_aware;
+  AgentId counted_for = kNoAgent;
+  std::int32_t owed = 0;
+  double spoken_below = -kInf, deferred_below = -kInf, mine = 0;
   while (!idle_.empty() && rate_ok(now)) {
     int heap_used = 0;
     const BrickId b = next_candidate(heap_used);
     if (b == kNoBrick) break;
-    const AgentId a = placement(now, b, &spoken_for);
+    AgentId a = kNoAgent;
+    if (counted) {
+      const auto [spc, fastest] = *idle_.begin();
+      if (fastest != counted_for) {
+        counted_for = fastest;
+        mine = now + unit_cost_ * spc;
+        busy_index_.drop_overdue(now);
+        owed = busy_index_.count_below(mine) - busy_index_.count_below(spoken_below);
+      }
+      if (owed > 0) {
+        --owed;
+        deferred_below = mine;
+      } else {
+        a = fastest;
+      }
+    } else {
+      a = placement(now, b, &spoken_for);
+    }
     heaps[heap_used]->pop();
     if (a == kNoAgent) {
       deferred.push_back(b);
@@ -781,6 +807,7 @@ void Scheduler::dispatch(double now, std::vector<Decision>& out) {
       }
     }
     send(now, b, a, CopyKind::kPrimary, out);
+    spoken_below = mine;  // every shown agent below it was spoken for before this send
     if (heap_used == 2 && !bricks_[b].reserved) {
       bricks_[b].optimistic = true;
       bricks_[b].optimistic_seq = ++optimistic_seq_;
@@ -788,6 +815,9 @@ void Scheduler::dispatch(double now, std::vector<Decision>& out) {
       watch(now, b);  // examined from the next dispatch on
     }
   }
+  BusyIndex::Entry first;
+  if (deferred_below > -kInf && busy_index_.earliest_below(deferred_below, first))
+    deferral_wakeup_ = std::min(deferral_wakeup_, first.first + 1e-6);
   for (BrickId b : deferred) offer(b);
   release_spoken(spoken_for);
   if (config_.policy.backups) dispatch_backups(now, out);
