@@ -113,7 +113,7 @@ void Scheduler::set_busy_projection(AgentId a, bool busy) {
   if (ag.in_busy) {
     if (uniform_cost_) {
       busy_index_.erase(a);
-    } else if (!config_.scan_placement) {
+    } else if (config_.policy.speed_aware && !config_.scan_placement) {
       const auto cls = busy_by_class_.find(ag.busy_class);
       cls->second.erase({ag.expected_done, a});
       if (cls->second.empty()) busy_by_class_.erase(cls);
@@ -123,7 +123,7 @@ void Scheduler::set_busy_projection(AgentId a, bool busy) {
   if (busy && !ag.paused) {  // a paused agent's projection means nothing: it is left out
     if (uniform_cost_) {
       busy_index_.insert(a, ag.expected_done, ag.expected_done + unit_cost_ * ag.seconds_per_cost);
-    } else if (!config_.scan_placement) {
+    } else if (config_.policy.speed_aware && !config_.scan_placement) {  // read by placement only
       ag.busy_class = speed_class(ag.seconds_per_cost);
       busy_by_class_[ag.busy_class].insert({ag.expected_done, a});
     }

@@ -51,8 +51,10 @@ void frame(benchmark::State& state, const char* policy) {
   state.SetItemsProcessed(decisions);
 }
 
+void BM_Sequential(benchmark::State& s) { frame(s, "sequential"); }
 void BM_Dynamic(benchmark::State& s) { frame(s, "dynamic"); }
 void BM_DynamicEh(benchmark::State& s) { frame(s, "dynamic-eh"); }
+void BM_CriticalPath(benchmark::State& s) { frame(s, "critical-path"); }
 void BM_SpeedAware(benchmark::State& s) { frame(s, "speed-aware"); }
 void BM_Speculative(benchmark::State& s) { frame(s, "speculative"); }
 void BM_Backup(benchmark::State& s) { frame(s, "backup"); }
@@ -62,8 +64,10 @@ void BM_Combined(benchmark::State& s) { frame(s, "combined"); }
 
 // Grid side (32: 32768 bricks), agents (issue #12: every policy <= 5 us per decision at 4096).
 #define BRICKCAST_AGENTS(b) b->Args({32, 256})->Args({32, 1024})->Args({32, 4096})->Unit(benchmark::kMillisecond)
+BRICKCAST_AGENTS(BENCHMARK(BM_Sequential));
 BRICKCAST_AGENTS(BENCHMARK(BM_Dynamic));
 BRICKCAST_AGENTS(BENCHMARK(BM_DynamicEh));
+BRICKCAST_AGENTS(BENCHMARK(BM_CriticalPath));
 BRICKCAST_AGENTS(BENCHMARK(BM_SpeedAware));
 BRICKCAST_AGENTS(BENCHMARK(BM_Speculative));
 BRICKCAST_AGENTS(BENCHMARK(BM_Backup));

@@ -116,7 +116,7 @@ TEST(Placement, IndexedSpeedAwarePlacementMakesTheDecisionsOfAScanOverEveryAgent
   const char* policies[] = {"speed-aware", "speculative", "backup", "combined", "dynamic"};
   std::uint32_t seed = 1;
   for (const char* policy : policies) {
-    for (int i = 0; i < 48; ++i, ++seed) {
+    for (int i = 0; i < 120; ++i, ++seed) {
       const Pool p{policy, i % 3 != 2, 1 + (i * 37) % 120, 1 + i % 4, i % 2 == 1};
       same_decisions(seed, p);
       if (::testing::Test::HasFatalFailure()) return;
