@@ -82,7 +82,6 @@ target_link_libraries(brickcast_study PUBLIC brickcast_frame brickcast_agent_cpu
 
 # The viewer: a session over a warm pool, served over HTTP and WebSocket by Boost.Beast
 # (header-only, in Debian's libboost-dev), with its page embedded in the binary.
-find_package(Boost 1.74 REQUIRED)
 set(web_dir ${CMAKE_CURRENT_SOURCE_DIR}/serve/web)
 set(web_assets "${web_dir}/index.html|/index.html|text/html")
 list(APPEND web_assets "${web_dir}/viewer.js|/viewer.js|text/javascript")

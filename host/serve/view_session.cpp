@@ -316,11 +316,15 @@ void ViewSession::publish(const Work& w, std::uint64_t number, ManagedFrame f, d
                       {"lost", f.agents_lost},
                       {"late", f.late_results},
                       {"superseded", superseded_}};
-    if (!w.coarse) exact_version_ = w.version;
     shown_ = shown;
   }
-  changed_.notify_all();
   emit(shown->message, &shown->png);
+  // After the pages were told: whoever waits for the exact frame finds it sent.
+  if (!w.coarse) {
+    std::lock_guard lock(mutex_);
+    exact_version_ = w.version;
+  }
+  changed_.notify_all();
 }
 
 }  // namespace bc
