@@ -88,6 +88,11 @@ json ViewSession::receive(std::string_view text) {
       const ValueRange window =
           next.window ? ValueRange{(*next.window)[0], (*next.window)[1]} : facts_.default_window;
       (void)FrameSetup(next, facts_.info, window);
+      if (bc::scene_document(next) == bc::scene_document(scene_)) {  // nothing changes: no new frame
+        json ack{{"type", "ack"}, {"version", version_.load()}};
+        ack["id"] = id ? json(*id) : json(nullptr);
+        return ack;
+      }
       scene_ = std::move(next);
     } else if (const auto* q = std::get_if<QualityRequest>(&m.request)) {
       quality_psnr_ = q->psnr;

@@ -303,7 +303,16 @@ async function main() {
       log("screenshot", path.resolve(o.screenshot));
     }
 
-    // 4. Save the scene and the frame's EXR through the buttons; render the scene; compare.
+    // 4. Early termination off through the tau input: `render` schedules the saved scene anew,
+    // and with tau < 1 the schedule decides where each ray stops (contract §4, within 1 - tau),
+    // so only tau = 1 makes the two frames equal to 1e-6.
+    await page.fill("#tau", "1");
+    await page.locator("#tau").evaluate((el) => el.dispatchEvent(new Event("change")));
+    const vTau = await settled(page, "tau 1");
+    const tauFrame = await exactOf(page, vTau, "with tau 1");
+    log(`tau 1: exact frame ${tauFrame.frame} v${vTau}`);
+
+    // 5. Save the scene and the frame's EXR through the buttons; render the scene; compare.
     const shown = await lastFrame(page);
     if (shown.kind !== "exact") fail(`the frame on screen is ${shown.kind}, expected exact before saving`);
     const save = async (id, name) => {
@@ -323,7 +332,7 @@ async function main() {
     run(o.brickcast, ["render", scenePath, "-o", path.join(work, "render.png"), "--exr", rendered, ...renderArgs], "brickcast render of the saved scene");
     log("EXR of the page's frame equals brickcast render of the saved scene:", compareExrs(exrPath, rendered).split("\n").pop());
 
-    // 5. A bad value through the step input: the error is shown; a good one renders.
+    // 6. A bad value through the step input: the error is shown; a good one renders.
     const nErr = await page.evaluate(() => brickcast.errors.length);
     await page.fill("#step", "0");
     await page.press("#step", "Enter");
