@@ -75,8 +75,8 @@ Scheduler::Scheduler(const VisibilityDag& dag, SchedulerConfig config)
     ++level_left_[dag_.level(b)];
   }
   const auto& costs = config_.brick_cost;
-  uniform_cost_ = !config_.policy.speed_aware || config_.scan_placement ? false
-                  : costs.empty() || std::all_of(costs.begin(), costs.end(), [&](double x) { return x == costs.front(); });
+  busy_indexed_ = config_.policy.speed_aware && !config_.scan_placement &&
+                  (costs.empty() || std::all_of(costs.begin(), costs.end(), [&](double x) { return x == costs.front(); }));
   if (!costs.empty()) unit_cost_ = costs.front();
   min_tile_ = config_.tile_bytes.empty() ? 0 : *std::min_element(config_.tile_bytes.begin(), config_.tile_bytes.end());
   for (BrickId b = 0; b < dag_.brick_count(); ++b) offer(b);
@@ -111,7 +111,7 @@ double class_floor(int k) {
 void Scheduler::set_busy_projection(AgentId a, bool busy) {
   AgentInfo& ag = agents_[a];
   if (ag.in_busy) {
-    if (uniform_cost_) {
+    if (busy_indexed_) {
       busy_index_.erase(a);
     } else if (config_.policy.speed_aware && !config_.scan_placement) {
       const auto cls = busy_by_class_.find(ag.busy_class);
@@ -121,7 +121,7 @@ void Scheduler::set_busy_projection(AgentId a, bool busy) {
     ag.in_busy = false;
   }
   if (busy && !ag.paused) {  // a paused agent's projection means nothing: it is left out
-    if (uniform_cost_) {
+    if (busy_indexed_) {
       busy_index_.insert(a, ag.expected_done, ag.expected_done + unit_cost_ * ag.seconds_per_cost);
     } else if (config_.policy.speed_aware && !config_.scan_placement) {  // read by placement only
       ag.busy_class = speed_class(ag.seconds_per_cost);
@@ -503,7 +503,7 @@ BrickId Scheduler::next_candidate(int& heap_used) {
 
 void Scheduler::release_spoken(std::vector<AgentId>& spoken_for) {
   for (AgentId f : spoken_for) {
-    if (uniform_cost_) busy_index_.set_hidden(f, false);
+    if (busy_indexed_) busy_index_.set_hidden(f, false);
     else set_busy_projection(f, agents_[f].job != kNoBrick);
   }
   spoken_for.clear();
@@ -521,7 +521,7 @@ AgentId Scheduler::placement(double now, BrickId b, std::vector<AgentId>* spoken
   // Spoken for: out of the projection index until the dispatch ends (release_spoken), so the
   // next deferred brick does not walk past it again (quadratic in the busy agents).
   if (spoken_for) {
-    if (uniform_cost_) busy_index_.set_hidden(f, true);
+    if (busy_indexed_) busy_index_.set_hidden(f, true);
     else set_busy_projection(f, false);
     spoken_for->push_back(f);
   }
@@ -532,7 +532,7 @@ AgentId Scheduler::placement(double now, BrickId b, std::vector<AgentId>* spoken
 // Faster than the idle agent (seconds per cost < spc) is implied by end >= now and the finish.
 bool Scheduler::faster_busy(double now, double c, double spc, BusyIndex::Entry& best) {
   const double mine = now + c * spc;
-  if (uniform_cost_) {
+  if (busy_indexed_) {
     busy_index_.drop_overdue(now);
     return busy_index_.earliest_below(mine, best);
   }
@@ -764,7 +764,6 @@ void Scheduler::dispatch(double now, std::vector<Decision>& out) {
   // turn, and those below the previous agent's `mine` are already spoken for. So count them
   // (O(log A)) and defer that many bricks; which agent each waits for changes nothing but
   // the wake-up, the earliest end among them all.
-  const bool counted = uniform_cost_ && config_.policy.speed_aware;
   AgentId counted_for = kNoAgent;
   std::int32_t owed = 0;
   double spoken_below = -kInf, deferred_below = -kInf, mine = 0;
@@ -773,7 +772,7 @@ void Scheduler::dispatch(double now, std::vector<Decision>& out) {
     const BrickId b = next_candidate(heap_used);
     if (b == kNoBrick) break;
     AgentId a = kNoAgent;
-    if (counted) {
+    if (busy_indexed_) {
       const auto [spc, fastest] = *idle_.begin();
       if (fastest != counted_for) {
         counted_for = fastest;

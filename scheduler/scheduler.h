@@ -140,8 +140,9 @@ class Scheduler {
 
   BrickId next_candidate(int& heap_used);
   double fronts_expected_composited(double now, BrickId b) const;
-  // Busy agents a deferred brick waits for are taken out of busy_by_class_ (spoken for, when
-  // spoken_for is given) until release_spoken() at the end of the dispatch.
+  // Busy agents a deferred brick waits for are taken out of busy_by_class_ (hidden in
+  // busy_index_; spoken for, when spoken_for is given) until release_spoken() at the end of
+  // the dispatch.
   AgentId placement(double now, BrickId b, std::vector<AgentId>* spoken_for);
   // The busy agent placement defers to, if any: the least (projected end, id) among those
   // indexed with end >= now and end + c * its seconds per cost < now + c * spc.
@@ -175,7 +176,8 @@ class Scheduler {
   // Agents with a job (not paused), by speed class (see set_busy_projection), then projected end.
   // Bricks of different costs only; with one cost busy_index_ instead.
   std::map<int, std::set<std::pair<double, AgentId>>> busy_by_class_;
-  bool uniform_cost_ = false;  // every brick costs unit_cost_
+  // Speed-aware, every brick costs unit_cost_ (and not scan_placement): busy_index_ serves.
+  bool busy_indexed_ = false;
   double unit_cost_ = 1;
   BusyIndex busy_index_;
   // Primaries in flight, by the time they become stragglers.
