@@ -105,6 +105,7 @@ json ViewSession::receive(std::string_view text) {
       scene_.camera = initial_.camera;
     }
     const std::uint64_t v = ++version_;
+    last_change_ = Clock::now();
     scene_message = {{"type", "scene"}, {"version", v}, {"scene", bc::scene_document(scene_)}, {"quality", quality_report_}};
   } catch (const std::exception& e) {
     return error_message(id, e.what());
@@ -218,11 +219,20 @@ std::optional<ViewSession::Work> ViewSession::next_work() {
 }
 
 void ViewSession::loop() {
+  const auto settle = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o_.settle_s));
   for (;;) {
     {
       std::unique_lock lock(mutex_);
-      changed_.wait(lock, [&] { return stop_ || exact_version_ != version_.load(); });
-      if (stop_) return;
+      for (;;) {
+        if (stop_) return;
+        const std::uint64_t v = version_.load();
+        if (exact_version_ != v) {
+          if (coarse_version_ != v || Clock::now() >= last_change_ + settle) break;
+          changed_.wait_until(lock, last_change_ + settle);  // the exact frame, once the view is still
+          continue;
+        }
+        changed_.wait(lock);
+      }
     }
     apply_quality_choice();
     std::optional<Work> w;

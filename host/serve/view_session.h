@@ -5,6 +5,7 @@
 // pages must hear goes to one listener (the HTTP server broadcasts it).
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <filesystem>
@@ -39,6 +40,10 @@ struct VolumeFacts {
 
 struct SessionOptions {
   double coarse_budget_s = 0.06;
+  // After a coarse frame, the exact one waits until the view has been still this long: started
+  // during a drag it would be superseded at once, and the brick each agent was rendering for it
+  // would delay the next coarse frame.
+  double settle_s = 0.15;
   // `render --quality`'s preview renderer (host/study/quality_choice.h).
   std::string quality_renderer = "cpu";
   std::string device;
@@ -127,6 +132,7 @@ class ViewSession {
   std::atomic<std::uint64_t> version_{1};
   std::uint64_t coarse_version_ = 0;  // the last version a coarse frame was made (or skipped) for
   std::uint64_t exact_version_ = 0;   // the last version whose exact frame is shown (or failed)
+  std::chrono::steady_clock::time_point last_change_{};
   std::shared_ptr<const ShownFrame> shown_;
   std::vector<FrameRecord> records_;
   std::uint64_t next_frame_ = 1;

@@ -216,6 +216,7 @@ async function benchmark(page, o) {
       coarse_latency_ms: own, view_change_to_image_ms: toScreen,
       last_change_to_exact_ms: exact ? exact.receivedAt - sentOf.get(vLast) : null,
       coarse_scales: [...new Set(coarse.map((f) => f.scale))],
+      coarse_seconds: coarse.map((f) => f.seconds), coarse_predicted_seconds: coarse.map((f) => f.predicted),
     };
   }, [nEdits, nFrames, dragStart, dragEnd, vLast]);
 
@@ -228,6 +229,8 @@ async function benchmark(page, o) {
     drag_coarse_latency_ms_p90: r1(pct(d.coarse_latency_ms, 90)),
     drag_view_change_to_image_ms_median: r1(median(d.view_change_to_image_ms)),
     drag_coarse_fps: r1(d.coarse_fps),
+    drag_coarse_frame_ms_median: r1(1000 * median(d.coarse_seconds)),
+    drag_coarse_predicted_ms_median: r1(1000 * median(d.coarse_predicted_seconds.filter((x) => x != null))),
     drag_last_change_to_exact_ms: r1(d.last_change_to_exact_ms),
     aim: "coarse <= 100 ms, >= 10 coarse frames/s during the drag",
   };

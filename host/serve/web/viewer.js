@@ -310,7 +310,7 @@ async function showFrame(meta, buf) {
   view.dataset.version = String(meta.version);
   pushCapped(api.frames, {
     frame: meta.frame, kind: meta.kind, version: meta.version, width: meta.width, height: meta.height,
-    scale: meta.scale, receivedAt: performance.now(), seconds: meta.seconds, hash,
+    scale: meta.scale, receivedAt: performance.now(), seconds: meta.seconds, predicted: meta.predicted_seconds, hash,
   });
   const badge = $("frame-badge");
   badge.textContent = meta.kind === "exact" ? "exact" : `coarse 1/${meta.scale ?? "?"}`;
