@@ -20,7 +20,7 @@ rm -f "$here/out/default.png"
 # Every parser fuzzed for a bounded time under ASan + UBSan (tools/fuzz.sh builds build-fuzz).
 # survey_result is left to tools/fuzz.sh runs by hand: one run in five aborted there and the
 # input did not reproduce alone (state carried between inputs in the harness), not yet found.
-FUZZ_SEED=${FUZZ_SEED:-1} bash "$here/tools/fuzz.sh" "${FUZZ_SECONDS:-20}" protocol scene range_cache volume_header
+FUZZ_SEED=${FUZZ_SEED:-1} bash "$here/tools/fuzz.sh" "${FUZZ_SECONDS:-10}" protocol scene range_cache volume_header page_message
 
 if [ "${SANITIZERS:-1}" != 0 ]; then
   asan_dir=${ASAN_BUILD_DIR:-$here/build-asan}
@@ -40,4 +40,5 @@ fi
 ctest --test-dir "$build_dir" --output-on-failure --no-tests=error -j"${JOBS:-2}" --timeout 900
 
 # A short soak: a manager and 4 agents through kills, pauses and junk (tools/soak.sh runs 200 frames).
-bash "$here/tools/soak.sh" "${SOAK_FRAMES:-20}" 240
+# Fuzzing and soak are bounded short here (the whole run must stay under 30 minutes); long runs are tools.
+bash "$here/tools/soak.sh" "${SOAK_FRAMES:-12}" 180
