@@ -1,5 +1,6 @@
 #include "host/cli/distributed_options.h"
 
+#include <stdlib.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -54,6 +55,24 @@ ManagerOptions manager_options(const DistributedOptions& o, const std::string& c
   return m;
 }
 
+PrivateDir::PrivateDir() {
+  std::string pattern = (std::filesystem::temp_directory_path() / "brickcast-XXXXXX").string();
+  if (!::mkdtemp(pattern.data())) throw Error("cannot create a private folder under " + std::filesystem::temp_directory_path().string());
+  path_ = pattern;
+}
+
+PrivateDir::~PrivateDir() {
+  std::error_code ec;
+  std::filesystem::remove_all(path_, ec);
+}
+
+std::unique_ptr<PrivateDir> bind_local_agents_over_ipc(const DistributedOptions& o, ManagerOptions& m) {
+  if (!o.bind.empty() || o.agents.empty() || parse_agent_pool(o.agents).kind != AgentPool::Kind::Local) return nullptr;
+  auto dir = std::make_unique<PrivateDir>();
+  m.bind = {"ipc://" + (dir->path() / "manager.ipc").string()};
+  return dir;
+}
+
 int min_agents(const DistributedOptions& o) {
   return o.min_agents > 0 ? o.min_agents : (o.agents.empty() ? 1 : parse_agent_pool(o.agents).count);
 }
@@ -83,6 +102,7 @@ ManagedFrame run_distributed(const Scene& scene, const DistributedOptions& o,
                              StripedOutputs* striped) {
   ManagerOptions mo = manager_options(o, compositor, device);
   mo.min_agents = min_agents(o);
+  const auto ipc_dir = bind_local_agents_over_ipc(o, mo);
   Manager manager(scene, mo);
   for (const auto& ep : manager.endpoints()) spdlog::info("manager: listening on {}", ep);
   const std::unique_ptr<AgentLauncher> agents = start_agents(scene, o, manager);

@@ -1,6 +1,7 @@
 #pragma once
 // Options shared by `brickcast render --agents ...` and `brickcast manager`: how the manager
 // binds, schedules, secures itself and which agents it starts.
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
@@ -33,6 +34,24 @@ struct DistributedOptions {
 // `bind_flag`: the option naming the manager's endpoints (`serve` calls it --agent-bind: its
 // --bind is the web page's address).
 void add_distributed_options(CLI::App* cmd, DistributedOptions& o, bool bind_required, const char* bind_flag = "--bind");
+
+// A folder only this user may enter (0700), removed with everything in it when destroyed.
+class PrivateDir {
+ public:
+  PrivateDir();
+  ~PrivateDir();
+  PrivateDir(const PrivateDir&) = delete;
+  PrivateDir& operator=(const PrivateDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// Agents the manager starts on this machine talk over a Unix socket in a PrivateDir unless --bind
+// names an endpoint: faster than loopback TCP (README "Benchmarks"), and no other user of the
+// machine can connect. Returns the folder to keep while the manager lives (null: not used).
+std::unique_ptr<PrivateDir> bind_local_agents_over_ipc(const DistributedOptions& o, ManagerOptions& m);
 
 // Starts the agents o.agents asks for (nothing when it is empty), connected to the manager.
 std::unique_ptr<AgentLauncher> start_agents(const Scene& scene, const DistributedOptions& o, const Manager& manager);

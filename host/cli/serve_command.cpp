@@ -119,6 +119,7 @@ void run_serve(const ServeOptions& o) {
   mo.no_agents_timeout_s = 0;    // a viewer waits for agents; the page says so
   mo.progress = false;
   mo.log_progress = false;
+  const auto ipc_dir = bind_local_agents_over_ipc(d, mo);
   auto frames = std::make_unique<ManagerFrames>(scene, mo);
   for (const auto& ep : frames->manager().endpoints()) spdlog::info("manager: listening on {}", ep);
   const std::unique_ptr<AgentLauncher> agents = start_agents(scene, d, frames->manager());
