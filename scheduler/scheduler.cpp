@@ -60,6 +60,8 @@ Scheduler::Scheduler(const VisibilityDag& dag, SchedulerConfig config)
       ready_(rank_of_, brick_at_),
       count_one_(rank_of_, brick_at_),
       speculable_(rank_of_, brick_at_),
+      ready_tree_(dag_.brick_count()),
+      spec_tree_(dag_.brick_count()),
       level_left_(dag_.level_count(), 0),
       expect_composited_(dag_.brick_count(), 0.0) {
   const auto n = static_cast<std::size_t>(dag_.brick_count());
@@ -78,6 +80,7 @@ Scheduler::Scheduler(const VisibilityDag& dag, SchedulerConfig config)
   busy_indexed_ = config_.policy.speed_aware && !config_.scan_placement &&
                   (costs.empty() || std::all_of(costs.begin(), costs.end(), [&](double x) { return x == costs.front(); }));
   if (!costs.empty()) unit_cost_ = costs.front();
+  bulk_ = busy_indexed_ && !config_.policy.exception_handling;
   min_tile_ = config_.tile_bytes.empty() ? 0 : *std::min_element(config_.tile_bytes.begin(), config_.tile_bytes.end());
   for (BrickId b = 0; b < dag_.brick_count(); ++b) offer(b);
 }
@@ -131,7 +134,46 @@ void Scheduler::set_busy_projection(AgentId a, bool busy) {
   }
 }
 
+namespace {
+void insert_sorted(std::vector<std::int32_t>& v, std::int32_t r) { v.insert(std::upper_bound(v.begin(), v.end(), r), r); }
+}  // namespace
+
+void Scheduler::refresh_trees(BrickId b) {
+  if (!bulk_) return;
+  BrickInfo& bi = bricks_[b];
+  const std::int32_t r = rank_of_[b];
+  const bool pending = bi.state == BrickState::kPending;
+  const bool ready = pending && bi.flag == 0;
+  if (ready != ready_tree_.member(r)) {
+    ready_tree_.set(r, ready, 0, 0);
+    if (ready && dispatching_ && r < ready_cur_) insert_sorted(ready_late_, r);
+  }
+  const bool spec = config_.policy.speculation && pending && bi.flag != 0 &&
+                    std::popcount(bi.flag) <= config_.policy.speculation_max_count && bi.unsent_front == 0;
+  double last = -kInf, first = kInf;
+  if (spec && !bi.reserved) {
+    for (BrickId f : dag_.front(b)) {
+      if (f == kNoBrick || bricks_[f].state == BrickState::kComposited || bricks_[f].state == BrickState::kSkipped) continue;
+      last = std::max(last, expect_composited_[f]);
+      first = std::min(first, expect_composited_[f]);
+    }
+    if (bi.dropped) last = kInf;
+  }
+  const double fresh = first >= last_now_ ? last : kInf;
+  if (spec == bi.in_spec_tree &&
+      (!spec || (last == bi.fronts_last && fresh == bi.fronts_last_fresh && first == bi.fronts_first)))
+    return;
+  if (spec && !bi.in_spec_tree && dispatching_ && r < spec_cur_) insert_sorted(spec_late_, r);
+  spec_tree_.set(r, spec, last, fresh);
+  bi.in_spec_tree = spec;
+  bi.fronts_last = last;
+  bi.fronts_last_fresh = fresh;
+  bi.fronts_first = first;
+  if (spec && fresh < kInf && first < kInf) fresh_until_.push({first, b});
+}
+
 void Scheduler::offer(BrickId b) {
+  if (bulk_) return refresh_trees(b);
   const BrickInfo& bi = bricks_[b];
   if (bi.state != BrickState::kPending) return;
   if (bi.flag == 0) {
@@ -158,6 +200,7 @@ void Scheduler::enter_pending(BrickId b) {
   for (BrickId c : dag_.back(b)) {
     if (c == kNoBrick) continue;
     ++bricks_[c].unsent_front;
+    refresh_trees(c);
     watch(last_now_, c);  // a front neighbour pending again: its tile will come back first
   }
   offer(b);
@@ -169,6 +212,7 @@ bool Scheduler::reserve(BrickId b) {
   if (tile(b) > config_.held_budget_bytes - committed_bytes_) return false;
   committed_bytes_ += tile(b);
   bi.reserved = true;
+  refresh_trees(b);
   return true;
 }
 
@@ -177,6 +221,7 @@ void Scheduler::release_reservation(BrickId b) {
   if (!bi.reserved) return;
   committed_bytes_ -= tile(b);
   bi.reserved = false;
+  refresh_trees(b);
 }
 
 // contract §6: compositing (or skipping) a brick clears the matching bit of its back neighbours.
@@ -296,9 +341,13 @@ void Scheduler::send(double now, BrickId b, AgentId a, CopyKind kind, std::vecto
   last_send_ = now;
   out.push_back({Decision::Kind::kSend, b, a, kind});
   // Its projections moved: its own (a second copy) and its back neighbours' (their front).
+  refresh_trees(b);
   watch(now, b);
-  for (BrickId c : dag_.back(b))
-    if (c != kNoBrick) watch(now, c);
+  for (BrickId c : dag_.back(b)) {
+    if (c == kNoBrick) continue;
+    refresh_trees(c);
+    watch(now, c);
+  }
 }
 
 double Scheduler::fronts_expected_composited(double now, BrickId b) const {
@@ -452,6 +501,7 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
       }
       release_reservation(b);
       bi.state = BrickState::kSkipped;
+      refresh_trees(b);
       on_finished(b, out);  // contract §6: a skipped brick clears its back neighbours' bits
       break;
     }
@@ -752,11 +802,131 @@ void Scheduler::reserve_at_risk(double now) {
   if (!at_risk_full_.empty()) at_risk_full_level_ = committed_bytes_;
 }
 
+std::int32_t Scheduler::pass_over(std::int32_t k) {
+  auto from_tree = [&](const RankTree& tree, std::vector<std::int32_t>& late, std::int32_t& cur) {
+    std::erase_if(late, [&](std::int32_t r) { return !tree.member(r); });
+    const auto n_late = std::min<std::size_t>(late.size(), static_cast<std::size_t>(k));
+    late.erase(late.begin(), late.begin() + static_cast<std::ptrdiff_t>(n_late));
+    k -= static_cast<std::int32_t>(n_late);
+    if (k == 0) return;
+    const std::int32_t there = cur < tree.size() ? tree.count_from(cur) : 0;
+    if (there >= k) {
+      cur = tree.kth_from(cur, k) + 1;
+      k = 0;
+    } else {
+      cur = tree.size();
+      k -= there;
+    }
+  };
+  from_tree(ready_tree_, ready_late_, ready_cur_);
+  if (k > 0 && config_.policy.speculation) from_tree(spec_tree_, spec_late_, spec_cur_);
+  return k;
+}
+
+// The main loop of dispatch() on the rank trees, making the same choices: candidates are the
+// ready bricks, then the speculable ones, each in rank order; one agent at a time, the
+// fastest idle one, is served.
+void Scheduler::dispatch_bulk(double now, std::vector<Decision>& out) {
+  dispatching_ = true;
+  AgentId counted_for = kNoAgent;
+  std::int32_t owed = 0;
+  double spoken_below = -kInf, deferred_below = -kInf, mine = 0;
+  // The next candidate: where = 0 late ready, 1 ready tree, 2 late speculable, 3 spec tree.
+  auto next = [&](int& where) -> BrickId {
+    auto from = [&](const RankTree& tree, std::vector<std::int32_t>& late, std::int32_t cur, int w) -> BrickId {
+      while (!late.empty() && !tree.member(late.front())) late.erase(late.begin());
+      if (!late.empty()) {
+        where = w;
+        return brick_at_[late.front()];
+      }
+      const std::int32_t r = cur < tree.size() ? tree.first_from(cur) : -1;
+      where = w + 1;
+      return r < 0 ? kNoBrick : brick_at_[r];
+    };
+    const BrickId b = from(ready_tree_, ready_late_, ready_cur_, 0);
+    if (b != kNoBrick || !config_.policy.speculation) return b;
+    return from(spec_tree_, spec_late_, spec_cur_, 2);
+  };
+  auto pass = [&](int where, BrickId b) {
+    if (where == 0) ready_late_.erase(ready_late_.begin());
+    if (where == 1) ready_cur_ = rank_of_[b] + 1;
+    if (where == 2) spec_late_.erase(spec_late_.begin());
+    if (where == 3) spec_cur_ = rank_of_[b] + 1;
+  };
+  while (!idle_.empty() && rate_ok(now)) {
+    int where = 0;
+    const BrickId b = next(where);
+    if (b == kNoBrick) break;
+    const auto [spc, a] = *idle_.begin();
+    if (a != counted_for) {  // as in dispatch(): the busy agents this one defers to
+      counted_for = a;
+      mine = now + unit_cost_ * spc;
+      busy_index_.drop_overdue(now);
+      owed = busy_index_.count_below(mine) - busy_index_.count_below(spoken_below);
+    }
+    if (owed > 0) {
+      deferred_below = mine;
+      owed = pass_over(owed);
+      continue;
+    }
+    if (where >= 2) {
+      const bool expect_held =
+          bricks_[b].dropped || now + job_time(b, a) <= fronts_expected_composited(now, b) + kTimeSlack;
+      if (expect_held && !reserve(b)) {
+        pass(where, b);
+        // The budget holds no tile: the speculable bricks before the first that may go
+        // without a reservation would each be deferred in turn (same agent, no ready brick).
+        if (where == 3 && config_.held_budget_bytes - committed_bytes_ < min_tile_) {
+          const double done = now + job_time(b, a);
+          const double typical = time_per_cost_.empty() ? 0.0 : time_per_cost_.median() * unit_cost_;
+          // An overdue front (e < now) counts as now + typical: it keeps the brick held.
+          const bool overdue_holds = done <= now + typical + kTimeSlack;
+          if (overdue_holds) {
+            while (!fresh_until_.empty() && fresh_until_.top().first < now) {
+              const auto [first, c] = fresh_until_.top();
+              fresh_until_.pop();
+              BrickInfo& ci = bricks_[c];
+              if (!ci.in_spec_tree || ci.fronts_first != first || ci.fronts_last_fresh == kInf) continue;
+              ci.fronts_last_fresh = kInf;
+              spec_tree_.set(rank_of_[c], true, ci.fronts_last, kInf);
+            }
+          }
+          const std::int32_t r = spec_cur_ < spec_tree_.size() ? spec_tree_.first_below_from(spec_cur_, overdue_holds ? 1 : 0, done) : -1;
+          spec_cur_ = r < 0 ? spec_tree_.size() : r;
+        }
+        continue;
+      }
+    }
+    pass(where, b);
+    send(now, b, a, CopyKind::kPrimary, out);
+    spoken_below = mine;
+    if (where >= 2 && !bricks_[b].reserved) {
+      bricks_[b].optimistic = true;
+      bricks_[b].optimistic_seq = ++optimistic_seq_;
+      bricks_[b].risk_key = 0;
+      watch(now, b);
+    }
+  }
+  BusyIndex::Entry first;
+  if (deferred_below > -kInf && busy_index_.earliest_below(deferred_below, first))
+    deferral_wakeup_ = std::min(deferral_wakeup_, first.first + 1e-6);
+  dispatching_ = false;
+  ready_cur_ = spec_cur_ = 0;
+  ready_late_.clear();
+  spec_late_.clear();
+}
+
 void Scheduler::dispatch(double now, std::vector<Decision>& out) {
   reserve_at_risk(now);
   deferral_wakeup_ = kInf;
   std::vector<AgentId> spoken_for;
   if (config_.policy.rescues) dispatch_rescues(now, out, spoken_for);
+  if (bulk_) {
+    dispatch_bulk(now, out);
+    release_spoken(spoken_for);
+    if (config_.policy.backups) dispatch_backups(now, out);
+    return;
+  }
   std::vector<BrickId> deferred;
   RankHeap* heaps[3] = {&ready_, &count_one_, &speculable_};
   // With one brick cost the deferrals need no look-up each: for the fastest idle agent (finish

@@ -22,6 +22,7 @@
 #include "scheduler/events.h"
 #include "scheduler/policy.h"
 #include "scheduler/rank_heap.h"
+#include "scheduler/rank_tree.h"
 #include "scheduler/running_median.h"
 #include "scheduler/visibility_dag.h"
 
@@ -43,7 +44,8 @@ struct SchedulerConfig {
   std::uint64_t held_budget_bytes = std::numeric_limits<std::uint64_t>::max();
   double min_send_interval_s = 0;                 // manager submission rate limit (1 / jobs per s)
   double expected_transfer_s = 0;                 // per job, both ways: used only in projections
-  // Tests only: place by scanning every agent, the definition the indexes must agree with.
+  // Tests only: place by scanning every agent and pass over bricks one by one from the heaps,
+  // the definition the indexes and the bulk dispatch must agree with.
   bool scan_placement = false;
 };
 
@@ -96,6 +98,13 @@ class Scheduler {
     bool optimistic = false;        // speculative, in flight, unreserved: watched by risk_heap_
     double risk_key = 0;            // its live risk_heap_ entry; kInf: none; < 0: in at_risk_full_
     std::int64_t optimistic_seq = 0;  // when it became optimistic (the order of examination)
+    // Its entry in spec_tree_: the latest expected composite time of its unfinished fronts
+    // (-inf: reserved, goes whatever the budget; inf: dropped, never without a reservation),
+    // and that again while no front is overdue (fresh), else inf.
+    bool in_spec_tree = false;
+    double fronts_last = 0;
+    double fronts_last_fresh = 0;
+    double fronts_first = 0;  // the earliest of those times: when it stops being fresh
     std::array<AgentId, kMaxCopies> agents{kNoAgent, kNoAgent, kNoAgent};
   };
 
@@ -126,6 +135,10 @@ class Scheduler {
   void set_busy_projection(AgentId a, bool busy);
 
   void offer(BrickId b);  // put b into every heap whose condition it meets
+  // bulk_: b's entries in ready_tree_ and spec_tree_ as its state and its fronts stand.
+  void refresh_trees(BrickId b);
+  void dispatch_bulk(double now, std::vector<Decision>& out);
+  std::int32_t pass_over(std::int32_t k);  // the next k candidates of dispatch_bulk: k left
   void leave_pending(BrickId b);
   void enter_pending(BrickId b);
   void clear_front_bit(BrickId back, int axis, std::vector<Decision>& out);
@@ -180,6 +193,18 @@ class Scheduler {
   bool busy_indexed_ = false;
   double unit_cost_ = 1;
   BusyIndex busy_index_;
+  // busy_indexed_ without EH: the ready and speculable bricks in rank trees instead of heaps,
+  // so that a dispatch passes over the bricks it defers by counting (to busy agents) or by one
+  // search (those that would need a reservation the budget cannot give), not one by one.
+  // During a dispatch ranks below the cursors have been passed over; bricks that join below
+  // a cursor meanwhile are candidates first (late, ascending), as they would be in a heap.
+  bool bulk_ = false;
+  bool dispatching_ = false;
+  RankTree ready_tree_, spec_tree_;
+  std::int32_t ready_cur_ = 0, spec_cur_ = 0;
+  std::vector<std::int32_t> ready_late_, spec_late_;
+  // (fronts_first, brick): when a speculable brick gets an overdue front.
+  std::priority_queue<std::pair<double, BrickId>, std::vector<std::pair<double, BrickId>>, std::greater<>> fresh_until_;
   // Primaries in flight, by the time they become stragglers.
   std::priority_queue<std::pair<double, BrickId>, std::vector<std::pair<double, BrickId>>, std::greater<>> straggle_at_;
   std::vector<BrickId> stragglers_;  // past the threshold, waiting for a suitable idle agent

@@ -1,6 +1,7 @@
 // Issue #12: speed-aware placement through the indexes (BusyIndex when every brick costs the
-// same, speed classes otherwise) makes exactly the decisions of the definition, a scan over
-// every agent, on random pools driven event by event.
+// same, speed classes otherwise) and the dispatch that passes over bricks in bulk (rank
+// trees) make exactly the decisions of the definition, a scan over every agent with bricks
+// taken one by one from the heaps, on random pools driven event by event.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -112,7 +113,7 @@ void same_decisions(std::uint32_t seed, const Pool& p) {
   }
 }
 
-TEST(Placement, IndexedSpeedAwarePlacementMakesTheDecisionsOfAScanOverEveryAgent) {
+TEST(Placement, IndexedPlacementAndBulkDispatchMakeTheDecisionsOfAScanBrickByBrick) {
   const char* policies[] = {"speed-aware", "speculative", "backup", "combined", "dynamic"};
   std::uint32_t seed = 1;
   for (const char* policy : policies) {
