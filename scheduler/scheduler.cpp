@@ -828,6 +828,14 @@ std::int32_t Scheduler::pass_over(std::int32_t k) {
 // fastest idle one, is served.
 void Scheduler::dispatch_bulk(double now, std::vector<Decision>& out) {
   dispatching_ = true;
+  while (!fresh_until_.empty() && fresh_until_.top().first < now) {  // a front now overdue
+    const auto [first, c] = fresh_until_.top();
+    fresh_until_.pop();
+    BrickInfo& ci = bricks_[c];
+    if (!ci.in_spec_tree || ci.fronts_first != first || ci.fronts_last_fresh == kInf) continue;
+    ci.fronts_last_fresh = kInf;
+    spec_tree_.set(rank_of_[c], true, ci.fronts_last, kInf);
+  }
   AgentId counted_for = kNoAgent;
   std::int32_t owed = 0;
   double spoken_below = -kInf, deferred_below = -kInf, mine = 0;
@@ -881,16 +889,6 @@ void Scheduler::dispatch_bulk(double now, std::vector<Decision>& out) {
           const double typical = time_per_cost_.empty() ? 0.0 : time_per_cost_.median() * unit_cost_;
           // An overdue front (e < now) counts as now + typical: it keeps the brick held.
           const bool overdue_holds = done <= now + typical + kTimeSlack;
-          if (overdue_holds) {
-            while (!fresh_until_.empty() && fresh_until_.top().first < now) {
-              const auto [first, c] = fresh_until_.top();
-              fresh_until_.pop();
-              BrickInfo& ci = bricks_[c];
-              if (!ci.in_spec_tree || ci.fronts_first != first || ci.fronts_last_fresh == kInf) continue;
-              ci.fronts_last_fresh = kInf;
-              spec_tree_.set(rank_of_[c], true, ci.fronts_last, kInf);
-            }
-          }
           const std::int32_t r = spec_cur_ < spec_tree_.size() ? spec_tree_.first_below_from(spec_cur_, overdue_holds ? 1 : 0, done) : -1;
           spec_cur_ = r < 0 ? spec_tree_.size() : r;
         }
