@@ -1,5 +1,8 @@
 #include "host/protocol/messages.h"
 
+#include <string>
+#include <utility>
+
 #include "host/protocol/wire.h"
 
 namespace bc::protocol {
@@ -54,10 +57,16 @@ void body(wire::Writer& w, const SurveyResult& m) {
   w.put(m.lo).put(m.hi).put(m.bricks);
 }
 
-bool read_body(wire::Reader& r, Hello& m) {
+// Each read_body reads its type's fields (false when the header is short) and checks their
+// values, saying in `why` which one is not as docs/protocol.md specifies.
+bool refuse(std::string& why, std::string reason) {
+  why = std::move(reason);
+  return false;
+}
+bool read_body(wire::Reader& r, Hello& m, std::string& why) {
   std::uint8_t kind = 0, n = 0;
   if (!(r.get(kind) && r.get(m.threads) && r.get(m.inflight) && r.get(m.pid) && r.get(n))) return false;
-  if (kind > 1) return false;
+  if (kind > 1) return refuse(why, "hello agent kind " + std::to_string(kind) + " unknown");
   m.kind = static_cast<AgentKind>(kind);
   m.device.resize(n);
   for (auto& c : m.device) {
@@ -65,49 +74,57 @@ bool read_body(wire::Reader& r, Hello& m) {
     if (!r.get(b)) return false;
     c = static_cast<char>(b);
   }
-  return m.inflight >= 1;
+  if (m.inflight < 1) return refuse(why, "hello in-flight limit 0");
+  return true;
 }
-bool read_body(wire::Reader& r, Scene& m) { return r.get(m.frame); }
-bool read_body(wire::Reader& r, SceneReady& m) { return r.get(m.frame); }
-bool read_body(wire::Reader& r, Job& m) {
+bool read_body(wire::Reader& r, Scene& m, std::string&) { return r.get(m.frame); }
+bool read_body(wire::Reader& r, SceneReady& m, std::string&) { return r.get(m.frame); }
+// A u8 that is a flag: 0 or 1, nothing else.
+bool flag(std::uint8_t v, const char* name, std::string& why) {
+  return v <= 1 || refuse(why, std::string(name) + " is " + std::to_string(v) + ", not 0 or 1");
+}
+bool read_body(wire::Reader& r, Job& m, std::string& why) {
   std::uint8_t a = 0, v = 0;
   if (!(r.get(m.frame) && r.get(m.brick) && r.get(m.attempt) && r.get(a) && r.get(v) && get_rect(r, m.rect))) return false;
   m.has_alpha = a != 0;
   m.inline_voxels = v != 0;
-  return a <= 1 && v <= 1;
+  return flag(a, "job has_alpha", why) && flag(v, "job inline_voxels", why);
 }
-bool read_body(wire::Reader& r, TileResult& m) {
+bool read_body(wire::Reader& r, TileResult& m, std::string& why) {
   std::uint8_t format = 0, pad = 0;
   if (!(r.get(m.frame) && r.get(m.brick) && r.get(m.attempt) && r.get(format) && r.get(pad) && get_rect(r, m.rect) &&
         r.get(m.samples) && r.get(m.render_us)))
     return false;
-  if (format > 2) return false;
+  if (format > 2) return refuse(why, "tile format " + std::to_string(format) + " unknown");
+  if (pad != 0) return refuse(why, "tile pad byte is " + std::to_string(pad) + ", not 0");
   m.format = static_cast<TileFormat>(format);
   return true;
 }
-bool read_body(wire::Reader&, Heartbeat&) { return true; }
-bool read_body(wire::Reader& r, Cancel& m) { return r.get(m.frame) && r.get(m.brick) && r.get(m.attempt); }
-bool read_body(wire::Reader&, Bye&) { return true; }
-bool read_body(wire::Reader& r, Failed& m) { return r.get(m.frame) && r.get(m.brick) && r.get(m.attempt); }
-bool read_body(wire::Reader& r, Survey& m) {
+bool read_body(wire::Reader&, Heartbeat&, std::string&) { return true; }
+bool read_body(wire::Reader& r, Cancel& m, std::string&) { return r.get(m.frame) && r.get(m.brick) && r.get(m.attempt); }
+bool read_body(wire::Reader&, Bye&, std::string&) { return true; }
+bool read_body(wire::Reader& r, Failed& m, std::string&) { return r.get(m.frame) && r.get(m.brick) && r.get(m.attempt); }
+bool read_body(wire::Reader& r, Survey& m, std::string& why) {
   std::uint8_t w = 0, g = 0;
   if (!(r.get(m.id) && r.get(w) && r.get(g))) return false;
   m.want_window = w != 0;
   m.want_ranges = g != 0;
-  return w <= 1 && g <= 1;
+  return flag(w, "survey want_window", why) && flag(g, "survey want_ranges", why);
 }
-bool read_body(wire::Reader& r, SurveyResult& m) {
+bool read_body(wire::Reader& r, SurveyResult& m, std::string& why) {
   std::uint8_t w = 0, g = 0;
   if (!(r.get(m.id) && r.get(w) && r.get(g) && r.get(m.lo) && r.get(m.hi) && r.get(m.bricks))) return false;
   m.has_window = w != 0;
   m.has_ranges = g != 0;
-  return w <= 1 && g <= 1;
+  return flag(w, "survey-result has_window", why) && flag(g, "survey-result has_ranges", why);
 }
 
 template <typename T>
 Decoded decode_as(wire::Reader& r) {
   T m;
-  if (!read_body(r, m)) return {std::nullopt, std::string("malformed ") + type_name(Message(m)) + " header"};
+  std::string why;
+  if (!read_body(r, m, why))
+    return {std::nullopt, why.empty() ? std::string("malformed ") + type_name(Message(m)) + " header" : why};
   if (!r.at_end()) return {std::nullopt, std::string(type_name(Message(m))) + " header has trailing bytes"};
   return {Message(std::move(m)), {}};
 }

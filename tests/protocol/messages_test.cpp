@@ -2,6 +2,8 @@
 // is not exactly its type's size, version or values is refused with the reason.
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include "host/protocol/messages.h"
 
 namespace bc::protocol {
@@ -74,10 +76,30 @@ TEST(Messages, BadMagicVersionTypeAndFieldValuesAreRefusedWithTheReason) {
   h.inflight = 0;  // a hello with no job slot
   const auto hb = encode(h);
   EXPECT_FALSE(decode(hb.data(), hb.size()).message);
+  EXPECT_EQ(decode(hb.data(), hb.size()).error, "hello in-flight limit 0");
   TileResult t;
   auto tb = encode(t);
   tb[8 + 10] = std::byte{3};  // tile format 3 does not exist
   EXPECT_FALSE(decode(tb.data(), tb.size()).message);
+  EXPECT_EQ(decode(tb.data(), tb.size()).error, "tile format 3 unknown");
+  auto jb = encode(Job{});
+  jb[8 + 10] = std::byte{2};  // has_alpha is a flag
+  EXPECT_EQ(decode(jb.data(), jb.size()).error, "job has_alpha is 2, not 0 or 1");
+}
+
+TEST(Messages, TileWithANonzeroPadByteIsRefusedWithTheReason) {
+  // docs/protocol.md: the byte after the tile's format is 0; a peer's message that is not
+  // exactly as specified is refused.
+  TileResult t;
+  t.rect = {1, 2, 3, 4};
+  auto bytes = encode(t);
+  ASSERT_EQ(bytes[8 + 11], std::byte{0});
+  for (const std::byte pad : {std::byte{1}, std::byte{0x80}, std::byte{0xff}}) {
+    bytes[8 + 11] = pad;
+    const Decoded d = decode(bytes.data(), bytes.size());
+    EXPECT_FALSE(d.message) << "pad " << int(pad);
+    EXPECT_EQ(d.error, "tile pad byte is " + std::to_string(int(pad)) + ", not 0");
+  }
 }
 
 TEST(Messages, PayloadFrameCountsAreFixedByTheHeader) {
