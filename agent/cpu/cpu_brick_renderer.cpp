@@ -190,7 +190,12 @@ std::uint64_t march_rows_nearest(const MarchContext& m, int row_begin, int row_e
         const float value = voxel_value(view, n[0], n[1], n[2], lo, hi);
         const float front = previous;
         previous = value;
-        if (std::isnan(value)) continue;  // contract §1: a NaN voxel makes the sample transparent
+        if (std::isnan(value)) {
+          // contract §1: a NaN voxel makes the sample transparent; §4: it is still taken, and the
+          // termination test runs after it (a ray's first sample may end it on alpha_in alone).
+          if (terminate && T_in * trans <= one_minus_tau) break;
+          continue;
+        }
         const float s = sampling::normalise(value, lo, hi);
         float cosine = -1;
         if (shade) {

@@ -2,8 +2,10 @@
 // double-precision reference, alpha stays in [0, 1], nothing is NaN.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 #include <sys/resource.h>
 
@@ -13,8 +15,11 @@
 #include "agent/reference/reference_renderer.h"
 #include "host/composite/cpu_compositor.h"
 #include "host/frame/local_frame.h"
+#include "host/render/grid_ray.h"
 #include "host/render/sampling.h"
+#include "host/render/tile_footprint.h"
 #include "host/scene/scene_parser.h"
+#include "host/volume/brick_data.h"
 #include "host/volume/volume_source.h"
 #include "tests/render/split_comparison.h"
 #include "tests/render/test_scenes.h"
@@ -155,6 +160,50 @@ TEST(Extremes, NanAndInfinityVoxels) {
   expect_valid(c.bricked);
   const ValueRange w = volume->default_window();
   EXPECT_TRUE(std::isfinite(w.lo) && std::isfinite(w.hi)) << "the default window ignores NaN and Inf";
+}
+
+// contract §4: a transparent (NaN) sample is still taken and the termination test runs after
+// it. A ray whose alpha in front already meets tau stops at its first sample in the brick even
+// when that sample is NaN, for nearest as for trilinear sampling.
+TEST(Extremes, NanFirstSampleStillEndsARayOpaqueInFront) {
+  VolumeInfo info;
+  info.dims = {17, 9, 9};
+  info.type = VoxelType::Float32;
+  std::vector<float> values(std::size_t(info.point_count()));
+  for (std::size_t n = 0; n < values.size(); ++n) values[n] = n % 17 <= 1 ? std::nanf("") : 1.0f;
+  std::vector<std::byte> bytes(values.size() * 4);
+  std::memcpy(bytes.data(), values.data(), bytes.size());
+  const MemoryVolumeSource volume(info, std::move(bytes), "nan front planes");
+  // Rays along +x: the first sample in D is at g_x = 0, whose nearest voxel and trilinear cell are NaN.
+  Scene scene = test::orthographic_scene(info, {1, 0, 0}, 10, 12, 12);
+  scene.window = std::array<double, 2>{0, 1};
+  scene.transfer_function = TransferFunction({{0, 1, 1, 1, 0.5}, {1, 1, 1, 1, 0.5}});
+  scene.render.brick_size = 8;
+  scene.render.tau = 0.99;
+  for (const Interpolation interpolation : {Interpolation::Nearest, Interpolation::Trilinear}) {
+    scene.render.interpolation = interpolation;
+    const FrameSetup frame(scene, info, volume.default_window());
+    const BrickGrid grid(info.dims, 8);
+    const Index3 brick{0, 0, 0};
+    const TileRect rect = tile_footprint(frame, grid, brick);
+    const std::vector<float> alpha_in(std::size_t(rect.pixel_count()), 0.999f);
+    std::uint64_t rays = 0;  // rays owning a sample in the brick: each must take exactly one
+    for (int y = 0; y < rect.height; ++y)
+      for (int x = 0; x < rect.width; ++x) {
+        const auto run = owned_samples(to_grid(frame.rays.ray(rect.x + x, rect.y + y), info), owned_box(grid, brick), frame.dt);
+        rays += run.first <= run.last;
+      }
+    ASSERT_GT(rays, 0u);
+    CpuBrickRenderer renderer(1);
+    renderer.begin_frame(frame, grid);
+    const BrickResult r = renderer.render(load_brick(volume, grid, brick, frame.ghost), BrickJob{brick, rect, alpha_in});
+    const char* name = interpolation == Interpolation::Nearest ? "nearest" : "trilinear";
+    EXPECT_EQ(r.samples, rays) << name;
+    float largest = 0;
+    for (std::int64_t i = 0; i < rect.pixel_count(); ++i)
+      for (const float v : r.tile.pixel(i)) largest = std::max(largest, v);
+    EXPECT_EQ(largest, 0.0f) << name << ": only the NaN sample was to be taken";
+  }
 }
 
 TEST(Extremes, WindowWithLoEqualHi) {
