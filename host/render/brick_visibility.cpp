@@ -19,6 +19,15 @@ bool brick_is_empty(const BrickValueRange& r, const FrameSetup& frame) {
   }
   if (r.neg_inf) s0 = std::min(s0, sampling::normalise(lo, lo, hi)), s1 = std::max(s1, sampling::normalise(lo, lo, hi));
   if (r.pos_inf) s0 = std::min(s0, sampling::normalise(hi, lo, hi)), s1 = std::max(s1, sampling::normalise(hi, lo, hi));
+  if (frame.render.preintegrated) {
+    // contract §7.1: the §11 lookup blends the table nodes on either side of each scalar, and
+    // entry (i, j) holds the opacity between nodes i and j; so the interval widens to the nodes
+    // around it. The casters take s (N - 1) in float: a node within rounding of it counts too.
+    constexpr double kRounding = 1e-6;
+    const double last = double(frame.render.preintegration_table - 1);
+    s0 = std::max(0.0, std::floor((s0 - kRounding) * last) / last);
+    s1 = std::min(1.0, std::ceil((s1 + kRounding) * last) / last);
+  }
   return frame.transfer_function.max_alpha(s0, s1) <= 0;
 }
 

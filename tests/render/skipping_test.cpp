@@ -81,6 +81,43 @@ TEST(SkipEmpty, WithPreintegrationABrickNextToAnOpaqueNeighbourIsNotEmpty) {
   EXPECT_GT(alpha, 0.1f);
 }
 
+TEST(SkipEmpty, WithPreintegrationTheTableNodesAroundTheRangeCount) {
+  // Every voxel 0.35: point sampling sees a(0.35) = 0. Pre-integrated with N = 11, the lookup
+  // at s = 0.35 blends the nodes 0.3 and 0.4 (contract §11), and entries at node 0.4 hold the
+  // opacity rising from s = 0.38: the tile is not transparent, so no brick may be skipped.
+  VolumeInfo info;
+  info.dims = {17, 17, 17};
+  info.type = VoxelType::Float32;
+  const std::vector<float> values(std::size_t(info.point_count()), 0.35f);
+  std::vector<std::byte> bytes(values.size() * 4);
+  std::memcpy(bytes.data(), values.data(), bytes.size());
+  MemoryVolumeSource volume(info, std::move(bytes), "constant 0.35");
+  Scene scene = test::perspective_scene(info, {-20, -25, 30});
+  scene.window = std::array<double, 2>{0, 1};
+  scene.transfer_function = TransferFunction({{0, 1, 0, 0, 0}, {0.38, 1, 0, 0, 0}, {0.39, 0, 1, 0, 0.9}, {1, 0, 1, 0, 0.9}});
+  scene.render.brick_size = 8;
+  scene.render.preintegrated = true;
+  scene.render.preintegration_table = 11;
+  const BrickGrid grid(info.dims, 8);
+  const auto ranges = compute_brick_ranges(volume, grid);
+  const FrameOutput all = render(scene, volume, {});
+  const FrameOutput skipped = render(scene, volume, ranges);
+  float alpha = 0;
+  for (std::size_t i = 3; i < all.image.rgba.size(); i += 4) alpha = std::max(alpha, all.image.rgba[i]);
+  ASSERT_GT(alpha, 0.1f) << "the table's node 0.4 is seen";
+  EXPECT_EQ(skipped.stats.bricks_skipped_empty, 0);
+  EXPECT_EQ(max_abs_difference(skipped.image, all.image), 0.0);
+  // Widened to its nodes, a range still skips where those nodes see no opacity.
+  const FrameSetup frame(scene, info, volume.default_window());
+  EXPECT_FALSE(brick_is_empty({0.35, 0.35, false, false}, frame));
+  EXPECT_FALSE(brick_is_empty({0.31, 0.32, false, false}, frame)) << "nodes 0.3 and 0.4";
+  EXPECT_TRUE(brick_is_empty({0.21, 0.29, false, false}, frame)) << "nodes 0.2 and 0.3";
+  EXPECT_FALSE(brick_is_empty({0.3, 0.3, false, false}, frame)) << "on node 0.3: float rounding may reach 0.4";
+  scene.render.preintegrated = false;
+  EXPECT_TRUE(brick_is_empty({0.35, 0.35, false, false}, FrameSetup(scene, info, volume.default_window())))
+      << "point sampling: a(0.35) = 0";
+}
+
 TEST(SkipEmpty, RangesCountInfinitiesAsTheWindowEnds) {
   const auto volume = test::smooth_volume({9, 9, 9}, VoxelType::Float32);
   Scene scene = test::perspective_scene(volume->info(), {-20, -20, 20});
