@@ -9,3 +9,8 @@ add_executable(brickcast_soak soak/soak.cpp)
 target_link_libraries(brickcast_soak PRIVATE brickcast_manager brickcast_agent_cpu CLI11::CLI11 spdlog::spdlog)
 target_compile_definitions(brickcast_soak PRIVATE BRICKCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}" BRICKCAST_EXE="$<TARGET_FILE:brickcast>")
 add_dependencies(brickcast_soak brickcast)
+
+# The manager under load (issue #12): one real manager, N synthetic agents in one process.
+add_executable(brickcast_manager_load load/manager_load.cpp)
+target_link_libraries(brickcast_manager_load PRIVATE brickcast_manager CLI11::CLI11 spdlog::spdlog)
+set_target_properties(brickcast_manager_load PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tools)

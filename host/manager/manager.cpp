@@ -197,12 +197,13 @@ class Manager::Impl {
   ManagedFrame abandon_frame();
   void send_scene(const std::string& id);  // the frame's scene and terms
   void handle(proto::Received r);
-  void on_hello(const std::string& id, const proto::Hello& h);
+  void on_hello(const std::string& id, const proto::Hello& h, const std::string& user_id);
   void on_scene_ready(Connection& c, const proto::SceneReady& m);
   void join(Connection& c);  // the ready agent's slots enter the scheduler
   void on_tile(Connection& c, const proto::TileResult& t, std::vector<zmq::message_t>& payload);
   void on_failed(Connection& c, const proto::Failed& f, std::vector<zmq::message_t>& payload);
-  void misbehaved(const std::string& id, const std::string& why);
+  // `peer_key`: the CURVE key of a peer not (or no longer) connected, to ban it by key too.
+  void misbehaved(const std::string& id, const std::string& why, const std::string& peer_key = {});
   void drop(const std::string& id, const char* why, bool farewell = true);
   void heartbeats();
   void feed(const sched::Event& e);
@@ -242,7 +243,6 @@ class Manager::Impl {
   std::unique_ptr<sched::sim::JsonLinesWriter> trace_;
   std::map<std::string, Connection> conns_;
   std::set<std::string> banned_;  // routing ids dropped for misbehaving
-  std::string last_user_id_;      // the CURVE key of the message being handled
   std::vector<Connection*> slot_owner_;
   std::vector<std::vector<Copy>> copies_;  // per brick, outstanding
   std::vector<std::uint16_t> attempts_;
@@ -530,14 +530,13 @@ ManagedFrame Manager::Impl::abandon_frame() {
 
 void Manager::Impl::handle(proto::Received r) {
   if (banned_.count(r.routing_id)) return;
-  last_user_id_ = r.user_id;
   if (!r.envelope) {
-    misbehaved(r.routing_id, r.error);
+    misbehaved(r.routing_id, r.error, r.user_id);
     return;
   }
   proto::Envelope& e = *r.envelope;
   if (const auto* h = std::get_if<proto::Hello>(&e.message)) {
-    on_hello(e.routing_id, *h);
+    on_hello(e.routing_id, *h, r.user_id);
     return;
   }
   // Before the first frame starts (a survey) there is no scene, job or tile to answer.
@@ -570,13 +569,13 @@ void Manager::Impl::handle(proto::Received r) {
       e.message);
 }
 
-void Manager::Impl::on_hello(const std::string& id, const proto::Hello& h) {
+void Manager::Impl::on_hello(const std::string& id, const proto::Hello& h, const std::string& user_id) {
   if (conns_.count(id)) drop(id, "said hello twice");
   Connection c;
   c.index = next_agent_index_++;
   c.routing_id = id;
   c.hello = h;
-  c.user_id = last_user_id_;
+  c.user_id = user_id;
   c.last_heard = Clock::now();
   c.report.name = "agent-" + std::to_string(c.index) + " (" + proto::printable(h.device, 64) + ")";
   c.report.kind = h.kind == proto::AgentKind::Vulkan ? "vulkan" : "cpu";
@@ -757,13 +756,13 @@ void Manager::Impl::on_failed(Connection& c, const proto::Failed& f, std::vector
   feed(sched::Event::ready(slot));
 }
 
-void Manager::Impl::misbehaved(const std::string& id, const std::string& why) {
+void Manager::Impl::misbehaved(const std::string& id, const std::string& why, const std::string& peer_key) {
   ++result_.malformed;
   const auto it = conns_.find(id);
   spdlog::warn("manager: dropping {}: {}", it == conns_.end() ? std::string("an unknown peer") : it->second.report.name, why);
   banned_.insert(id);
   // With CURVE the key is banned too: a reconnect gets a new routing id but not a new key.
-  const std::string& key = it != conns_.end() ? it->second.user_id : last_user_id_;
+  const std::string& key = it != conns_.end() ? it->second.user_id : peer_key;
   if (zap_ && !key.empty()) zap_->ban(key);
   if (it != conns_.end()) drop(id, "misbehaved");
 }
@@ -806,6 +805,7 @@ void Manager::Impl::heartbeats() {
       lost.push_back(id);
     } else if (!c.silent && quiet > beat * o_.silent_after) {
       c.silent = true;
+      ++result_.agents_silent;
       spdlog::warn("manager: {} silent for {:.1f} s", c.report.name, std::chrono::duration<double>(quiet).count());
       trace(sched::trace::agent(0, c.index, "paused"));
       for (sched::AgentId s : c.slots) feed(sched::Event::silent(s));

@@ -65,6 +65,7 @@ struct ManagedFrame {
   int malformed = 0;    // inbound messages refused
   int late_results = 0; // duplicate or late tiles ignored
   int agents_lost = 0;
+  int agents_silent = 0;  // times an agent missed heartbeats long enough to be reported silent
   std::uint64_t peak_held_bytes = 0;
   double wasted_agent_seconds = 0;  // agent time spent on tiles dropped for the held-tile budget
   bool superseded = false;          // abandoned for a newer frame: no image
