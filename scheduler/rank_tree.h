@@ -1,8 +1,9 @@
 #pragma once
 // Bricks by the policy's rank, with exact membership, for dispatches that pass over many
 // bricks at once (issue #12): a segment tree over ranks counting members and keeping, per
-// subtree, the least of two values per member (the scheduler's "may go without a
-// reservation before" times). Every query and update is O(log n).
+// subtree, the least of two values per member (for speculable bricks, the latest expected
+// composite time of their fronts, and that again only while none is overdue). Every query
+// and update is O(log n).
 #include <algorithm>
 #include <cstdint>
 #include <limits>

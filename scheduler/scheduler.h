@@ -6,8 +6,9 @@
 //
 // Cost: obstacle flags, obscure counts and the count of unsent front neighbours are updated in
 // O(1) per neighbour; the next brick comes from a lazy heap in O(log n); the idle agents are
-// kept fastest first in O(log A); when every brick costs the same, speed-aware placement asks
-// a BusyIndex in O(log A) (else it walks speed classes).
+// kept fastest first in O(log A). When every brick costs the same, speed-aware placement asks
+// a BusyIndex in O(log A) (else it walks speed classes), and (without EH) the eligible bricks
+// sit in RankTrees, so a dispatch passes over the bricks it defers in O(log n), not one by one.
 #include <cstdint>
 #include <deque>
 #include <limits>
