@@ -194,6 +194,27 @@ TEST(VulkanBrickRenderer, FloatNanAndInfinityVoxels) {
   expect_same_as_cpu(nearest, *volume);
 }
 
+// contract §4: a NaN sample is taken and the termination test runs after it. Brick 0 on x turns
+// every ray opaque past tau; brick 1's first sample is NaN, so each ray takes just that one.
+TEST(VulkanBrickRenderer, NanFirstSampleBehindAnOpaqueBrickEndsTheRayAsOnTheCpu) {
+  VolumeInfo info;
+  info.dims = {17, 9, 9};
+  info.type = VoxelType::Float32;
+  std::vector<float> values(std::size_t(info.point_count()));
+  for (std::size_t n = 0; n < values.size(); ++n) values[n] = n % 17 == 8 || n % 17 == 9 ? std::nanf("") : 1.0f;
+  std::vector<std::byte> bytes(values.size() * 4);
+  std::memcpy(bytes.data(), values.data(), bytes.size());
+  const MemoryVolumeSource volume(info, std::move(bytes), "nan planes at x = 8, 9");
+  Scene scene = test::brick_orthographic_scene(info, {1, 0, 0}, 10, 8);
+  scene.window = std::array<double, 2>{0, 1};
+  scene.transfer_function = TransferFunction({{0, 1, 1, 1, 0.5}, {1, 1, 1, 1, 0.5}});
+  scene.render.tau = 0.9;
+  for (const Interpolation interpolation : {Interpolation::Nearest, Interpolation::Trilinear}) {
+    scene.render.interpolation = interpolation;
+    expect_same_as_cpu(scene, volume);
+  }
+}
+
 TEST(VulkanBrickRenderer, GeneralOpacityCorrection) {
   // step 0.7 voxels: alpha = 1 - (1 - a)^0.7 through the shader's log1p / expm1.
   const auto volume = test::smooth_volume({25, 23, 21}, VoxelType::Int16);
