@@ -636,18 +636,32 @@ void CpuBrickRenderer::restrict_rows(int y0, int rows) {
   rays_pending_ = true;
 }
 
-void CpuBrickRenderer::build_rays() {
+void CpuBrickRenderer::prepare_rays() {
   // Every brick a pixel's ray meets would build the same ray again (4-7 bricks a pixel here):
-  // build each once per frame, exactly as render() would, while the image is not huge.
+  // each is built once per frame, exactly as render() would, while the image is not huge.
   rays_pending_ = false;
-  const int w = frame_->image.width, y0 = rays_y0_;
-  rays_.clear();
-  if (std::int64_t(w) * rays_rows_ > kMaxCachedRays) return;
-  rays_.resize(std::size_t(w) * rays_rows_);
+  const std::int64_t n = std::int64_t(frame_->image.width) * rays_rows_;
+  if (n > kMaxCachedRays) {
+    rays_.clear();
+    ray_built_.clear();
+    return;
+  }
+  rays_.resize(std::size_t(n));  // kept across frames of one size: no per-frame clearing of the rays
+  ray_built_.assign(std::size_t(n), 0);
+}
+
+void CpuBrickRenderer::ensure_rays(const TileRect& rect) {
+  const int w = frame_->image.width;
   arena_->execute([&] {
-    tbb::parallel_for(tbb::blocked_range<int>(0, rays_rows_, 8), [&](const tbb::blocked_range<int>& rows) {
-      for (int r = rows.begin(); r < rows.end(); ++r)
-        for (int x = 0; x < w; ++x) rays_[std::size_t(r) * w + x] = to_grid(frame_->rays.ray(x, y0 + r), frame_->volume);
+    tbb::parallel_for(tbb::blocked_range<int>(rect.y, rect.y + rect.height, 8), [&](const tbb::blocked_range<int>& rows) {
+      for (int y = rows.begin(); y < rows.end(); ++y) {
+        const std::size_t row = std::size_t(y - rays_y0_) * w;
+        for (int x = rect.x; x < rect.x + rect.width; ++x) {
+          if (ray_built_[row + x]) continue;
+          rays_[row + x] = to_grid(frame_->rays.ray(x, y), frame_->volume);
+          ray_built_[row + x] = 1;
+        }
+      }
     });
   });
 }
@@ -656,10 +670,12 @@ BrickResult CpuBrickRenderer::render(const BrickData& brick, const BrickJob& job
   if (!frame_) throw Error("CpuBrickRenderer: render() before begin_frame()");
   require_points(brick, *grid_, job.brick, frame_->ghost);
   const TileRect& rect = job.rect;
-  if (rays_pending_) build_rays();
+  if (rays_pending_) prepare_rays();
   // A rect outside the cached rows generates its rays (never read past the cache).
   static const std::vector<GridRay> no_rays;
-  const bool cached = rect.y >= rays_y0_ && rect.y + rect.height <= rays_y0_ + rays_rows_;
+  const bool cached = !rays_.empty() && rect.y >= rays_y0_ && rect.y + rect.height <= rays_y0_ + rays_rows_ &&
+                      rect.x >= 0 && rect.x + rect.width <= frame_->image.width;
+  if (cached) ensure_rays(rect);
   std::vector<float> rgba(static_cast<std::size_t>(rect.pixel_count()) * 4, 0.0f);
   const GridBox cells = grid_->cells(job.brick);
   MarchContext m{*frame_, cached ? rays_ : no_rays, *tf_, brick, job, owned_box(*grid_, job.brick), cells,

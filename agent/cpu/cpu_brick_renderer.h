@@ -40,11 +40,14 @@ class CpuBrickRenderer final : public BrickRenderer {
   std::shared_ptr<const OpacityTable> opacity_table_;  // contract §2 per frame, for exponents other than 1 and 1/2
   std::vector<float> gradients_;  // contract §10 the current brick's grid-point gradients (kept: no reallocation per brick)
   // The frame's rays in grid units, one per pixel of rows [rays_y0_, rays_y0_ + rays_rows_);
-  // empty beyond kMaxCachedRays pixels. Built at the first render after begin_frame or
-  // restrict_rows (a striped frame caches its stripe's rows only).
+  // empty beyond kMaxCachedRays pixels (a striped frame caches its stripe's rows only). A ray is
+  // built the first time a brick's rect needs it: an agent pays for the pixels of its own
+  // bricks, not for the whole image (issue #12).
   static constexpr std::int64_t kMaxCachedRays = std::int64_t(4096) * 4096;
-  void build_rays();
+  void prepare_rays();
+  void ensure_rays(const TileRect& rect);
   std::vector<GridRay> rays_;
+  std::vector<std::uint8_t> ray_built_;  // per cached pixel: rays_ holds this frame's ray
   int rays_y0_ = 0, rays_rows_ = 0;
   bool rays_pending_ = false;
 };
