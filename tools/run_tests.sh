@@ -24,7 +24,9 @@ FUZZ_SEED=${FUZZ_SEED:-1} bash "$here/tools/fuzz.sh" "${FUZZ_SECONDS:-10}" proto
 
 if [ "${SANITIZERS:-1}" != 0 ]; then
   asan_dir=${ASAN_BUILD_DIR:-$here/build-asan}
-  cmake -S "$here" -B "$asan_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBRICKCAST_SANITIZE=ON
+  # -O1: a third less compile time than -O2 on these two cores, and the suites still run in seconds.
+  cmake -S "$here" -B "$asan_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBRICKCAST_SANITIZE=ON \
+    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g"
   # Not here: the frame and distributed suites start `brickcast` processes and drive Vulkan
   # (lavapipe), so they would need a whole second build of the binary under ASan (and Mesa's
   # own allocations reported as leaks); their parsers and message checks are covered here by the
