@@ -24,7 +24,7 @@ FUZZ_SEED=${FUZZ_SEED:-1} bash "$here/tools/fuzz.sh" "${FUZZ_SECONDS:-10}" proto
 
 if [ "${SANITIZERS:-1}" != 0 ]; then
   asan_dir=${ASAN_BUILD_DIR:-$here/build-asan}
-  # -O1: a third less compile time than -O2 on these two cores, and the suites still run in seconds.
+  # -O1 rather than -O2: less compile time on two cores; the suites still run in seconds.
   cmake -S "$here" -B "$asan_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBRICKCAST_SANITIZE=ON \
     "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g"
   # Not here: the frame and distributed suites start `brickcast` processes and drive Vulkan
