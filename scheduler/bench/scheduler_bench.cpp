@@ -11,7 +11,9 @@ namespace {
 
 using namespace bc::sched;
 
-void frame(benchmark::State& state, const char* policy) {
+// edge_costs: the last layer of bricks on each axis is half full (a volume that is no multiple
+// of the brick size), so bricks have 8 different costs.
+void frame(benchmark::State& state, const char* policy, bool edge_costs = false) {
   const int side = static_cast<int>(state.range(0));
   const int agents = static_cast<int>(state.range(1));
   const VisibilityDag dag(GridShape{{side, side, side}}, Viewpoint{false, {side / 2.0 + 0.3, -1.5, side * 0.7}, {0, 0, 1}});
@@ -20,6 +22,14 @@ void frame(benchmark::State& state, const char* policy) {
     SchedulerConfig cfg;
     cfg.policy = parse_policy(policy);
     cfg.tile_bytes.assign(dag.brick_count(), 1 << 20);
+    if (edge_costs) {
+      for (BrickId b = 0; b < dag.brick_count(); ++b) {
+        double c = 1;
+        for (int axis = 0; axis < 3; ++axis)
+          if (dag.shape().index(b)[axis] == side - 1) c *= 0.5;
+        cfg.brick_cost.push_back(c);
+      }
+    }
     cfg.held_budget_bytes = 8ull << 20;
     Scheduler s(dag, cfg);
     std::vector<Decision> out;
@@ -59,6 +69,7 @@ void BM_SpeedAware(benchmark::State& s) { frame(s, "speed-aware"); }
 void BM_Speculative(benchmark::State& s) { frame(s, "speculative"); }
 void BM_Backup(benchmark::State& s) { frame(s, "backup"); }
 void BM_Combined(benchmark::State& s) { frame(s, "combined"); }
+void BM_CombinedEdgeCosts(benchmark::State& s) { frame(s, "combined", true); }
 
 }  // namespace
 
@@ -72,5 +83,6 @@ BRICKCAST_AGENTS(BENCHMARK(BM_SpeedAware));
 BRICKCAST_AGENTS(BENCHMARK(BM_Speculative));
 BRICKCAST_AGENTS(BENCHMARK(BM_Backup));
 BRICKCAST_AGENTS(BENCHMARK(BM_Combined));
+BRICKCAST_AGENTS(BENCHMARK(BM_CombinedEdgeCosts));
 
 BENCHMARK_MAIN();

@@ -1,5 +1,5 @@
-// Issue #12: speed-aware placement through the indexes (BusyIndex when every brick costs the
-// same, speed classes otherwise) and the dispatch that passes over bricks in bulk (rank
+// Issue #12: speed-aware placement through the indexes (a BusyIndex per brick cost when there
+// are few, speed classes otherwise) and the dispatch that passes over bricks in bulk (rank
 // trees) make exactly the decisions of the definition, a scan over every agent with bricks
 // taken one by one from the heaps, on random pools driven event by event.
 #include <gtest/gtest.h>
@@ -14,7 +14,7 @@ namespace {
 
 struct Pool {
   std::string policy;
-  bool uniform_cost;
+  int costs;  // distinct brick costs; 0: each its own
   int agents;
   int speed_classes;
   bool jitter;  // speeds spread within a class (as measured speeds are)
@@ -31,9 +31,10 @@ void same_decisions(std::uint32_t seed, const Pool& p) {
   const VisibilityDag dag(grid, Viewpoint{false, {uni(-2, grid.counts[0] + 2), uni(-2, grid.counts[1] + 2), uni(-2, 7)}, {0, 0, 1}});
   SchedulerConfig cfg;
   cfg.policy = parse_policy(p.policy);
-  const double unit = uni(0.5, 2);
+  std::vector<double> kinds;
+  for (int k = 0; k < p.costs; ++k) kinds.push_back(uni(0.5, 2));
   for (BrickId b = 0; b < dag.brick_count(); ++b) {
-    cfg.brick_cost.push_back(p.uniform_cost ? unit : uni(0.5, 2));
+    cfg.brick_cost.push_back(p.costs > 0 ? kinds[pick(0, p.costs - 1)] : uni(0.5, 2));
     cfg.tile_bytes.push_back(static_cast<std::uint64_t>(pick(1, 3)) * 1000);
   }
   cfg.held_budget_bytes = static_cast<std::uint64_t>(pick(1, 12)) * 1000;
@@ -118,7 +119,7 @@ TEST(Placement, IndexedPlacementAndBulkDispatchMakeTheDecisionsOfAScanBrickByBri
   std::uint32_t seed = 1;
   for (const char* policy : policies) {
     for (int i = 0; i < 120; ++i, ++seed) {
-      const Pool p{policy, i % 3 != 2, 1 + (i * 37) % 120, 1 + i % 4, i % 2 == 1};
+      const Pool p{policy, i % 4 == 3 ? 0 : i % 4 == 2 ? 3 : 1, 1 + (i * 37) % 120, 1 + (i / 4) % 4, (i / 16) % 2 == 1};
       same_decisions(seed, p);
       if (::testing::Test::HasFatalFailure()) return;
     }
