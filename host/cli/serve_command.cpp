@@ -38,6 +38,7 @@ struct ServeOptions {
   std::string device;
   std::vector<std::string> overrides;
   double coarse_ms = 60;
+  double settle_ms = 100;
   DistributedOptions distributed;
 };
 
@@ -127,6 +128,7 @@ void run_serve(const ServeOptions& o) {
 
   SessionOptions so;
   so.coarse_budget_s = o.coarse_ms / 1e3;
+  so.settle_s = o.settle_ms / 1e3;
   so.quality_renderer = o.renderer;
   so.device = o.device;
   so.base_dir = std::filesystem::path(o.input).parent_path();
@@ -162,6 +164,8 @@ void register_serve_command(CLI::App& app) {
   cmd->add_option("--device", o->device, "Vulkan device for the compositor and the preview");
   cmd->add_option("--set", o->overrides, "Override a scene key: path.to.key=JSON (repeatable)");
   cmd->add_option("--coarse-ms", o->coarse_ms, "The coarse frame's time budget in milliseconds")->check(CLI::Range(1.0, 10000.0));
+  cmd->add_option("--settle-ms", o->settle_ms, "How long the view must be still before the exact frame starts")
+      ->check(CLI::Range(0.0, 10000.0));
   add_distributed_options(cmd, o->distributed, false, "--agent-bind");
   cmd->callback([o] { run_serve(*o); });
 }

@@ -43,7 +43,7 @@ struct SessionOptions {
   // After a coarse frame, the exact one waits until the view has been still this long: started
   // during a drag it would be superseded at once, and the brick each agent was rendering for it
   // would delay the next coarse frame.
-  double settle_s = 0.15;
+  double settle_s = 0.1;
   // `render --quality`'s preview renderer (host/study/quality_choice.h).
   std::string quality_renderer = "cpu";
   std::string device;

@@ -39,6 +39,7 @@ function parseArgs(argv) {
     else if (a === "--timeout") o.timeout = Number(v());
     else if (a === "--render-args") o.renderArgs = v();
     else if (a === "--keep") o.keep = v();
+    else if (a === "--serve-args") o.serveArgs = v();
     else if (a === "-h" || a === "--help") { console.log(fs.readFileSync(fileURLToPath(import.meta.url), "utf8").split("\n").slice(0, 15).join("\n")); process.exit(0); }
     else throw new Error(`unknown argument ${a}`);
   }
@@ -66,7 +67,8 @@ function freePort() {
 let server = null;
 const serverLog = [];
 function startServer(o, port) {
-  const args = ["serve", o.scene, "--agents", o.agents, "--bind", `127.0.0.1:${port}`];
+  const args = ["serve", o.scene, "--agents", o.agents, "--bind", `127.0.0.1:${port}`,
+    ...(o.serveArgs ? o.serveArgs.split(/\s+/).filter(Boolean) : [])];
   log("starting", o.brickcast, args.join(" "));
   server = spawn(o.brickcast, args, { detached: true, stdio: ["ignore", "pipe", "pipe"] });
   return new Promise((resolve, reject) => {

@@ -5,6 +5,7 @@
 # changes, then a 60-step drag at 30 Hz in Debian's chromium) RUNS times, and `render --agents
 # AGENTS --frames 6` for the steady frame time (the median of frames 2..6). Prints the medians
 # over runs and the ratio exact-after-a-change / steady frame. Figures, not a test.
+# SERVE_ARGS: extra `brickcast serve` options (e.g. "--settle-ms 80").
 set -euo pipefail
 here=$(cd "$(dirname "$0")/../.." && pwd)
 bin=${BRICKCAST:-$here/build/brickcast}
@@ -17,7 +18,7 @@ trap 'rm -rf "$tmp"' EXIT
 for i in $(seq "$runs"); do
   "$bin" render "$scene" --agents "$agents" --frames 6 -o "$tmp/r.png" --stats "$tmp/render-$i.json" > /dev/null 2>&1
   node "$here/tests/browser/viewer_test.mjs" --brickcast "$bin" --scene "$scene" --agents "$agents" \
-    --bench "$tmp/viewer-$i.json" > "$tmp/log-$i.txt" 2>&1 || { cat "$tmp/log-$i.txt"; exit 1; }
+    --bench "$tmp/viewer-$i.json" ${SERVE_ARGS:+--serve-args "$SERVE_ARGS"} > "$tmp/log-$i.txt" 2>&1 || { cat "$tmp/log-$i.txt"; exit 1; }
 done
 /usr/bin/python3 - "$tmp" "$runs" "$scene" "$agents" <<'PY'
 import json, statistics, sys
