@@ -238,6 +238,7 @@ class Agent {
         proto::send(socket_, proto::Failed{d.job.frame, d.job.brick, d.job.attempt}, one_frame(d.error));
         continue;
       }
+      if (o_.crop_tiles) d.tile = crop_to_visible(std::move(*d.tile));
       proto::TileResult t;
       t.frame = d.job.frame;
       t.brick = d.job.brick;

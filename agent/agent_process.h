@@ -30,6 +30,10 @@ struct AgentOptions {
   // binds its port after it dies, must not make the agent open any file it can read. Empty: the
   // current directory's tree for a loopback manager, nothing for a remote one.
   std::vector<std::filesystem::path> data_roots;
+  // contract §5: send only the part of each tile that holds non-zero pixels. Fewer bytes and
+  // less compositing where footprints have wide empty borders (colin27 0.56 -> 0.61 of
+  // in-process), but slower on loopback where they do not (ml256 0.73 -> 0.62): off by default.
+  bool crop_tiles = false;
 };
 
 // The roots in force for `o`: its own, or the default above.

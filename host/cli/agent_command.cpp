@@ -35,6 +35,8 @@ void register_agent_command(CLI::App& app) {
                   "A folder whose volume files managers may ask for (repeatable; default: the current folder's tree "
                   "for a loopback manager, none for a remote one)");
   cmd->add_option("--heartbeat", o->agent.heartbeat_s, "Heartbeat interval in seconds");
+  cmd->add_flag("--crop-tiles", o->agent.crop_tiles,
+                "Send each tile cropped to its non-zero pixels (contract §5): fewer bytes for sparse footprints");
   cmd->add_option("--brick-cache", o->brick_cache_mib,
                   "MiB of bricks kept between jobs and frames (least recently used out; Shared mode)");
   cmd->callback([o] {

@@ -662,7 +662,8 @@ void Manager::Impl::on_tile(Connection& c, const proto::TileResult& t, std::vect
     return;
   }
   if (t.format != scene_.render.tile_format) return misbehaved(c.routing_id, "tile in the wrong format");
-  if (!(t.rect == rects_[b])) return misbehaved(c.routing_id, "tile rect differs from the brick's footprint");
+  // contract §5: the footprint, or the part of it an agent cropped its transparent border from.
+  if (!rect_within(t.rect, rects_[b])) return misbehaved(c.routing_id, "tile rect is not within the brick's footprint");
   const std::size_t expected = std::size_t(t.rect.pixel_count()) * bytes_per_pixel(t.format);
   if (payload[0].size() != expected)
     return misbehaved(c.routing_id, "tile payload of " + std::to_string(payload[0].size()) + " bytes, expected " + std::to_string(expected));

@@ -8,6 +8,39 @@
 
 namespace bc {
 
+Tile crop_to_visible(Tile tile) {
+  const std::size_t bpp = bytes_per_pixel(tile.format);
+  const int w = tile.rect.width, h = tile.rect.height;
+  if (w <= 0 || h <= 0) return tile;
+  // Pixels are compared as whole words: 16, 8 or 4 bytes, zero exactly when every channel is.
+  auto zero = [&](int x, int y) {
+    const std::byte* p = tile.pixels.data() + (std::size_t(y) * w + x) * bpp;
+    std::uint32_t word[4] = {0, 0, 0, 0};
+    std::memcpy(word, p, bpp);
+    return (word[0] | word[1] | word[2] | word[3]) == 0;
+  };
+  int x0 = w, x1 = -1, y0 = h, y1 = -1;
+  for (int y = 0; y < h; ++y) {
+    int l = 0;
+    while (l < w && zero(l, y)) ++l;
+    if (l == w) continue;  // a transparent row
+    int r = w - 1;
+    while (r > l && zero(r, y)) --r;
+    x0 = std::min(x0, l), x1 = std::max(x1, r);
+    y0 = std::min(y0, y), y1 = y;
+  }
+  if (x1 < 0) x0 = x1 = y0 = y1 = 0;  // all transparent: one pixel
+  if (x0 == 0 && y0 == 0 && x1 == w - 1 && y1 == h - 1) return tile;
+  Tile out;
+  out.format = tile.format;
+  out.rect = {tile.rect.x + x0, tile.rect.y + y0, x1 - x0 + 1, y1 - y0 + 1};
+  out.pixels.resize(std::size_t(out.rect.pixel_count()) * bpp);
+  for (int y = y0; y <= y1; ++y)
+    std::memcpy(out.pixels.data() + std::size_t(y - y0) * out.rect.width * bpp,
+                tile.pixels.data() + (std::size_t(y) * w + x0) * bpp, std::size_t(out.rect.width) * bpp);
+  return out;
+}
+
 Tile Tile::encode(const TileRect& rect, TileFormat format, std::span<const float> rgba) {
   Tile t;
   t.rect = rect;

@@ -40,4 +40,16 @@ struct Tile {
   std::array<float, 4> pixel(std::int64_t i) const;
 };
 
+// contract §5: the smallest sub-rectangle of the tile holding every pixel with a non-zero
+// byte, with those pixels (at least one pixel: an all-transparent tile keeps its first). The
+// pixels dropped are (0, 0, 0, 0) and compositing them changes nothing, so an agent sends this:
+// an empty border costs neither bytes nor compositing.
+Tile crop_to_visible(Tile tile);
+
+// Whether `inner` is a non-empty rectangle inside `outer`.
+inline bool rect_within(const TileRect& inner, const TileRect& outer) {
+  return !inner.empty() && inner.x >= outer.x && inner.y >= outer.y && inner.x + inner.width <= outer.x + outer.width &&
+         inner.y + inner.height <= outer.y + outer.height;
+}
+
 }  // namespace bc

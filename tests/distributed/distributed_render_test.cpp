@@ -39,6 +39,17 @@ TEST(DistributedRender, EarlyTerminationWithAlphaPassingEqualsInProcess) {
   EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-6);
 }
 
+TEST(DistributedRender, TilesCroppedToTheirVisiblePixelsGiveTheSameImage) {
+  // contract §5: the manager takes any non-empty part of a footprint; the dropped border is zeros.
+  const test::Reference ref(test::distributed_scene());
+  Manager manager(ref.scene, test::quick_manager("combined"));
+  const auto agents = test::start_agents(manager, 2, {"--crop-tiles"});
+  const ManagedFrame f = manager.render_frame();
+  manager.dismiss_agents();
+  EXPECT_EQ(f.malformed, 0);
+  EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-6);
+}
+
 TEST(DistributedRender, InlineBrickDataEqualsInProcess) {
   const test::Reference ref(test::distributed_scene());
   ManagerOptions o = test::quick_manager("dynamic");

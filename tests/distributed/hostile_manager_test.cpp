@@ -149,7 +149,7 @@ TEST(HostileManager, JobsWhoseFieldsDoNotMatchTheFrameAreRefusedAndAGoodOneStill
   t.manager.send(job(rect));
   const auto tile = t.manager.next();
   ASSERT_TRUE(tile && std::holds_alternative<proto::TileResult>(tile->message)) << failure_text(tile);
-  EXPECT_EQ(std::get<proto::TileResult>(tile->message).rect, rect);
+  EXPECT_TRUE(rect_within(std::get<proto::TileResult>(tile->message).rect, rect));  // cropped to its visible part (contract §5)
 }
 
 TEST(HostileManager, AVolumePathOutsideTheDataRootsIsNeverOpenedNorItsSizeEchoed) {

@@ -95,3 +95,38 @@ TEST(TileFootprint, HoldsEveryPixelWhoseRayMeetsTheBrick) {
 
 }  // namespace
 }  // namespace bc
+
+namespace bc {
+namespace {
+
+TEST(TileCrop, ATransparentBorderIsCroppedAndTheVisiblePixelsKept) {
+  for (TileFormat f : {TileFormat::RGBA32F, TileFormat::RGBA16F, TileFormat::RGBA8}) {
+    const TileRect rect{10, 20, 6, 5};
+    std::vector<float> rgba(std::size_t(rect.pixel_count()) * 4, 0.0f);
+    auto at = [&](int x, int y) { return &rgba[(std::size_t(y) * rect.width + x) * 4]; };
+    at(2, 1)[3] = 0.5f;
+    at(4, 3)[0] = 0.25f;
+    const Tile full = Tile::encode(rect, f, rgba);
+    const Tile cropped = crop_to_visible(full);
+    EXPECT_EQ(cropped.rect, (TileRect{12, 21, 3, 3})) << to_string(f);
+    EXPECT_EQ(cropped.pixels.size(), std::size_t(9) * bytes_per_pixel(f));
+    EXPECT_TRUE(rect_within(cropped.rect, rect));
+    for (int y = 0; y < 3; ++y)
+      for (int x = 0; x < 3; ++x)
+        EXPECT_EQ(cropped.pixel(y * 3 + x), full.pixel((y + 1) * rect.width + x + 2)) << to_string(f);
+  }
+}
+
+TEST(TileCrop, AnAllTransparentTileKeepsOnePixelAndAFullOneIsUntouched) {
+  const TileRect rect{3, 4, 7, 2};
+  const Tile empty = crop_to_visible(Tile::encode(rect, TileFormat::RGBA32F, std::vector<float>(14 * 4, 0.0f)));
+  EXPECT_EQ(empty.rect, (TileRect{3, 4, 1, 1}));
+  EXPECT_EQ(empty.pixel(0), (std::array<float, 4>{0, 0, 0, 0}));
+  const Tile full = Tile::encode(rect, TileFormat::RGBA32F, std::vector<float>(14 * 4, 0.1f));
+  EXPECT_EQ(crop_to_visible(full).rect, rect);
+  EXPECT_FALSE(rect_within({3, 4, 8, 2}, rect));
+  EXPECT_FALSE(rect_within({3, 4, 0, 2}, rect));
+}
+
+}  // namespace
+}  // namespace bc
