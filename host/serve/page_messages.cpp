@@ -44,7 +44,6 @@ PageMessage parse_page_message(std::string_view text, std::optional<std::int64_t
                 (m.contains("type") ? brief_json(m["type"]) : std::string("nothing")));
   const std::string type = m["type"].get<std::string>();
   PageMessage out;
-  out.id = id;
   if (type == "edit") {
     only_keys(m, {"type", "id", "set"}, type);
     if (!m.contains("set") || !m["set"].is_object())

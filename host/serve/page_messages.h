@@ -23,12 +23,12 @@ struct QualityRequest {
 struct ResetViewRequest {};
 
 struct PageMessage {
-  std::optional<std::int64_t> id;  // the page's number, echoed in the answer
   std::variant<EditRequest, QualityRequest, ResetViewRequest> request;
 };
 
-// Throws bc::Error naming the key and value at fault. `id` is filled in before anything else is
-// checked, so an error can still be answered to the message it concerns.
+// Throws bc::Error naming the key and value at fault. `id` (the page's number, echoed in the
+// answer) is filled in before anything else is checked, so an error can still be answered to
+// the message it concerns.
 PageMessage parse_page_message(std::string_view text, std::optional<std::int64_t>& id);
 
 // The scene document with `set` merged in (RFC 7386). Only the keys a view may change are

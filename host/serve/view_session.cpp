@@ -64,7 +64,6 @@ void ViewSession::stop() {
   {
     std::lock_guard lock(mutex_);
     stop_ = true;
-    stopping_ = true;
   }
   changed_.notify_all();
   if (thread_.joinable()) thread_.join();
@@ -82,13 +81,14 @@ json ViewSession::receive(std::string_view text) {
     const PageMessage m = parse_page_message(text, id);
     std::lock_guard lock(mutex_);
     if (const auto* e = std::get_if<EditRequest>(&m.request)) {
-      const json merged = merge_scene_edit(bc::scene_document(scene_), e->set);
+      const json current = bc::scene_document(scene_);
+      const json merged = merge_scene_edit(current, e->set);
       Scene next = parse_scene(merged, "edit", o_.base_dir);
       // contract §15: an absurd frame is refused now, not when it is rendered.
       const ValueRange window =
           next.window ? ValueRange{(*next.window)[0], (*next.window)[1]} : facts_.default_window;
       (void)FrameSetup(next, facts_.info, window);
-      if (bc::scene_document(next) == bc::scene_document(scene_)) {  // nothing changes: no new frame
+      if (bc::scene_document(next) == current) {  // nothing changes: no new frame
         json ack{{"type", "ack"}, {"version", version_.load()}};
         ack["id"] = id ? json(*id) : json(nullptr);
         return ack;
@@ -254,7 +254,7 @@ void ViewSession::render(const Work& w) {
   // is what the page shows during a drag: it gives way only when it overruns its budget badly,
   // else no image would ever reach a page that changes the view faster than a frame takes.
   const std::function<bool()> superseded = [&] {
-    if (stopping_) return true;
+    if (stop_) return true;
     if (version_.load() == w.version) return false;
     return exact || seconds_since(t0) > coarse_limit;
   };

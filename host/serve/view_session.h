@@ -138,8 +138,7 @@ class ViewSession {
   std::uint64_t next_frame_ = 1;
   int superseded_ = 0;
   CoarseModel model_;
-  bool stop_ = false;
-  std::atomic<bool> stopping_{false};
+  std::atomic<bool> stop_{false};  // set under mutex_ (the loop waits on it), read anywhere
 
   std::mutex listener_mutex_;
   Listener listener_;

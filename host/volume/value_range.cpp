@@ -12,16 +12,22 @@
 namespace bc {
 namespace {
 
-template <typename T>
-void accumulate(std::span<const std::byte> bytes, double& lo, double& hi) {
-  const std::size_t n = bytes.size() / sizeof(T);
-  for (std::size_t i = 0; i < n; ++i) {
-    T v;
-    std::memcpy(&v, bytes.data() + i * sizeof(T), sizeof(T));
-    const double d = static_cast<double>(v);
-    if (!std::isfinite(d)) continue;  // contract §1: the window covers finite values only
-    lo = std::min(lo, d);
-    hi = std::max(hi, d);
+// Calls f(value) for every voxel of `bytes`, read as `type` (unaligned, as files store them).
+template <typename F>
+void for_each_value(VoxelType type, std::span<const std::byte> bytes, F&& f) {
+  auto each = [&]<typename T>(T) {
+    const std::size_t n = bytes.size() / sizeof(T);
+    for (std::size_t i = 0; i < n; ++i) {
+      T v;
+      std::memcpy(&v, bytes.data() + i * sizeof(T), sizeof(T));
+      f(static_cast<double>(v));
+    }
+  };
+  switch (type) {
+    case VoxelType::UInt8: return each(std::uint8_t{});
+    case VoxelType::UInt16: return each(std::uint16_t{});
+    case VoxelType::Int16: return each(std::int16_t{});
+    case VoxelType::Float32: return each(float{});
   }
 }
 
@@ -40,24 +46,11 @@ std::vector<GridBox> cover(const Index3& dims, std::int64_t voxel_bytes, std::in
   return boxes;
 }
 
-template <typename T>
-void count(std::span<const std::byte> bytes, ValueRange r, std::vector<std::uint64_t>& bins) {
-  const std::size_t n = bytes.size() / sizeof(T);
-  const double scale = r.hi > r.lo ? double(bins.size()) / (r.hi - r.lo) : 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    T v;
-    std::memcpy(&v, bytes.data() + i * sizeof(T), sizeof(T));
-    const double d = static_cast<double>(v);
-    if (!(d >= r.lo && d <= r.hi)) continue;  // NaN falls out here too
-    const auto b = static_cast<std::size_t>((d - r.lo) * scale);
-    ++bins[std::min(b, bins.size() - 1)];
-  }
-}
-
 }  // namespace
 
 std::vector<std::uint64_t> value_histogram(const VolumeSource& volume, ValueRange range, int bins, std::int64_t max_points) {
   std::vector<std::uint64_t> out(static_cast<std::size_t>(std::max(1, bins)), 0);
+  const double scale = range.hi > range.lo ? double(out.size()) / (range.hi - range.lo) : 0.0;
   const VolumeInfo& info = volume.info();
   const std::int64_t slice = info.dims[0] * info.dims[1];
   const std::int64_t slices = std::clamp<std::int64_t>(max_points / std::max<std::int64_t>(1, slice), 1, info.dims[2]);
@@ -66,12 +59,10 @@ std::vector<std::uint64_t> value_histogram(const VolumeSource& volume, ValueRang
   for (std::int64_t i = 0; i < slices; ++i) {
     const std::int64_t z = slices == 1 ? info.dims[2] / 2 : i * (info.dims[2] - 1) / (slices - 1);
     volume.read({{0, 0, z}, {info.dims[0], info.dims[1], z + 1}}, buffer);
-    switch (info.type) {
-      case VoxelType::UInt8: count<std::uint8_t>(buffer, range, out); break;
-      case VoxelType::UInt16: count<std::uint16_t>(buffer, range, out); break;
-      case VoxelType::Int16: count<std::int16_t>(buffer, range, out); break;
-      case VoxelType::Float32: count<float>(buffer, range, out); break;
-    }
+    for_each_value(info.type, buffer, [&](double d) {
+      if (!(d >= range.lo && d <= range.hi)) return;  // NaN falls out here too
+      ++out[std::min(static_cast<std::size_t>((d - range.lo) * scale), out.size() - 1)];
+    });
   }
   return out;
 }
@@ -85,12 +76,11 @@ ValueRange scan_value_range(const VolumeSource& volume, std::int64_t max_box_byt
   for (const GridBox& box : cover(info.dims, vs, max_box_bytes)) {
     buffer.resize(static_cast<std::size_t>(box.count() * vs));
     volume.read(box, buffer);
-    switch (info.type) {
-      case VoxelType::UInt8: accumulate<std::uint8_t>(buffer, lo, hi); break;
-      case VoxelType::UInt16: accumulate<std::uint16_t>(buffer, lo, hi); break;
-      case VoxelType::Int16: accumulate<std::int16_t>(buffer, lo, hi); break;
-      case VoxelType::Float32: accumulate<float>(buffer, lo, hi); break;
-    }
+    for_each_value(info.type, buffer, [&](double d) {
+      if (!std::isfinite(d)) return;  // contract §1: the window covers finite values only
+      lo = std::min(lo, d);
+      hi = std::max(hi, d);
+    });
   }
   if (lo > hi) return {0.0, 0.0};
   return {lo, hi};

@@ -22,6 +22,7 @@
 #include "host/volume/brick_ranges.h"
 #include "host/volume/value_range.h"
 #include "host/volume/volume_source.h"
+#include "tests/distributed/distributed_fixture.h"
 
 namespace bc::test {
 
@@ -29,28 +30,14 @@ namespace bc::test {
 // 96x80 a frame takes some 20 ms on two one-thread agents; 384x320 at step 0.1 about a second,
 // long enough to change the view mid-frame.
 inline Scene viewer_scene(int width = 96, int height = 80, double step = 0.25) {
-  const auto doc = nlohmann::json::parse(R"({
-    "volume": {"procedural": "marschner-lobb", "dims": [49, 49, 49], "type": "uint8"},
-    "transfer_function": {"points": [[0, 0, 0, 0.2, 0.02], [0.5, 1, 0.9, 0.2, 0.5], [0.55, 0.9, 0.4, 0.1, 0.02],
-                                     [1, 1, 1, 1, 0.2]]},
-    "camera": {"projection": "perspective", "eye": [120, -70, 90], "target": [24, 24, 24], "up": [0, 0, 1], "fov_y": 35},
-    "image": {"width": 96, "height": 80},
-    "render": {"step": 0.25, "tau": 1, "brick_size": 8}
-  })");
-  Scene s = parse_scene(doc, "viewer test scene", "/");
+  Scene s = distributed_scene(1.0, 8);
   s.image.width = width;
   s.image.height = height;
   s.render.step = step;
   return s;
 }
 
-inline Image render_in_process(const Scene& scene) {
-  const auto volume = open_volume(scene.volume);
-  const FrameSetup frame(scene, volume->info(), volume->default_window());
-  CpuBrickRenderer renderer(2);
-  CpuCompositor compositor;
-  return render_local_frame(frame, *volume, renderer, compositor).image;
-}
+inline Image render_in_process(const Scene& scene) { return in_process_image(scene, *open_volume(scene.volume)); }
 
 inline float max_difference(const Image& a, const Image& b) {
   if (a.width != b.width || a.height != b.height) return INFINITY;

@@ -39,9 +39,8 @@ const colormaps = {
   coolwarm: ramp([[0.230, 0.299, 0.754], [0.552, 0.690, 0.996], [0.866, 0.866, 0.866], [0.958, 0.604, 0.482],
     [0.706, 0.016, 0.150]]),
 };
-// "scene": the colours of the transfer function the session started with, interpolated at s.
-function sceneColour(s) {
-  const p = state.sceneColours;
+// The rgb of TF points [s, r, g, b, a] at s: linear between points, the end colours outside.
+function pointsColour(p, s) {
   if (!p || p.length === 0) return [1, 1, 1];
   if (s <= p[0][0]) return p[0].slice(1, 4);
   for (let i = 1; i < p.length; i++) {
@@ -52,6 +51,8 @@ function sceneColour(s) {
   }
   return p[p.length - 1].slice(1, 4);
 }
+// "scene": the colours of the transfer function the session started with.
+const sceneColour = (s) => pointsColour(state.sceneColours, s);
 const colourAt = (s) => (state.colormap === "scene" ? sceneColour(s) : colormaps[state.colormap](s));
 
 // ---- session state ----
@@ -562,17 +563,7 @@ function drawTF() {
   $("tf-selected").textContent = sel ? `s ${fmt(sel[0], 3)} · α ${fmt(sel[4], 3)}` : "";
 }
 
-function tfColourAt(s) {
-  const p = state.points;
-  if (s <= p[0][0]) return p[0].slice(1, 4);
-  for (let i = 1; i < p.length; i++) {
-    if (s <= p[i][0]) {
-      const f = p[i][0] > p[i - 1][0] ? (s - p[i - 1][0]) / (p[i][0] - p[i - 1][0]) : 1;
-      return [1, 2, 3].map((c) => p[i - 1][c] + (p[i][c] - p[i - 1][c]) * f);
-    }
-  }
-  return p[p.length - 1].slice(1, 4);
-}
+const tfColourAt = (s) => pointsColour(state.points, s);
 
 function hitPoint(x, y) {
   let best = -1, bestD = 9;
