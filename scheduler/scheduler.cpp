@@ -326,6 +326,7 @@ void Scheduler::send(double now, BrickId b, AgentId a, CopyKind kind, std::vecto
   ag.job = b;
   ag.copy = kind;
   ag.sent_at = now;
+  ag.job_paused_s = 0;
   ag.expected_done = now + job_time(b, a);
   update_idle(a);
   set_busy_projection(a, true);
@@ -396,6 +397,7 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
       ag = AgentInfo{};
       ag.joined = true;
       ag.paused = e.joins_paused;
+      ag.paused_at = now;
       ag.declared_spc = e.seconds_per_cost > 0 ? e.seconds_per_cost : 1.0;
       update_speed(ag);
       update_idle(e.agent);
@@ -413,12 +415,22 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
       break;
     case Event::Kind::kAgentPaused:
     case Event::Kind::kAgentSilent:
+      if (!agents_[e.agent].paused) agents_[e.agent].paused_at = now;
       agents_[e.agent].paused = true;
       update_idle(e.agent);
       set_busy_projection(e.agent, false);
       if (config_.policy.rescues && agents_[e.agent].job != kNoBrick) rescue_queue_.push_back(agents_[e.agent].job);
       break;
     case Event::Kind::kAgentResumed:
+      if (agents_[e.agent].paused) {
+        AgentInfo& ag = agents_[e.agent];
+        const double len = now - ag.paused_at;
+        if (ag.job != kNoBrick) ag.job_paused_s += std::min(len, now - ag.sent_at);
+        ag.pause_s += len;
+        ++ag.pauses;
+        pool_pause_s_ += len;
+        ++pool_pauses_;
+      }
       agents_[e.agent].paused = false;
       update_idle(e.agent);
       set_busy_projection(e.agent, agents_[e.agent].job != kNoBrick);
@@ -450,6 +462,8 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
       }
       time_per_cost_.add(took / std::max(cost(b), 1e-12));
       ag.measured_s += std::max(0.0, took - config_.expected_transfer_s);
+      ag.worked_s += std::max(0.0, took - ag.job_paused_s - (ag.paused ? now - std::max(ag.paused_at, ag.sent_at) : 0.0) -
+                                       config_.expected_transfer_s);
       ag.measured_cost += cost(b);
       update_speed(ag);  // before it joins the idle set, which is keyed by its speed
       update_idle(e.agent);
@@ -516,7 +530,7 @@ void Scheduler::tick(double now, std::vector<Decision>& out) {
 
 std::optional<double> Scheduler::next_wakeup() const {
   if (done() || idle_.empty()) return std::nullopt;  // a busy manager is woken by results
-  double t = std::min(deferral_wakeup_, backup_wakeup_);
+  double t = std::min({deferral_wakeup_, backup_wakeup_, rescue_wakeup_});
   if (config_.min_send_interval_s > 0 && sent_any_) t = std::min(t, last_send_ + config_.min_send_interval_s);
   if (config_.policy.backups && !straggle_at_.empty()) t = std::min(t, straggle_at_.top().first);
   if (!std::isfinite(t) || t <= last_now_) return std::nullopt;
@@ -614,8 +628,31 @@ bool Scheduler::faster_busy(double now, double c, double spc, BusyIndex::Entry& 
   return found;
 }
 
+double Scheduler::typical_pause(const AgentInfo& ag) const {
+  if (ag.pauses > 0) return ag.pause_s / ag.pauses;
+  return pool_pauses_ > 0 ? pool_pause_s_ / pool_pauses_ : kInf;
+}
+
+double Scheduler::stuck_copies_back(double now, BrickId b) const {
+  const BrickInfo& bi = bricks_[b];
+  double back = kInf;
+  for (int i = 0; i < bi.copies; ++i) {
+    const AgentInfo& ag = agents_[bi.agents[i]];
+    const double typical = typical_pause(ag);
+    if (now >= ag.paused_at + typical) continue;  // longer than usual already: no telling when
+    // The work left at its working speed (measured without the pauses the manager knew of),
+    // its owner's later interruptions not counted: a rescue costs a whole agent, waiting none.
+    const double spc = config_.policy.measured_speed ? (ag.declared_spc + ag.worked_s) / (1.0 + ag.measured_cost) : ag.declared_spc;
+    const double worked = std::max(0.0, ag.paused_at - ag.sent_at - ag.job_paused_s);
+    const double left = std::max(0.0, cost(b) * spc + config_.expected_transfer_s - worked);
+    back = std::min(back, ag.paused_at + typical + left);
+  }
+  return back;
+}
+
 void Scheduler::dispatch_rescues(double now, std::vector<Decision>& out, std::vector<AgentId>& spoken_for) {
-  std::vector<BrickId> waiting;  // for a faster agent projected free soon
+  rescue_wakeup_ = kInf;
+  std::vector<BrickId> waiting;  // for a faster agent projected free soon, or for the pause to turn long
   while (!rescue_queue_.empty() && !idle_.empty() && rate_ok(now)) {
     const BrickId b = rescue_queue_.front();
     rescue_queue_.pop_front();
@@ -628,6 +665,18 @@ void Scheduler::dispatch_rescues(double now, std::vector<Decision>& out, std::ve
     // faster busy agent projected free soon would finish it earlier; then it waits for that.
     const AgentId a = placement(now, b, &spoken_for);
     if (a == kNoAgent) {
+      waiting.push_back(b);
+      continue;
+    }
+    // An owner who usually gives the agent back soon: the stuck copy is expected back before a
+    // rescue would be (pools with short, frequent pauses lost an agent per pause to rescues
+    // that were then cancelled). Looked at again once the pause lasts longer than usual.
+    const double back = stuck_copies_back(now, b);
+    if (now + job_time(b, a) >= back) {
+      for (int i = 0; i < bi.copies; ++i) {
+        const AgentInfo& ag = agents_[bi.agents[i]];
+        rescue_wakeup_ = std::min(rescue_wakeup_, ag.paused_at + typical_pause(ag) + 1e-6);
+      }
       waiting.push_back(b);
       continue;
     }

@@ -123,6 +123,11 @@ class Scheduler {
     double declared_spc = 1;     // as joined (or last kAgentSpeed)
     double measured_s = 0;       // sum over its used results of send-to-result less transfer
     double measured_cost = 0;    // sum of those results' brick costs
+    double paused_at = 0;        // when its current pause (or silence) began
+    double pause_s = 0;          // sum of its pauses that ended (resumed)
+    std::int32_t pauses = 0;     // how many ended
+    double job_paused_s = 0;     // known paused time since its job was sent (pauses that ended)
+    double worked_s = 0;         // sum over its used results of send-to-result less known pauses and transfer
   };
 
   double cost(BrickId b) const { return config_.brick_cost.empty() ? 1.0 : config_.brick_cost[b]; }
@@ -176,6 +181,11 @@ class Scheduler {
   void watch(double at, BrickId b);
   void rekey_risks(double now);
   double straggler_threshold(BrickId b, AgentId a) const;
+  // When the stuck copies of b (all on paused agents) are expected back, judging by how long
+  // their agents' (else the pool's) earlier pauses lasted: kInf when nothing is known or a
+  // pause has already lasted longer than that.
+  double stuck_copies_back(double now, BrickId b) const;
+  double typical_pause(const AgentInfo& ag) const;  // its ended pauses' mean, else the pool's; kInf: none
 
   VisibilityDag dag_;
   SchedulerConfig config_;
@@ -210,6 +220,9 @@ class Scheduler {
   std::priority_queue<std::pair<double, BrickId>, std::vector<std::pair<double, BrickId>>, std::greater<>> straggle_at_;
   std::vector<BrickId> stragglers_;  // past the threshold, waiting for a suitable idle agent
   std::deque<BrickId> rescue_queue_;
+  double pool_pause_s_ = 0;           // every agent's ended pauses: the fallback for one with none
+  std::int32_t pool_pauses_ = 0;
+  double rescue_wakeup_ = std::numeric_limits<double>::infinity();  // a waiting rescue's pause turns long
   RunningMedian time_per_cost_;
   std::vector<std::int32_t> level_left_;  // bricks of each level not yet composited or skipped
   std::int32_t lowest_open_level_ = 0;

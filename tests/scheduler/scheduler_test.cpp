@@ -291,6 +291,26 @@ TEST(Scheduler, RescueGoesToTheAgentExpectedToFinishItFirst) {
   EXPECT_EQ(std::find_if(ds.begin(), ds.end(), [](auto& x) { return x.kind == K::kSend; })->agent, 1);
 }
 
+TEST(Scheduler, RescueWaitsWhileThePauseIsShorterThanUsualAndTheJobWouldBeBackFirst) {
+  // Two independent 10-s bricks on agents 0 and 1; agent 2 idles. Pauses here last 1 s (agent
+  // 2's, which ended). Agent 0 pauses at 2 with 8 s of work left: back at 2 + 1 + 8 = 11,
+  // before a rescue on agent 2 (12), so none is sent; once the pause has lasted longer than
+  // usual (t > 3) nobody knows when it ends, and the rescue goes.
+  Driver d({{2, 1, 1}}, Viewpoint{true, {0, 0, 0}, {0, 0, 1}}, "backup");
+  d.on(0, Event::joined(0, 10));
+  d.on(0, Event::joined(1, 10));
+  d.on(0, Event::joined(2, 10));
+  d.on(0.1, Event::paused(2));
+  d.on(1.1, Event::resumed(2));
+  EXPECT_TRUE(sent(d.on(2, Event::paused(0)), CopyKind::kRescue).empty());
+  ASSERT_TRUE(d.sched.next_wakeup().has_value());
+  EXPECT_NEAR(*d.sched.next_wakeup(), 3, 1e-3) << "looked at again when the pause turns long";
+  EXPECT_TRUE(sent(d.tick(2.9), CopyKind::kRescue).empty());
+  const auto ds = d.tick(*d.sched.next_wakeup());
+  ASSERT_EQ(sent(ds, CopyKind::kRescue), std::vector<BrickId>{0});
+  EXPECT_EQ(std::find_if(ds.begin(), ds.end(), [](auto& x) { return x.kind == K::kSend; })->agent, 2);
+}
+
 TEST(Scheduler, MeasuredSpeedServesTheAgentThatReallyFinishesFirst) {
   // A chain 0 -> 1 -> 2. Agent 0 declares 1 s per cost but takes 5 s; agent 1 declares 2.
   // Measured (the declared figure weighs as one brick: (1 + 5) / 2 = 3 s), agent 1 is the
