@@ -397,7 +397,7 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
       ag = AgentInfo{};
       ag.joined = true;
       ag.paused = e.joins_paused;
-      ag.paused_at = now;
+      ag.paused_at = ag.joined_at = now;
       ag.declared_spc = e.seconds_per_cost > 0 ? e.seconds_per_cost : 1.0;
       update_speed(ag);
       update_idle(e.agent);
@@ -633,6 +633,18 @@ double Scheduler::typical_pause(const AgentInfo& ag) const {
   return pool_pauses_ > 0 ? pool_pause_s_ / pool_pauses_ : kInf;
 }
 
+double Scheduler::working_spc(const AgentInfo& ag) const {
+  return config_.policy.measured_speed ? (ag.declared_spc + ag.worked_s) / (1.0 + ag.measured_cost) : ag.declared_spc;
+}
+
+double Scheduler::rescue_back(double now, BrickId b, AgentId a) const {
+  const AgentInfo& ag = agents_[a];
+  const double since = now - ag.joined_at;
+  // An owner who had the agent most of the time will likely take it again during the copy.
+  const double available = since > 0 ? std::max(0.05, 1.0 - ag.pause_s / since) : 1.0;  // 0.05: no divide by ~0
+  return now + (cost(b) * working_spc(ag) + config_.expected_transfer_s) / available;
+}
+
 double Scheduler::stuck_copies_back(double now, BrickId b) const {
   const BrickInfo& bi = bricks_[b];
   double back = kInf;
@@ -642,7 +654,7 @@ double Scheduler::stuck_copies_back(double now, BrickId b) const {
     if (now >= ag.paused_at + typical) continue;  // longer than usual already: no telling when
     // The work left at its working speed (measured without the pauses the manager knew of),
     // its owner's later interruptions not counted: a rescue costs a whole agent, waiting none.
-    const double spc = config_.policy.measured_speed ? (ag.declared_spc + ag.worked_s) / (1.0 + ag.measured_cost) : ag.declared_spc;
+    const double spc = working_spc(ag);
     const double worked = std::max(0.0, ag.paused_at - ag.sent_at - ag.job_paused_s);
     const double left = std::max(0.0, cost(b) * spc + config_.expected_transfer_s - worked);
     back = std::min(back, ag.paused_at + typical + left);
@@ -672,7 +684,7 @@ void Scheduler::dispatch_rescues(double now, std::vector<Decision>& out, std::ve
     // rescue would be (pools with short, frequent pauses lost an agent per pause to rescues
     // that were then cancelled). Looked at again once the pause lasts longer than usual.
     const double back = stuck_copies_back(now, b);
-    if (now + job_time(b, a) >= back) {
+    if (rescue_back(now, b, a) >= back) {
       for (int i = 0; i < bi.copies; ++i) {
         const AgentInfo& ag = agents_[bi.agents[i]];
         rescue_wakeup_ = std::min(rescue_wakeup_, ag.paused_at + typical_pause(ag) + 1e-6);

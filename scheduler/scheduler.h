@@ -123,6 +123,7 @@ class Scheduler {
     double declared_spc = 1;     // as joined (or last kAgentSpeed)
     double measured_s = 0;       // sum over its used results of send-to-result less transfer
     double measured_cost = 0;    // sum of those results' brick costs
+    double joined_at = 0;
     double paused_at = 0;        // when its current pause (or silence) began
     double pause_s = 0;          // sum of its pauses that ended (resumed)
     std::int32_t pauses = 0;     // how many ended
@@ -186,6 +187,10 @@ class Scheduler {
   // pause has already lasted longer than that.
   double stuck_copies_back(double now, BrickId b) const;
   double typical_pause(const AgentInfo& ag) const;  // its ended pauses' mean, else the pool's; kInf: none
+  // Its working seconds per cost: measured without the pauses the manager knew of (measured_speed).
+  double working_spc(const AgentInfo& ag) const;
+  // When a copy of b sent to idle agent a now is expected back, its owner's share of its time so far counted.
+  double rescue_back(double now, BrickId b, AgentId a) const;
 
   VisibilityDag dag_;
   SchedulerConfig config_;
