@@ -166,7 +166,16 @@ void check_nifti_orientation(const fs::path& path, const std::string& h) {
     }
     return value;
   };
-  if (read(0, std::int32_t{}) != 348) {
+  // The byte order as nifti1_io decides it (need_nhdr_swap): by dim[0] when it is not 0, whatever
+  // sizeof_hdr says, else by sizeof_hdr. Deciding by sizeof_hdr alone skipped these checks for a
+  // header ITK then read.
+  const auto in_range = [](std::int16_t d0) { return d0 >= 1 && d0 <= 7; };
+  if (const std::int16_t d0 = read(40, std::int16_t{}); d0 != 0) {
+    if (!in_range(d0)) {
+      swap = true;
+      if (!in_range(read(40, std::int16_t{}))) return;  // ITK refuses it
+    }
+  } else if (read(0, std::int32_t{}) != 348) {
     swap = true;
     if (read(0, std::int32_t{}) != 348) return;  // not NIfTI-1: ITK refuses it
   }
@@ -179,11 +188,12 @@ void check_nifti_orientation(const fs::path& path, const std::string& h) {
   };
   finite("pixdim", 76, 4);  // qfac and the spacings
   const auto qform_code = read(252, std::int16_t{}), sform_code = read(254, std::int16_t{});
-  if (qform_code != 0) {
+  // nifti1_io uses the quaternion and the sform only when their code is > 0.
+  if (qform_code > 0) {
     finite("quatern_b,c,d", 256, 3);
     finite("qoffset_x,y,z", 268, 3);
   }
-  if (sform_code != 0) {
+  if (sform_code > 0) {
     finite("srow_x", 280, 4);
     finite("srow_y", 296, 4);
     finite("srow_z", 312, 4);

@@ -123,6 +123,18 @@ TEST(FuzzRegression, NonFiniteSformIsRefusedBeforeItk) {
   expect_refused(dir / "v.nii.gz", "NIfTI header: srow_z[3] is nan (must be finite)");
 }
 
+TEST(FuzzRegression, NonFiniteSformIsRefusedWhateverSizeofHdrSays) {
+  // nifti1_io takes the byte order from dim[0] and ignores a wrong sizeof_hdr; the check that
+  // skipped such a header let ITK abort on the sform (fuzzer, CI seed 1).
+  test::TempDir dir;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  Bytes h = nifti_with_sform({0, 0, 0, 0, -3.6e16f, nan, 1.2e-38f, 0, 0, 0, 0, 0});
+  const std::int32_t sizeof_hdr = 1048924;
+  std::memcpy(h.data(), &sizeof_hdr, sizeof sizeof_hdr);
+  test::write_file(dir / "v.nii", h);
+  expect_refused(dir / "v.nii", "NIfTI header: srow_y[1] is nan (must be finite)");
+}
+
 TEST(FuzzRegression, DegenerateSformIsRefusedBeforeItk) {
   test::TempDir dir;
   test::write_file(dir / "v.nii", nifti_with_sform({1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0}));
