@@ -2,6 +2,7 @@
 # becomes a generated header holding a uint32_t array (glslangValidator --vn), compiled into
 # embedded_spirv.cpp. A shader compile error fails the build.
 set(shader_includes
+  ${CMAKE_CURRENT_SOURCE_DIR}/shader_interface.h
   ${CMAKE_CURRENT_SOURCE_DIR}/sampling.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/tile_encoding.glsl
 )

@@ -3,26 +3,25 @@
 // A = A + (1 - A) A_tile, as host/composite/cpu_compositor.cpp, with the tile decoded exactly
 // as Tile::pixel decodes it.
 #extension GL_GOOGLE_include_directive : require
+#include "shader_interface.h"
 #include "tile_encoding.glsl"
 
 layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 
 // Premultiplied rgba, row-major, row 0 at the top (bc::Image).
-layout(std430, set = 0, binding = 0) buffer Accumulated { vec4 image[]; };
+layout(std430, set = 0, binding = kCompositeBindingImage) buffer Accumulated { vec4 image[]; };
 // The tile, read a whole pixel per load: lavapipe runs each load statement as its own loop over
 // the lanes, so one uvec4 load costs a quarter of four word loads.
-layout(std430, set = 0, binding = 1) readonly buffer TileIn32 { uvec4 tile_words4[]; };
-layout(std430, set = 0, binding = 1) readonly buffer TileIn16 { uvec2 tile_words2[]; };
-layout(std430, set = 0, binding = 1) readonly buffer TileIn8 { uint tile_words[]; };
+layout(std430, set = 0, binding = kCompositeBindingTile) readonly buffer TileIn32 { uvec4 tile_words4[]; };
+layout(std430, set = 0, binding = kCompositeBindingTile) readonly buffer TileIn16 { uvec2 tile_words2[]; };
+layout(std430, set = 0, binding = kCompositeBindingTile) readonly buffer TileIn8 { uint tile_words[]; };
 
-layout(push_constant) uniform Job {
-  ivec4 rect;  // tile: x, y, width, height
-  int image_width;
-} job;
+// shader_interface.h's CompositeJob.
+layout(push_constant) uniform Job { BC_COMPOSITE_JOB_MEMBERS } job;
 
 // The tile's format, a constant (one pipeline each): lavapipe runs both sides of a branch, so
 // a run-time format would decode every pixel three ways.
-layout(constant_id = 0) const int kFormat = 0;  // kTileRGBA32F | kTileRGBA16F | kTileRGBA8
+layout(constant_id = kCompositeSpecFormat) const int kFormat = 0;  // kTileRGBA32F | kTileRGBA16F | kTileRGBA8
 
 vec4 tile_pixel(int i) {
   if (kFormat == kTileRGBA32F) return uintBitsToFloat(tile_words4[i]);

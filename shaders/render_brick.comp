@@ -4,59 +4,42 @@
 // run [first, last] of samples the brick owns (grid_ray.h, in double), then float marching
 // between them, front to back, from the alpha accumulated in front of the brick.
 #extension GL_GOOGLE_include_directive : require
+#include "shader_interface.h"
 #include "sampling.glsl"
 #include "tile_encoding.glsl"
 
 layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 
 // Specialisation constants, one pipeline per combination (cached by the host).
-layout(constant_id = 0) const int kVoxelType = 0;      // bc::VoxelType: 0 uint8, 1 uint16, 2 int16, 3 float32
-layout(constant_id = 1) const int kInterpolation = 0;  // 0 trilinear, 1 trilinear-hw, 2 nearest
-layout(constant_id = 2) const bool kTerminate = false; // tau < 1 (contract §4)
-layout(constant_id = 3) const int kTileFormat = 0;     // kTileRGBA32F | kTileRGBA16F | kTileRGBA8
-layout(constant_id = 4) const bool kBalance = true;    // interleave workgroups (see main)
-layout(constant_id = 5) const int kTfCount = 0;        // transfer-function points, <= kTfCapacity
-// Opacity correction (contract §2) by exponent dt / d_ref: 0 exactly 1, 1 exactly 1/2, 2 any other.
+layout(constant_id = kSpecVoxelType) const int kVoxelType = 0;          // kVoxelUInt8 .. kVoxelFloat32
+layout(constant_id = kSpecInterpolation) const int kInterpolation = 0;  // kTrilinear | kTrilinearHardware | kNearest
+layout(constant_id = kSpecTerminate) const bool kTerminate = false;     // tau < 1 (contract §4)
+layout(constant_id = kSpecTileFormat) const int kTileFormat = 0;        // kTileRGBA32F | kTileRGBA16F | kTileRGBA8
+layout(constant_id = kSpecBalance) const bool kBalance = true;          // interleave workgroups (see main)
+layout(constant_id = kSpecTfCount) const int kTfCount = 0;              // transfer-function points, <= kTfCapacity
+// Opacity correction (contract §2) by exponent dt / d_ref: kAlphaExponentOne | Half | Any.
 // A constant, not a branch: lavapipe runs both sides of every divergent-looking branch.
-layout(constant_id = 6) const int kAlphaMode = 2;
+layout(constant_id = kSpecAlphaMode) const int kAlphaMode = kAlphaExponentAny;
 
-const int kTrilinear = 0;
-const int kTrilinearHardware = 1;
-const int kNearest = 2;
-
-// Fixed for the frame (bc::FrameSetup); layout matches VulkanBrickRenderer's FrameUniforms.
-layout(std140, set = 0, binding = 0) uniform Frame {
-  dvec4 eye;
-  dvec4 forward;
-  dvec4 right;
-  dvec4 up;
-  dvec4 volume_origin;
-  dvec4 spacing;
-  dvec4 params;   // tan(fov_y / 2), camera height, dt, -
-  ivec4 image;    // width, height, orthographic (0 | 1), transfer-function point count
-  ivec4 dims;     // grid points per axis
-  vec4 shading;   // window lo, window hi, opacity exponent, 1 - tau
-  vec4 light;     // contract §10 headlight: ambient, diffuse, specular, shininess
-  ivec4 table;    // contract §11: N of the pre-integration table, -, -, -
-} frame;
+// Fixed for the frame (bc::FrameSetup): shader_interface.h's BrickFrame.
+layout(std140, set = 0, binding = kBrickBindingFrame) uniform Frame { BC_BRICK_FRAME_MEMBERS } frame;
 
 // The alpha in front of the brick: an uploaded alpha_in over the tile, or the compositor's
 // accumulated rgba image itself (the whole-frame path); job.alpha_at says where to read.
-layout(std430, set = 0, binding = 1) readonly buffer AlphaIn { float alpha_in[]; };
+layout(std430, set = 0, binding = kBrickBindingAlphaIn) readonly buffer AlphaIn { float alpha_in[]; };
 // The tile, as whole-pixel words: llvmpipe stores each store statement in its own loop over the
 // lanes, so a pixel is one vector store, not four word stores.
-layout(std430, set = 0, binding = 2) writeonly buffer TileOut32 { uvec4 tile_words4[]; };
-layout(std430, set = 0, binding = 2) writeonly buffer TileOut16 { uvec2 tile_words2[]; };
-layout(std430, set = 0, binding = 2) writeonly buffer TileOut8 { uint tile_words[]; };
+layout(std430, set = 0, binding = kBrickBindingTileOut) writeonly buffer TileOut32 { uvec4 tile_words4[]; };
+layout(std430, set = 0, binding = kBrickBindingTileOut) writeonly buffer TileOut16 { uvec2 tile_words2[]; };
+layout(std430, set = 0, binding = kBrickBindingTileOut) writeonly buffer TileOut8 { uint tile_words[]; };
 // Samples per pixel of the tile, summed by the host: one atomic per lane (llvmpipe runs them
 // lane by lane, on a line both threads write) cost more than the rest of a short ray.
-layout(std430, set = 0, binding = 3) writeonly buffer Counts { uint pixel_samples[]; };
+layout(std430, set = 0, binding = kBrickBindingCounts) writeonly buffer Counts { uint pixel_samples[]; };
 // The transfer function as the CPU caster's segments (CpuFloatTf): segment m holds where
 // exactly m points lie at or below s, with its value at s0 and its slope; tf_s[m] = (s0, the
 // s of the point that opens segment m, -, -). Constant segments below the first point and
 // from the last one on (slope 0).
-const int kTfCapacity = 256;
-layout(std140, set = 0, binding = 4) uniform Tf {
+layout(std140, set = 0, binding = kBrickBindingTf) uniform Tf {
   vec4 tf_value[kTfCapacity + 1];
   vec4 tf_slope[kTfCapacity + 1];
   vec4 tf_s[kTfCapacity + 1];
@@ -69,29 +52,22 @@ layout(std140, set = 0, binding = 4) uniform Tf {
 // plane). One load per sample instead of eight, and storage-image loads, not texel fetches:
 // lavapipe makes each fetch a function call with the sampler's full setup; its image load is
 // inline (~3% of the frame on ml256). One 64- or 128-bit load beats two 32-bit ones.
-// trilinear-hw: the plain voxels as UNORM / SNORM / SFLOAT, filtered (binding 5).
-layout(set = 0, binding = 5) uniform sampler3D float_voxels;
-layout(set = 0, binding = 6, rgba16ui) uniform readonly restrict uimage3D cells16;
-layout(set = 0, binding = 7, rgba32ui) uniform readonly restrict uimage3D cells32;
+// trilinear-hw: the plain voxels as UNORM / SNORM / SFLOAT, filtered.
+layout(set = 0, binding = kBrickBindingFilteredVoxels) uniform sampler3D float_voxels;
+layout(set = 0, binding = kBrickBindingCells16, rgba16ui) uniform readonly restrict uimage3D cells16;
+layout(set = 0, binding = kBrickBindingCells32, rgba32ui) uniform readonly restrict uimage3D cells32;
 // contract §10 shading: the gradient (x, y, z, -) of each grid point of the brick's cells, at the
 // local index of the point (gradient_texels.h), built on the host in the CPU caster's float.
-layout(set = 0, binding = 8, rgba32f) uniform readonly restrict image3D gradients;
+layout(set = 0, binding = kBrickBindingGradients, rgba32f) uniform readonly restrict image3D gradients;
 // contract §11 pre-integration: the frame's table as float, entry (i, j) at texel (j, i, 0)
 // (PreintegrationTable::float_entries, one row of the image per front index).
-layout(set = 0, binding = 9, rgba32f) uniform readonly restrict image3D table;
+layout(set = 0, binding = kBrickBindingTable, rgba32f) uniform readonly restrict image3D table;
 
-layout(push_constant) uniform Job {
-  ivec4 rect;        // tile: x, y, width, height
-  ivec4 cell_lo;     // brick cells [lo, hi) per axis; w: bit a set when last on axis a
-  ivec4 cell_hi;     //                                 w: 1 when alpha_in is given
-  ivec4 points_lo;   // grid index of voxel (0,0,0) of the image
-  ivec4 image_ext;   // the image's extent (it may exceed the brick's points)
-  ivec4 alpha_at;    // alpha_in index of tile pixel (x, y): alpha_at.x + y * alpha_at.y + x * alpha_at.z
-  ivec4 points_ext;  // the brick's points per axis (its ghost layers included)
-} job;
+// shader_interface.h's BrickJob.
+layout(push_constant) uniform Job { BC_BRICK_JOB_MEMBERS } job;
 
-float low_half(uint u) { return kVoxelType == 2 ? float(int(u << 16) >> 16) : float(u & 0xffffu); }
-float high_half(uint u) { return kVoxelType == 2 ? float(int(u) >> 16) : float(u >> 16); }
+float low_half(uint u) { return kVoxelType == kVoxelInt16 ? float(int(u << 16) >> 16) : float(u & 0xffffu); }
+float high_half(uint u) { return kVoxelType == kVoxelInt16 ? float(int(u) >> 16) : float(u >> 16); }
 
 // A cell's texels as loaded (cell_texels.h): .a the texel at the cell's index (uint8: its
 // rgba16 channels), .b float32's second texel (the z + 1 plane). Loaded one sample ahead of its
@@ -102,11 +78,11 @@ struct CellTexel {
 };
 CellTexel load_cell(ivec3 l) {
   CellTexel t;
-  if (kVoxelType == 3) {
+  if (kVoxelType == kVoxelFloat32) {
     t.a = imageLoad(cells32, ivec3(2 * l.x, l.yz));
     t.b = imageLoad(cells32, ivec3(2 * l.x + 1, l.yz));
   } else {
-    t.a = kVoxelType == 0 ? imageLoad(cells16, l) : imageLoad(cells32, l);
+    t.a = kVoxelType == kVoxelUInt8 ? imageLoad(cells16, l) : imageLoad(cells32, l);
     t.b = uvec4(0u);
   }
   return t;
@@ -115,12 +91,12 @@ CellTexel load_cell(ivec3 l) {
 // The 8 corners of a loaded cell, in the volume's values.
 void cell_corners(CellTexel c, out float v[8]) {
   const uvec4 t = c.a;
-  if (kVoxelType == 3) {
+  if (kVoxelType == kVoxelFloat32) {
     const vec4 lo = uintBitsToFloat(t), hi = uintBitsToFloat(c.b);
     v = float[8](lo.x, lo.y, lo.z, lo.w, hi.x, hi.y, hi.z, hi.w);
     return;
   }
-  if (kVoxelType == 0) {
+  if (kVoxelType == kVoxelUInt8) {
     v = float[8](float(t.x & 0xffu), float(t.x >> 8), float(t.y & 0xffu), float(t.y >> 8), float(t.z & 0xffu),
                  float(t.z >> 8), float(t.w & 0xffu), float(t.w >> 8));
     return;
@@ -131,41 +107,40 @@ void cell_corners(CellTexel c, out float v[8]) {
 
 // The voxel at local index l: corner 0 of its cell texel.
 float voxel(ivec3 l) {
-  if (kVoxelType == 3) return uintBitsToFloat(imageLoad(cells32, ivec3(2 * l.x, l.yz)).x);
-  if (kVoxelType == 0) return float(imageLoad(cells16, l).x & 0xffu);
+  if (kVoxelType == kVoxelFloat32) return uintBitsToFloat(imageLoad(cells32, ivec3(2 * l.x, l.yz)).x);
+  if (kVoxelType == kVoxelUInt8) return float(imageLoad(cells16, l).x & 0xffu);
   return low_half(imageLoad(cells32, l).x);
 }
 
 // TransferFunction::evaluate in float, as the CPU caster's CpuFloatTf: the segment of the
 // last point with s_i <= x (s ascending: right-continuous where points repeat an s), by
 // selects, not a search: no divergence. Up to kTfUnrolled points the segments are
-// specialisation constants (constant_id 7 + 10 m + k: value rgba, slope rgba, s0, s_open of
-// segment m) and the steps are written out, so a sample reads no memory for its colour:
+// specialisation constants (shader_interface.h's kSpecTfFirst + kSpecTfStride m + k) and the
+// steps are written out, so a sample reads no memory for its colour:
 // reading the uniform block inside the sample loop, by a loop or at literal offsets, cost
 // lavapipe more than the whole rest of a sample, and copying it into registers once per ray
 // still ~10% of the frame more than constants (measured on ml256). Each transfer function is a
 // pipeline of its own (ComputeProgram keeps a few).
-const int kTfUnrolled = 16;  // VulkanBrickRenderer's kTfUnrolled
-#define BC_TF_SEGMENT(m)                                                                        \
-  layout(constant_id = 7 + 10 * m) const float kTfR##m = 0.0;                                   \
-  layout(constant_id = 8 + 10 * m) const float kTfG##m = 0.0;                                   \
-  layout(constant_id = 9 + 10 * m) const float kTfB##m = 0.0;                                   \
-  layout(constant_id = 10 + 10 * m) const float kTfA##m = 0.0;                                  \
-  layout(constant_id = 11 + 10 * m) const float kTfSlopeR##m = 0.0;                             \
-  layout(constant_id = 12 + 10 * m) const float kTfSlopeG##m = 0.0;                             \
-  layout(constant_id = 13 + 10 * m) const float kTfSlopeB##m = 0.0;                             \
-  layout(constant_id = 14 + 10 * m) const float kTfSlopeA##m = 0.0;                             \
-  layout(constant_id = 15 + 10 * m) const float kTfS0##m = 0.0;                                 \
-  layout(constant_id = 16 + 10 * m) const float kTfOpen##m = 0.0;
+#define BC_TF_SEGMENT(m)                                                                            \
+  layout(constant_id = kSpecTfFirst + 0 + kSpecTfStride * m) const float kTfR##m = 0.0;             \
+  layout(constant_id = kSpecTfFirst + 1 + kSpecTfStride * m) const float kTfG##m = 0.0;             \
+  layout(constant_id = kSpecTfFirst + 2 + kSpecTfStride * m) const float kTfB##m = 0.0;             \
+  layout(constant_id = kSpecTfFirst + 3 + kSpecTfStride * m) const float kTfA##m = 0.0;             \
+  layout(constant_id = kSpecTfFirst + 4 + kSpecTfStride * m) const float kTfSlopeR##m = 0.0;        \
+  layout(constant_id = kSpecTfFirst + 5 + kSpecTfStride * m) const float kTfSlopeG##m = 0.0;        \
+  layout(constant_id = kSpecTfFirst + 6 + kSpecTfStride * m) const float kTfSlopeB##m = 0.0;        \
+  layout(constant_id = kSpecTfFirst + 7 + kSpecTfStride * m) const float kTfSlopeA##m = 0.0;        \
+  layout(constant_id = kSpecTfFirst + 8 + kSpecTfStride * m) const float kTfS0##m = 0.0;            \
+  layout(constant_id = kSpecTfFirst + 9 + kSpecTfStride * m) const float kTfOpen##m = 0.0;
 BC_TF_SEGMENT(0) BC_TF_SEGMENT(1) BC_TF_SEGMENT(2) BC_TF_SEGMENT(3) BC_TF_SEGMENT(4) BC_TF_SEGMENT(5)
 BC_TF_SEGMENT(6) BC_TF_SEGMENT(7) BC_TF_SEGMENT(8) BC_TF_SEGMENT(9) BC_TF_SEGMENT(10) BC_TF_SEGMENT(11)
 BC_TF_SEGMENT(12) BC_TF_SEGMENT(13) BC_TF_SEGMENT(14) BC_TF_SEGMENT(15) BC_TF_SEGMENT(16)
 // Orthographic projection: a constant, as lavapipe would run the perspective ray's double
-// square root and division for every ray otherwise. After the segments' ids (7 .. 176).
-layout(constant_id = 177) const bool kOrthographic = false;
+// square root and division for every ray otherwise. After the segments' ids.
+layout(constant_id = kSpecOrthographic) const bool kOrthographic = false;
 // contract §10 gradient shading and §11 pre-integration; false: the shader is the unshaded one.
-layout(constant_id = 178) const bool kShade = false;
-layout(constant_id = 179) const bool kPreint = false;
+layout(constant_id = kSpecShade) const bool kShade = false;
+layout(constant_id = kSpecPreint) const bool kPreint = false;
 
 // Step into segment m: its opening point lies at or below x.
 #define BC_TF_STEP(m)                                                                           \
@@ -304,7 +279,7 @@ Sample trilinear_sample(int j, inout CellRing ring, vec3 g0, vec3 delta, ivec3 c
   cell_corners(t, v);
   Sample r;
   r.skip = false;
-  if (kVoxelType == 3) {
+  if (kVoxelType == kVoxelFloat32) {
     for (int q = 0; q < 8; ++q) {
       r.skip = r.skip || isnan(v[q]);
       v[q] = bc_replace_infinity(v[q], lo_f, hi_f);
@@ -392,7 +367,7 @@ float front_value(dvec3 o, dvec3 d, double k, double dt, vec3 g0, vec3 delta, iv
     for (int a = 0; a < 3; ++a)
       n[a] = clamp(int(floor(bc_grid_position(o[a], d[a], k - 1.0lf, dt) + 0.5lf)), 0, frame.dims[a] - 1);
     const float f = voxel(n - points_lo);
-    return kVoxelType == 3 ? bc_replace_infinity(f, lo_f, hi_f) : f;
+    return kVoxelType == kVoxelFloat32 ? bc_replace_infinity(f, lo_f, hi_f) : f;
   }
   precise vec3 g = g0 + -1.0 * delta;
   const ivec3 c = clamp(ivec3(floor(g)), points_lo, points_lo + job.points_ext.xyz - 2);
@@ -400,7 +375,7 @@ float front_value(dvec3 o, dvec3 d, double k, double dt, vec3 g0, vec3 delta, iv
   float v[8];
   cell_corners(load_cell(c - points_lo), v);
   bool nan = false;
-  if (kVoxelType == 3) {
+  if (kVoxelType == kVoxelFloat32) {
     for (int q = 0; q < 8; ++q) {
       nan = nan || isnan(v[q]);
       v[q] = bc_replace_infinity(v[q], lo_f, hi_f);
@@ -515,8 +490,8 @@ uint march(ivec2 local, out vec4 rgba) {
         n[a] = clamp(int(floor(g)), 0, frame.dims[a] - 1);
       }
       float value = voxel(n - points_lo);
-      if (kVoxelType == 3) value = bc_replace_infinity(value, lo_f, hi_f);
-      q.skip = kVoxelType == 3 && isnan(value);
+      if (kVoxelType == kVoxelFloat32) value = bc_replace_infinity(value, lo_f, hi_f);
+      q.skip = kVoxelType == kVoxelFloat32 && isnan(value);
       q.s = bc_normalise(value, lo_f, hi_f);
       if (kShade) q.cosine = nearest_cosine(n - points_lo, dir);
       if (kPreint) take_front(q, previous);
@@ -528,8 +503,8 @@ uint march(ivec2 local, out vec4 rgba) {
       const vec3 tc = (gc - vec3(points_lo) + 0.5) / vec3(job.image_ext.xyz);
       const float f = textureLod(float_voxels, tc, 0.0).r;
       const float value =
-          kVoxelType == 0 ? f * 255.0 : kVoxelType == 1 ? f * 65535.0 : kVoxelType == 2 ? f * 32767.0 : f;
-      q.skip = kVoxelType == 3 && isnan(value);
+          kVoxelType == kVoxelUInt8 ? f * 255.0 : kVoxelType == kVoxelUInt16 ? f * 65535.0 : kVoxelType == kVoxelInt16 ? f * 32767.0 : f;
+      q.skip = kVoxelType == kVoxelFloat32 && isnan(value);
       q.s = bc_normalise(value, lo_f, hi_f);
     }
     vec4 colour;

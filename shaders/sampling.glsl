@@ -2,6 +2,7 @@
 // host/render/grid_ray.h. Double where the C++ uses double (sample membership), float where the
 // CPU caster uses float. `precise` keeps every operation unfused, as -ffp-contract=off does on
 // the host, so both sides round identically.
+#include "shader_interface.h"
 
 // contract §1: normalised scalar for a window [lo, hi].
 float bc_normalise(float f, float lo, float hi) {
@@ -53,13 +54,14 @@ float bc_expm1(float y) {
 }
 
 // contract §2: opacity of a sample of thickness dt, alpha = 1 - (1 - a)^(dt / d_ref), with the
-// shortcuts of sampling::corrected_alpha. `mode` says which one the exponent takes (0: it is 1,
-// 1: it is 1/2, 2: neither); a compile-time constant in the caster, so only one path is built.
+// shortcuts of sampling::corrected_alpha. `mode` says which one the exponent takes
+// (kAlphaExponentOne, kAlphaExponentHalf or kAlphaExponentAny); a compile-time constant in the
+// caster, so only one path is built.
 float bc_corrected_alpha(float a, float exponent, int mode) {
   float alpha;
-  if (mode == 0) {
+  if (mode == kAlphaExponentOne) {
     alpha = a;
-  } else if (mode == 1) {
+  } else if (mode == kAlphaExponentHalf) {
     precise float h = 1.0 - sqrt(1.0 - clamp(a, 0.0, 1.0));
     alpha = h;
   } else {

@@ -1,9 +1,7 @@
 // The three tile pixel encodings of host/render/tile.cpp (contract §5), bit for bit: rgba32f,
 // rgba16f as glm::packHalf1x16 / unpackHalf1x16 (round half up, not GLSL's packHalf2x16, whose
 // rounding is the driver's) and rgba8 as lround(clamp(v, 0, 1) * 255) and b / 255.
-const int kTileRGBA32F = 0;
-const int kTileRGBA16F = 1;
-const int kTileRGBA8 = 2;
+#include "shader_interface.h"  // kTileRGBA32F, kTileRGBA16F, kTileRGBA8
 
 // 32-bit words per pixel, per format.
 int bc_tile_words_per_pixel(int format) { return format == kTileRGBA32F ? 4 : format == kTileRGBA16F ? 2 : 1; }

@@ -17,11 +17,13 @@
 #include "host/vulkan/host_buffer.h"
 #include "host/vulkan/sampled_image_3d.h"
 #include "host/vulkan/vulkan_context.h"
+#include "host/vulkan/shader_numbers.h"
 #include "host/vulkan/vulkan_frame.h"
 #include "agent/vulkan/cell_texels.h"
 #include "agent/vulkan/gradient_texels.h"
 #include "host/render/preintegration_table.h"
 #include "shaders/embedded_spirv.h"
+#include "shaders/shader_interface.h"
 
 namespace bc {
 
@@ -29,7 +31,17 @@ namespace {
 
 // The shader's bindings (render_brick.comp, set 0), in binding order.
 enum Binding : std::uint32_t {
-  kFrame, kAlphaIn, kTileOut, kCounts, kTf, kFilteredVoxels, kCells16, kCells32, kGradients, kTable, kBindingCount
+  kFrame = shader::kBrickBindingFrame,
+  kAlphaIn = shader::kBrickBindingAlphaIn,
+  kTileOut = shader::kBrickBindingTileOut,
+  kCounts = shader::kBrickBindingCounts,
+  kTf = shader::kBrickBindingTf,
+  kFilteredVoxels = shader::kBrickBindingFilteredVoxels,
+  kCells16 = shader::kBrickBindingCells16,
+  kCells32 = shader::kBrickBindingCells32,
+  kGradients = shader::kBrickBindingGradients,
+  kTable = shader::kBrickBindingTable,
+  kBindingCount = shader::kBrickBindingCount
 };
 constexpr std::array<vk::DescriptorType, kBindingCount> kBindingTypes = {
     vk::DescriptorType::eUniformBuffer,        vk::DescriptorType::eStorageBuffer,
@@ -38,51 +50,13 @@ constexpr std::array<vk::DescriptorType, kBindingCount> kBindingTypes = {
     vk::DescriptorType::eStorageImage,         vk::DescriptorType::eStorageImage,
     vk::DescriptorType::eStorageImage,         vk::DescriptorType::eStorageImage};
 
-constexpr std::size_t kTfCapacity = 256;  // render_brick.comp's kTfCapacity
+constexpr std::size_t kTfCapacity = shader::kTfCapacity;
 constexpr std::size_t kTfSegments = kTfCapacity + 1;
-constexpr std::size_t kTfUnrolled = 16;  // render_brick.comp's: up to this many points, constants
+constexpr std::size_t kTfUnrolled = shader::kTfUnrolled;  // up to this many points, constants
 constexpr std::size_t kTfBytes = 3 * kTfSegments * 4 * sizeof(float);  // std140 block `Tf`
 
-// std140 block `Frame` of render_brick.comp.
-struct FrameUniforms {
-  double eye[4], forward[4], right[4], up[4], volume_origin[4], spacing[4];
-  double params[4];      // tan(fov_y / 2), camera height, dt, -
-  std::int32_t image[4];  // width, height, orthographic, tf point count
-  std::int32_t dims[4];
-  float shading[4];  // lo, hi, opacity exponent, 1 - tau
-  float light[4];    // contract §10: ambient, diffuse, specular, shininess
-  std::int32_t table[4];  // contract §11: N, -, -, -
-};
-static_assert(sizeof(FrameUniforms) == 304);
-
-// Push-constant block `Job` of render_brick.comp.
-struct JobConstants {
-  std::int32_t rect[4];
-  std::int32_t cell_lo[4];  // w: bit a set when the brick is last on axis a
-  std::int32_t cell_hi[4];  // w: 1 when alpha_in is given
-  std::int32_t points_lo[4];
-  std::int32_t image_ext[4];
-  std::int32_t alpha_at[4];  // where alpha_in holds the alpha of tile pixel (x, y), see the shader
-  std::int32_t points_ext[4];
-};
-
-// Specialisation-constant values of render_brick.comp, in constant_id order.
-int shader_interpolation(Interpolation i) {
-  switch (i) {
-    case Interpolation::Trilinear: return 0;
-    case Interpolation::TrilinearHardware: return 1;
-    case Interpolation::Nearest: return 2;
-  }
-  return 0;
-}
-int shader_tile_format(TileFormat f) {
-  switch (f) {
-    case TileFormat::RGBA32F: return 0;
-    case TileFormat::RGBA16F: return 1;
-    case TileFormat::RGBA8: return 2;
-  }
-  return 0;
-}
+using FrameUniforms = shader::BrickFrame;
+using JobConstants = shader::BrickJob;
 
 // The image format whose filtered value, scaled back, is the voxel value (trilinear-hw).
 // SNORM maps -32768 to -1 like -32767: the one value the fast option cannot tell apart.
@@ -99,7 +73,7 @@ vk::Format filtered_format(VoxelType t) {
 // render_brick.comp's kAlphaMode: the exact shortcuts of sampling::corrected_alpha.
 std::int32_t alpha_mode(double exponent) {
   const float e = float(exponent);  // compared in float, as the CPU caster does
-  return e == 1.0f ? 0 : e == 0.5f ? 1 : 2;
+  return e == 1.0f ? shader::kAlphaExponentOne : e == 0.5f ? shader::kAlphaExponentHalf : shader::kAlphaExponentAny;
 }
 
 // Which image binding of the shader reads a format: the cell texels (cell_texels.h) are storage
@@ -265,22 +239,28 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
       voxel_image_.reset();
       bind_placeholders();
     }
-    std::vector<std::int32_t> constants = {static_cast<std::int32_t>(f.volume.type), shader_interpolation(interp),
-                                           f.render.tau < 1 ? 1 : 0, shader_tile_format(f.render.tile_format),
-                                           options_.balance_workgroups ? 1 : 0,
-                                           static_cast<std::int32_t>(points.size()), alpha_mode(f.opacity_exponent)};
-    // Segments 0..kTfUnrolled as specialisation constants 7 + 10 m + k (value, slope, s0,
-    // s_open), float bits: those past the last (or all, for larger transfer functions) unused.
-    for (std::size_t m = 0; m <= kTfUnrolled; ++m) {
-      const bool used = n <= kTfUnrolled && m <= n;
-      for (const std::size_t at : {m, kTfSegments + m})
-        for (int c = 0; c < 4; ++c) constants.push_back(used ? std::bit_cast<std::int32_t>(tf[4 * at + c]) : 0);
-      for (int c = 0; c < 2; ++c)
-        constants.push_back(used ? std::bit_cast<std::int32_t>(tf[4 * (2 * kTfSegments + m) + c]) : 0);
+    // Indexed by constant_id (ComputeProgram maps entry i to id i).
+    std::vector<std::int32_t> constants(shader::kSpecCount, 0);
+    constants[shader::kSpecVoxelType] = shader_number(f.volume.type);
+    constants[shader::kSpecInterpolation] = shader_number(interp);
+    constants[shader::kSpecTerminate] = f.render.tau < 1 ? 1 : 0;
+    constants[shader::kSpecTileFormat] = shader_number(f.render.tile_format);
+    constants[shader::kSpecBalance] = options_.balance_workgroups ? 1 : 0;
+    constants[shader::kSpecTfCount] = static_cast<std::int32_t>(points.size());
+    constants[shader::kSpecAlphaMode] = alpha_mode(f.opacity_exponent);
+    // Segments 0..kTfUnrolled (value rgba, slope rgba, s0, s_open), float bits: those past the
+    // last (or all, for larger transfer functions) unused.
+    for (std::size_t m = 0; m <= kTfUnrolled && n <= kTfUnrolled && m <= n; ++m) {
+      std::int32_t* segment = &constants[shader::kSpecTfFirst + shader::kSpecTfStride * m];
+      for (int c = 0; c < 4; ++c) {
+        segment[c] = std::bit_cast<std::int32_t>(tf[4 * m + c]);
+        segment[4 + c] = std::bit_cast<std::int32_t>(tf[4 * (kTfSegments + m) + c]);
+      }
+      for (int c = 0; c < 2; ++c) segment[8 + c] = std::bit_cast<std::int32_t>(tf[4 * (2 * kTfSegments + m) + c]);
     }
-    constants.push_back(cam.projection == Camera::Projection::Orthographic ? 1 : 0);  // constant_id 177
-    constants.push_back(shade_ ? 1 : 0);                                               // 178
-    constants.push_back(preint_ ? 1 : 0);                                              // 179
+    constants[shader::kSpecOrthographic] = cam.projection == Camera::Projection::Orthographic ? 1 : 0;
+    constants[shader::kSpecShade] = shade_ ? 1 : 0;
+    constants[shader::kSpecPreint] = preint_ ? 1 : 0;
     pipeline_ = &program_.pipeline(constants);
     frame_.emplace(f);
     grid_.emplace(grid);

@@ -10,6 +10,7 @@
 #include "host/vulkan/command_runner.h"
 #include "host/vulkan/compute_program.h"
 #include "host/vulkan/host_buffer.h"
+#include "host/vulkan/shader_numbers.h"
 #include "host/vulkan/vulkan_context.h"
 #include "host/vulkan/vulkan_frame.h"
 #include "shaders/embedded_spirv.h"
@@ -18,24 +19,11 @@ namespace bc {
 
 namespace {
 
-enum Binding : std::uint32_t { kImage, kTile };
-constexpr std::array<vk::DescriptorType, 2> kBindingTypes = {vk::DescriptorType::eStorageBuffer,
-                                                             vk::DescriptorType::eStorageBuffer};
+enum Binding : std::uint32_t { kImage = shader::kCompositeBindingImage, kTile = shader::kCompositeBindingTile };
+constexpr std::array<vk::DescriptorType, shader::kCompositeBindingCount> kBindingTypes = {
+    vk::DescriptorType::eStorageBuffer, vk::DescriptorType::eStorageBuffer};
 
-// Push-constant block `Job` of composite_tile.comp (its specialisation constant 0: the format).
-struct JobConstants {
-  std::int32_t rect[4];
-  std::int32_t image_width;
-};
-
-std::int32_t shader_format(TileFormat f) {
-  switch (f) {
-    case TileFormat::RGBA32F: return 0;
-    case TileFormat::RGBA16F: return 1;
-    case TileFormat::RGBA8: return 2;
-  }
-  return 0;
-}
+using JobConstants = shader::CompositeJob;
 
 constexpr auto kStorage = vk::BufferUsageFlagBits::eStorageBuffer;
 
@@ -128,7 +116,7 @@ class VulkanCompositor final : public Compositor, public VulkanFrameCompositor {
 
   void record_dispatch(const vk::raii::CommandBuffer& cmd, const TileRect& r, TileFormat format) {
     const JobConstants jc{{r.x, r.y, r.width, r.height}, width_};
-    const vk::raii::Pipeline& pipeline = program_.pipeline({shader_format(format)});
+    const vk::raii::Pipeline& pipeline = program_.pipeline({shader_number(format)});
     cmd.bindPipeline(vk::PipelineBindPoint::eCompute, *pipeline);
     cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *program_.layout(), 0, program_.descriptor_set(), nullptr);
     cmd.pushConstants<JobConstants>(*program_.layout(), vk::ShaderStageFlagBits::eCompute, 0, jc);
