@@ -330,7 +330,9 @@ void Scheduler::send(double now, BrickId b, AgentId a, CopyKind kind, std::vecto
   ag.expected_done = now + job_time(b, a);
   update_idle(a);
   set_busy_projection(a, true);
-  if (kind == CopyKind::kPrimary && config_.policy.backups) straggle_at_.push({now + straggler_threshold(b, a), b});
+  // A backup is watched too: when it is as late as its primary, both may sit on agents whose
+  // owners took them (a blind manager cannot tell), and the third copy goes (see late_copies).
+  if (kind != CopyKind::kRescue && config_.policy.backups) straggle_at_.push({now + straggler_threshold(b, a), b});
   if (kind == CopyKind::kBackup) {
     bi.backup_sent = true;
     ++backups_sent_;
@@ -396,7 +398,7 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
       take_job_away(e.agent);
       ag = AgentInfo{};
       ag.joined = true;
-      ag.paused = e.joins_paused;
+      ag.paused = ag.joined_paused = e.joins_paused;
       ag.paused_at = ag.joined_at = now;
       ag.declared_spc = e.seconds_per_cost > 0 ? e.seconds_per_cost : 1.0;
       update_speed(ag);
@@ -426,10 +428,14 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
         AgentInfo& ag = agents_[e.agent];
         const double len = now - ag.paused_at;
         if (ag.job != kNoBrick) ag.job_paused_s += std::min(len, now - ag.sent_at);
-        ag.pause_s += len;
-        ++ag.pauses;
-        pool_pause_s_ += len;
-        ++pool_pauses_;
+        ag.pause_s += len;  // its share of unavailable time counts it all the same
+        if (!ag.joined_paused) {  // one seen only from joining would make pauses look short
+          ++ag.pauses;
+          ag.pause_len_s += len;
+          pool_pause_s_ += len;
+          ++pool_pauses_;
+        }
+        ag.joined_paused = false;
       }
       agents_[e.agent].paused = false;
       update_idle(e.agent);
@@ -629,7 +635,7 @@ bool Scheduler::faster_busy(double now, double c, double spc, BusyIndex::Entry& 
 }
 
 double Scheduler::typical_pause(const AgentInfo& ag) const {
-  if (ag.pauses > 0) return ag.pause_s / ag.pauses;
+  if (ag.pauses > 0) return ag.pause_len_s / ag.pauses;
   return pool_pauses_ > 0 ? pool_pause_s_ / pool_pauses_ : kInf;
 }
 
@@ -697,18 +703,30 @@ void Scheduler::dispatch_rescues(double now, std::vector<Decision>& out, std::ve
   rescue_queue_.insert(rescue_queue_.begin(), waiting.begin(), waiting.end());
 }
 
+bool Scheduler::wants_backup(BrickId b) const {
+  const BrickInfo& bi = bricks_[b];
+  if (bi.state != BrickState::kInFlight) return false;
+  if (!bi.backup_sent) return bi.copies == 1;
+  return !bi.rescue_sent && bi.copies == 2;
+}
+
+double Scheduler::late_from(BrickId b) const {
+  const BrickInfo& bi = bricks_[b];
+  double t = -kInf;  // every copy past its threshold
+  for (int i = 0; i < bi.copies; ++i) t = std::max(t, agents_[bi.agents[i]].sent_at + straggler_threshold(b, bi.agents[i]));
+  return t;
+}
+
 void Scheduler::dispatch_backups(double now, std::vector<Decision>& out) {
   backup_wakeup_ = kInf;
   if (idle_.empty()) return;
   while (!straggle_at_.empty() && straggle_at_.top().first <= now + kTimeSlack) {
     const BrickId b = straggle_at_.top().second;
     straggle_at_.pop();
-    const BrickInfo& bi = bricks_[b];
-    if (bi.state != BrickState::kInFlight || bi.backup_sent || bi.copies != 1) continue;
-    const AgentInfo& original = agents_[bi.agents[0]];
-    const double threshold = straggler_threshold(b, bi.agents[0]);
-    if (now - original.sent_at < threshold - kTimeSlack) {
-      straggle_at_.push({original.sent_at + threshold, b});  // the median grew meanwhile
+    if (!wants_backup(b)) continue;
+    const double late = late_from(b);
+    if (now < late - kTimeSlack) {
+      straggle_at_.push({late, b});  // the median grew meanwhile
       continue;
     }
     stragglers_.push_back(b);
@@ -718,7 +736,11 @@ void Scheduler::dispatch_backups(double now, std::vector<Decision>& out) {
   for (std::size_t i = 0; i < stragglers_.size(); ++i) {
     const BrickId b = stragglers_[i];
     const BrickInfo& bi = bricks_[b];
-    if (bi.state != BrickState::kInFlight || bi.backup_sent || bi.copies != 1) continue;
+    if (!wants_backup(b)) continue;
+    if (bi.backup_sent && now < late_from(b) - kTimeSlack) {  // a second copy, not yet late itself
+      straggle_at_.push({late_from(b), b});
+      continue;
+    }
     if (!idle_.empty() && rate_ok(now)) {
       // The agent expected to finish it first, as for a primary (a faster agent projected free
       // soon is waited for: a slow idle agent's backup of a fast agent's job rarely wins). Not
@@ -730,15 +752,19 @@ void Scheduler::dispatch_backups(double now, std::vector<Decision>& out) {
         stragglers_[kept++] = b;
         continue;
       }
-      const AgentInfo& original = agents_[bi.agents[0]];
-      // An on-schedule original finishes at its projection; an overdue or paused one, who knows.
-      const bool on_schedule = !original.paused && original.expected_done >= now;
-      if (!on_schedule || now + job_time(b, a) < original.expected_done) {
-        send(now, b, a, CopyKind::kBackup, out);
+      // An on-schedule copy finishes at its projection; an overdue or paused one, who knows.
+      double on_schedule = kInf;
+      for (int c = 0; c < bi.copies; ++c) {
+        const AgentInfo& ag = agents_[bi.agents[c]];
+        if (!ag.paused && ag.expected_done >= now) on_schedule = std::min(on_schedule, ag.expected_done);
+      }
+      if (now + job_time(b, a) < on_schedule) {
+        // Every copy so far late (primary and backup): the third copy, the rescue slot.
+        send(now, b, a, bi.backup_sent ? CopyKind::kRescue : CopyKind::kBackup, out);
         waits_at_cost = -1;
         continue;
       }
-      backup_wakeup_ = std::min(backup_wakeup_, original.expected_done + 1e-6);
+      backup_wakeup_ = std::min(backup_wakeup_, on_schedule + 1e-6);
     }
     stragglers_[kept++] = b;
   }

@@ -125,8 +125,10 @@ class Scheduler {
     double measured_cost = 0;    // sum of those results' brick costs
     double joined_at = 0;
     double paused_at = 0;        // when its current pause (or silence) began
+    bool joined_paused = false;  // its current pause began before it joined: its length is unknown
     double pause_s = 0;          // sum of its pauses that ended (resumed)
-    std::int32_t pauses = 0;     // how many ended
+    double pause_len_s = 0;      // the same, less any that began before it joined
+    std::int32_t pauses = 0;     // how many of those
     double job_paused_s = 0;     // known paused time since its job was sent (pauses that ended)
     double worked_s = 0;         // sum over its used results of send-to-result less known pauses and transfer
   };
@@ -182,6 +184,10 @@ class Scheduler {
   void watch(double at, BrickId b);
   void rekey_risks(double now);
   double straggler_threshold(BrickId b, AgentId a) const;
+  // In flight with room for a backup: one copy and no backup yet, or primary and backup both
+  // live and no third copy yet (the rescue slot, for when both are late).
+  bool wants_backup(BrickId b) const;
+  double late_from(BrickId b) const;  // when every live copy of b is past its straggler threshold
   // When the stuck copies of b (all on paused agents) are expected back, judging by how long
   // their agents' (else the pool's) earlier pauses lasted: kInf when nothing is known or a
   // pause has already lasted longer than that.

@@ -265,6 +265,25 @@ TEST(Scheduler, StragglerGetsOneBackupAndTheFirstResultCancelsTheOther) {
   EXPECT_EQ(d.sched.backup_count(), 1);
 }
 
+TEST(Scheduler, WhenPrimaryAndBackupAreBothLateAThirdCopyGoesAndNoMore) {
+  // A blind manager cannot tell that both agents holding a brick were taken by their owners;
+  // once the backup is as late as the primary was, the third copy (the rescue slot) goes.
+  Driver d({{1, 1, 1}}, kCorner, "backup");
+  d.on(0, Event::joined(0, 1));
+  d.on(0, Event::joined(1, 1));
+  d.on(0, Event::joined(2, 1));
+  d.on(0, Event::joined(3, 1));
+  ASSERT_EQ(sent(d.tick(1.5), CopyKind::kBackup), std::vector<BrickId>{0});  // 1.5 x its 1 s
+  ASSERT_TRUE(d.sched.next_wakeup().has_value());
+  EXPECT_NEAR(*d.sched.next_wakeup(), 3, 1e-6) << "the backup is late 1.5 s after it was sent";
+  EXPECT_TRUE(sent(d.tick(2.9), CopyKind::kRescue).empty());
+  EXPECT_EQ(sent(d.tick(3), CopyKind::kRescue), std::vector<BrickId>{0});
+  const auto later = d.tick(20);
+  EXPECT_TRUE(sent(later, CopyKind::kRescue).empty() && sent(later, CopyKind::kBackup).empty()) << "at most three copies";
+  const auto r = d.on(21, Event::result(0, 2));
+  EXPECT_EQ(std::count_if(r.begin(), r.end(), [](auto& x) { return x.kind == K::kCancel; }), 2);
+}
+
 TEST(Scheduler, PausedAgentsJobGetsARescueCopyAtOnce) {
   Driver d({{1, 1, 1}}, kCorner, "backup");
   d.on(0, Event::joined(0, 1));
