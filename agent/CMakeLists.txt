@@ -8,6 +8,15 @@ add_library(brickcast_agent_cpu
 target_include_directories(brickcast_agent_cpu PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_agent_cpu PUBLIC brickcast_render TBB::tbb PRIVATE Threads::Threads)
 
+# The Vulkan compute caster, on host/vulkan's context and wrappers.
+add_library(brickcast_agent_vulkan
+  vulkan/vulkan_brick_renderer.cpp
+  vulkan/cell_texels.cpp
+  vulkan/gradient_texels.cpp
+)
+target_include_directories(brickcast_agent_vulkan PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(brickcast_agent_vulkan PUBLIC brickcast_vulkan PRIVATE brickcast_shaders)
+
 # The agent process: scene loading, brick cache, render thread, the DEALER loop.
 add_library(brickcast_agent
   frame_assets.cpp
@@ -15,5 +24,5 @@ add_library(brickcast_agent
   agent_process.cpp
 )
 target_include_directories(brickcast_agent PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(brickcast_agent PUBLIC brickcast_agent_cpu brickcast_vulkan brickcast_protocol spdlog::spdlog
+target_link_libraries(brickcast_agent PUBLIC brickcast_agent_cpu brickcast_agent_vulkan brickcast_protocol spdlog::spdlog
   PRIVATE Threads::Threads)

@@ -1,5 +1,6 @@
-# Files from and to outside: atomic writes, bounded JSON input. The base of every other library.
-add_library(brickcast_io io/atomic_file.cpp io/json_input.cpp)
+# Files from and to outside: atomic writes, bounded JSON input, the data files shipped beside
+# the binary. The base of every other library.
+add_library(brickcast_io io/atomic_file.cpp io/json_input.cpp io/data_files.cpp)
 target_include_directories(brickcast_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_io PUBLIC nlohmann_json::nlohmann_json)
 
@@ -73,12 +74,11 @@ add_library(brickcast_manager
 target_include_directories(brickcast_manager PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_manager PUBLIC brickcast_protocol brickcast_frame brickcast_scheduler
   brickcast_vulkan spdlog::spdlog)
-target_compile_definitions(brickcast_manager PRIVATE BRICKCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The speed/accuracy study.
 add_library(brickcast_study study/accuracy_study.cpp study/quality_choice.cpp)
 target_include_directories(brickcast_study PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(brickcast_study PUBLIC brickcast_frame brickcast_agent_cpu brickcast_vulkan)
+target_link_libraries(brickcast_study PUBLIC brickcast_frame brickcast_agent_cpu brickcast_agent_vulkan)
 
 # The viewer: a session over a warm pool, served over HTTP and WebSocket by Boost.Beast
 # (header-only, in Debian's libboost-dev), with its page embedded in the binary.

@@ -11,3 +11,13 @@ endforeach()
 # The dependency direction (README "Layout"): a forbidden #include fails the tests.
 add_test(NAME Architecture.IncludesFollowTheDependencyDirection
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/check_includes.py ${PROJECT_SOURCE_DIR})
+
+# Every header compiles on its own (issue #9), with this build's flags.
+add_test(NAME Architecture.EveryHeaderCompilesOnItsOwn
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/check_headers.py ${CMAKE_BINARY_DIR})
+set_tests_properties(Architecture.EveryHeaderCompilesOnItsOwn PROPERTIES ENVIRONMENT "JOBS=1")
+
+# Installed and moved, the binary still finds its shipped files (host/io/data_files.h).
+add_test(NAME Install.AMovedInstallRunsItsPlotScript
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)

@@ -5,6 +5,7 @@
 // interpolation error bound (h^2/8 max |F''|, in double) is below kMaxError; opacities above
 // kTop and frames whose exponent makes F too curved (e above ~10) take simd_math.h instead.
 #include <cmath>
+#include <cstdint>
 #include <optional>
 #include <vector>
 

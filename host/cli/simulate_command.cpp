@@ -2,11 +2,13 @@
 // [--plot prefix] [--seed N]` and `brickcast simulate --random N [--seed S] [--write DIR]`:
 // the discrete-event simulator of the scheduler (issue 3) and the random-pool benchmark
 // (issue 17). Only option parsing lives here; the work is in scheduler/simulator/.
+#include <cstdlib>
 #include <iostream>
 #include <memory>
 
 #include "host/cli/commands.h"
 #include "host/error.h"
+#include "host/io/data_files.h"
 #include "scheduler/error.h"
 #include "scheduler/policy.h"
 #include "scheduler/simulator/report.h"
@@ -36,6 +38,11 @@ void register_simulate_command(CLI::App& app) {
   cmd->callback([options, seed, seed_opt, scenario, random] {
     if (scenario->count() == 0 && random->count() == 0) throw bc::Error("simulate: give a scenario file or --random N");
     if (seed_opt->count() > 0) options->seed = *seed;
+    // The simulator runs the plot script its environment names; point it at the one shipped
+    // beside this binary unless the user chose another.
+    const char* script = std::getenv("BRICKCAST_PLOT_SCRIPT");
+    if (!options->plot_prefix.empty() && !(script && *script))
+      ::setenv("BRICKCAST_PLOT_SCRIPT", data_file("plot_simulation.py").c_str(), 1);
     // The scheduler library has its own error type (it depends on nothing of the project):
     // its messages already name the file, key or value, so they are user errors here too.
     try {

@@ -11,6 +11,7 @@
 #include "host/cli/commands.h"
 #include "host/error.h"
 #include "host/io/atomic_file.h"
+#include "host/io/data_files.h"
 #include "host/scene/scene_parser.h"
 #include "host/study/accuracy_study.h"
 #include "host/volume/volume_source.h"
@@ -59,7 +60,7 @@ void run_study_command(StudyCommandOptions& o) {
   std::printf("wrote %s and %s (* = on the Pareto front)\n", csv_path.c_str(), json_path.c_str());
   if (o.plot) {
     const auto png = std::filesystem::path(o.out) / (name + "-pareto.png");
-    const std::string cmd = std::string("/usr/bin/python3 '") + BRICKCAST_SOURCE_DIR + "/tools/plot_study.py' '" +
+    const std::string cmd = "/usr/bin/python3 '" + data_file("plot_study.py").string() + "' '" +
                             json_path.string() + "' '" + png.string() + "' '" + name + "'";
     if (std::system(cmd.c_str()) != 0) throw Error("plot failed: " + cmd);
     std::printf("wrote %s\n", png.c_str());

@@ -16,6 +16,7 @@
 #include <spdlog/spdlog.h>
 
 #include "host/error.h"
+#include "host/io/data_files.h"
 
 extern char** environ;
 
@@ -95,7 +96,7 @@ class SlurmAgents final : public AgentLauncher {
  public:
   SlurmAgents(const AgentPool& pool, const std::string& endpoint, const std::vector<std::string>& extra,
               const std::string& exe) {
-    const std::filesystem::path script = std::filesystem::path(BRICKCAST_SOURCE_DIR) / "tools/slurm/brickcast-agent.sbatch";
+    const std::filesystem::path script = data_file("slurm/brickcast-agent.sbatch", exe);
     std::string args;
     for (const auto& a : extra) args += (args.empty() ? "" : " ") + a;
     // The job script reads these from its environment (sbatch exports ours by default).
@@ -149,16 +150,9 @@ AgentPool parse_agent_pool(const std::string& spec) {
 
 std::unique_ptr<AgentLauncher> launch_agents(const AgentPool& pool, const std::string& endpoint,
                                              const std::vector<std::string>& agent_args, std::string executable) {
-  if (executable.empty()) executable = self_executable();
+  if (executable.empty()) executable = this_executable().string();
   if (pool.kind == AgentPool::Kind::Local) return std::make_unique<LocalAgents>(pool, endpoint, agent_args, executable);
   return std::make_unique<SlurmAgents>(pool, endpoint, agent_args, executable);
-}
-
-std::string self_executable() {
-  std::error_code ec;
-  const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (ec) throw Error("cannot find the brickcast executable: " + ec.message());
-  return p.string();
 }
 
 }  // namespace bc

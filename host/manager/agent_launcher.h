@@ -33,7 +33,4 @@ class AgentLauncher {
 std::unique_ptr<AgentLauncher> launch_agents(const AgentPool& pool, const std::string& endpoint,
                                              const std::vector<std::string>& agent_args, std::string executable = {});
 
-// The path of the running brickcast executable.
-std::string self_executable();
-
 }  // namespace bc

@@ -1,5 +1,5 @@
-# The Vulkan back-end: context and RAII helpers, the compositor, and the brick renderer of
-# agent/vulkan (one library, since both sides share the context).
+# The Vulkan back-end shared by the compositor and agent/vulkan's brick renderer: the context,
+# one RAII wrapper per Vulkan object, and the GPU compositor.
 add_library(brickcast_vulkan
   vulkan_context.cpp
   host_buffer.cpp
@@ -7,9 +7,6 @@ add_library(brickcast_vulkan
   command_runner.cpp
   compute_program.cpp
   vulkan_compositor.cpp
-  ${PROJECT_SOURCE_DIR}/agent/vulkan/vulkan_brick_renderer.cpp
-  ${PROJECT_SOURCE_DIR}/agent/vulkan/cell_texels.cpp
-  ${PROJECT_SOURCE_DIR}/agent/vulkan/gradient_texels.cpp
 )
 target_include_directories(brickcast_vulkan PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_vulkan PUBLIC brickcast_render Vulkan::Vulkan PRIVATE brickcast_shaders)
