@@ -73,6 +73,7 @@ Scheduler::Scheduler(const VisibilityDag& dag, SchedulerConfig config)
                                 " entries for " + std::to_string(n) + " bricks");
   for (BrickId b = 0; b < dag_.brick_count(); ++b) {
     bricks_[b].flag = dag_.initial_flag(b);
+    ready_pending_ += bricks_[b].flag == 0;
     bricks_[b].unsent_front = static_cast<std::uint8_t>(std::popcount(bricks_[b].flag));
     ++level_left_[dag_.level(b)];
   }
@@ -195,6 +196,7 @@ void Scheduler::leave_pending(BrickId b) {
 }
 
 void Scheduler::enter_pending(BrickId b) {
+  if (bricks_[b].state != BrickState::kPending && bricks_[b].flag == 0) ++ready_pending_;
   bricks_[b].state = BrickState::kPending;
   bricks_[b].rescue_sent = false;
   for (BrickId c : dag_.back(b)) {
@@ -227,8 +229,12 @@ void Scheduler::release_reservation(BrickId b) {
 // contract §6: compositing (or skipping) a brick clears the matching bit of its back neighbours.
 void Scheduler::clear_front_bit(BrickId back, int axis, std::vector<Decision>& out) {
   BrickInfo& bi = bricks_[back];
+  const bool was_set = bi.flag != 0;
   bi.flag = static_cast<std::uint8_t>(bi.flag & ~dag_.bit_towards(back, axis));
-  if (bi.flag == 0) make_combinable_work(back, out);
+  if (bi.flag == 0) {
+    if (was_set && bi.state == BrickState::kPending) ++ready_pending_;
+    make_combinable_work(back, out);
+  }
   else offer(back);
 }
 
@@ -313,6 +319,7 @@ void Scheduler::send(double now, BrickId b, AgentId a, CopyKind kind, std::vecto
   BrickInfo& bi = bricks_[b];
   if (bi.state == BrickState::kPending) {
     bi.state = BrickState::kInFlight;
+    if (bi.flag == 0) --ready_pending_;
     leave_pending(b);
   }
   const double arrive = now + job_time(b, a);
@@ -508,6 +515,7 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
       switch (bi.state) {
         case BrickState::kPending:
           leave_pending(b);
+          if (bi.flag == 0) --ready_pending_;
           break;
         case BrickState::kInFlight:
           cancel_copies(b, kNoAgent, out);
@@ -679,6 +687,12 @@ void Scheduler::dispatch_rescues(double now, std::vector<Decision>& out, std::ve
     bool all_stuck = true;
     for (int i = 0; i < bi.copies; ++i) all_stuck = all_stuck && agents_[bi.agents[i]].paused;
     if (!all_stuck) continue;
+    // A rescue duplicates work: it never takes an agent a ready brick would get (pool-2-157,
+    // four agents mostly away: 15 rescues wasted a quarter of the computing).
+    if (static_cast<std::int64_t>(idle_.size()) <= ready_pending_) {
+      waiting.push_back(b);
+      continue;
+    }
     // To the agent expected to finish it first: the fastest idle one, unless (speed-aware) a
     // faster busy agent projected free soon would finish it earlier; then it waits for that.
     const AgentId a = placement(now, b, &spoken_for);

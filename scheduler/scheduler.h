@@ -238,6 +238,7 @@ class Scheduler {
   std::vector<std::int32_t> level_left_;  // bricks of each level not yet composited or skipped
   std::int32_t lowest_open_level_ = 0;
   std::int32_t finished_ = 0;
+  std::int32_t ready_pending_ = 0;  // bricks kPending with flag 0
   std::uint64_t committed_bytes_ = 0;  // held tiles plus tiles reserved for speculative copies
   std::uint64_t held_bytes_ = 0;
   std::uint64_t peak_held_bytes_ = 0;

@@ -296,6 +296,19 @@ TEST(Scheduler, PausedAgentsJobGetsARescueCopyAtOnce) {
   EXPECT_TRUE(plain.on(0.5, Event::paused(0)).empty()) << "the paper's policies let the job wait";
 }
 
+TEST(Scheduler, RescueNeverTakesAnAgentAReadyBrickWouldGet) {
+  // Three independent bricks, two agents: brick 2 waits. Agent 0 pauses; agent 2 joins and
+  // gets brick 2 (a rescue duplicates work; the ready brick is new work). Agent 3, spare, rescues.
+  Driver d({{3, 1, 1}}, Viewpoint{true, {0, 0, 0}, {0, 0, 1}}, "backup");
+  d.on(0, Event::joined(0, 1));
+  d.on(0, Event::joined(1, 1));
+  d.on(0.2, Event::paused(0));
+  const auto joined = d.on(0.3, Event::joined(2, 1));
+  EXPECT_TRUE(sent(joined, CopyKind::kRescue).empty());
+  EXPECT_EQ(sent(joined), std::vector<BrickId>{2});
+  EXPECT_EQ(sent(d.on(0.4, Event::joined(3, 1)), CopyKind::kRescue), std::vector<BrickId>{0});
+}
+
 TEST(Scheduler, RescueGoesToTheAgentExpectedToFinishItFirst) {
   // Two independent bricks on two fast agents; a slow agent idles. When fast agent 0 pauses,
   // its job goes not to the idle slow agent (done at 10.5) but waits for fast agent 1 (free
