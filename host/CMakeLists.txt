@@ -43,6 +43,7 @@ target_sources(brickcast_render PRIVATE
   render/brick_visibility.cpp
   render/image.cpp
   render/preintegration_table.cpp
+  render/tf_segments.cpp
   render/domain_samples.cpp
   composite/cpu_compositor.cpp
 )

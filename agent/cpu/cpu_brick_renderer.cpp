@@ -19,47 +19,30 @@
 #include "host/error.h"
 #include "agent/cpu/opacity_table.h"
 #include "agent/cpu/simd_math.h"
+#include "host/render/grid_gradients.h"
 #include "host/render/grid_ray.h"
 #include "host/render/preintegration_table.h"
 #include "host/render/sampling.h"
 #include "host/render/shading.h"
+#include "host/render/tf_segments.h"
 #include "host/render/voxel_access.h"
 
 namespace bc {
 
-// The transfer function as float segments, evaluated with the rule of
-// TransferFunction::evaluate (contract §2) without per-sample conversions or divisions. Segment m
-// holds where exactly m control points lie at or below s (the later of two equal points wins);
-// below the first and from the last point on, a segment is constant (slope 0). A table of 1024
-// bins gives m at each bin's lower edge, and a short scan settles the exact one.
+// The transfer function as float segments (host/render/tf_segments.h, the Vulkan caster's
+// too), evaluated with the rule of TransferFunction::evaluate (contract §2) without per-sample
+// conversions or divisions; the later of two equal points wins. A table of 1024 bins gives the
+// segment at each bin's lower edge, and a short scan settles the exact one.
 struct CpuFloatTf {
   static constexpr int kBins = 1024;
-  struct alignas(16) Segment {
-    float value[4];  // r, g, b, a at s0
-    float slope[4];
-    float s0;
-  };
+  using Segment = TfSegment;
   std::vector<float> s;
   std::vector<Segment> segments;  // s.size() + 1
   std::array<std::uint16_t, kBins + 1> first{};
 
-  explicit CpuFloatTf(const TransferFunction& tf) {
-    std::vector<std::array<float, 4>> v;
-    for (const auto& p : tf.points()) {
-      s.push_back(float(p.s));
-      v.push_back({float(p.r), float(p.g), float(p.b), float(p.a)});
-    }
+  explicit CpuFloatTf(const TransferFunction& tf) : segments(tf_segments(tf)) {
+    for (const auto& p : tf.points()) s.push_back(float(p.s));
     const std::size_t n = s.size();
-    segments.assign(n + 1, Segment{});
-    for (std::size_t m = 0; m <= n && n > 0; ++m) {
-      const std::size_t i = m == 0 ? 0 : m - 1;
-      Segment& g = segments[m];
-      g.s0 = m == 0 ? 0.0f : s[i];
-      for (int c = 0; c < 4; ++c) {
-        g.value[c] = v[i][c];
-        if (m > 0 && m < n && s[m] > s[i]) g.slope[c] = (v[m][c] - v[i][c]) / (s[m] - s[i]);
-      }
-    }
     for (int b = 0; b <= kBins; ++b) {
       const float lo = float(b) / kBins;
       std::size_t m = 0;
@@ -119,14 +102,6 @@ inline float corrected(float a, float exponent) {
   if constexpr (Mode == AlphaMode::Exact) return std::clamp(a, 0.0f, 1.0f);
   else if constexpr (Mode == AlphaMode::Half) return a <= 0 ? 0.0f : a >= 1 ? 1.0f : 1 - std::sqrt(1 - a);
   else return sampling::corrected_alpha(a, exponent);
-}
-
-// A voxel as float with contract §1's +-Inf replacement (NaN kept).
-template <typename T>
-inline float voxel_value(const VoxelView<T>& view, std::int64_t i, std::int64_t j, std::int64_t k, float lo, float hi) {
-  const float v = float(view.at(i, j, k));
-  if constexpr (std::is_same_v<T, float>) return sampling::replace_infinity(v, lo, hi);
-  return v;
 }
 
 // contract §11, nearest sampling: s_f's value for a ray's first sample k in the brick, the voxel
@@ -578,21 +553,11 @@ template <typename T>
 void brick_gradients(const FrameSetup& f, const BrickData& brick, const GridBox& cells, std::vector<float>& out,
                      tbb::task_arena& arena) {
   const VoxelView<T> view(brick.voxels.data(), brick.points);
-  const float lo = float(f.window.lo), hi = float(f.window.hi);
-  const Index3& dims = f.volume.dims;
-  const float h[3] = {float(f.volume.spacing.x), float(f.volume.spacing.y), float(f.volume.spacing.z)};
   // Only the cells' corners are written and read: a kept buffer is not cleared.
   if (out.size() < std::size_t(brick.points.count()) * 4) out.resize(std::size_t(brick.points.count()) * 4);
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<std::int64_t>(cells.lo[2], cells.hi[2] + 1), [&](const auto& zs) {
-      for (std::int64_t k = zs.begin(); k < zs.end(); ++k)
-        for (std::int64_t j = cells.lo[1]; j <= cells.hi[1]; ++j)
-          for (std::int64_t i = cells.lo[0]; i <= cells.hi[0]; ++i) {
-            float* g = &out[4 * std::size_t((i - view.lo[0]) + view.nx * (j - view.lo[1]) + view.nxy * (k - view.lo[2]))];
-            g[0] = shading::axis_gradient<float>([&](std::int64_t q) { return voxel_value(view, q, j, k, lo, hi); }, i, dims[0], h[0]);
-            g[1] = shading::axis_gradient<float>([&](std::int64_t q) { return voxel_value(view, i, q, k, lo, hi); }, j, dims[1], h[1]);
-            g[2] = shading::axis_gradient<float>([&](std::int64_t q) { return voxel_value(view, i, j, q, lo, hi); }, k, dims[2], h[2]);
-          }
+      grid_point_gradients(f, view, cells, zs.begin(), zs.end(), out.data());
     });
   });
 }

@@ -3,7 +3,7 @@
 // texel (gx, gy, gz, 0) per grid point of the brick's points box, at the same local index as
 // its cell texels (cell_texels.h). Filled for the points the brick's samples interpolate (the
 // corners of its cells), from the ghost layer (contract §5, G = 1) with shading::axis_gradient in
-// float, as the CPU caster builds them; the rest stay 0.
+// float (host/render/grid_gradients.h, the CPU caster's rule); the rest stay 0.
 #include <array>
 #include <cstddef>
 #include <cstdint>

@@ -22,6 +22,7 @@
 #include "agent/vulkan/cell_texels.h"
 #include "agent/vulkan/gradient_texels.h"
 #include "host/render/preintegration_table.h"
+#include "host/render/tf_segments.h"
 #include "shaders/embedded_spirv.h"
 #include "shaders/shader_interface.h"
 
@@ -195,26 +196,21 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
     u.table[0] = preint_ ? f.render.preintegration_table : 0;
     std::memcpy(frame_buffer_.data(), &u, sizeof u);
 
-    // Transfer function as the CPU caster's float segments (CpuFloatTf), same arithmetic.
+    // Transfer function as the CPU caster's float segments (host/render/tf_segments.h).
     if (points.size() > kTfCapacity)
       throw Error("vulkan renderer: transfer_function has " + std::to_string(points.size()) + " points, at most " +
                   std::to_string(kTfCapacity) + " are supported");
     std::vector<float> tf(3 * kTfSegments * 4, 0.0f);  // value[], slope[], (s0, s_open, -, -)[]
     const std::size_t n = points.size();
-    const auto channel = [&](std::size_t i, int c) {
-      const TfPoint& p = points[i];
-      return float(c == 0 ? p.r : c == 1 ? p.g : c == 2 ? p.b : p.a);
-    };
-    for (std::size_t m = 0; m <= n && n > 0; ++m) {
-      const std::size_t i = m == 0 ? 0 : m - 1;
-      const float s_i = float(points[i].s);
+    const std::vector<TfSegment> segments = tf_segments(f.transfer_function);
+    for (std::size_t m = 0; m < segments.size(); ++m) {
       for (int c = 0; c < 4; ++c) {
-        tf[4 * m + c] = channel(i, c);
-        if (m > 0 && m < n && float(points[m].s) > s_i)
-          tf[4 * (kTfSegments + m) + c] = (channel(m, c) - channel(i, c)) / (float(points[m].s) - s_i);
+        tf[4 * m + c] = segments[m].value[c];
+        tf[4 * (kTfSegments + m) + c] = segments[m].slope[c];
       }
-      tf[4 * (2 * kTfSegments + m)] = m == 0 ? 0.0f : s_i;
-      tf[4 * (2 * kTfSegments + m) + 1] = m == 0 ? 0.0f : float(points[m - 1].s);
+      // The shader's s0 and s_open: the point that opens the segment is where its line starts.
+      tf[4 * (2 * kTfSegments + m)] = segments[m].s0;
+      tf[4 * (2 * kTfSegments + m) + 1] = segments[m].s0;
     }
     std::memcpy(tf_.data(), tf.data(), kTfBytes);
 
