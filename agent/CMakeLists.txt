@@ -17,6 +17,11 @@ add_library(brickcast_agent_vulkan
 target_include_directories(brickcast_agent_vulkan PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_agent_vulkan PUBLIC brickcast_vulkan PRIVATE brickcast_shaders)
 
+# Choosing a brick renderer by name (agent/renderers.h), for every program that assembles one.
+add_library(brickcast_renderers renderers.cpp)
+target_include_directories(brickcast_renderers PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(brickcast_renderers PUBLIC brickcast_agent_cpu brickcast_agent_vulkan)
+
 # The agent process: scene loading, brick cache, render thread, the DEALER loop.
 add_library(brickcast_agent
   frame_assets.cpp
@@ -24,5 +29,5 @@ add_library(brickcast_agent
   agent_process.cpp
 )
 target_include_directories(brickcast_agent PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(brickcast_agent PUBLIC brickcast_agent_cpu brickcast_agent_vulkan brickcast_protocol spdlog::spdlog
+target_link_libraries(brickcast_agent PUBLIC brickcast_renderers brickcast_protocol spdlog::spdlog
   PRIVATE Threads::Threads)

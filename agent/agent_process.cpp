@@ -12,9 +12,8 @@
 #include <spdlog/spdlog.h>
 #include <zmq.hpp>
 
-#include "agent/cpu/cpu_brick_renderer.h"
+#include "agent/renderers.h"
 #include "agent/render_worker.h"
-#include "agent/vulkan/vulkan_brick_renderer.h"
 #include "host/error.h"
 #include "host/protocol/zmq_transport.h"
 #include "host/vulkan/vulkan_context.h"
@@ -26,13 +25,12 @@ namespace {
 using Clock = std::chrono::steady_clock;
 namespace proto = protocol;
 
+// --device: "cpu", "vulkan" (the first device) or a Vulkan device's name.
 std::unique_ptr<BrickRenderer> make_renderer(const AgentOptions& o, proto::AgentKind& kind) {
-  if (o.device == "cpu") {
-    kind = proto::AgentKind::Cpu;
-    return std::make_unique<CpuBrickRenderer>(o.threads);
-  }
-  kind = proto::AgentKind::Vulkan;
-  return make_vulkan_brick_renderer(VulkanContext::create(o.device == "vulkan" ? std::string() : o.device));
+  const bool cpu = o.device == "cpu";
+  kind = cpu ? proto::AgentKind::Cpu : proto::AgentKind::Vulkan;
+  std::shared_ptr<VulkanContext> vulkan;
+  return make_brick_renderer(cpu ? "cpu" : "vulkan", o.threads, vulkan, cpu || o.device == "vulkan" ? std::string() : o.device);
 }
 
 class Agent {

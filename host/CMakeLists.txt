@@ -79,7 +79,7 @@ target_link_libraries(brickcast_manager PUBLIC brickcast_protocol brickcast_fram
 # The speed/accuracy study.
 add_library(brickcast_study study/accuracy_study.cpp study/quality_choice.cpp)
 target_include_directories(brickcast_study PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(brickcast_study PUBLIC brickcast_frame brickcast_agent_cpu brickcast_agent_vulkan)
+target_link_libraries(brickcast_study PUBLIC brickcast_frame brickcast_renderers)
 
 # The viewer: a session over a warm pool, served over HTTP and WebSocket by Boost.Beast
 # (header-only, in Debian's libboost-dev), with its page embedded in the binary.

@@ -1,7 +1,7 @@
 # Benchmarks (figures, not tests).
 add_executable(brickcast_render_bench bench/render_bench.cpp)
 target_link_libraries(brickcast_render_bench PRIVATE
-  brickcast_frame brickcast_agent_cpu brickcast_agent_vulkan brickcast_volume CLI11::CLI11 nlohmann_json::nlohmann_json)
+  brickcast_frame brickcast_renderers brickcast_volume CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(brickcast_render_bench PRIVATE BRICKCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The soak run (tools/soak.sh): a manager and real agents through kills, pauses and junk.

@@ -11,7 +11,7 @@ add_executable(brickcast
   distributed_options.cpp
 )
 target_link_libraries(brickcast PRIVATE
-  brickcast_serve brickcast_study brickcast_manager brickcast_agent brickcast_frame brickcast_agent_cpu brickcast_agent_vulkan brickcast_vulkan brickcast_image_io
+  brickcast_serve brickcast_study brickcast_manager brickcast_agent brickcast_frame brickcast_renderers brickcast_vulkan brickcast_image_io
   brickcast_volume brickcast_scheduler CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
 # build/brickcast, as the README's commands say.
 set_target_properties(brickcast PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

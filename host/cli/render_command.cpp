@@ -7,9 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "agent/cpu/cpu_brick_renderer.h"
 #include "agent/reference/reference_renderer.h"
-#include "agent/vulkan/vulkan_brick_renderer.h"
+#include "agent/renderers.h"
 #include "host/cli/commands.h"
 #include "host/cli/distributed_options.h"
 #include "host/cli/frame_report.h"
@@ -68,9 +67,7 @@ FrameOutput render_in_process(const RenderOptions& o, const VolumeSpec& spec, co
     if (!vk) vk = VulkanContext::create(o.device);
     return vk;
   };
-  std::unique_ptr<BrickRenderer> renderer;
-  if (o.renderer == "cpu") renderer = std::make_unique<CpuBrickRenderer>(o.threads);
-  else renderer = make_vulkan_brick_renderer(vulkan());
+  std::unique_ptr<BrickRenderer> renderer = make_brick_renderer(o.renderer, o.threads, vk, o.device);
   std::unique_ptr<Compositor> compositor;
   const std::string comp = o.compositor.empty() ? (o.renderer == "vulkan" ? "vulkan" : "cpu") : o.compositor;
   if (comp == "vulkan") compositor = make_vulkan_compositor(vulkan());

@@ -6,9 +6,8 @@
 #include <map>
 #include <memory>
 
-#include "agent/cpu/cpu_brick_renderer.h"
 #include "agent/reference/reference_renderer.h"
-#include "agent/vulkan/vulkan_brick_renderer.h"
+#include "agent/renderers.h"
 #include "host/composite/cpu_compositor.h"
 #include "host/frame/local_frame.h"
 #include "host/render/image.h"
@@ -133,14 +132,7 @@ std::vector<StudyPoint> run_study(const Scene& scene, const VolumeSource& volume
   std::map<std::string, std::unique_ptr<BrickRenderer>> renderers;
   auto renderer_for = [&](const std::string& name) -> BrickRenderer& {
     auto& r = renderers[name];
-    if (!r) {
-      if (name == "cpu") {
-        r = std::make_unique<CpuBrickRenderer>();
-      } else {
-        if (!vk) vk = VulkanContext::create(options.device);
-        r = make_vulkan_brick_renderer(vk);
-      }
-    }
+    if (!r) r = make_brick_renderer(name, 0, vk, options.device);
     return *r;
   };
   std::map<std::int64_t, std::unique_ptr<BrickCache>> caches;  // per brick size

@@ -4,9 +4,8 @@
 #include <chrono>
 #include <memory>
 
-#include "agent/cpu/cpu_brick_renderer.h"
 #include "agent/reference/reference_renderer.h"
-#include "agent/vulkan/vulkan_brick_renderer.h"
+#include "agent/renderers.h"
 #include "host/composite/cpu_compositor.h"
 #include "host/error.h"
 #include "host/frame/local_frame.h"
@@ -49,9 +48,8 @@ QualityChoice choose_settings(const Scene& scene, const VolumeSource& volume, do
   fine.render.interpolation = Interpolation::Trilinear;
   const Image reference = render_reference(FrameSetup(fine, volume.info(), window), volume).image;
 
-  std::unique_ptr<BrickRenderer> renderer;
-  if (renderer_name == "vulkan") renderer = make_vulkan_brick_renderer(VulkanContext::create(device));
-  else renderer = std::make_unique<CpuBrickRenderer>();
+  std::shared_ptr<VulkanContext> vulkan;
+  const std::unique_ptr<BrickRenderer> renderer = make_brick_renderer(renderer_name, 0, vulkan, device);
   BrickCache cache(std::uint64_t(2) << 30);
   const auto ranges = brick_ranges(scene.volume, volume, BrickGrid(volume.info().dims, scene.render.brick_size));
 

@@ -4,10 +4,11 @@ add_executable(brickcast_vulkan_tests
   vulkan_compositor_test.cpp
   vulkan_frame_test.cpp
   closed_form_oracle_test.cpp
+  renderers_test.cpp
 )
 target_include_directories(brickcast_vulkan_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_vulkan_tests PRIVATE
-  brickcast_vulkan brickcast_agent_vulkan brickcast_agent_cpu brickcast_frame brickcast_volume GTest::gtest_main)
+  brickcast_vulkan brickcast_renderers brickcast_frame brickcast_volume GTest::gtest_main)
 # Lavapipe (mesa-vulkan-drivers) is found through the loader's default ICD directories; the
 # tests ask for it by name so a GPU on the machine does not change what they run on.
 gtest_discover_tests(brickcast_vulkan_tests DISCOVERY_TIMEOUT 60

@@ -12,8 +12,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "agent/cpu/cpu_brick_renderer.h"
-#include "agent/vulkan/vulkan_brick_renderer.h"
+#include "agent/renderers.h"
 #include "host/composite/cpu_compositor.h"
 #include "host/error.h"
 #include "host/frame/local_frame.h"
@@ -44,14 +43,9 @@ int main(int argc, char** argv) {
       std::shared_ptr<bc::VulkanContext> vk;
       std::unique_ptr<bc::BrickRenderer> renderer;
       std::unique_ptr<bc::Compositor> compositor;
-      if (name == "vulkan") {
-        vk = bc::VulkanContext::create(device);
-        renderer = bc::make_vulkan_brick_renderer(vk);
-        compositor = bc::make_vulkan_compositor(vk);
-      } else {
-        renderer = std::make_unique<bc::CpuBrickRenderer>();
-        compositor = std::make_unique<bc::CpuCompositor>();
-      }
+      renderer = bc::make_brick_renderer(name, 0, vk, device);
+      if (vk) compositor = bc::make_vulkan_compositor(vk);
+      else compositor = std::make_unique<bc::CpuCompositor>();
       // Bricks are read once (the warm-up frame) and kept: the figure is rendering, not
       // procedural generation or file decoding.
       bc::BrickCache cache(std::uint64_t(4) << 30);
