@@ -81,6 +81,9 @@ PolicyConfig parse_policy(const std::string& spec) {
     } else if (key == "backup_factor") {
       p.backup_factor = parse_number(key, value);
       if (!(p.backup_factor > 0)) throw std::invalid_argument("policy option 'backup_factor' must be > 0");
+    } else if (key == "endgame_backup_factor") {
+      p.endgame_backup_factor = parse_number(key, value);
+      if (!(p.endgame_backup_factor > 0)) throw std::invalid_argument("policy option 'endgame_backup_factor' must be > 0");
     } else if (key == "speculation") {
       p.speculation = parse_bool(key, value);
     } else if (key == "speed_aware") {

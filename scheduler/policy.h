@@ -33,6 +33,8 @@ struct PolicyConfig {
   // finish it first (an idle one, or a faster one projected free soon); first result wins.
   bool backups = false;
   double backup_factor = 1.5;
+  // The same once no brick is pending (the end game): the idle agents have nothing else to do.
+  double endgame_backup_factor = 1.0;
   // A copy of the job of an agent known to be paused or silent, at once, on the agent
   // expected to finish it first.
   bool rescues = false;

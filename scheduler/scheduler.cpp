@@ -63,6 +63,7 @@ Scheduler::Scheduler(const VisibilityDag& dag, SchedulerConfig config)
       ready_tree_(dag_.brick_count()),
       spec_tree_(dag_.brick_count()),
       level_left_(dag_.level_count(), 0),
+      pending_(dag_.brick_count()),
       expect_composited_(dag_.brick_count(), 0.0) {
   const auto n = static_cast<std::size_t>(dag_.brick_count());
   if (!config_.brick_cost.empty() && config_.brick_cost.size() != n)
@@ -196,7 +197,10 @@ void Scheduler::leave_pending(BrickId b) {
 }
 
 void Scheduler::enter_pending(BrickId b) {
-  if (bricks_[b].state != BrickState::kPending && bricks_[b].flag == 0) ++ready_pending_;
+  if (bricks_[b].state != BrickState::kPending) {
+    ++pending_;
+    if (bricks_[b].flag == 0) ++ready_pending_;
+  }
   bricks_[b].state = BrickState::kPending;
   bricks_[b].rescue_sent = false;
   for (BrickId c : dag_.back(b)) {
@@ -312,13 +316,17 @@ double Scheduler::straggler_threshold(BrickId b, AgentId a) const {
   // onto slow ones, and ends 500 s later).
   const double own = job_time(b, a);
   const double typical = time_per_cost_.empty() ? own : std::min(own, time_per_cost_.median() * cost(b));
-  return config_.policy.backup_factor * typical;
+  // Once nothing is pending an idle agent has nothing better to do than a copy.
+  const double factor = pending_ == 0 ? std::min(config_.policy.backup_factor, config_.policy.endgame_backup_factor)
+                                      : config_.policy.backup_factor;
+  return factor * typical;
 }
 
 void Scheduler::send(double now, BrickId b, AgentId a, CopyKind kind, std::vector<Decision>& out) {
   BrickInfo& bi = bricks_[b];
   if (bi.state == BrickState::kPending) {
     bi.state = BrickState::kInFlight;
+    --pending_;
     if (bi.flag == 0) --ready_pending_;
     leave_pending(b);
   }
@@ -515,6 +523,7 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
       switch (bi.state) {
         case BrickState::kPending:
           leave_pending(b);
+          --pending_;
           if (bi.flag == 0) --ready_pending_;
           break;
         case BrickState::kInFlight:
@@ -719,9 +728,7 @@ void Scheduler::dispatch_rescues(double now, std::vector<Decision>& out, std::ve
 
 bool Scheduler::wants_backup(BrickId b) const {
   const BrickInfo& bi = bricks_[b];
-  if (bi.state != BrickState::kInFlight) return false;
-  if (!bi.backup_sent) return bi.copies == 1;
-  return !bi.rescue_sent && bi.copies == 2;
+  return bi.state == BrickState::kInFlight && bi.copies < kMaxCopies && (!bi.backup_sent || !bi.rescue_sent);
 }
 
 double Scheduler::late_from(BrickId b) const {
@@ -734,6 +741,15 @@ double Scheduler::late_from(BrickId b) const {
 void Scheduler::dispatch_backups(double now, std::vector<Decision>& out) {
   backup_wakeup_ = kInf;
   if (idle_.empty()) return;
+  // Entering the end game: every job in flight is looked at again, against the end-game factor
+  // and today's median (their keys were set with the median of their time, which may have fallen).
+  if (pending_ > 0) {
+    end_game_ = false;
+  } else if (!end_game_) {
+    end_game_ = true;
+    for (const AgentInfo& ag : agents_)
+      if (ag.job != kNoBrick && wants_backup(ag.job)) straggle_at_.push({late_from(ag.job), ag.job});
+  }
   while (!straggle_at_.empty() && straggle_at_.top().first <= now + kTimeSlack) {
     const BrickId b = straggle_at_.top().second;
     straggle_at_.pop();
@@ -751,7 +767,7 @@ void Scheduler::dispatch_backups(double now, std::vector<Decision>& out) {
     const BrickId b = stragglers_[i];
     const BrickInfo& bi = bricks_[b];
     if (!wants_backup(b)) continue;
-    if (bi.backup_sent && now < late_from(b) - kTimeSlack) {  // a second copy, not yet late itself
+    if (bi.copies > 1 && now < late_from(b) - kTimeSlack) {  // a second copy, not yet late itself
       straggle_at_.push({late_from(b), b});
       continue;
     }

@@ -184,8 +184,8 @@ class Scheduler {
   void watch(double at, BrickId b);
   void rekey_risks(double now);
   double straggler_threshold(BrickId b, AgentId a) const;
-  // In flight with room for a backup: one copy and no backup yet, or primary and backup both
-  // live and no third copy yet (the rescue slot, for when both are late).
+  // In flight with room for one more copy of a kind not yet used (a backup, else the rescue
+  // slot), sent once every live copy is late; a rescue copy's brick may still get a backup.
   bool wants_backup(BrickId b) const;
   double late_from(BrickId b) const;  // when every live copy of b is past its straggler threshold
   // When the stuck copies of b (all on paused agents) are expected back, judging by how long
@@ -238,7 +238,9 @@ class Scheduler {
   std::vector<std::int32_t> level_left_;  // bricks of each level not yet composited or skipped
   std::int32_t lowest_open_level_ = 0;
   std::int32_t finished_ = 0;
-  std::int32_t ready_pending_ = 0;  // bricks kPending with flag 0
+  std::int32_t pending_ = 0;        // bricks kPending
+  std::int32_t ready_pending_ = 0;  // of those, with flag 0
+  bool end_game_ = false;           // nothing pending: dispatch_backups re-keyed every job in flight
   std::uint64_t committed_bytes_ = 0;  // held tiles plus tiles reserved for speculative copies
   std::uint64_t held_bytes_ = 0;
   std::uint64_t peak_held_bytes_ = 0;

@@ -248,7 +248,8 @@ TEST(Scheduler, SpeedAwareLeavesASlowAgentIdleWhenAFastOneFinishesSooner) {
 }
 
 TEST(Scheduler, StragglerGetsOneBackupAndTheFirstResultCancelsTheOther) {
-  Driver d({{3, 1, 1}}, Viewpoint{true, {0, 0, 0}, {0, 0, 1}}, "backup");
+  // Nothing is pending here, so the end-game factor is set to the ordinary one (tested below).
+  Driver d({{3, 1, 1}}, Viewpoint{true, {0, 0, 0}, {0, 0, 1}}, "backup:endgame_backup_factor=1.5");
   d.on(0, Event::joined(0, 1));
   d.on(0, Event::joined(1, 1));
   d.on(0, Event::joined(2, 1));  // bricks 0, 1, 2 out
@@ -265,10 +266,27 @@ TEST(Scheduler, StragglerGetsOneBackupAndTheFirstResultCancelsTheOther) {
   EXPECT_EQ(d.sched.backup_count(), 1);
 }
 
+TEST(Scheduler, OnceNothingIsPendingAJobIsAStragglerAsSoonAsItIsLate) {
+  // Brick 1 sits behind brick 0: while it is pending, brick 0 (1 s) is a straggler only at
+  // 1.5 x its time; once nothing is pending, idle agents have nothing else to do, and a job is
+  // a straggler at 1 x (endgame_backup_factor).
+  Driver chain({{2, 1, 1}}, kCorner, "backup");
+  chain.on(0, Event::joined(0, 1));
+  chain.on(0, Event::joined(1, 1));
+  EXPECT_TRUE(sent(chain.tick(1.2), CopyKind::kBackup).empty()) << "brick 1 is pending";
+  EXPECT_EQ(sent(chain.tick(1.5), CopyKind::kBackup), std::vector<BrickId>{0});
+  Driver one({{1, 1, 1}}, kCorner, "backup");
+  one.on(0, Event::joined(0, 1));
+  one.on(0, Event::joined(1, 1));
+  EXPECT_TRUE(sent(one.tick(0.9), CopyKind::kBackup).empty());
+  EXPECT_EQ(sent(one.tick(1.01), CopyKind::kBackup), std::vector<BrickId>{0}) << "end game: late at all";
+  EXPECT_EQ(parse_policy("combined:endgame_backup_factor=2").endgame_backup_factor, 2);
+}
+
 TEST(Scheduler, WhenPrimaryAndBackupAreBothLateAThirdCopyGoesAndNoMore) {
   // A blind manager cannot tell that both agents holding a brick were taken by their owners;
   // once the backup is as late as the primary was, the third copy (the rescue slot) goes.
-  Driver d({{1, 1, 1}}, kCorner, "backup");
+  Driver d({{1, 1, 1}}, kCorner, "backup:endgame_backup_factor=1.5");
   d.on(0, Event::joined(0, 1));
   d.on(0, Event::joined(1, 1));
   d.on(0, Event::joined(2, 1));
