@@ -697,10 +697,11 @@ void Scheduler::dispatch_rescues(double now, std::vector<Decision>& out, std::ve
     for (int i = 0; i < bi.copies; ++i) all_stuck = all_stuck && agents_[bi.agents[i]].paused;
     if (!all_stuck) continue;
     // A rescue duplicates work: it never takes an agent a ready brick would get (pool-2-157,
-    // four agents mostly away: 15 rescues wasted a quarter of the computing).
+    // four agents mostly away: 15 rescues wasted a quarter of the computing). The same for
+    // every rescue: the rest wait in the queue, unexamined.
     if (static_cast<std::int64_t>(idle_.size()) <= ready_pending_) {
       waiting.push_back(b);
-      continue;
+      break;
     }
     // To the agent expected to finish it first: the fastest idle one, unless (speed-aware) a
     // faster busy agent projected free soon would finish it earlier; then it waits for that.
