@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <thread>
 
 #include <spdlog/spdlog.h>
@@ -13,6 +14,7 @@
 #include "host/protocol/curve_keys.h"
 #include "host/error.h"
 #include "host/manager/zap_authenticator.h"
+#include "host/volume/volume_source.h"
 
 namespace bc::cli {
 
@@ -140,6 +142,30 @@ ManagedFrame run_distributed(const Scene& scene, const DistributedOptions& o,
   }
   manager.dismiss_agents();
   return f;
+}
+
+void add_stripe_entries(nlohmann::json& extra, const std::vector<Stripe>& stripes) {
+  if (stripes.size() <= 1) return;
+  extra["stripes"] = stripes.size();
+  extra["stripe_rows"] = stripes.front().rows;
+}
+
+void render_distributed_and_report(const Scene& scene, const DistributedOptions& o, const OutputOptions& output,
+                                   const std::string& compositor, const std::string& device, int frames,
+                                   nlohmann::json extra) {
+  const std::vector<Stripe> stripes = output_stripes(output, scene);
+  std::optional<StripedOutputs> striped;
+  if (stripes.size() > 1) striped.emplace(output, scene);
+  add_stripe_entries(extra, stripes);
+  std::vector<double> frame_seconds;
+  const ManagedFrame f =
+      run_distributed(scene, o, compositor, device, frames, frame_seconds, stripes, striped ? &*striped : nullptr);
+  if (striped) striped->finish();
+  extra.update(agents_json(f));
+  extra["frame_seconds"] = frame_seconds;
+  const VolumeInfo info = read_volume_info(scene.volume);
+  write_outputs(output, f.output, scene, info, describe_volume(scene.volume, info), extra);
+  print_agent_summary(f);
 }
 
 nlohmann::json agents_json(const ManagedFrame& f) {

@@ -69,6 +69,17 @@ ManagedFrame run_distributed(const Scene& scene, const DistributedOptions& o,
                              std::vector<double>& frame_seconds, const std::vector<Stripe>& stripes = {},
                              StripedOutputs* striped = nullptr);
 
+// The distributed run and its report, one copy for `render --agents` and `manager`: stripes
+// opened before any work (an EXR that cannot fit is refused first), `frames` frames, the outputs
+// and the stats (`extra`, then stripes, stripe_rows, frame_seconds and agents_json), and the
+// agents' summary printed.
+void render_distributed_and_report(const Scene& scene, const DistributedOptions& o, const OutputOptions& output,
+                                   const std::string& compositor, const std::string& device, int frames,
+                                   nlohmann::json extra);
+
+// The stats entries of a striped output (nothing for one stripe).
+void add_stripe_entries(nlohmann::json& extra, const std::vector<Stripe>& stripes);
+
 // Per-agent figures for stats JSON, and printed as a summary.
 nlohmann::json agents_json(const ManagedFrame& f);
 void print_agent_summary(const ManagedFrame& f);

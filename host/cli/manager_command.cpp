@@ -34,18 +34,7 @@ void register_manager_command(CLI::App& app) {
   add_distributed_options(cmd, o->distributed, true);
   cmd->callback([o] {
     const Scene scene = load_scene(o->scene, o->overrides);
-    std::vector<double> frame_seconds;
-    const std::vector<Stripe> stripes = output_stripes(o->output, scene);
-    std::optional<StripedOutputs> striped;
-    if (stripes.size() > 1) striped.emplace(o->output, scene);
-    const ManagedFrame f = run_distributed(scene, o->distributed, o->compositor, o->device, 1, frame_seconds, stripes,
-                                           striped ? &*striped : nullptr);
-    if (striped) striped->finish();
-    nlohmann::json extra = agents_json(f);
-    if (striped) extra["stripes"] = stripes.size();
-    const VolumeInfo info = read_volume_info(scene.volume);
-    write_outputs(o->output, f.output, scene, info, describe_volume(scene.volume, info), extra);
-    print_agent_summary(f);
+    render_distributed_and_report(scene, o->distributed, o->output, o->compositor, o->device, 1, nlohmann::json::object());
   });
 }
 

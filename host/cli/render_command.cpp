@@ -122,26 +122,17 @@ void run_render(const RenderOptions& o) {
                 to_string(q.render.tile_format), q.predicted_psnr,
                 q.met ? "" : ", the budget was not met: the most accurate setting");
   }
+  if (distributed) {
+    render_distributed_and_report(scene, o.distributed, o.output, o.compositor.empty() ? "cpu" : o.compositor, o.device,
+                                  o.frames, std::move(extra));
+    return;
+  }
   std::vector<double> frame_seconds;
   const std::vector<Stripe> stripes = output_stripes(o.output, scene);
   // Opened before rendering: an EXR that cannot fit is refused before any work is done.
   std::optional<StripedOutputs> striped;
-  if (stripes.size() > 1) {
-    striped.emplace(o.output, scene);
-    extra["stripes"] = stripes.size();
-    extra["stripe_rows"] = stripes.front().rows;
-  }
-  if (distributed) {
-    const ManagedFrame f = run_distributed(scene, o.distributed, o.compositor.empty() ? "cpu" : o.compositor,
-                                           o.device, o.frames, frame_seconds, stripes, striped ? &*striped : nullptr);
-    if (striped) striped->finish();
-    extra.update(agents_json(f));
-    extra["frame_seconds"] = frame_seconds;
-    const VolumeInfo info = read_volume_info(scene.volume);
-    write_outputs(o.output, f.output, scene, info, describe_volume(scene.volume, info), extra);
-    print_agent_summary(f);
-    return;
-  }
+  if (stripes.size() > 1) striped.emplace(o.output, scene);
+  add_stripe_entries(extra, stripes);
   const FrameSetup frame(scene, volume->info(), volume->default_window());
   const FrameOutput out =
       render_in_process(o, scene.volume, frame, *volume, stripes, striped ? &*striped : nullptr, frame_seconds);
