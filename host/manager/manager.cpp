@@ -206,6 +206,11 @@ class Manager::Impl {
   void misbehaved(const std::string& id, const std::string& why, const std::string& peer_key = {});
   void drop(const std::string& id, const char* why, bool farewell = true);
   void heartbeats();
+  // The one event loop step of the survey and of a frame: waits up to `wait` for messages,
+  // handles every one that is there, and sends heartbeats when `next_heartbeat` is due.
+  void serve_socket(std::chrono::milliseconds wait, Clock::time_point& next_heartbeat);
+  // Ends the frame's trace at `end_s` (finished or abandoned) and closes it, if one is written.
+  void close_trace(double end_s);
   void feed(const sched::Event& e);
   void carry_out();
   // `alpha`: the accumulated alpha over the brick's rect, when it is known (else empty).
@@ -301,14 +306,7 @@ bool Manager::Impl::survey(const std::function<bool()>& superseded) {
     if (!frame_error_.empty()) throw Error(frame_error_);
     if (superseded && superseded()) return false;
     if (survey_agent_.empty() || !conns_.count(survey_agent_)) send_survey();
-    zmq::pollitem_t items[] = {{router_.handle(), 0, ZMQ_POLLIN, 0}};
-    zmq::poll(items, 1, std::chrono::milliseconds(100));
-    if (items[0].revents & ZMQ_POLLIN)
-      while (router_.get(zmq::sockopt::events) & ZMQ_POLLIN) handle(proto::receive(router_, true));
-    if (Clock::now() >= next_heartbeat) {
-      heartbeats();
-      next_heartbeat = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o_.heartbeat_s));
-    }
+    serve_socket(std::chrono::milliseconds(100), next_heartbeat);
     wait_for_agents();
   }
   volume_facts_known();
@@ -459,16 +457,9 @@ ManagedFrame Manager::Impl::render_frame(std::optional<Stripe> stripe, const std
       const auto at = t0_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(*w));
       wake = std::min(wake, at);
     }
-    const auto wait = std::clamp(std::chrono::duration_cast<std::chrono::milliseconds>(wake - now),
-                                 std::chrono::milliseconds(0), std::chrono::milliseconds(100));
-    zmq::pollitem_t items[] = {{router_.handle(), 0, ZMQ_POLLIN, 0}};
-    zmq::poll(items, 1, wait);
-    if (items[0].revents & ZMQ_POLLIN)
-      while (router_.get(zmq::sockopt::events) & ZMQ_POLLIN) handle(proto::receive(router_, true));
-    if (Clock::now() >= next_heartbeat) {
-      heartbeats();
-      next_heartbeat = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o_.heartbeat_s));
-    }
+    serve_socket(std::clamp(std::chrono::duration_cast<std::chrono::milliseconds>(wake - now), std::chrono::milliseconds(0),
+                            std::chrono::milliseconds(100)),
+                 next_heartbeat);
     scheduler_->tick(now_s(), decisions_);
     carry_out();
     progress.update(now_s(), finished_, in_flight_, static_cast<int>(conns_.size()));
@@ -489,12 +480,26 @@ ManagedFrame Manager::Impl::render_frame(std::optional<Stripe> stripe, const std
   result_.wasted_agent_seconds = scheduler_->dropped_agent_seconds();
   for (auto& [id, c] : conns_) result_.agents.push_back(c.report);
   std::sort(result_.agents.begin(), result_.agents.end(), [](auto& a, auto& b) { return a.name < b.name; });
-  if (trace_) {
-    trace_->record(sched::trace::end(st.wall_seconds));
-    trace_->close();
-    trace_.reset();
-  }
+  close_trace(st.wall_seconds);
   return std::move(result_);
+}
+
+void Manager::Impl::serve_socket(std::chrono::milliseconds wait, Clock::time_point& next_heartbeat) {
+  zmq::pollitem_t items[] = {{router_.handle(), 0, ZMQ_POLLIN, 0}};
+  zmq::poll(items, 1, wait);
+  if (items[0].revents & ZMQ_POLLIN)
+    while (router_.get(zmq::sockopt::events) & ZMQ_POLLIN) handle(proto::receive(router_, true));
+  if (Clock::now() >= next_heartbeat) {
+    heartbeats();
+    next_heartbeat = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o_.heartbeat_s));
+  }
+}
+
+void Manager::Impl::close_trace(double end_s) {
+  if (!trace_) return;
+  trace_->record(sched::trace::end(end_s));
+  trace_->close();
+  trace_.reset();
 }
 
 ManagedFrame Manager::Impl::abandon_frame() {
@@ -516,11 +521,7 @@ ManagedFrame Manager::Impl::abandon_frame() {
   in_flight_ = 0;
   held_.assign(held_.size(), std::nullopt);
   scheduler_.reset();  // until the next frame starts, its tiles are late and jobs unanswerable
-  if (trace_) {
-    trace_->record(sched::trace::end(now_s()));
-    trace_->close();
-    trace_.reset();
-  }
+  close_trace(now_s());
   ManagedFrame abandoned = std::move(result_);
   abandoned.superseded = true;
   abandoned.output.stats.wall_seconds = now_s();
