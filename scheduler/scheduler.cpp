@@ -325,6 +325,7 @@ double Scheduler::straggler_threshold(BrickId b, AgentId a) const {
 void Scheduler::send(double now, BrickId b, AgentId a, CopyKind kind, std::vector<Decision>& out) {
   BrickInfo& bi = bricks_[b];
   if (bi.state == BrickState::kPending) {
+    ++bi.sends;
     bi.state = BrickState::kInFlight;
     --pending_;
     if (bi.flag == 0) --ready_pending_;
@@ -760,27 +761,43 @@ void Scheduler::dispatch_backups(double now, std::vector<Decision>& out) {
       straggle_at_.push({late, b});  // the median grew meanwhile
       continue;
     }
-    stragglers_.push_back(b);
+    stragglers_.push_back({b, bricks_[b].sends});
   }
-  std::size_t kept = 0;
+  if (!rate_ok(now)) return;  // none can go: they wait as they are (a done brick is dropped when walked)
+  if (stragglers_head_ > 0 && 2 * stragglers_head_ > stragglers_.size()) {
+    stragglers_.erase(stragglers_.begin(), stragglers_.begin() + static_cast<std::ptrdiff_t>(stragglers_head_));
+    stragglers_head_ = 0;
+  }
+  std::size_t kept = stragglers_head_;  // the walked ones that stay are written back from here
   double waits_at_cost = -1;  // a brick of this cost waits: so does the next (idle set unchanged)
-  for (std::size_t i = 0; i < stragglers_.size(); ++i) {
-    const BrickId b = stragglers_[i];
+  for (std::size_t i = stragglers_head_; i < stragglers_.size(); ++i) {
+    const auto [b, sends] = stragglers_[i];
     const BrickInfo& bi = bricks_[b];
-    if (!wants_backup(b)) continue;
-    if (bi.copies > 1 && now < late_from(b) - kTimeSlack) {  // a second copy, not yet late itself
-      straggle_at_.push({late_from(b), b});
-      continue;
-    }
-    if (!idle_.empty() && rate_ok(now)) {
+    if (!wants_backup(b) || bi.sends != sends) continue;  // done, or sent afresh since (its own entry)
+    if (!idle_.empty() && rate_ok(now) && cost(b) != waits_at_cost) {
+      // Looked at only when it might go: the waiting ones are walked at every event.
+      const double late = bi.copies > 1 ? late_from(b) : -kInf;
+      if (now < late - kTimeSlack) {  // the median grew: a second copy not yet late itself
+        straggle_at_.push({late, b});
+        continue;
+      }
       // The agent expected to finish it first, as for a primary (a faster agent projected free
       // soon is waited for: a slow idle agent's backup of a fast agent's job rarely wins). Not
       // spoken for: the agent, once free, serves pending bricks first, and speaking for one
       // agent per straggler costs a walk per straggler at every event.
-      const AgentId a = cost(b) == waits_at_cost ? kNoAgent : placement(now, b, nullptr);
+      const AgentId a = placement(now, b, nullptr);
       if (a == kNoAgent) {
         waits_at_cost = cost(b);
-        stragglers_[kept++] = b;
+        if (busy_indexed_) {
+          // One brick cost: every later straggler waits too and stays unwalked. The few kept
+          // before it move up to meet it (not the long tail down), and the head follows.
+          const auto head = stragglers_.begin() + static_cast<std::ptrdiff_t>(stragglers_head_);
+          std::copy_backward(head, stragglers_.begin() + static_cast<std::ptrdiff_t>(kept),
+                             stragglers_.begin() + static_cast<std::ptrdiff_t>(i));
+          stragglers_head_ = i - (kept - stragglers_head_);
+          return;
+        }
+        stragglers_[kept++] = stragglers_[i];
         continue;
       }
       // An on-schedule copy finishes at its projection; an overdue or paused one, who knows.
@@ -797,7 +814,7 @@ void Scheduler::dispatch_backups(double now, std::vector<Decision>& out) {
       }
       backup_wakeup_ = std::min(backup_wakeup_, on_schedule + 1e-6);
     }
-    stragglers_[kept++] = b;
+    stragglers_[kept++] = stragglers_[i];
   }
   stragglers_.resize(kept);
 }

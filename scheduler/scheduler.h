@@ -92,6 +92,7 @@ class Scheduler {
     std::uint8_t flag = 0;          // contract §6 obstacle flag
     std::uint8_t unsent_front = 0;  // front neighbours still kPending
     std::uint8_t copies = 0;
+    std::uint32_t sends = 0;        // times it went from pending to in flight
     bool backup_sent = false;
     bool rescue_sent = false;
     bool reserved = false;          // counted in committed_bytes_
@@ -229,7 +230,10 @@ class Scheduler {
   std::priority_queue<std::pair<double, BrickId>, std::vector<std::pair<double, BrickId>>, std::greater<>> fresh_until_;
   // Primaries in flight, by the time they become stragglers.
   std::priority_queue<std::pair<double, BrickId>, std::vector<std::pair<double, BrickId>>, std::greater<>> straggle_at_;
-  std::vector<BrickId> stragglers_;  // past the threshold, waiting for a suitable idle agent
+  // Past the threshold, waiting for a suitable idle agent: (brick, its sends then), so an entry
+  // left behind (unwalked while none could go) never stands for a later flight of the brick.
+  std::vector<std::pair<BrickId, std::uint32_t>> stragglers_;
+  std::size_t stragglers_head_ = 0;  // entries before it are gone
   std::deque<BrickId> rescue_queue_;
   double pool_pause_s_ = 0;           // every agent's ended pauses: the fallback for one with none
   std::int32_t pool_pauses_ = 0;
