@@ -347,7 +347,7 @@ void Scheduler::send(double now, BrickId b, AgentId a, CopyKind kind, std::vecto
   update_idle(a);
   set_busy_projection(a, true);
   // A backup is watched too: when it is as late as its primary, both may sit on agents whose
-  // owners took them (a blind manager cannot tell), and the third copy goes (see late_copies).
+  // owners took them (a blind manager cannot tell), and the third copy goes (wants_backup).
   if (kind != CopyKind::kRescue && config_.policy.backups) straggle_at_.push({now + straggler_threshold(b, a), b});
   if (kind == CopyKind::kBackup) {
     bi.backup_sent = true;
@@ -769,12 +769,21 @@ void Scheduler::dispatch_backups(double now, std::vector<Decision>& out) {
     stragglers_head_ = 0;
   }
   std::size_t kept = stragglers_head_;  // the walked ones that stay are written back from here
+  // When every straggler from i on must wait, they stay unwalked: the few kept before i move up
+  // to meet them (not the long tail down), and the head follows. (Entries carry the brick's
+  // send count, so one left unwalked never stands for a later flight of the brick.)
+  auto keep_rest = [&](std::size_t i) {
+    std::copy_backward(stragglers_.begin() + static_cast<std::ptrdiff_t>(stragglers_head_),
+                       stragglers_.begin() + static_cast<std::ptrdiff_t>(kept), stragglers_.begin() + static_cast<std::ptrdiff_t>(i));
+    stragglers_head_ = i - (kept - stragglers_head_);
+  };
   double waits_at_cost = -1;  // a brick of this cost waits: so does the next (idle set unchanged)
   for (std::size_t i = stragglers_head_; i < stragglers_.size(); ++i) {
+    if (idle_.empty() || !rate_ok(now)) return keep_rest(i);  // a send took the last agent or slot
     const auto [b, sends] = stragglers_[i];
     const BrickInfo& bi = bricks_[b];
     if (!wants_backup(b) || bi.sends != sends) continue;  // done, or sent afresh since (its own entry)
-    if (!idle_.empty() && rate_ok(now) && cost(b) != waits_at_cost) {
+    if (cost(b) != waits_at_cost) {
       // Looked at only when it might go: the waiting ones are walked at every event.
       const double late = bi.copies > 1 ? late_from(b) : -kInf;
       if (now < late - kTimeSlack) {  // the median grew: a second copy not yet late itself
@@ -788,15 +797,7 @@ void Scheduler::dispatch_backups(double now, std::vector<Decision>& out) {
       const AgentId a = placement(now, b, nullptr);
       if (a == kNoAgent) {
         waits_at_cost = cost(b);
-        if (busy_indexed_) {
-          // One brick cost: every later straggler waits too and stays unwalked. The few kept
-          // before it move up to meet it (not the long tail down), and the head follows.
-          const auto head = stragglers_.begin() + static_cast<std::ptrdiff_t>(stragglers_head_);
-          std::copy_backward(head, stragglers_.begin() + static_cast<std::ptrdiff_t>(kept),
-                             stragglers_.begin() + static_cast<std::ptrdiff_t>(i));
-          stragglers_head_ = i - (kept - stragglers_head_);
-          return;
-        }
+        if (busy_indexed_) return keep_rest(i);  // one brick cost: every later straggler waits too
         stragglers_[kept++] = stragglers_[i];
         continue;
       }
