@@ -657,6 +657,13 @@ double Scheduler::typical_pause(const AgentInfo& ag) const {
   return pool_pauses_ > 0 ? pool_pause_s_ / pool_pauses_ : kInf;
 }
 
+double Scheduler::pause_guess(const AgentInfo& ag, BrickId b) const {
+  const double typical = typical_pause(ag);
+  // No pause seen yet: guess one job's time (a rescue then goes at once when it beats that
+  // plus the work left, as on equal agents, and a slow agent's waits until the pause is longer).
+  return std::isfinite(typical) ? typical : cost(b) * working_spc(ag) + config_.expected_transfer_s;
+}
+
 double Scheduler::working_spc(const AgentInfo& ag) const {
   return config_.policy.measured_speed ? (ag.declared_spc + ag.worked_s) / (1.0 + ag.measured_cost) : ag.declared_spc;
 }
@@ -674,7 +681,7 @@ double Scheduler::stuck_copies_back(double now, BrickId b) const {
   double back = kInf;
   for (int i = 0; i < bi.copies; ++i) {
     const AgentInfo& ag = agents_[bi.agents[i]];
-    const double typical = typical_pause(ag);
+    const double typical = pause_guess(ag, b);
     if (now >= ag.paused_at + typical) continue;  // longer than usual already: no telling when
     // The work left at its working speed (measured without the pauses the manager knew of),
     // its owner's later interruptions not counted: a rescue costs a whole agent, waiting none.
@@ -718,7 +725,7 @@ void Scheduler::dispatch_rescues(double now, std::vector<Decision>& out, std::ve
     if (rescue_back(now, b, a) >= back) {
       for (int i = 0; i < bi.copies; ++i) {
         const AgentInfo& ag = agents_[bi.agents[i]];
-        rescue_wakeup_ = std::min(rescue_wakeup_, ag.paused_at + typical_pause(ag) + 1e-6);
+        rescue_wakeup_ = std::min(rescue_wakeup_, ag.paused_at + pause_guess(ag, b) + 1e-6);
       }
       waiting.push_back(b);
       continue;

@@ -190,10 +190,11 @@ class Scheduler {
   bool wants_backup(BrickId b) const;
   double late_from(BrickId b) const;  // when every live copy of b is past its straggler threshold
   // When the stuck copies of b (all on paused agents) are expected back, judging by how long
-  // their agents' (else the pool's) earlier pauses lasted: kInf when nothing is known or a
-  // pause has already lasted longer than that.
+  // their agents' (else the pool's) earlier pauses lasted, else one job: kInf once every pause
+  // has lasted longer than that.
   double stuck_copies_back(double now, BrickId b) const;
   double typical_pause(const AgentInfo& ag) const;  // its ended pauses' mean, else the pool's; kInf: none
+  double pause_guess(const AgentInfo& ag, BrickId b) const;  // typical_pause, else one job of b
   // Its working seconds per cost: measured without the pauses the manager knew of (measured_speed).
   double working_spc(const AgentInfo& ag) const;
   // When a copy of b sent to idle agent a now is expected back, its owner's share of its time so far counted.

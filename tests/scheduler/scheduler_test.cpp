@@ -330,15 +330,32 @@ TEST(Scheduler, RescueNeverTakesAnAgentAReadyBrickWouldGet) {
 TEST(Scheduler, RescueGoesToTheAgentExpectedToFinishItFirst) {
   // Two independent bricks on two fast agents; a slow agent idles. When fast agent 0 pauses,
   // its job goes not to the idle slow agent (done at 10.5) but waits for fast agent 1 (free
-  // at 1, done at 2).
-  Driver d({{2, 1, 1}}, Viewpoint{true, {0, 0, 0}, {0, 0, 1}}, "backup");
+  // at 1, done at 2). Backups off: the straggler rule would send a copy at 1 anyway.
+  Driver d({{2, 1, 1}}, Viewpoint{true, {0, 0, 0}, {0, 0, 1}}, "backup:backups=false");
   d.on(0, Event::joined(0, 1));
   d.on(0, Event::joined(1, 1));
   d.on(0, Event::joined(2, 10));
   EXPECT_TRUE(sent(d.on(0.5, Event::paused(0)), CopyKind::kRescue).empty());
-  const auto ds = d.on(1, Event::result(1, 1));
+  // At 1 agent 1 is free; with no pause seen yet one is guessed to last a job, so agent 0 is
+  // expected back at 0.5 + 1 + 0.5 = 2, no later than a rescue: the rescue goes at 1.5, when
+  // the pause has lasted longer, to agent 1, not the idle slow one.
+  EXPECT_TRUE(sent(d.on(1, Event::result(1, 1)), CopyKind::kRescue).empty());
+  ASSERT_TRUE(d.sched.next_wakeup().has_value());
+  const auto ds = d.tick(*d.sched.next_wakeup());
   ASSERT_EQ(sent(ds, CopyKind::kRescue), std::vector<BrickId>{0});
   EXPECT_EQ(std::find_if(ds.begin(), ds.end(), [](auto& x) { return x.kind == K::kSend; })->agent, 1);
+}
+
+TEST(Scheduler, WithNoPauseSeenYetAPauseIsGuessedToLastOneJob) {
+  // Agent 0 (1 s a brick) pauses at 0.9 with 0.1 s of work left: back at 0.9 + 1 + 0.1 = 2,
+  // sooner than a rescue on slow agent 1 (3.9), so none goes until the pause has lasted a job.
+  Driver d({{1, 1, 1}}, kCorner, "backup:backups=false");
+  d.on(0, Event::joined(0, 1));
+  d.on(0, Event::joined(1, 3));
+  EXPECT_TRUE(sent(d.on(0.9, Event::paused(0)), CopyKind::kRescue).empty());
+  ASSERT_TRUE(d.sched.next_wakeup().has_value());
+  EXPECT_NEAR(*d.sched.next_wakeup(), 1.9, 1e-3);
+  EXPECT_EQ(sent(d.tick(*d.sched.next_wakeup()), CopyKind::kRescue), std::vector<BrickId>{0});
 }
 
 TEST(Scheduler, RescueWaitsWhileThePauseIsShorterThanUsualAndTheJobWouldBeBackFirst) {
