@@ -31,12 +31,14 @@ struct PolicyConfig {
   // A second copy of a job that has run longer than backup_factor x the smaller of the
   // median brick time and its expected time on its own agent, on the agent expected to
   // finish it first (an idle one, or a faster one projected free soon); first result wins.
+  // Once that copy too is as late, a third (the rescue slot; at most three live copies).
   bool backups = false;
   double backup_factor = 1.5;
   // The same once no brick is pending (the end game): the idle agents have nothing else to do.
   double endgame_backup_factor = 1.0;
-  // A copy of the job of an agent known to be paused or silent, at once, on the agent
-  // expected to finish it first.
+  // A copy of the job of an agent known to be paused or silent, on the agent expected to
+  // finish it first: at once, unless an idle agent is needed for a ready brick or the stuck
+  // copy is expected back sooner (a typical pause, else one job, plus its work left).
   bool rescues = false;
   // Each agent's seconds per cost measured from its results (the time from send to result,
   // less the expected transfer, owners' interruptions included; the declared figure counts

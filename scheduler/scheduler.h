@@ -229,7 +229,7 @@ class Scheduler {
   std::vector<std::int32_t> ready_late_, spec_late_;
   // (fronts_first, brick): when a speculable brick gets an overdue front.
   std::priority_queue<std::pair<double, BrickId>, std::vector<std::pair<double, BrickId>>, std::greater<>> fresh_until_;
-  // Primaries in flight, by the time they become stragglers.
+  // Primaries and backups in flight, by the time they become stragglers.
   std::priority_queue<std::pair<double, BrickId>, std::vector<std::pair<double, BrickId>>, std::greater<>> straggle_at_;
   // Past the threshold, waiting for a suitable idle agent: (brick, its sends then), so an entry
   // left behind (unwalked while none could go) never stands for a later flight of the brick.
