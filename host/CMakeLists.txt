@@ -15,8 +15,6 @@ add_library(brickcast_volume
   volume/volume_checks.cpp
   volume/value_range.cpp
   volume/procedural_volume_source.cpp
-  volume/marschner_lobb.cpp
-  volume/shepp_logan.cpp
   volume/raw_volume_source.cpp
   volume/memory_volume_source.cpp
   volume/compressed_size.cpp

@@ -226,6 +226,173 @@ inline void corners_u8(const std::uint8_t* const p[4][4], __m128 v[8]) {
   }
 }
 
+// The parts of a trilinear sample across 4 lanes (march_rows_trilinear), each inlined into
+// the march: helpers for the reader, the same instructions for the compiler.
+#define BC_LANES [[gnu::always_inline]] inline
+
+BC_LANES __m128 lerp4(__m128 x, __m128 y, __m128 t) { return _mm_add_ps(x, _mm_mul_ps(t, _mm_sub_ps(y, x))); }
+
+// contract §10 headlight cosine x per lane at the sample with cell weights w and first point
+// base: trilinear over the cell's 8 corner gradients, one lane at a time (a corner's gradient
+// is one 4-float load), then across the lanes; -1 where the gradient is 0.
+BC_LANES __m128 headlight_cosine4(const float* gradients, std::ptrdiff_t nx, std::ptrdiff_t nxy, const __m128 w[3],
+                                  const std::ptrdiff_t base[4], const __m128 D[3]) {
+  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1), sign_bit = _mm_set1_ps(-0.0f);
+  alignas(16) float wl[3][4];
+  for (int a = 0; a < 3; ++a) _mm_store_ps(wl[a], w[a]);
+  __m128 grad[4];
+  for (int l = 0; l < 4; ++l) {
+    const float* q = gradients + 4 * base[l];
+    const std::ptrdiff_t oy = 4 * nx, oz = 4 * nxy;
+    const __m128 wx = _mm_set1_ps(wl[0][l]), wy = _mm_set1_ps(wl[1][l]), wz = _mm_set1_ps(wl[2][l]);
+    const __m128 y0 = lerp4(lerp4(_mm_loadu_ps(q), _mm_loadu_ps(q + 4), wx),
+                            lerp4(_mm_loadu_ps(q + oy), _mm_loadu_ps(q + oy + 4), wx), wy);
+    const __m128 y1 = lerp4(lerp4(_mm_loadu_ps(q + oz), _mm_loadu_ps(q + oz + 4), wx),
+                            lerp4(_mm_loadu_ps(q + oz + oy), _mm_loadu_ps(q + oz + oy + 4), wx), wy);
+    grad[l] = lerp4(y0, y1, wz);
+  }
+  _MM_TRANSPOSE4_PS(grad[0], grad[1], grad[2], grad[3]);
+  // x = |n . d| with n = g / |g|, scaled by about the largest component first so the
+  // length neither overflows nor underflows (x does not depend on the scale, so the
+  // 12-bit reciprocal is enough); then |g . d| / |g| with a refined 1/sqrt.
+  const __m128 m4 = _mm_max_ps(_mm_max_ps(_mm_andnot_ps(sign_bit, grad[0]), _mm_andnot_ps(sign_bit, grad[1])),
+                               _mm_andnot_ps(sign_bit, grad[2]));
+  const __m128 lit = _mm_cmpgt_ps(m4, zero);
+  const __m128 inv = _mm_rcp_ps(_mm_max_ps(m4, _mm_set1_ps(1e-30f)));
+  const __m128 gx = _mm_mul_ps(grad[0], inv), gy = _mm_mul_ps(grad[1], inv), gz = _mm_mul_ps(grad[2], inv);
+  const __m128 len2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(gx, gx), _mm_mul_ps(gy, gy)), _mm_mul_ps(gz, gz));
+  const __m128 dot = _mm_add_ps(_mm_add_ps(_mm_mul_ps(gx, D[0]), _mm_mul_ps(gy, D[1])), _mm_mul_ps(gz, D[2]));
+  const __m128 x = _mm_min_ps(one, _mm_mul_ps(_mm_andnot_ps(sign_bit, dot), simd::rsqrt_ps(_mm_max_ps(len2, _mm_set1_ps(1e-30f)))));
+  return _mm_or_ps(_mm_and_ps(lit, x), _mm_andnot_ps(lit, _mm_set1_ps(-1.0f)));
+}
+
+// contract §11: the premultiplied table entry of each lane at (s_f, s_b) = (sf4, s4), bilinear
+// (table_cell's rule: s >= 0, so truncation is floor; the cell is at most N - 2).
+BC_LANES void preintegrated_colour4(const MarchContext& m, __m128 sf4, __m128 s4, __m128 rgba[4]) {
+  const __m128 table_scale = _mm_set1_ps(float(m.table_n - 1)), table_last = _mm_set1_ps(float(m.table_n - 2));
+  const __m128 table_n4 = _mm_set1_ps(float(m.table_n));
+  const std::size_t table_row = 4 * std::size_t(m.table_n);
+  const __m128 xi = _mm_mul_ps(sf4, table_scale), xj = _mm_mul_ps(s4, table_scale);
+  const __m128i i0 = _mm_cvttps_epi32(_mm_min_ps(xi, table_last)), j0 = _mm_cvttps_epi32(_mm_min_ps(xj, table_last));
+  const __m128 fi = _mm_cvtepi32_ps(i0), fj = _mm_cvtepi32_ps(j0);
+  alignas(16) float wi[4], wj[4];
+  alignas(16) std::int32_t entry[4];
+  _mm_store_ps(wi, _mm_sub_ps(xi, fi));
+  _mm_store_ps(wj, _mm_sub_ps(xj, fj));
+  // i0 N + j0 < 2^24: exact in float.
+  _mm_store_si128(reinterpret_cast<__m128i*>(entry), _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(fi, table_n4), fj)));
+  for (int l = 0; l < 4; ++l) {
+    const float* e00 = m.table + 4 * std::size_t(entry[l]);
+    const float* e10 = e00 + table_row;
+    const __m128 b = _mm_set1_ps(wj[l]);
+    const __m128 front0 = lerp4(_mm_loadu_ps(e00), _mm_loadu_ps(e00 + 4), b);
+    const __m128 front1 = lerp4(_mm_loadu_ps(e10), _mm_loadu_ps(e10 + 4), b);
+    rgba[l] = lerp4(front0, front1, _mm_set1_ps(wi[l]));
+  }
+  _MM_TRANSPOSE4_PS(rgba[0], rgba[1], rgba[2], rgba[3]);  // premultiplied
+}
+
+// contract §2: the straight colour and slab opacity of each lane at s4, from the float
+// segments. With few points (tf_s holds the `points`) the segment is the number of points at
+// or below s, counted across the lanes without a branch, where a scan per lane mispredicts.
+BC_LANES void transfer4(const CpuFloatTf& tf, __m128 s4, const __m128* tf_s, std::size_t points, bool few_points,
+                        __m128 rgba[4]) {
+  alignas(16) float sv[4];
+  alignas(16) std::int32_t seg[4];
+  _mm_store_ps(sv, s4);
+  if (few_points) {
+    __m128i count = _mm_setzero_si128();
+    for (std::size_t i = 0; i < points; ++i) count = _mm_sub_epi32(count, _mm_castps_si128(_mm_cmple_ps(tf_s[i], s4)));
+    _mm_store_si128(reinterpret_cast<__m128i*>(seg), count);
+  } else {
+    for (int l = 0; l < 4; ++l) seg[l] = int(&tf.segment(sv[l]) - tf.segments.data());
+  }
+  for (int l = 0; l < 4; ++l) {
+    const CpuFloatTf::Segment& g = tf.segments[std::size_t(seg[l])];
+    const __m128 d = _mm_set1_ps(sv[l] - g.s0);
+    rgba[l] = _mm_add_ps(_mm_load_ps(g.value), _mm_mul_ps(d, _mm_load_ps(g.slope)));
+  }
+  _MM_TRANSPOSE4_PS(rgba[0], rgba[1], rgba[2], rgba[3]);
+}
+
+// contract §2 opacity correction of each lane's slab opacity a, the exponent's case chosen
+// per brick (Mode).
+template <AlphaMode Mode>
+BC_LANES __m128 corrected_alpha4(const MarchContext& m, __m128 a, __m128 exponent4) {
+  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1);
+  if constexpr (Mode == AlphaMode::Exact) {
+    return _mm_min_ps(_mm_max_ps(a, zero), one);
+  } else if constexpr (Mode == AlphaMode::Half) {
+    const __m128 inner = _mm_sub_ps(one, _mm_sqrt_ps(_mm_max_ps(_mm_sub_ps(one, a), zero)));
+    const __m128 opaque = _mm_cmpge_ps(a, one);
+    return _mm_or_ps(_mm_and_ps(opaque, one), _mm_andnot_ps(opaque, _mm_and_ps(_mm_cmpgt_ps(a, zero), inner)));
+  } else {
+    return m.opacity_table ? (*m.opacity_table)(a) : simd::corrected_alpha_ps(a, exponent4);
+  }
+}
+
+// contract §10 headlight on each lane's colour (§11: on premultiplied entries, Preint);
+// unshaded where the cosine is < 0. integer_shininess: the shininess when whole, else 0.
+template <bool Preint>
+BC_LANES void shade4(const shading::Headlight<float>& light, unsigned integer_shininess, __m128 cosine, __m128 rgba[4]) {
+  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1);
+  const __m128 lit = _mm_cmpge_ps(cosine, zero);
+  const __m128 factor = _mm_add_ps(_mm_set1_ps(light.ambient), _mm_mul_ps(_mm_set1_ps(light.diffuse), cosine));
+  const __m128 xp = _mm_max_ps(cosine, zero);
+  const __m128 highlight =
+      _mm_mul_ps(_mm_set1_ps(light.specular), integer_shininess ? simd::pow_int_ps(xp, integer_shininess)
+                                                                : simd::pow_unit_ps(xp, _mm_set1_ps(light.shininess)));
+  const __m128 cap = Preint ? rgba[3] : one;
+  const __m128 add = Preint ? _mm_mul_ps(rgba[3], highlight) : highlight;
+  for (int ch = 0; ch < 3; ++ch) {
+    const __m128 shaded = _mm_min_ps(cap, _mm_add_ps(_mm_mul_ps(rgba[ch], factor), add));
+    rgba[ch] = _mm_or_ps(_mm_and_ps(lit, shaded), _mm_andnot_ps(lit, rgba[ch]));
+  }
+}
+
+#undef BC_LANES
+
+// Four x-adjacent rays of a tile row, as march_rows_trilinear starts them: each lane's exact
+// run of samples (contract §4), its first position and step relative to the brick's first
+// point (float positions near 0 keep their rounding small), and what it needs besides.
+struct Lanes {
+  alignas(16) float g0[3][4] = {}, step[3][4] = {}, count[4] = {};
+  alignas(16) float dir[3][4] = {};  // Shade: unit world direction
+  alignas(16) float front[4] = {};   // Preint: 1 where p_{k-1} of the first sample counts
+  alignas(16) double T_in[4] = {1, 1, 1, 1};  // transmittance in front of the brick
+  int end[4] = {0, 0, 0, 0};  // samples each lane takes (lowered when it terminates)
+  int steps = 0;              // the most of them
+};
+
+template <bool Shade, bool Preint>
+[[gnu::always_inline]] inline Lanes start_lanes(const MarchContext& m, const Index3& view_lo, int tx0, int ty) {
+  const FrameSetup& f = m.frame;
+  const TileRect& rect = m.job.rect;
+  Lanes lanes;
+  for (int l = 0; l < 4 && tx0 + l < rect.width; ++l) {
+    const GridRay ray = m.ray(rect.x + tx0 + l, rect.y + ty);
+    const auto range = owned_samples(ray, m.box, f.dt);
+    if (range.last < range.first) continue;
+    lanes.end[l] = int(range.last - range.first) + 1;
+    lanes.steps = std::max(lanes.steps, lanes.end[l]);
+    lanes.count[l] = float(lanes.end[l]);
+    for (int a = 0; a < 3; ++a) {
+      lanes.g0[a][l] = float(grid_position(ray, range.first, f.dt, a) - double(view_lo[a]));
+      lanes.step[a][l] = float(f.dt * ray.d[a]);
+    }
+    if constexpr (Shade) {
+      float d[3];
+      m.world_direction(ray, d);
+      for (int a = 0; a < 3; ++a) lanes.dir[a][l] = d[a];
+    }
+    // contract §11: p_{k-1} of the first sample counts when k > 1 and it is in D (exact, in double).
+    if constexpr (Preint)
+      lanes.front[l] = range.first > 1 && owns_sample(ray, range.first - 1, f.dt, m.domain) ? 1.0f : 0.0f;
+    if (!m.job.alpha_in.empty()) lanes.T_in[l] = 1.0 - m.job.alpha_in[std::int64_t(ty) * rect.width + tx0 + l];
+  }
+  return lanes;
+}
+
 // Trilinear sampling, 4 x-adjacent rays marched in lockstep, SIMD across the rays: one ray's
 // samples form a long dependency chain, four give the core independent work. Each lane keeps
 // its own exact run [first, last]; lane j-th samples are first + j. Shade (contract §10) and
@@ -256,7 +423,6 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
   const __m128 lo4 = _mm_set1_ps(lo), hi4 = _mm_set1_ps(hi), range4 = _mm_set1_ps(hi - lo);
   const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1);
   const __m128 inf = _mm_set1_ps(std::numeric_limits<float>::infinity()), minus_inf = _mm_sub_ps(zero, inf);
-  const __m128 sign_bit = _mm_set1_ps(-0.0f);
   const bool flat = hi == lo;
   constexpr int kChunk = 16;
   const std::size_t tf_points = m.tf.s.size();
@@ -264,23 +430,17 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
   const bool few_points = tf_points <= kFewPoints;
   __m128 tf_s[kFewPoints];
   for (std::size_t i = 0; i < tf_points && few_points; ++i) tf_s[i] = _mm_set1_ps(m.tf.s[i]);
-  const __m128 ambient4 = _mm_set1_ps(m.light.ambient), diffuse4 = _mm_set1_ps(m.light.diffuse);
-  const __m128 specular4 = _mm_set1_ps(m.light.specular), shininess4 = _mm_set1_ps(m.light.shininess);
   // contract §10 allows any shininess in [1, 1e4]; whole ones (the default 32) take binary powering.
   const unsigned integer_shininess =
       m.light.shininess == std::floor(m.light.shininess) ? static_cast<unsigned>(m.light.shininess) : 0u;
   const TileRect& rect = m.job.rect;
   std::uint64_t samples = 0;
-  const __m128 table_scale = _mm_set1_ps(float(m.table_n - 1)), table_last = _mm_set1_ps(float(m.table_n - 2));
-  const __m128 table_n4 = _mm_set1_ps(float(m.table_n));
-  const std::size_t table_row = 4 * std::size_t(m.table_n);
   // contract §1 normalisation; max(s, 0) also turns a NaN value into 0 for the lookup.
   auto normalise4 = [&](__m128 x) {
     return flat ? _mm_and_ps(_mm_cmpge_ps(x, lo4), one)
                 : _mm_min_ps(_mm_max_ps(_mm_div_ps(_mm_sub_ps(x, lo4), range4), zero), one);
   };
 
-  auto lerp = [](__m128 x, __m128 y, __m128 t) { return _mm_add_ps(x, _mm_mul_ps(t, _mm_sub_ps(y, x))); };
   // contract §1 trilinear value of each lane at step fj (positions G0 + fj S relative to the view),
   // its cell clamped to [clamp_lo, clamp_hi]; the weights and the cell's first point come back.
   auto interpolate = [&](__m128 fj, const __m128 G0[3], const __m128 S[3], const __m128 clamp_lo[3],
@@ -315,43 +475,22 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
         q = _mm_or_ps(_mm_andnot_ps(_mm_or_ps(pos, neg), q),
                       _mm_or_ps(_mm_and_ps(pos, hi4), _mm_and_ps(neg, lo4)));
       }
-    const __m128 x00 = lerp(v[0], v[1], w[0]), x10 = lerp(v[2], v[3], w[0]);
-    const __m128 x01 = lerp(v[4], v[5], w[0]), x11 = lerp(v[6], v[7], w[0]);
-    return lerp(lerp(x00, x10, w[1]), lerp(x01, x11, w[1]), w[2]);
+    const __m128 x00 = lerp4(v[0], v[1], w[0]), x10 = lerp4(v[2], v[3], w[0]);
+    const __m128 x01 = lerp4(v[4], v[5], w[0]), x11 = lerp4(v[6], v[7], w[0]);
+    return lerp4(lerp4(x00, x10, w[1]), lerp4(x01, x11, w[1]), w[2]);
   };
 
   for (int ty = row_begin; ty < row_end; ++ty) {
     for (int tx0 = 0; tx0 < rect.width; tx0 += 4) {
-      alignas(16) float g0[3][4] = {}, step[3][4] = {}, count[4] = {}, dir[3][4] = {}, front[4] = {};
-      alignas(16) double T_in[4] = {1, 1, 1, 1};
-      int end[4] = {0, 0, 0, 0};  // samples each lane takes
-      int steps = 0;
-      for (int l = 0; l < 4 && tx0 + l < rect.width; ++l) {
-        const GridRay ray = m.ray(rect.x + tx0 + l, rect.y + ty);
-        const auto range = owned_samples(ray, m.box, f.dt);
-        if (range.last < range.first) continue;
-        end[l] = int(range.last - range.first) + 1;
-        steps = std::max(steps, end[l]);
-        count[l] = float(end[l]);
-        // Float positions relative to the brick's first point keep their rounding small.
-        for (int a = 0; a < 3; ++a) {
-          g0[a][l] = float(grid_position(ray, range.first, f.dt, a) - double(view.lo[a]));
-          step[a][l] = float(f.dt * ray.d[a]);
-        }
-        if constexpr (Shade) {
-          float d[3];
-          m.world_direction(ray, d);
-          for (int a = 0; a < 3; ++a) dir[a][l] = d[a];
-        }
-        // contract §11: p_{k-1} of the first sample counts when k > 1 and it is in D (exact, in double).
-        if constexpr (Preint) front[l] = range.first > 1 && owns_sample(ray, range.first - 1, f.dt, m.domain) ? 1.0f : 0.0f;
-        if (!m.job.alpha_in.empty()) T_in[l] = 1.0 - m.job.alpha_in[std::int64_t(ty) * rect.width + tx0 + l];
-      }
+      Lanes lanes = start_lanes<Shade, Preint>(m, view.lo, tx0, ty);
+      const int steps = lanes.steps;
+      int* end = lanes.end;
       if (steps == 0) continue;
       __m128 G0[3], S[3], D[3];
-      for (int a = 0; a < 3; ++a) G0[a] = _mm_load_ps(g0[a]), S[a] = _mm_load_ps(step[a]), D[a] = _mm_load_ps(dir[a]);
-      const __m128 count4 = _mm_load_ps(count);
-      const __m128d T_in01 = _mm_load_pd(T_in), T_in23 = _mm_load_pd(T_in + 2);
+      for (int a = 0; a < 3; ++a)
+        G0[a] = _mm_load_ps(lanes.g0[a]), S[a] = _mm_load_ps(lanes.step[a]), D[a] = _mm_load_ps(lanes.dir[a]);
+      const __m128 count4 = _mm_load_ps(lanes.count);
+      const __m128d T_in01 = _mm_load_pd(lanes.T_in), T_in23 = _mm_load_pd(lanes.T_in + 2);
       // Accumulated in double as transmittance: a ray composites hundreds of samples, and
       // float sums drift past the 1e-5 the reference comparison allows. Lanes 0-1 and 2-3.
       __m128d trans[2] = {_mm_set1_pd(1), _mm_set1_pd(1)};
@@ -363,7 +502,7 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
         __m128 w[3];
         std::ptrdiff_t base[4];
         const __m128 v = interpolate(_mm_set1_ps(-1.0f), G0, S, view_lo, view_hi, w, base);
-        const __m128 has = _mm_cmpgt_ps(_mm_load_ps(front), zero);
+        const __m128 has = _mm_cmpgt_ps(_mm_load_ps(lanes.front), zero);
         previous = _mm_or_ps(_mm_and_ps(has, v), _mm_andnot_ps(has, _mm_set1_ps(std::numeric_limits<float>::quiet_NaN())));
       }
 
@@ -378,36 +517,7 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
           __m128 w[3];
           std::ptrdiff_t base[4];
           value[jj] = interpolate(_mm_set1_ps(float(j0 + jj)), G0, S, cell_lo, cell_hi, w, base);
-          if constexpr (Shade) {
-            // contract §10: trilinear over the cell's 8 corner gradients, one lane at a time (a
-            // corner's gradient is one 4-float load), then across the lanes.
-            alignas(16) float wl[3][4];
-            for (int a = 0; a < 3; ++a) _mm_store_ps(wl[a], w[a]);
-            __m128 grad[4];
-            for (int l = 0; l < 4; ++l) {
-              const float* q = m.gradients + 4 * base[l];
-              const std::ptrdiff_t oy = 4 * nx, oz = 4 * nxy;
-              const __m128 wx = _mm_set1_ps(wl[0][l]), wy = _mm_set1_ps(wl[1][l]), wz = _mm_set1_ps(wl[2][l]);
-              const __m128 y0 = lerp(lerp(_mm_loadu_ps(q), _mm_loadu_ps(q + 4), wx),
-                                     lerp(_mm_loadu_ps(q + oy), _mm_loadu_ps(q + oy + 4), wx), wy);
-              const __m128 y1 = lerp(lerp(_mm_loadu_ps(q + oz), _mm_loadu_ps(q + oz + 4), wx),
-                                     lerp(_mm_loadu_ps(q + oz + oy), _mm_loadu_ps(q + oz + oy + 4), wx), wy);
-              grad[l] = lerp(y0, y1, wz);
-            }
-            _MM_TRANSPOSE4_PS(grad[0], grad[1], grad[2], grad[3]);
-            // x = |n . d| with n = g / |g|, scaled by about the largest component first so the
-            // length neither overflows nor underflows (x does not depend on the scale, so the
-            // 12-bit reciprocal is enough); then |g . d| / |g| with a refined 1/sqrt.
-            const __m128 m4 = _mm_max_ps(_mm_max_ps(_mm_andnot_ps(sign_bit, grad[0]), _mm_andnot_ps(sign_bit, grad[1])),
-                                         _mm_andnot_ps(sign_bit, grad[2]));
-            const __m128 lit = _mm_cmpgt_ps(m4, zero);
-            const __m128 inv = _mm_rcp_ps(_mm_max_ps(m4, _mm_set1_ps(1e-30f)));
-            const __m128 gx = _mm_mul_ps(grad[0], inv), gy = _mm_mul_ps(grad[1], inv), gz = _mm_mul_ps(grad[2], inv);
-            const __m128 len2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(gx, gx), _mm_mul_ps(gy, gy)), _mm_mul_ps(gz, gz));
-            const __m128 dot = _mm_add_ps(_mm_add_ps(_mm_mul_ps(gx, D[0]), _mm_mul_ps(gy, D[1])), _mm_mul_ps(gz, D[2]));
-            const __m128 x = _mm_min_ps(one, _mm_mul_ps(_mm_andnot_ps(sign_bit, dot), simd::rsqrt_ps(_mm_max_ps(len2, _mm_set1_ps(1e-30f)))));
-            cosine[jj] = _mm_or_ps(_mm_and_ps(lit, x), _mm_andnot_ps(lit, _mm_set1_ps(-1.0f)));
-          }
+          if constexpr (Shade) cosine[jj] = headlight_cosine4(m.gradients, nx, nxy, w, base, D);
         }
 
         __m128 colour[kChunk][4];  // r, g, b, alpha across the lanes; alpha 0 where transparent
@@ -420,74 +530,12 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
             const __m128 fx = jj == 0 ? previous : value[jj - 1];
             const __m128 has_front = _mm_cmpord_ps(fx, fx);
             const __m128 sf4 = _mm_or_ps(_mm_and_ps(has_front, normalise4(fx)), _mm_andnot_ps(has_front, s4));
-            // Bilinear cells and weights of the 4 lanes at once (table_cell's rule: s >= 0, so
-            // truncation is floor; the cell is at most N - 2), then 4 entry loads per lane.
-            const __m128 xi = _mm_mul_ps(sf4, table_scale), xj = _mm_mul_ps(s4, table_scale);
-            const __m128i i0 = _mm_cvttps_epi32(_mm_min_ps(xi, table_last)), j0 = _mm_cvttps_epi32(_mm_min_ps(xj, table_last));
-            const __m128 fi = _mm_cvtepi32_ps(i0), fj = _mm_cvtepi32_ps(j0);
-            alignas(16) float wi[4], wj[4];
-            alignas(16) std::int32_t entry[4];
-            _mm_store_ps(wi, _mm_sub_ps(xi, fi));
-            _mm_store_ps(wj, _mm_sub_ps(xj, fj));
-            // i0 N + j0 < 2^24: exact in float.
-            _mm_store_si128(reinterpret_cast<__m128i*>(entry), _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(fi, table_n4), fj)));
-            for (int l = 0; l < 4; ++l) {
-              const float* e00 = m.table + 4 * std::size_t(entry[l]);
-              const float* e10 = e00 + table_row;
-              const __m128 b = _mm_set1_ps(wj[l]);
-              const __m128 front0 = lerp(_mm_loadu_ps(e00), _mm_loadu_ps(e00 + 4), b);
-              const __m128 front1 = lerp(_mm_loadu_ps(e10), _mm_loadu_ps(e10 + 4), b);
-              rgba[l] = lerp(front0, front1, _mm_set1_ps(wi[l]));
-            }
-            _MM_TRANSPOSE4_PS(rgba[0], rgba[1], rgba[2], rgba[3]);  // premultiplied
+            preintegrated_colour4(m, sf4, s4, rgba);
           } else {
-            alignas(16) float sv[4];
-            alignas(16) std::int32_t seg[4];
-            _mm_store_ps(sv, s4);
-            if (few_points) {
-              // The segment is the number of control points at or below s: counted across the
-              // lanes without a branch, where a scan per lane mispredicts.
-              __m128i count = _mm_setzero_si128();
-              for (std::size_t i = 0; i < tf_points; ++i)
-                count = _mm_sub_epi32(count, _mm_castps_si128(_mm_cmple_ps(tf_s[i], s4)));
-              _mm_store_si128(reinterpret_cast<__m128i*>(seg), count);
-            } else {
-              for (int l = 0; l < 4; ++l) seg[l] = int(&m.tf.segment(sv[l]) - m.tf.segments.data());
-            }
-            for (int l = 0; l < 4; ++l) {
-              const CpuFloatTf::Segment& g = m.tf.segments[std::size_t(seg[l])];
-              const __m128 d = _mm_set1_ps(sv[l] - g.s0);
-              rgba[l] = _mm_add_ps(_mm_load_ps(g.value), _mm_mul_ps(d, _mm_load_ps(g.slope)));
-            }
-            _MM_TRANSPOSE4_PS(rgba[0], rgba[1], rgba[2], rgba[3]);
-            const __m128 a = rgba[3];
-            __m128 alpha;
-            if constexpr (Mode == AlphaMode::Exact) {
-              alpha = _mm_min_ps(_mm_max_ps(a, zero), one);
-            } else if constexpr (Mode == AlphaMode::Half) {
-              const __m128 inner = _mm_sub_ps(one, _mm_sqrt_ps(_mm_max_ps(_mm_sub_ps(one, a), zero)));
-              const __m128 opaque = _mm_cmpge_ps(a, one);
-              alpha = _mm_or_ps(_mm_and_ps(opaque, one), _mm_andnot_ps(opaque, _mm_and_ps(_mm_cmpgt_ps(a, zero), inner)));
-            } else {
-              alpha = m.opacity_table ? (*m.opacity_table)(a) : simd::corrected_alpha_ps(a, exponent4);
-            }
-            rgba[3] = alpha;
+            transfer4(m.tf, s4, tf_s, tf_points, few_points, rgba);
+            rgba[3] = corrected_alpha4<Mode>(m, rgba[3], exponent4);
           }
-          if constexpr (Shade) {
-            // contract §10 headlight (§11 on premultiplied entries); unshaded where x < 0.
-            const __m128 xc = cosine[jj];
-            const __m128 lit = _mm_cmpge_ps(xc, zero);
-            const __m128 factor = _mm_add_ps(ambient4, _mm_mul_ps(diffuse4, xc));
-            const __m128 xp = _mm_max_ps(xc, zero);
-            const __m128 highlight = _mm_mul_ps(
-                specular4, integer_shininess ? simd::pow_int_ps(xp, integer_shininess) : simd::pow_unit_ps(xp, shininess4));
-            const __m128 cap = Preint ? rgba[3] : one;
-            const __m128 add = Preint ? _mm_mul_ps(rgba[3], highlight) : highlight;
-            for (int ch = 0; ch < 3; ++ch) {
-              const __m128 shaded = _mm_min_ps(cap, _mm_add_ps(_mm_mul_ps(rgba[ch], factor), add));
-              rgba[ch] = _mm_or_ps(_mm_and_ps(lit, shaded), _mm_andnot_ps(lit, rgba[ch]));
-            }
-          }
+          if constexpr (Shade) shade4<Preint>(m.light, integer_shininess, cosine[jj], rgba);
           // contract §1: a NaN value (a NaN corner) makes the sample transparent.
           if constexpr (kFloat) {
             const __m128 valid = _mm_cmpord_ps(x, x);
@@ -498,6 +546,8 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
         }
         if constexpr (Preint) previous = value[n - 1];
 
+        // Compositing stays written out here: as a function taking the accumulators by pointer,
+        // inlined, it cost 0.9 % of the ml256 frame (5-run A/B).
         for (int jj = 0; jj < n; ++jj) {
           const int j = j0 + jj;
           const __m128 active = _mm_andnot_ps(done, _mm_cmplt_ps(_mm_set1_ps(float(j)), count4));
@@ -524,8 +574,7 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
             if (stop) {
               for (int l = 0; l < 4; ++l)
                 if (stop >> l & 1) end[l] = j + 1;
-              done = _mm_or_ps(done, _mm_castsi128_ps(_mm_setr_epi32(-(stop & 1), -(stop >> 1 & 1),
-                                                                     -(stop >> 2 & 1), -(stop >> 3 & 1))));
+              done = _mm_or_ps(done, _mm_castsi128_ps(_mm_setr_epi32(-(stop & 1), -(stop >> 1 & 1), -(stop >> 2 & 1), -(stop >> 3 & 1))));
             }
           }
         }

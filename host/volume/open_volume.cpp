@@ -2,10 +2,8 @@
 
 #include "host/error.h"
 #include "host/volume/itk_volume_source.h"
-#include "host/volume/marschner_lobb.h"
 #include "host/volume/procedural_volume_source.h"
 #include "host/volume/raw_volume_source.h"
-#include "host/volume/shepp_logan.h"
 #include "host/volume/volume_checks.h"
 #include "host/volume/volume_source.h"
 #include "host/volume/volume_spec.h"

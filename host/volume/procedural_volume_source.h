@@ -10,6 +10,16 @@ namespace bc {
 // A field over [-1, 1]^3 with values in [0, 1], in double precision.
 using UnitField = double (*)(double x, double y, double z);
 
+// The two fields a scene names (contract §9).
+// Marschner–Lobb: f(x, y, z) = (1 - sin(pi z / 2) + 0.25 (1 + cos(2 pi 6 cos(pi r / 2)))) / 2.5,
+// r = sqrt(x^2 + y^2); in [0, 1] on [-1, 1]^3.
+double marschner_lobb(double x, double y, double z);
+// The 3D Shepp–Logan head phantom: Kak & Slaney's ten ellipsoids with the modified,
+// higher-contrast intensities (Toft) as tabulated in M. Schabel's phantom3d. The sum of the
+// intensities of the ellipsoids holding (x, y, z), clamped to [0, 1]: 1 in the skull, 0.2 in the
+// brain, 0 outside the head.
+double shepp_logan(double x, double y, double z);
+
 // How contract §9 stores f in [0, 1]: round(255 f), round(65535 f), round(32767 f) for int16, f as
 // float32 (f is clamped to [0, 1] first so rounding noise cannot wrap).
 void store_unit_value(double f, VoxelType type, std::byte* dst);

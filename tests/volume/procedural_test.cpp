@@ -11,7 +11,7 @@
 #include "host/error.h"
 #include "host/volume/brick_data.h"
 #include "host/volume/brick_grid.h"
-#include "host/volume/shepp_logan.h"
+#include "host/volume/procedural_volume_source.h"
 #include "host/volume/volume_source.h"
 #include "host/volume/volume_spec.h"
 #include "test_files.h"
