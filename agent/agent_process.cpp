@@ -15,6 +15,7 @@
 #include "agent/renderers.h"
 #include "agent/render_worker.h"
 #include "host/error.h"
+#include "host/io/loopback.h"
 #include "host/protocol/zmq_transport.h"
 #include "host/vulkan/vulkan_context.h"
 
@@ -278,7 +279,7 @@ class Agent {
 
 std::vector<std::filesystem::path> effective_data_roots(const AgentOptions& o) {
   if (!o.data_roots.empty()) return o.data_roots;
-  if (proto::is_loopback_endpoint(o.endpoint)) return {std::filesystem::current_path()};
+  if (is_loopback_endpoint(o.endpoint)) return {std::filesystem::current_path()};
   return {};
 }
 

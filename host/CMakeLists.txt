@@ -1,6 +1,6 @@
 # Files from and to outside: atomic writes, bounded JSON input, the data files shipped beside
 # the binary. The base of every other library.
-add_library(brickcast_io io/atomic_file.cpp io/json_input.cpp io/data_files.cpp)
+add_library(brickcast_io io/atomic_file.cpp io/json_input.cpp io/data_files.cpp io/loopback.cpp io/private_dir.cpp)
 target_include_directories(brickcast_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_io PUBLIC nlohmann_json::nlohmann_json)
 

@@ -15,7 +15,8 @@ add_test(NAME Architecture.IncludesFollowTheDependencyDirection
 # Every header compiles on its own (issue #9), with this build's flags.
 add_test(NAME Architecture.EveryHeaderCompilesOnItsOwn
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/check_headers.py ${CMAKE_BINARY_DIR})
-set_tests_properties(Architecture.EveryHeaderCompilesOnItsOwn PROPERTIES ENVIRONMENT "JOBS=1")
+# Alone, on both cores: two compilers beside the viewer's timing tests would make them miss.
+set_tests_properties(Architecture.EveryHeaderCompilesOnItsOwn PROPERTIES RUN_SERIAL TRUE ENVIRONMENT "JOBS=2")
 
 # Installed and moved, the binary still finds its shipped files (host/io/data_files.h).
 add_test(NAME Install.AMovedInstallRunsItsPlotScript

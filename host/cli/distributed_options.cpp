@@ -57,17 +57,6 @@ ManagerOptions manager_options(const DistributedOptions& o, const std::string& c
   return m;
 }
 
-PrivateDir::PrivateDir() {
-  std::string pattern = (std::filesystem::temp_directory_path() / "brickcast-XXXXXX").string();
-  if (!::mkdtemp(pattern.data())) throw Error("cannot create a private folder under " + std::filesystem::temp_directory_path().string());
-  path_ = pattern;
-}
-
-PrivateDir::~PrivateDir() {
-  std::error_code ec;
-  std::filesystem::remove_all(path_, ec);
-}
-
 std::unique_ptr<PrivateDir> bind_local_agents_over_ipc(const DistributedOptions& o, ManagerOptions& m) {
   if (!o.bind.empty() || o.agents.empty() || parse_agent_pool(o.agents).kind != AgentPool::Kind::Local) return nullptr;
   auto dir = std::make_unique<PrivateDir>();

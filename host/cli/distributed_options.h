@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "host/cli/frame_report.h"
+#include "host/io/private_dir.h"
 #include "host/manager/agent_launcher.h"
 #include "host/manager/manager.h"
 
@@ -34,19 +35,6 @@ struct DistributedOptions {
 // `bind_flag`: the option naming the manager's endpoints (`serve` calls it --agent-bind: its
 // --bind is the web page's address).
 void add_distributed_options(CLI::App* cmd, DistributedOptions& o, bool bind_required, const char* bind_flag = "--bind");
-
-// A folder only this user may enter (0700), removed with everything in it when destroyed.
-class PrivateDir {
- public:
-  PrivateDir();
-  ~PrivateDir();
-  PrivateDir(const PrivateDir&) = delete;
-  PrivateDir& operator=(const PrivateDir&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
 
 // Agents the manager starts on this machine talk over a Unix socket in a PrivateDir unless --bind
 // names an endpoint: faster than loopback TCP (README "Benchmarks"), and no other user of the

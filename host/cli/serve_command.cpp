@@ -17,6 +17,7 @@
 #include "host/cli/commands.h"
 #include "host/cli/distributed_options.h"
 #include "host/error.h"
+#include "host/io/loopback.h"
 #include "host/protocol/scene_message.h"
 #include "host/scene/scene_parser.h"
 #include "host/serve/http_server.h"

@@ -15,6 +15,7 @@
 #include "host/volume/decoded_copy.h"
 #include "host/composite/cpu_compositor.h"
 #include "host/error.h"
+#include "host/io/loopback.h"
 #include "host/manager/progress.h"
 #include "host/manager/zap_authenticator.h"
 #include "host/protocol/scene_message.h"
@@ -95,7 +96,7 @@ class Manager::Impl {
       throw Error("--policy " + o_.policy + ": " + e.what());
     }
     for (const auto& ep : o_.bind)
-      if (!o_.curve && !o_.insecure && !proto::is_loopback_endpoint(ep))
+      if (!o_.curve && !o_.insecure && !is_loopback_endpoint(ep))
         throw Error("manager: refusing to bind " + ep + " without CURVE: give --curve keys (brickcast keygen) or --insecure");
     router_.set(zmq::sockopt::linger, 0);
     router_.set(zmq::sockopt::router_mandatory, 0);

@@ -70,11 +70,6 @@ Received receive(zmq::socket_t& socket, bool router) {
   return r;
 }
 
-bool is_loopback_endpoint(const std::string& e) {
-  return e.rfind("tcp://127.", 0) == 0 || e.rfind("tcp://localhost:", 0) == 0 || e.rfind("tcp://[::1]", 0) == 0 ||
-         e.rfind("ipc://", 0) == 0 || e.rfind("inproc://", 0) == 0;
-}
-
 std::string printable(std::string_view text, std::size_t max_bytes) {
   std::string out;
   for (const char ch : text.substr(0, max_bytes)) {

@@ -38,9 +38,6 @@ constexpr std::size_t kMaxFrames = 4;
 // `router`: the first frame is the peer's routing id.
 Received receive(zmq::socket_t& socket, bool router);
 
-// An endpoint on this machine only (127.x, localhost, [::1], ipc://, inproc://).
-bool is_loopback_endpoint(const std::string& endpoint);
-
 // A string from a peer (a device name, an error text) made safe for logs and terminals: bytes
 // outside printable ASCII become '?', and at most `max_bytes` are kept.
 std::string printable(std::string_view text, std::size_t max_bytes = 512);

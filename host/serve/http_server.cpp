@@ -17,6 +17,7 @@
 #include <spdlog/spdlog.h>
 
 #include "host/error.h"
+#include "host/io/loopback.h"
 #include "host/image_io/image_writers.h"
 #include "host/serve/page_messages.h"
 #include "host/serve/view_session.h"
@@ -67,10 +68,6 @@ bool loopback_host_header(std::string_view host) {
 }
 
 }  // namespace
-
-bool is_loopback_host(const std::string& host) {
-  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
-}
 
 std::string viewer_url(const HttpServerOptions& o, unsigned short port) {
   std::string host = o.host;

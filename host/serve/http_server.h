@@ -40,7 +40,5 @@ class ViewServer {
 // machine's name.
 std::string viewer_url(const HttpServerOptions& options, unsigned short port);
 
-// Whether `host` (a bind address) is loopback: 127.0.0.0/8, ::1, localhost.
-bool is_loopback_host(const std::string& host);
 
 }  // namespace bc

@@ -1,3 +1,3 @@
-add_executable(brickcast_io_tests atomic_file_test.cpp json_input_test.cpp data_files_test.cpp)
+add_executable(brickcast_io_tests atomic_file_test.cpp json_input_test.cpp data_files_test.cpp loopback_test.cpp)
 target_link_libraries(brickcast_io_tests PRIVATE brickcast_io GTest::gtest_main)
 gtest_discover_tests(brickcast_io_tests)

@@ -8,6 +8,7 @@
 
 #include <glm/vec3.hpp>
 
+#include "host/io/private_dir.h"
 #include "host/volume/grid_box.h"
 #include "host/volume/volume_source.h"
 #include "host/volume/volume_spec.h"
@@ -17,16 +18,9 @@ namespace bc::test {
 
 using Bytes = std::vector<std::byte>;
 
-class TempDir {
- public:
-  TempDir();
-  ~TempDir();
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
-
- private:
-  std::filesystem::path path_;
+// A scratch folder, removed with its files (host/io/private_dir.h).
+struct TempDir : PrivateDir {
+  TempDir() : PrivateDir("brickcast-volume") {}
 };
 
 // A recognisable little-endian (native) grid of `type`: distinct values, negatives for int16,
