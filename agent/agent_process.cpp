@@ -12,8 +12,8 @@
 #include <spdlog/spdlog.h>
 #include <zmq.hpp>
 
-#include "agent/renderers.h"
 #include "agent/render_worker.h"
+#include "agent/renderers.h"
 #include "host/error.h"
 #include "host/io/loopback.h"
 #include "host/protocol/zmq_transport.h"
@@ -31,7 +31,8 @@ std::unique_ptr<BrickRenderer> make_renderer(const AgentOptions& o, proto::Agent
   const bool cpu = o.device == "cpu";
   kind = cpu ? proto::AgentKind::Cpu : proto::AgentKind::Vulkan;
   std::shared_ptr<VulkanContext> vulkan;
-  return make_brick_renderer(cpu ? "cpu" : "vulkan", o.threads, vulkan, cpu || o.device == "vulkan" ? std::string() : o.device);
+  return make_brick_renderer(cpu ? "cpu" : "vulkan", o.threads, vulkan,
+                             cpu || o.device == "vulkan" ? std::string() : o.device);
 }
 
 class Agent {
@@ -89,8 +90,8 @@ class Agent {
         }
         spdlog::warn("agent: manager silent, reconnecting in {:.1f} s", std::chrono::duration<double>(backoff).count());
         std::this_thread::sleep_for(backoff);
-        backoff = std::min<Clock::duration>(
-            backoff * 2, std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o_.reconnect_max_s)));
+        backoff = std::min<Clock::duration>(backoff * 2, std::chrono::duration_cast<Clock::duration>(
+                                                             std::chrono::duration<double>(o_.reconnect_max_s)));
         connect();
       }
     }
@@ -126,23 +127,24 @@ class Agent {
   // it runs on its own thread while this one keeps answering heartbeats.
   void start_survey(const proto::Survey& s, std::string scene_json) {
     if (survey_thread_.joinable()) survey_thread_.join();
-    survey_thread_ = std::jthread([this, s, scene_json = std::move(scene_json), opened = opened_, roots = roots_]() mutable {
-      SurveyDone done{s, {}, {}, {}};
-      try {
-        done.survey = survey_volume(scene_json, s.want_window, s.want_ranges, opened, roots);
-      } catch (const std::exception& e) {
-        done.error = e.what();
-      }
-      done.opened = std::move(opened);
-      {
-        std::lock_guard lock(survey_mutex_);
-        survey_done_ = std::move(done);
-      }
-      zmq::socket_t wake(context_, zmq::socket_type::push);
-      wake.set(zmq::sockopt::linger, 0);
-      wake.connect(wake_endpoint_);
-      wake.send(zmq::str_buffer("survey"), zmq::send_flags::dontwait);
-    });
+    survey_thread_ =
+        std::jthread([this, s, scene_json = std::move(scene_json), opened = opened_, roots = roots_]() mutable {
+          SurveyDone done{s, {}, {}, {}};
+          try {
+            done.survey = survey_volume(scene_json, s.want_window, s.want_ranges, opened, roots);
+          } catch (const std::exception& e) {
+            done.error = e.what();
+          }
+          done.opened = std::move(opened);
+          {
+            std::lock_guard lock(survey_mutex_);
+            survey_done_ = std::move(done);
+          }
+          zmq::socket_t wake(context_, zmq::socket_type::push);
+          wake.set(zmq::sockopt::linger, 0);
+          wake.connect(wake_endpoint_);
+          wake.send(zmq::str_buffer("survey"), zmq::send_flags::dontwait);
+        });
   }
 
   void finish_survey() {
@@ -182,7 +184,8 @@ class Agent {
     if (std::holds_alternative<proto::Bye>(e.message)) return false;
     if (const auto* s = std::get_if<proto::Scene>(&e.message)) {
       try {
-        auto a = std::make_shared<FrameAssets>(load_frame_assets(e.payload[0].to_string(), e.payload[1].to_string(), opened_, roots_));
+        auto a = std::make_shared<FrameAssets>(
+            load_frame_assets(e.payload[0].to_string(), e.payload[1].to_string(), opened_, roots_));
         assets_ = std::move(a);
         frame_ = s->frame;
         proto::send(socket_, proto::SceneReady{s->frame});

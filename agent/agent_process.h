@@ -21,8 +21,8 @@ struct AgentOptions {
   int liveness = 3;
   double reconnect_max_s = 16.0;
   std::optional<double> give_up_s = 300;  // exit when the manager stays unreachable this long (empty: never)
-  std::optional<CurveKeys> curve;   // this agent's key pair
-  std::string server_public_key;    // the manager's, with curve
+  std::optional<CurveKeys> curve;         // this agent's key pair
+  std::string server_public_key;          // the manager's, with curve
   // Bricks read in Shared mode, kept for later jobs and frames up to this many bytes (LRU);
   // an agent reads only the bricks it is sent jobs for.
   std::uint64_t cache_bytes = std::uint64_t(1) << 30;

@@ -4,14 +4,14 @@
 #include <cstring>
 #include <limits>
 
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 
-#include "host/volume/decoded_copy.h"
 #include "host/error.h"
-#include "host/render/tile_footprint.h"
 #include "host/io/json_input.h"
+#include "host/render/tile_footprint.h"
 #include "host/scene/scene_parser.h"
+#include "host/volume/decoded_copy.h"
 #include "host/volume/volume_spec.h"
 
 namespace bc {
@@ -42,11 +42,13 @@ std::string check_job(const FrameAssets& a, const protocol::Job& job, const void
   const Index3 brick = a.grid->index(job.brick);
   TileRect expected = tile_footprint(*a.frame, *a.grid, brick);
   if (a.rows) expected = clip_to_stripe(expected, *a.rows);
-  if (!(job.rect == expected) || expected.empty()) return "job rect is not brick " + std::to_string(job.brick) + "'s footprint";
+  if (!(job.rect == expected) || expected.empty())
+    return "job rect is not brick " + std::to_string(job.brick) + "'s footprint";
   const std::size_t pixels = std::size_t(expected.pixel_count());
   if (job.has_alpha) {
     if (alpha_bytes != pixels * sizeof(float))
-      return "alpha_in of " + std::to_string(alpha_bytes) + " bytes for a rect of " + std::to_string(pixels) + " pixels";
+      return "alpha_in of " + std::to_string(alpha_bytes) + " bytes for a rect of " + std::to_string(pixels) +
+             " pixels";
     const auto* p = static_cast<const unsigned char*>(alpha);
     for (std::size_t i = 0; i < pixels; ++i) {
       float v;
@@ -88,7 +90,8 @@ VolumeSurvey survey_volume(const std::string& scene_json, bool want_window, bool
   check_volume_access(scene.volume, roots);
   const auto volume = open_for(scene, doc.at("volume").dump(), opened);
   VolumeSurvey out;
-  if (want_ranges) out.ranges = brick_ranges(scene.volume, *volume, BrickGrid(volume->info().dims, scene.render.brick_size));
+  if (want_ranges)
+    out.ranges = brick_ranges(scene.volume, *volume, BrickGrid(volume->info().dims, scene.render.brick_size));
   if (want_window) out.window = default_window(scene.volume, *volume, out.ranges ? &*out.ranges : nullptr);
   return out;
 }

@@ -20,7 +20,6 @@
 
 namespace bc {
 
-
 struct FrameAssets {
   Scene scene;
   VolumeInfo info;

@@ -91,8 +91,9 @@ RenderDone RenderWorker::render(const RenderTask& task) {
       d->points = a.grid->points(brick, a.frame->ghost);
       d->type = a.info.type;
       if (task.voxels.size() != std::size_t(d->points.count()) * voxel_size(d->type))
-        throw Error("brick " + std::to_string(task.job.brick) + ": inline voxels of " + std::to_string(task.voxels.size()) +
-                    " bytes, expected " + std::to_string(d->points.count() * voxel_size(d->type)));
+        throw Error("brick " + std::to_string(task.job.brick) + ": inline voxels of " +
+                    std::to_string(task.voxels.size()) + " bytes, expected " +
+                    std::to_string(d->points.count() * voxel_size(d->type)));
       d->voxels = task.voxels;
       data = std::move(d);
     } else {

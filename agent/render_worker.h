@@ -14,18 +14,18 @@
 
 #include <zmq.hpp>
 
-#include "host/volume/brick_cache.h"
-#include "host/render/brick_renderer.h"
 #include "agent/frame_assets.h"
 #include "host/protocol/messages.h"
+#include "host/render/brick_renderer.h"
+#include "host/volume/brick_cache.h"
 
 namespace bc {
 
 struct RenderTask {
   protocol::Job job;
   std::shared_ptr<const FrameAssets> assets;
-  std::vector<float> alpha;        // job.has_alpha
-  std::vector<std::byte> voxels;   // job.inline_voxels
+  std::vector<float> alpha;       // job.has_alpha
+  std::vector<std::byte> voxels;  // job.inline_voxels
 };
 
 struct RenderDone {

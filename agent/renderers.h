@@ -18,6 +18,7 @@ const std::vector<std::string>& brick_renderer_names();
 // null and needed, else reused. An unknown name throws bc::Error listing the known ones.
 // threads: the CPU caster's (0: all cores).
 std::unique_ptr<BrickRenderer> make_brick_renderer(const std::string& name, int threads,
-                                                   std::shared_ptr<VulkanContext>& vulkan, const std::string& device = {});
+                                                   std::shared_ptr<VulkanContext>& vulkan,
+                                                   const std::string& device = {});
 
 }  // namespace bc

@@ -99,17 +99,15 @@ class BusyIndex {
     std::uint64_t prio = 0;
     AgentId left = kNoAgent;
     AgentId right = kNoAgent;
-    Entry best{0, kNoAgent};  // least (done, agent) shown in this subtree; kNone: none
-    std::int32_t shown = 0;   // members shown in this subtree
+    Entry best{0, kNoAgent};       // least (done, agent) shown in this subtree; kNone: none
+    std::int32_t shown = 0;        // members shown in this subtree
     std::uint64_t generation = 0;  // tells a live by_done_ entry from a stale one
     bool member = false;
     bool hidden = false;
   };
   static constexpr Entry kNone{std::numeric_limits<double>::infinity(), std::numeric_limits<AgentId>::max()};
 
-  bool member(AgentId a) const {
-    return a >= 0 && static_cast<std::size_t>(a) < nodes_.size() && nodes_[a].member;
-  }
+  bool member(AgentId a) const { return a >= 0 && static_cast<std::size_t>(a) < nodes_.size() && nodes_[a].member; }
   void refresh_path(AgentId t, AgentId a) {
     if (t != a) refresh_path(before(a, t) ? nodes_[t].left : nodes_[t].right, a);
     pull(t);
@@ -174,15 +172,19 @@ class BusyIndex {
       pull(a);
       return a;
     }
-    if (before(a, t)) nodes_[t].left = insert_at(nodes_[t].left, a);
-    else nodes_[t].right = insert_at(nodes_[t].right, a);
+    if (before(a, t))
+      nodes_[t].left = insert_at(nodes_[t].left, a);
+    else
+      nodes_[t].right = insert_at(nodes_[t].right, a);
     pull(t);
     return t;
   }
   AgentId erase_at(AgentId t, AgentId a) {
     if (t == a) return merge(nodes_[t].left, nodes_[t].right);
-    if (before(a, t)) nodes_[t].left = erase_at(nodes_[t].left, a);
-    else nodes_[t].right = erase_at(nodes_[t].right, a);
+    if (before(a, t))
+      nodes_[t].left = erase_at(nodes_[t].left, a);
+    else
+      nodes_[t].right = erase_at(nodes_[t].right, a);
     pull(t);
     return t;
   }

@@ -55,7 +55,8 @@ double parse_number(const std::string& key, const std::string& v) {
   } catch (const std::logic_error&) {
     used = 0;
   }
-  if (used == 0 || used != v.size()) throw std::invalid_argument("policy option '" + key + "' wants a number, got '" + v + "'");
+  if (used == 0 || used != v.size())
+    throw std::invalid_argument("policy option '" + key + "' wants a number, got '" + v + "'");
   return x;
 }
 
@@ -83,7 +84,8 @@ PolicyConfig parse_policy(const std::string& spec) {
       if (!(p.backup_factor > 0)) throw std::invalid_argument("policy option 'backup_factor' must be > 0");
     } else if (key == "endgame_backup_factor") {
       p.endgame_backup_factor = parse_number(key, value);
-      if (!(p.endgame_backup_factor > 0)) throw std::invalid_argument("policy option 'endgame_backup_factor' must be > 0");
+      if (!(p.endgame_backup_factor > 0))
+        throw std::invalid_argument("policy option 'endgame_backup_factor' must be > 0");
     } else if (key == "speculation") {
       p.speculation = parse_bool(key, value);
     } else if (key == "speed_aware") {
@@ -104,7 +106,7 @@ PolicyConfig parse_policy(const std::string& spec) {
 }
 
 const std::vector<std::string>& policy_names() {
-  static const std::vector<std::string> names{"sequential", "dynamic",     "dynamic-eh", "critical-path",
+  static const std::vector<std::string> names{"sequential",  "dynamic",     "dynamic-eh", "critical-path",
                                               "speed-aware", "speculative", "backup",     "combined"};
   return names;
 }

@@ -35,7 +35,9 @@ class RankTree {
   }
 
   // The smallest member rank >= from, or -1.
-  std::int32_t first_from(std::int32_t from) const { return find(1, 0, size_, from, [&](std::size_t i) { return count_[i] != 0; }); }
+  std::int32_t first_from(std::int32_t from) const {
+    return find(1, 0, size_, from, [&](std::size_t i) { return count_[i] != 0; });
+  }
 
   // The smallest member rank >= from whose value `which` is < x, or -1.
   std::int32_t first_below_from(std::int32_t from, int which, double x) const {

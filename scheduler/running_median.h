@@ -9,8 +9,10 @@ namespace bc::sched {
 class RunningMedian {
  public:
   void add(double x) {
-    if (low_.empty() || x <= low_.top()) low_.push(x);
-    else high_.push(x);
+    if (low_.empty() || x <= low_.top())
+      low_.push(x);
+    else
+      high_.push(x);
     if (low_.size() > high_.size() + 1) {
       high_.push(low_.top());
       low_.pop();
@@ -27,7 +29,7 @@ class RunningMedian {
   }
 
  private:
-  std::priority_queue<double> low_;                                      // the smaller half
+  std::priority_queue<double> low_;                                        // the smaller half
   std::priority_queue<double, std::vector<double>, std::greater<>> high_;  // the larger half
 };
 

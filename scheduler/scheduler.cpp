@@ -10,9 +10,12 @@ namespace bc::sched {
 
 const char* to_string(CopyKind k) {
   switch (k) {
-    case CopyKind::kPrimary: return "primary";
-    case CopyKind::kBackup: return "backup";
-    case CopyKind::kRescue: return "rescue";
+    case CopyKind::kPrimary:
+      return "primary";
+    case CopyKind::kBackup:
+      return "backup";
+    case CopyKind::kRescue:
+      return "rescue";
   }
   return "?";
 }
@@ -79,8 +82,9 @@ Scheduler::Scheduler(const VisibilityDag& dag, SchedulerConfig config)
     ++level_left_[dag_.level(b)];
   }
   const auto& costs = config_.brick_cost;
-  busy_indexed_ = config_.policy.speed_aware && !config_.scan_placement &&
-                  (costs.empty() || std::all_of(costs.begin(), costs.end(), [&](double x) { return x == costs.front(); }));
+  busy_indexed_ =
+      config_.policy.speed_aware && !config_.scan_placement &&
+      (costs.empty() || std::all_of(costs.begin(), costs.end(), [&](double x) { return x == costs.front(); }));
   if (!costs.empty()) unit_cost_ = costs.front();
   bulk_ = busy_indexed_ && !config_.policy.exception_handling;
   min_tile_ = config_.tile_bytes.empty() ? 0 : *std::min_element(config_.tile_bytes.begin(), config_.tile_bytes.end());
@@ -97,9 +101,8 @@ void Scheduler::update_idle(AgentId a) {
 
 void Scheduler::update_speed(AgentInfo& ag) {
   // The declared figure weighs as one unit of cost measured at that speed.
-  ag.seconds_per_cost = config_.policy.measured_speed
-                            ? (ag.declared_spc + ag.measured_s) / (1.0 + ag.measured_cost)
-                            : ag.declared_spc;
+  ag.seconds_per_cost =
+      config_.policy.measured_speed ? (ag.declared_spc + ag.measured_s) / (1.0 + ag.measured_cost) : ag.declared_spc;
   ag.seconds_per_cost = std::max(ag.seconds_per_cost, 1e-9);
   fastest_spc_ = std::min(fastest_spc_, ag.seconds_per_cost);
 }
@@ -137,7 +140,9 @@ void Scheduler::set_busy_projection(AgentId a, bool busy) {
 }
 
 namespace {
-void insert_sorted(std::vector<std::int32_t>& v, std::int32_t r) { v.insert(std::upper_bound(v.begin(), v.end(), r), r); }
+void insert_sorted(std::vector<std::int32_t>& v, std::int32_t r) {
+  v.insert(std::upper_bound(v.begin(), v.end(), r), r);
+}
 }  // namespace
 
 void Scheduler::refresh_trees(BrickId b) {
@@ -155,7 +160,8 @@ void Scheduler::refresh_trees(BrickId b) {
   double last = -kInf, first = kInf;
   if (spec && !bi.reserved) {
     for (BrickId f : dag_.front(b)) {
-      if (f == kNoBrick || bricks_[f].state == BrickState::kComposited || bricks_[f].state == BrickState::kSkipped) continue;
+      if (f == kNoBrick || bricks_[f].state == BrickState::kComposited || bricks_[f].state == BrickState::kSkipped)
+        continue;
       last = std::max(last, expect_composited_[f]);
       first = std::min(first, expect_composited_[f]);
     }
@@ -238,8 +244,8 @@ void Scheduler::clear_front_bit(BrickId back, int axis, std::vector<Decision>& o
   if (bi.flag == 0) {
     if (was_set && bi.state == BrickState::kPending) ++ready_pending_;
     make_combinable_work(back, out);
-  }
-  else offer(back);
+  } else
+    offer(back);
 }
 
 void Scheduler::make_combinable_work(BrickId b, std::vector<Decision>& out) {
@@ -337,7 +343,8 @@ void Scheduler::send(double now, BrickId b, AgentId a, CopyKind kind, std::vecto
   AgentInfo& ag = agents_[a];
   // Never place work on an agent last known paused, silent, lost or busy.
   if (!eligible(ag) || bi.copies >= kMaxCopies)
-    throw std::logic_error("Scheduler: brick " + std::to_string(b) + " placed on agent " + std::to_string(a) + " that cannot take it");
+    throw std::logic_error("Scheduler: brick " + std::to_string(b) + " placed on agent " + std::to_string(a) +
+                           " that cannot take it");
   bi.agents[bi.copies++] = a;
   ag.job = b;
   ag.copy = kind;
@@ -444,7 +451,7 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
         AgentInfo& ag = agents_[e.agent];
         const double len = now - ag.paused_at;
         if (ag.job != kNoBrick) ag.job_paused_s += std::min(len, now - ag.sent_at);
-        ag.pause_s += len;  // its share of unavailable time counts it all the same
+        ag.pause_s += len;        // its share of unavailable time counts it all the same
         if (!ag.joined_paused) {  // one seen only from joining would make pauses look short
           ++ag.pauses;
           ag.pause_len_s += len;
@@ -484,8 +491,9 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
       }
       time_per_cost_.add(took / std::max(cost(b), 1e-12));
       ag.measured_s += std::max(0.0, took - config_.expected_transfer_s);
-      ag.worked_s += std::max(0.0, took - ag.job_paused_s - (ag.paused ? now - std::max(ag.paused_at, ag.sent_at) : 0.0) -
-                                       config_.expected_transfer_s);
+      ag.worked_s +=
+          std::max(0.0, took - ag.job_paused_s - (ag.paused ? now - std::max(ag.paused_at, ag.sent_at) : 0.0) -
+                            config_.expected_transfer_s);
       ag.measured_cost += cost(b);
       update_speed(ag);  // before it joins the idle set, which is keyed by its speed
       update_idle(e.agent);
@@ -514,7 +522,8 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
     }
     case Event::Kind::kComposited:
       if (bricks_[e.brick].state != BrickState::kCompositing)
-        throw std::invalid_argument("Scheduler: brick " + std::to_string(e.brick) + " composited without a Composite decision");
+        throw std::invalid_argument("Scheduler: brick " + std::to_string(e.brick) +
+                                    " composited without a Composite decision");
       bricks_[e.brick].state = BrickState::kComposited;
       on_finished(e.brick, out);
       break;
@@ -582,17 +591,18 @@ BrickId Scheduler::next_candidate(int& heap_used) {
   if (config_.policy.speculation) {  // the budget is checked once the agent is known
     heap_used = 2;
     const int k = config_.policy.speculation_max_count;
-    return speculable_.top(pending_with([k](const BrickInfo& bi) {
-      return bi.flag != 0 && std::popcount(bi.flag) <= k && bi.unsent_front == 0;
-    }));
+    return speculable_.top(pending_with(
+        [k](const BrickInfo& bi) { return bi.flag != 0 && std::popcount(bi.flag) <= k && bi.unsent_front == 0; }));
   }
   return kNoBrick;
 }
 
 void Scheduler::release_spoken(std::vector<AgentId>& spoken_for) {
   for (AgentId f : spoken_for) {
-    if (busy_indexed_) busy_index_.set_hidden(f, false);
-    else set_busy_projection(f, agents_[f].job != kNoBrick);
+    if (busy_indexed_)
+      busy_index_.set_hidden(f, false);
+    else
+      set_busy_projection(f, agents_[f].job != kNoBrick);
   }
   spoken_for.clear();
 }
@@ -609,8 +619,10 @@ AgentId Scheduler::placement(double now, BrickId b, std::vector<AgentId>* spoken
   // Spoken for: out of the projection index until the dispatch ends (release_spoken), so the
   // next deferred brick does not walk past it again (quadratic in the busy agents).
   if (spoken_for) {
-    if (busy_indexed_) busy_index_.set_hidden(f, true);
-    else set_busy_projection(f, false);
+    if (busy_indexed_)
+      busy_index_.set_hidden(f, true);
+    else
+      set_busy_projection(f, false);
     spoken_for->push_back(f);
   }
   deferral_wakeup_ = std::min(deferral_wakeup_, done_at + 1e-6);
@@ -743,7 +755,8 @@ bool Scheduler::wants_backup(BrickId b) const {
 double Scheduler::late_from(BrickId b) const {
   const BrickInfo& bi = bricks_[b];
   double t = -kInf;  // every copy past its threshold
-  for (int i = 0; i < bi.copies; ++i) t = std::max(t, agents_[bi.agents[i]].sent_at + straggler_threshold(b, bi.agents[i]));
+  for (int i = 0; i < bi.copies; ++i)
+    t = std::max(t, agents_[bi.agents[i]].sent_at + straggler_threshold(b, bi.agents[i]));
   return t;
 }
 
@@ -781,7 +794,8 @@ void Scheduler::dispatch_backups(double now, std::vector<Decision>& out) {
   // send count, so one left unwalked never stands for a later flight of the brick.)
   auto keep_rest = [&](std::size_t i) {
     std::copy_backward(stragglers_.begin() + static_cast<std::ptrdiff_t>(stragglers_head_),
-                       stragglers_.begin() + static_cast<std::ptrdiff_t>(kept), stragglers_.begin() + static_cast<std::ptrdiff_t>(i));
+                       stragglers_.begin() + static_cast<std::ptrdiff_t>(kept),
+                       stragglers_.begin() + static_cast<std::ptrdiff_t>(i));
     stragglers_head_ = i - (kept - stragglers_head_);
   };
   double waits_at_cost = -1;  // a brick of this cost waits: so does the next (idle set unchanged)
@@ -905,7 +919,8 @@ void Scheduler::reserve_at_risk(double now) {
   }
   const bool freed = !at_risk_full_.empty() && committed_bytes_ < at_risk_full_level_;
   if (due.empty() && !freed) return;
-  std::sort(due.begin(), due.end(), [&](BrickId x, BrickId y) { return bricks_[x].optimistic_seq < bricks_[y].optimistic_seq; });
+  std::sort(due.begin(), due.end(),
+            [&](BrickId x, BrickId y) { return bricks_[x].optimistic_seq < bricks_[y].optimistic_seq; });
   auto room = [&] { return config_.held_budget_bytes - committed_bytes_; };
   auto examine = [&](BrickId b) {  // true: it stays (or goes) among those waiting for budget
     BrickInfo& bi = bricks_[b];
@@ -927,7 +942,8 @@ void Scheduler::reserve_at_risk(double now) {
   auto next_full = freed ? at_risk_full_.begin() : at_risk_full_.end();
   for (std::size_t i = 0; i <= due.size(); ++i) {
     // Those waiting for budget that were sent before due[i] (all of them after the last).
-    const std::int64_t before = i < due.size() ? bricks_[due[i]].optimistic_seq : std::numeric_limits<std::int64_t>::max();
+    const std::int64_t before =
+        i < due.size() ? bricks_[due[i]].optimistic_seq : std::numeric_limits<std::int64_t>::max();
     while (next_full != at_risk_full_.end() && next_full->first < before) {
       const BrickId b = next_full->second;
       if (!still_optimistic(b)) {
@@ -1032,7 +1048,8 @@ void Scheduler::dispatch_bulk(double now, std::vector<Decision>& out) {
           const double typical = time_per_cost_.empty() ? 0.0 : time_per_cost_.median() * unit_cost_;
           // An overdue front (e < now) counts as now + typical: it keeps the brick held.
           const bool overdue_holds = done <= now + typical + kTimeSlack;
-          const std::int32_t r = spec_cur_ < spec_tree_.size() ? spec_tree_.first_below_from(spec_cur_, overdue_holds ? 1 : 0, done) : -1;
+          const std::int32_t r =
+              spec_cur_ < spec_tree_.size() ? spec_tree_.first_below_from(spec_cur_, overdue_holds ? 1 : 0, done) : -1;
           spec_cur_ = r < 0 ? spec_tree_.size() : r;
         }
         continue;

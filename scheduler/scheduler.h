@@ -40,11 +40,11 @@ enum class BrickState : std::uint8_t {
 
 struct SchedulerConfig {
   PolicyConfig policy;
-  std::vector<double> brick_cost;                 // per brick, in cost units; empty: 1 each
-  std::vector<std::uint64_t> tile_bytes;          // per brick; empty: 0 each
+  std::vector<double> brick_cost;         // per brick, in cost units; empty: 1 each
+  std::vector<std::uint64_t> tile_bytes;  // per brick; empty: 0 each
   std::uint64_t held_budget_bytes = std::numeric_limits<std::uint64_t>::max();
-  double min_send_interval_s = 0;                 // manager submission rate limit (1 / jobs per s)
-  double expected_transfer_s = 0;                 // per job, both ways: used only in projections
+  double min_send_interval_s = 0;  // manager submission rate limit (1 / jobs per s)
+  double expected_transfer_s = 0;  // per job, both ways: used only in projections
   // Tests only: place by scanning every agent and pass over bricks one by one from the heaps,
   // the definition the indexes and the bulk dispatch must agree with.
   bool scan_placement = false;
@@ -92,13 +92,13 @@ class Scheduler {
     std::uint8_t flag = 0;          // contract §6 obstacle flag
     std::uint8_t unsent_front = 0;  // front neighbours still kPending
     std::uint8_t copies = 0;
-    std::uint32_t sends = 0;        // times it went from pending to in flight
+    std::uint32_t sends = 0;  // times it went from pending to in flight
     bool backup_sent = false;
     bool rescue_sent = false;
-    bool reserved = false;          // counted in committed_bytes_
-    bool dropped = false;           // its tile was dropped once for want of budget
-    bool optimistic = false;        // speculative, in flight, unreserved: watched by risk_heap_
-    double risk_key = 0;            // its live risk_heap_ entry; kInf: none; < 0: in at_risk_full_
+    bool reserved = false;            // counted in committed_bytes_
+    bool dropped = false;             // its tile was dropped once for want of budget
+    bool optimistic = false;          // speculative, in flight, unreserved: watched by risk_heap_
+    double risk_key = 0;              // its live risk_heap_ entry; kInf: none; < 0: in at_risk_full_
     std::int64_t optimistic_seq = 0;  // when it became optimistic (the order of examination)
     // Its entry in spec_tree_: the latest expected composite time of its unfinished fronts
     // (-inf: reserved, goes whatever the budget; inf: dropped, never without a reservation),
@@ -119,11 +119,11 @@ class Scheduler {
     CopyKind copy = CopyKind::kPrimary;
     double sent_at = 0;
     double expected_done = 0;
-    bool in_busy = false;        // in busy_by_class_[busy_class]
+    bool in_busy = false;  // in busy_by_class_[busy_class]
     int busy_class = 0;
-    double declared_spc = 1;     // as joined (or last kAgentSpeed)
-    double measured_s = 0;       // sum over its used results of send-to-result less transfer
-    double measured_cost = 0;    // sum of those results' brick costs
+    double declared_spc = 1;   // as joined (or last kAgentSpeed)
+    double measured_s = 0;     // sum over its used results of send-to-result less transfer
+    double measured_cost = 0;  // sum of those results' brick costs
     double joined_at = 0;
     double paused_at = 0;        // when its current pause (or silence) began
     bool joined_paused = false;  // its current pause began before it joined: its length is unknown
@@ -193,7 +193,7 @@ class Scheduler {
   // their agents' (else the pool's) earlier pauses lasted, else one job: kInf once every pause
   // has lasted longer than that.
   double stuck_copies_back(double now, BrickId b) const;
-  double typical_pause(const AgentInfo& ag) const;  // its ended pauses' mean, else the pool's; kInf: none
+  double typical_pause(const AgentInfo& ag) const;           // its ended pauses' mean, else the pool's; kInf: none
   double pause_guess(const AgentInfo& ag, BrickId b) const;  // typical_pause, else one job of b
   // Its working seconds per cost: measured without the pauses the manager knew of (measured_speed).
   double working_spc(const AgentInfo& ag) const;
@@ -206,10 +206,10 @@ class Scheduler {
   std::vector<AgentInfo> agents_;
   std::vector<std::int32_t> rank_of_;
   std::vector<BrickId> brick_at_;
-  RankHeap ready_;        // pending, flag 0
-  RankHeap count_one_;    // pending, obscure count 1 (dynamic-eh)
-  RankHeap speculable_;   // pending, 0 < count <= k, every front neighbour sent
-  std::set<std::pair<double, AgentId>> idle_;          // eligible agents, fastest first
+  RankHeap ready_;                             // pending, flag 0
+  RankHeap count_one_;                         // pending, obscure count 1 (dynamic-eh)
+  RankHeap speculable_;                        // pending, 0 < count <= k, every front neighbour sent
+  std::set<std::pair<double, AgentId>> idle_;  // eligible agents, fastest first
   // Agents with a job (not paused), by speed class (see set_busy_projection), then projected end.
   // Bricks of different costs only; with one cost busy_index_ instead.
   std::map<int, std::set<std::pair<double, AgentId>>> busy_by_class_;
@@ -236,16 +236,16 @@ class Scheduler {
   std::vector<std::pair<BrickId, std::uint32_t>> stragglers_;
   std::size_t stragglers_head_ = 0;  // entries before it are gone
   std::deque<BrickId> rescue_queue_;
-  double pool_pause_s_ = 0;           // every agent's ended pauses: the fallback for one with none
+  double pool_pause_s_ = 0;  // every agent's ended pauses: the fallback for one with none
   std::int32_t pool_pauses_ = 0;
   double rescue_wakeup_ = std::numeric_limits<double>::infinity();  // a waiting rescue's pause turns long
   RunningMedian time_per_cost_;
   std::vector<std::int32_t> level_left_;  // bricks of each level not yet composited or skipped
   std::int32_t lowest_open_level_ = 0;
   std::int32_t finished_ = 0;
-  std::int32_t pending_ = 0;        // bricks kPending
-  std::int32_t ready_pending_ = 0;  // of those, with flag 0
-  bool end_game_ = false;           // nothing pending: dispatch_backups re-keyed every job in flight
+  std::int32_t pending_ = 0;           // bricks kPending
+  std::int32_t ready_pending_ = 0;     // of those, with flag 0
+  bool end_game_ = false;              // nothing pending: dispatch_backups re-keyed every job in flight
   std::uint64_t committed_bytes_ = 0;  // held tiles plus tiles reserved for speculative copies
   std::uint64_t held_bytes_ = 0;
   std::uint64_t peak_held_bytes_ = 0;

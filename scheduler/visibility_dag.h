@@ -31,7 +31,12 @@ struct Viewpoint {
 // Obstacle-flag bits (contract §6), in this order: -x, +x, -y, +y, -z, +z. Bit "-x" means the
 // front neighbour on x is brick i-1.
 enum ObstacleBit : std::uint8_t {
-  kMinusX = 1u << 0, kPlusX = 1u << 1, kMinusY = 1u << 2, kPlusY = 1u << 3, kMinusZ = 1u << 4, kPlusZ = 1u << 5
+  kMinusX = 1u << 0,
+  kPlusX = 1u << 1,
+  kMinusY = 1u << 2,
+  kPlusY = 1u << 3,
+  kMinusZ = 1u << 4,
+  kPlusZ = 1u << 5
 };
 
 class VisibilityDag {

@@ -81,9 +81,21 @@ BC_CONST(kSpecCount, 180)
 //   shading: window lo, window hi, opacity exponent, 1 - tau
 //   light: contract §10 headlight: ambient, diffuse, specular, shininess
 //   table: contract §11: N of the pre-integration table, -, -, -
-#define BC_BRICK_FRAME_MEMBERS                                                                       \
-  BC_DVEC4(eye) BC_DVEC4(forward) BC_DVEC4(right) BC_DVEC4(up) BC_DVEC4(volume_origin) BC_DVEC4(spacing) \
-  BC_DVEC4(params) BC_IVEC4(image) BC_IVEC4(dims) BC_VEC4(shading) BC_VEC4(light) BC_IVEC4(table)
+// clang-format off
+#define BC_BRICK_FRAME_MEMBERS \
+  BC_DVEC4(eye)            \
+  BC_DVEC4(forward)        \
+  BC_DVEC4(right)          \
+  BC_DVEC4(up)             \
+  BC_DVEC4(volume_origin)  \
+  BC_DVEC4(spacing)        \
+  BC_DVEC4(params)         \
+  BC_IVEC4(image)          \
+  BC_IVEC4(dims)           \
+  BC_VEC4(shading)         \
+  BC_VEC4(light)           \
+  BC_IVEC4(table)
+// clang-format on
 
 // Push-constant block Job, one brick's dispatch.
 //   rect: the tile x, y, width, height
@@ -92,15 +104,22 @@ BC_CONST(kSpecCount, 180)
 //   points_lo: grid index of voxel (0,0,0) of the image; image_ext: the image's extent (it
 //     may exceed the brick's points); points_ext: the brick's points per axis, ghosts included
 //   alpha_at: alpha_in index of tile pixel (x, y) is alpha_at.x + y alpha_at.y + x alpha_at.z
-#define BC_BRICK_JOB_MEMBERS                                                                          \
-  BC_IVEC4(rect) BC_IVEC4(cell_lo) BC_IVEC4(cell_hi) BC_IVEC4(points_lo) BC_IVEC4(image_ext) BC_IVEC4(alpha_at) \
+// clang-format off
+#define BC_BRICK_JOB_MEMBERS \
+  BC_IVEC4(rect)         \
+  BC_IVEC4(cell_lo)      \
+  BC_IVEC4(cell_hi)      \
+  BC_IVEC4(points_lo)    \
+  BC_IVEC4(image_ext)    \
+  BC_IVEC4(alpha_at)     \
   BC_IVEC4(points_ext)
+// clang-format on
 
 // --- composite_tile.comp (descriptor set 0) ---
 BC_CONST(kCompositeBindingImage, 0)  // storage: the accumulated premultiplied rgba image
 BC_CONST(kCompositeBindingTile, 1)   // storage: the tile
 BC_CONST(kCompositeBindingCount, 2)
-BC_CONST(kCompositeSpecFormat, 0)    // the tile's format
+BC_CONST(kCompositeSpecFormat, 0)  // the tile's format
 // Push-constant block Job: rect (tile x, y, width, height), the image's width in pixels.
 #define BC_COMPOSITE_JOB_MEMBERS BC_IVEC4(rect) BC_INT(image_width)
 

@@ -22,3 +22,6 @@ set_tests_properties(Architecture.EveryHeaderCompilesOnItsOwn PROPERTIES RUN_SER
 add_test(NAME Install.AMovedInstallRunsItsPlotScript
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
+
+# The C++ sources follow .clang-format.
+add_test(NAME Style.SourcesFollowClangFormat COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_format.sh)

@@ -16,9 +16,9 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
-#include "host/error.h"
 #include "agent/cpu/opacity_table.h"
 #include "agent/cpu/simd_math.h"
+#include "host/error.h"
 #include "host/render/grid_gradients.h"
 #include "host/render/grid_ray.h"
 #include "host/render/preintegration_table.h"
@@ -76,10 +76,10 @@ struct MarchContext {
   const BrickJob& job;
   OwnedBox box;
   GridBox cells;
-  OwnedBox domain;                  // contract §1 D: whether p_{k-1} counts for pre-integration
-  const float* table = nullptr;     // contract §11 entries, 4 floats each (PreintegrationTable layout), or null
+  OwnedBox domain;               // contract §1 D: whether p_{k-1} counts for pre-integration
+  const float* table = nullptr;  // contract §11 entries, 4 floats each (PreintegrationTable layout), or null
   int table_n = 0;
-  const float* gradients = nullptr;  // contract §10 per grid point of brick.points, 4 floats each, or null
+  const float* gradients = nullptr;             // contract §10 per grid point of brick.points, 4 floats each, or null
   const OpacityTable* opacity_table = nullptr;  // contract §2 for exponents other than 1 and 1/2, when it is accurate
   shading::Headlight<float> light{};
 
@@ -99,9 +99,12 @@ enum class AlphaMode { Exact, Half, General };
 
 template <AlphaMode Mode>
 inline float corrected(float a, float exponent) {
-  if constexpr (Mode == AlphaMode::Exact) return std::clamp(a, 0.0f, 1.0f);
-  else if constexpr (Mode == AlphaMode::Half) return a <= 0 ? 0.0f : a >= 1 ? 1.0f : 1 - std::sqrt(1 - a);
-  else return sampling::corrected_alpha(a, exponent);
+  if constexpr (Mode == AlphaMode::Exact)
+    return std::clamp(a, 0.0f, 1.0f);
+  else if constexpr (Mode == AlphaMode::Half)
+    return a <= 0 ? 0.0f : a >= 1 ? 1.0f : 1 - std::sqrt(1 - a);
+  else
+    return sampling::corrected_alpha(a, exponent);
 }
 
 // contract §11, nearest sampling: s_f's value for a ray's first sample k in the brick, the voxel
@@ -127,7 +130,8 @@ inline __m128 table_lookup(const MarchContext& m, float s_front, float s_back) {
   const float* e00 = m.table + 4 * (std::size_t(i0) * m.table_n + std::size_t(j0));
   const float* e10 = e00 + 4 * std::size_t(m.table_n);
   auto lerp = [](__m128 x, __m128 y, float t) { return _mm_add_ps(x, _mm_mul_ps(_mm_set1_ps(t), _mm_sub_ps(y, x))); };
-  return lerp(lerp(_mm_loadu_ps(e00), _mm_loadu_ps(e00 + 4), wj), lerp(_mm_loadu_ps(e10), _mm_loadu_ps(e10 + 4), wj), wi);
+  return lerp(lerp(_mm_loadu_ps(e00), _mm_loadu_ps(e00 + 4), wj), lerp(_mm_loadu_ps(e10), _mm_loadu_ps(e10 + 4), wj),
+              wi);
 }
 
 // Nearest-neighbour sampling, one ray at a time: positions in double, as the reference takes them.
@@ -160,8 +164,8 @@ std::uint64_t march_rows_nearest(const MarchContext& m, int row_begin, int row_e
         ++samples;
         std::int64_t n[3];
         for (int a = 0; a < 3; ++a)
-          n[a] = std::clamp<std::int64_t>(std::int64_t(std::floor(grid_position(ray, k, f.dt, a) + 0.5)), 0,
-                                          dims[a] - 1);
+          n[a] =
+              std::clamp<std::int64_t>(std::int64_t(std::floor(grid_position(ray, k, f.dt, a) + 0.5)), 0, dims[a] - 1);
         const float value = voxel_value(view, n[0], n[1], n[2], lo, hi);
         const float front = previous;
         previous = value;
@@ -174,7 +178,8 @@ std::uint64_t march_rows_nearest(const MarchContext& m, int row_begin, int row_e
         const float s = sampling::normalise(value, lo, hi);
         float cosine = -1;
         if (shade) {
-          const float* g = m.gradients + 4 * ((n[0] - view.lo[0]) + view.nx * (n[1] - view.lo[1]) + view.nxy * (n[2] - view.lo[2]));
+          const float* g =
+              m.gradients + 4 * ((n[0] - view.lo[0]) + view.nx * (n[1] - view.lo[1]) + view.nxy * (n[2] - view.lo[2]));
           cosine = shading::headlight_cosine(g, dir);
         }
         float c[3], alpha;  // premultiplied
@@ -262,7 +267,8 @@ BC_LANES __m128 headlight_cosine4(const float* gradients, std::ptrdiff_t nx, std
   const __m128 gx = _mm_mul_ps(grad[0], inv), gy = _mm_mul_ps(grad[1], inv), gz = _mm_mul_ps(grad[2], inv);
   const __m128 len2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(gx, gx), _mm_mul_ps(gy, gy)), _mm_mul_ps(gz, gz));
   const __m128 dot = _mm_add_ps(_mm_add_ps(_mm_mul_ps(gx, D[0]), _mm_mul_ps(gy, D[1])), _mm_mul_ps(gz, D[2]));
-  const __m128 x = _mm_min_ps(one, _mm_mul_ps(_mm_andnot_ps(sign_bit, dot), simd::rsqrt_ps(_mm_max_ps(len2, _mm_set1_ps(1e-30f)))));
+  const __m128 x =
+      _mm_min_ps(one, _mm_mul_ps(_mm_andnot_ps(sign_bit, dot), simd::rsqrt_ps(_mm_max_ps(len2, _mm_set1_ps(1e-30f)))));
   return _mm_or_ps(_mm_and_ps(lit, x), _mm_andnot_ps(lit, _mm_set1_ps(-1.0f)));
 }
 
@@ -334,7 +340,8 @@ BC_LANES __m128 corrected_alpha4(const MarchContext& m, __m128 a, __m128 exponen
 // contract §10 headlight on each lane's colour (§11: on premultiplied entries, Preint);
 // unshaded where the cosine is < 0. integer_shininess: the shininess when whole, else 0.
 template <bool Preint>
-BC_LANES void shade4(const shading::Headlight<float>& light, unsigned integer_shininess, __m128 cosine, __m128 rgba[4]) {
+BC_LANES void shade4(const shading::Headlight<float>& light, unsigned integer_shininess, __m128 cosine,
+                     __m128 rgba[4]) {
   const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1);
   const __m128 lit = _mm_cmpge_ps(cosine, zero);
   const __m128 factor = _mm_add_ps(_mm_set1_ps(light.ambient), _mm_mul_ps(_mm_set1_ps(light.diffuse), cosine));
@@ -357,11 +364,11 @@ BC_LANES void shade4(const shading::Headlight<float>& light, unsigned integer_sh
 // point (float positions near 0 keep their rounding small), and what it needs besides.
 struct Lanes {
   alignas(16) float g0[3][4] = {}, step[3][4] = {}, count[4] = {};
-  alignas(16) float dir[3][4] = {};  // Shade: unit world direction
-  alignas(16) float front[4] = {};   // Preint: 1 where p_{k-1} of the first sample counts
+  alignas(16) float dir[3][4] = {};           // Shade: unit world direction
+  alignas(16) float front[4] = {};            // Preint: 1 where p_{k-1} of the first sample counts
   alignas(16) double T_in[4] = {1, 1, 1, 1};  // transmittance in front of the brick
-  int end[4] = {0, 0, 0, 0};  // samples each lane takes (lowered when it terminates)
-  int steps = 0;              // the most of them
+  int end[4] = {0, 0, 0, 0};                  // samples each lane takes (lowered when it terminates)
+  int steps = 0;                              // the most of them
 };
 
 template <bool Shade, bool Preint>
@@ -472,8 +479,7 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
       for (__m128& q : v) {
         // contract §1: +-Inf become hi and lo; NaN stays and makes the value NaN.
         const __m128 pos = _mm_cmpeq_ps(q, inf), neg = _mm_cmpeq_ps(q, minus_inf);
-        q = _mm_or_ps(_mm_andnot_ps(_mm_or_ps(pos, neg), q),
-                      _mm_or_ps(_mm_and_ps(pos, hi4), _mm_and_ps(neg, lo4)));
+        q = _mm_or_ps(_mm_andnot_ps(_mm_or_ps(pos, neg), q), _mm_or_ps(_mm_and_ps(pos, hi4), _mm_and_ps(neg, lo4)));
       }
     const __m128 x00 = lerp4(v[0], v[1], w[0]), x10 = lerp4(v[2], v[3], w[0]);
     const __m128 x01 = lerp4(v[4], v[5], w[0]), x11 = lerp4(v[6], v[7], w[0]);
@@ -495,7 +501,7 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
       // float sums drift past the 1e-5 the reference comparison allows. Lanes 0-1 and 2-3.
       __m128d trans[2] = {_mm_set1_pd(1), _mm_set1_pd(1)};
       __m128d C[3][2] = {};
-      __m128 done = zero;  // lanes stopped early
+      __m128 done = zero;      // lanes stopped early
       __m128 previous = zero;  // Preint: the value before this chunk's first step; NaN: none
       if constexpr (Preint) {
         // The step before each lane's first, in the ghost layers: its cell clamped to the view.
@@ -503,7 +509,8 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
         std::ptrdiff_t base[4];
         const __m128 v = interpolate(_mm_set1_ps(-1.0f), G0, S, view_lo, view_hi, w, base);
         const __m128 has = _mm_cmpgt_ps(_mm_load_ps(lanes.front), zero);
-        previous = _mm_or_ps(_mm_and_ps(has, v), _mm_andnot_ps(has, _mm_set1_ps(std::numeric_limits<float>::quiet_NaN())));
+        previous =
+            _mm_or_ps(_mm_and_ps(has, v), _mm_andnot_ps(has, _mm_set1_ps(std::numeric_limits<float>::quiet_NaN())));
       }
 
       // Three passes over chunks of steps: values, then colour and opacity, then compositing.
@@ -574,7 +581,8 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
             if (stop) {
               for (int l = 0; l < 4; ++l)
                 if (stop >> l & 1) end[l] = j + 1;
-              done = _mm_or_ps(done, _mm_castsi128_ps(_mm_setr_epi32(-(stop & 1), -(stop >> 1 & 1), -(stop >> 2 & 1), -(stop >> 3 & 1))));
+              done = _mm_or_ps(done, _mm_castsi128_ps(_mm_setr_epi32(-(stop & 1), -(stop >> 1 & 1), -(stop >> 2 & 1),
+                                                                     -(stop >> 3 & 1))));
             }
           }
         }
@@ -605,9 +613,8 @@ void brick_gradients(const FrameSetup& f, const BrickData& brick, const GridBox&
   // Only the cells' corners are written and read: a kept buffer is not cleared.
   if (out.size() < std::size_t(brick.points.count()) * 4) out.resize(std::size_t(brick.points.count()) * 4);
   arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<std::int64_t>(cells.lo[2], cells.hi[2] + 1), [&](const auto& zs) {
-      grid_point_gradients(f, view, cells, zs.begin(), zs.end(), out.data());
-    });
+    tbb::parallel_for(tbb::blocked_range<std::int64_t>(cells.lo[2], cells.hi[2] + 1),
+                      [&](const auto& zs) { grid_point_gradients(f, view, cells, zs.begin(), zs.end(), out.data()); });
   });
 }
 
@@ -635,7 +642,8 @@ void CpuBrickRenderer::begin_frame(const FrameSetup& frame, const BrickGrid& gri
   const float exponent = float(frame.opacity_exponent);
   opacity_table_.reset();
   if (exponent != 1.0f && exponent != 0.5f)
-    if (auto t = OpacityTable::build(double(exponent))) opacity_table_ = std::make_shared<const OpacityTable>(std::move(*t));
+    if (auto t = OpacityTable::build(double(exponent)))
+      opacity_table_ = std::make_shared<const OpacityTable>(std::move(*t));
   if (frame.render.preintegrated && !same_table) {
     table_ = PreintegrationTable(frame.transfer_function, frame.opacity_exponent, frame.render.preintegration_table)
                  .float_entries();
@@ -667,16 +675,17 @@ void CpuBrickRenderer::prepare_rays() {
 void CpuBrickRenderer::ensure_rays(const TileRect& rect) {
   const int w = frame_->image.width;
   arena_->execute([&] {
-    tbb::parallel_for(tbb::blocked_range<int>(rect.y, rect.y + rect.height, 8), [&](const tbb::blocked_range<int>& rows) {
-      for (int y = rows.begin(); y < rows.end(); ++y) {
-        const std::size_t row = std::size_t(y - rays_y0_) * w;
-        for (int x = rect.x; x < rect.x + rect.width; ++x) {
-          if (ray_built_[row + x]) continue;
-          rays_[row + x] = to_grid(frame_->rays.ray(x, y), frame_->volume);
-          ray_built_[row + x] = 1;
-        }
-      }
-    });
+    tbb::parallel_for(tbb::blocked_range<int>(rect.y, rect.y + rect.height, 8),
+                      [&](const tbb::blocked_range<int>& rows) {
+                        for (int y = rows.begin(); y < rows.end(); ++y) {
+                          const std::size_t row = std::size_t(y - rays_y0_) * w;
+                          for (int x = rect.x; x < rect.x + rect.width; ++x) {
+                            if (ray_built_[row + x]) continue;
+                            rays_[row + x] = to_grid(frame_->rays.ray(x, y), frame_->volume);
+                            ray_built_[row + x] = 1;
+                          }
+                        }
+                      });
   });
 }
 
@@ -692,12 +701,13 @@ BrickResult CpuBrickRenderer::render(const BrickData& brick, const BrickJob& job
   if (cached) ensure_rays(rect);
   std::vector<float> rgba(static_cast<std::size_t>(rect.pixel_count()) * 4, 0.0f);
   const GridBox cells = grid_->cells(job.brick);
-  MarchContext m{*frame_, cached ? rays_ : no_rays, *tf_, brick, job, owned_box(*grid_, job.brick), cells,
-                 domain_box(frame_->volume)};
+  MarchContext m{*frame_, cached ? rays_ : no_rays,     *tf_,  brick,
+                 job,     owned_box(*grid_, job.brick), cells, domain_box(frame_->volume)};
   m.rays_y0 = rays_y0_;
   const bool shade = frame_->shading.enabled, preint = !table_.empty();
   if (shade) {
-    dispatch_voxel_type(brick.type, [&](auto tag) { brick_gradients<decltype(tag)>(*frame_, brick, cells, gradients_, *arena_); });
+    dispatch_voxel_type(brick.type,
+                        [&](auto tag) { brick_gradients<decltype(tag)>(*frame_, brick, cells, gradients_, *arena_); });
     m.gradients = gradients_.data();
     const ShadingSettings& l = frame_->shading;
     m.light = {float(l.ambient), float(l.diffuse), float(l.specular), float(l.shininess)};
@@ -714,7 +724,8 @@ BrickResult CpuBrickRenderer::render(const BrickData& brick, const BrickJob& job
         using T = decltype(tag);
         auto trilinear = [&]<AlphaMode M, bool S>() {
           // Pre-integration's table already holds the corrected opacity: one alpha mode.
-          if (preint) return march_rows_trilinear<T, AlphaMode::Exact, S, true>(m, rows.begin(), rows.end(), rgba.data());
+          if (preint)
+            return march_rows_trilinear<T, AlphaMode::Exact, S, true>(m, rows.begin(), rows.end(), rgba.data());
           return march_rows_trilinear<T, M, S, false>(m, rows.begin(), rows.end(), rgba.data());
         };
         auto march = [&]<AlphaMode M>() {
@@ -722,9 +733,12 @@ BrickResult CpuBrickRenderer::render(const BrickData& brick, const BrickJob& job
           return shade ? trilinear.template operator()<M, true>() : trilinear.template operator()<M, false>();
         };
         switch (mode) {
-          case AlphaMode::Exact: return march.template operator()<AlphaMode::Exact>();
-          case AlphaMode::Half: return march.template operator()<AlphaMode::Half>();
-          case AlphaMode::General: break;
+          case AlphaMode::Exact:
+            return march.template operator()<AlphaMode::Exact>();
+          case AlphaMode::Half:
+            return march.template operator()<AlphaMode::Half>();
+          case AlphaMode::General:
+            break;
         }
         return march.template operator()<AlphaMode::General>();
       });

@@ -35,10 +35,11 @@ class CpuBrickRenderer final : public BrickRenderer {
   std::optional<FrameSetup> frame_;
   std::optional<BrickGrid> grid_;
   std::shared_ptr<const CpuFloatTf> tf_;
-  std::vector<float> table_;  // contract §11 entries as floats, when the frame pre-integrates
-  PreintegrationInputs table_inputs_;  // what table_ was built from
+  std::vector<float> table_;                           // contract §11 entries as floats, when the frame pre-integrates
+  PreintegrationInputs table_inputs_;                  // what table_ was built from
   std::shared_ptr<const OpacityTable> opacity_table_;  // contract §2 per frame, for exponents other than 1 and 1/2
-  std::vector<float> gradients_;  // contract §10 the current brick's grid-point gradients (kept: no reallocation per brick)
+  std::vector<float>
+      gradients_;  // contract §10 the current brick's grid-point gradients (kept: no reallocation per brick)
   // The frame's rays in grid units, one per pixel of rows [rays_y0_, rays_y0_ + rays_rows_);
   // empty beyond kMaxCachedRays pixels (a striped frame caches its stripe's rows only). A ray is
   // built the first time a brick's rect needs it: an agent pays for the pixels of its own

@@ -22,7 +22,7 @@ class OpacityTable {
   // would shift the lookup by F' times it); the table stops at kTop = 15/16.
   static constexpr int kScale = 16384;
   static constexpr float kTop = 0.9375f;
-  static constexpr int kBins = 15360;  // kTop * kScale
+  static constexpr int kBins = 15360;        // kTop * kScale
   static constexpr double kMaxError = 5e-8;  // below the float path's own (simd_math_test)
 
   // The table for exponent e, or nothing when its bound exceeds kMaxError.
@@ -57,7 +57,8 @@ class OpacityTable {
     __m128 alpha = _mm_add_ps(v0, _mm_mul_ps(w, _mm_sub_ps(v1, v0)));
     const __m128 high = _mm_cmpgt_ps(a, _mm_set1_ps(kTop));
     if (_mm_movemask_ps(high))
-      alpha = _mm_or_ps(_mm_andnot_ps(high, alpha), _mm_and_ps(high, simd::corrected_alpha_ps(a, _mm_set1_ps(exponent_))));
+      alpha =
+          _mm_or_ps(_mm_andnot_ps(high, alpha), _mm_and_ps(high, simd::corrected_alpha_ps(a, _mm_set1_ps(exponent_))));
     return alpha;
   }
 

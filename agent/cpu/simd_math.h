@@ -14,7 +14,8 @@ inline __m128 log_ps(__m128 x) {
   const __m128i bits = _mm_castps_si128(x);
   // x = m 2^e with m in [0.5, 1).
   __m128 e = _mm_cvtepi32_ps(_mm_sub_epi32(_mm_srli_epi32(bits, 23), _mm_set1_epi32(126)));
-  __m128 m = _mm_castsi128_ps(_mm_or_si128(_mm_and_si128(bits, _mm_set1_epi32(0x007fffff)), _mm_set1_epi32(0x3f000000)));
+  __m128 m =
+      _mm_castsi128_ps(_mm_or_si128(_mm_and_si128(bits, _mm_set1_epi32(0x007fffff)), _mm_set1_epi32(0x3f000000)));
   // m < sqrt(1/2): use 2m - 1 and e - 1, so the argument of the polynomial is in [-0.29, 0.41].
   const __m128 small = _mm_cmplt_ps(m, _mm_set1_ps(0.707106781186547524f));
   e = _mm_sub_ps(e, _mm_and_ps(small, one));
@@ -105,8 +106,7 @@ inline __m128 pow_int_ps(__m128 x, unsigned p) {
 // 1/sqrt(x) for normal positive x: the 12-bit estimate and one Newton step (about 2 ulps).
 inline __m128 rsqrt_ps(__m128 x) {
   const __m128 r = _mm_rsqrt_ps(x);
-  return _mm_mul_ps(_mm_mul_ps(_mm_set1_ps(0.5f), r),
-                    _mm_sub_ps(_mm_set1_ps(3.0f), _mm_mul_ps(_mm_mul_ps(x, r), r)));
+  return _mm_mul_ps(_mm_mul_ps(_mm_set1_ps(0.5f), r), _mm_sub_ps(_mm_set1_ps(3.0f), _mm_mul_ps(_mm_mul_ps(x, r), r)));
 }
 
 }  // namespace bc::simd

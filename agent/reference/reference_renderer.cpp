@@ -154,7 +154,8 @@ ReferenceResult render_reference(const FrameSetup& frame, const VolumeSource& vo
             }
             double c[3], alpha;  // premultiplied colour and opacity of the sample
             if (table) {
-              const double s_front = std::isnan(f_front) ? s : sampling::normalise(f_front, frame.window.lo, frame.window.hi);
+              const double s_front =
+                  std::isnan(f_front) ? s : sampling::normalise(f_front, frame.window.lo, frame.window.hi);
               const auto e = table->lookup(s_front, s);
               alpha = e[3];
               for (int ch = 0; ch < 3; ++ch) c[ch] = cosine < 0 ? e[ch] : light.premultiplied(e[ch], alpha, cosine);

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cstring>
 
-
 namespace bc {
 
 namespace {
@@ -35,10 +34,12 @@ void pack(const BrickData& brick, std::byte* out, Store store) {
 
 vk::Format cell_texel_format(VoxelType type) {
   switch (type) {
-    case VoxelType::UInt8: return vk::Format::eR16G16B16A16Uint;
+    case VoxelType::UInt8:
+      return vk::Format::eR16G16B16A16Uint;
     case VoxelType::UInt16:
     case VoxelType::Int16:
-    case VoxelType::Float32: break;
+    case VoxelType::Float32:
+      break;
   }
   return vk::Format::eR32G32B32A32Uint;
 }

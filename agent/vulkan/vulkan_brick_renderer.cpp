@@ -11,18 +11,18 @@
 #include <optional>
 #include <vector>
 
+#include "agent/vulkan/cell_texels.h"
+#include "agent/vulkan/gradient_texels.h"
 #include "host/error.h"
+#include "host/render/preintegration_table.h"
+#include "host/render/tf_segments.h"
 #include "host/vulkan/command_runner.h"
 #include "host/vulkan/compute_program.h"
 #include "host/vulkan/host_buffer.h"
 #include "host/vulkan/sampled_image_3d.h"
-#include "host/vulkan/vulkan_context.h"
 #include "host/vulkan/shader_numbers.h"
+#include "host/vulkan/vulkan_context.h"
 #include "host/vulkan/vulkan_frame.h"
-#include "agent/vulkan/cell_texels.h"
-#include "agent/vulkan/gradient_texels.h"
-#include "host/render/preintegration_table.h"
-#include "host/render/tf_segments.h"
 #include "shaders/embedded_spirv.h"
 #include "shaders/shader_interface.h"
 
@@ -45,15 +45,14 @@ enum Binding : std::uint32_t {
   kBindingCount = shader::kBrickBindingCount
 };
 constexpr std::array<vk::DescriptorType, kBindingCount> kBindingTypes = {
-    vk::DescriptorType::eUniformBuffer,        vk::DescriptorType::eStorageBuffer,
-    vk::DescriptorType::eStorageBuffer,        vk::DescriptorType::eStorageBuffer,
-    vk::DescriptorType::eUniformBuffer,        vk::DescriptorType::eCombinedImageSampler,
-    vk::DescriptorType::eStorageImage,         vk::DescriptorType::eStorageImage,
-    vk::DescriptorType::eStorageImage,         vk::DescriptorType::eStorageImage};
+    vk::DescriptorType::eUniformBuffer, vk::DescriptorType::eStorageBuffer, vk::DescriptorType::eStorageBuffer,
+    vk::DescriptorType::eStorageBuffer, vk::DescriptorType::eUniformBuffer, vk::DescriptorType::eCombinedImageSampler,
+    vk::DescriptorType::eStorageImage,  vk::DescriptorType::eStorageImage,  vk::DescriptorType::eStorageImage,
+    vk::DescriptorType::eStorageImage};
 
 constexpr std::size_t kTfCapacity = shader::kTfCapacity;
 constexpr std::size_t kTfSegments = kTfCapacity + 1;
-constexpr std::size_t kTfUnrolled = shader::kTfUnrolled;  // up to this many points, constants
+constexpr std::size_t kTfUnrolled = shader::kTfUnrolled;               // up to this many points, constants
 constexpr std::size_t kTfBytes = 3 * kTfSegments * 4 * sizeof(float);  // std140 block `Tf`
 
 using FrameUniforms = shader::BrickFrame;
@@ -63,10 +62,14 @@ using JobConstants = shader::BrickJob;
 // SNORM maps -32768 to -1 like -32767: the one value the fast option cannot tell apart.
 vk::Format filtered_format(VoxelType t) {
   switch (t) {
-    case VoxelType::UInt8: return vk::Format::eR8Unorm;
-    case VoxelType::UInt16: return vk::Format::eR16Unorm;
-    case VoxelType::Int16: return vk::Format::eR16Snorm;
-    case VoxelType::Float32: break;
+    case VoxelType::UInt8:
+      return vk::Format::eR8Unorm;
+    case VoxelType::UInt16:
+      return vk::Format::eR16Unorm;
+    case VoxelType::Int16:
+      return vk::Format::eR16Snorm;
+    case VoxelType::Float32:
+      break;
   }
   return vk::Format::eR32Sfloat;
 }
@@ -80,16 +83,16 @@ std::int32_t alpha_mode(double exponent) {
 // Which image binding of the shader reads a format: the cell texels (cell_texels.h) are storage
 // images, the filtered voxels of trilinear-hw a sampled one.
 Binding image_binding(vk::Format f) {
-  return f == vk::Format::eR16G16B16A16Uint ? kCells16 : f == vk::Format::eR32G32B32A32Uint ? kCells32 : kFilteredVoxels;
+  return f == vk::Format::eR16G16B16A16Uint   ? kCells16
+         : f == vk::Format::eR32G32B32A32Uint ? kCells32
+                                              : kFilteredVoxels;
 }
 bool is_storage(vk::Format f) { return image_binding(f) != kFilteredVoxels; }
 vk::ImageLayout read_layout(vk::Format f) {
   return is_storage(f) ? vk::ImageLayout::eGeneral : vk::ImageLayout::eShaderReadOnlyOptimal;
 }
 
-void put3(double dst[4], const glm::dvec3& v) {
-  dst[0] = v.x, dst[1] = v.y, dst[2] = v.z, dst[3] = 0;
-}
+void put3(double dst[4], const glm::dvec3& v) { dst[0] = v.x, dst[1] = v.y, dst[2] = v.z, dst[3] = 0; }
 
 std::int32_t to_i32(std::int64_t v, const char* what) {
   if (v < std::numeric_limits<std::int32_t>::min() || v > std::numeric_limits<std::int32_t>::max())
@@ -135,7 +138,8 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
         options_(options),
         commands_(*context_),
         program_(*context_, shaders::render_brick(), kBindingTypes, sizeof(JobConstants)),
-        frame_buffer_(*context_, sizeof(FrameUniforms), vk::BufferUsageFlagBits::eUniformBuffer, HostBuffer::Use::Upload),
+        frame_buffer_(*context_, sizeof(FrameUniforms), vk::BufferUsageFlagBits::eUniformBuffer,
+                      HostBuffer::Use::Upload),
         tf_(*context_, kTfBytes, vk::BufferUsageFlagBits::eUniformBuffer, HostBuffer::Use::Upload),
         // All image bindings are in the layout whatever the voxel type: the unused ones read these.
         placeholders_{SampledImage3D(*context_, vk::Format::eR32Sfloat, {1, 1, 1}, vk::Filter::eNearest),
@@ -217,8 +221,9 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
     const Interpolation interp = f.render.interpolation;
     const bool hardware = interp == Interpolation::TrilinearHardware;
     if (hardware && (shade_ || preint_))
-      throw Error("vulkan renderer: interpolation \"trilinear-hw\" has no shading or pre-integration (contract §10, §11): "
-                  "use \"trilinear\"");
+      throw Error(
+          "vulkan renderer: interpolation \"trilinear-hw\" has no shading or pre-integration (contract §10, §11): "
+          "use \"trilinear\"");
     if (preint_) upload_table(f);
     if (hardware && !context_->supports_linear_filter(filtered_format(f.volume.type)))
       throw Error("Vulkan device '" + context_->device_name() + "' cannot filter " +
@@ -280,7 +285,8 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
     program_.bind_image(image_binding(image_format_), voxels.view(), voxels.sampler());
     bool upload_gradients = false;
     SampledImage3D* gradients = shade_ ? &device_gradients(brick, voxels, upload_gradients) : nullptr;
-    program_.bind_image(kGradients, gradients ? gradients->view() : float_placeholder_.view(), float_placeholder_.sampler());
+    program_.bind_image(kGradients, gradients ? gradients->view() : float_placeholder_.view(),
+                        float_placeholder_.sampler());
     if (!job.alpha_in.empty()) {
       grow(alpha_in_, kAlphaIn, pixels * sizeof(float), HostBuffer::Use::Upload);
       std::memcpy(alpha_in_->data(), job.alpha_in.data(), pixels * sizeof(float));
@@ -294,7 +300,8 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
       if (upload) record_image_upload(cmd, voxels);
       if (upload_gradients) record_upload(cmd, *gradients, *gradient_staging_, gradient_extent_);
       cmd.bindPipeline(vk::PipelineBindPoint::eCompute, **pipeline_);
-      cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *program_.layout(), 0, program_.descriptor_set(), nullptr);
+      cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *program_.layout(), 0, program_.descriptor_set(),
+                             nullptr);
       cmd.pushConstants<JobConstants>(*program_.layout(), vk::ShaderStageFlagBits::eCompute, 0, jc);
       cmd.dispatch(static_cast<std::uint32_t>(blocks(rect)), 1, 1);
       const vk::MemoryBarrier to_host(vk::AccessFlagBits::eShaderWrite, vk::AccessFlagBits::eHostRead);
@@ -340,7 +347,8 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
 
     // Kept until the device has run the frame: each brick's descriptor set, the staging buffers
     // of its uploads, and any image evicted (or outgrown) after an earlier dispatch used it.
-    ComputeProgram::SetBatch sets = program_.allocate_sets(static_cast<std::uint32_t>(std::max<std::size_t>(bricks.size(), 1)));
+    ComputeProgram::SetBatch sets =
+        program_.allocate_sets(static_cast<std::uint32_t>(std::max<std::size_t>(bricks.size(), 1)));
     std::vector<HostBuffer> staging;
     std::vector<SampledImage3D> retired;
     const vk::MemoryBarrier between(vk::AccessFlagBits::eShaderWrite,
@@ -474,9 +482,9 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
     evict(bytes, std::nullopt, retired);
     ResidentBrick& r =
         resident_
-            .try_emplace(brick.brick, brick.points, brick.type, brick.voxels, lo, hi, bytes, ++use_clock_,
-                         SampledImage3D(*context_, image_format_, upload_extent_, image_filter_,
-                                        is_storage(image_format_)))
+            .try_emplace(
+                brick.brick, brick.points, brick.type, brick.voxels, lo, hi, bytes, ++use_clock_,
+                SampledImage3D(*context_, image_format_, upload_extent_, image_filter_, is_storage(image_format_)))
             .first->second;
     resident_bytes_ += bytes;
     return r.image;
@@ -554,7 +562,8 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
                             const std::array<std::uint32_t, 3>& e) {
     image.transition(cmd, vk::ImageLayout::eTransferDstOptimal, vk::PipelineStageFlagBits::eTransfer,
                      vk::AccessFlagBits::eTransferWrite);
-    const vk::BufferImageCopy region(0, e[0], e[1], vk::ImageSubresourceLayers(vk::ImageAspectFlagBits::eColor, 0, 0, 1),
+    const vk::BufferImageCopy region(0, e[0], e[1],
+                                     vk::ImageSubresourceLayers(vk::ImageAspectFlagBits::eColor, 0, 0, 1),
                                      vk::Offset3D(0, 0, 0), vk::Extent3D(e[0], e[1], e[2]));
     cmd.copyBufferToImage(staging.buffer(), image.image(), vk::ImageLayout::eTransferDstOptimal, region);
     image.transition(cmd, read_layout(image.format()), vk::PipelineStageFlagBits::eComputeShader,
@@ -619,8 +628,7 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
       program_.bind_image(kTable, table_image_->view(), table_image_->sampler());
       return;
     }
-    const std::vector<float> entries =
-        PreintegrationTable(f.transfer_function, f.opacity_exponent, n).float_entries();
+    const std::vector<float> entries = PreintegrationTable(f.transfer_function, f.opacity_exponent, n).float_entries();
     const std::array<std::uint32_t, 3> extent = {std::uint32_t(n), std::uint32_t(n), 1};
     if (!table_image_ || table_image_->extent() != extent) {
       table_image_.reset();
@@ -646,16 +654,16 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
   ComputeProgram program_;
   HostBuffer frame_buffer_;
   HostBuffer tf_;
-  std::array<SampledImage3D, 3> placeholders_;  // one per image binding, in binding order
-  SampledImage3D float_placeholder_;            // RGBA32F: gradients and table when unused
+  std::array<SampledImage3D, 3> placeholders_;                    // one per image binding, in binding order
+  SampledImage3D float_placeholder_;                              // RGBA32F: gradients and table when unused
   std::optional<HostBuffer> staging_, alpha_in_, tile_, counts_;  // counts_: samples per pixel
-  std::optional<SampledImage3D> voxel_image_;  // streaming: a brick too large to keep resident
-  std::optional<SampledImage3D> gradient_stream_, table_image_;  // contract §10 streaming gradients, §11 table
+  std::optional<SampledImage3D> voxel_image_;                     // streaming: a brick too large to keep resident
+  std::optional<SampledImage3D> gradient_stream_, table_image_;   // contract §10 streaming gradients, §11 table
   std::optional<HostBuffer> gradient_staging_;
-  PreintegrationInputs table_inputs_;  // what table_image_ holds
+  PreintegrationInputs table_inputs_;               // what table_image_ holds
   std::array<std::uint32_t, 3> gradient_extent_{};  // texels in gradient_staging_
   bool shade_ = false, preint_ = false;
-  std::map<Index3, ResidentBrick> resident_;    // by brick index, in image_format_
+  std::map<Index3, ResidentBrick> resident_;  // by brick index, in image_format_
   std::size_t resident_bytes_ = 0;
   std::uint64_t use_clock_ = 0;
   std::array<std::uint32_t, 3> upload_extent_{};  // texels of the brick in the staging buffer

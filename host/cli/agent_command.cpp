@@ -5,8 +5,8 @@
 
 #include "agent/agent_process.h"
 #include "host/cli/commands.h"
-#include "host/protocol/curve_keys.h"
 #include "host/error.h"
+#include "host/protocol/curve_keys.h"
 
 namespace bc::cli {
 
@@ -25,7 +25,8 @@ void register_agent_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("agent", "Render bricks for a manager");
   cmd->add_option("--connect", o->agent.endpoint, "The manager's endpoint, e.g. tcp://host:5555")->required();
   cmd->add_option("--device", o->agent.device, "cpu, vulkan (default Vulkan device) or a Vulkan device name");
-  cmd->add_option("--inflight", o->agent.inflight, "Jobs the manager may queue on this agent")->check(CLI::Range(1, 16));
+  cmd->add_option("--inflight", o->agent.inflight, "Jobs the manager may queue on this agent")
+      ->check(CLI::Range(1, 16));
   cmd->add_option("--threads", o->agent.threads, "CPU renderer threads (0: all)");
   cmd->add_option("--key", o->key_file, "This agent's CURVE key pair (brickcast keygen)");
   cmd->add_option("--server-key", o->server_key_file, "The manager's public key file (with --key)");

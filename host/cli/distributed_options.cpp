@@ -11,9 +11,9 @@
 
 #include <spdlog/spdlog.h>
 
-#include "host/protocol/curve_keys.h"
 #include "host/error.h"
 #include "host/manager/zap_authenticator.h"
+#include "host/protocol/curve_keys.h"
 #include "host/volume/volume_source.h"
 
 namespace bc::cli {
@@ -29,9 +29,12 @@ void add_distributed_options(CLI::App* cmd, DistributedOptions& o, bool bind_req
   cmd->add_flag("--insecure", o.insecure, "Allow binding a non-loopback address without CURVE");
   cmd->add_option("--trace", o.trace, "Write the scheduling trace (JSON lines, the simulator's format)");
   cmd->add_option("--inflight", o.inflight, "Jobs in flight per agent the manager starts")->check(CLI::Range(1, 16));
-  cmd->add_option("--max-attempts", o.max_attempts, "Failed attempts of one brick before the frame fails")->check(CLI::Range(1, 100));
-  cmd->add_option("--wait-agents", o.no_agents_timeout_s, "Seconds to wait with no agent before giving up (0: forever)");
-  cmd->add_option("--min-agents", o.min_agents, "Send no job before this many agents are ready (default: those --agents starts, else 1)");
+  cmd->add_option("--max-attempts", o.max_attempts, "Failed attempts of one brick before the frame fails")
+      ->check(CLI::Range(1, 100));
+  cmd->add_option("--wait-agents", o.no_agents_timeout_s,
+                  "Seconds to wait with no agent before giving up (0: forever)");
+  cmd->add_option("--min-agents", o.min_agents,
+                  "Send no job before this many agents are ready (default: those --agents starts, else 1)");
 }
 
 ManagerOptions manager_options(const DistributedOptions& o, const std::string& compositor, const std::string& device) {
@@ -87,10 +90,9 @@ std::unique_ptr<AgentLauncher> start_agents(const Scene& scene, const Distribute
   return agents;
 }
 
-ManagedFrame run_distributed(const Scene& scene, const DistributedOptions& o,
-                             const std::string& compositor, const std::string& device, int frames,
-                             std::vector<double>& frame_seconds, const std::vector<Stripe>& stripes,
-                             StripedOutputs* striped) {
+ManagedFrame run_distributed(const Scene& scene, const DistributedOptions& o, const std::string& compositor,
+                             const std::string& device, int frames, std::vector<double>& frame_seconds,
+                             const std::vector<Stripe>& stripes, StripedOutputs* striped) {
   ManagerOptions mo = manager_options(o, compositor, device);
   mo.min_agents = min_agents(o);
   const auto ipc_dir = bind_local_agents_over_ipc(o, mo);
@@ -114,7 +116,8 @@ ManagedFrame run_distributed(const Scene& scene, const DistributedOptions& o,
         f.peak_held_bytes = std::max(f.peak_held_bytes, part.peak_held_bytes);
         f.wasted_agent_seconds += part.wasted_agent_seconds;
         for (const AgentReport& a : part.agents) {
-          auto same = std::find_if(f.agents.begin(), f.agents.end(), [&](const AgentReport& b) { return b.name == a.name; });
+          auto same =
+              std::find_if(f.agents.begin(), f.agents.end(), [&](const AgentReport& b) { return b.name == a.name; });
           if (same == f.agents.end()) {
             f.agents.push_back(a);
             continue;
@@ -161,19 +164,30 @@ nlohmann::json agents_json(const ManagedFrame& f) {
   nlohmann::json agents = nlohmann::json::array();
   const double wall = std::max(1e-9, f.output.stats.wall_seconds);
   for (const AgentReport& a : f.agents)
-    agents.push_back({{"name", a.name}, {"kind", a.kind}, {"jobs", a.jobs}, {"copies", a.copies},
-                      {"busy_seconds", a.busy_seconds}, {"busy_share", a.busy_seconds / wall}, {"samples", a.samples}});
-  return {{"agents", agents}, {"backups", f.backups}, {"rescues", f.rescues}, {"malformed_messages", f.malformed},
-          {"late_results", f.late_results}, {"agents_lost", f.agents_lost}, {"peak_held_bytes", f.peak_held_bytes},
+    agents.push_back({{"name", a.name},
+                      {"kind", a.kind},
+                      {"jobs", a.jobs},
+                      {"copies", a.copies},
+                      {"busy_seconds", a.busy_seconds},
+                      {"busy_share", a.busy_seconds / wall},
+                      {"samples", a.samples}});
+  return {{"agents", agents},
+          {"backups", f.backups},
+          {"rescues", f.rescues},
+          {"malformed_messages", f.malformed},
+          {"late_results", f.late_results},
+          {"agents_lost", f.agents_lost},
+          {"peak_held_bytes", f.peak_held_bytes},
           {"wasted_agent_seconds", f.wasted_agent_seconds}};
 }
 
 void print_agent_summary(const ManagedFrame& f) {
   const double wall = std::max(1e-9, f.output.stats.wall_seconds);
   for (const AgentReport& a : f.agents)
-    std::printf("  %-40s %4d jobs (%d sent)  busy %5.1f %%\n", a.name.c_str(), a.jobs, a.copies, 100 * a.busy_seconds / wall);
-  std::printf("  backups %d, rescues %d, late results %d, malformed messages %d, agents lost %d\n", f.backups, f.rescues,
-              f.late_results, f.malformed, f.agents_lost);
+    std::printf("  %-40s %4d jobs (%d sent)  busy %5.1f %%\n", a.name.c_str(), a.jobs, a.copies,
+                100 * a.busy_seconds / wall);
+  std::printf("  backups %d, rescues %d, late results %d, malformed messages %d, agents lost %d\n", f.backups,
+              f.rescues, f.late_results, f.malformed, f.agents_lost);
 }
 
 }  // namespace bc::cli

@@ -25,16 +25,17 @@ struct DistributedOptions {
   std::string allow_file;  // agents' public keys
   bool insecure = false;
   std::string trace;
-  int inflight = 2;        // for agents the manager starts
+  int inflight = 2;  // for agents the manager starts
   int max_attempts = 3;
   double no_agents_timeout_s = 60;
-  int min_agents = 0;      // 0: the number of agents the manager starts, else 1
-  std::string agents;      // local:N[:DEVICE] | slurm:N[:DEVICE]
+  int min_agents = 0;  // 0: the number of agents the manager starts, else 1
+  std::string agents;  // local:N[:DEVICE] | slurm:N[:DEVICE]
 };
 
 // `bind_flag`: the option naming the manager's endpoints (`serve` calls it --agent-bind: its
 // --bind is the web page's address).
-void add_distributed_options(CLI::App* cmd, DistributedOptions& o, bool bind_required, const char* bind_flag = "--bind");
+void add_distributed_options(CLI::App* cmd, DistributedOptions& o, bool bind_required,
+                             const char* bind_flag = "--bind");
 
 // Agents the manager starts on this machine talk over a Unix socket in a PrivateDir unless --bind
 // names an endpoint: faster than loopback TCP (README "Benchmarks"), and no other user of the
@@ -52,10 +53,9 @@ ManagerOptions manager_options(const DistributedOptions& o, const std::string& c
 // The manager reads no voxel in Shared mode (manager.h). With more than one stripe, each frame
 // is rendered stripe by stripe, the last frame's stripes go to `striped` and the returned image
 // is empty; the figures add up over the stripes.
-ManagedFrame run_distributed(const Scene& scene, const DistributedOptions& o,
-                             const std::string& compositor, const std::string& device, int frames,
-                             std::vector<double>& frame_seconds, const std::vector<Stripe>& stripes = {},
-                             StripedOutputs* striped = nullptr);
+ManagedFrame run_distributed(const Scene& scene, const DistributedOptions& o, const std::string& compositor,
+                             const std::string& device, int frames, std::vector<double>& frame_seconds,
+                             const std::vector<Stripe>& stripes = {}, StripedOutputs* striped = nullptr);
 
 // The distributed run and its report, one copy for `render --agents` and `manager`: stripes
 // opened before any work (an EXR that cannot fit is refused first), `frames` frames, the outputs

@@ -17,8 +17,9 @@ void add_output_options(CLI::App* cmd, OutputOptions& o) {
   cmd->add_option("--exr", o.exr, "EXR output: premultiplied RGBA32F before the background");
   cmd->add_option("--stats", o.stats, "Write frame statistics as JSON");
   cmd->add_flag("--srgb", o.srgb, "Encode the PNG as sRGB instead of linear");
-  cmd->add_option("--image-budget", o.image_budget_mib,
-                  "MiB for the image being rendered: larger images go in horizontal stripes, the PNG written row by row")
+  cmd->add_option(
+         "--image-budget", o.image_budget_mib,
+         "MiB for the image being rendered: larger images go in horizontal stripes, the PNG written row by row")
       ->check(CLI::Range(1, 1 << 20));
 }
 
@@ -38,12 +39,15 @@ StripedOutputs::StripedOutputs(const OutputOptions& o, const Scene& scene) : o_(
                   ": raise --image-budget or leave out --exr");
     exr_.emplace(scene.image.width, scene.image.height);
   }
-  if (!o.png.empty()) png_ = std::make_unique<PngStreamWriter>(o.png, scene.image.width, scene.image.height, scene.image.background, o.srgb);
+  if (!o.png.empty())
+    png_ =
+        std::make_unique<PngStreamWriter>(o.png, scene.image.width, scene.image.height, scene.image.background, o.srgb);
 }
 
 void StripedOutputs::add(const Stripe& stripe, const Image& rows) {
   if (png_) png_->write_rows(rows);
-  if (exr_) std::copy(rows.rgba.begin(), rows.rgba.end(), exr_->rgba.begin() + std::ptrdiff_t(stripe.y0) * exr_->width * 4);
+  if (exr_)
+    std::copy(rows.rgba.begin(), rows.rgba.end(), exr_->rgba.begin() + std::ptrdiff_t(stripe.y0) * exr_->width * 4);
 }
 
 void StripedOutputs::finish() {
@@ -69,8 +73,7 @@ void add_stripe_stats(FrameStats& total, const FrameStats& s) {
 }
 
 void write_outputs(const OutputOptions& o, const FrameOutput& frame, const Scene& scene, const VolumeInfo& info,
-                   const std::string& volume,
-                   const nlohmann::json& extra) {
+                   const std::string& volume, const nlohmann::json& extra) {
   const FrameStats& st = frame.stats;
   const bool whole = frame.image.width > 0;
   // The window does not change which samples lie in the volume, so any window serves here.
@@ -107,12 +110,13 @@ void write_outputs(const OutputOptions& o, const FrameOutput& frame, const Scene
   }
   std::printf("brickcast: %s, %dx%d, %s on %s, compositor %s\n", volume.c_str(), scene.image.width, scene.image.height,
               st.renderer.c_str(), st.device.c_str(), st.compositor.c_str());
-  std::printf("  %.3f s wall (%.3f s rendering), %.2f M samples (%.2f M saved of %.2f M in the volume), bricks %lld rendered / %lld total "
-              "(skipped: %lld empty, %lld opaque, %lld off-screen)\n",
-              st.wall_seconds, st.render_seconds, double(st.samples) * 1e-6, double(saved) * 1e-6,
-              double(in_volume) * 1e-6, (long long)st.bricks_rendered,
-              (long long)st.bricks_total, (long long)st.bricks_skipped_empty, (long long)st.bricks_skipped_opaque,
-              (long long)st.bricks_offscreen);
+  std::printf(
+      "  %.3f s wall (%.3f s rendering), %.2f M samples (%.2f M saved of %.2f M in the volume), bricks %lld rendered / "
+      "%lld total "
+      "(skipped: %lld empty, %lld opaque, %lld off-screen)\n",
+      st.wall_seconds, st.render_seconds, double(st.samples) * 1e-6, double(saved) * 1e-6, double(in_volume) * 1e-6,
+      (long long)st.bricks_rendered, (long long)st.bricks_total, (long long)st.bricks_skipped_empty,
+      (long long)st.bricks_skipped_opaque, (long long)st.bricks_offscreen);
   if (!o.png.empty()) std::printf("  wrote %s\n", o.png.c_str());
   if (!o.exr.empty()) std::printf("  wrote %s\n", o.exr.c_str());
   if (!o.stats.empty()) std::printf("  wrote %s\n", o.stats.c_str());

@@ -53,7 +53,6 @@ void add_stripe_stats(FrameStats& total, const FrameStats& stripe);
 // Stats JSON: the frame's figures, the settings, and `extra` (e.g. per-agent figures). The
 // images are written from frame.image unless it is empty (a striped frame wrote them already).
 void write_outputs(const OutputOptions& o, const FrameOutput& frame, const Scene& scene, const VolumeInfo& info,
-                   const std::string& volume,
-                   const nlohmann::json& extra = nlohmann::json::object());
+                   const std::string& volume, const nlohmann::json& extra = nlohmann::json::object());
 
 }  // namespace bc::cli

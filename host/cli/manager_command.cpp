@@ -34,7 +34,8 @@ void register_manager_command(CLI::App& app) {
   add_distributed_options(cmd, o->distributed, true);
   cmd->callback([o] {
     const Scene scene = load_scene(o->scene, o->overrides);
-    render_distributed_and_report(scene, o->distributed, o->output, o->compositor, o->device, 1, nlohmann::json::object());
+    render_distributed_and_report(scene, o->distributed, o->output, o->compositor, o->device, 1,
+                                  nlohmann::json::object());
   });
 }
 

@@ -70,8 +70,10 @@ FrameOutput render_in_process(const RenderOptions& o, const VolumeSpec& spec, co
   std::unique_ptr<BrickRenderer> renderer = make_brick_renderer(o.renderer, o.threads, vk, o.device);
   std::unique_ptr<Compositor> compositor;
   const std::string comp = o.compositor.empty() ? (o.renderer == "vulkan" ? "vulkan" : "cpu") : o.compositor;
-  if (comp == "vulkan") compositor = make_vulkan_compositor(vulkan());
-  else compositor = std::make_unique<CpuCompositor>();
+  if (comp == "vulkan")
+    compositor = make_vulkan_compositor(vulkan());
+  else
+    compositor = std::make_unique<CpuCompositor>();
   BrickCache cache(std::uint64_t(4) << 30);  // later frames reuse the bricks
   const std::vector<BrickValueRange> ranges =
       frame.render.skip_empty ? brick_ranges(spec, volume, BrickGrid(frame.volume.dims, frame.render.brick_size))
@@ -100,8 +102,11 @@ nlohmann::json quality_json(const QualityChoice& q) {
           {"margin_db", q.margin_db},
           {"preview", {q.preview_width, q.preview_height}},
           {"candidates", q.candidates},
-          {"chosen", {{"step", q.render.step}, {"tau", q.render.tau}, {"tile_format", to_string(q.render.tile_format)},
-                       {"preintegrated", q.render.preintegrated}}}};
+          {"chosen",
+           {{"step", q.render.step},
+            {"tau", q.render.tau},
+            {"tile_format", to_string(q.render.tile_format)},
+            {"preintegrated", q.render.preintegrated}}}};
 }
 
 void run_render(const RenderOptions& o) {
@@ -113,8 +118,8 @@ void run_render(const RenderOptions& o) {
   if (!distributed || !o.quality.empty()) volume = open_volume(scene.volume);
   nlohmann::json extra = nlohmann::json::object();
   if (!o.quality.empty()) {
-    const QualityChoice q = choose_settings(scene, *volume, parse_quality(o.quality),
-                                            o.renderer == "vulkan" ? "vulkan" : "cpu", o.device);
+    const QualityChoice q =
+        choose_settings(scene, *volume, parse_quality(o.quality), o.renderer == "vulkan" ? "vulkan" : "cpu", o.device);
     scene.render = q.render;
     extra["quality"] = quality_json(q);
     std::printf("brickcast: --quality %s: step %g%s, tau %g, %s (preview PSNR %.1f dB%s)\n", o.quality.c_str(),
@@ -157,8 +162,9 @@ void register_render_command(CLI::App& app) {
   cmd->add_option("--threads", opts->threads, "CPU renderer threads (0: all)");
   cmd->add_option("--frames", opts->frames, "Render the frame N times (bricks and agents kept): for timing")
       ->check(CLI::Range(1, 10000));
-  cmd->add_option("--quality", opts->quality,
-                  "psnr=DB: the fastest step, tau and tile format whose error meets the budget, calibrated on a preview");
+  cmd->add_option(
+      "--quality", opts->quality,
+      "psnr=DB: the fastest step, tau and tile format whose error meets the budget, calibrated on a preview");
   cmd->add_option("--agents", opts->distributed.agents,
                   "Render with a manager and agents it starts: local:N[:cpu|vulkan|DEVICE] or slurm:N[:...]");
   add_distributed_options(cmd, opts->distributed, false);

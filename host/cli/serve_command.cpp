@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 
 #include "host/cli/commands.h"
 #include "host/cli/distributed_options.h"
@@ -53,14 +53,19 @@ nlohmann::json default_scene_document(const std::filesystem::path& file) {
   const glm::dvec3 lo = info.origin;
   const glm::dvec3 hi = info.origin + glm::dvec3(info.dims[0] - 1, info.dims[1] - 1, info.dims[2] - 1) * info.spacing;
   const glm::dvec3 centre = (lo + hi) * 0.5;
-  const double radius = 0.5 * std::sqrt((hi.x - lo.x) * (hi.x - lo.x) + (hi.y - lo.y) * (hi.y - lo.y) + (hi.z - lo.z) * (hi.z - lo.z));
+  const double radius =
+      0.5 * std::sqrt((hi.x - lo.x) * (hi.x - lo.x) + (hi.y - lo.y) * (hi.y - lo.y) + (hi.z - lo.z) * (hi.z - lo.z));
   const double distance = radius / std::tan(15.0 * 3.14159265358979 / 180.0) * 1.1;  // fov_y 30
   const glm::dvec3 dir = glm::dvec3(1, -1, 0.8) / std::sqrt(2.64);
   const glm::dvec3 eye = centre + dir * distance;
   return {{"volume", {{"file", spec.path.string()}}},
           {"transfer_function", {{"points", {{0, 0, 0, 0, 0}, {0.1, 0, 0, 0, 0}, {1, 1, 1, 1, 0.05}}}}},
-          {"camera", {{"projection", "perspective"}, {"eye", {eye.x, eye.y, eye.z}}, {"target", {centre.x, centre.y, centre.z}},
-                      {"up", {0, 0, 1}}, {"fov_y", 30}}},
+          {"camera",
+           {{"projection", "perspective"},
+            {"eye", {eye.x, eye.y, eye.z}},
+            {"target", {centre.x, centre.y, centre.z}},
+            {"up", {0, 0, 1}},
+            {"fov_y", 30}}},
           {"image", {{"width", 512}, {"height", 512}, {"background", {0, 0, 0}}}},
           {"render", {{"step", 0.5}, {"tau", 0.99}}}};
 }
@@ -82,7 +87,8 @@ HttpServerOptions http_options(const ServeOptions& o) {
   const std::string port = o.bind.substr(colon + 1);
   char* end = nullptr;
   const long p = std::strtol(port.c_str(), &end, 10);
-  if (port.empty() || *end || p < 0 || p > 65535) throw Error("--bind " + o.bind + ": port " + port + " is not 0 .. 65535");
+  if (port.empty() || *end || p < 0 || p > 65535)
+    throw Error("--bind " + o.bind + ": port " + port + " is not 0 .. 65535");
   h.port = static_cast<unsigned short>(p);
   // The Jupyter convention: off loopback, the URL carries a random token and nothing is served
   // without it, unless the user says --insecure.
@@ -117,8 +123,8 @@ void run_serve(const ServeOptions& o) {
   DistributedOptions d = o.distributed;
   if (d.agents == "none") d.agents.clear();
   ManagerOptions mo = manager_options(d, o.compositor, o.device);
-  mo.min_agents = 1;             // a view is shown as soon as one agent can render it
-  mo.no_agents_timeout_s = 0;    // a viewer waits for agents; the page says so
+  mo.min_agents = 1;           // a view is shown as soon as one agent can render it
+  mo.no_agents_timeout_s = 0;  // a viewer waits for agents; the page says so
   mo.progress = false;
   mo.log_progress = false;
   const auto ipc_dir = bind_local_agents_over_ipc(d, mo);
@@ -157,14 +163,16 @@ void register_serve_command(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--bind", o->bind, "HOST:PORT of the web page (default 127.0.0.1:8080; port 0: any free port)");
-  cmd->add_option("--agents", o->distributed.agents, "local:N[:DEVICE] | slurm:N[:DEVICE] | none (agents connect themselves)")
+  cmd->add_option("--agents", o->distributed.agents,
+                  "local:N[:DEVICE] | slurm:N[:DEVICE] | none (agents connect themselves)")
       ->default_val("local:2");
   cmd->add_option("--renderer", o->renderer, "cpu | vulkan: the renderer of the quality budget's preview")
       ->check(CLI::IsMember({"cpu", "vulkan"}));
   cmd->add_option("--composite", o->compositor, "cpu | vulkan")->check(CLI::IsMember({"cpu", "vulkan"}));
   cmd->add_option("--device", o->device, "Vulkan device for the compositor and the preview");
   cmd->add_option("--set", o->overrides, "Override a scene key: path.to.key=JSON (repeatable)");
-  cmd->add_option("--coarse-ms", o->coarse_ms, "The coarse frame's time budget in milliseconds")->check(CLI::Range(1.0, 10000.0));
+  cmd->add_option("--coarse-ms", o->coarse_ms, "The coarse frame's time budget in milliseconds")
+      ->check(CLI::Range(1.0, 10000.0));
   cmd->add_option("--settle-ms", o->settle_ms, "How long the view must be still before the exact frame starts")
       ->check(CLI::Range(0.0, 10000.0));
   add_distributed_options(cmd, o->distributed, false, "--agent-bind");

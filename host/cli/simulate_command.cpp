@@ -23,18 +23,21 @@ void register_simulate_command(CLI::App& app) {
 
   CLI::App* cmd = app.add_subcommand("simulate", "Simulate the scheduling policies on a scenario (docs/scheduling.md)");
   CLI::Option* scenario = cmd->add_option("scenario", options->scenario_path, "Scenario JSON file");
-  CLI::Option* random = cmd->add_option("--random", options->random_pools,
-                                        "Instead of a scenario: the benchmark over N random pools (median, p90, max of makespan / bound)");
+  CLI::Option* random = cmd->add_option(
+      "--random", options->random_pools,
+      "Instead of a scenario: the benchmark over N random pools (median, p90, max of makespan / bound)");
   random->check(CLI::PositiveNumber);
   scenario->excludes(random);
   cmd->add_option("--write", options->write_dir, "With --random: write each pool's scenario file into this folder");
-  cmd->add_option("--policy", options->policies,
-                  "Policy to run, repeatable; NAME or NAME:key=value,... (default: the scenario's list). Known: " + names);
+  cmd->add_option(
+      "--policy", options->policies,
+      "Policy to run, repeatable; NAME or NAME:key=value,... (default: the scenario's list). Known: " + names);
   cmd->add_option("--trace", options->trace_path, "Write every run's trace as JSON lines");
   cmd->add_option("--json", options->json_path, "Write the results as JSON");
   cmd->add_option("--plot", options->plot_prefix, "Write PREFIX-progress.png and PREFIX-timeline.png");
-  CLI::Option* seed_opt =
-      cmd->add_option("--seed", *seed, "Seed for the scenario's random choices (default: its \"seed\"); with --random, the pools' seed (1)");
+  CLI::Option* seed_opt = cmd->add_option(
+      "--seed", *seed,
+      "Seed for the scenario's random choices (default: its \"seed\"); with --random, the pools' seed (1)");
   cmd->callback([options, seed, seed_opt, scenario, random] {
     if (scenario->count() == 0 && random->count() == 0) throw bc::Error("simulate: give a scenario file or --random N");
     if (seed_opt->count() > 0) options->seed = *seed;

@@ -37,31 +37,43 @@ void run_study_command(StudyCommandOptions& o) {
   const auto csv_path = std::filesystem::path(o.out) / (name + "-study.csv");
   const auto json_path = std::filesystem::path(o.out) / (name + "-study.json");
   std::ostringstream csv;
-  csv << "axis,label,renderer,step,tau,tile_format,interpolation,brick_size,median_ms,samples,tile_bytes,max_abs,rmse,psnr,pareto\n";
+  csv << "axis,label,renderer,step,tau,tile_format,interpolation,brick_size,median_ms,samples,tile_bytes,max_abs,rmse,"
+         "psnr,pareto\n";
   nlohmann::json j = nlohmann::json::array();
   for (const StudyPoint& p : points) {
     const RenderSettings& r = p.setting.render;
-    csv << p.setting.axis << ",\"" << p.setting.label << "\"," << p.setting.renderer << "," << r.step << "," << r.tau << ","
-        << to_string(r.tile_format) << "," << to_string(r.interpolation) << "," << r.brick_size << "," << p.median_ms << ","
-        << p.samples << "," << p.tile_bytes << "," << p.max_abs << "," << p.rmse << "," << p.psnr << "," << (p.pareto ? 1 : 0)
-        << "\n";
-    j.push_back({{"axis", p.setting.axis}, {"label", p.setting.label}, {"renderer", p.setting.renderer}, {"step", r.step},
-                 {"tau", r.tau}, {"tile_format", to_string(r.tile_format)}, {"interpolation", to_string(r.interpolation)},
-                 {"brick_size", r.brick_size}, {"median_ms", p.median_ms}, {"ms", p.ms}, {"samples", p.samples},
-                 {"tile_bytes", p.tile_bytes}, {"max_abs", p.max_abs}, {"rmse", p.rmse},
-                 {"psnr", std::isfinite(p.psnr) ? nlohmann::json(p.psnr) : nlohmann::json(nullptr)}, {"pareto", p.pareto}});
+    csv << p.setting.axis << ",\"" << p.setting.label << "\"," << p.setting.renderer << "," << r.step << "," << r.tau
+        << "," << to_string(r.tile_format) << "," << to_string(r.interpolation) << "," << r.brick_size << ","
+        << p.median_ms << "," << p.samples << "," << p.tile_bytes << "," << p.max_abs << "," << p.rmse << "," << p.psnr
+        << "," << (p.pareto ? 1 : 0) << "\n";
+    j.push_back({{"axis", p.setting.axis},
+                 {"label", p.setting.label},
+                 {"renderer", p.setting.renderer},
+                 {"step", r.step},
+                 {"tau", r.tau},
+                 {"tile_format", to_string(r.tile_format)},
+                 {"interpolation", to_string(r.interpolation)},
+                 {"brick_size", r.brick_size},
+                 {"median_ms", p.median_ms},
+                 {"ms", p.ms},
+                 {"samples", p.samples},
+                 {"tile_bytes", p.tile_bytes},
+                 {"max_abs", p.max_abs},
+                 {"rmse", p.rmse},
+                 {"psnr", std::isfinite(p.psnr) ? nlohmann::json(p.psnr) : nlohmann::json(nullptr)},
+                 {"pareto", p.pareto}});
   }
   write_file_atomically(csv_path, csv.str());
   write_file_atomically(json_path, j.dump(2) + "\n");
   std::printf("%-42s %-7s %10s %12s %10s %9s\n", "setting", "render", "median ms", "samples", "max abs", "PSNR dB");
   for (const StudyPoint& p : points)
-    std::printf("%-42s %-7s %10.1f %12llu %10.2e %9.2f%s\n", p.setting.label.c_str(), p.setting.renderer.c_str(), p.median_ms,
-                (unsigned long long)p.samples, p.max_abs, p.psnr, p.pareto ? "  *" : "");
+    std::printf("%-42s %-7s %10.1f %12llu %10.2e %9.2f%s\n", p.setting.label.c_str(), p.setting.renderer.c_str(),
+                p.median_ms, (unsigned long long)p.samples, p.max_abs, p.psnr, p.pareto ? "  *" : "");
   std::printf("wrote %s and %s (* = on the Pareto front)\n", csv_path.c_str(), json_path.c_str());
   if (o.plot) {
     const auto png = std::filesystem::path(o.out) / (name + "-pareto.png");
-    const std::string cmd = "/usr/bin/python3 '" + data_file("plot_study.py").string() + "' '" +
-                            json_path.string() + "' '" + png.string() + "' '" + name + "'";
+    const std::string cmd = "/usr/bin/python3 '" + data_file("plot_study.py").string() + "' '" + json_path.string() +
+                            "' '" + png.string() + "' '" + name + "'";
     if (std::system(cmd.c_str()) != 0) throw Error("plot failed: " + cmd);
     std::printf("wrote %s\n", png.c_str());
   }

@@ -5,8 +5,8 @@
 
 #include "host/render/brick_visibility.h"
 #include "host/render/tile_footprint.h"
-#include "host/vulkan/vulkan_frame.h"
 #include "host/volume/volume_source.h"
+#include "host/vulkan/vulkan_frame.h"
 
 namespace bc {
 
@@ -72,8 +72,7 @@ FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volu
   std::vector<VulkanFrameBrick> frame_bricks;
   std::vector<std::shared_ptr<const BrickData>> frame_data;  // alive until render_frame has run
   // Only early termination reads the alpha in front; the opaque skip needs it too.
-  const bool read_alpha =
-      !whole_frame && frame.render.tau < 1 && (frame.render.pass_alpha || frame.render.skip_opaque);
+  const bool read_alpha = !whole_frame && frame.render.tau < 1 && (frame.render.pass_alpha || frame.render.skip_opaque);
   const bool skip_empty = frame.render.skip_empty && ranges.size() == std::size_t(grid.brick_count());
   for (const sched::BrickId id : dag.topological_order()) {
     const Index3 brick = grid.index(id);

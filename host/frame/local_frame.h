@@ -7,12 +7,12 @@
 #include <span>
 #include <string>
 
-#include "host/volume/brick_cache.h"
-#include "host/render/brick_renderer.h"
 #include "host/composite/compositor.h"
 #include "host/frame/stripes.h"
+#include "host/render/brick_renderer.h"
 #include "host/render/frame_setup.h"
 #include "host/render/image.h"
+#include "host/volume/brick_cache.h"
 #include "host/volume/brick_ranges.h"
 #include "scheduler/visibility_dag.h"
 
@@ -29,7 +29,7 @@ struct FrameStats {
   std::uint64_t tile_bytes = 0;  // pixels of every tile produced, in the scene's tile format
   std::int64_t bricks_total = 0;
   std::int64_t bricks_rendered = 0;
-  std::int64_t bricks_offscreen = 0;  // empty footprint: nothing to render
+  std::int64_t bricks_offscreen = 0;       // empty footprint: nothing to render
   std::int64_t bricks_skipped_empty = 0;   // the transfer function makes them transparent
   std::int64_t bricks_skipped_opaque = 0;  // everything in front of them is already opaque
   std::string renderer, device, compositor;
@@ -49,6 +49,7 @@ sched::VisibilityDag visibility_dag(const FrameSetup& frame, const BrickGrid& gr
 // stripe; the per-brick path then (the Vulkan whole-frame path composites in image rows).
 FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volume, BrickRenderer& renderer,
                                Compositor& compositor, BrickCache* cache = nullptr,
-                               std::span<const BrickValueRange> ranges = {}, std::optional<Stripe> stripe = std::nullopt);
+                               std::span<const BrickValueRange> ranges = {},
+                               std::optional<Stripe> stripe = std::nullopt);
 
 }  // namespace bc

@@ -6,7 +6,8 @@ namespace bc {
 
 std::vector<Stripe> plan_stripes(int width, int height, std::uint64_t budget_bytes) {
   const std::uint64_t row_bytes = std::uint64_t(std::max(width, 1)) * kStripeBytesPerPixel;
-  const int rows = static_cast<int>(std::clamp<std::uint64_t>(budget_bytes / row_bytes, 1, std::uint64_t(std::max(height, 1))));
+  const int rows =
+      static_cast<int>(std::clamp<std::uint64_t>(budget_bytes / row_bytes, 1, std::uint64_t(std::max(height, 1))));
   std::vector<Stripe> out;
   for (int y = 0; y < height; y += rows) out.push_back({y, std::min(rows, height - y)});
   return out;

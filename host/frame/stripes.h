@@ -12,7 +12,7 @@
 namespace bc {
 
 struct Stripe {
-  int y0 = 0;    // first image row
+  int y0 = 0;  // first image row
   int rows = 0;
   bool operator==(const Stripe&) const = default;
 };

@@ -16,7 +16,8 @@
 
 namespace bc {
 
-void write_png(const std::filesystem::path& file, const Image& image, const std::array<double, 3>& background, bool srgb) {
+void write_png(const std::filesystem::path& file, const Image& image, const std::array<double, 3>& background,
+               bool srgb) {
   PngStreamWriter png(file, image.width, image.height, background, srgb);
   png.write_rows(image);
   png.finish();

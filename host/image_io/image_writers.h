@@ -19,7 +19,8 @@ void write_exr(const std::filesystem::path& file, const Image& image);
 
 // The same two encodings in memory (the viewer serves them). `fast` trades PNG size for speed
 // (zlib level 1): for frames shown once.
-std::string encode_png(const Image& image, const std::array<double, 3>& background, bool srgb = false, bool fast = false);
+std::string encode_png(const Image& image, const std::array<double, 3>& background, bool srgb = false,
+                       bool fast = false);
 std::string encode_exr(const Image& image);
 
 // Reads an EXR written by write_exr back (tests, tools).

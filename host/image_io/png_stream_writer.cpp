@@ -41,7 +41,8 @@ PngStreamWriter::PngStreamWriter(const std::filesystem::path& file, int width, i
   int err = spng_set_png_file(ctx_.get(), out_->stream());
   if (!err) err = spng_set_ihdr(ctx_.get(), &ihdr);
   // Progressive: the rows come through spng_encode_row; the PNG is finalised after the last.
-  if (!err) err = spng_encode_image(ctx_.get(), nullptr, 0, SPNG_FMT_PNG, SPNG_ENCODE_PROGRESSIVE | SPNG_ENCODE_FINALIZE);
+  if (!err)
+    err = spng_encode_image(ctx_.get(), nullptr, 0, SPNG_FMT_PNG, SPNG_ENCODE_PROGRESSIVE | SPNG_ENCODE_FINALIZE);
   if (err) fail(spng_strerror(err));
 }
 
@@ -49,9 +50,7 @@ PngStreamWriter::~PngStreamWriter() {
   ctx_.reset();  // before the file it writes to; an unfinished file is removed with out_
 }
 
-void PngStreamWriter::fail(const std::string& why) {
-  throw Error(file_.string() + ": PNG encoding failed: " + why);
-}
+void PngStreamWriter::fail(const std::string& why) { throw Error(file_.string() + ": PNG encoding failed: " + why); }
 
 void PngStreamWriter::write_rows(const Image& rows) {
   if (rows.width != width_ || next_row_ + rows.height > height_) fail("rows do not fit the image");

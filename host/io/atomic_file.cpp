@@ -43,14 +43,18 @@ AtomicFile::AtomicFile(std::filesystem::path target, mode_t mode) : target_(std:
 }
 
 AtomicFile::~AtomicFile() {
-  if (stream_) std::fclose(stream_);
-  else if (fd_ >= 0) ::close(fd_);
+  if (stream_)
+    std::fclose(stream_);
+  else if (fd_ >= 0)
+    ::close(fd_);
   if (!committed_ && !temp_.empty()) ::unlink(temp_.c_str());
 }
 
 void AtomicFile::fail(const char* what, int error) {
-  if (stream_) std::fclose(stream_);
-  else if (fd_ >= 0) ::close(fd_);
+  if (stream_)
+    std::fclose(stream_);
+  else if (fd_ >= 0)
+    ::close(fd_);
   stream_ = nullptr;
   fd_ = -1;
   ::unlink(temp_.c_str());

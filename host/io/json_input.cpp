@@ -15,12 +15,16 @@ int nesting_depth(std::string_view text) {
   bool in_string = false, escaped = false;
   for (const char c : text) {
     if (in_string) {
-      if (escaped) escaped = false;
-      else if (c == '\\') escaped = true;
-      else if (c == '"') in_string = false;
+      if (escaped)
+        escaped = false;
+      else if (c == '\\')
+        escaped = true;
+      else if (c == '"')
+        in_string = false;
       continue;
     }
-    if (c == '"') in_string = true;
+    if (c == '"')
+      in_string = true;
     else if (c == '[' || c == '{') {
       if (++depth > kMaxJsonDepth) return -1;
       deepest = std::max(deepest, depth);
@@ -35,8 +39,10 @@ int nesting_depth(std::string_view text) {
 
 nlohmann::json parse_json_input(std::string_view text, const std::string& source) {
   if (text.size() > kMaxJsonBytes)
-    throw Error(source + ": " + std::to_string(text.size()) + " bytes of JSON (at most " + std::to_string(kMaxJsonBytes) + ")");
-  if (nesting_depth(text) < 0) throw Error(source + ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
+    throw Error(source + ": " + std::to_string(text.size()) + " bytes of JSON (at most " +
+                std::to_string(kMaxJsonBytes) + ")");
+  if (nesting_depth(text) < 0)
+    throw Error(source + ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
   nlohmann::json doc = nlohmann::json::parse(text, nullptr, false);
   if (doc.is_discarded()) throw Error(source + ": not valid JSON");
   return doc;
@@ -66,7 +72,8 @@ std::string brief_json(const nlohmann::json& value) {
     // Short flat arrays read best as themselves ([1, 2, 3]); anything else by its size.
     bool flat = value.size() <= 8;
     for (const auto& e : value) flat = flat && e.is_primitive();
-    s = flat ? value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) : "an array of " + std::to_string(value.size()) + " elements";
+    s = flat ? value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)
+             : "an array of " + std::to_string(value.size()) + " elements";
   } else if (value.is_object()) {
     s = "an object of " + std::to_string(value.size()) + " keys";
   } else {

@@ -104,9 +104,10 @@ class SlurmAgents final : public AgentLauncher {
     ::setenv("BRICKCAST_BIN", exe.c_str(), 1);
     ::setenv("BRICKCAST_DEVICE", pool.device.c_str(), 1);
     ::setenv("BRICKCAST_AGENT_ARGS", args.c_str(), 1);
-    const std::string out = run_capture("sbatch --parsable --array=0-" + std::to_string(pool.count - 1) +
-                                        " --job-name=brickcast-agent --output=" + shell_quote(log_dir() + "/brickcast-agent-%A_%a.log") +
-                                        " " + shell_quote(script.string()));
+    const std::string out =
+        run_capture("sbatch --parsable --array=0-" + std::to_string(pool.count - 1) +
+                    " --job-name=brickcast-agent --output=" + shell_quote(log_dir() + "/brickcast-agent-%A_%a.log") +
+                    " " + shell_quote(script.string()));
     job_id_ = out.substr(0, out.find_first_of(";\n"));
     if (job_id_.empty()) throw Error("sbatch printed no job id: " + out);
     describe_ = std::to_string(pool.count) + " Slurm agents (job " + job_id_ + ")";
@@ -129,9 +130,12 @@ AgentPool parse_agent_pool(const std::string& spec) {
   AgentPool p;
   const auto c1 = spec.find(':');
   const std::string kind = spec.substr(0, c1);
-  if (kind == "local") p.kind = AgentPool::Kind::Local;
-  else if (kind == "slurm") p.kind = AgentPool::Kind::Slurm;
-  else throw Error("--agents " + spec + ": expected local:N[:DEVICE] or slurm:N[:DEVICE]");
+  if (kind == "local")
+    p.kind = AgentPool::Kind::Local;
+  else if (kind == "slurm")
+    p.kind = AgentPool::Kind::Slurm;
+  else
+    throw Error("--agents " + spec + ": expected local:N[:DEVICE] or slurm:N[:DEVICE]");
   if (c1 == std::string::npos) throw Error("--agents " + spec + ": missing the agent count");
   const auto c2 = spec.find(':', c1 + 1);
   const std::string count = spec.substr(c1 + 1, c2 == std::string::npos ? std::string::npos : c2 - c1 - 1);

@@ -8,11 +8,10 @@
 #include <map>
 #include <set>
 
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 #include <zmq.hpp>
 
-#include "host/volume/decoded_copy.h"
 #include "host/composite/cpu_compositor.h"
 #include "host/error.h"
 #include "host/io/loopback.h"
@@ -24,6 +23,7 @@
 #include "host/render/tile_footprint.h"
 #include "host/volume/brick_data.h"
 #include "host/volume/brick_ranges.h"
+#include "host/volume/decoded_copy.h"
 #include "host/volume/volume_source.h"
 #include "host/vulkan/vulkan_compositor.h"
 #include "host/vulkan/vulkan_context.h"
@@ -97,14 +97,16 @@ class Manager::Impl {
     }
     for (const auto& ep : o_.bind)
       if (!o_.curve && !o_.insecure && !is_loopback_endpoint(ep))
-        throw Error("manager: refusing to bind " + ep + " without CURVE: give --curve keys (brickcast keygen) or --insecure");
+        throw Error("manager: refusing to bind " + ep +
+                    " without CURVE: give --curve keys (brickcast keygen) or --insecure");
     router_.set(zmq::sockopt::linger, 0);
     router_.set(zmq::sockopt::router_mandatory, 0);
     // The largest frame an agent may legitimately send: a tile of the whole image at 16 bytes a
     // pixel, or the survey's brick ranges. A peer sending more is disconnected by ZeroMQ.
-    router_.set(zmq::sockopt::maxmsgsize, std::max<std::int64_t>({std::int64_t(scene.image.width) * scene.image.height * 16,
-                                                                  grid_.brick_count() * std::int64_t(proto::kRangeBytes),
-                                                                  std::int64_t(1) << 16}));
+    router_.set(
+        zmq::sockopt::maxmsgsize,
+        std::max<std::int64_t>({std::int64_t(scene.image.width) * scene.image.height * 16,
+                                grid_.brick_count() * std::int64_t(proto::kRangeBytes), std::int64_t(1) << 16}));
     if (o_.curve) {
       zap_ = std::make_unique<ZapAuthenticator>(context_, o_.allowed_keys);
       router_.set(zmq::sockopt::curve_server, 1);
@@ -237,10 +239,10 @@ class Manager::Impl {
   std::string scene_json_, terms_json_;
   std::optional<std::vector<BrickValueRange>> ranges_;  // with render.skip_empty
   std::uint32_t survey_id_ = 0;
-  std::string survey_agent_;  // routing id of the agent asked, empty when none is
-  std::string survey_error_;  // the last agent's reason for failing it
+  std::string survey_agent_;                // routing id of the agent asked, empty when none is
+  std::string survey_error_;                // the last agent's reason for failing it
   std::array<int, 2> survey_counts_{0, 0};  // malformed messages and agents lost while surveying
-  std::optional<Stripe> stripe_;  // this frame's rows, when striped
+  std::optional<Stripe> stripe_;            // this frame's rows, when striped
 
   std::uint32_t frame_id_ = 0;
   Clock::time_point t0_;
@@ -262,11 +264,12 @@ class Manager::Impl {
   Clock::time_point no_agents_since_;
   std::string frame_error_;
   bool started_ = false;  // min_agents have been ready this frame
-  int finished_ = 0;   // bricks composited or skipped
-  int in_flight_ = 0;  // copies outstanding on agents
+  int finished_ = 0;      // bricks composited or skipped
+  int in_flight_ = 0;     // copies outstanding on agents
 };
 
-Manager::Manager(const Scene& scene, ManagerOptions options) : impl_(std::make_unique<Impl>(scene, std::move(options))) {}
+Manager::Manager(const Scene& scene, ManagerOptions options)
+    : impl_(std::make_unique<Impl>(scene, std::move(options))) {}
 Manager::~Manager() = default;
 const std::vector<std::string>& Manager::endpoints() const { return impl_->endpoints(); }
 const std::string& Manager::public_key() const { return impl_->public_key(); }
@@ -278,9 +281,7 @@ void Manager::set_scene(const Scene& scene) { impl_->set_scene(scene); }
 std::optional<ValueRange> Manager::window() const { return impl_->window(); }
 void Manager::dismiss_agents() { impl_->dismiss_agents(); }
 
-void Manager::Impl::volume_facts_known() {
-  frame_ = FrameSetup(scene_, info_, *window_);
-}
+void Manager::Impl::volume_facts_known() { frame_ = FrameSetup(scene_, info_, *window_); }
 
 void Manager::Impl::send_survey() {
   // The longest-connected agent is asked; if it is lost or cannot read the volume, the next.
@@ -296,7 +297,9 @@ void Manager::Impl::send_survey() {
   payload.push_back(frame_of(scene_json_));
   proto::send(router_, s, std::move(payload), survey_agent_);
   spdlog::info("manager: asked {} for the volume's {}", first->second.report.name,
-               s.want_window && s.want_ranges ? "window and brick ranges" : s.want_window ? "window" : "brick ranges");
+               s.want_window && s.want_ranges ? "window and brick ranges"
+               : s.want_window                ? "window"
+                                              : "brick ranges");
 }
 
 bool Manager::Impl::survey(const std::function<bool()>& superseded) {
@@ -315,7 +318,8 @@ bool Manager::Impl::survey(const std::function<bool()>& superseded) {
   return true;
 }
 
-void Manager::Impl::on_survey_result(Connection& c, const proto::SurveyResult& m, std::vector<zmq::message_t>& payload) {
+void Manager::Impl::on_survey_result(Connection& c, const proto::SurveyResult& m,
+                                     std::vector<zmq::message_t>& payload) {
   if (c.routing_id != survey_agent_ || m.id != survey_id_) return;  // an answer we no longer wait for
   const bool want_window = !window_, want_ranges = scene_.render.skip_empty && !ranges_;
   if (m.has_window != want_window || m.has_ranges != want_ranges)
@@ -344,10 +348,13 @@ void Manager::Impl::wait_for_agents() {
     no_agents_since_ = Clock::now();
     return;
   }
-  if (o_.no_agents_timeout_s > 0 && Clock::now() - no_agents_since_ > std::chrono::duration<double>(o_.no_agents_timeout_s))
-    throw Error("manager: no agents connected to " + endpoints_.front() + " for " + std::to_string(int(o_.no_agents_timeout_s)) +
-                " s; start agents with: brickcast agent --connect " + endpoints_.front() +
-                (survey_error_.empty() ? std::string() : " (the last one could not read the volume: " + survey_error_ + ")"));
+  if (o_.no_agents_timeout_s > 0 &&
+      Clock::now() - no_agents_since_ > std::chrono::duration<double>(o_.no_agents_timeout_s))
+    throw Error(
+        "manager: no agents connected to " + endpoints_.front() + " for " +
+        std::to_string(int(o_.no_agents_timeout_s)) + " s; start agents with: brickcast agent --connect " +
+        endpoints_.front() +
+        (survey_error_.empty() ? std::string() : " (the last one could not read the volume: " + survey_error_ + ")"));
 }
 
 void Manager::Impl::start_frame(std::optional<Stripe> stripe) {
@@ -392,12 +399,19 @@ void Manager::Impl::start_frame(std::optional<Stripe> stripe) {
   compositor_->begin(scene_.image.width, stripe_ ? stripe_->rows : scene_.image.height);
   if (!o_.trace_path.empty()) {
     trace_ = std::make_unique<sched::sim::JsonLinesWriter>(o_.trace_path);
-    json start{{"event", "start"}, {"t", 0.0}, {"grid", dag_.shape().counts}, {"policy", o_.policy}, {"agents", json::array()},
-               {"tile_bytes", cfg.tile_bytes}, {"brick_cost", cfg.brick_cost}, {"held_tile_budget_bytes", o_.held_budget_bytes},
+    json start{{"event", "start"},
+               {"t", 0.0},
+               {"grid", dag_.shape().counts},
+               {"policy", o_.policy},
+               {"agents", json::array()},
+               {"tile_bytes", cfg.tile_bytes},
+               {"brick_cost", cfg.brick_cost},
+               {"held_tile_budget_bytes", o_.held_budget_bytes},
                {"max_copies", sched::Scheduler::max_copies()}};
     const Camera& cam = scene_.camera;
     if (cam.projection == Camera::Projection::Orthographic)
-      start["direction"] = {frame_.rays.frame().forward.x, frame_.rays.frame().forward.y, frame_.rays.frame().forward.z};
+      start["direction"] = {frame_.rays.frame().forward.x, frame_.rays.frame().forward.y,
+                            frame_.rays.frame().forward.z};
     else
       start["eye"] = {(cam.eye.x - frame_.volume.origin.x) / frame_.volume.spacing.x / double(grid_.brick_size()),
                       (cam.eye.y - frame_.volume.origin.y) / frame_.volume.spacing.y / double(grid_.brick_size()),
@@ -458,8 +472,8 @@ ManagedFrame Manager::Impl::render_frame(std::optional<Stripe> stripe, const std
       const auto at = t0_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(*w));
       wake = std::min(wake, at);
     }
-    serve_socket(std::clamp(std::chrono::duration_cast<std::chrono::milliseconds>(wake - now), std::chrono::milliseconds(0),
-                            std::chrono::milliseconds(100)),
+    serve_socket(std::clamp(std::chrono::duration_cast<std::chrono::milliseconds>(wake - now),
+                            std::chrono::milliseconds(0), std::chrono::milliseconds(100)),
                  next_heartbeat);
     scheduler_->tick(now_s(), decisions_);
     carry_out();
@@ -492,7 +506,8 @@ void Manager::Impl::serve_socket(std::chrono::milliseconds wait, Clock::time_poi
     while (router_.get(zmq::sockopt::events) & ZMQ_POLLIN) handle(proto::receive(router_, true));
   if (Clock::now() >= next_heartbeat) {
     heartbeats();
-    next_heartbeat = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o_.heartbeat_s));
+    next_heartbeat =
+        Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o_.heartbeat_s));
   }
 }
 
@@ -542,7 +557,8 @@ void Manager::Impl::handle(proto::Received r) {
     return;
   }
   // Before the first frame starts (a survey) there is no scene, job or tile to answer.
-  if (!scheduler_ && (std::holds_alternative<proto::SceneReady>(e.message) || std::holds_alternative<proto::TileResult>(e.message)))
+  if (!scheduler_ &&
+      (std::holds_alternative<proto::SceneReady>(e.message) || std::holds_alternative<proto::TileResult>(e.message)))
     return;
   if (const auto* f = std::get_if<proto::Failed>(&e.message);
       f && !scheduler_ && f->brick != proto::Failed::kSurveyFailure && f->brick != proto::Failed::kSceneFailure)
@@ -560,13 +576,19 @@ void Manager::Impl::handle(proto::Received r) {
   std::visit(
       [&](auto& m) {
         using T = std::decay_t<decltype(m)>;
-        if constexpr (std::is_same_v<T, proto::SurveyResult>) on_survey_result(c, m, e.payload);
-        else if constexpr (std::is_same_v<T, proto::SceneReady>) on_scene_ready(c, m);
-        else if constexpr (std::is_same_v<T, proto::TileResult>) on_tile(c, m, e.payload);
-        else if constexpr (std::is_same_v<T, proto::Failed>) on_failed(c, m, e.payload);
-        else if constexpr (std::is_same_v<T, proto::Bye>) drop(e.routing_id, "said bye");
-        else if constexpr (std::is_same_v<T, proto::Heartbeat>) {}
-        else misbehaved(e.routing_id, std::string("unexpected ") + proto::type_name(proto::Message(m)) + " from an agent");
+        if constexpr (std::is_same_v<T, proto::SurveyResult>)
+          on_survey_result(c, m, e.payload);
+        else if constexpr (std::is_same_v<T, proto::SceneReady>)
+          on_scene_ready(c, m);
+        else if constexpr (std::is_same_v<T, proto::TileResult>)
+          on_tile(c, m, e.payload);
+        else if constexpr (std::is_same_v<T, proto::Failed>)
+          on_failed(c, m, e.payload);
+        else if constexpr (std::is_same_v<T, proto::Bye>)
+          drop(e.routing_id, "said bye");
+        else if constexpr (std::is_same_v<T, proto::Heartbeat>) {
+        } else
+          misbehaved(e.routing_id, std::string("unexpected ") + proto::type_name(proto::Message(m)) + " from an agent");
       },
       e.message);
 }
@@ -590,7 +612,8 @@ void Manager::Impl::on_hello(const std::string& id, const proto::Hello& h, const
 void Manager::Impl::on_scene_ready(Connection& c, const proto::SceneReady& m) {
   if (m.frame != frame_id_ || c.ready) return;
   c.ready = true;
-  const int ready = static_cast<int>(std::count_if(conns_.begin(), conns_.end(), [](auto& kv) { return kv.second.ready; }));
+  const int ready =
+      static_cast<int>(std::count_if(conns_.begin(), conns_.end(), [](auto& kv) { return kv.second.ready; }));
   if (!started_ && ready < o_.min_agents) return;  // joined together once enough are ready
   if (!started_) {
     started_ = true;
@@ -639,8 +662,7 @@ void Manager::Impl::send_job(sched::BrickId b, sched::AgentId slot, sched::CopyK
   ++in_flight_;
   ++c->report.copies;
   c->queue.push_back({b, job.attempt, kind});
-  if (c->queue.size() == 1)
-    trace(busy_event(c->index, kind));
+  if (c->queue.size() == 1) trace(busy_event(c->index, kind));
   json sent = sched::trace::send(0, b, c->index, int(copies_[b].size()) - 1, kind);
   sent["slot"] = slot;
   sent["attempt"] = job.attempt;
@@ -652,7 +674,8 @@ void Manager::Impl::on_tile(Connection& c, const proto::TileResult& t, std::vect
     ++result_.late_results;
     return;
   }
-  if (t.brick >= std::uint32_t(dag_.brick_count())) return misbehaved(c.routing_id, "tile for unknown brick " + std::to_string(t.brick));
+  if (t.brick >= std::uint32_t(dag_.brick_count()))
+    return misbehaved(c.routing_id, "tile for unknown brick " + std::to_string(t.brick));
   const auto b = static_cast<sched::BrickId>(t.brick);
   auto& copies = copies_[b];
   const auto copy = std::find_if(copies.begin(), copies.end(),
@@ -668,11 +691,13 @@ void Manager::Impl::on_tile(Connection& c, const proto::TileResult& t, std::vect
   if (!rect_within(t.rect, rects_[b])) return misbehaved(c.routing_id, "tile rect is not within the brick's footprint");
   const std::size_t expected = std::size_t(t.rect.pixel_count()) * bytes_per_pixel(t.format);
   if (payload[0].size() != expected)
-    return misbehaved(c.routing_id, "tile payload of " + std::to_string(payload[0].size()) + " bytes, expected " + std::to_string(expected));
+    return misbehaved(c.routing_id, "tile payload of " + std::to_string(payload[0].size()) + " bytes, expected " +
+                                        std::to_string(expected));
   Tile tile;
   tile.rect = t.rect;
   tile.format = t.format;
-  tile.pixels.assign(static_cast<const std::byte*>(payload[0].data()), static_cast<const std::byte*>(payload[0].data()) + expected);
+  tile.pixels.assign(static_cast<const std::byte*>(payload[0].data()),
+                     static_cast<const std::byte*>(payload[0].data()) + expected);
   for (std::int64_t i = 0; i < tile.rect.pixel_count(); ++i) {
     const auto p = tile.pixel(i);
     for (float v : p)
@@ -748,7 +773,8 @@ void Manager::Impl::on_failed(Connection& c, const proto::Failed& f, std::vector
   if (failures_[b] >= o_.max_attempts && (failed_on_[b].size() >= 2 || conns_.size() == 1)) {
     const Index3 i = grid_.index(b);
     frame_error_ = "brick " + std::to_string(b) + " (" + std::to_string(i[0]) + ", " + std::to_string(i[1]) + ", " +
-                   std::to_string(i[2]) + ") failed on " + std::to_string(failures_[b]) + " attempts; last error: " + why;
+                   std::to_string(i[2]) + ") failed on " + std::to_string(failures_[b]) +
+                   " attempts; last error: " + why;
     return;
   }
   if (agent_broken) {
@@ -762,7 +788,8 @@ void Manager::Impl::on_failed(Connection& c, const proto::Failed& f, std::vector
 void Manager::Impl::misbehaved(const std::string& id, const std::string& why, const std::string& peer_key) {
   ++result_.malformed;
   const auto it = conns_.find(id);
-  spdlog::warn("manager: dropping {}: {}", it == conns_.end() ? std::string("an unknown peer") : it->second.report.name, why);
+  spdlog::warn("manager: dropping {}: {}", it == conns_.end() ? std::string("an unknown peer") : it->second.report.name,
+               why);
   banned_.insert(id);
   // With CURVE the key is banned too: a reconnect gets a new routing id but not a new key.
   const std::string& key = it != conns_.end() ? it->second.user_id : peer_key;
@@ -877,8 +904,10 @@ void Manager::Impl::carry_out() {
           trace(sched::trace::cancel(0, d.brick, owner ? owner->index : -1));
           const std::uint16_t attempt = cp->attempt;
           cp = copies.erase(cp);
-          if (owner) copy_gone(owner, d.brick, attempt);
-          else --in_flight_;
+          if (owner)
+            copy_gone(owner, d.brick, attempt);
+          else
+            --in_flight_;
         }
         break;
       }

@@ -13,10 +13,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "host/protocol/curve_keys.h"
-#include "host/protocol/scene_message.h"
 #include "host/frame/local_frame.h"
 #include "host/frame/stripes.h"
+#include "host/protocol/curve_keys.h"
+#include "host/protocol/scene_message.h"
 #include "host/scene/scene.h"
 
 namespace bc {
@@ -28,18 +28,18 @@ struct ManagerOptions {
   std::string compositor = "cpu";  // or "vulkan"
   std::string device;              // Vulkan device for the compositor
   double heartbeat_s = 1.0;
-  int liveness = 3;                // missed heartbeats before an agent is lost
-  int silent_after = 2;            // missed heartbeats before it is reported silent (rescue copies)
-  int max_attempts = 3;            // failed attempts of one brick before the frame fails
-  double no_agents_timeout_s = 60; // with no agent at all for this long: error (0: wait forever)
-  int min_agents = 1;              // no job is sent before this many agents are ready
+  int liveness = 3;                 // missed heartbeats before an agent is lost
+  int silent_after = 2;             // missed heartbeats before it is reported silent (rescue copies)
+  int max_attempts = 3;             // failed attempts of one brick before the frame fails
+  double no_agents_timeout_s = 60;  // with no agent at all for this long: error (0: wait forever)
+  int min_agents = 1;               // no job is sent before this many agents are ready
   std::uint64_t held_budget_bytes = std::uint64_t(256) << 20;
-  std::string trace_path;          // JSON lines, the simulator's format
-  bool progress = false;           // a progress bar on stderr (a terminal)
-  bool log_progress = true;        // plain progress lines
-  std::optional<CurveKeys> curve;  // the manager's key pair: CURVE on
+  std::string trace_path;                 // JSON lines, the simulator's format
+  bool progress = false;                  // a progress bar on stderr (a terminal)
+  bool log_progress = true;               // plain progress lines
+  std::optional<CurveKeys> curve;         // the manager's key pair: CURVE on
   std::vector<std::string> allowed_keys;  // agents' public keys (Z85) accepted with CURVE
-  bool insecure = false;           // allow a non-loopback bind without CURVE
+  bool insecure = false;                  // allow a non-loopback bind without CURVE
   // Called from the manager's loop with (bricks composited or skipped, total): tests inject
   // faults at a given point of the frame.
   std::function<void(int, int)> on_progress;
@@ -51,8 +51,8 @@ struct AgentReport {
   std::string name;  // "agent-N (device)"
   std::string kind;
   std::uint32_t pid = 0;
-  int jobs = 0;      // tiles it returned that were used
-  int copies = 0;    // jobs it was sent
+  int jobs = 0;    // tiles it returned that were used
+  int copies = 0;  // jobs it was sent
   double busy_seconds = 0;
   std::uint64_t samples = 0;
 };
@@ -62,8 +62,8 @@ struct ManagedFrame {
   std::vector<AgentReport> agents;
   int backups = 0;
   int rescues = 0;
-  int malformed = 0;    // inbound messages refused
-  int late_results = 0; // duplicate or late tiles ignored
+  int malformed = 0;     // inbound messages refused
+  int late_results = 0;  // duplicate or late tiles ignored
   int agents_lost = 0;
   int agents_silent = 0;  // times an agent missed heartbeats long enough to be reported silent
   std::uint64_t peak_held_bytes = 0;

@@ -18,13 +18,14 @@ void Progress::update(double t, int done, int busy, int agents) {
   const int decile = static_cast<int>(frac * 10);
   if (lines_ && !bar_ && decile != last_line_decile_ && done > 0) {
     last_line_decile_ = decile;
-    std::fprintf(stderr, "brickcast: %d/%d bricks composited after %.1f s (%d jobs on %d agents)\n", done, total_, t, busy,
-                 agents);
+    std::fprintf(stderr, "brickcast: %d/%d bricks composited after %.1f s (%d jobs on %d agents)\n", done, total_, t,
+                 busy, agents);
   }
 }
 
 void Progress::finish(double t) {
-  if (bar_) std::fprintf(stderr, "\r[##############################] %d/%d bricks in %.1f s%30s\n", done_, total_, t, "");
+  if (bar_)
+    std::fprintf(stderr, "\r[##############################] %d/%d bricks in %.1f s%30s\n", done_, total_, t, "");
 }
 
 }  // namespace bc

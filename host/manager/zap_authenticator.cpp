@@ -86,8 +86,8 @@ std::vector<std::string> read_allowed_keys(const std::string& file) {
       continue;
     }
     if (key[0] == '#') continue;  // a comment line
-    throw Error(file + ":" + std::to_string(n) + ": not a Z85 public key (40 characters): " +
-                protocol::printable(line, 80));
+    throw Error(file + ":" + std::to_string(n) +
+                ": not a Z85 public key (40 characters): " + protocol::printable(line, 80));
   }
   return keys;
 }

@@ -30,7 +30,7 @@ class ZapAuthenticator {
 
   zmq::socket_t socket_;
   std::set<std::string> allowed_;
-  std::mutex mutex_;              // guards banned_: ban() is called from the manager's thread
+  std::mutex mutex_;  // guards banned_: ban() is called from the manager's thread
   std::set<std::string> banned_;
   std::atomic<bool> stop_{false};
   std::atomic<int> refused_{0};

@@ -42,8 +42,10 @@ CurveKeys read_key_pair(const std::string& file) {
   CurveKeys k;
   std::string word, value;
   while (in >> word >> value) {
-    if (word == "public") k.public_key = value;
-    else if (word == "secret") k.secret_key = value;
+    if (word == "public")
+      k.public_key = value;
+    else if (word == "secret")
+      k.secret_key = value;
   }
   if (k.public_key.empty() || k.secret_key.empty()) throw Error(file + ": not a key pair written by brickcast keygen");
   checked(file, k.public_key, "public");

@@ -9,22 +9,70 @@ namespace bc::protocol {
 
 namespace {
 
-enum class Type : std::uint16_t { Hello = 1, Scene, SceneReady, Job, Tile, Heartbeat, Cancel, Bye, Failed, Survey, SurveyResult };
+enum class Type : std::uint16_t {
+  Hello = 1,
+  Scene,
+  SceneReady,
+  Job,
+  Tile,
+  Heartbeat,
+  Cancel,
+  Bye,
+  Failed,
+  Survey,
+  SurveyResult
+};
 
-template <typename T> constexpr Type type_of();
-template <> constexpr Type type_of<Hello>() { return Type::Hello; }
-template <> constexpr Type type_of<Scene>() { return Type::Scene; }
-template <> constexpr Type type_of<SceneReady>() { return Type::SceneReady; }
-template <> constexpr Type type_of<Job>() { return Type::Job; }
-template <> constexpr Type type_of<TileResult>() { return Type::Tile; }
-template <> constexpr Type type_of<Heartbeat>() { return Type::Heartbeat; }
-template <> constexpr Type type_of<Cancel>() { return Type::Cancel; }
-template <> constexpr Type type_of<Bye>() { return Type::Bye; }
-template <> constexpr Type type_of<Failed>() { return Type::Failed; }
-template <> constexpr Type type_of<Survey>() { return Type::Survey; }
-template <> constexpr Type type_of<SurveyResult>() { return Type::SurveyResult; }
+template <typename T>
+constexpr Type type_of();
+template <>
+constexpr Type type_of<Hello>() {
+  return Type::Hello;
+}
+template <>
+constexpr Type type_of<Scene>() {
+  return Type::Scene;
+}
+template <>
+constexpr Type type_of<SceneReady>() {
+  return Type::SceneReady;
+}
+template <>
+constexpr Type type_of<Job>() {
+  return Type::Job;
+}
+template <>
+constexpr Type type_of<TileResult>() {
+  return Type::Tile;
+}
+template <>
+constexpr Type type_of<Heartbeat>() {
+  return Type::Heartbeat;
+}
+template <>
+constexpr Type type_of<Cancel>() {
+  return Type::Cancel;
+}
+template <>
+constexpr Type type_of<Bye>() {
+  return Type::Bye;
+}
+template <>
+constexpr Type type_of<Failed>() {
+  return Type::Failed;
+}
+template <>
+constexpr Type type_of<Survey>() {
+  return Type::Survey;
+}
+template <>
+constexpr Type type_of<SurveyResult>() {
+  return Type::SurveyResult;
+}
 
-void put_rect(wire::Writer& w, const TileRect& r) { w.put<std::int32_t>(r.x).put<std::int32_t>(r.y).put<std::int32_t>(r.width).put<std::int32_t>(r.height); }
+void put_rect(wire::Writer& w, const TileRect& r) {
+  w.put<std::int32_t>(r.x).put<std::int32_t>(r.y).put<std::int32_t>(r.width).put<std::int32_t>(r.height);
+}
 bool get_rect(wire::Reader& r, TileRect& t) { return r.get(t.x) && r.get(t.y) && r.get(t.width) && r.get(t.height); }
 
 void body(wire::Writer& w, const Hello& m) {
@@ -41,7 +89,11 @@ void body(wire::Writer& w, const Job& m) {
   put_rect(w, m.rect);
 }
 void body(wire::Writer& w, const TileResult& m) {
-  w.put(m.frame).put(m.brick).put(m.attempt).put<std::uint8_t>(static_cast<std::uint8_t>(m.format)).put<std::uint8_t>(0);
+  w.put(m.frame)
+      .put(m.brick)
+      .put(m.attempt)
+      .put<std::uint8_t>(static_cast<std::uint8_t>(m.format))
+      .put<std::uint8_t>(0);
   put_rect(w, m.rect);
   w.put(m.samples).put(m.render_us);
 }
@@ -85,7 +137,8 @@ bool flag(std::uint8_t v, const char* name, std::string& why) {
 }
 bool read_body(wire::Reader& r, Job& m, std::string& why) {
   std::uint8_t a = 0, v = 0;
-  if (!(r.get(m.frame) && r.get(m.brick) && r.get(m.attempt) && r.get(a) && r.get(v) && get_rect(r, m.rect))) return false;
+  if (!(r.get(m.frame) && r.get(m.brick) && r.get(m.attempt) && r.get(a) && r.get(v) && get_rect(r, m.rect)))
+    return false;
   m.has_alpha = a != 0;
   m.inline_voxels = v != 0;
   return flag(a, "job has_alpha", why) && flag(v, "job inline_voxels", why);
@@ -101,9 +154,13 @@ bool read_body(wire::Reader& r, TileResult& m, std::string& why) {
   return true;
 }
 bool read_body(wire::Reader&, Heartbeat&, std::string&) { return true; }
-bool read_body(wire::Reader& r, Cancel& m, std::string&) { return r.get(m.frame) && r.get(m.brick) && r.get(m.attempt); }
+bool read_body(wire::Reader& r, Cancel& m, std::string&) {
+  return r.get(m.frame) && r.get(m.brick) && r.get(m.attempt);
+}
 bool read_body(wire::Reader&, Bye&, std::string&) { return true; }
-bool read_body(wire::Reader& r, Failed& m, std::string&) { return r.get(m.frame) && r.get(m.brick) && r.get(m.attempt); }
+bool read_body(wire::Reader& r, Failed& m, std::string&) {
+  return r.get(m.frame) && r.get(m.brick) && r.get(m.attempt);
+}
 bool read_body(wire::Reader& r, Survey& m, std::string& why) {
   std::uint8_t w = 0, g = 0;
   if (!(r.get(m.id) && r.get(w) && r.get(g))) return false;
@@ -149,19 +206,31 @@ Decoded decode(const void* data, std::size_t size) {
   std::uint16_t version = 0, type = 0;
   if (!(r.get(magic) && r.get(version) && r.get(type))) return {std::nullopt, "frame shorter than a header"};
   if (magic != kMagic) return {std::nullopt, "bad magic"};
-  if (version != kVersion) return {std::nullopt, "protocol version " + std::to_string(version) + " (this side speaks 1)"};
+  if (version != kVersion)
+    return {std::nullopt, "protocol version " + std::to_string(version) + " (this side speaks 1)"};
   switch (static_cast<Type>(type)) {
-    case Type::Hello: return decode_as<Hello>(r);
-    case Type::Scene: return decode_as<Scene>(r);
-    case Type::SceneReady: return decode_as<SceneReady>(r);
-    case Type::Job: return decode_as<Job>(r);
-    case Type::Tile: return decode_as<TileResult>(r);
-    case Type::Heartbeat: return decode_as<Heartbeat>(r);
-    case Type::Cancel: return decode_as<Cancel>(r);
-    case Type::Bye: return decode_as<Bye>(r);
-    case Type::Failed: return decode_as<Failed>(r);
-    case Type::Survey: return decode_as<Survey>(r);
-    case Type::SurveyResult: return decode_as<SurveyResult>(r);
+    case Type::Hello:
+      return decode_as<Hello>(r);
+    case Type::Scene:
+      return decode_as<Scene>(r);
+    case Type::SceneReady:
+      return decode_as<SceneReady>(r);
+    case Type::Job:
+      return decode_as<Job>(r);
+    case Type::Tile:
+      return decode_as<TileResult>(r);
+    case Type::Heartbeat:
+      return decode_as<Heartbeat>(r);
+    case Type::Cancel:
+      return decode_as<Cancel>(r);
+    case Type::Bye:
+      return decode_as<Bye>(r);
+    case Type::Failed:
+      return decode_as<Failed>(r);
+    case Type::Survey:
+      return decode_as<Survey>(r);
+    case Type::SurveyResult:
+      return decode_as<SurveyResult>(r);
   }
   return {std::nullopt, "unknown message type " + std::to_string(type)};
 }
@@ -181,8 +250,8 @@ std::size_t payload_frames(const Message& m) {
 }
 
 const char* type_name(const Message& m) {
-  static constexpr const char* names[] = {"hello", "scene", "scene-ready", "job", "tile", "heartbeat",
-                                          "cancel", "bye", "failed", "survey", "survey-result"};
+  static constexpr const char* names[] = {"hello",  "scene", "scene-ready", "job",    "tile",         "heartbeat",
+                                          "cancel", "bye",   "failed",      "survey", "survey-result"};
   static_assert(std::size(names) == std::variant_size_v<Message>);
   return names[m.index()];
 }

@@ -91,7 +91,8 @@ struct Failed {
   std::uint16_t attempt = 0;
 };
 
-using Message = std::variant<Hello, Scene, SceneReady, Job, TileResult, Heartbeat, Cancel, Bye, Failed, Survey, SurveyResult>;
+using Message =
+    std::variant<Hello, Scene, SceneReady, Job, TileResult, Heartbeat, Cancel, Bye, Failed, Survey, SurveyResult>;
 
 std::vector<std::byte> encode(const Message& m);
 

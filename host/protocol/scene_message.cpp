@@ -12,10 +12,15 @@ nlohmann::json scene_document(const Scene& s) {
   json volume;
   const VolumeSpec& v = s.volume;
   switch (v.kind) {
-    case VolumeSpec::Kind::File: volume = {{"file", v.path.string()}}; break;
+    case VolumeSpec::Kind::File:
+      volume = {{"file", v.path.string()}};
+      break;
     case VolumeSpec::Kind::Raw:
-      volume = {{"raw", v.path.string()}, {"dims", v.dims}, {"type", std::string(to_string(v.type))},
-                {"endian", v.endian == std::endian::big ? "big" : "little"}, {"header_bytes", v.header_bytes}};
+      volume = {{"raw", v.path.string()},
+                {"dims", v.dims},
+                {"type", std::string(to_string(v.type))},
+                {"endian", v.endian == std::endian::big ? "big" : "little"},
+                {"header_bytes", v.header_bytes}};
       break;
     case VolumeSpec::Kind::Procedural:
       volume = {{"procedural", v.procedural}, {"dims", v.dims}, {"type", std::string(to_string(v.type))}};
@@ -48,8 +53,11 @@ nlohmann::json scene_document(const Scene& s) {
   doc["render"]["pass_alpha"] = s.render.pass_alpha;
   doc["render"]["preintegrated"] = s.render.preintegrated;
   doc["render"]["preintegration_table"] = s.render.preintegration_table;
-  doc["shading"] = {{"enabled", s.shading.enabled}, {"ambient", s.shading.ambient}, {"diffuse", s.shading.diffuse},
-                    {"specular", s.shading.specular}, {"shininess", s.shading.shininess}};
+  doc["shading"] = {{"enabled", s.shading.enabled},
+                    {"ambient", s.shading.ambient},
+                    {"diffuse", s.shading.diffuse},
+                    {"specular", s.shading.specular},
+                    {"shininess", s.shading.shininess}};
   if (s.window) doc["window"] = *s.window;
   return doc;
 }
@@ -71,7 +79,8 @@ FrameTerms read_frame_terms(const json& terms) {
   FrameTerms t;
   try {
     const std::string data = terms.at("data").get<std::string>();
-    if (data != "inline" && data != "shared") throw Error("scene message: bad frame terms: data is neither inline nor shared");
+    if (data != "inline" && data != "shared")
+      throw Error("scene message: bad frame terms: data is neither inline nor shared");
     t.mode = data == "inline" ? BrickDataMode::Inline : BrickDataMode::Shared;
     t.window = {terms.at("window").at(0).get<double>(), terms.at("window").at(1).get<double>()};
     if (!(std::isfinite(t.window.lo) && std::isfinite(t.window.hi) && t.window.lo <= t.window.hi))

@@ -22,7 +22,7 @@ nlohmann::json scene_document(const Scene& scene);
 struct FrameTerms {
   BrickDataMode mode = BrickDataMode::Shared;
   ValueRange window;
-  VolumeInfo info;              // dims, spacing, origin, type
+  VolumeInfo info;             // dims, spacing, origin, type
   std::optional<Stripe> rows;  // a striped frame's rows
 };
 

@@ -17,8 +17,7 @@ static_assert(std::endian::native == std::endian::little, "brickcast's wire form
 class Writer {
  public:
   template <typename T>
-    requires std::is_arithmetic_v<T>
-  Writer& put(T v) {
+  requires std::is_arithmetic_v<T> Writer& put(T v) {
     const auto* p = reinterpret_cast<const std::byte*>(&v);
     bytes_.insert(bytes_.end(), p, p + sizeof(T));
     return *this;
@@ -35,7 +34,7 @@ class Reader {
   Reader(const void* data, std::size_t size) : p_(static_cast<const std::byte*>(data)), n_(size) {}
 
   template <typename T>
-    requires std::is_arithmetic_v<T>
+  requires std::is_arithmetic_v<T>
   bool get(T& v) {
     if (n_ - pos_ < sizeof(T) || pos_ > n_) return false;
     std::memcpy(&v, p_ + pos_, sizeof(T));

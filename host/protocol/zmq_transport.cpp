@@ -1,6 +1,5 @@
 #include "host/protocol/zmq_transport.h"
 
-
 namespace bc::protocol {
 
 void send(zmq::socket_t& socket, const Message& message, std::vector<zmq::message_t> payload,
@@ -44,7 +43,8 @@ Received receive(zmq::socket_t& socket, bool router) {
     ++total;
   }
   if (total > limit) {
-    r.error = "a message of " + std::to_string(total - (router ? 1 : 0)) + " frames (at most " + std::to_string(kMaxFrames) + ")";
+    r.error = "a message of " + std::to_string(total - (router ? 1 : 0)) + " frames (at most " +
+              std::to_string(kMaxFrames) + ")";
     return r;
   }
   std::size_t first = 0;

@@ -40,9 +40,12 @@ bool brick_is_empty(std::span<const BrickValueRange> ranges, const BrickGrid& gr
   const std::int64_t reach = (layers + grid.brick_size() - 1) / grid.brick_size();
   BrickValueRange merged = own;
   Index3 n;
-  for (n[2] = std::max<std::int64_t>(0, brick[2] - reach); n[2] <= std::min(grid.counts()[2] - 1, brick[2] + reach); ++n[2])
-    for (n[1] = std::max<std::int64_t>(0, brick[1] - reach); n[1] <= std::min(grid.counts()[1] - 1, brick[1] + reach); ++n[1])
-      for (n[0] = std::max<std::int64_t>(0, brick[0] - reach); n[0] <= std::min(grid.counts()[0] - 1, brick[0] + reach); ++n[0]) {
+  for (n[2] = std::max<std::int64_t>(0, brick[2] - reach); n[2] <= std::min(grid.counts()[2] - 1, brick[2] + reach);
+       ++n[2])
+    for (n[1] = std::max<std::int64_t>(0, brick[1] - reach); n[1] <= std::min(grid.counts()[1] - 1, brick[1] + reach);
+         ++n[1])
+      for (n[0] = std::max<std::int64_t>(0, brick[0] - reach); n[0] <= std::min(grid.counts()[0] - 1, brick[0] + reach);
+           ++n[0]) {
         const BrickValueRange& r = ranges[std::size_t(grid.id(n))];
         if (r.lo <= r.hi) {
           const bool had_finite = merged.lo <= merged.hi;

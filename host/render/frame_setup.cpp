@@ -36,7 +36,8 @@ void check_frame_work(const FrameSetup& f) {
   const double per_ray = diagonal / f.dt;
   if (!(per_ray <= kMaxSamplesPerRay))
     throw Error("render.step = " + std::to_string(f.render.step) + ": up to " + std::to_string(per_ray) +
-                " samples per ray across the volume (at most " + std::to_string(kMaxSamplesPerRay) + "); raise the step");
+                " samples per ray across the volume (at most " + std::to_string(kMaxSamplesPerRay) +
+                "); raise the step");
   const double pixels = double(f.image.width) * double(f.image.height);
   if (pixels > double(kMaxImagePixels))
     throw Error("image: " + std::to_string(f.image.width) + " x " + std::to_string(f.image.height) + " = " +
@@ -44,8 +45,9 @@ void check_frame_work(const FrameSetup& f) {
   double bricks = 1;
   for (int a = 0; a < 3; ++a) bricks *= std::ceil(double(v.dims[a] - 1) / double(f.render.brick_size));
   if (bricks > double(kMaxBricks))
-    throw Error("render.brick_size = " + std::to_string(f.render.brick_size) + ": " + std::to_string(std::int64_t(bricks)) +
-                " bricks (at most " + std::to_string(kMaxBricks) + "); raise the brick size");
+    throw Error("render.brick_size = " + std::to_string(f.render.brick_size) + ": " +
+                std::to_string(std::int64_t(bricks)) + " bricks (at most " + std::to_string(kMaxBricks) +
+                "); raise the brick size");
 }
 
 }  // namespace bc

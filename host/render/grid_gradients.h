@@ -33,9 +33,12 @@ void grid_point_gradients(const FrameSetup& f, const VoxelView<T>& view, const G
     for (std::int64_t j = cells.lo[1]; j <= cells.hi[1]; ++j)
       for (std::int64_t i = cells.lo[0]; i <= cells.hi[0]; ++i) {
         float* g = out + 4 * ((i - view.lo[0]) + view.nx * (j - view.lo[1]) + view.nxy * (k - view.lo[2]));
-        g[0] = shading::axis_gradient<float>([&](std::int64_t q) { return voxel_value(view, q, j, k, lo, hi); }, i, dims[0], h[0]);
-        g[1] = shading::axis_gradient<float>([&](std::int64_t q) { return voxel_value(view, i, q, k, lo, hi); }, j, dims[1], h[1]);
-        g[2] = shading::axis_gradient<float>([&](std::int64_t q) { return voxel_value(view, i, j, q, lo, hi); }, k, dims[2], h[2]);
+        g[0] = shading::axis_gradient<float>([&](std::int64_t q) { return voxel_value(view, q, j, k, lo, hi); }, i,
+                                             dims[0], h[0]);
+        g[1] = shading::axis_gradient<float>([&](std::int64_t q) { return voxel_value(view, i, q, k, lo, hi); }, j,
+                                             dims[1], h[1]);
+        g[2] = shading::axis_gradient<float>([&](std::int64_t q) { return voxel_value(view, i, j, q, lo, hi); }, k,
+                                             dims[2], h[2]);
       }
 }
 

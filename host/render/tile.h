@@ -13,7 +13,7 @@
 namespace bc {
 
 struct TileRect {
-  int x = 0, y = 0;          // top-left pixel, row 0 at the top
+  int x = 0, y = 0;  // top-left pixel, row 0 at the top
   int width = 0, height = 0;
   bool empty() const { return width <= 0 || height <= 0; }
   std::int64_t pixel_count() const { return std::int64_t(width) * height; }
@@ -22,9 +22,12 @@ struct TileRect {
 
 constexpr std::size_t bytes_per_pixel(TileFormat f) {
   switch (f) {
-    case TileFormat::RGBA32F: return 16;
-    case TileFormat::RGBA16F: return 8;
-    case TileFormat::RGBA8: return 4;
+    case TileFormat::RGBA32F:
+      return 16;
+    case TileFormat::RGBA16F:
+      return 8;
+    case TileFormat::RGBA8:
+      return 4;
   }
   return 0;
 }

@@ -28,20 +28,37 @@ struct VoxelView {
   }
 };
 
-template <VoxelType V> struct VoxelCType;
-template <> struct VoxelCType<VoxelType::UInt8> { using type = std::uint8_t; };
-template <> struct VoxelCType<VoxelType::UInt16> { using type = std::uint16_t; };
-template <> struct VoxelCType<VoxelType::Int16> { using type = std::int16_t; };
-template <> struct VoxelCType<VoxelType::Float32> { using type = float; };
+template <VoxelType V>
+struct VoxelCType;
+template <>
+struct VoxelCType<VoxelType::UInt8> {
+  using type = std::uint8_t;
+};
+template <>
+struct VoxelCType<VoxelType::UInt16> {
+  using type = std::uint16_t;
+};
+template <>
+struct VoxelCType<VoxelType::Int16> {
+  using type = std::int16_t;
+};
+template <>
+struct VoxelCType<VoxelType::Float32> {
+  using type = float;
+};
 
 // Calls f(std::integral_constant-like tag) with the C type of a runtime voxel type.
 template <typename F>
 decltype(auto) dispatch_voxel_type(VoxelType t, F&& f) {
   switch (t) {
-    case VoxelType::UInt8: return f(std::uint8_t{});
-    case VoxelType::UInt16: return f(std::uint16_t{});
-    case VoxelType::Int16: return f(std::int16_t{});
-    case VoxelType::Float32: break;
+    case VoxelType::UInt8:
+      return f(std::uint8_t{});
+    case VoxelType::UInt16:
+      return f(std::uint16_t{});
+    case VoxelType::Int16:
+      return f(std::int16_t{});
+    case VoxelType::Float32:
+      break;
   }
   return f(float{});
 }

@@ -11,8 +11,8 @@ struct Camera {
   glm::dvec3 eye{0, 0, 0};
   glm::dvec3 target{0, 0, 1};
   glm::dvec3 up{0, 1, 0};
-  double fov_y = 30.0;   // degrees, perspective
-  double height = 1.0;   // world units, orthographic
+  double fov_y = 30.0;  // degrees, perspective
+  double height = 1.0;  // world units, orthographic
 };
 
 struct Ray {

@@ -20,8 +20,8 @@ struct ImageSpec {
 };
 
 struct RenderSettings {
-  double step = 0.5;                // voxels: dt = step * min(spacing) (contract §4)
-  double tau = 1.0;                 // early termination threshold; 1 disables it
+  double step = 0.5;  // voxels: dt = step * min(spacing) (contract §4)
+  double tau = 1.0;   // early termination threshold; 1 disables it
   Interpolation interpolation = Interpolation::Trilinear;
   TileFormat tile_format = TileFormat::RGBA32F;
   std::int64_t brick_size = 64;     // cells per brick side

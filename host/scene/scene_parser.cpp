@@ -19,7 +19,8 @@ namespace {
 // that finish() can refuse the unknown ones.
 class ObjectReader {
  public:
-  ObjectReader(const json& j, std::string path, const std::string& source) : j_(j), path_(std::move(path)), source_(source) {
+  ObjectReader(const json& j, std::string path, const std::string& source)
+      : j_(j), path_(std::move(path)), source_(source) {
     if (!j.is_object()) fail(path_.empty() ? "the scene must be a JSON object" : "must be an object");
   }
 
@@ -59,7 +60,9 @@ class ObjectReader {
     const json& v = raw(key);
     if (!v.is_number_integer()) fail("must be an integer, got " + brief_json(v), key);
     const auto x = v.get<std::int64_t>();
-    if (x < lo || x > hi) fail("out of range: " + brief_json(v) + " (allowed " + std::to_string(lo) + " .. " + std::to_string(hi) + ")", key);
+    if (x < lo || x > hi)
+      fail("out of range: " + brief_json(v) + " (allowed " + std::to_string(lo) + " .. " + std::to_string(hi) + ")",
+           key);
     return x;
   }
 
@@ -78,13 +81,16 @@ class ObjectReader {
   template <std::size_t N>
   std::array<double, N> numbers(const std::string& key, double lo, double hi) {
     const json& v = raw(key);
-    if (!v.is_array() || v.size() != N) fail("must be an array of " + std::to_string(N) + " numbers, got " + brief_json(v), key);
+    if (!v.is_array() || v.size() != N)
+      fail("must be an array of " + std::to_string(N) + " numbers, got " + brief_json(v), key);
     std::array<double, N> out{};
     for (std::size_t i = 0; i < N; ++i) {
       if (!v[i].is_number()) fail("must be an array of " + std::to_string(N) + " numbers, got " + brief_json(v), key);
       out[i] = v[i].get<double>();
       if (!std::isfinite(out[i]) || out[i] < lo || out[i] > hi)
-        fail("element " + std::to_string(i) + " out of range: " + brief_json(v[i]) + " (allowed " + num(lo) + " .. " + num(hi) + ")", key);
+        fail("element " + std::to_string(i) + " out of range: " + brief_json(v[i]) + " (allowed " + num(lo) + " .. " +
+                 num(hi) + ")",
+             key);
     }
     return out;
   }
@@ -132,7 +138,9 @@ Index3 dims_of(ObjectReader& r, const std::string& key) {
     if (!v[a].is_number_integer()) r.fail("must be an array of 3 integers, got " + brief_json(v), key);
     d[a] = v[a].get<std::int64_t>();
     if (d[a] < 2)
-      r.fail("axis " + std::to_string(a) + " is " + brief_json(v[a]) + ": every axis needs at least 2 grid points (a size-1 axis has no cells)", key);
+      r.fail("axis " + std::to_string(a) + " is " + brief_json(v[a]) +
+                 ": every axis needs at least 2 grid points (a size-1 axis has no cells)",
+             key);
     if (d[a] > (std::int64_t(1) << 31)) r.fail("axis " + std::to_string(a) + " is too large: " + brief_json(v[a]), key);
   }
   return d;
@@ -160,12 +168,14 @@ VolumeSpec parse_volume(ObjectReader r, const std::filesystem::path& base_dir) {
     v.path = path_of("raw");
     v.dims = dims_of(r, "dims");
     v.type = type_of();
-    v.endian = r.has("endian") ? r.choice<std::endian>("endian", {{"little", std::endian::little}, {"big", std::endian::big}})
-                               : std::endian::little;
+    v.endian = r.has("endian")
+                   ? r.choice<std::endian>("endian", {{"little", std::endian::little}, {"big", std::endian::big}})
+                   : std::endian::little;
     if (r.has("header_bytes")) v.header_bytes = r.integer("header_bytes", 0, std::int64_t(1) << 40);
   } else {
     v.kind = VolumeSpec::Kind::Procedural;
-    v.procedural = r.choice<std::string>("procedural", {{"shepp-logan", "shepp-logan"}, {"marschner-lobb", "marschner-lobb"}});
+    v.procedural =
+        r.choice<std::string>("procedural", {{"shepp-logan", "shepp-logan"}, {"marschner-lobb", "marschner-lobb"}});
     v.dims = dims_of(r, "dims");
     v.type = r.has("type") ? type_of() : VoxelType::UInt8;
   }
@@ -194,7 +204,8 @@ TransferFunction parse_transfer_function(ObjectReader r) {
       v[c] = p[c].get<double>();
       if (!(v[c] >= 0 && v[c] <= 1)) r.fail("values must lie in [0, 1], got " + brief_json(p), where);
     }
-    if (!points.empty() && v[0] < points.back().s) r.fail("s must not decrease (contract §2), got " + brief_json(p), where);
+    if (!points.empty() && v[0] < points.back().s)
+      r.fail("s must not decrease (contract §2), got " + brief_json(p), where);
     points.push_back({v[0], v[1], v[2], v[3], v[4]});
   }
   r.finish();
@@ -248,7 +259,8 @@ RenderSettings parse_render(ObjectReader r) {
                                                                 {"nearest", Interpolation::Nearest}});
   if (r.has("tile_format"))
     s.tile_format = r.choice<TileFormat>(
-        "tile_format", {{"rgba32f", TileFormat::RGBA32F}, {"rgba16f", TileFormat::RGBA16F}, {"rgba8", TileFormat::RGBA8}});
+        "tile_format",
+        {{"rgba32f", TileFormat::RGBA32F}, {"rgba16f", TileFormat::RGBA16F}, {"rgba8", TileFormat::RGBA8}});
   if (r.has("brick_size")) s.brick_size = r.integer("brick_size", 1, 1 << 20);
   if (r.has("reference_distance")) {
     s.reference_distance = r.number("reference_distance", 0, 1e6);
@@ -302,7 +314,8 @@ void apply_override(json& doc, const std::string& assignment) {
   json value = parse_json_or_discarded(text);
   if (value.is_discarded()) {
     // Deep or huge text is refused, not taken as a string.
-    if (text.size() > kMaxJsonBytes || text.find_first_of("[{") != std::string::npos) parse_json_input(text, "--set " + path);
+    if (text.size() > kMaxJsonBytes || text.find_first_of("[{") != std::string::npos)
+      parse_json_input(text, "--set " + path);
     value = text;
   }
   json* node = &doc;
@@ -311,7 +324,8 @@ void apply_override(json& doc, const std::string& assignment) {
     const auto dot = path.find('.', start);
     const std::string key = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
     if (key.empty()) throw Error("--set " + assignment + ": empty key in \"" + path + "\"");
-    if (!node->is_object()) throw Error("--set " + assignment + ": \"" + path.substr(0, start ? start - 1 : 0) + "\" is not an object");
+    if (!node->is_object())
+      throw Error("--set " + assignment + ": \"" + path.substr(0, start ? start - 1 : 0) + "\" is not an object");
     if (dot == std::string::npos) {
       (*node)[key] = value;
       return;

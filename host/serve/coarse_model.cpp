@@ -15,7 +15,6 @@ void CoarseModel::exact_frame(double seconds) {
   fixed_s_ = std::min(fixed_s_, seconds);
 }
 
-
 void CoarseModel::coarse_frame(const CoarseChoice& c, double seconds) {
   if (!exact_s_) return;
   // t = t0 + (T - t0) / w with w = s² k  ⇒  t0 = (t w - T) / (w - 1): what the frame cost beyond

@@ -8,9 +8,9 @@
 namespace bc {
 
 struct CoarseChoice {
-  int scale = 1;            // the image is 1/scale of the scene's on each axis
-  int step_factor = 1;      // the step is this many times the scene's
-  double predicted_s = 0;   // modelled frame time
+  int scale = 1;           // the image is 1/scale of the scene's on each axis
+  int step_factor = 1;     // the step is this many times the scene's
+  double predicted_s = 0;  // modelled frame time
 };
 
 class CoarseModel {

@@ -9,16 +9,16 @@
 #include <utility>  // before Boost: asio's awaitable.hpp uses std::exchange unincluded
 #include <vector>
 
+#include <spdlog/spdlog.h>
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
 #include <nlohmann/json.hpp>
-#include <spdlog/spdlog.h>
 
 #include "host/error.h"
-#include "host/io/loopback.h"
 #include "host/image_io/image_writers.h"
+#include "host/io/loopback.h"
 #include "host/serve/page_messages.h"
 #include "host/serve/view_session.h"
 #include "host/serve/web_assets.h"
@@ -148,8 +148,7 @@ class ViewServer::Impl {
 // One page's WebSocket: page messages go to the session, the session's go out in order.
 class WebSocketPage : public std::enable_shared_from_this<WebSocketPage> {
  public:
-  WebSocketPage(tcp::socket socket, ViewServer::Impl* server)
-      : ws_(std::move(socket)), server_(server) {}
+  WebSocketPage(tcp::socket socket, ViewServer::Impl* server) : ws_(std::move(socket)), server_(server) {}
 
   void accept(http::request<http::string_body> req) {
     ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
@@ -191,9 +190,8 @@ class WebSocketPage : public std::enable_shared_from_this<WebSocketPage> {
   };
 
   void close_now() {
-    ws_.async_close(websocket::close_code::going_away, [self = shared_from_this()](beast::error_code) {
-      self->server_->remove_page(self.get());
-    });
+    ws_.async_close(websocket::close_code::going_away,
+                    [self = shared_from_this()](beast::error_code) { self->server_->remove_page(self.get()); });
   }
 
   void read() {
@@ -204,8 +202,7 @@ class WebSocketPage : public std::enable_shared_from_this<WebSocketPage> {
         answer = {{"type", "error"}, {"id", nullptr}, {"message", "page message: binary messages are not accepted"}};
       } else {
         const auto data = self->buffer_.data();
-        answer = self->server_->session_.receive(
-            std::string_view(static_cast<const char*>(data.data()), data.size()));
+        answer = self->server_->session_.receive(std::string_view(static_cast<const char*>(data.data()), data.size()));
       }
       self->buffer_.consume(self->buffer_.size());
       self->send_text(answer.dump());
@@ -240,8 +237,7 @@ class WebSocketPage : public std::enable_shared_from_this<WebSocketPage> {
 // One HTTP connection: requests in turn until it closes or becomes a WebSocket.
 class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
  public:
-  HttpConnection(tcp::socket socket, ViewServer::Impl* server)
-      : stream_(std::move(socket)), server_(server) {}
+  HttpConnection(tcp::socket socket, ViewServer::Impl* server) : stream_(std::move(socket)), server_(server) {}
 
   void read() {
     parser_.emplace();
@@ -267,7 +263,8 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
     const HttpServerOptions& o = server_->o_;
     const std::string_view host(req[http::field::host].data(), req[http::field::host].size());
     if (o.token.empty() && is_loopback_host(o.host) && !loopback_host_header(host))
-      return reply(http::status::forbidden, "text/plain", "forbidden: this viewer answers only to a loopback Host", false);
+      return reply(http::status::forbidden, "text/plain", "forbidden: this viewer answers only to a loopback Host",
+                   false);
     // The page's script and style hold nothing secret, and the page's own <script> and <link>
     // requests cannot carry its token: everything else needs it.
     const bool public_asset = path == "/viewer.js" || path == "/viewer.css";
@@ -281,21 +278,23 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
       const std::string_view origin(req[http::field::origin].data(), req[http::field::origin].size());
       if (!origin.empty() && origin != "http://" + std::string(host))
         return reply(http::status::forbidden, "text/plain", "forbidden: WebSocket from another origin", false);
-      if (!websocket::is_upgrade(req)) return reply(http::status::bad_request, "text/plain", "expected a WebSocket upgrade", false);
+      if (!websocket::is_upgrade(req))
+        return reply(http::status::bad_request, "text/plain", "expected a WebSocket upgrade", false);
       stream_.expires_never();
       std::make_shared<WebSocketPage>(stream_.release_socket(), server_)->accept(std::move(req));
       return;
     }
     const bool keep = req.keep_alive();
-    if (const WebAsset* a = find_web_asset(path)) return reply(http::status::ok, a->content_type, std::string(a->body), keep);
+    if (const WebAsset* a = find_web_asset(path))
+      return reply(http::status::ok, a->content_type, std::string(a->body), keep);
     if (path == "/scene.json")
       return reply(http::status::ok, "application/json", server_->session_.scene_document().dump(2) + "\n", keep,
                    "attachment; filename=\"scene.json\"");
     if (path == "/frame.png" || path == "/frame.exr") {
       const auto shown = server_->session_.shown();
       if (!shown) return reply(http::status::not_found, "text/plain", "no frame yet", keep);
-      const std::string name = std::string("frame-") + std::to_string(shown->message.value("frame", 0)) +
-                               (shown->exact ? "" : "-coarse");
+      const std::string name =
+          std::string("frame-") + std::to_string(shown->message.value("frame", 0)) + (shown->exact ? "" : "-coarse");
       if (path == "/frame.png")
         return reply(http::status::ok, "image/png", shown->png, keep, "attachment; filename=\"" + name + ".png\"");
       return reply(http::status::ok, "image/x-exr", encode_exr(shown->image), keep,
@@ -377,7 +376,9 @@ ViewServer::ViewServer(ViewSession& session, HttpServerOptions options)
 ViewServer::~ViewServer() { impl_->stop(); }
 
 unsigned short ViewServer::port() const { return impl_->port_; }
-void ViewServer::broadcast(const nlohmann::json& message, const std::string* binary) { impl_->broadcast(message, binary); }
+void ViewServer::broadcast(const nlohmann::json& message, const std::string* binary) {
+  impl_->broadcast(message, binary);
+}
 int ViewServer::pages() const { return impl_->pages(); }
 
 }  // namespace bc

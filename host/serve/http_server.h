@@ -40,5 +40,4 @@ class ViewServer {
 // machine's name.
 std::string viewer_url(const HttpServerOptions& options, unsigned short port);
 
-
 }  // namespace bc

@@ -85,8 +85,7 @@ json ViewSession::receive(std::string_view text) {
       const json merged = merge_scene_edit(current, e->set);
       Scene next = parse_scene(merged, "edit", o_.base_dir);
       // contract §15: an absurd frame is refused now, not when it is rendered.
-      const ValueRange window =
-          next.window ? ValueRange{(*next.window)[0], (*next.window)[1]} : facts_.default_window;
+      const ValueRange window = next.window ? ValueRange{(*next.window)[0], (*next.window)[1]} : facts_.default_window;
       (void)FrameSetup(next, facts_.info, window);
       if (bc::scene_document(next) == current) {  // nothing changes: no new frame
         json ack{{"type", "ack"}, {"version", version_.load()}};
@@ -106,7 +105,8 @@ json ViewSession::receive(std::string_view text) {
     }
     const std::uint64_t v = ++version_;
     last_change_ = Clock::now();
-    scene_message = {{"type", "scene"}, {"version", v}, {"scene", bc::scene_document(scene_)}, {"quality", quality_report_}};
+    scene_message = {
+        {"type", "scene"}, {"version", v}, {"scene", bc::scene_document(scene_)}, {"quality", quality_report_}};
   } catch (const std::exception& e) {
     return error_message(id, e.what());
   }
@@ -182,8 +182,11 @@ void ViewSession::apply_quality_choice() {
     report = {{"psnr", *target},
               {"predicted_psnr", q.predicted_psnr},
               {"met", q.met},
-              {"chosen", {{"step", q.render.step}, {"tau", q.render.tau}, {"tile_format", to_string(q.render.tile_format)},
-                          {"preintegrated", q.render.preintegrated}}}};
+              {"chosen",
+               {{"step", q.render.step},
+                {"tau", q.render.tau},
+                {"tile_format", to_string(q.render.tile_format)},
+                {"preintegrated", q.render.preintegrated}}}};
   } catch (const std::exception& e) {
     std::lock_guard lock(mutex_);
     quality_psnr_.reset();
@@ -197,7 +200,8 @@ void ViewSession::apply_quality_choice() {
     quality_done_for_ = target;
     quality_render_ = chosen;
     quality_report_ = report;
-    scene_message = {{"type", "scene"}, {"version", version_.load()}, {"scene", bc::scene_document(scene_)}, {"quality", report}};
+    scene_message = {
+        {"type", "scene"}, {"version", version_.load()}, {"scene", bc::scene_document(scene_)}, {"quality", report}};
   }
   emit(scene_message);
 }
@@ -262,8 +266,12 @@ void ViewSession::render(const Work& w) {
   const std::function<void(int, int)> progress = [&](int done, int total) {
     if (Clock::now() - last_progress < std::chrono::milliseconds(100)) return;
     last_progress = Clock::now();
-    emit({{"type", "progress"}, {"frame", number}, {"kind", exact ? "exact" : "coarse"}, {"version", w.version},
-          {"done", done}, {"total", total}});
+    emit({{"type", "progress"},
+          {"frame", number},
+          {"kind", exact ? "exact" : "coarse"},
+          {"version", w.version},
+          {"done", done},
+          {"total", total}});
   };
   FrameRecord record{number, w.version, exact, false, false, 0, 0};
   ManagedFrame f;
@@ -309,12 +317,14 @@ void ViewSession::publish(const Work& w, std::uint64_t number, ManagedFrame f, d
   json agents = json::array();
   const double wall = std::max(1e-9, f.output.stats.wall_seconds);
   for (const AgentReport& a : f.agents)
-    agents.push_back({{"name", a.name}, {"kind", a.kind}, {"jobs", a.jobs}, {"copies", a.copies},
-                      {"busy", a.busy_seconds / wall}});
+    agents.push_back(
+        {{"name", a.name}, {"kind", a.kind}, {"jobs", a.jobs}, {"copies", a.copies}, {"busy", a.busy_seconds / wall}});
   {
     std::lock_guard lock(mutex_);
-    if (w.coarse) model_.coarse_frame(*w.coarse, seconds);
-    else model_.exact_frame(seconds);
+    if (w.coarse)
+      model_.coarse_frame(*w.coarse, seconds);
+    else
+      model_.exact_frame(seconds);
     shown->message = {{"type", "frame"},
                       {"frame", number},
                       {"kind", w.coarse ? "coarse" : "exact"},

@@ -32,8 +32,8 @@ class VolumeSource;
 // What the page is told of the volume on connect.
 struct VolumeFacts {
   VolumeInfo info;
-  ValueRange window;                   // the effective window of the first scene
-  ValueRange default_window;           // contract §1, for edits that remove the scene's window
+  ValueRange window;                     // the effective window of the first scene
+  ValueRange default_window;             // contract §1, for edits that remove the scene's window
   std::vector<std::uint64_t> histogram;  // over `window`
   std::string description;
 };
@@ -56,7 +56,7 @@ struct ShownFrame {
   std::string png;         // its PNG (what the binary message carries)
   Image image;             // premultiplied RGBA, for /frame.exr
   std::array<double, 3> background{0, 0, 0};
-  Scene scene;             // as rendered (a coarse frame's image and step)
+  Scene scene;  // as rendered (a coarse frame's image and step)
   bool exact = false;
   std::uint64_t version = 0;
 };

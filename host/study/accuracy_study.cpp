@@ -167,7 +167,8 @@ std::vector<StudyPoint> run_study(const Scene& scene, const VolumeSource& volume
   }
   for (StudyPoint& p : points)
     p.pareto = std::none_of(points.begin(), points.end(), [&](const StudyPoint& q) {
-      return &q != &p && q.median_ms <= p.median_ms && q.psnr >= p.psnr && (q.median_ms < p.median_ms || q.psnr > p.psnr);
+      return &q != &p && q.median_ms <= p.median_ms && q.psnr >= p.psnr &&
+             (q.median_ms < p.median_ms || q.psnr > p.psnr);
     });
   return points;
 }

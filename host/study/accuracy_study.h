@@ -14,8 +14,8 @@ namespace bc {
 class VolumeSource;
 
 struct StudySetting {
-  std::string axis;  // "baseline", "step", "tau", "tile_format", "interpolation", "brick_size", "renderer", "grid"
-  std::string label; // e.g. "step=0.25"
+  std::string axis;   // "baseline", "step", "tau", "tile_format", "interpolation", "brick_size", "renderer", "grid"
+  std::string label;  // e.g. "step=0.25"
   std::string renderer = "cpu";
   RenderSettings render;
 };

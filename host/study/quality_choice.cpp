@@ -63,7 +63,8 @@ QualityChoice choose_settings(const Scene& scene, const VolumeSource& volume, do
     double step;
     bool preintegrated;
   };
-  const Sampling samplings[] = {{2.0, false}, {2.0, true}, {1.0, false}, {1.0, true}, {0.5, false}, {0.25, false}, {0.125, false}};
+  const Sampling samplings[] = {{2.0, false}, {2.0, true},   {1.0, false},  {1.0, true},
+                                {0.5, false}, {0.25, false}, {0.125, false}};
   for (const Sampling& sampling : samplings)
     for (const double tau : {1.0, 0.999, 0.99, 0.95})
       for (const TileFormat format : {TileFormat::RGBA32F, TileFormat::RGBA16F, TileFormat::RGBA8}) {
@@ -86,7 +87,8 @@ QualityChoice choose_settings(const Scene& scene, const VolumeSource& volume, do
     if (c.psnr >= target_psnr + choice.margin_db && (!best || c.ms < best->ms)) best = &c;
   choice.met = best != nullptr;
   if (!best)
-    best = &*std::max_element(tried.begin(), tried.end(), [](const Candidate& a, const Candidate& b) { return a.psnr < b.psnr; });
+    best = &*std::max_element(tried.begin(), tried.end(),
+                              [](const Candidate& a, const Candidate& b) { return a.psnr < b.psnr; });
   choice.render = best->render;
   choice.predicted_psnr = best->psnr;
   return choice;

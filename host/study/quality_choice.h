@@ -12,13 +12,13 @@ namespace bc {
 class VolumeSource;
 
 struct QualityChoice {
-  RenderSettings render;        // the scene's settings with step, tau and tile format chosen
+  RenderSettings render;  // the scene's settings with step, tau and tile format chosen
   double target_psnr = 0;
-  double predicted_psnr = 0;    // measured on the preview
-  double margin_db = 0;         // the preview had to beat the target by this much
+  double predicted_psnr = 0;  // measured on the preview
+  double margin_db = 0;       // the preview had to beat the target by this much
   int preview_width = 0, preview_height = 0;
   int candidates = 0;
-  bool met = false;             // false: no candidate met the budget; the most accurate is used
+  bool met = false;  // false: no candidate met the budget; the most accurate is used
 };
 
 // Parses "psnr=DB". Throws bc::Error naming the value.

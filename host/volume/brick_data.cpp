@@ -20,8 +20,7 @@ BrickData load_brick(const VolumeSource& volume, const BrickGrid& grid, const In
 namespace {
 std::string box_text(const GridBox& b) {
   std::string s;
-  for (int a = 0; a < 3; ++a)
-    s += (a ? " x [" : "[") + std::to_string(b.lo[a]) + ", " + std::to_string(b.hi[a]) + ")";
+  for (int a = 0; a < 3; ++a) s += (a ? " x [" : "[") + std::to_string(b.lo[a]) + ", " + std::to_string(b.hi[a]) + ")";
   return s;
 }
 }  // namespace
@@ -30,8 +29,8 @@ void require_points(const BrickData& data, const BrickGrid& grid, const Index3& 
   const GridBox want = grid.points(brick, ghost);
   if (data.points == want && data.voxels.size() == std::size_t(want.count()) * voxel_size(data.type)) return;
   throw Error("brick (" + std::to_string(brick[0]) + ", " + std::to_string(brick[1]) + ", " + std::to_string(brick[2]) +
-              "): holds grid points " + box_text(data.points) + " but this frame reads " + box_text(want) +
-              " (" + std::to_string(ghost) + " ghost layers, contract §5)");
+              "): holds grid points " + box_text(data.points) + " but this frame reads " + box_text(want) + " (" +
+              std::to_string(ghost) + " ghost layers, contract §5)");
 }
 
 }  // namespace bc

@@ -18,9 +18,7 @@ class BrickGrid {
   const Index3& counts() const { return counts_; }
   std::int64_t brick_count() const { return counts_[0] * counts_[1] * counts_[2]; }
 
-  std::int64_t id(const Index3& brick) const {
-    return brick[0] + counts_[0] * (brick[1] + counts_[1] * brick[2]);
-  }
+  std::int64_t id(const Index3& brick) const { return brick[0] + counts_[0] * (brick[1] + counts_[1] * brick[2]); }
   Index3 index(std::int64_t id) const {
     return {id % counts_[0], (id / counts_[0]) % counts_[1], id / (counts_[0] * counts_[1])};
   }

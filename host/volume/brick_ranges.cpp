@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <atomic>
-#include <thread>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <thread>
 
 #include <unistd.h>
 
@@ -63,12 +63,14 @@ nlohmann::json bound(double v) { return std::isfinite(v) ? nlohmann::json(v) : n
 
 // The cached ranges when the file is one we wrote for this very volume; anything else (another
 // stamp, a wrong count, a malformed entry) is a miss, never an error.
-std::optional<std::vector<BrickValueRange>> read_cache(const std::filesystem::path& file, const VolumeSpec& spec, std::size_t n) {
+std::optional<std::vector<BrickValueRange>> read_cache(const std::filesystem::path& file, const VolumeSpec& spec,
+                                                       std::size_t n) {
   std::ifstream in(file, std::ios::binary);
   if (!in) return std::nullopt;
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const auto doc = parse_json_or_discarded(text);
-  if (!doc.is_object() || !doc.contains("stamp") || doc["stamp"] != volume_stamp(spec) || !doc.contains("ranges")) return std::nullopt;
+  if (!doc.is_object() || !doc.contains("stamp") || doc["stamp"] != volume_stamp(spec) || !doc.contains("ranges"))
+    return std::nullopt;
   const auto& ranges = doc["ranges"];
   if (!ranges.is_array() || ranges.size() != n) return std::nullopt;
   std::vector<BrickValueRange> out(n);
@@ -76,7 +78,8 @@ std::optional<std::vector<BrickValueRange>> read_cache(const std::filesystem::pa
     const auto& r = ranges[i];
     if (!r.is_array() || r.size() != 4 || !r[2].is_boolean() || !r[3].is_boolean()) return std::nullopt;
     if (r[0].is_null() && r[1].is_null()) {
-      out[i] = {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(), r[2].get<bool>(), r[3].get<bool>()};
+      out[i] = {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(), r[2].get<bool>(),
+                r[3].get<bool>()};
       continue;
     }
     if (!r[0].is_number() || !r[1].is_number()) return std::nullopt;
@@ -98,10 +101,18 @@ std::vector<BrickValueRange> compute_brick_ranges(const VolumeSource& volume, co
     for (std::int64_t id; (id = next++) < grid.brick_count();) {
       const BrickData b = load_brick(volume, grid, grid.index(id));
       switch (b.type) {
-        case VoxelType::UInt8: out[id] = range_of<std::uint8_t>(b.voxels); break;
-        case VoxelType::UInt16: out[id] = range_of<std::uint16_t>(b.voxels); break;
-        case VoxelType::Int16: out[id] = range_of<std::int16_t>(b.voxels); break;
-        case VoxelType::Float32: out[id] = range_of<float>(b.voxels); break;
+        case VoxelType::UInt8:
+          out[id] = range_of<std::uint8_t>(b.voxels);
+          break;
+        case VoxelType::UInt16:
+          out[id] = range_of<std::uint16_t>(b.voxels);
+          break;
+        case VoxelType::Int16:
+          out[id] = range_of<std::int16_t>(b.voxels);
+          break;
+        case VoxelType::Float32:
+          out[id] = range_of<float>(b.voxels);
+          break;
       }
     }
   };
@@ -147,7 +158,8 @@ ValueRange window_of_ranges(const std::vector<BrickValueRange>& ranges) {
   return w.lo <= w.hi ? w : ValueRange{0.0, 0.0};
 }
 
-ValueRange default_window(const VolumeSpec& spec, const VolumeSource& volume, const std::vector<BrickValueRange>* ranges) {
+ValueRange default_window(const VolumeSpec& spec, const VolumeSource& volume,
+                          const std::vector<BrickValueRange>* ranges) {
   // A procedural source's default window is its type's stored range, not its data's.
   if (ranges && spec.kind != VolumeSpec::Kind::Procedural) return window_of_ranges(*ranges);
   return volume.default_window();

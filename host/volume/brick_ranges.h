@@ -36,6 +36,7 @@ ValueRange window_of_ranges(const std::vector<BrickValueRange>& ranges);
 
 // The default window of the spec's volume, the one rule for the manager and agents: from the
 // brick ranges when they are known (no second pass over the file), else the source's own.
-ValueRange default_window(const VolumeSpec& spec, const VolumeSource& volume, const std::vector<BrickValueRange>* ranges);
+ValueRange default_window(const VolumeSpec& spec, const VolumeSource& volume,
+                          const std::vector<BrickValueRange>* ranges);
 
 }  // namespace bc

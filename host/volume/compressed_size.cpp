@@ -40,7 +40,8 @@ std::string gzip_prefix(const std::filesystem::path& path, std::size_t max) {
   return s;
 }
 
-std::int64_t gzip_decoded_size(const std::filesystem::path& path, std::int64_t offset, std::int64_t limit, bool& intact) {
+std::int64_t gzip_decoded_size(const std::filesystem::path& path, std::int64_t offset, std::int64_t limit,
+                               bool& intact) {
   const GzFile file = open_gz(path, offset);
   std::vector<char> chunk(1 << 20);
   std::int64_t total = 0;
@@ -63,7 +64,8 @@ std::int64_t gzip_decoded_size(const std::filesystem::path& path, std::int64_t o
   return total;
 }
 
-std::int64_t zlib_decoded_size(const std::filesystem::path& path, std::int64_t offset, std::int64_t limit, bool& intact) {
+std::int64_t zlib_decoded_size(const std::filesystem::path& path, std::int64_t offset, std::int64_t limit,
+                               bool& intact) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error("file " + path.string() + ": cannot open");
   in.seekg(offset);

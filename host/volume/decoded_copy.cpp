@@ -6,8 +6,8 @@
 #include <optional>
 #include <vector>
 
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 
 #include "host/io/atomic_file.h"
 #include "host/io/json_input.h"

@@ -59,30 +59,47 @@ std::optional<Format> format_of(const fs::path& path) {
 
 std::string component_name(IOComponent c) {
   switch (c) {
-    case IOComponent::UCHAR: return "uint8";
-    case IOComponent::CHAR: return "int8";
-    case IOComponent::USHORT: return "uint16";
-    case IOComponent::SHORT: return "int16";
-    case IOComponent::UINT: return "uint32";
-    case IOComponent::INT: return "int32";
+    case IOComponent::UCHAR:
+      return "uint8";
+    case IOComponent::CHAR:
+      return "int8";
+    case IOComponent::USHORT:
+      return "uint16";
+    case IOComponent::SHORT:
+      return "int16";
+    case IOComponent::UINT:
+      return "uint32";
+    case IOComponent::INT:
+      return "int32";
     case IOComponent::ULONG:
-    case IOComponent::ULONGLONG: return "uint64";
+    case IOComponent::ULONGLONG:
+      return "uint64";
     case IOComponent::LONG:
-    case IOComponent::LONGLONG: return "int64";
-    case IOComponent::FLOAT: return "float32";
-    case IOComponent::DOUBLE: return "float64";
-    case IOComponent::LDOUBLE: return "long double";
-    default: return "unknown";
+    case IOComponent::LONGLONG:
+      return "int64";
+    case IOComponent::FLOAT:
+      return "float32";
+    case IOComponent::DOUBLE:
+      return "float64";
+    case IOComponent::LDOUBLE:
+      return "long double";
+    default:
+      return "unknown";
   }
 }
 
 std::optional<VoxelType> voxel_type_of(IOComponent c) {
   switch (c) {
-    case IOComponent::UCHAR: return VoxelType::UInt8;
-    case IOComponent::USHORT: return VoxelType::UInt16;
-    case IOComponent::SHORT: return VoxelType::Int16;
-    case IOComponent::FLOAT: return VoxelType::Float32;
-    default: return std::nullopt;
+    case IOComponent::UCHAR:
+      return VoxelType::UInt8;
+    case IOComponent::USHORT:
+      return VoxelType::UInt16;
+    case IOComponent::SHORT:
+      return VoxelType::Int16;
+    case IOComponent::FLOAT:
+      return VoxelType::Float32;
+    default:
+      return std::nullopt;
   }
 }
 
@@ -146,8 +163,10 @@ std::optional<RawLayout> nifti_layout(const fs::path& path, VoxelType type) {
   if (!n || !n->single_file) return std::nullopt;  // anything unusual is left to ITK
   // ITK rescales (to float) when scl_slope is set and not the identity: let ITK decode those.
   if (n->slope != 0.0f && (n->slope != 1.0f || n->inter != 0.0f)) return std::nullopt;
-  const std::int16_t expected = type == VoxelType::UInt8 ? 2 : type == VoxelType::Int16 ? 4
-                                : type == VoxelType::UInt16 ? 512 : 16;
+  const std::int16_t expected = type == VoxelType::UInt8    ? 2
+                                : type == VoxelType::Int16  ? 4
+                                : type == VoxelType::UInt16 ? 512
+                                                            : 16;
   if (n->datatype != expected) return std::nullopt;
   const bool big = (std::endian::native == std::endian::little) == n->swap;
   return RawLayout{path, static_cast<std::int64_t>(n->vox_offset), big ? std::endian::big : std::endian::little};
@@ -183,7 +202,8 @@ void check_nifti_orientation(const fs::path& path, const std::string& h) {
     for (int i = 0; i < count; ++i) {
       const float v = read(at + 4 * std::size_t(i), float{});
       if (!std::isfinite(v))
-        fail(path, std::string("NIfTI header: ") + field + "[" + std::to_string(i) + "] is " + std::to_string(v) + " (must be finite)");
+        fail(path, std::string("NIfTI header: ") + field + "[" + std::to_string(i) + "] is " + std::to_string(v) +
+                       " (must be finite)");
     }
   };
   finite("pixdim", 76, 4);  // qfac and the spacings
@@ -204,8 +224,8 @@ void check_nifti_orientation(const fs::path& path, const std::string& h) {
         length2 += v * v;
       }
       if (!(length2 > 0))
-        fail(path, "NIfTI header: sform (sform_code " + std::to_string(sform_code) + ") has a zero column " + std::to_string(c) +
-                       " (srow_x/y/z[" + std::to_string(c) + "] all 0): no orientation");
+        fail(path, "NIfTI header: sform (sform_code " + std::to_string(sform_code) + ") has a zero column " +
+                       std::to_string(c) + " (srow_x/y/z[" + std::to_string(c) + "] all 0): no orientation");
     }
   }
 }
@@ -229,8 +249,8 @@ void check_deflate_bound(const fs::path& path, const fs::path& data, std::int64_
   const std::int64_t stored = std::max<std::int64_t>(0, size_of_file(data) - offset);
   if (stored >= (expected + kMaxDeflateRatio - 1) / kMaxDeflateRatio) return;
   fail(path, "truncated data: expected " + std::to_string(expected) + " bytes, but " + std::to_string(stored) +
-                 " compressed bytes" + (data == path ? std::string() : " in " + data.string()) + " decompress to at most " +
-                 std::to_string(stored * kMaxDeflateRatio));
+                 " compressed bytes" + (data == path ? std::string() : " in " + data.string()) +
+                 " decompress to at most " + std::to_string(stored * kMaxDeflateRatio));
 }
 
 // The readers below us take some truncated gzip streams without complaint (the missing voxels
@@ -242,7 +262,9 @@ void check_gzip_length(const fs::path& path, const fs::path& data, std::int64_t 
   if (found < expected)
     fail(path, "truncated data: expected " + std::to_string(expected) + " bytes, found " + std::to_string(found) +
                    " (decompressed" + (intact ? ")" : ", the gzip stream ends early)"));
-  if (!intact) fail(path, "truncated data: the gzip stream ends early or is corrupt after " + std::to_string(found) + " decompressed bytes");
+  if (!intact)
+    fail(path, "truncated data: the gzip stream ends early or is corrupt after " + std::to_string(found) +
+                   " decompressed bytes");
 }
 
 // The bytes a NIfTI file stores its voxels in: bitpix per voxel, which is not the decoded size
@@ -261,7 +283,8 @@ void check_gzip_nifti_length(const fs::path& path, const VolumeInfo& info) {
 }
 
 // ITK's MetaImage reader also takes truncated compressed data without complaint.
-void check_zlib_length(const fs::path& path, const VolumeInfo& info, const fs::path& data, std::int64_t offset, std::int64_t voxel_bytes) {
+void check_zlib_length(const fs::path& path, const VolumeInfo& info, const fs::path& data, std::int64_t offset,
+                       std::int64_t voxel_bytes) {
   check_decode_limit(path, info, voxel_bytes);
   check_deflate_bound(path, data, offset, voxel_bytes);
   bool intact = true;
@@ -269,7 +292,9 @@ void check_zlib_length(const fs::path& path, const VolumeInfo& info, const fs::p
   if (found < voxel_bytes)
     fail(path, "truncated data: expected " + std::to_string(voxel_bytes) + " bytes, found " + std::to_string(found) +
                    " (decompressed" + (intact ? ")" : ", the zlib stream ends early or is corrupt)"));
-  if (!intact) fail(path, "truncated data: the zlib stream ends early or is corrupt after " + std::to_string(found) + " decompressed bytes");
+  if (!intact)
+    fail(path, "truncated data: the zlib stream ends early or is corrupt after " + std::to_string(found) +
+                   " decompressed bytes");
 }
 
 // --- NRRD: the header ends at the first empty line; we need encoding, data file, skips, endian.
@@ -300,7 +325,8 @@ void check_nrrd_text(const fs::path& path) {
       continue;
     }
     if (++length > kMaxNrrdLine)
-      fail(path, "NRRD header line " + std::to_string(line) + " is longer than " + std::to_string(kMaxNrrdLine) + " characters");
+      fail(path, "NRRD header line " + std::to_string(line) + " is longer than " + std::to_string(kMaxNrrdLine) +
+                     " characters");
     if (c < 0x20 && c != '\t' && c != '\r')
       fail(path, "NRRD header line " + std::to_string(line) + " holds control byte " + std::to_string(int(c)));
   }
@@ -328,11 +354,16 @@ NrrdHeader parse_nrrd_header(const fs::path& path) {
     if (!value.empty() && value[0] == '=') continue;  // key:=value is a key/value pair, not a field
     value = trim(value);
     try {
-      if (key == "encoding") h.encoding = lower(value);
-      else if (key == "datafile") h.data_file = value;
-      else if (key == "byteskip") h.byte_skip = std::stoll(value);
-      else if (key == "lineskip") h.line_skip = std::stoll(value);
-      else if (key == "endian") h.endian = lower(value);
+      if (key == "encoding")
+        h.encoding = lower(value);
+      else if (key == "datafile")
+        h.data_file = value;
+      else if (key == "byteskip")
+        h.byte_skip = std::stoll(value);
+      else if (key == "lineskip")
+        h.line_skip = std::stoll(value);
+      else if (key == "endian")
+        h.endian = lower(value);
     } catch (const std::exception&) {
       throw Error("file " + path.string() + ": bad NRRD field '" + line + "'");
     }
@@ -389,9 +420,15 @@ Header read_header(const fs::path& path, Format format) {
   Header h;
   switch (format) {
     case Format::Nifti:
-    case Format::NiftiGz: h.io = itk::NiftiImageIO::New(); break;
-    case Format::Nrrd: h.io = itk::NrrdImageIO::New(); break;
-    case Format::Meta: h.io = itk::MetaImageIO::New(); break;
+    case Format::NiftiGz:
+      h.io = itk::NiftiImageIO::New();
+      break;
+    case Format::Nrrd:
+      h.io = itk::NrrdImageIO::New();
+      break;
+    case Format::Meta:
+      h.io = itk::MetaImageIO::New();
+      break;
   }
   const char* kind = format == Format::Nrrd ? "NRRD" : format == Format::Meta ? "MetaImage" : "NIfTI-1";
   if (format == Format::Nifti) check_nifti_orientation(path, read_prefix(path, 348));
@@ -406,21 +443,25 @@ Header read_header(const fs::path& path, Format format) {
   }
   itk::ImageIOBase& io = *h.io;
   const unsigned n = io.GetNumberOfDimensions();
-  if (n < 3) fail(path, std::to_string(n) + "-D image: a volume needs 3 axes of at least 2 points (a size-1 axis has no cells)");
+  if (n < 3)
+    fail(path, std::to_string(n) + "-D image: a volume needs 3 axes of at least 2 points (a size-1 axis has no cells)");
   for (unsigned a = 3; a < n; ++a)
-    if (io.GetDimensions(a) > 1) fail(path, std::to_string(n) + "-D image (axis " + std::to_string(a + 1) + " has " +
-                                                std::to_string(io.GetDimensions(a)) + " points): only 3-D volumes are supported");
+    if (io.GetDimensions(a) > 1)
+      fail(path, std::to_string(n) + "-D image (axis " + std::to_string(a + 1) + " has " +
+                     std::to_string(io.GetDimensions(a)) + " points): only 3-D volumes are supported");
   if (io.GetNumberOfComponents() != 1 || io.GetPixelType() != itk::CommonEnums::IOPixel::SCALAR)
-    fail(path, "unsupported voxel type: " + std::string(itk::ImageIOBase::GetPixelTypeAsString(io.GetPixelType())) + " with " +
-                   std::to_string(io.GetNumberOfComponents()) + " components of " + component_name(io.GetComponentType()) +
-                   " (supported: scalar uint8, uint16, int16, float32)");
+    fail(path, "unsupported voxel type: " + std::string(itk::ImageIOBase::GetPixelTypeAsString(io.GetPixelType())) +
+                   " with " + std::to_string(io.GetNumberOfComponents()) + " components of " +
+                   component_name(io.GetComponentType()) + " (supported: scalar uint8, uint16, int16, float32)");
   const auto type = voxel_type_of(io.GetComponentType());
   if (!type)
-    fail(path, "unsupported voxel type " + component_name(io.GetComponentType()) + " (supported: uint8, uint16, int16, float32)");
+    fail(path, "unsupported voxel type " + component_name(io.GetComponentType()) +
+                   " (supported: uint8, uint16, int16, float32)");
   h.info.type = *type;
   for (unsigned a = 0; a < 3; ++a) {
     const auto d = io.GetDimensions(a);
-    if (d > (std::uint64_t{1} << 40)) fail(path, "dimension " + std::to_string(d) + " along axis " + std::to_string(a) + " is absurd");
+    if (d > (std::uint64_t{1} << 40))
+      fail(path, "dimension " + std::to_string(d) + " along axis " + std::to_string(a) + " is absurd");
     h.info.dims[a] = static_cast<std::int64_t>(d);
     h.info.spacing[a] = io.GetSpacing(a);
     h.info.origin[a] = io.GetOrigin(a);
@@ -431,8 +472,10 @@ Header read_header(const fs::path& path, Format format) {
 // Where raw voxels lie, if the format and encoding allow reading them straight from a file.
 std::optional<RawLayout> raw_layout(const fs::path& path, Format format, Header& h, std::int64_t voxel_bytes) {
   switch (format) {
-    case Format::NiftiGz: return std::nullopt;
-    case Format::Nifti: return nifti_layout(path, h.info.type);
+    case Format::NiftiGz:
+      return std::nullopt;
+    case Format::Nifti:
+      return nifti_layout(path, h.info.type);
     case Format::Nrrd: {
       const NrrdHeader nh = parse_nrrd_header(path);
       const auto data = nrrd_single_data_file(path, nh);
@@ -440,13 +483,18 @@ std::optional<RawLayout> raw_layout(const fs::path& path, Format format, Header&
       if ((nh.encoding == "gzip" || nh.encoding == "gz") && data && nh.complete) {
         // byte skip counts decompressed bytes here.
         check_decode_limit(path, h.info, voxel_bytes);
-        check_gzip_length(path, *data, base, checked_add(std::max<std::int64_t>(0, nh.byte_skip), voxel_bytes, "file " + path.string()));
+        check_gzip_length(path, *data, base,
+                          checked_add(std::max<std::int64_t>(0, nh.byte_skip), voxel_bytes, "file " + path.string()));
       }
       if (nh.encoding != "raw" || !data || nh.line_skip != 0 || !nh.complete) return std::nullopt;
-      const std::endian endian = nh.endian == "big" ? std::endian::big : nh.endian == "little" ? std::endian::little : std::endian::native;
+      const std::endian endian = nh.endian == "big"      ? std::endian::big
+                                 : nh.endian == "little" ? std::endian::little
+                                                         : std::endian::native;
       std::int64_t offset = base + nh.byte_skip;
-      if (nh.byte_skip == -1) offset = std::max<std::int64_t>(base, size_of_file(*data) - voxel_bytes);
-      else if (nh.byte_skip < 0) fail(path, "bad byte skip " + std::to_string(nh.byte_skip));
+      if (nh.byte_skip == -1)
+        offset = std::max<std::int64_t>(base, size_of_file(*data) - voxel_bytes);
+      else if (nh.byte_skip < 0)
+        fail(path, "bad byte skip " + std::to_string(nh.byte_skip));
       return RawLayout{*data, offset, endian};
     }
     case Format::Meta: {
@@ -468,8 +516,10 @@ std::optional<RawLayout> raw_layout(const fs::path& path, Format format, Header&
         return std::nullopt;
       }
       std::int64_t offset = meta->HeaderSize();
-      if (offset == -1) offset = std::max<std::int64_t>(0, size_of_file(data) - voxel_bytes);
-      else if (offset < 0) fail(path, "bad HeaderSize " + std::to_string(offset));
+      if (offset == -1)
+        offset = std::max<std::int64_t>(0, size_of_file(data) - voxel_bytes);
+      else if (offset < 0)
+        fail(path, "bad HeaderSize " + std::to_string(offset));
       return RawLayout{data, offset, endian};
     }
   }
@@ -485,12 +535,14 @@ constexpr std::int64_t kMaxDataFiles = std::int64_t{1} << 16;
 
 // The least encoded bytes that can hold `voxel_bytes` in a NRRD encoding (or MetaImage's
 // "raw"/"zlib"); 0 where nothing can be said.
-std::int64_t min_encoded_bytes(const std::string& encoding, std::int64_t voxel_bytes, VoxelType type, const fs::path& path) {
+std::int64_t min_encoded_bytes(const std::string& encoding, std::int64_t voxel_bytes, VoxelType type,
+                               const fs::path& path) {
   if (encoding == "raw") return voxel_bytes;
   if (encoding == "hex") return checked_mul(voxel_bytes, 2, "file " + path.string());
   if (encoding == "ascii" || encoding == "text" || encoding == "txt")
     return voxel_bytes / static_cast<std::int64_t>(voxel_size(type));  // a character per value at least
-  if (encoding == "gzip" || encoding == "gz" || encoding == "zlib") return (voxel_bytes + kMaxDeflateRatio - 1) / kMaxDeflateRatio;
+  if (encoding == "gzip" || encoding == "gz" || encoding == "zlib")
+    return (voxel_bytes + kMaxDeflateRatio - 1) / kMaxDeflateRatio;
   return 0;
 }
 
@@ -516,7 +568,8 @@ std::optional<std::int64_t> multi_file_bytes(const fs::path& header, const std::
       const std::string name = trim(text.substr(pos + 1, eol == std::string::npos ? std::string::npos : eol - pos - 1));
       pos = eol;
       if (name.empty()) continue;
-      if (++files > kMaxDataFiles) fail(header, "more than " + std::to_string(kMaxDataFiles) + " data files in its LIST");
+      if (++files > kMaxDataFiles)
+        fail(header, "more than " + std::to_string(kMaxDataFiles) + " data files in its LIST");
       total += existing_file_size(header, resolve(name));
     }
     return total;
@@ -539,7 +592,8 @@ std::optional<std::int64_t> multi_file_bytes(const fs::path& header, const std::
   const bool zero_pad = conv > pct + 1 && format[pct + 1] == '0';
   for (long long i = first; step > 0 ? i <= last : i >= last; i += step) {
     std::string number = std::to_string(i);
-    if (static_cast<int>(number.size()) < width) number.insert(0, std::size_t(width) - number.size(), zero_pad ? '0' : ' ');
+    if (static_cast<int>(number.size()) < width)
+      number.insert(0, std::size_t(width) - number.size(), zero_pad ? '0' : ' ');
     total += existing_file_size(header, resolve(format.substr(0, pct) + number + format.substr(conv + 1)));
   }
   return total;
@@ -568,15 +622,17 @@ void check_source_bytes(const fs::path& path, Format format, Header& h, std::int
   std::optional<std::int64_t> have;
   std::string where = "the file";
   switch (format) {
-    case Format::NiftiGz: return;  // counted exactly (check_gzip_nifti_length)
+    case Format::NiftiGz:
+      return;  // counted exactly (check_gzip_nifti_length)
     case Format::Nifti: {
       const auto n = parse_nifti_header(read_prefix(path, 352));
       const std::int64_t offset = n ? static_cast<std::int64_t>(n->vox_offset) : 348;
       const std::int64_t stored = nifti_stored_bytes(path, n, h.info), found = size_of_file(path) - offset;
       if (found < stored)
-        fail(path, "truncated data: dims " + dims_string(h.info.dims) + " need " + std::to_string(stored) + " bytes of voxels (bitpix " +
-                       std::to_string(n ? n->bitpix : 8) + "), the file has " + std::to_string(std::max<std::int64_t>(0, found)) +
-                       " after its " + std::to_string(offset) + "-byte header");
+        fail(path, "truncated data: dims " + dims_string(h.info.dims) + " need " + std::to_string(stored) +
+                       " bytes of voxels (bitpix " + std::to_string(n ? n->bitpix : 8) + "), the file has " +
+                       std::to_string(std::max<std::int64_t>(0, found)) + " after its " + std::to_string(offset) +
+                       "-byte header");
       return;
     }
     case Format::Nrrd: {
@@ -584,7 +640,8 @@ void check_source_bytes(const fs::path& path, Format format, Header& h, std::int
       encoding = nh.encoding;
       // ITK's NrrdIO is built without bzip2 (it would fail after our allocation), and bzip2's
       // expansion has no useful bound.
-      if (encoding == "bzip2" || encoding == "bz2") fail(path, "encoding " + encoding + ": bzip2-encoded NRRD data is not supported");
+      if (encoding == "bzip2" || encoding == "bz2")
+        fail(path, "encoding " + encoding + ": bzip2-encoded NRRD data is not supported");
       if (const auto data = nrrd_single_data_file(path, nh)) {
         have = existing_file_size(path, *data) - (*data == path ? nh.header_bytes : 0);
         if (*data != path) where = "data file " + data->string();
@@ -606,7 +663,8 @@ void check_source_bytes(const fs::path& path, Format format, Header& h, std::int
         have = multi_file_bytes(path, element_file, text, key_line(text, "elementdatafile", '='));
         where = "the data files";
       } else {
-        const fs::path data = fs::path(element_file).is_absolute() ? fs::path(element_file) : path.parent_path() / element_file;
+        const fs::path data =
+            fs::path(element_file).is_absolute() ? fs::path(element_file) : path.parent_path() / element_file;
         have = existing_file_size(path, data);
         where = "data file " + data.string();
       }
@@ -615,12 +673,13 @@ void check_source_bytes(const fs::path& path, Format format, Header& h, std::int
   }
   const std::int64_t need = min_encoded_bytes(encoding, voxel_bytes, h.info.type, path);
   if (have && *have < need)
-    fail(path, "truncated data: dims " + dims_string(h.info.dims) + " " + std::string(to_string(h.info.type)) + " need " +
-                   std::to_string(voxel_bytes) + " bytes of voxels, which " + encoding + " data of " +
+    fail(path, "truncated data: dims " + dims_string(h.info.dims) + " " + std::string(to_string(h.info.type)) +
+                   " need " + std::to_string(voxel_bytes) + " bytes of voxels, which " + encoding + " data of " +
                    std::to_string(std::max<std::int64_t>(0, *have)) + " bytes (" + where + ") cannot hold");
 }
 
-std::unique_ptr<VolumeSource> decode_into_memory(const fs::path& path, Format format, Header& h, std::int64_t voxel_bytes) {
+std::unique_ptr<VolumeSource> decode_into_memory(const fs::path& path, Format format, Header& h,
+                                                 std::int64_t voxel_bytes) {
   check_decode_limit(path, h.info, voxel_bytes);
   check_source_bytes(path, format, h, voxel_bytes);
   if (format == Format::NiftiGz) check_gzip_nifti_length(path, h.info);
@@ -646,7 +705,8 @@ VolumeInfo read_file_volume_info(const VolumeSpec& spec) {
   const fs::path& path = spec.path;
   const auto format = format_of(path);
   if (!format)
-    fail(path, "unknown extension '" + path.extension().string() + "' (expected .nii, .nii.gz, .nrrd, .nhdr, .mhd or .mha)");
+    fail(path,
+         "unknown extension '" + path.extension().string() + "' (expected .nii, .nii.gz, .nrrd, .nhdr, .mhd or .mha)");
   Header h = read_header(path, *format);
   apply_overrides(h.info, spec);
   validate_info(h.info, "file " + path.string());
@@ -657,7 +717,8 @@ std::unique_ptr<VolumeSource> open_file_volume(const VolumeSpec& spec) {
   const fs::path& path = spec.path;
   const auto format = format_of(path);
   if (!format)
-    fail(path, "unknown extension '" + path.extension().string() + "' (expected .nii, .nii.gz, .nrrd, .nhdr, .mhd or .mha)");
+    fail(path,
+         "unknown extension '" + path.extension().string() + "' (expected .nii, .nii.gz, .nrrd, .nhdr, .mhd or .mha)");
   // NrrdIO fails on a missing detached file with a vague message: name it ourselves first.
   if (*format == Format::Nrrd) {
     const NrrdHeader nh = parse_nrrd_header(path);

@@ -13,8 +13,10 @@ namespace {
 
 std::unique_ptr<VolumeSource> open_procedural(const VolumeSpec& spec) {
   UnitField field = nullptr;
-  if (spec.procedural == "marschner-lobb") field = marschner_lobb;
-  else if (spec.procedural == "shepp-logan") field = shepp_logan;
+  if (spec.procedural == "marschner-lobb")
+    field = marschner_lobb;
+  else if (spec.procedural == "shepp-logan")
+    field = shepp_logan;
   else
     throw Error("volume.procedural: unknown source '" + spec.procedural + "' (expected shepp-logan or marschner-lobb)");
   VolumeInfo info;  // contract §9: spacing 1, origin 0 unless the scene says otherwise
@@ -34,9 +36,14 @@ void require_file(const std::filesystem::path& path) {
 
 std::unique_ptr<VolumeSource> open_volume(const VolumeSpec& spec) {
   switch (spec.kind) {
-    case VolumeSpec::Kind::Procedural: return open_procedural(spec);
-    case VolumeSpec::Kind::Raw: require_file(spec.path); return open_raw_volume(spec);
-    case VolumeSpec::Kind::File: require_file(spec.path); return open_file_volume(spec);
+    case VolumeSpec::Kind::Procedural:
+      return open_procedural(spec);
+    case VolumeSpec::Kind::Raw:
+      require_file(spec.path);
+      return open_raw_volume(spec);
+    case VolumeSpec::Kind::File:
+      require_file(spec.path);
+      return open_file_volume(spec);
   }
   throw Error("volume: unknown kind");
 }
@@ -44,9 +51,14 @@ std::unique_ptr<VolumeSource> open_volume(const VolumeSpec& spec) {
 VolumeInfo read_volume_info(const VolumeSpec& spec) {
   switch (spec.kind) {
     // Opening a procedural or raw source reads no voxel.
-    case VolumeSpec::Kind::Procedural: return open_procedural(spec)->info();
-    case VolumeSpec::Kind::Raw: require_file(spec.path); return open_raw_volume(spec)->info();
-    case VolumeSpec::Kind::File: require_file(spec.path); return read_file_volume_info(spec);
+    case VolumeSpec::Kind::Procedural:
+      return open_procedural(spec)->info();
+    case VolumeSpec::Kind::Raw:
+      require_file(spec.path);
+      return open_raw_volume(spec)->info();
+    case VolumeSpec::Kind::File:
+      require_file(spec.path);
+      return read_file_volume_info(spec);
   }
   throw Error("volume: unknown kind");
 }

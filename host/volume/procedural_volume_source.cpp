@@ -29,19 +29,31 @@ void store_as(T v, std::byte* dst) {
 void store_unit_value(double f, VoxelType type, std::byte* dst) {
   f = std::clamp(f, 0.0, 1.0);
   switch (type) {
-    case VoxelType::UInt8: store_as(static_cast<std::uint8_t>(std::round(255.0 * f)), dst); break;
-    case VoxelType::UInt16: store_as(static_cast<std::uint16_t>(std::round(65535.0 * f)), dst); break;
-    case VoxelType::Int16: store_as(static_cast<std::int16_t>(std::round(32767.0 * f)), dst); break;
-    case VoxelType::Float32: store_as(static_cast<float>(f), dst); break;
+    case VoxelType::UInt8:
+      store_as(static_cast<std::uint8_t>(std::round(255.0 * f)), dst);
+      break;
+    case VoxelType::UInt16:
+      store_as(static_cast<std::uint16_t>(std::round(65535.0 * f)), dst);
+      break;
+    case VoxelType::Int16:
+      store_as(static_cast<std::int16_t>(std::round(32767.0 * f)), dst);
+      break;
+    case VoxelType::Float32:
+      store_as(static_cast<float>(f), dst);
+      break;
   }
 }
 
 ValueRange unit_value_range(VoxelType type) {
   switch (type) {
-    case VoxelType::UInt8: return {0.0, 255.0};
-    case VoxelType::UInt16: return {0.0, 65535.0};
-    case VoxelType::Int16: return {0.0, 32767.0};
-    case VoxelType::Float32: return {0.0, 1.0};
+    case VoxelType::UInt8:
+      return {0.0, 255.0};
+    case VoxelType::UInt16:
+      return {0.0, 65535.0};
+    case VoxelType::Int16:
+      return {0.0, 32767.0};
+    case VoxelType::Float32:
+      return {0.0, 1.0};
   }
   return {};
 }
@@ -56,10 +68,12 @@ void ProceduralVolumeSource::read(const GridBox& box, std::span<std::byte> dst) 
   if (box.empty() || dst.size() != static_cast<std::size_t>(box.count()) * vs)
     throw Error("procedural volume " + name_ + ": read buffer does not match the box");
   for (int a = 0; a < 3; ++a)
-    if (box.lo[a] < 0 || box.hi[a] > info_.dims[a]) throw Error("procedural volume " + name_ + ": read box outside the volume");
+    if (box.lo[a] < 0 || box.hi[a] > info_.dims[a])
+      throw Error("procedural volume " + name_ + ": read box outside the volume");
   // The x coordinates repeat for every row: compute them once per call.
   std::vector<double> xs(static_cast<std::size_t>(box.extent(0)));
-  for (std::size_t i = 0; i < xs.size(); ++i) xs[i] = unit_coordinate(box.lo[0] + static_cast<std::int64_t>(i), info_.dims[0]);
+  for (std::size_t i = 0; i < xs.size(); ++i)
+    xs[i] = unit_coordinate(box.lo[0] + static_cast<std::int64_t>(i), info_.dims[0]);
   std::byte* out = dst.data();
   for (std::int64_t k = box.lo[2]; k < box.hi[2]; ++k) {
     const double z = unit_coordinate(k, info_.dims[2]);
@@ -92,9 +106,9 @@ namespace {
 
 struct Ellipsoid {
   double intensity;
-  double a, b, c;             // half axes
-  double x0, y0, z0;          // centre, in the rotated frame (as phantom3d applies it)
-  double phi, theta, psi;     // Euler angles, degrees
+  double a, b, c;          // half axes
+  double x0, y0, z0;       // centre, in the rotated frame (as phantom3d applies it)
+  double phi, theta, psi;  // Euler angles, degrees
 };
 
 // Schabel's modified_shepp_logan table, row for row.
@@ -129,9 +143,15 @@ std::array<Prepared, 10> prepare() {
     const double cth = std::cos(e.theta * d), sth = std::sin(e.theta * d);
     const double cpsi = std::cos(e.psi * d), spsi = std::sin(e.psi * d);
     out[n].intensity = e.intensity;
-    out[n].rot = {cpsi * cphi - cth * sphi * spsi,  cpsi * sphi + cth * cphi * spsi,  spsi * sth,
-                  -spsi * cphi - cth * sphi * cpsi, -spsi * sphi + cth * cphi * cpsi, cpsi * sth,
-                  sth * sphi,                       -sth * cphi,                      cth};
+    out[n].rot = {cpsi * cphi - cth * sphi * spsi,
+                  cpsi * sphi + cth * cphi * spsi,
+                  spsi * sth,
+                  -spsi * cphi - cth * sphi * cpsi,
+                  -spsi * sphi + cth * cphi * cpsi,
+                  cpsi * sth,
+                  sth * sphi,
+                  -sth * cphi,
+                  cth};
     out[n].x0 = e.x0;
     out[n].y0 = e.y0;
     out[n].z0 = e.z0;

@@ -21,10 +21,12 @@ std::string file_label(const std::filesystem::path& p) { return "file " + p.stri
 
 void byte_swap(std::span<std::byte> voxels, std::size_t size) {
   if (size < 2) return;
-  for (std::size_t i = 0; i + size <= voxels.size(); i += size) std::reverse(voxels.begin() + i, voxels.begin() + i + size);
+  for (std::size_t i = 0; i + size <= voxels.size(); i += size)
+    std::reverse(voxels.begin() + i, voxels.begin() + i + size);
 }
 
-RawVolumeSource::RawVolumeSource(const VolumeInfo& info, const RawLayout& layout, const std::filesystem::path& source_file)
+RawVolumeSource::RawVolumeSource(const VolumeInfo& info, const RawLayout& layout,
+                                 const std::filesystem::path& source_file)
     : info_(info), layout_(layout), source_file_(source_file), label_(file_label(source_file)) {
   validate_info(info_, label_);
   const std::string data = file_label(layout_.data_file);
@@ -34,7 +36,7 @@ RawVolumeSource::RawVolumeSource(const VolumeInfo& info, const RawLayout& layout
     throw Error(data + ": cannot open" + (detached ? " (the data file named by " + label_ + ")" : std::string()) +
                 ": " + std::strerror(errno));
   }
-  struct stat st{};
+  struct stat st {};
   if (::fstat(file_.fd, &st) != 0 || !S_ISREG(st.st_mode)) {
     throw Error(data + ": not a regular file");
   }
@@ -100,7 +102,8 @@ std::unique_ptr<VolumeSource> open_raw_volume(const VolumeSpec& spec) {
   info.type = spec.type;
   apply_overrides(info, spec);
   validate_info(info, label);
-  auto source = std::make_unique<RawVolumeSource>(info, RawLayout{spec.path, spec.header_bytes, spec.endian}, spec.path);
+  auto source =
+      std::make_unique<RawVolumeSource>(info, RawLayout{spec.path, spec.header_bytes, spec.endian}, spec.path);
   // The scene's dims are a claim about the file: a larger file means they are wrong too.
   std::error_code ec;
   const auto size = static_cast<std::int64_t>(std::filesystem::file_size(spec.path, ec));

@@ -24,10 +24,14 @@ void for_each_value(VoxelType type, std::span<const std::byte> bytes, F&& f) {
     }
   };
   switch (type) {
-    case VoxelType::UInt8: return each(std::uint8_t{});
-    case VoxelType::UInt16: return each(std::uint16_t{});
-    case VoxelType::Int16: return each(std::int16_t{});
-    case VoxelType::Float32: return each(float{});
+    case VoxelType::UInt8:
+      return each(std::uint8_t{});
+    case VoxelType::UInt16:
+      return each(std::uint16_t{});
+    case VoxelType::Int16:
+      return each(std::int16_t{});
+    case VoxelType::Float32:
+      return each(float{});
   }
 }
 
@@ -48,7 +52,8 @@ std::vector<GridBox> cover(const Index3& dims, std::int64_t voxel_bytes, std::in
 
 }  // namespace
 
-std::vector<std::uint64_t> value_histogram(const VolumeSource& volume, ValueRange range, int bins, std::int64_t max_points) {
+std::vector<std::uint64_t> value_histogram(const VolumeSource& volume, ValueRange range, int bins,
+                                           std::int64_t max_points) {
   std::vector<std::uint64_t> out(static_cast<std::size_t>(std::max(1, bins)), 0);
   const double scale = range.hi > range.lo ? double(out.size()) / (range.hi - range.lo) : 0.0;
   const VolumeInfo& info = volume.info();

@@ -8,15 +8,13 @@ namespace bc {
 
 std::int64_t checked_mul(std::int64_t a, std::int64_t b, const std::string& what) {
   std::int64_t r = 0;
-  if (a < 0 || b < 0 || __builtin_mul_overflow(a, b, &r))
-    throw Error(what + ": size overflows 64-bit arithmetic");
+  if (a < 0 || b < 0 || __builtin_mul_overflow(a, b, &r)) throw Error(what + ": size overflows 64-bit arithmetic");
   return r;
 }
 
 std::int64_t checked_add(std::int64_t a, std::int64_t b, const std::string& what) {
   std::int64_t r = 0;
-  if (a < 0 || b < 0 || __builtin_add_overflow(a, b, &r))
-    throw Error(what + ": size overflows 64-bit arithmetic");
+  if (a < 0 || b < 0 || __builtin_add_overflow(a, b, &r)) throw Error(what + ": size overflows 64-bit arithmetic");
   return r;
 }
 
@@ -38,8 +36,7 @@ void validate_info(const VolumeInfo& info, const std::string& what) {
     if (!std::isfinite(info.spacing[a]) || info.spacing[a] <= 0.0)
       throw Error(what + ": spacing along " + kAxis[a] + " must be finite and > 0, got " +
                   std::to_string(info.spacing[a]));
-    if (!std::isfinite(info.origin[a]))
-      throw Error(what + ": origin along " + kAxis[a] + " must be finite");
+    if (!std::isfinite(info.origin[a])) throw Error(what + ": origin along " + kAxis[a] + " must be finite");
   }
   grid_bytes(info.dims, info.type, what);
 }

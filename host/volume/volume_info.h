@@ -11,7 +11,7 @@
 namespace bc {
 
 struct VolumeInfo {
-  Index3 dims{0, 0, 0};             // grid points per axis, each >= 2
+  Index3 dims{0, 0, 0};               // grid points per axis, each >= 2
   glm::dvec3 spacing{1.0, 1.0, 1.0};  // world units between grid points
   glm::dvec3 origin{0.0, 0.0, 0.0};   // world position of grid point (0,0,0)
   VoxelType type = VoxelType::UInt8;

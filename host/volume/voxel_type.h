@@ -11,20 +11,27 @@ enum class VoxelType : std::uint8_t { UInt8, UInt16, Int16, Float32 };
 
 constexpr std::size_t voxel_size(VoxelType t) {
   switch (t) {
-    case VoxelType::UInt8: return 1;
+    case VoxelType::UInt8:
+      return 1;
     case VoxelType::UInt16:
-    case VoxelType::Int16: return 2;
-    case VoxelType::Float32: return 4;
+    case VoxelType::Int16:
+      return 2;
+    case VoxelType::Float32:
+      return 4;
   }
   return 0;
 }
 
 constexpr std::string_view to_string(VoxelType t) {
   switch (t) {
-    case VoxelType::UInt8: return "uint8";
-    case VoxelType::UInt16: return "uint16";
-    case VoxelType::Int16: return "int16";
-    case VoxelType::Float32: return "float32";
+    case VoxelType::UInt8:
+      return "uint8";
+    case VoxelType::UInt16:
+      return "uint16";
+    case VoxelType::Int16:
+      return "int16";
+    case VoxelType::Float32:
+      return "float32";
   }
   return "?";
 }

@@ -6,7 +6,8 @@ namespace bc {
 
 namespace {
 
-vk::raii::DescriptorSetLayout make_set_layout(const vk::raii::Device& device, std::span<const vk::DescriptorType> types) {
+vk::raii::DescriptorSetLayout make_set_layout(const vk::raii::Device& device,
+                                              std::span<const vk::DescriptorType> types) {
   std::vector<vk::DescriptorSetLayoutBinding> bindings;
   for (std::uint32_t i = 0; i < types.size(); ++i)
     bindings.emplace_back(i, types[i], 1, vk::ShaderStageFlagBits::eCompute);
@@ -76,8 +77,8 @@ void ComputeProgram::bind_image(std::uint32_t binding, vk::ImageView view, vk::S
   bind_image(*set_, binding, view, sampler);
 }
 
-void ComputeProgram::bind_buffer(vk::DescriptorSet set, std::uint32_t binding, vk::Buffer buffer,
-                                 vk::DeviceSize offset, vk::DeviceSize range) const {
+void ComputeProgram::bind_buffer(vk::DescriptorSet set, std::uint32_t binding, vk::Buffer buffer, vk::DeviceSize offset,
+                                 vk::DeviceSize range) const {
   const vk::DescriptorBufferInfo info(buffer, offset, range);
   const vk::WriteDescriptorSet write(set, binding, 0, types_.at(binding), nullptr, info);
   context_.device().updateDescriptorSets(write, nullptr);

@@ -12,8 +12,8 @@ vk::raii::DeviceMemory allocate(const VulkanContext& context, const vk::raii::Bu
       vk::MemoryPropertyFlagBits::eHostVisible | vk::MemoryPropertyFlagBits::eHostCoherent;
   const vk::MemoryPropertyFlags preferred = use == HostBuffer::Use::Upload ? vk::MemoryPropertyFlagBits::eDeviceLocal
                                                                            : vk::MemoryPropertyFlagBits::eHostCached;
-  return vk::raii::DeviceMemory(context.device(),
-                                vk::MemoryAllocateInfo(req.size, context.memory_type(req.memoryTypeBits, required, preferred)));
+  return vk::raii::DeviceMemory(
+      context.device(), vk::MemoryAllocateInfo(req.size, context.memory_type(req.memoryTypeBits, required, preferred)));
 }
 
 }  // namespace

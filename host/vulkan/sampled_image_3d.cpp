@@ -11,8 +11,8 @@ vk::raii::Image make_image(const VulkanContext& context, vk::Format format, std:
   vk::ImageUsageFlags usage = vk::ImageUsageFlagBits::eSampled | vk::ImageUsageFlagBits::eTransferDst;
   if (storage) usage |= vk::ImageUsageFlagBits::eStorage;
   const vk::ImageCreateInfo info({}, vk::ImageType::e3D, format, vk::Extent3D(e[0], e[1], e[2]), 1, 1,
-                                 vk::SampleCountFlagBits::e1, vk::ImageTiling::eOptimal,
-                                 usage, vk::SharingMode::eExclusive, {}, vk::ImageLayout::eUndefined);
+                                 vk::SampleCountFlagBits::e1, vk::ImageTiling::eOptimal, usage,
+                                 vk::SharingMode::eExclusive, {}, vk::ImageLayout::eUndefined);
   return vk::raii::Image(context.device(), info);
 }
 
@@ -30,8 +30,7 @@ vk::raii::ImageView make_view(const VulkanContext& context, const vk::raii::Imag
 
 vk::raii::Sampler make_sampler(const VulkanContext& context, vk::Filter filter) {
   const auto clamp = vk::SamplerAddressMode::eClampToEdge;
-  const vk::SamplerCreateInfo info({}, filter, filter, vk::SamplerMipmapMode::eNearest,
-                                   clamp, clamp, clamp);
+  const vk::SamplerCreateInfo info({}, filter, filter, vk::SamplerMipmapMode::eNearest, clamp, clamp, clamp);
   return vk::raii::Sampler(context.device(), info);
 }
 

@@ -14,8 +14,8 @@ class VulkanContext;
 class SampledImage3D {
  public:
   // `storage`: also bindable as a storage image (read with imageLoad, in the General layout).
-  SampledImage3D(const VulkanContext& context, vk::Format format, std::array<std::uint32_t, 3> extent, vk::Filter filter,
-                 bool storage = false);
+  SampledImage3D(const VulkanContext& context, vk::Format format, std::array<std::uint32_t, 3> extent,
+                 vk::Filter filter, bool storage = false);
 
   vk::Image image() const { return *image_; }
   vk::ImageView view() const { return *view_; }

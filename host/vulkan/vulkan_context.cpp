@@ -12,7 +12,8 @@ namespace bc {
 namespace {
 
 constexpr const char* kNoDevice =
-    "no Vulkan device found: install mesa-vulkan-drivers (lavapipe) or a GPU driver; VK_DRIVER_FILES=... selects an ICD";
+    "no Vulkan device found: install mesa-vulkan-drivers (lavapipe) or a GPU driver; VK_DRIVER_FILES=... selects an "
+    "ICD";
 constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
 
 // BRICKCAST_VULKAN_VALIDATION=1 turns the Khronos validation layer on where it is installed.
@@ -42,11 +43,16 @@ vk::raii::Instance make_instance(const vk::raii::Context& context) {
 // Lower is better: discrete, integrated, virtual, CPU (lavapipe), anything else.
 int type_rank(vk::PhysicalDeviceType t) {
   switch (t) {
-    case vk::PhysicalDeviceType::eDiscreteGpu: return 0;
-    case vk::PhysicalDeviceType::eIntegratedGpu: return 1;
-    case vk::PhysicalDeviceType::eVirtualGpu: return 2;
-    case vk::PhysicalDeviceType::eCpu: return 3;
-    default: return 4;
+    case vk::PhysicalDeviceType::eDiscreteGpu:
+      return 0;
+    case vk::PhysicalDeviceType::eIntegratedGpu:
+      return 1;
+    case vk::PhysicalDeviceType::eVirtualGpu:
+      return 2;
+    case vk::PhysicalDeviceType::eCpu:
+      return 3;
+    default:
+      return 4;
   }
 }
 
@@ -58,9 +64,8 @@ vk::raii::PhysicalDevice pick_device(const vk::raii::Instance& instance, const s
     throw Error(kNoDevice);
   }
   // Only Vulkan 1.1 devices can run the shaders.
-  std::erase_if(devices, [](const vk::raii::PhysicalDevice& d) {
-    return d.getProperties().apiVersion < VK_API_VERSION_1_1;
-  });
+  std::erase_if(devices,
+                [](const vk::raii::PhysicalDevice& d) { return d.getProperties().apiVersion < VK_API_VERSION_1_1; });
   if (devices.empty()) throw Error(kNoDevice);
   if (!name.empty()) {
     std::string names;
@@ -88,7 +93,8 @@ vk::raii::Device make_device(const vk::raii::PhysicalDevice& physical, std::uint
   const std::string name = physical.getProperties().deviceName.data();
   // Sample positions are decided in double (host/render/grid_ray.h): the shaders need fp64.
   if (!physical.getFeatures().shaderFloat64)
-    throw Error("Vulkan device '" + name + "' lacks the shaderFloat64 feature (double precision in shaders), "
+    throw Error("Vulkan device '" + name +
+                "' lacks the shaderFloat64 feature (double precision in shaders), "
                 "which brickcast's exact sample positions need");
   vk::PhysicalDeviceFeatures features;
   features.shaderFloat64 = VK_TRUE;
@@ -130,8 +136,7 @@ std::uint32_t VulkanContext::memory_type(std::uint32_t type_bits, vk::MemoryProp
     if (!fallback) fallback = i;
   }
   if (fallback) return *fallback;
-  throw Error("Vulkan device '" + device_name_ + "' has no memory type with the properties " +
-              vk::to_string(required));
+  throw Error("Vulkan device '" + device_name_ + "' has no memory type with the properties " + vk::to_string(required));
 }
 
 bool VulkanContext::supports_linear_filter(vk::Format format) const {

@@ -18,14 +18,22 @@ int main(int argc, char** argv) {
         if (i + 1 >= argc) throw bc::sched::Error(a + " wants a value");
         return argv[++i];
       };
-      if (a == "--random") o.random_pools = std::stoi(value());
-      else if (a == "--seed") o.seed = std::stoull(value());
-      else if (a == "--policy") o.policies.push_back(value());
-      else if (a == "--write") o.write_dir = value();
-      else if (a == "--json") o.json_path = value();
-      else if (a == "--trace") o.trace_path = value();
-      else if (!a.empty() && a[0] == '-') throw bc::sched::Error("unknown option " + a);
-      else o.scenario_path = a;
+      if (a == "--random")
+        o.random_pools = std::stoi(value());
+      else if (a == "--seed")
+        o.seed = std::stoull(value());
+      else if (a == "--policy")
+        o.policies.push_back(value());
+      else if (a == "--write")
+        o.write_dir = value();
+      else if (a == "--json")
+        o.json_path = value();
+      else if (a == "--trace")
+        o.trace_path = value();
+      else if (!a.empty() && a[0] == '-')
+        throw bc::sched::Error("unknown option " + a);
+      else
+        o.scenario_path = a;
     }
     if (o.random_pools <= 0 && o.scenario_path.empty()) throw bc::sched::Error("give a scenario file or --random N");
     bc::sched::sim::run_simulate(o, std::cout);

@@ -16,7 +16,8 @@ using namespace bc::sched;
 void frame(benchmark::State& state, const char* policy, bool edge_costs = false) {
   const int side = static_cast<int>(state.range(0));
   const int agents = static_cast<int>(state.range(1));
-  const VisibilityDag dag(GridShape{{side, side, side}}, Viewpoint{false, {side / 2.0 + 0.3, -1.5, side * 0.7}, {0, 0, 1}});
+  const VisibilityDag dag(GridShape{{side, side, side}},
+                          Viewpoint{false, {side / 2.0 + 0.3, -1.5, side * 0.7}, {0, 0, 1}});
   std::int64_t decisions = 0;
   for (auto _ : state) {
     SchedulerConfig cfg;
@@ -57,7 +58,8 @@ void frame(benchmark::State& state, const char* policy, bool edge_costs = false)
     }
     if (!s.done()) state.SkipWithError("frame did not finish");
   }
-  state.counters["decisions"] = benchmark::Counter(static_cast<double>(decisions), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["decisions"] =
+      benchmark::Counter(static_cast<double>(decisions), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.SetItemsProcessed(decisions);
 }
 

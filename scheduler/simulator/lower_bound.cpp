@@ -69,7 +69,8 @@ LowerBounds lower_bounds(const Scenario& s) {
   };
   double lo = 0, hi = 1;
   while (capacity(hi) < work && hi < 1e15) hi *= 2;
-  for (int i = 0; i < 200 && hi - lo > 1e-9 * hi; ++i) ((capacity(0.5 * (lo + hi)) >= work) ? hi : lo) = 0.5 * (lo + hi);
+  for (int i = 0; i < 200 && hi - lo > 1e-9 * hi; ++i)
+    ((capacity(0.5 * (lo + hi)) >= work) ? hi : lo) = 0.5 * (lo + hi);
   lb.capacity = hi + tail;
 
   // Indivisible bricks. A brick runs on one agent at a time, so the k costliest bricks get at
@@ -94,7 +95,8 @@ LowerBounds lower_bounds(const Scenario& s) {
     for (std::size_t a = 0; a < s.agents.size(); ++a) {
       const AgentSpec& ag = s.agents[a];
       caps[a] = ag.availability.available_between(ag.join_at + send, std::min(t, ag.lost_at)) / ag.seconds_per_cost;
-      whole += static_cast<std::size_t>(std::upper_bound(cheapest.begin(), cheapest.end(), caps[a] * (1 + 1e-12)) - cheapest.begin());
+      whole += static_cast<std::size_t>(std::upper_bound(cheapest.begin(), cheapest.end(), caps[a] * (1 + 1e-12)) -
+                                        cheapest.begin());
     }
     if (whole < cheapest.size()) return false;
     std::sort(caps.begin(), caps.end(), std::greater<>());
@@ -117,7 +119,9 @@ LowerBounds lower_bounds(const Scenario& s) {
     lb.submission = earliest_finish(agents, last_submission, min_cost, send) + tail;
   }
   for (BrickId b = 0; b < n; ++b)
-    if (!skipped[b]) lb.costliest_brick = std::max(lb.costliest_brick, earliest_finish(agents, 0, s.brick_cost[b], send) + s.return_transfer_s(b) + s.composite_s);
+    if (!skipped[b])
+      lb.costliest_brick = std::max(lb.costliest_brick, earliest_finish(agents, 0, s.brick_cost[b], send) +
+                                                            s.return_transfer_s(b) + s.composite_s);
   lb.compositing = fastest_first + min_return + static_cast<double>(jobs) * s.composite_s;
   lb.all_policies = std::max({lb.capacity, lb.indivisible, lb.submission, lb.costliest_brick, lb.compositing});
 

@@ -12,7 +12,9 @@ namespace {
 
 using nlohmann::json;
 
-int pick(Random& r, int lo, int hi) { return lo + static_cast<int>(r.next() % static_cast<std::uint64_t>(hi - lo + 1)); }
+int pick(Random& r, int lo, int hi) {
+  return lo + static_cast<int>(r.next() % static_cast<std::uint64_t>(hi - lo + 1));
+}
 // Rounded so that the documents stay readable and exact when written out.
 double round3(double x) { return std::round(x * 1000) / 1000; }
 
@@ -42,11 +44,14 @@ json random_pool(std::uint64_t seed, int index) {
     // Outside at a corner or a side (mostly), or inside the volume.
     const bool inside = view == 1;
     json eye = json::array();
-    for (int a = 0; a < 3; ++a) eye.push_back(round3(inside ? r.uniform(0, g[a]) : r.uniform(-0.5 * g[a] - 1, 1.5 * g[a] + 1)));
+    for (int a = 0; a < 3; ++a)
+      eye.push_back(round3(inside ? r.uniform(0, g[a]) : r.uniform(-0.5 * g[a] - 1, 1.5 * g[a] + 1)));
     s["eye"] = eye;
   }
-  if (pick(r, 0, 1)) s["brick_cost"] = {{"random", {{"min", 0.5}, {"max", 2.0}}}};
-  else s["brick_cost"] = 1;
+  if (pick(r, 0, 1))
+    s["brick_cost"] = {{"random", {{"min", 0.5}, {"max", 2.0}}}};
+  else
+    s["brick_cost"] = 1;
 
   // Agents: 1-3 speed classes, 3-32 agents in all, class speeds up to 8x apart.
   const int classes = pick(r, 1, 3);

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -57,27 +57,28 @@ std::string format_table(const Report& r) {
   std::ostringstream o;
   char line[512];
   std::snprintf(line, sizeof line, "scenario %s: %d bricks, %zu agents, seed %llu\n", r.scenario.name.c_str(),
-                r.scenario.grid.brick_count(), r.scenario.agents.size(), static_cast<unsigned long long>(r.scenario.seed));
+                r.scenario.grid.brick_count(), r.scenario.agents.size(),
+                static_cast<unsigned long long>(r.scenario.seed));
   o << line;
   std::snprintf(line, sizeof line,
-                "lower bound, every policy: %.1f s (capacity %.1f, indivisible bricks %.1f, submission %.1f, costliest brick %.1f, "
+                "lower bound, every policy: %.1f s (capacity %.1f, indivisible bricks %.1f, submission %.1f, costliest "
+                "brick %.1f, "
                 "compositing %.1f)\n",
                 lb.all_policies, lb.capacity, lb.indivisible, lb.submission, lb.costliest_brick, lb.compositing);
   o << line;
   std::snprintf(line, sizeof line, "lower bound, policies holding no tiles: %.1f s (critical path %.1f)\n",
                 std::max(lb.all_policies, lb.critical_path), lb.critical_path);
   o << line;
-  std::snprintf(line, sizeof line, "%-16s %11s %7s %7s %6s %6s %7s %5s %7s %7s %5s\n", "policy", "makespan[s]", "/bound",
-                "/nohold", "util", "useful", "busy", "held", "backups", "rescues", "drops");
+  std::snprintf(line, sizeof line, "%-16s %11s %7s %7s %6s %6s %7s %5s %7s %7s %5s\n", "policy", "makespan[s]",
+                "/bound", "/nohold", "util", "useful", "busy", "held", "backups", "rescues", "drops");
   o << line;
   for (std::size_t i = 0; i < r.results.size(); ++i) {
     const PolicyResult& p = r.results[i];
     const double nohold = std::max(lb.all_policies, lb.critical_path);
     char nohold_ratio[32] = "-";
     if (!r.holds_tiles[i]) std::snprintf(nohold_ratio, sizeof nohold_ratio, "%.3f", p.makespan / nohold);
-    std::snprintf(line, sizeof line, "%-16s %11.1f %7.3f %7s %5.1f%% %5.1f%% %6.1f%% %5d %7d %7d %5d%s\n", p.policy.c_str(),
-                  p.makespan, lb.all_policies > 0 ? p.makespan / lb.all_policies : 0.0,
-                  nohold_ratio,
+    std::snprintf(line, sizeof line, "%-16s %11.1f %7.3f %7s %5.1f%% %5.1f%% %6.1f%% %5d %7d %7d %5d%s\n",
+                  p.policy.c_str(), p.makespan, lb.all_policies > 0 ? p.makespan / lb.all_policies : 0.0, nohold_ratio,
                   100 * p.utilisation, 100 * p.useful_utilisation, 100 * p.busy_fraction, p.peak_held_tiles, p.backups,
                   p.rescues, p.drops, p.past_horizon ? "  (ran past the owners' schedules)" : "");
     o << line;
@@ -161,8 +162,8 @@ void run_simulate(const SimulateOptions& options, std::ostream& out) {
   if (!options.plot_prefix.empty()) {
     const char* env = std::getenv("BRICKCAST_PLOT_SCRIPT");
     const std::string script = env && *env ? env : BRICKCAST_PLOT_SCRIPT;
-    const std::string cmd = "/usr/bin/python3 " + shell_quote(script) + " --out " + shell_quote(options.plot_prefix) + " " +
-                            shell_quote(trace_path);
+    const std::string cmd = "/usr/bin/python3 " + shell_quote(script) + " --out " + shell_quote(options.plot_prefix) +
+                            " " + shell_quote(trace_path);
     if (std::system(cmd.c_str()) != 0)
       throw sched::Error("--plot: the plot script failed (" + cmd + "); it needs /usr/bin/python3 with matplotlib");
     out << "plots: " << options.plot_prefix << "-progress.png, " << options.plot_prefix << "-timeline.png\n";
@@ -233,16 +234,17 @@ void run_random_pools(const SimulateOptions& options, std::ostream& out) {
   std::snprintf(line, sizeof line, "%d random pools, seed %llu (makespan / lower bound valid for every policy)\n",
                 options.random_pools, static_cast<unsigned long long>(seed));
   out << line;
-  std::snprintf(line, sizeof line, "%-16s %7s %7s %7s %6s %12s %7s %12s %9s\n", "policy", "median", "p90", "max", "best",
-                ">5% behind", "drops", "wasted[a-s]", "mean util");
+  std::snprintf(line, sizeof line, "%-16s %7s %7s %7s %6s %12s %7s %12s %9s\n", "policy", "median", "p90", "max",
+                "best", ">5% behind", "drops", "wasted[a-s]", "mean util");
   out << line;
   for (std::size_t k = 0; k < np; ++k) {
     std::snprintf(line, sizeof line, "%-16s %7.3f %7.3f %7.3f %6d %12d %7d %12.0f %8.1f%%\n", policies[k].c_str(),
-                  quantile(ratio[k], 0.5), quantile(ratio[k], 0.9), quantile(ratio[k], 1.0), best[k], behind[k], drops[k],
-                  wasted[k], 100 * computed[k] / std::max(1, options.random_pools));
+                  quantile(ratio[k], 0.5), quantile(ratio[k], 0.9), quantile(ratio[k], 1.0), best[k], behind[k],
+                  drops[k], wasted[k], 100 * computed[k] / std::max(1, options.random_pools));
     out << line;
   }
-  std::snprintf(line, sizeof line, "the indivisible-brick bound raised the bound on %zu of %d pools (median x%.3f, max x%.3f)\n",
+  std::snprintf(line, sizeof line,
+                "the indivisible-brick bound raised the bound on %zu of %d pools (median x%.3f, max x%.3f)\n",
                 raised.size(), options.random_pools, quantile(raised, 0.5), quantile(raised, 1.0));
   out << line;
   std::sort(worst.begin(), worst.end(), std::greater<>());

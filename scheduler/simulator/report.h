@@ -20,10 +20,10 @@ struct SimulateOptions {
   std::vector<std::string> policies;  // empty: the scenario's own list
   std::string trace_path;             // every policy's run, one after the other
   std::string json_path;
-  std::string plot_prefix;            // writes PREFIX-progress.png and PREFIX-timeline.png
+  std::string plot_prefix;  // writes PREFIX-progress.png and PREFIX-timeline.png
   std::optional<std::uint64_t> seed;
-  int random_pools = 0;               // > 0: the random-pool benchmark instead of a scenario file
-  std::string write_dir;              // random pools: write each pool's scenario file here
+  int random_pools = 0;   // > 0: the random-pool benchmark instead of a scenario file
+  std::string write_dir;  // random pools: write each pool's scenario file here
 };
 
 struct Report {

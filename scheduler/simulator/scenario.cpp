@@ -27,8 +27,9 @@ class Reader {
   }
 
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw sched::Error("scenario " + source_ + ": " + (key.empty() ? (path_.empty() ? "the document" : "'" + path_ + "'")
-                                                                : "key '" + at(key) + "'") + " " + what);
+    throw sched::Error("scenario " + source_ + ": " +
+                       (key.empty() ? (path_.empty() ? "the document" : "'" + path_ + "'") : "key '" + at(key) + "'") +
+                       " " + what);
   }
   std::string at(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
 
@@ -90,7 +91,8 @@ std::vector<Interval> parse_intervals(Reader& r, const std::string& key) {
   if (!list.is_array()) r.fail(key, "must be an array of [begin, end] pairs");
   std::vector<Interval> out;
   for (const json& p : list) {
-    if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number() || !(p[1].get<double>() >= p[0].get<double>()))
+    if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number() ||
+        !(p[1].get<double>() >= p[0].get<double>()))
       r.fail(key, "must hold [begin, end] pairs with end >= begin, got " + p.dump());
     out.push_back({p[0].get<double>(), p[1].get<double>()});
   }
@@ -106,7 +108,8 @@ std::vector<Interval> parse_availability(Reader& r, std::size_t index, double ho
     const double period = p.number("period", 0, 0, true);
     const double off = p.number("unavailable", 0, 0);
     if (off > period) p.fail("unavailable", "must be <= period (" + Reader::format(period) + ")");
-    const double offset = p.number("offset", 0, -1e300) + p.number("offset_step", 0, -1e300) * static_cast<double>(index);
+    const double offset =
+        p.number("offset", 0, -1e300) + p.number("offset_step", 0, -1e300) * static_cast<double>(index);
     p.finish();
     // Intervals [offset + n*period, + off) for every n that reaches [0, horizon].
     double start = offset - std::ceil((offset + off) / period) * period;
@@ -142,7 +145,8 @@ std::vector<T> per_brick(Reader& r, const std::string& key, T fallback, std::int
       r.fail(key, "has " + std::to_string(v.size()) + " entries for " + std::to_string(n) + " bricks");
     for (std::int32_t b = 0; b < n; ++b) {
       if (!v[b].is_number() || !(v[b].get<double>() >= min_value))
-        r.fail(key, "entry " + std::to_string(b) + " must be a number >= " + Reader::format(min_value) + ", got " + v[b].dump());
+        r.fail(key, "entry " + std::to_string(b) + " must be a number >= " + Reader::format(min_value) + ", got " +
+                        v[b].dump());
       out[b] = static_cast<T>(v[b].get<double>());
     }
   } else if (v.is_object()) {
@@ -211,7 +215,8 @@ Scenario parse_scenario(const json& doc, const std::string& source, const std::u
     const json& jobs = p.get("jobs");
     if (!jobs.is_array()) p.fail("jobs", "must be an array of submission numbers");
     for (const json& j : jobs) {
-      if (!j.is_number_integer() || j.get<std::int64_t>() < 1) p.fail("jobs", "must hold submission numbers >= 1, got " + j.dump());
+      if (!j.is_number_integer() || j.get<std::int64_t>() < 1)
+        p.fail("jobs", "must hold submission numbers >= 1, got " + j.dump());
       s.pause_on_jobs.push_back(j.get<std::int64_t>());
     }
     s.pause_on_jobs_s = p.number("seconds", 0, 0);
@@ -259,9 +264,10 @@ Scenario parse_scenario(const json& doc, const std::string& source, const std::u
     latest_join = std::max(latest_join, number_or(g, "join_at", 0.0));
   }
   const double rate_time = s.submissions_per_s > 0 ? n / s.submissions_per_s : 0;
-  s.horizon_s = 8 * (total_cost * slowest / std::max(1.0, agent_count) + rate_time + s.pause_on_jobs_s * s.pause_on_jobs.size() +
-                     slowest * (*std::max_element(s.brick_cost.begin(), s.brick_cost.end()))) +
-                latest_join + 1e4;
+  s.horizon_s =
+      8 * (total_cost * slowest / std::max(1.0, agent_count) + rate_time + s.pause_on_jobs_s * s.pause_on_jobs.size() +
+           slowest * (*std::max_element(s.brick_cost.begin(), s.brick_cost.end()))) +
+      latest_join + 1e4;
   for (std::size_t gi = 0; gi < groups.size(); ++gi) {
     Reader g(groups[gi], source, "agents[" + std::to_string(gi) + "]");
     const double count = g.number("count", 1, 1);

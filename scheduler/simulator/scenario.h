@@ -21,7 +21,7 @@ struct AgentSpec {
   double seconds_per_cost = 1;  // seconds to render a brick of cost 1
   double join_at = 0;
   double lost_at = kNever;
-  Availability availability;    // the owner's use, as unavailable intervals
+  Availability availability;  // the owner's use, as unavailable intervals
 };
 
 struct Scenario {
@@ -35,17 +35,17 @@ struct Scenario {
   std::uint64_t brick_bytes = 0;          // data sent with each job
   double latency_s = 0;
   double bandwidth_bytes_per_s = kNever;
-  double submissions_per_s = 0;           // 0: unlimited
+  double submissions_per_s = 0;  // 0: unlimited
   double composite_s = 0;
   std::uint64_t held_budget_bytes = std::numeric_limits<std::uint64_t>::max();
   bool manager_knows_owner = true;
   double loss_detection_s = 0;
   std::vector<std::int64_t> pause_on_jobs;  // 1-based submission numbers whose agent pauses
   double pause_on_jobs_s = 0;
-  std::vector<BrickId> skip;                // bricks known empty at the start
+  std::vector<BrickId> skip;  // bricks known empty at the start
   std::uint64_t seed = 1;
-  double horizon_s = 0;                     // periodic and random schedules are laid out up to here
-  std::vector<std::string> policies;        // the scenario's default policies
+  double horizon_s = 0;               // periodic and random schedules are laid out up to here
+  std::vector<std::string> policies;  // the scenario's default policies
 
   double send_transfer_s() const { return latency_s + static_cast<double>(brick_bytes) / bandwidth_bytes_per_s; }
   double return_transfer_s(BrickId b) const {
@@ -55,7 +55,8 @@ struct Scenario {
 
 // `source` names the file in error messages. seed_override (when set) replaces "seed".
 // Throws bc::sched::Error naming the file, the key and the value at fault.
-Scenario parse_scenario(const nlohmann::json& doc, const std::string& source, const std::uint64_t* seed_override = nullptr);
+Scenario parse_scenario(const nlohmann::json& doc, const std::string& source,
+                        const std::uint64_t* seed_override = nullptr);
 Scenario load_scenario(const std::string& path, const std::uint64_t* seed_override = nullptr);
 
 }  // namespace bc::sched::sim

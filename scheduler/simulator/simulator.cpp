@@ -42,7 +42,7 @@ struct AgentRun {
   bool lost = false;
   bool reported_paused = false;  // what the manager was last told
   Job job;
-  std::string shown;             // the state last written to the trace
+  std::string shown;  // the state last written to the trace
 };
 
 class Simulation {
@@ -73,8 +73,9 @@ class Simulation {
     }
     while (!sched_.done()) {
       if (queue_.empty())
-        throw sched::Error("simulation of " + s_.name + " under " + result_.policy + " stalled with " + std::to_string(finished()) + " of " +
-                        std::to_string(dag_.brick_count()) + " bricks done (are all agents lost?)");
+        throw sched::Error("simulation of " + s_.name + " under " + result_.policy + " stalled with " +
+                           std::to_string(finished()) + " of " + std::to_string(dag_.brick_count()) +
+                           " bricks done (are all agents lost?)");
       const SimEvent e = queue_.top();
       queue_.pop();
       step(e);
@@ -110,19 +111,24 @@ class Simulation {
   void write_start() {
     if (!trace_) return;
     json start{{"event", "start"}, {"grid", s_.grid.counts}, {"policy", result_.policy}, {"scenario", s_.name}};
-    if (s_.view.orthographic) start["direction"] = s_.view.direction;
-    else start["eye"] = s_.view.eye;
+    if (s_.view.orthographic)
+      start["direction"] = s_.view.direction;
+    else
+      start["eye"] = s_.view.eye;
     json agents = json::array();
     for (std::size_t a = 0; a < s_.agents.size(); ++a)
-      agents.push_back({{"id", a}, {"name", s_.agents[a].name}, {"seconds_per_cost", s_.agents[a].seconds_per_cost}, {"inflight", 1}});
+      agents.push_back({{"id", a},
+                        {"name", s_.agents[a].name},
+                        {"seconds_per_cost", s_.agents[a].seconds_per_cost},
+                        {"inflight", 1}});
     start["agents"] = agents;
     // What an independent checker needs without knowing the policy's code: live copies of a
     // brick at most (primary, backup, rescue), and each agent's jobs at most ("inflight").
     start["max_copies"] = Scheduler::max_copies();
     start["tile_bytes"] = s_.tile_bytes;
     start["brick_cost"] = s_.brick_cost;
-    start["held_tile_budget_bytes"] = s_.held_budget_bytes == std::numeric_limits<std::uint64_t>::max()
-                                          ? json(nullptr) : json(s_.held_budget_bytes);
+    start["held_tile_budget_bytes"] =
+        s_.held_budget_bytes == std::numeric_limits<std::uint64_t>::max() ? json(nullptr) : json(s_.held_budget_bytes);
     start["submission_interval_s"] = s_.submissions_per_s > 0 ? 1.0 / s_.submissions_per_s : 0.0;
     trace_->record(start);
   }
@@ -131,9 +137,10 @@ class Simulation {
   void show(double t, AgentId a) {
     const AgentRun& r = runs_[a];
     if (!r.joined) return;
-    const char* state = r.lost ? "lost"
+    const char* state = r.lost                            ? "lost"
                         : !r.availability.available_at(t) ? "paused"
-                        : r.job.brick != kNoBrick ? "busy" : "ready";
+                        : r.job.brick != kNoBrick         ? "busy"
+                                                          : "ready";
     if (r.shown == state) return;
     runs_[a].shown = state;
     if (trace_) trace_->record(trace::agent(t, a, state));
@@ -162,8 +169,12 @@ class Simulation {
     const std::vector<Decision> ds = decisions_;
     for (const Decision& d : ds) {
       switch (d.kind) {
-        case Decision::Kind::kSend: start_job(t, d); break;
-        case Decision::Kind::kCancel: cancel_job(t, d); break;
+        case Decision::Kind::kSend:
+          start_job(t, d);
+          break;
+        case Decision::Kind::kCancel:
+          cancel_job(t, d);
+          break;
         case Decision::Kind::kComposite:
           composite_queue_.push_back(d.brick);
           start_compositing(t);
@@ -186,12 +197,12 @@ class Simulation {
   void start_job(double t, const Decision& d) {
     AgentRun& r = runs_[d.agent];
     if (r.job.brick != kNoBrick)
-      throw std::logic_error("scheduler sent brick " + std::to_string(d.brick) + " to busy agent " + std::to_string(d.agent));
+      throw std::logic_error("scheduler sent brick " + std::to_string(d.brick) + " to busy agent " +
+                             std::to_string(d.agent));
     ++submissions_;
     ++result_.sends;
     const int copy = copies_sent_[d.brick]++;
-    if (trace_)
-      trace_->record(trace::send(t, d.brick, d.agent, copy, d.copy));
+    if (trace_) trace_->record(trace::send(t, d.brick, d.agent, copy, d.copy));
     if (r.lost) return;  // sent to an agent that is gone but not yet known to be: it vanishes
     Job j;
     j.brick = d.brick;

@@ -33,10 +33,10 @@ struct PolicyResult {
   std::int32_t backups = 0;
   std::int32_t rescues = 0;
   std::int32_t cancels = 0;
-  std::int32_t drops = 0;  // tiles discarded because holding them would break the budget
-  double wasted_agent_s = 0;  // agent-seconds spent computing the tiles that were dropped
+  std::int32_t drops = 0;               // tiles discarded because holding them would break the budget
+  double wasted_agent_s = 0;            // agent-seconds spent computing the tiles that were dropped
   std::vector<double> composite_times;  // when each brick was composited, in order
-  bool past_horizon = false;             // ran past the laid-out owner schedules
+  bool past_horizon = false;            // ran past the laid-out owner schedules
 };
 
 PolicyResult simulate(const Scenario& scenario, const PolicyConfig& policy, TraceSink* trace = nullptr);

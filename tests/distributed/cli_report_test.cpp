@@ -52,9 +52,10 @@ TEST_F(CliReport, RenderWithAgentsAndManagerWriteTheSameStatsKeys) {
                                            "--image-budget", "1", "--stats", render_stats.string()}),
                         "render --agents");
   const std::string endpoint = "ipc://" + (dir_ / "manager.sock").string();
-  test::wait_child_peak(test::start_child({BRICKCAST_EXE, "manager", scene().string(), "--bind", endpoint, "--agents",
-                                           "local:1", "-o", "", "--image-budget", "1", "--stats", manager_stats.string()}),
-                        "manager");
+  test::wait_child_peak(
+      test::start_child({BRICKCAST_EXE, "manager", scene().string(), "--bind", endpoint, "--agents", "local:1", "-o",
+                         "", "--image-budget", "1", "--stats", manager_stats.string()}),
+      "manager");
   const nlohmann::json r = read_json(render_stats), m = read_json(manager_stats);
   EXPECT_EQ(keys(r), keys(m));
   EXPECT_EQ(r.at("stripe_rows"), m.at("stripe_rows"));

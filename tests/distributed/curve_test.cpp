@@ -22,15 +22,16 @@ TEST(Curve, OnlyAllowedAgentsGetJobsAndTheSecuredRunRenders) {
   o.curve = server;
   o.allowed_keys = {allowed.public_key};
   Manager manager(ref.scene, o);
-  const auto strangers = test::start_agents(manager, 1, {"--key", test::temp_path("stranger.key"), "--server-key",
-                                                         test::temp_path("server.pub")});
+  const auto strangers = test::start_agents(
+      manager, 1, {"--key", test::temp_path("stranger.key"), "--server-key", test::temp_path("server.pub")});
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the stranger knocks first
-  const auto friends = test::start_agents(manager, 1, {"--key", test::temp_path("allowed.key"), "--server-key",
-                                                       test::temp_path("server.pub")});
+  const auto friends = test::start_agents(
+      manager, 1, {"--key", test::temp_path("allowed.key"), "--server-key", test::temp_path("server.pub")});
   const ManagedFrame f = manager.render_frame();
   manager.dismiss_agents();
   ASSERT_EQ(f.agents.size(), 1u) << "only the allowed agent may join";
-  EXPECT_GE(manager.refused_handshakes(), 1) << "the stranger's handshake must have reached the manager and been refused";
+  EXPECT_GE(manager.refused_handshakes(), 1)
+      << "the stranger's handshake must have reached the manager and been refused";
   EXPECT_EQ(f.agents[0].jobs, f.output.stats.bricks_rendered);
   EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-6);
 }
@@ -65,11 +66,11 @@ TEST(Curve, AnAgentWithTheWrongServerKeyNeverJoins) {
   o.allowed_keys = {agent.public_key};
   Manager manager(ref.scene, o);
   // Allowed key, but it expects another manager: its handshake cannot complete.
-  const auto misled = test::start_agents(manager, 1, {"--key", test::temp_path("wk-agent.key"), "--server-key",
-                                                      test::temp_path("wk-impostor.pub")});
+  const auto misled = test::start_agents(
+      manager, 1, {"--key", test::temp_path("wk-agent.key"), "--server-key", test::temp_path("wk-impostor.pub")});
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  const auto right = test::start_agents(manager, 1, {"--key", test::temp_path("wk-agent.key"), "--server-key",
-                                                     test::temp_path("wk-server.pub")});
+  const auto right = test::start_agents(
+      manager, 1, {"--key", test::temp_path("wk-agent.key"), "--server-key", test::temp_path("wk-server.pub")});
   const ManagedFrame f = manager.render_frame();
   manager.dismiss_agents();
   ASSERT_EQ(f.agents.size(), 1u);
@@ -115,8 +116,8 @@ TEST(Curve, AMisbehavingAgentIsBannedByItsKeyAcrossReconnects) {
   zmq::poll(&item, 1, std::chrono::milliseconds(1500));
   EXPECT_FALSE(item.revents & ZMQ_POLLIN) << "the banned key was let in again";
   EXPECT_GT(manager.refused_handshakes(), refused_before);
-  const auto agents = test::start_agents(manager, 1, {"--key", test::temp_path("ban-good.key"), "--server-key",
-                                                      test::temp_path("ban-server.pub")});
+  const auto agents = test::start_agents(
+      manager, 1, {"--key", test::temp_path("ban-good.key"), "--server-key", test::temp_path("ban-server.pub")});
   run.join();
   manager.dismiss_agents();
   ASSERT_TRUE(result);

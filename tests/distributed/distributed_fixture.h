@@ -49,7 +49,8 @@ struct Reference {
   std::shared_ptr<const VolumeSource> volume;
   Image expected;
 
-  explicit Reference(Scene s) : scene(std::move(s)), volume(open_volume(scene.volume)), expected(in_process_image(scene, *volume)) {}
+  explicit Reference(Scene s)
+      : scene(std::move(s)), volume(open_volume(scene.volume)), expected(in_process_image(scene, *volume)) {}
 };
 
 inline std::string temp_path(const std::string& name) {
@@ -81,8 +82,8 @@ inline AgentPool cpu_agents(int n) {
 }
 
 inline std::unique_ptr<AgentLauncher> start_agents(const Manager& m, int n, std::vector<std::string> extra = {}) {
-  extra.insert(extra.end(), {"--threads", "1", "--inflight", "2", "--data-root",
-                             std::filesystem::temp_directory_path().string()});
+  extra.insert(extra.end(),
+               {"--threads", "1", "--inflight", "2", "--data-root", std::filesystem::temp_directory_path().string()});
   return launch_agents(cpu_agents(n), m.endpoints().front(), extra, BRICKCAST_EXE);
 }
 

@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <atomic>
 #include <map>
-#include <set>
 #include <optional>
+#include <set>
 
 #include "tests/distributed/distributed_fixture.h"
 
@@ -138,7 +138,8 @@ TEST(Faults, AnAgentPausedPastTheLivenessGetsABackupAndTheImageIsIdentical) {
   const auto lines = test::read_trace(o.trace_path);
   int victim = -1;
   for (const auto& line : lines)
-    if (line["event"] == "agent" && line.contains("pid") && line["pid"] == std::uint32_t(*fault.victim)) victim = line["agent"];
+    if (line["event"] == "agent" && line.contains("pid") && line["pid"] == std::uint32_t(*fault.victim))
+      victim = line["agent"];
   ASSERT_GE(victim, 0) << "the paused agent is not in the trace";
   std::set<int> held;  // bricks sent to the victim and never answered by it
   for (const auto& line : lines) {

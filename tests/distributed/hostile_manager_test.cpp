@@ -48,7 +48,9 @@ class FakeManager {
     }
     return std::nullopt;
   }
-  void send(const proto::Message& m, std::vector<zmq::message_t> payload = {}) { proto::send(router_, m, std::move(payload), agent_); }
+  void send(const proto::Message& m, std::vector<zmq::message_t> payload = {}) {
+    proto::send(router_, m, std::move(payload), agent_);
+  }
 
  private:
   zmq::context_t ctx_;
@@ -74,7 +76,8 @@ json procedural_scene() {
 
 json terms_for(const json& scene) {
   const json& d = scene["volume"]["dims"];
-  return {{"data", "shared"}, {"window", {0, 255}},
+  return {{"data", "shared"},
+          {"window", {0, 255}},
           {"volume", {{"dims", d}, {"spacing", {1, 1, 1}}, {"origin", {0, 0, 0}}, {"type", scene["volume"]["type"]}}}};
 }
 
@@ -98,7 +101,8 @@ struct AgentUnderTest {
 
 std::string failure_text(const std::optional<proto::Envelope>& e) {
   if (!e) return "(no answer)";
-  if (!std::holds_alternative<proto::Failed>(e->message)) return std::string("(a ") + proto::type_name(e->message) + ")";
+  if (!std::holds_alternative<proto::Failed>(e->message))
+    return std::string("(a ") + proto::type_name(e->message) + ")";
   return e->payload[0].to_string();
 }
 
@@ -126,7 +130,7 @@ TEST(HostileManager, JobsWhoseFieldsDoNotMatchTheFrameAreRefusedAndAGoodOneStill
     std::vector<std::pair<proto::Job, std::vector<zmq::message_t>>> v;
     v.emplace_back(job({rect.x + 20000, rect.y, rect.width, rect.height}), frames_of({}));  // outside the image
     v.emplace_back(job({rect.x, rect.y, rect.width + 1, rect.height}), frames_of({}));      // not the footprint
-    v.emplace_back(job(rect, 8), frames_of({}));                                               // brick past the last
+    v.emplace_back(job(rect, 8), frames_of({}));                                            // brick past the last
     proto::Job with_alpha = job(rect);
     with_alpha.has_alpha = true;
     v.emplace_back(with_alpha, frames_of({std::string(4, '\0')}));  // alpha of the wrong size
@@ -149,7 +153,8 @@ TEST(HostileManager, JobsWhoseFieldsDoNotMatchTheFrameAreRefusedAndAGoodOneStill
   t.manager.send(job(rect));
   const auto tile = t.manager.next();
   ASSERT_TRUE(tile && std::holds_alternative<proto::TileResult>(tile->message)) << failure_text(tile);
-  EXPECT_TRUE(rect_within(std::get<proto::TileResult>(tile->message).rect, rect));  // cropped to its visible part (contract §5)
+  EXPECT_TRUE(
+      rect_within(std::get<proto::TileResult>(tile->message).rect, rect));  // cropped to its visible part (contract §5)
 }
 
 TEST(HostileManager, AVolumePathOutsideTheDataRootsIsNeverOpenedNorItsSizeEchoed) {
@@ -182,7 +187,8 @@ TEST(HostileManager, AVolumePathOutsideTheDataRootsIsNeverOpenedNorItsSizeEchoed
 TEST(HostileManager, AnAgentWithoutAManagerGivesUpAfterItsTime) {
   FakeManager nobody;  // binds, never answers
   // Started by hand: the launcher gives its agents a --give-up of its own.
-  std::vector<std::string> argv{BRICKCAST_EXE, "agent", "--connect", nobody.endpoint(), "--give-up", "1", "--heartbeat", "0.2"};
+  std::vector<std::string> argv{BRICKCAST_EXE, "agent", "--connect",   nobody.endpoint(),
+                                "--give-up",   "1",     "--heartbeat", "0.2"};
   std::vector<char*> args;
   for (auto& a : argv) args.push_back(a.data());
   args.push_back(nullptr);

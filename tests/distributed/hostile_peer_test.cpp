@@ -30,10 +30,13 @@ std::vector<zmq::message_t> frames_of(std::initializer_list<std::string> parts) 
 std::vector<std::function<void(zmq::socket_t&)>> hostile_messages(std::uint32_t bricks) {
   std::vector<std::function<void(zmq::socket_t&)>> out;
   const std::uint32_t frames[] = {0, 1, 2, 3, 0xffffffffu};
-  const std::uint32_t brick_ids[] = {0, bricks - 1, bricks, proto::Failed::kSurveyFailure, proto::Failed::kSceneFailure};
+  const std::uint32_t brick_ids[] = {0, bricks - 1, bricks, proto::Failed::kSurveyFailure,
+                                     proto::Failed::kSceneFailure};
   for (std::uint32_t f : frames)
     for (std::uint32_t b : brick_ids) {
-      out.push_back([=](zmq::socket_t& s) { proto::send(s, proto::Failed{f, b, 1}, frames_of({"\x1b[31mred\x1b[0m"})); });
+      out.push_back([=](zmq::socket_t& s) {
+        proto::send(s, proto::Failed{f, b, 1}, frames_of({"\x1b[31mred\x1b[0m"}));
+      });
       out.push_back([=](zmq::socket_t& s) { proto::send(s, proto::Failed{f, b, 0}, frames_of({""})); });
       out.push_back([=](zmq::socket_t& s) {
         proto::TileResult t;
@@ -153,7 +156,8 @@ TEST(HostilePeers, EveryMessageInEveryManagerPhaseLeavesTheManagerUpAndTheImages
   EXPECT_LE(max_abs_difference(frames[0].output.image, ref.expected), 1e-6);
   EXPECT_LE(max_abs_difference(frames[2].output.image, ref.expected), 1e-6);
   Image expected_top(ref.scene.image.width, top.rows);
-  std::copy(ref.expected.rgba.begin(), ref.expected.rgba.begin() + std::ptrdiff_t(expected_top.rgba.size()), expected_top.rgba.begin());
+  std::copy(ref.expected.rgba.begin(), ref.expected.rgba.begin() + std::ptrdiff_t(expected_top.rgba.size()),
+            expected_top.rgba.begin());
   EXPECT_LE(max_abs_difference(frames[1].output.image, expected_top), 1e-6);
 }
 

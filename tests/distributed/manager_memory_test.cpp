@@ -48,7 +48,8 @@ class CompressedVolume : public ::testing::Test {
     std::filesystem::create_directories(dir_);
     volume_file_ = write_compressed_volume(dir_);
     std::ofstream(scene_file()) << R"({
-      "volume": {"file": ")" << volume_file_.string() << R"("},
+      "volume": {"file": ")" << volume_file_.string()
+                                << R"("},
       "transfer_function": {"points": [[0, 0, 0, 0, 0], [0.5, 0.2, 0.4, 0.9, 0], [0.9, 1, 0.8, 0.3, 0.3], [1, 1, 1, 1, 0.6]]},
       "camera": {"projection": "orthographic", "eye": [700, -300, 500], "target": [160, 160, 160], "up": [0, 0, 1], "height": 600},
       "image": {"width": 48, "height": 40},
@@ -67,10 +68,13 @@ class CompressedVolume : public ::testing::Test {
   Peaks render(const std::filesystem::path& exr, const std::string& data = "shared") const {
     const std::string endpoint = "ipc://" + (dir_ / "manager.sock").string();
     const std::vector<std::string> env{"XDG_CACHE_HOME=" + cache().string()};  // agents keep decoded copies there
-    const pid_t manager = test::start_child({BRICKCAST_EXE, "manager", scene_file().string(), "--bind", endpoint, "-o", "",
-                                             "--exr", exr.string(), "--wait-agents", "60", "--data", data}, env);
-    const pid_t agent = test::start_child({BRICKCAST_EXE, "agent", "--connect", endpoint, "--device", "cpu", "--threads", "2",
-                                           "--give-up", "60", "--brick-cache", "16", "--data-root", scene_file().parent_path().string()}, env);
+    const pid_t manager = test::start_child({BRICKCAST_EXE, "manager", scene_file().string(), "--bind", endpoint, "-o",
+                                             "", "--exr", exr.string(), "--wait-agents", "60", "--data", data},
+                                            env);
+    const pid_t agent = test::start_child(
+        {BRICKCAST_EXE, "agent", "--connect", endpoint, "--device", "cpu", "--threads", "2", "--give-up", "60",
+         "--brick-cache", "16", "--data-root", scene_file().parent_path().string()},
+        env);
     Peaks p;
     p.manager = test::wait_child_peak(manager, "manager");
     p.agent = test::wait_child_peak(agent, "agent");

@@ -44,9 +44,11 @@ struct FakeAgent {
     if (!(item.revents & ZMQ_POLLIN)) return false;
     proto::Received r = proto::receive(socket, false);
     if (!r.envelope) return false;
-    if (const auto* s = std::get_if<proto::Scene>(&r.envelope->message)) proto::send(socket, proto::SceneReady{s->frame});
+    if (const auto* s = std::get_if<proto::Scene>(&r.envelope->message))
+      proto::send(socket, proto::SceneReady{s->frame});
     if (const auto* s = std::get_if<proto::Survey>(&r.envelope->message)) {
-      const VolumeSurvey v = survey_volume(r.envelope->payload[0].to_string(), s->want_window, s->want_ranges, opened, {});
+      const VolumeSurvey v =
+          survey_volume(r.envelope->payload[0].to_string(), s->want_window, s->want_ranges, opened, {});
       proto::SurveyResult a;
       a.id = s->id;
       a.has_window = bool(v.window);
@@ -99,7 +101,9 @@ TEST(MisbehavingAgents, MalformedMessagesDropTheirSenderAndLeaveTheImageIdentica
   using Reply = std::function<void(zmq::socket_t&, const proto::Job&)>;
   const std::vector<std::pair<const char*, Reply>> misbehaviours = {
       {"payload of the wrong size",
-       [](zmq::socket_t& s, const proto::Job& j) { proto::send(s, tile_for(j), pixels(j.rect.pixel_count() - 1, 0.1f)); }},
+       [](zmq::socket_t& s, const proto::Job& j) {
+         proto::send(s, tile_for(j), pixels(j.rect.pixel_count() - 1, 0.1f));
+       }},
       {"unknown brick",
        [](zmq::socket_t& s, const proto::Job& j) {
          auto t = tile_for(j);
@@ -113,7 +117,9 @@ TEST(MisbehavingAgents, MalformedMessagesDropTheirSenderAndLeaveTheImageIdentica
          proto::send(s, t, pixels(j.rect.pixel_count(), 0.1f));
        }},
       {"NaN pixels",
-       [](zmq::socket_t& s, const proto::Job& j) { proto::send(s, tile_for(j), pixels(j.rect.pixel_count(), std::nanf(""))); }},
+       [](zmq::socket_t& s, const proto::Job& j) {
+         proto::send(s, tile_for(j), pixels(j.rect.pixel_count(), std::nanf("")));
+       }},
       {"a huge length field",
        [](zmq::socket_t& s, const proto::Job& j) {
          auto t = tile_for(j);
@@ -136,13 +142,16 @@ TEST(MisbehavingAgents, MalformedMessagesDropTheirSenderAndLeaveTheImageIdentica
   };
   zmq::context_t ctx;
   std::vector<std::unique_ptr<FakeAgent>> fakes;
-  for (const auto& m : misbehaviours) fakes.push_back(std::make_unique<FakeAgent>(ctx, manager.endpoints().front(), m.second));
+  for (const auto& m : misbehaviours)
+    fakes.push_back(std::make_unique<FakeAgent>(ctx, manager.endpoints().front(), m.second));
   std::vector<bool> answered(fakes.size(), false);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  while (std::count(answered.begin(), answered.end(), true) < int(fakes.size()) && std::chrono::steady_clock::now() < deadline)
+  while (std::count(answered.begin(), answered.end(), true) < int(fakes.size()) &&
+         std::chrono::steady_clock::now() < deadline)
     for (std::size_t i = 0; i < fakes.size(); ++i)
       if (!answered[i]) answered[i] = fakes[i]->step();
-  for (std::size_t i = 0; i < fakes.size(); ++i) EXPECT_TRUE(answered[i]) << misbehaviours[i].first << ": never got a job";
+  for (std::size_t i = 0; i < fakes.size(); ++i)
+    EXPECT_TRUE(answered[i]) << misbehaviours[i].first << ": never got a job";
 
   const auto agents = test::start_agents(manager, 2);
   run.join();

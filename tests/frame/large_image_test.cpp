@@ -44,8 +44,9 @@ TEST(LargeImage, An8192SquareRendersInStripesWithinTheBudgetAndEqualsTheWholeFra
   const auto striped_png = dir / "striped.png";
   const std::uint64_t budget_mib = 64;
   const std::string budget = std::to_string(budget_mib);
-  std::vector<std::string> args{BRICKCAST_EXE, "render", scene_file.string(), "--renderer", "cpu", "--threads", "2",
-                                "--image-budget", budget, "-o", striped_png.string(), "--stats", (dir / "s.json").string()};
+  std::vector<std::string> args{BRICKCAST_EXE,        "render",  scene_file.string(),      "--renderer", "cpu",
+                                "--threads",          "2",       "--image-budget",         budget,       "-o",
+                                striped_png.string(), "--stats", (dir / "s.json").string()};
   const double peak_mib = double(test::wait_child_peak(test::start_child(args), "brickcast render")) / (1 << 20);
   const double whole_image_mib = 8192.0 * 8192.0 * 16 / (1 << 20);
   std::printf("8192^2 in stripes: peak RSS %.1f MiB (budget %llu MiB; the whole RGBA32F image is %.0f MiB)\n", peak_mib,
@@ -83,8 +84,9 @@ TEST(LargeImage, AnExrOverTheBudgetIsRefusedBeforeRenderingNamingTheMemory) {
   const auto scene_file = dir / "scene.json";
   std::ofstream(scene_file) << kScene;
   const auto out = dir / "out.txt";
-  const std::string cmd = std::string(BRICKCAST_EXE) + " render " + scene_file.string() + " --renderer cpu --image-budget 64 -o " +
-                          (dir / "x.png").string() + " --exr " + (dir / "x.exr").string() + " > " + out.string() + " 2>&1";
+  const std::string cmd = std::string(BRICKCAST_EXE) + " render " + scene_file.string() +
+                          " --renderer cpu --image-budget 64 -o " + (dir / "x.png").string() + " --exr " +
+                          (dir / "x.exr").string() + " > " + out.string() + " 2>&1";
   const int status = std::system(cmd.c_str());
   EXPECT_NE(status, 0);
   const std::string said = slurp(out);

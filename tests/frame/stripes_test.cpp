@@ -72,7 +72,8 @@ Striped render_striped(const FrameSetup& frame, const VolumeSource& volume, int 
   return out;
 }
 
-FrameOutput render_whole(const FrameSetup& frame, const VolumeSource& volume, std::span<const BrickValueRange> ranges = {}) {
+FrameOutput render_whole(const FrameSetup& frame, const VolumeSource& volume,
+                         std::span<const BrickValueRange> ranges = {}) {
   CpuBrickRenderer renderer(2);
   CpuCompositor compositor;
   return render_local_frame(frame, volume, renderer, compositor, nullptr, ranges);

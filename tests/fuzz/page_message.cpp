@@ -29,7 +29,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const bc::PageMessage m = bc::parse_page_message(std::string_view(reinterpret_cast<const char*>(data), size), id);
     if (const auto* e = std::get_if<bc::EditRequest>(&m.request)) {
       const bc::Scene scene = bc::parse_scene(bc::merge_scene_edit(document, e->set), "edit", "/");
-      const bc::ValueRange window = scene.window ? bc::ValueRange{(*scene.window)[0], (*scene.window)[1]} : bc::ValueRange{0, 255};
+      const bc::ValueRange window =
+          scene.window ? bc::ValueRange{(*scene.window)[0], (*scene.window)[1]} : bc::ValueRange{0, 255};
       (void)bc::FrameSetup(scene, info, window);
     }
   } catch (const bc::Error&) {

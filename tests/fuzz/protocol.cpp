@@ -31,7 +31,8 @@ void check_round_trip(std::span<const std::uint8_t> frame, const proto::Message&
   std::vector<std::byte> again = proto::encode(m);
   std::vector<std::byte> original = bytes_of(frame);
   if (again.size() != original.size()) broken("re-encoded header has another size");
-  if (std::holds_alternative<proto::TileResult>(m)) again[19] = original[19];  // magic 4, version 2, type 2, frame, brick, attempt, format
+  if (std::holds_alternative<proto::TileResult>(m))
+    again[19] = original[19];  // magic 4, version 2, type 2, frame, brick, attempt, format
   if (again != original) broken("re-encoded header differs");
   if (proto::payload_frames(m) > 2) broken("more than 2 payload frames");
   if (!proto::type_name(m)) broken("no type name");
@@ -53,15 +54,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto frames = bc::fuzz::split_frames(std::span(data + 1, size - 1), 6);
 
   const proto::Decoded d = proto::decode(frames[0].data(), frames[0].size());
-  if (d.message) check_round_trip(frames[0], *d.message);
-  else if (d.error.empty()) broken("refused header without a reason");
+  if (d.message)
+    check_round_trip(frames[0], *d.message);
+  else if (d.error.empty())
+    broken("refused header without a reason");
 
   const proto::Received r = link.deliver(frames, to_manager);
   if (to_manager && r.routing_id != "agent-0") broken("routing id lost");
   if (r.envelope) {
     if (!d.message) broken("receive() accepted a header decode() refuses");
     if (proto::encode(r.envelope->message) != proto::encode(*d.message)) broken("receive() decoded another message");
-    if (r.envelope->payload.size() != proto::payload_frames(r.envelope->message)) broken("wrong payload frame count accepted");
+    if (r.envelope->payload.size() != proto::payload_frames(r.envelope->message))
+      broken("wrong payload frame count accepted");
     if (r.envelope->payload.size() != frames.size() - 1) broken("payload frames lost");
   } else if (r.error.empty()) {
     broken("refused message without a reason");

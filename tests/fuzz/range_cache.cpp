@@ -64,7 +64,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const auto ranges = bc::brick_ranges(f.spec, *f.volume, f.grid);
     if (ranges.size() != static_cast<std::size_t>(f.grid.brick_count())) {
-      std::fprintf(stderr, "range cache: %zu ranges for %lld bricks\n", ranges.size(), static_cast<long long>(f.grid.brick_count()));
+      std::fprintf(stderr, "range cache: %zu ranges for %lld bricks\n", ranges.size(),
+                   static_cast<long long>(f.grid.brick_count()));
       std::abort();
     }
   } catch (const std::exception& e) {

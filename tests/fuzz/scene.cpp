@@ -17,7 +17,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string_view scene_text = input.substr(0, end);
   while (end != std::string_view::npos && overrides.size() < 16) {
     const std::size_t next = input.find('\0', end + 1);
-    overrides.emplace_back(input.substr(end + 1, next == std::string_view::npos ? std::string_view::npos : next - end - 1));
+    overrides.emplace_back(
+        input.substr(end + 1, next == std::string_view::npos ? std::string_view::npos : next - end - 1));
     end = next;
   }
   static const std::filesystem::path file = bc::fuzz::scratch_dir() / "scene.json";

@@ -30,7 +30,8 @@ bc::Scene make_scene(std::int64_t brick_size) {
   s.volume.kind = bc::VolumeSpec::Kind::Procedural;
   s.volume.procedural = "shepp-logan";
   s.volume.dims = {17, 17, 17};
-  s.transfer_function = bc::TransferFunction({{0, 0, 0, 0, 0}, {0.3, 0, 0, 0, 0}, {0.5, 1, 1, 1, 0.5}, {1, 1, 1, 1, 1}});
+  s.transfer_function =
+      bc::TransferFunction({{0, 0, 0, 0, 0}, {0.3, 0, 0, 0, 0}, {0.5, 1, 1, 1, 0.5}, {1, 1, 1, 1, 1}});
   s.camera.eye = {-40, 8, 8};
   s.camera.target = {8, 8, 8};
   s.camera.up = {0, 0, 1};
@@ -44,8 +45,8 @@ struct Accepted {
   std::optional<bc::ValueRange> window;
   std::optional<std::vector<bc::BrickValueRange>> ranges;
 };
-std::optional<Accepted> manager_checks(const proto::SurveyResult& m, std::vector<zmq::message_t>& payload, bool want_window,
-                                       bool want_ranges, const bc::BrickGrid& grid) {
+std::optional<Accepted> manager_checks(const proto::SurveyResult& m, std::vector<zmq::message_t>& payload,
+                                       bool want_window, bool want_ranges, const bc::BrickGrid& grid) {
   if (m.has_window != want_window || m.has_ranges != want_ranges) return std::nullopt;
   if (m.has_window && !(std::isfinite(m.lo) && std::isfinite(m.hi) && m.lo <= m.hi)) return std::nullopt;
   Accepted a;
@@ -87,7 +88,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const bc::FrameSetup frame(scene, info, accepted->window.value_or(bc::ValueRange{0, 1}));
     if (accepted->ranges)
-      for (std::int64_t b = 0; b < grid.brick_count(); ++b) (void)bc::brick_is_empty(*accepted->ranges, grid, grid.index(b), frame);
+      for (std::int64_t b = 0; b < grid.brick_count(); ++b)
+        (void)bc::brick_is_empty(*accepted->ranges, grid, grid.index(b), frame);
   } catch (const bc::Error& e) {
     std::fprintf(stderr, "survey result: an accepted answer cannot be used: %s\n", e.what());
     std::abort();

@@ -17,9 +17,8 @@ namespace fs = std::filesystem;
 namespace {
 
 struct Folder {
-  fs::path path = fs::temp_directory_path() /
-                  ("brickcast_data_files_test_" + std::to_string(::getpid()) + "_" +
-                   ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  fs::path path = fs::temp_directory_path() / ("brickcast_data_files_test_" + std::to_string(::getpid()) + "_" +
+                                               ::testing::UnitTest::GetInstance()->current_test_info()->name());
   Folder() { fs::create_directories(path); }
   ~Folder() { fs::remove_all(path); }
 };
@@ -83,7 +82,8 @@ TEST(DataFiles, AMissingFileNamesEveryPlaceLookedIn) {
   } catch (const bc::Error& e) {
     const std::string m = e.what();
     EXPECT_NE(m.find((prefix.path / "share/brickcast/slurm/brickcast-agent.sbatch").string()), std::string::npos) << m;
-    EXPECT_NE(m.find((prefix.path / "bin/share/brickcast/slurm/brickcast-agent.sbatch").string()), std::string::npos) << m;
+    EXPECT_NE(m.find((prefix.path / "bin/share/brickcast/slurm/brickcast-agent.sbatch").string()), std::string::npos)
+        << m;
     EXPECT_NE(m.find("BRICKCAST_DATA_DIR"), std::string::npos) << m;
   }
 }

@@ -35,7 +35,8 @@ std::vector<Message> one_of_each() {
   r.has_window = true;
   r.lo = -1;
   r.hi = 2;
-  return {h, Scene{3}, SceneReady{3}, j, t, Heartbeat{}, Cancel{4, 9, 2}, Bye{}, Failed{4, 9, 2}, Survey{5, true, false}, r};
+  return {h,     Scene{3},        SceneReady{3},          j, t, Heartbeat{}, Cancel{4, 9, 2},
+          Bye{}, Failed{4, 9, 2}, Survey{5, true, false}, r};
 }
 
 TEST(Messages, EveryTypeRoundTripsByteForByte) {

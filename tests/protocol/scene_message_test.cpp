@@ -46,7 +46,8 @@ TEST(SceneMessage, EveryKeySurvivesParseWriteParse) {
 
 TEST(SceneMessage, FileAndProceduralVolumesRoundTrip) {
   json doc = every_key();
-  for (const json& volume : {json{{"file", "/data/head.nii.gz"}}, json{{"procedural", "shepp-logan"}, {"dims", {9, 9, 9}}, {"type", "uint8"}}}) {
+  for (const json& volume : {json{{"file", "/data/head.nii.gz"}},
+                             json{{"procedural", "shepp-logan"}, {"dims", {9, 9, 9}}, {"type", "uint8"}}}) {
     doc["volume"] = volume;
     const json written = scene_document(parse_scene(doc, "scene.json", "/"));
     EXPECT_EQ(written["volume"], volume);

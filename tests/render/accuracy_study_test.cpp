@@ -34,7 +34,8 @@ TEST(AccuracyStudy, FinerStepsAreCloserAndTheParetoFrontIsUndominated) {
   for (const auto& p : points) {
     bool dominated = false;
     for (const auto& q : points)
-      dominated |= &q != &p && q.median_ms <= p.median_ms && q.psnr >= p.psnr && (q.median_ms < p.median_ms || q.psnr > p.psnr);
+      dominated |=
+          &q != &p && q.median_ms <= p.median_ms && q.psnr >= p.psnr && (q.median_ms < p.median_ms || q.psnr > p.psnr);
     EXPECT_EQ(p.pareto, !dominated) << p.setting.label;
   }
 }

@@ -58,7 +58,7 @@ struct Case {
   std::string name;
   std::shared_ptr<const VolumeSource> volume;
   Scene scene;
-  std::vector<HandRay> rays;  // per pixel, row 0 first
+  std::vector<HandRay> rays;   // per pixel, row 0 first
   std::vector<Rgba> expected;  // premultiplied RGBA per pixel, before the background
   std::uint64_t samples = 0;
   // Smallest distance (grid units) of any marched sample to a face of D: the sample count is
@@ -95,10 +95,18 @@ inline std::shared_ptr<const VolumeSource> make_volume(const Grid& g, VoxelType 
         const double v = value(i, j, k);
         auto put = [&](auto x) { std::memcpy(&bytes[n * sizeof x], &x, sizeof x); };
         switch (type) {
-          case VoxelType::UInt8: put(static_cast<std::uint8_t>(std::lround(v))); break;
-          case VoxelType::UInt16: put(static_cast<std::uint16_t>(std::lround(v))); break;
-          case VoxelType::Int16: put(static_cast<std::int16_t>(std::lround(v))); break;
-          case VoxelType::Float32: put(static_cast<float>(v)); break;
+          case VoxelType::UInt8:
+            put(static_cast<std::uint8_t>(std::lround(v)));
+            break;
+          case VoxelType::UInt16:
+            put(static_cast<std::uint16_t>(std::lround(v)));
+            break;
+          case VoxelType::Int16:
+            put(static_cast<std::int16_t>(std::lround(v)));
+            break;
+          case VoxelType::Float32:
+            put(static_cast<float>(v));
+            break;
         }
       }
   return std::make_shared<MemoryVolumeSource>(info, std::move(bytes), "closed-form");
@@ -144,9 +152,9 @@ inline March march(const HandRay& ray, const Grid& grid, double dt, double expon
       if (len > 0) x = std::abs(n[0] * ray.d[0] + n[1] * ray.d[1] + n[2] * ray.d[2]) / len;
     }
     for (int ch = 0; ch < 3; ++ch) {
-      const double straight =
-          x < 0 ? c[ch]
-                : std::min(1.0, c[ch] * (light->ambient + light->diffuse * x) + light->specular * std::pow(x, light->shininess));
+      const double straight = x < 0 ? c[ch]
+                                    : std::min(1.0, c[ch] * (light->ambient + light->diffuse * x) +
+                                                        light->specular * std::pow(x, light->shininess));
       C[ch] += (1 - A) * alpha * straight;  // contract §4, front to back
     }
     A += (1 - A) * alpha;
@@ -280,7 +288,8 @@ inline std::vector<Case> slab_cases() {
     Case marched = c;
     marched.expected.clear();
     marched.samples = 0;
-    expect_marched(marched, grid, dt, dt / d_ref, 0, 1, [](const Vec&) { return 0.5; }, kConstant);
+    expect_marched(
+        marched, grid, dt, dt / d_ref, 0, 1, [](const Vec&) { return 0.5; }, kConstant);
     c.margin = std::abs(L - depth) < 1e-9 && marched.samples == c.samples ? marched.margin : 0;
     out.push_back(std::move(c));
   }
@@ -373,7 +382,8 @@ inline std::vector<Case> closed_form_cases() {
     for (int y = 0; y < 2; ++y)
       for (int x = 0; x < 2; ++x) c.rays.push_back({{-0.25, 4.3 - (x - 0.5) * 0.5, 8.6 + (0.5 - y) * 0.5}, {1, 0, 0}});
     const double x = 2.0 / 7, A = 1 - std::pow(0.95, 8), spec = 0.5 * std::pow(x, 8);
-    const Rgba px{(0.5 + 0.6 * x + spec) * A, (0.6 * (0.5 + 0.6 * x) + spec) * A, (0.2 * (0.5 + 0.6 * x) + spec) * A, A};
+    const Rgba px{(0.5 + 0.6 * x + spec) * A, (0.6 * (0.5 + 0.6 * x) + spec) * A, (0.2 * (0.5 + 0.6 * x) + spec) * A,
+                  A};
     c.expected.assign(4, px);
     c.samples = 4 * 8;
     Case m = c;

@@ -20,8 +20,8 @@ inline FrameSetup frame_of(const Case& c) {
 
 inline void expect_image(const Case& c, const Image& image, std::uint64_t samples, const char* renderer) {
   SCOPED_TRACE(std::string(renderer) + ", case " + c.name);
-  ASSERT_TRUE(c.exact || c.margin > 1e-6) << "test geometry: a sample lies " << c.margin
-                                          << " grid units from a face of D, too close to tell in or out";
+  ASSERT_TRUE(c.exact || c.margin > 1e-6)
+      << "test geometry: a sample lies " << c.margin << " grid units from a face of D, too close to tell in or out";
   ASSERT_EQ(image.width, c.scene.image.width);
   ASSERT_EQ(image.height, c.scene.image.height);
   ASSERT_EQ(c.expected.size(), std::size_t(image.width) * image.height);
@@ -44,7 +44,8 @@ inline void expect_image(const Case& c, const Image& image, std::uint64_t sample
   for (int y = 0; y < image.height; ++y)
     for (int x = 0; x < image.width; ++x)
       for (int ch = 0; ch < 4; ++ch) {
-        const double e = std::abs(double(image.pixel(x, y)[ch]) - c.expected[std::size_t(y) * image.width + x][std::size_t(ch)]);
+        const double e =
+            std::abs(double(image.pixel(x, y)[ch]) - c.expected[std::size_t(y) * image.width + x][std::size_t(ch)]);
         if (!(e <= worst)) worst = e, wx = x, wy = y, wc = ch;
       }
   EXPECT_LE(worst, c.tolerance) << "worst at pixel " << wx << "," << wy << " channel " << wc << ": got "

@@ -39,9 +39,7 @@ TEST(Extremes, OpacityCorrectionIsStableForTinyAndHugeExponentsAndForOpaqueSlabs
   for (const double r : {1e-12, 1e-6, 1e-3, 0.25, 0.5, 1.0, 3.0, 64.0})
     for (const double a : {0.0, 1e-12, 1e-6, 0.3, 0.5, 1 - 1e-9, 1.0}) {
       // In long double, in the cancellation-free form (1 - pow(1 - x, e) loses tiny results).
-      auto exact = [](long double x, long double e) {
-        return x >= 1 ? 1.0 : double(-std::expm1(e * std::log1p(-x)));
-      };
+      auto exact = [](long double x, long double e) { return x >= 1 ? 1.0 : double(-std::expm1(e * std::log1p(-x))); };
       const double d = sampling::corrected_alpha(a, r);
       const float af = float(a), rf = float(r);  // the float renderer sees these inputs
       const float f = sampling::corrected_alpha(af, rf);
@@ -101,7 +99,8 @@ TEST(Extremes, SmallestVolumesAndBrickSizeOne) {
     scene.render.step = 0.1;
     for (const std::int64_t b : {1, 4}) {
       scene.render.brick_size = b;
-      EXPECT_LE(test::bricked_vs_reference(scene, *volume).max_error, 1e-5) << dims[0] << "x" << dims[1] << "x" << dims[2] << " b" << b;
+      EXPECT_LE(test::bricked_vs_reference(scene, *volume).max_error, 1e-5)
+          << dims[0] << "x" << dims[1] << "x" << dims[2] << " b" << b;
     }
   }
 }
@@ -190,13 +189,15 @@ TEST(Extremes, NanFirstSampleStillEndsARayOpaqueInFront) {
     std::uint64_t rays = 0;  // rays owning a sample in the brick: each must take exactly one
     for (int y = 0; y < rect.height; ++y)
       for (int x = 0; x < rect.width; ++x) {
-        const auto run = owned_samples(to_grid(frame.rays.ray(rect.x + x, rect.y + y), info), owned_box(grid, brick), frame.dt);
+        const auto run =
+            owned_samples(to_grid(frame.rays.ray(rect.x + x, rect.y + y), info), owned_box(grid, brick), frame.dt);
         rays += run.first <= run.last;
       }
     ASSERT_GT(rays, 0u);
     CpuBrickRenderer renderer(1);
     renderer.begin_frame(frame, grid);
-    const BrickResult r = renderer.render(load_brick(volume, grid, brick, frame.ghost), BrickJob{brick, rect, alpha_in});
+    const BrickResult r =
+        renderer.render(load_brick(volume, grid, brick, frame.ghost), BrickJob{brick, rect, alpha_in});
     const char* name = interpolation == Interpolation::Nearest ? "nearest" : "trilinear";
     EXPECT_EQ(r.samples, rays) << name;
     float largest = 0;
@@ -253,15 +254,18 @@ TEST(Extremes, QuantisedTileFormatsKeepTheirBoundOverManyThinLayers) {
   scene.render.brick_size = 4;
   const FrameOutput exact = render_bricked(scene, *volume);
   double max_alpha = 0;
-  for (std::size_t i = 3; i < exact.image.rgba.size(); i += 4) max_alpha = std::max(max_alpha, double(exact.image.rgba[i]));
+  for (std::size_t i = 3; i < exact.image.rgba.size(); i += 4)
+    max_alpha = std::max(max_alpha, double(exact.image.rgba[i]));
   EXPECT_GT(max_alpha, 0.99) << "the layers must reach near full opacity";
   const int layers = 16;
-  for (const auto& [format, step] : {std::pair{TileFormat::RGBA16F, 1.0 / 4096}, std::pair{TileFormat::RGBA8, 1.0 / 510}}) {
+  for (const auto& [format, step] :
+       {std::pair{TileFormat::RGBA16F, 1.0 / 4096}, std::pair{TileFormat::RGBA8, 1.0 / 510}}) {
     scene.render.tile_format = format;
     const double error = max_abs_difference(render_bricked(scene, *volume).image, exact.image);
     EXPECT_LE(error, 2 * layers * step) << to_string(format);
     EXPECT_GT(error, 0) << to_string(format) << " must actually quantise";
-    std::printf("%s over %d layers: max error %.2e (bound %.2e)\n", to_string(format), layers, error, 2 * layers * step);
+    std::printf("%s over %d layers: max error %.2e (bound %.2e)\n", to_string(format), layers, error,
+                2 * layers * step);
   }
 }
 
@@ -282,7 +286,8 @@ TEST(Extremes, MoreThanTwoToTheThirtyTwoVoxelsRenderWithBoundedMemory) {
                "height": 90},
     "image": {"width": 24, "height": 24},
     "render": {"step": 4, "brick_size": 64}
-  })"), "huge volume", "/");
+  })"),
+                            "huge volume", "/");
   const auto volume = open_volume(scene.volume);
   ASSERT_GT(volume->info().point_count(), std::int64_t(1) << 32);
   const FrameOutput a = render_bricked(scene, *volume);

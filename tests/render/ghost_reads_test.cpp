@@ -46,8 +46,8 @@ TEST(GhostReads, EachBrickIsReadWithExactlyTheFramesGhostLayers) {
     double step;
     int ghost;
   };
-  for (const Case c : {Case{false, false, 2, 0}, Case{true, false, 0.5, 1}, Case{false, true, 2, 2},
-                       Case{true, true, 2.5, 3}}) {
+  for (const Case c :
+       {Case{false, false, 2, 0}, Case{true, false, 0.5, 1}, Case{false, true, 2, 2}, Case{true, true, 2.5, 3}}) {
     Scene scene = test::perspective_scene(volume.info(), {-30, -45, 60});
     scene.render.brick_size = 16;
     scene.render.step = c.step;

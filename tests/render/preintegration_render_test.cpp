@@ -4,8 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -34,7 +34,8 @@ TEST_P(PreintegratedSplit, PerspectiveUint8EqualsTheReference) {
   scene.render.brick_size = GetParam().brick;
   scene.render.step = GetParam().step;
   const double e = test::bricked_vs_reference(scene, *volume).max_error;
-  std::printf("pre-integrated uint8, brick %lld, step %g: max error %.3g\n", (long long)GetParam().brick, GetParam().step, e);
+  std::printf("pre-integrated uint8, brick %lld, step %g: max error %.3g\n", (long long)GetParam().brick,
+              GetParam().step, e);
   EXPECT_LE(e, 1e-5);
 }
 
@@ -85,8 +86,7 @@ TEST_P(PreintegratedSplit, ShadedAndNearestEqualTheReference) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Bricks, PreintegratedSplit,
-                         ::testing::Values(Case{7, 0.5}, Case{7, 2}, Case{64, 0.5}, Case{64, 2}),
-                         [](const auto& info) {
+                         ::testing::Values(Case{7, 0.5}, Case{7, 2}, Case{64, 0.5}, Case{64, 2}), [](const auto& info) {
                            std::string step = std::to_string(info.param.step);
                            step = step.substr(0, step.find_last_not_of('0') + 1);
                            for (char& c : step)

@@ -3,9 +3,9 @@
 
 #include <cmath>
 
+#include "host/error.h"
 #include "host/render/preintegration_table.h"
 #include "host/render/sampling.h"
-#include "host/error.h"
 #include "tests/render/test_scenes.h"
 
 namespace bc {

@@ -26,8 +26,8 @@ double full_psnr(const Scene& scene, const VolumeSource& volume) {
   const Image reference = render_reference(FrameSetup(fine, volume.info(), volume.default_window()), volume).image;
   CpuBrickRenderer renderer(2);
   CpuCompositor compositor;
-  const FrameOutput out = render_local_frame(FrameSetup(scene, volume.info(), volume.default_window()), volume, renderer,
-                                             compositor);
+  const FrameOutput out =
+      render_local_frame(FrameSetup(scene, volume.info(), volume.default_window()), volume, renderer, compositor);
   return image_error(out.image, reference).psnr;
 }
 
@@ -39,7 +39,8 @@ Scene marschner_lobb_scene() {
     "camera": {"projection": "orthographic", "eye": [132, 132, 132], "target": [32, 32, 32], "up": [0, 0, 1], "height": 115},
     "image": {"width": 96, "height": 96},
     "render": {"brick_size": 16}
-  })"), "quality test", "/");
+  })"),
+                     "quality test", "/");
 }
 
 TEST(Quality, ChosenSettingsMeetTheBudgetOnTheFullRender) {
@@ -56,7 +57,8 @@ TEST(Quality, ChosenSettingsMeetTheBudgetOnTheFullRender) {
       Scene chosen = *scene;
       chosen.render = q.render;
       const double psnr = full_psnr(chosen, *volume);
-      EXPECT_GE(psnr, budget) << "step " << q.render.step << " tau " << q.render.tau << " predicted " << q.predicted_psnr;
+      EXPECT_GE(psnr, budget) << "step " << q.render.step << " tau " << q.render.tau << " predicted "
+                              << q.predicted_psnr;
     }
 }
 

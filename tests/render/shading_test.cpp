@@ -48,7 +48,8 @@ TEST_P(ShadedBrickSizes, OrthographicAnisotropicUint16EqualsTheReference) {
   scene.render.brick_size = GetParam();
   scene.render.step = 0.25;
   const double e = test::bricked_vs_reference(scene, *volume).max_error;
-  std::printf("shaded uint16 orthographic anisotropic step 0.25, brick %lld: max error %.3g\n", (long long)GetParam(), e);
+  std::printf("shaded uint16 orthographic anisotropic step 0.25, brick %lld: max error %.3g\n", (long long)GetParam(),
+              e);
   EXPECT_LE(e, kShadedBound);
 }
 
@@ -59,7 +60,8 @@ TEST_P(ShadedBrickSizes, Float32WithNaNAndInfinitiesEqualsTheReferenceWithoutNaN
   scene.camera.fov_y = 100;
   scene.render.brick_size = GetParam();
   const test::SplitComparison c = test::bricked_vs_reference(scene, *volume);
-  std::printf("shaded float32 with NaN/Inf, eye inside, brick %lld: max error %.3g\n", (long long)GetParam(), c.max_error);
+  std::printf("shaded float32 with NaN/Inf, eye inside, brick %lld: max error %.3g\n", (long long)GetParam(),
+              c.max_error);
   EXPECT_LE(c.max_error, kShadedBound);
   for (const float v : c.bricked.rgba) ASSERT_FALSE(std::isnan(v)) << "a NaN neighbour leaked into the image";
   for (const float v : c.reference.rgba) ASSERT_FALSE(std::isnan(v)) << "a NaN neighbour leaked into the reference";

@@ -55,7 +55,8 @@ TEST(SkipEmpty, WithPreintegrationABrickNextToAnOpaqueNeighbourIsNotEmpty) {
   MemoryVolumeSource volume(info, std::move(bytes), "step edge");
   Scene scene = test::orthographic_scene(info, {-1, 0.1, 0.05}, 24);
   scene.window = std::array<double, 2>{0, 255};
-  scene.transfer_function = TransferFunction({{0, 0, 0, 0, 0}, {0.4, 1, 0, 0, 0}, {0.5, 0, 1, 0, 0.9}, {0.6, 0, 0, 1, 0}});
+  scene.transfer_function =
+      TransferFunction({{0, 0, 0, 0, 0}, {0.4, 1, 0, 0, 0}, {0.5, 0, 1, 0, 0.9}, {0.6, 0, 0, 1, 0}});
   scene.render.brick_size = 8;
   scene.render.step = 2;
   const BrickGrid grid(info.dims, 8);
@@ -94,7 +95,8 @@ TEST(SkipEmpty, WithPreintegrationTheTableNodesAroundTheRangeCount) {
   MemoryVolumeSource volume(info, std::move(bytes), "constant 0.35");
   Scene scene = test::perspective_scene(info, {-20, -25, 30});
   scene.window = std::array<double, 2>{0, 1};
-  scene.transfer_function = TransferFunction({{0, 1, 0, 0, 0}, {0.38, 1, 0, 0, 0}, {0.39, 0, 1, 0, 0.9}, {1, 0, 1, 0, 0.9}});
+  scene.transfer_function =
+      TransferFunction({{0, 1, 0, 0, 0}, {0.38, 1, 0, 0, 0}, {0.39, 0, 1, 0, 0.9}, {1, 0, 1, 0, 0.9}});
   scene.render.brick_size = 8;
   scene.render.preintegrated = true;
   scene.render.preintegration_table = 11;

@@ -15,9 +15,8 @@
 namespace bc::test {
 
 // f in [0.05, 0.95]; with `specials`, every 97th float32 voxel NaN and every 89th +-Inf.
-inline std::unique_ptr<VolumeSource> smooth_volume(const Index3& dims, VoxelType type,
-                                                   glm::dvec3 spacing = {1, 1, 1}, glm::dvec3 origin = {0, 0, 0},
-                                                   bool specials = false) {
+inline std::unique_ptr<VolumeSource> smooth_volume(const Index3& dims, VoxelType type, glm::dvec3 spacing = {1, 1, 1},
+                                                   glm::dvec3 origin = {0, 0, 0}, bool specials = false) {
   VolumeInfo info;
   info.dims = dims;
   info.spacing = spacing;
@@ -29,7 +28,8 @@ inline std::unique_ptr<VolumeSource> smooth_volume(const Index3& dims, VoxelType
     for (std::int64_t j = 0; j < dims[1]; ++j)
       for (std::int64_t i = 0; i < dims[0]; ++i, ++n) {
         const double x = double(i) / (dims[0] - 1), y = double(j) / (dims[1] - 1), z = double(k) / (dims[2] - 1);
-        const double f = 0.5 + 0.25 * std::sin(7 * x + 2 * y) * std::cos(5 * z - 3 * x) + 0.2 * std::sin(11 * y * z + 1);
+        const double f =
+            0.5 + 0.25 * std::sin(7 * x + 2 * y) * std::cos(5 * z - 3 * x) + 0.2 * std::sin(11 * y * z + 1);
         switch (type) {
           case VoxelType::UInt8: {
             const auto v = static_cast<std::uint8_t>(std::lround(255 * f));
@@ -99,7 +99,8 @@ inline Scene brick_perspective_scene(const VolumeInfo& v, glm::dvec3 eye, std::i
   return s;
 }
 
-inline Scene brick_orthographic_scene(const VolumeInfo& v, glm::dvec3 direction, double height, std::int64_t brick_size) {
+inline Scene brick_orthographic_scene(const VolumeInfo& v, glm::dvec3 direction, double height,
+                                      std::int64_t brick_size) {
   Scene s = orthographic_scene(v, direction, height, 48, 40);
   s.render.brick_size = brick_size;
   return s;

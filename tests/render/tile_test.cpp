@@ -65,7 +65,8 @@ TEST(CpuCompositor, CompositesUnderTheAccumulatedImage) {
   EXPECT_FLOAT_EQ(im.pixel(0, 0)[3], 0.0f);
   CpuCompositor d;
   d.begin(2, 2);
-  EXPECT_THROW(d.composite(Tile::encode({1, 1, 2, 1}, TileFormat::RGBA32F, std::vector<float>(8))), std::invalid_argument);
+  EXPECT_THROW(d.composite(Tile::encode({1, 1, 2, 1}, TileFormat::RGBA32F, std::vector<float>(8))),
+               std::invalid_argument);
 }
 
 // Every pixel outside a brick's footprint has a ray that owns no sample of the brick.

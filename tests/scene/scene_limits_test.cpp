@@ -51,7 +51,8 @@ TEST(SceneLimits, DeeplyNestedJsonInAFileIsRefusedNotACrash) {
 
 TEST(SceneLimits, DeeplyNestedJsonInASetOverrideIsRefused) {
   nlohmann::json doc = base_scene();
-  const std::string e = error_of([&] { apply_override(doc, "volume.dims=" + std::string(100000, '[') + std::string(100000, ']')); });
+  const std::string e =
+      error_of([&] { apply_override(doc, "volume.dims=" + std::string(100000, '[') + std::string(100000, ']')); });
   EXPECT_NE(e.find("nested deeper than 64"), std::string::npos) << e;
 }
 

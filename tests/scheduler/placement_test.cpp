@@ -28,7 +28,8 @@ void same_decisions(std::uint32_t seed, const Pool& p) {
   auto uni = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
   auto pick = [&](int a, int b) { return std::uniform_int_distribution<int>(a, b)(rng); };
   const GridShape grid{{pick(2, 8), pick(2, 8), pick(1, 5)}};
-  const VisibilityDag dag(grid, Viewpoint{false, {uni(-2, grid.counts[0] + 2), uni(-2, grid.counts[1] + 2), uni(-2, 7)}, {0, 0, 1}});
+  const VisibilityDag dag(
+      grid, Viewpoint{false, {uni(-2, grid.counts[0] + 2), uni(-2, grid.counts[1] + 2), uni(-2, 7)}, {0, 0, 1}});
   SchedulerConfig cfg;
   cfg.policy = parse_policy(p.policy);
   std::vector<double> kinds;
@@ -105,8 +106,10 @@ void same_decisions(std::uint32_t seed, const Pool& p) {
     }
     if (running.empty() && !fast.next_wakeup()) {  // nothing would happen: bring everyone back
       for (AgentId a = 0; a < p.agents; ++a) {
-        if (lost[a]) event(Event::joined(a, speed()));
-        else if (paused[a]) event(Event::resumed(a));
+        if (lost[a])
+          event(Event::joined(a, speed()));
+        else if (paused[a])
+          event(Event::resumed(a));
         lost[a] = paused[a] = 0;
       }
       if (running.empty() && !fast.next_wakeup()) break;

@@ -164,7 +164,7 @@ TEST(Scheduler, AgentThatJoinsPausedGetsNoJobUntilItResumes) {
 TEST(Scheduler, NoWorkIsPlacedOnAnAgentLastKnownPausedOrSilentEvenWhenItsJobIsGone) {
   for (const bool silent : {false, true}) {
     Driver d({{2, 1, 1}}, Viewpoint{true, {0, 0, 0}, {0, 0, 1}}, "dynamic");  // two independent bricks
-    d.on(0, Event::joined(0, 1));                                           // brick 0
+    d.on(0, Event::joined(0, 1));                                             // brick 0
     d.on(1, silent ? Event::silent(0) : Event::paused(0));
     // Its job fails (or comes back late): the agent has no job, but it is still paused.
     const auto ds = d.on(2, Event::ready(0));
@@ -297,7 +297,8 @@ TEST(Scheduler, WhenPrimaryAndBackupAreBothLateAThirdCopyGoesAndNoMore) {
   EXPECT_TRUE(sent(d.tick(2.9), CopyKind::kRescue).empty());
   EXPECT_EQ(sent(d.tick(3), CopyKind::kRescue), std::vector<BrickId>{0});
   const auto later = d.tick(20);
-  EXPECT_TRUE(sent(later, CopyKind::kRescue).empty() && sent(later, CopyKind::kBackup).empty()) << "at most three copies";
+  EXPECT_TRUE(sent(later, CopyKind::kRescue).empty() && sent(later, CopyKind::kBackup).empty())
+      << "at most three copies";
   const auto r = d.on(21, Event::result(0, 2));
   EXPECT_EQ(std::count_if(r.begin(), r.end(), [](auto& x) { return x.kind == K::kCancel; }), 2);
 }

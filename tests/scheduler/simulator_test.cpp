@@ -48,15 +48,20 @@ json random_scenario(std::mt19937& rng) {
   for (int i = 0; i < groups; ++i) {
     json a{{"count", pick(1, 5)}, {"seconds_per_cost", uni(1, 8)}};
     const int avail = pick(0, 3);
-    if (avail == 1) a["availability"] = {{"periodic", {{"period", uni(5, 30)}, {"unavailable", uni(1, 4)}, {"offset_step", uni(0, 3)}}}};
-    if (avail == 2) a["availability"] = {{"random", {{"mean_available", uni(5, 20)}, {"mean_unavailable", uni(1, 10)}}}};
+    if (avail == 1)
+      a["availability"] = {
+          {"periodic", {{"period", uni(5, 30)}, {"unavailable", uni(1, 4)}, {"offset_step", uni(0, 3)}}}};
+    if (avail == 2)
+      a["availability"] = {{"random", {{"mean_available", uni(5, 20)}, {"mean_unavailable", uni(1, 10)}}}};
     if (avail == 3) a["availability"] = {{"unavailable", {{uni(0, 5), uni(5, 20)}}}};
     if (i > 0 && pick(0, 3) == 0) a["lost_at"] = uni(0, 20);  // group 0 is never lost
     if (i > 0 && pick(0, 3) == 0) a["join_at"] = uni(0, 10);
     agents.push_back(a);
   }
   s["agents"] = agents;
-  s["transfer"] = {{"latency_s", pick(0, 1) * uni(0, 0.5)}, {"tile_bytes", pick(1, 4) * 1000}, {"brick_bytes", 1000},
+  s["transfer"] = {{"latency_s", pick(0, 1) * uni(0, 0.5)},
+                   {"tile_bytes", pick(1, 4) * 1000},
+                   {"brick_bytes", 1000},
                    {"bandwidth_bytes_per_s", 1e4}};
   if (pick(0, 1)) s["submissions_per_s"] = uni(0.5, 4);
   if (pick(0, 1)) s["composite_s"] = uni(0, 0.3);
@@ -87,10 +92,12 @@ TEST(Simulator, EveryPolicyObeysEveryInvariantOnRandomScenarios) {
       EXPECT_LE(r.peak_held_bytes, s.held_budget_bytes);
       const LowerBounds lb = lower_bounds(s);
       if (s.pause_on_jobs.empty()) {  // job-number pauses are outside the bounds' knowledge: they only add time
-        EXPECT_GE(r.makespan, lb.all_policies - 1e-6) << name << " beat the bound valid for every policy: " << doc.dump();
+        EXPECT_GE(r.makespan, lb.all_policies - 1e-6)
+            << name << " beat the bound valid for every policy: " << doc.dump();
         const PolicyConfig p = parse_policy(name);
         if (!p.exception_handling && !p.speculation) {
-          EXPECT_GE(r.makespan, lb.critical_path - 1e-6) << name << " holds no tiles yet beat the critical path: " << doc.dump();
+          EXPECT_GE(r.makespan, lb.critical_path - 1e-6)
+              << name << " holds no tiles yet beat the critical path: " << doc.dump();
         }
       }
     }
@@ -100,7 +107,8 @@ TEST(Simulator, EveryPolicyObeysEveryInvariantOnRandomScenarios) {
 TEST(Simulator, SameSeedGivesTheSameTraceAndAnotherSeedAnotherSchedule) {
   std::mt19937 rng(5);
   json doc = random_scenario(rng);
-  doc["agents"] = json::array({{{"count", 4}, {"seconds_per_cost", 2},
+  doc["agents"] = json::array({{{"count", 4},
+                                {"seconds_per_cost", 2},
                                 {"availability", {{"random", {{"mean_available", 10}, {"mean_unavailable", 5}}}}}}});
   const std::uint64_t one = 1, two = 2;
   auto run = [&](const std::uint64_t* seed) {
@@ -131,10 +139,10 @@ TEST(Simulator, CombinedIsNoWorseThanBeforeIssue17OnThePapersScenarios) {
     double at_most_over_bound;  // makespan - all-policy bound, seconds
     double at_most;             // makespan, seconds
   };
-  const Pin pins[] = {{"/table2-5x5x4.json", 1e9, 7875},       {"/table2-10x10x1.json", 1e9, 8250},
-                      {"/section5.3-60s.json", 0, 1e9},        {"/section5.3-120s.json", 0, 1e9},
-                      {"/section5.3-180s.json", 0, 1e9},       {"/section5.4-pause0.json", 0, 1e9},
-                      {"/section5.4-pause120.json", 5, 1e9},   {"/section5.4-pause480.json", 5, 1e9}};
+  const Pin pins[] = {{"/table2-5x5x4.json", 1e9, 7875},     {"/table2-10x10x1.json", 1e9, 8250},
+                      {"/section5.3-60s.json", 0, 1e9},      {"/section5.3-120s.json", 0, 1e9},
+                      {"/section5.3-180s.json", 0, 1e9},     {"/section5.4-pause0.json", 0, 1e9},
+                      {"/section5.4-pause120.json", 5, 1e9}, {"/section5.4-pause480.json", 5, 1e9}};
   for (const Pin& pin : pins) {
     const Scenario s = load_scenario(std::string(BRICKCAST_SCENARIO_DIR) + pin.file);
     const double bound = lower_bounds(s).all_policies;
@@ -145,9 +153,9 @@ TEST(Simulator, CombinedIsNoWorseThanBeforeIssue17OnThePapersScenarios) {
 }
 
 TEST(Simulator, EveryShippedScenarioRunsAndTheBestPolicyHoldsWithinTheBudget) {
-  for (const char* file : {"/table2-5x5x4.json", "/table2-10x10x1.json", "/section5.3-60s.json", "/section5.3-120s.json",
-                           "/section5.3-180s.json", "/section5.4-pause0.json", "/section5.4-pause120.json",
-                           "/section5.4-pause480.json"}) {
+  for (const char* file :
+       {"/table2-5x5x4.json", "/table2-10x10x1.json", "/section5.3-60s.json", "/section5.3-120s.json",
+        "/section5.3-180s.json", "/section5.4-pause0.json", "/section5.4-pause120.json", "/section5.4-pause480.json"}) {
     const Scenario s = load_scenario(std::string(BRICKCAST_SCENARIO_DIR) + file);
     Recorder trace;
     const Report r = run_policies(s, {"sequential", "dynamic", "combined"}, &trace);
@@ -157,12 +165,15 @@ TEST(Simulator, EveryShippedScenarioRunsAndTheBestPolicyHoldsWithinTheBudget) {
       const auto errors = bc::test::check_trace(run);
       EXPECT_TRUE(errors.empty()) << file << ": " << (errors.empty() ? "" : errors.front());
     }
-    for (const PolicyResult& p : r.results) EXPECT_GE(p.makespan, r.bounds.all_policies - 1e-6) << file << " " << p.policy;
+    for (const PolicyResult& p : r.results)
+      EXPECT_GE(p.makespan, r.bounds.all_policies - 1e-6) << file << " " << p.policy;
   }
 }
 
 TEST(Simulator, OwnersScheduleDelaysAJobByExactlyTheInterruption) {
-  const json doc = {{"grid", {1, 1, 1}}, {"eye", {-1, -1, -1}}, {"brick_cost", 10},
+  const json doc = {{"grid", {1, 1, 1}},
+                    {"eye", {-1, -1, -1}},
+                    {"brick_cost", 10},
                     {"agents", {{{"seconds_per_cost", 1}, {"availability", {{"unavailable", {{2, 7}}}}}}}}};
   const PolicyResult r = simulate(parse_scenario(doc, "pause"), parse_policy("dynamic"));
   EXPECT_DOUBLE_EQ(r.makespan, 15);
@@ -201,8 +212,9 @@ TEST(Simulator, InformedManagerSendsNoJobToAnAgentPausedWhenItJoins) {
   // not get a job before it is back, under any policy.
   const json doc = {{"grid", {2, 2, 1}},
                     {"eye", {-1, -1, -1}},
-                    {"agents", {{{"name", "fast"}, {"seconds_per_cost", 1}, {"availability", {{"unavailable", {{0, 100}}}}}},
-                                {{"name", "slow"}, {"count", 2}, {"seconds_per_cost", 5}}}},
+                    {"agents",
+                     {{{"name", "fast"}, {"seconds_per_cost", 1}, {"availability", {{"unavailable", {{0, 100}}}}}},
+                      {{"name", "slow"}, {"count", 2}, {"seconds_per_cost", 5}}}},
                     {"manager_knows_owner", true}};
   const Scenario s = parse_scenario(doc, "paused-at-start");
   for (const std::string& name : policy_names()) {
@@ -242,7 +254,8 @@ TEST(RandomPool, SameSeedAndIndexGiveTheSameScenarioAndTheSetCoversTheIssuesSpac
     flat += s.grid.counts[2] == 1;
     (s.manager_knows_owner ? informed : blind) += 1;
     ++classes[doc["agents"].size()];
-    interrupted += std::any_of(s.agents.begin(), s.agents.end(), [](const AgentSpec& x) { return !x.availability.unavailable().empty(); });
+    interrupted += std::any_of(s.agents.begin(), s.agents.end(),
+                               [](const AgentSpec& x) { return !x.availability.unavailable().empty(); });
     min_agents = std::min<int>(min_agents, static_cast<int>(s.agents.size()));
     max_agents = std::max<int>(max_agents, static_cast<int>(s.agents.size()));
     const int budget = static_cast<int>(s.held_budget_bytes / s.tile_bytes[0]);

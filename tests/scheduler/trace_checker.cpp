@@ -22,16 +22,16 @@ struct Replay {
   double interval = 0;
   std::string policy;
 
-  std::vector<char> finished;   // composited or skipped
+  std::vector<char> finished;  // composited or skipped
   std::vector<char> composited;
   std::vector<char> returned;
   std::vector<int> backups;
-  std::vector<std::set<int>> live;   // agents holding a live copy of the brick
-  std::vector<std::set<int>> ghost;  // copies on lost agents, until the brick is sent again
+  std::vector<std::set<int>> live;       // agents holding a live copy of the brick
+  std::vector<std::set<int>> ghost;      // copies on lost agents, until the brick is sent again
   std::map<int, std::set<int>> jobs_of;  // agent -> bricks it holds
   std::map<int, int> inflight;           // agent -> jobs it may hold (start line or agent event; 1)
   int max_copies = 3;                    // live copies of one brick at most (start line)
-  std::set<int> dropping;           // results about to be dropped
+  std::set<int> dropping;                // results about to be dropped
   std::set<int> lost_agents;
   std::vector<std::string> errors;
 
@@ -122,7 +122,8 @@ std::vector<std::string> check_trace(const std::vector<json>& lines) {
     for (const json& a : st["agents"])
       if (a.contains("id") && a.contains("inflight")) r.inflight[a["id"].get<int>()] = a["inflight"].get<int>();
   const bool level_barrier = r.policy == "sequential";
-  const bool flag_zero_only = r.policy == "dynamic" || r.policy == "critical-path" || r.policy == "speed-aware" || r.policy == "backup";
+  const bool flag_zero_only =
+      r.policy == "dynamic" || r.policy == "critical-path" || r.policy == "speed-aware" || r.policy == "backup";
   const bool eh = r.policy == "dynamic-eh";
 
   r.finished.assign(n, 0);
@@ -162,17 +163,21 @@ std::vector<std::string> check_trace(const std::vector<json>& lines) {
         if (level_barrier)
           for (int c = 0; c < n; ++c)
             if (r.level[c] < r.level[b] && !r.finished[c]) {
-              r.error(t, "sequential sent brick " + std::to_string(b) + " before lower level brick " + std::to_string(c) + " was composited");
+              r.error(t, "sequential sent brick " + std::to_string(b) + " before lower level brick " +
+                             std::to_string(c) + " was composited");
               break;
             }
         if ((flag_zero_only || level_barrier) && r.count(b) != 0)
           r.error(t, r.policy + " sent brick " + std::to_string(b) + " with obstacle flag set");
         if (eh) {
-          if (r.count(b) > 1) r.error(t, "dynamic-eh sent brick " + std::to_string(b) + " of obscure count " + std::to_string(r.count(b)));
+          if (r.count(b) > 1)
+            r.error(t,
+                    "dynamic-eh sent brick " + std::to_string(b) + " of obscure count " + std::to_string(r.count(b)));
           if (r.count(b) == 1)
             for (int c = 0; c < n; ++c)
               if (r.available(c) && r.count(c) == 0) {
-                r.error(t, "dynamic-eh sent count-1 brick " + std::to_string(b) + " while count-0 brick " + std::to_string(c) + " was available");
+                r.error(t, "dynamic-eh sent count-1 brick " + std::to_string(b) + " while count-0 brick " +
+                               std::to_string(c) + " was available");
                 break;
               }
         }
@@ -187,7 +192,9 @@ std::vector<std::string> check_trace(const std::vector<json>& lines) {
         r.jobs_of[a].insert(b);
       }
     } else if (ev == "result") {
-      if (!r.live[b].count(a)) r.error(t, "result of brick " + std::to_string(b) + " from agent " + std::to_string(a) + " that had no live copy");
+      if (!r.live[b].count(a))
+        r.error(t,
+                "result of brick " + std::to_string(b) + " from agent " + std::to_string(a) + " that had no live copy");
       if (r.returned[b] || r.finished[b]) r.error(t, "second result of brick " + std::to_string(b));
       // A tile that comes back over budget is dropped on the spot (a "drop" at the same time):
       // it is never held.
@@ -198,8 +205,10 @@ std::vector<std::string> check_trace(const std::vector<json>& lines) {
         dropped = next == "drop";
         if (next != "cancel") break;
       }
-      if (dropped) r.dropping.insert(b);
-      else r.returned[b] = 1;
+      if (dropped)
+        r.dropping.insert(b);
+      else
+        r.returned[b] = 1;
       r.live[b].erase(a);
       r.jobs_of[a].erase(b);
     } else if (ev == "cancel") {
@@ -236,7 +245,8 @@ std::vector<std::string> check_trace(const std::vector<json>& lines) {
       if (state == "busy" && r.jobs_of[a].empty()) r.error(t, "agent " + std::to_string(a) + " busy without a job");
     } else if (ev == "end") {
       ended = true;
-      if (std::abs(e.value("makespan", -1.0) - last_composite) > 1e-6) r.error(t, "makespan is not the last composite time");
+      if (std::abs(e.value("makespan", -1.0) - last_composite) > 1e-6)
+        r.error(t, "makespan is not the last composite time");
     } else {
       r.error(t, "unknown event '" + ev + "'");
     }

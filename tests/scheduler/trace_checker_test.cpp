@@ -58,7 +58,8 @@ TEST(TraceChecker, RejectsACompositeBeforeTheFrontNeighbour) {
   fake["brick"] = 2;
   t.insert(t.begin() + static_cast<std::ptrdiff_t>(c0), fake);
   const auto errors = check_trace(t);
-  EXPECT_TRUE(names(errors, "composited while not combinable") || names(errors, "composited before its result")) << errors.size();
+  EXPECT_TRUE(names(errors, "composited while not combinable") || names(errors, "composited before its result"))
+      << errors.size();
 }
 
 TEST(TraceChecker, RejectsASecondJobOnAnAgentBeyondItsInflightLimit) {

@@ -74,9 +74,10 @@ void expect_rays_consistent(const VisibilityDag& dag, const std::vector<std::pai
       const auto [prev, _] = seq[i - 1];
       const auto [cur, axis] = seq[i];
       ASSERT_EQ(dag.front(cur)[axis], prev) << "ray entered brick " << cur << " from " << prev << " on axis " << axis
-                                           << " but that is not its front neighbour";
+                                            << " but that is not its front neighbour";
       for (std::size_t j = 0; j < i; ++j)
-        ASSERT_FALSE(anc[seq[j].first][cur]) << "brick " << cur << " is met after " << seq[j].first << ", which lies behind it";
+        ASSERT_FALSE(anc[seq[j].first][cur])
+            << "brick " << cur << " is met after " << seq[j].first << ", which lies behind it";
     }
   }
 }

@@ -90,7 +90,8 @@ TEST(ViewServer, OnLoopbackARequestNamingAnotherHostIsRefused) {
 TEST(ViewServer, WithATokenEveryRequestWithoutItGets403) {
   Served s("0123456789abcdef0123456789abcdef");
   EXPECT_EQ(get(s.server.port(), "/", s.host()).result(), http::status::forbidden);
-  EXPECT_EQ(get(s.server.port(), "/?token=0123456789abcdef0123456789abcdee", s.host()).result(), http::status::forbidden);
+  EXPECT_EQ(get(s.server.port(), "/?token=0123456789abcdef0123456789abcdee", s.host()).result(),
+            http::status::forbidden);
   EXPECT_EQ(get(s.server.port(), "/scene.json", s.host()).result(), http::status::forbidden);
   EXPECT_EQ(get(s.server.port(), "/?token=0123456789abcdef0123456789abcdef", s.host()).result(), http::status::ok);
   EXPECT_EQ(get(s.server.port(), "/viewer.js", s.host()).result(), http::status::ok);  // holds nothing secret

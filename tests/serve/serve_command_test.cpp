@@ -48,7 +48,8 @@ struct ServeProcess {
     char line[4096];
     while (url.empty() && std::fgets(line, sizeof line, out)) {
       const std::string l(line);
-      if (const auto at = l.find("serving http://"); at != std::string::npos) url = l.substr(at + 8, l.find_last_not_of("\r\n") - at - 7);
+      if (const auto at = l.find("serving http://"); at != std::string::npos)
+        url = l.substr(at + 8, l.find_last_not_of("\r\n") - at - 7);
     }
   }
   ~ServeProcess() {
@@ -79,7 +80,8 @@ std::string get_body(const std::string& url, const std::string& path) {
   const auto colon = host.rfind(':');
   net::io_context ioc;
   net::ip::tcp::socket s(ioc);
-  s.connect({net::ip::make_address(host.substr(0, colon)), static_cast<unsigned short>(std::stoi(host.substr(colon + 1)))});
+  s.connect(
+      {net::ip::make_address(host.substr(0, colon)), static_cast<unsigned short>(std::stoi(host.substr(colon + 1)))});
   http::request<http::empty_body> req{http::verb::get, path, 11};
   req.set(http::field::host, host);
   http::write(s, req);
@@ -113,7 +115,8 @@ TEST(ServeCommand, AVolumeFileAloneIsShownWholeFromACornerAndSigtermStopsEveryth
 }
 
 TEST(ServeCommand, ABindOffLoopbackPrintsATokenInTheUrl) {
-  ServeProcess serve({std::string(BRICKCAST_SOURCE_DIR) + "/scenes/default.json", "--bind", "0.0.0.0:0", "--agents", "none"});
+  ServeProcess serve(
+      {std::string(BRICKCAST_SOURCE_DIR) + "/scenes/default.json", "--bind", "0.0.0.0:0", "--agents", "none"});
   ASSERT_FALSE(serve.url.empty());
   EXPECT_NE(serve.url.find("/?token="), std::string::npos) << serve.url;
   EXPECT_EQ(serve.url.size() - serve.url.find("token=") - 6, 32u);

@@ -86,7 +86,8 @@ struct LiveSession {
     manager = &frames->manager();
     AgentPool pool;
     pool.count = agent_count;
-    agents = launch_agents(pool, frames->manager().endpoints().front(), {"--threads", "1", "--inflight", "2"}, BRICKCAST_EXE);
+    agents = launch_agents(pool, frames->manager().endpoints().front(), {"--threads", "1", "--inflight", "2"},
+                           BRICKCAST_EXE);
     std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
     VolumeFacts facts;
     facts.info = volume->info();
@@ -112,8 +113,9 @@ struct LiveSession {
     const double a = degrees * 3.14159265358979 / 180;
     const double x = scene.camera.eye.x - scene.camera.target.x, y = scene.camera.eye.y - scene.camera.target.y;
     return {{"camera",
-             {{"eye", {scene.camera.target.x + x * std::cos(a) - y * std::sin(a), scene.camera.target.y + x * std::sin(a) + y * std::cos(a),
-                       scene.camera.eye.z}}}}};
+             {{"eye",
+               {scene.camera.target.x + x * std::cos(a) - y * std::sin(a),
+                scene.camera.target.y + x * std::sin(a) + y * std::cos(a), scene.camera.eye.z}}}}};
   }
 };
 

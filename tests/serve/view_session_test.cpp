@@ -22,7 +22,7 @@ TEST(ViewSession, TheFinalFrameEqualsTheInProcessRenderOfTheSavedScene) {
 
 TEST(ViewSession, EachChangeIsShownCoarseFirstThenExact) {
   LiveSession live(test::viewer_scene(), 2, 0.002);  // a budget the exact frame cannot meet
-  ASSERT_TRUE(live.session->wait_for_exact(90));  // the model has measured an exact frame
+  ASSERT_TRUE(live.session->wait_for_exact(90));     // the model has measured an exact frame
   const json ack = live.edit(live.orbit(25));
   const std::uint64_t v = ack["version"];
   ASSERT_TRUE(live.session->wait_for_exact(90));
@@ -40,11 +40,13 @@ TEST(ViewSession, EachChangeIsShownCoarseFirstThenExact) {
 TEST(ViewSession, AChangeSupersedesTheExactFrameInFlightAndItsLateTilesAreDropped) {
   // A longer exact frame: a change arrives while its bricks are on the agents.
   LiveSession live(test::viewer_scene(384, 320, 0.1));
-  ASSERT_TRUE(live.heard.wait_for([](const json& m) { return m["type"] == "progress" && m["kind"] == "exact" && m["done"] > 0; }));
+  ASSERT_TRUE(live.heard.wait_for(
+      [](const json& m) { return m["type"] == "progress" && m["kind"] == "exact" && m["done"] > 0; }));
   const json ack = live.edit(live.orbit(30));
   ASSERT_TRUE(live.session->wait_for_exact(120));
   const auto records = live.session->records();
-  const auto superseded = std::find_if(records.begin(), records.end(), [](const FrameRecord& r) { return r.exact && r.superseded; });
+  const auto superseded =
+      std::find_if(records.begin(), records.end(), [](const FrameRecord& r) { return r.exact && r.superseded; });
   ASSERT_NE(superseded, records.end());
   int late = 0;
   for (auto r = superseded + 1; r != records.end(); ++r) late += r->late_results;

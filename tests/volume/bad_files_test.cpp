@@ -17,9 +17,9 @@ namespace fs = std::filesystem;
 
 using test::open_error;
 
-#define EXPECT_ERROR(path, text)                                                              \
-  do {                                                                                        \
-    const std::string e_ = open_error(path);                                                  \
+#define EXPECT_ERROR(path, text)                                                               \
+  do {                                                                                         \
+    const std::string e_ = open_error(path);                                                   \
     EXPECT_EQ(e_.rfind("file " + (path).string() + ": ", 0), 0u) << e_;                        \
     EXPECT_NE(e_.find(text), std::string::npos) << "expected \"" << (text) << "\" in: " << e_; \
   } while (0)
@@ -28,17 +28,18 @@ Bytes nii_header(std::array<std::int64_t, 4> dims, int ndim, int datatype, int b
   return test::nifti_header(dims, ndim, datatype, bitpix, {1, 1, 1});
 }
 
-std::string nrrd(const std::string& type, const std::string& sizes, const std::string& encoding, const std::string& data_file = "",
-                 int dimension = 3) {
+std::string nrrd(const std::string& type, const std::string& sizes, const std::string& encoding,
+                 const std::string& data_file = "", int dimension = 3) {
   std::string h = "NRRD0004\ntype: " + type + "\ndimension: " + std::to_string(dimension) + "\nsizes: " + sizes +
                   "\nendian: little\nencoding: " + encoding + "\n";
   if (!data_file.empty()) h += "data file: " + data_file + "\n";
   return h;
 }
 
-std::string meta(const std::string& type, const std::string& dims, const std::string& data_file, const std::string& extra = "") {
-  return "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n" + extra + "DimSize = " + dims +
-         "\nElementType = " + type + "\nElementDataFile = " + data_file + "\n";
+std::string meta(const std::string& type, const std::string& dims, const std::string& data_file,
+                 const std::string& extra = "") {
+  return "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n" + extra +
+         "DimSize = " + dims + "\nElementType = " + type + "\nElementDataFile = " + data_file + "\n";
 }
 
 TEST(BadFile, MissingFileIsNamed) {
@@ -68,16 +69,21 @@ TEST(BadFile, TruncatedNiftiReportsExpectedAndFoundBytes) {
 
 TEST(BadFile, TruncatedGzipNiftiIsRefused) {
   test::TempDir dir;
-  const Bytes whole = test::gzip(test::concat(nii_header({16, 16, 16, 1}, 3, 2, 8), test::make_voxels({16, 16, 16}, VoxelType::UInt8)));
-  test::write_file(dir / "t.nii.gz", Bytes(whole.begin(), whole.begin() + static_cast<std::ptrdiff_t>(whole.size() / 2)));
+  const Bytes whole =
+      test::gzip(test::concat(nii_header({16, 16, 16, 1}, 3, 2, 8), test::make_voxels({16, 16, 16}, VoxelType::UInt8)));
+  test::write_file(dir / "t.nii.gz",
+                   Bytes(whole.begin(), whole.begin() + static_cast<std::ptrdiff_t>(whole.size() / 2)));
   EXPECT_ERROR(dir / "t.nii.gz", "truncated data: expected 4448 bytes, found ");
 }
 
 TEST(BadFile, TruncatedCompressedMetaImageIsRefused) {
   test::TempDir dir;
   const Bytes z = test::zlib_deflate(test::make_voxels({16, 16, 16}, VoxelType::UInt16));
-  const std::string h = meta("MET_USHORT", "16 16 16", "LOCAL", "CompressedData = True\nCompressedDataSize = " + std::to_string(z.size()) + "\n");
-  test::write_file(dir / "t.mha", test::concat(test::as_bytes(h), Bytes(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(z.size() / 2))));
+  const std::string h = meta("MET_USHORT", "16 16 16", "LOCAL",
+                             "CompressedData = True\nCompressedDataSize = " + std::to_string(z.size()) + "\n");
+  test::write_file(
+      dir / "t.mha",
+      test::concat(test::as_bytes(h), Bytes(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(z.size() / 2))));
   EXPECT_ERROR(dir / "t.mha", "truncated");
 }
 
@@ -85,14 +91,17 @@ TEST(BadFile, TruncatedNrrdRawAndGzipAreRefused) {
   test::TempDir dir;
   test::write_file(dir / "t.nrrd", test::concat(test::as_bytes(nrrd("int16", "5 4 3", "raw") + "\n"), Bytes(50)));
   const auto header = static_cast<std::int64_t>(nrrd("int16", "5 4 3", "raw").size() + 1);
-  EXPECT_ERROR(dir / "t.nrrd", "truncated data: expected " + std::to_string(header + 120) + " bytes, found " + std::to_string(header + 50));
+  EXPECT_ERROR(dir / "t.nrrd", "truncated data: expected " + std::to_string(header + 120) + " bytes, found " +
+                                   std::to_string(header + 50));
   const Bytes gz = test::gzip(test::make_voxels({5, 4, 3}, VoxelType::Int16));
-  test::write_file(dir / "g.nrrd", test::concat(test::as_bytes(nrrd("int16", "5 4 3", "gzip") + "\n"),
-                                                Bytes(gz.begin(), gz.begin() + static_cast<std::ptrdiff_t>(gz.size() / 2))));
+  test::write_file(dir / "g.nrrd",
+                   test::concat(test::as_bytes(nrrd("int16", "5 4 3", "gzip") + "\n"),
+                                Bytes(gz.begin(), gz.begin() + static_cast<std::ptrdiff_t>(gz.size() / 2))));
   EXPECT_ERROR(dir / "g.nrrd", "truncated");
   // A stream cut after a few bytes of highly compressible data slips past NrrdIO.
   const Bytes zeros = test::gzip(Bytes(120));
-  test::write_file(dir / "z.nrrd", test::concat(test::as_bytes(nrrd("int16", "5 4 3", "gzip") + "\n"), Bytes(zeros.begin(), zeros.begin() + 20)));
+  test::write_file(dir / "z.nrrd", test::concat(test::as_bytes(nrrd("int16", "5 4 3", "gzip") + "\n"),
+                                                Bytes(zeros.begin(), zeros.begin() + 20)));
   EXPECT_ERROR(dir / "z.nrrd", "truncated data: the gzip stream ends early");
 }
 
@@ -100,11 +109,14 @@ TEST(BadFile, TruncatedMetaImageLocalAndDetachedAreRefused) {
   test::TempDir dir;
   const std::string h = meta("MET_FLOAT", "4 4 4", "LOCAL");
   test::write_file(dir / "t.mha", test::concat(test::as_bytes(h), Bytes(200)));
-  EXPECT_ERROR(dir / "t.mha", "truncated data: expected " + std::to_string(h.size() + 256) + " bytes, found " + std::to_string(h.size() + 200));
+  EXPECT_ERROR(dir / "t.mha", "truncated data: expected " + std::to_string(h.size() + 256) + " bytes, found " +
+                                  std::to_string(h.size() + 200));
   test::write_file(dir / "t.mhd", test::as_bytes(meta("MET_FLOAT", "4 4 4", "t.raw")));
   test::write_file(dir / "t.raw", Bytes(255));
   const std::string e = open_error(dir / "t.mhd");
-  EXPECT_NE(e.find("file " + (dir / "t.raw").string() + ": truncated data: expected 256 bytes, found 255"), std::string::npos) << e;
+  EXPECT_NE(e.find("file " + (dir / "t.raw").string() + ": truncated data: expected 256 bytes, found 255"),
+            std::string::npos)
+      << e;
 }
 
 TEST(BadFile, UnsupportedVoxelTypesAreNamed) {
@@ -141,11 +153,14 @@ TEST(BadFile, HeaderClaiming2To40VoxelsIsRefusedBeforeAnyAllocation) {
   test::TempDir dir;
   test::write_file(dir / "huge.nii", test::concat(nii_header({16384, 8192, 8192, 1}, 3, 2, 8), Bytes(64)));
   EXPECT_ERROR(dir / "huge.nii", "truncated data: expected 1099511628128 bytes, found 416");
-  test::write_file(dir / "huge.nii.gz", test::gzip(test::concat(nii_header({16384, 8192, 8192, 1}, 3, 2, 8), Bytes(64))));
+  test::write_file(dir / "huge.nii.gz",
+                   test::gzip(test::concat(nii_header({16384, 8192, 8192, 1}, 3, 2, 8), Bytes(64))));
   EXPECT_ERROR(dir / "huge.nii.gz", "would decode to 1099511627776 bytes, more than the 16 GiB limit");
-  test::write_file(dir / "huge.nrrd", test::concat(test::as_bytes(nrrd("uint8", "1024 1024 1048576", "gzip") + "\n"), test::gzip(Bytes(64))));
+  test::write_file(dir / "huge.nrrd", test::concat(test::as_bytes(nrrd("uint8", "1024 1024 1048576", "gzip") + "\n"),
+                                                   test::gzip(Bytes(64))));
   EXPECT_ERROR(dir / "huge.nrrd", "would decode to 1099511627776 bytes");
-  test::write_file(dir / "huge.mha", test::concat(test::as_bytes(meta("MET_UCHAR", "1024 1024 1048576", "LOCAL")), Bytes(64)));
+  test::write_file(dir / "huge.mha",
+                   test::concat(test::as_bytes(meta("MET_UCHAR", "1024 1024 1048576", "LOCAL")), Bytes(64)));
   EXPECT_ERROR(dir / "huge.mha", "truncated data: expected");
 }
 

@@ -25,7 +25,9 @@ TEST(Colin27, OpensWithItsDimsSpacingAndType) {
   const BrickGrid grid(v->info().dims, 32);
   const BrickData centre = load_brick(*v, grid, {4, 5, 4});
   const BrickData corner = load_brick(*v, grid, {0, 0, 0});
-  auto max_of = [](const BrickData& b) { return std::to_integer<int>(*std::max_element(b.voxels.begin(), b.voxels.end())); };
+  auto max_of = [](const BrickData& b) {
+    return std::to_integer<int>(*std::max_element(b.voxels.begin(), b.voxels.end()));
+  };
   EXPECT_GT(max_of(centre), 20);
   EXPECT_LT(max_of(corner), max_of(centre));
 

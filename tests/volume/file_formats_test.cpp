@@ -20,7 +20,9 @@ constexpr VoxelType kTypes[] = {VoxelType::UInt8, VoxelType::UInt16, VoxelType::
 const Index3 kDims{11, 6, 4};
 const glm::dvec3 kSpacing{0.5, 1.25, 2.0};
 
-std::string join(const Index3& d) { return std::to_string(d[0]) + " " + std::to_string(d[1]) + " " + std::to_string(d[2]); }
+std::string join(const Index3& d) {
+  return std::to_string(d[0]) + " " + std::to_string(d[1]) + " " + std::to_string(d[2]);
+}
 
 // Writes one layout of `voxels` and returns the file to open.
 using Writer = fs::path (*)(const test::TempDir&, VoxelType, const Bytes& voxels);
@@ -28,7 +30,8 @@ using Writer = fs::path (*)(const test::TempDir&, VoxelType, const Bytes& voxels
 fs::path nifti(const test::TempDir& dir, VoxelType t, const Bytes& v) {
   const auto p = dir / "v.nii";
   test::write_file(p, test::concat(test::nifti_header({kDims[0], kDims[1], kDims[2], 1}, 3, test::nifti_datatype(t),
-                                                      8 * static_cast<int>(voxel_size(t)), kSpacing), v));
+                                                      8 * static_cast<int>(voxel_size(t)), kSpacing),
+                                   v));
   return p;
 }
 fs::path nifti_big_endian(const test::TempDir& dir, VoxelType t, const Bytes& v) {
@@ -40,16 +43,21 @@ fs::path nifti_big_endian(const test::TempDir& dir, VoxelType t, const Bytes& v)
 }
 fs::path nifti_gz(const test::TempDir& dir, VoxelType t, const Bytes& v) {
   const auto p = dir / "v.nii.gz";
-  test::write_file(p, test::gzip(test::concat(test::nifti_header({kDims[0], kDims[1], kDims[2], 1}, 3, test::nifti_datatype(t),
-                                                                 8 * static_cast<int>(voxel_size(t)), kSpacing), v)));
+  test::write_file(
+      p, test::gzip(test::concat(test::nifti_header({kDims[0], kDims[1], kDims[2], 1}, 3, test::nifti_datatype(t),
+                                                    8 * static_cast<int>(voxel_size(t)), kSpacing),
+                                 v)));
   return p;
 }
 
-std::string nrrd_header(VoxelType t, const std::string& encoding, const std::string& endian, const std::string& data_file) {
+std::string nrrd_header(VoxelType t, const std::string& encoding, const std::string& endian,
+                        const std::string& data_file) {
   std::ostringstream h;
-  h << "NRRD0004\n# written by the brickcast tests\ntype: " << test::nrrd_type(t) << "\ndimension: 3\nspace: left-posterior-superior\nsizes: "
-    << join(kDims) << "\nspace directions: (" << kSpacing[0] << ",0,0) (0," << kSpacing[1] << ",0) (0,0," << kSpacing[2]
-    << ")\nspace origin: (1,-2,3.5)\nkinds: domain domain domain\nendian: " << endian << "\nencoding: " << encoding << "\n";
+  h << "NRRD0004\n# written by the brickcast tests\ntype: " << test::nrrd_type(t)
+    << "\ndimension: 3\nspace: left-posterior-superior\nsizes: " << join(kDims) << "\nspace directions: ("
+    << kSpacing[0] << ",0,0) (0," << kSpacing[1] << ",0) (0,0," << kSpacing[2]
+    << ")\nspace origin: (1,-2,3.5)\nkinds: domain domain domain\nendian: " << endian << "\nencoding: " << encoding
+    << "\n";
   if (!data_file.empty()) h << "data file: " << data_file << "\n";
   return h.str();
 }
@@ -85,7 +93,8 @@ std::string meta_header(VoxelType t, bool msb, const std::string& extra, const s
   std::ostringstream h;
   h << "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = " << (msb ? "True" : "False") << "\n"
     << extra << "Offset = 1 -2 3.5\nElementSpacing = " << kSpacing[0] << " " << kSpacing[1] << " " << kSpacing[2]
-    << "\nDimSize = " << join(kDims) << "\nElementType = " << test::meta_type(t) << "\nElementDataFile = " << data_file << "\n";
+    << "\nDimSize = " << join(kDims) << "\nElementType = " << test::meta_type(t) << "\nElementDataFile = " << data_file
+    << "\n";
   return h.str();
 }
 fs::path mha(const test::TempDir& dir, VoxelType t, const Bytes& v) {
@@ -101,8 +110,11 @@ fs::path mha_big_endian(const test::TempDir& dir, VoxelType t, const Bytes& v) {
 fs::path mha_compressed(const test::TempDir& dir, VoxelType t, const Bytes& v) {
   const auto p = dir / "z.mha";
   const Bytes z = test::zlib_deflate(v);
-  test::write_file(p, test::concat(test::as_bytes(meta_header(t, false, "CompressedData = True\nCompressedDataSize = " +
-                                                                          std::to_string(z.size()) + "\n", "LOCAL")), z));
+  test::write_file(
+      p, test::concat(
+             test::as_bytes(meta_header(
+                 t, false, "CompressedData = True\nCompressedDataSize = " + std::to_string(z.size()) + "\n", "LOCAL")),
+             z));
   return p;
 }
 fs::path mhd_raw(const test::TempDir& dir, VoxelType t, const Bytes& v) {
@@ -196,9 +208,11 @@ TEST_P(FileFormat, UncompressedDataIsReadFromTheFileAndCompressedDataIsDecodedOn
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(AllLayoutsAndTypes, FileFormat, testing::Combine(testing::ValuesIn(kLayouts), testing::ValuesIn(kTypes)),
+INSTANTIATE_TEST_SUITE_P(AllLayoutsAndTypes, FileFormat,
+                         testing::Combine(testing::ValuesIn(kLayouts), testing::ValuesIn(kTypes)),
                          [](const auto& info) {
-                           return std::string(std::get<0>(info.param).name) + "_" + std::string(to_string(std::get<1>(info.param)));
+                           return std::string(std::get<0>(info.param).name) + "_" +
+                                  std::string(to_string(std::get<1>(info.param)));
                          });
 
 }  // namespace

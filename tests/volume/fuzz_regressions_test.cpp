@@ -34,7 +34,8 @@ const std::string kHugeDims = "dims 2000x2000x1000 uint8 need 4000000000 bytes o
 TEST(FuzzRegression, AsciiNrrdClaimingGigabytesIsRefused) {
   test::TempDir dir;
   test::write_file(dir / "v.nrrd", test::as_bytes(kHugeNrrd + "ascii\n\n1 2 3\n"));
-  expect_refused(dir / "v.nrrd", "truncated data: " + kHugeDims + ", which ascii data of 6 bytes (the file) cannot hold");
+  expect_refused(dir / "v.nrrd",
+                 "truncated data: " + kHugeDims + ", which ascii data of 6 bytes (the file) cannot hold");
 }
 
 TEST(FuzzRegression, HexNrrdClaimingGigabytesIsRefused) {
@@ -73,7 +74,9 @@ TEST(FuzzRegression, ScaledNiftiClaimingGigabytesIsRefused) {
   const float slope = 2.0f;
   std::memcpy(h.data() + 112, &slope, sizeof slope);
   test::write_file(dir / "v.nii", test::concat(h, Bytes(8)));
-  expect_refused(dir / "v.nii", "truncated data: dims 2000x2000x1000 need 4000000000 bytes of voxels (bitpix 8), the file has 8 after its 352-byte header");
+  expect_refused(dir / "v.nii",
+                 "truncated data: dims 2000x2000x1000 need 4000000000 bytes of voxels (bitpix 8), the file has 8 after "
+                 "its 352-byte header");
 }
 
 TEST(FuzzRegression, GzipNiftiWithAnOffsetWeCannotParseIsStillCounted) {
@@ -92,17 +95,20 @@ TEST(FuzzRegression, GzipNiftiWithAnOffsetWeCannotParseIsStillCounted) {
 TEST(FuzzRegression, GzipNrrdDataOnADeviceIsRefusedUnread) {
   test::TempDir dir;
   test::write_file(dir / "v.nhdr", test::as_bytes(kHugeNrrd + "gzip\ndata file: /dev/zero\n"));
-  expect_refused(dir / "v.nhdr", "truncated data: expected 4000000000 bytes, but 0 compressed bytes in /dev/zero decompress to at most 0");
+  expect_refused(
+      dir / "v.nhdr",
+      "truncated data: expected 4000000000 bytes, but 0 compressed bytes in /dev/zero decompress to at most 0");
 }
 
 TEST(FuzzRegression, CompressedMetaImageWithoutDataLineEndIsRefused) {
   // "ElementDataFile = LOCAL" as the last bytes: no offset found, so no exact zlib count.
   test::TempDir dir;
-  const std::string header = "ObjectType = Image\nNDims = 3\nDimSize = 2000 2000 1000\nElementType = MET_UCHAR\n"
-                             "CompressedData = True\nElementDataFile = LOCAL";
+  const std::string header =
+      "ObjectType = Image\nNDims = 3\nDimSize = 2000 2000 1000\nElementType = MET_UCHAR\n"
+      "CompressedData = True\nElementDataFile = LOCAL";
   test::write_file(dir / "v.mha", test::as_bytes(header));
-  expect_refused(dir / "v.mha", "truncated data: " + kHugeDims + ", which zlib data of " + std::to_string(header.size()) +
-                                    " bytes (the file) cannot hold");
+  expect_refused(dir / "v.mha", "truncated data: " + kHugeDims + ", which zlib data of " +
+                                    std::to_string(header.size()) + " bytes (the file) cannot hold");
 }
 
 // ITK's NIfTI reader aborted the process (an SVD of the orientation asserts finite input).

@@ -2,11 +2,11 @@
 // the cache never hands out a brick read with another ghost width or brick size.
 #include <gtest/gtest.h>
 
+#include "host/error.h"
 #include "host/render/ghost_layers.h"
 #include "host/volume/brick_cache.h"
 #include "host/volume/volume_source.h"
 #include "host/volume/volume_spec.h"
-#include "host/error.h"
 
 namespace bc {
 namespace {

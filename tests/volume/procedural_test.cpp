@@ -39,20 +39,37 @@ double spec_marschner_lobb(std::int64_t i, std::int64_t j, std::int64_t k, const
 
 double stored_value(const Bytes& b, std::size_t index, VoxelType type) {
   switch (type) {
-    case VoxelType::UInt8: return static_cast<double>(std::to_integer<std::uint8_t>(b[index]));
-    case VoxelType::UInt16: { std::uint16_t v; std::memcpy(&v, &b[2 * index], 2); return v; }
-    case VoxelType::Int16: { std::int16_t v; std::memcpy(&v, &b[2 * index], 2); return v; }
-    case VoxelType::Float32: { float v; std::memcpy(&v, &b[4 * index], 4); return v; }
+    case VoxelType::UInt8:
+      return static_cast<double>(std::to_integer<std::uint8_t>(b[index]));
+    case VoxelType::UInt16: {
+      std::uint16_t v;
+      std::memcpy(&v, &b[2 * index], 2);
+      return v;
+    }
+    case VoxelType::Int16: {
+      std::int16_t v;
+      std::memcpy(&v, &b[2 * index], 2);
+      return v;
+    }
+    case VoxelType::Float32: {
+      float v;
+      std::memcpy(&v, &b[4 * index], 4);
+      return v;
+    }
   }
   return 0;
 }
 
 double spec_stored(double f, VoxelType type) {
   switch (type) {
-    case VoxelType::UInt8: return std::round(255 * f);
-    case VoxelType::UInt16: return std::round(65535 * f);
-    case VoxelType::Int16: return std::round(32767 * f);
-    case VoxelType::Float32: return static_cast<float>(f);
+    case VoxelType::UInt8:
+      return std::round(255 * f);
+    case VoxelType::UInt16:
+      return std::round(65535 * f);
+    case VoxelType::Int16:
+      return std::round(32767 * f);
+    case VoxelType::Float32:
+      return static_cast<float>(f);
   }
   return 0;
 }
@@ -146,10 +163,12 @@ TEST(ProceduralVolume, VolumeOfMoreThan2To32PointsReadsASmallBoxWithoutTheWhole)
 TEST(SheppLogan, HasBackgroundBrainAndSkullAtTheirStoredValues) {
   auto v = open_volume(procedural("shepp-logan", {65, 65, 65}, VoxelType::UInt8));
   const Bytes all = test::read_all(*v);
-  auto at = [&](int i, int j, int k) { return std::to_integer<int>(all[static_cast<std::size_t>((k * 65 + j) * 65 + i)]); };
-  EXPECT_EQ(at(0, 0, 0), 0);      // outside the head
-  EXPECT_EQ(at(32, 32, 32), 51);  // brain: 1 - 0.8 = 0.2
-  EXPECT_EQ(at(32, 61, 32), 255); // skull at y = 0.906: inside ellipsoid 1, outside 2
+  auto at = [&](int i, int j, int k) {
+    return std::to_integer<int>(all[static_cast<std::size_t>((k * 65 + j) * 65 + i)]);
+  };
+  EXPECT_EQ(at(0, 0, 0), 0);       // outside the head
+  EXPECT_EQ(at(32, 32, 32), 51);   // brain: 1 - 0.8 = 0.2
+  EXPECT_EQ(at(32, 61, 32), 255);  // skull at y = 0.906: inside ellipsoid 1, outside 2
   // (0, 0.344, -0.156) lies in ellipsoid 5 (+0.1) inside the brain; summed in table order.
   EXPECT_EQ(at(32, 43, 27), static_cast<int>(std::round(255 * (1.0 + -0.8 + 0.1))));
 }
@@ -193,15 +212,20 @@ TEST(ProceduralVolume, SceneSpacingAndOriginOverrideTheDefaults) {
 }
 
 TEST(ProceduralVolume, RefusesASize1AxisBadSpacingAndUnknownNames) {
-  EXPECT_NE(test::error_of([] { open_volume(procedural("shepp-logan", {8, 1, 8}, VoxelType::UInt8)); })
-                .find("a size-1 axis has no cells"), std::string::npos);
+  EXPECT_NE(test::error_of([] {
+              open_volume(procedural("shepp-logan", {8, 1, 8}, VoxelType::UInt8));
+            }).find("a size-1 axis has no cells"),
+            std::string::npos);
   VolumeSpec spec = procedural("shepp-logan", {8, 8, 8}, VoxelType::UInt8);
   spec.spacing = glm::dvec3(1, 0, 1);
-  EXPECT_NE(test::error_of([&] { open_volume(spec); }).find("spacing along y must be finite and > 0"), std::string::npos);
+  EXPECT_NE(test::error_of([&] { open_volume(spec); }).find("spacing along y must be finite and > 0"),
+            std::string::npos);
   spec.spacing = glm::dvec3(1, 1, std::nan(""));
   EXPECT_NE(test::error_of([&] { open_volume(spec); }).find("spacing along z"), std::string::npos);
-  EXPECT_NE(test::error_of([] { open_volume(procedural("mandelbulb", {8, 8, 8}, VoxelType::UInt8)); })
-                .find("unknown source 'mandelbulb'"), std::string::npos);
+  EXPECT_NE(test::error_of([] {
+              open_volume(procedural("mandelbulb", {8, 8, 8}, VoxelType::UInt8));
+            }).find("unknown source 'mandelbulb'"),
+            std::string::npos);
 }
 
 }  // namespace

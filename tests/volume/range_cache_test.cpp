@@ -111,8 +111,9 @@ TEST(RangeCache, AMalformedCacheFileIsAMissNotAnError) {
   const fs::path cache = cache_of(spec.path, 4);
   std::ifstream in(cache);
   auto doc = nlohmann::json::parse(in);
-  for (const nlohmann::json& bad : {nlohmann::json("x"), nlohmann::json::array({1, 2}), nlohmann::json::array({"a", 1, true, false}),
-                                   nlohmann::json::array({nullptr, 1, true, false})}) {
+  for (const nlohmann::json& bad :
+       {nlohmann::json("x"), nlohmann::json::array({1, 2}), nlohmann::json::array({"a", 1, true, false}),
+        nlohmann::json::array({nullptr, 1, true, false})}) {
     auto broken = doc;
     broken["ranges"][1] = bad;
     std::ofstream(cache) << broken.dump();

@@ -25,10 +25,18 @@ Bytes make_voxels(const Index3& dims, VoxelType type) {
   for (std::size_t i = 0; i < n; ++i) {
     const auto v = static_cast<std::int64_t>(i * 7919 % 65521);
     switch (type) {
-      case VoxelType::UInt8: put(out, i, static_cast<std::uint8_t>(v % 251)); break;
-      case VoxelType::UInt16: put(out, 2 * i, static_cast<std::uint16_t>(v)); break;
-      case VoxelType::Int16: put(out, 2 * i, static_cast<std::int16_t>(v - 32000)); break;
-      case VoxelType::Float32: put(out, 4 * i, static_cast<float>(v) * 0.125f - 100.0f); break;
+      case VoxelType::UInt8:
+        put(out, i, static_cast<std::uint8_t>(v % 251));
+        break;
+      case VoxelType::UInt16:
+        put(out, 2 * i, static_cast<std::uint16_t>(v));
+        break;
+      case VoxelType::Int16:
+        put(out, 2 * i, static_cast<std::int16_t>(v - 32000));
+        break;
+      case VoxelType::Float32:
+        put(out, 4 * i, static_cast<float>(v) * 0.125f - 100.0f);
+        break;
     }
   }
   return out;
@@ -87,12 +95,22 @@ Bytes nifti_header(const std::array<std::int64_t, 4>& dims, int ndim, int dataty
   auto fix = [&](std::size_t at, std::size_t size) {
     if (big_endian) std::reverse(h.begin() + at, h.begin() + at + size);
   };
-  auto i32 = [&](std::size_t at, std::int32_t v) { put(h, at, v); fix(at, 4); };
-  auto i16 = [&](std::size_t at, std::int16_t v) { put(h, at, v); fix(at, 2); };
-  auto f32 = [&](std::size_t at, float v) { put(h, at, v); fix(at, 4); };
+  auto i32 = [&](std::size_t at, std::int32_t v) {
+    put(h, at, v);
+    fix(at, 4);
+  };
+  auto i16 = [&](std::size_t at, std::int16_t v) {
+    put(h, at, v);
+    fix(at, 2);
+  };
+  auto f32 = [&](std::size_t at, float v) {
+    put(h, at, v);
+    fix(at, 4);
+  };
   i32(0, 348);
   i16(40, static_cast<std::int16_t>(ndim));
-  for (int a = 0; a < 7; ++a) i16(42 + 2 * a, static_cast<std::int16_t>(a < 4 ? std::max<std::int64_t>(dims[a], 1) : 1));
+  for (int a = 0; a < 7; ++a)
+    i16(42 + 2 * a, static_cast<std::int16_t>(a < 4 ? std::max<std::int64_t>(dims[a], 1) : 1));
   i16(70, static_cast<std::int16_t>(datatype));
   i16(72, static_cast<std::int16_t>(bitpix));
   f32(76, 1.0f);
@@ -108,30 +126,42 @@ Bytes nifti_header(const std::array<std::int64_t, 4>& dims, int ndim, int dataty
 
 int nifti_datatype(VoxelType type) {
   switch (type) {
-    case VoxelType::UInt8: return 2;
-    case VoxelType::Int16: return 4;
-    case VoxelType::Float32: return 16;
-    case VoxelType::UInt16: return 512;
+    case VoxelType::UInt8:
+      return 2;
+    case VoxelType::Int16:
+      return 4;
+    case VoxelType::Float32:
+      return 16;
+    case VoxelType::UInt16:
+      return 512;
   }
   return 0;
 }
 
 std::string nrrd_type(VoxelType type) {
   switch (type) {
-    case VoxelType::UInt8: return "uint8";
-    case VoxelType::UInt16: return "uint16";
-    case VoxelType::Int16: return "int16";
-    case VoxelType::Float32: return "float";
+    case VoxelType::UInt8:
+      return "uint8";
+    case VoxelType::UInt16:
+      return "uint16";
+    case VoxelType::Int16:
+      return "int16";
+    case VoxelType::Float32:
+      return "float";
   }
   return "";
 }
 
 std::string meta_type(VoxelType type) {
   switch (type) {
-    case VoxelType::UInt8: return "MET_UCHAR";
-    case VoxelType::UInt16: return "MET_USHORT";
-    case VoxelType::Int16: return "MET_SHORT";
-    case VoxelType::Float32: return "MET_FLOAT";
+    case VoxelType::UInt8:
+      return "MET_UCHAR";
+    case VoxelType::UInt16:
+      return "MET_USHORT";
+    case VoxelType::Int16:
+      return "MET_SHORT";
+    case VoxelType::Float32:
+      return "MET_FLOAT";
   }
   return "";
 }

@@ -28,7 +28,7 @@ struct TempDir : PrivateDir {
 Bytes make_voxels(const Index3& dims, VoxelType type);
 
 Bytes to_big_endian(Bytes voxels, VoxelType type);
-Bytes gzip(const Bytes& data);         // gzip stream (NIfTI .gz, NRRD gzip encoding)
+Bytes gzip(const Bytes& data);          // gzip stream (NIfTI .gz, NRRD gzip encoding)
 Bytes zlib_deflate(const Bytes& data);  // zlib stream (MetaImage CompressedData)
 
 Bytes as_bytes(const std::string& s);

@@ -44,8 +44,8 @@ TEST(DefaultWindow, CoversTheWholeVolumeNotTheFirstBrick) {
   const Index3 dims{40, 30, 20};
   Bytes v(static_cast<std::size_t>(dims[0] * dims[1] * dims[2]) * 2);
   const std::int16_t lo = -1234, hi = 4321;
-  std::memcpy(&v[2 * 5], &hi, 2);                   // near the first voxel
-  std::memcpy(&v[v.size() - 2], &lo, 2);            // the very last voxel
+  std::memcpy(&v[2 * 5], &hi, 2);         // near the first voxel
+  std::memcpy(&v[v.size() - 2], &lo, 2);  // the very last voxel
   test::write_file(dir / "s.raw", v);
   auto volume = open_volume(raw_spec(dir / "s.raw", dims, VoxelType::Int16));
   EXPECT_EQ(volume->default_window().lo, lo);

@@ -18,8 +18,8 @@
 #include "host/render/grid_ray.h"
 #include "host/render/tile_footprint.h"
 #include "host/vulkan/vulkan_compositor.h"
-#include "tests/vulkan/vulkan_test_device.h"
 #include "tests/render/test_scenes.h"
+#include "tests/vulkan/vulkan_test_device.h"
 
 namespace bc {
 namespace {
@@ -34,8 +34,7 @@ struct Comparison {
 
 // Renders every brick with both casters, in obstacle-flag order, each from the alpha the CPU
 // compositor accumulated in front of it (as the frame loop does when tau < 1).
-Comparison compare_bricks(const Scene& scene, const VolumeSource& volume,
-                          VulkanBrickRendererOptions options = {}) {
+Comparison compare_bricks(const Scene& scene, const VolumeSource& volume, VulkanBrickRendererOptions options = {}) {
   const FrameSetup frame(scene, volume.info(), volume.default_window());
   const BrickGrid grid(frame.volume.dims, frame.render.brick_size);
   CpuBrickRenderer cpu(2);
@@ -92,9 +91,12 @@ Comparison compare_bricks(const Scene& scene, const VolumeSource& volume,
 // quantised format (half: the spacing of values in [0.5, 1]).
 double tolerance(TileFormat f) {
   switch (f) {
-    case TileFormat::RGBA32F: return 1e-4;
-    case TileFormat::RGBA16F: return 1e-4 + 1.0 / 2048;
-    case TileFormat::RGBA8: return 1e-4 + 1.0 / 255;
+    case TileFormat::RGBA32F:
+      return 1e-4;
+    case TileFormat::RGBA16F:
+      return 1e-4 + 1.0 / 2048;
+    case TileFormat::RGBA8:
+      return 1e-4 + 1.0 / 255;
   }
   return 1e-4;
 }
@@ -244,9 +246,8 @@ TEST(VulkanBrickRenderer, HardwareTrilinearTakesTheSameSamplesApproximately) {
   for (const VoxelType type : {VoxelType::UInt8, VoxelType::UInt16, VoxelType::Int16, VoxelType::Float32}) {
     const auto volume = test::smooth_volume({25, 23, 21}, type);
     Scene scene = test::brick_perspective_scene(volume->info(), {-25, -30, 30}, 8);
-    scene.transfer_function = TransferFunction({{0.0, 0.0, 0.0, 0.0, 0.0},
-                                                {0.4, 1.0, 0.5, 0.2, 0.1},
-                                                {1.0, 0.2, 0.8, 1.0, 0.5}});
+    scene.transfer_function =
+        TransferFunction({{0.0, 0.0, 0.0, 0.0, 0.0}, {0.4, 1.0, 0.5, 0.2, 0.1}, {1.0, 0.2, 0.8, 1.0, 0.5}});
     scene.render.interpolation = Interpolation::TrilinearHardware;
     const Comparison c = compare_bricks(scene, *volume);
     EXPECT_EQ(c.vulkan_samples, c.cpu_samples) << to_string(type);

@@ -38,7 +38,10 @@ TEST(VulkanContext, UnknownDeviceNameIsAClearError) {
 TEST(VulkanContext, NoDriverAtAllNamesTheFix) {
   // The loader reads VK_DRIVER_FILES / VK_ICD_FILENAMES when an instance is created; both are
   // restored afterwards for the tests that share this process.
-  const auto saved = [](const char* n) { const char* v = std::getenv(n); return v ? std::optional<std::string>(v) : std::nullopt; };
+  const auto saved = [](const char* n) {
+    const char* v = std::getenv(n);
+    return v ? std::optional<std::string>(v) : std::nullopt;
+  };
   const auto drivers = saved("VK_DRIVER_FILES"), icds = saved("VK_ICD_FILENAMES");
   setenv("VK_DRIVER_FILES", "/nonexistent/brickcast_icd.json", 1);
   setenv("VK_ICD_FILENAMES", "/nonexistent/brickcast_icd.json", 1);
@@ -49,7 +52,10 @@ TEST(VulkanContext, NoDriverAtAllNamesTheFix) {
     what = e.what();
   }
   const auto restore = [](const char* n, const std::optional<std::string>& v) {
-    if (v) setenv(n, v->c_str(), 1); else unsetenv(n);
+    if (v)
+      setenv(n, v->c_str(), 1);
+    else
+      unsetenv(n);
   };
   restore("VK_DRIVER_FILES", drivers);
   restore("VK_ICD_FILENAMES", icds);

@@ -44,8 +44,10 @@ int main(int argc, char** argv) {
       std::unique_ptr<bc::BrickRenderer> renderer;
       std::unique_ptr<bc::Compositor> compositor;
       renderer = bc::make_brick_renderer(name, 0, vk, device);
-      if (vk) compositor = bc::make_vulkan_compositor(vk);
-      else compositor = std::make_unique<bc::CpuCompositor>();
+      if (vk)
+        compositor = bc::make_vulkan_compositor(vk);
+      else
+        compositor = std::make_unique<bc::CpuCompositor>();
       // Bricks are read once (the warm-up frame) and kept: the figure is rendering, not
       // procedural generation or file decoding.
       bc::BrickCache cache(std::uint64_t(4) << 30);

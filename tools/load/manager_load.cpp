@@ -20,9 +20,9 @@
 #include <thread>
 #include <vector>
 
+#include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
-#include <spdlog/spdlog.h>
 #include <zmq.hpp>
 
 #include "host/error.h"
@@ -85,11 +85,20 @@ bc::Scene load_scene(int bricks, int image, const std::string& format) {
   json doc{{"volume", {{"procedural", "marschner-lobb"}, {"dims", {dims, dims, dims}}, {"type", "uint8"}}},
            {"window", {0, 255}},
            {"transfer_function", {{"points", {{0, 0, 0, 0, 0.01}, {1, 1, 1, 1, 0.02}}}}},
-           {"camera", {{"projection", "orthographic"}, {"eye", {c + 2 * dims, c + 1.5 * dims, c + 1.2 * dims}},
-                       {"target", {c, c, c}}, {"up", {0, 0, 1}}, {"height", 1.8 * dims}}},
+           {"camera",
+            {{"projection", "orthographic"},
+             {"eye", {c + 2 * dims, c + 1.5 * dims, c + 1.2 * dims}},
+             {"target", {c, c, c}},
+             {"up", {0, 0, 1}},
+             {"height", 1.8 * dims}}},
            {"image", {{"width", image}, {"height", image}}},
-           {"render", {{"brick_size", brick}, {"tile_format", format}, {"skip_empty", false}, {"skip_opaque", false},
-                       {"pass_alpha", false}, {"tau", 1}}}};
+           {"render",
+            {{"brick_size", brick},
+             {"tile_format", format},
+             {"skip_empty", false},
+             {"skip_opaque", false},
+             {"pass_alpha", false},
+             {"tau", 1}}}};
   return bc::parse_scene(doc, "load-test scene", "/");
 }
 
@@ -101,8 +110,9 @@ struct Due {
 };
 
 // N DEALER sockets answering jobs on one thread, until `stop`.
-void run_agents(const std::string& endpoint, int n, int inflight, std::chrono::microseconds delay, bc::TileFormat format,
-                std::atomic<bool>& stop, std::atomic<std::uint64_t>& tile_bytes, double& cpu_seconds) {
+void run_agents(const std::string& endpoint, int n, int inflight, std::chrono::microseconds delay,
+                bc::TileFormat format, std::atomic<bool>& stop, std::atomic<std::uint64_t>& tile_bytes,
+                double& cpu_seconds) {
   // Before the context: the buffers outlive every message that may point into them.
   std::vector<std::vector<std::byte>> zeros{std::vector<std::byte>(1 << 16)};
   zmq::context_t ctx;
@@ -260,8 +270,8 @@ int main(int argc, char** argv) {
   try {
     json all = json::array();
     std::stringstream list(agent_list);
-    std::printf("%7s %8s %12s %12s %10s %9s %10s %10s %9s %6s\n", "agents", "bricks", "decisions/s", "tiles/s", "tile MB/s",
-                "mgr CPU", "all cores", "peak RSS", "frame s", "lost");
+    std::printf("%7s %8s %12s %12s %10s %9s %10s %10s %9s %6s\n", "agents", "bricks", "decisions/s", "tiles/s",
+                "tile MB/s", "mgr CPU", "all cores", "peak RSS", "frame s", "lost");
     for (std::string item; std::getline(list, item, ',');) {
       const int n = std::stoi(item);
       if (n < 1 || n > 8192) throw bc::Error("--agents " + item + ": must lie in 1..8192");

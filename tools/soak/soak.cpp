@@ -17,8 +17,8 @@
 #include <thread>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 #include <zmq.hpp>
 
 #include "agent/cpu/cpu_brick_renderer.h"
@@ -79,8 +79,8 @@ int main(int argc, char** argv) {
   try {
     // tau 1: every frame must equal the in-process image exactly (to float rounding), not
     // within early termination's 1 - tau.
-    const std::vector<std::string> overrides{"image.width=" + std::to_string(size), "image.height=" + std::to_string(size),
-                                             "render.tau=1"};
+    const std::vector<std::string> overrides{"image.width=" + std::to_string(size),
+                                             "image.height=" + std::to_string(size), "render.tau=1"};
     const bc::Scene scene = bc::load_scene(scene_file, overrides);
     const auto volume = bc::open_volume(scene.volume);
     const bc::FrameSetup frame(scene, volume->info(), volume->default_window());
@@ -139,7 +139,8 @@ int main(int argc, char** argv) {
           ++junk;
           break;
         }
-        default: break;
+        default:
+          break;
       }
       // A frame where the pause starts mid-frame: resume it from another thread after 300 ms.
       std::vector<pid_t> resume = std::exchange(paused, {});
@@ -173,10 +174,12 @@ int main(int argc, char** argv) {
     const int fd_first = half ? *std::max_element(fds.begin(), fds.begin() + long(half)) : 0;
     const int fd_second = half ? *std::max_element(fds.begin() + long(half), fds.end()) : 0;
     const int temps = cache_temporaries();
-    std::printf("soak: %d frames in %.1f s (%d kills + restarts, %d pauses, %d junk peers), max |diff| %.2g, %d bad frames\n",
-                done, wall, kills, pauses, junk, max_diff, bad);
-    std::printf("soak: manager RSS peak %ld -> %ld KiB (first half -> second half), open fds %d -> %d, cache temporaries %d\n",
-                rss_first, rss_second, fd_first, fd_second, temps);
+    std::printf(
+        "soak: %d frames in %.1f s (%d kills + restarts, %d pauses, %d junk peers), max |diff| %.2g, %d bad frames\n",
+        done, wall, kills, pauses, junk, max_diff, bad);
+    std::printf(
+        "soak: manager RSS peak %ld -> %ld KiB (first half -> second half), open fds %d -> %d, cache temporaries %d\n",
+        rss_first, rss_second, fd_first, fd_second, temps);
     const bool flat = rss_second <= rss_first + rss_first / 10 && fd_second <= fd_first + 8;
     if (bad || temps || !flat || done < 2) {
       std::printf("soak: FAILED\n");
