@@ -262,6 +262,24 @@ vec3 sample_gradient(ivec3 l, vec3 w) {
   return lerp4(y0, y1, w.z).xyz;
 }
 
+// contract §1: the trilinear value of a cell's 8 corners (cell_corners' order) at weights w, as
+// the CPU caster's lanes compute it; float32 corners take the +-Inf replacement first, and
+// `nan` says whether one of them is NaN (the value is then NaN too).
+float trilinear_value(float v[8], vec3 w, float lo_f, float hi_f, out bool nan) {
+  nan = false;
+  if (kVoxelType == kVoxelFloat32) {
+    for (int q = 0; q < 8; ++q) {
+      nan = nan || isnan(v[q]);
+      v[q] = bc_replace_infinity(v[q], lo_f, hi_f);
+    }
+  }
+  precise float x00 = v[0] + w.x * (v[1] - v[0]), x10 = v[2] + w.x * (v[3] - v[2]);
+  precise float x01 = v[4] + w.x * (v[5] - v[4]), x11 = v[6] + w.x * (v[7] - v[6]);
+  precise float y0 = x00 + w.y * (x10 - x00), y1 = x01 + w.y * (x11 - x01);
+  precise float z = y0 + w.z * (y1 - y0);
+  return z;
+}
+
 // Trilinear sample j (position g0 + j delta, as the CPU caster computes it): takes its cell
 // from the ring and loads sample j + kAhead's; its scalar, skip and (kShade) cosine.
 Sample trilinear_sample(int j, inout CellRing ring, vec3 g0, vec3 delta, ivec3 cell_lo, ivec3 cell_hi,
@@ -278,17 +296,7 @@ Sample trilinear_sample(int j, inout CellRing ring, vec3 g0, vec3 delta, ivec3 c
   float v[8];
   cell_corners(t, v);
   Sample r;
-  r.skip = false;
-  if (kVoxelType == kVoxelFloat32) {
-    for (int q = 0; q < 8; ++q) {
-      r.skip = r.skip || isnan(v[q]);
-      v[q] = bc_replace_infinity(v[q], lo_f, hi_f);
-    }
-  }
-  precise float x00 = v[0] + w.x * (v[1] - v[0]), x10 = v[2] + w.x * (v[3] - v[2]);
-  precise float x01 = v[4] + w.x * (v[5] - v[4]), x11 = v[6] + w.x * (v[7] - v[6]);
-  precise float y0 = x00 + w.y * (x10 - x00), y1 = x01 + w.y * (x11 - x01);
-  precise float z = y0 + w.z * (y1 - y0);
+  const float z = trilinear_value(v, w, lo_f, hi_f, r.skip);
   r.s = bc_normalise(z, lo_f, hi_f);
   r.cosine = kShade ? headlight_cosine(sample_gradient(c - points_lo, w), dir) : -1.0;
   r.front = 0.0;  // take_front sets it (kPreint); a constant otherwise, so it costs nothing
@@ -374,17 +382,8 @@ float front_value(dvec3 o, dvec3 d, double k, double dt, vec3 g0, vec3 delta, iv
   precise vec3 w = g - vec3(c);
   float v[8];
   cell_corners(load_cell(c - points_lo), v);
-  bool nan = false;
-  if (kVoxelType == kVoxelFloat32) {
-    for (int q = 0; q < 8; ++q) {
-      nan = nan || isnan(v[q]);
-      v[q] = bc_replace_infinity(v[q], lo_f, hi_f);
-    }
-  }
-  precise float x00 = v[0] + w.x * (v[1] - v[0]), x10 = v[2] + w.x * (v[3] - v[2]);
-  precise float x01 = v[4] + w.x * (v[5] - v[4]), x11 = v[6] + w.x * (v[7] - v[6]);
-  precise float y0 = x00 + w.y * (x10 - x00), y1 = x01 + w.y * (x11 - x01);
-  precise float z = y0 + w.z * (y1 - y0);
+  bool nan;
+  const float z = trilinear_value(v, w, lo_f, hi_f, nan);
   return nan ? nan_ : z;
 }
 
