@@ -3,7 +3,7 @@ add_executable(brickcast_render_tests
   scene_parser_test.cpp
   tile_test.cpp
   image_io_test.cpp
-  colin27_test.cpp
+  colin27_render_test.cpp
   skipping_test.cpp
   extremes_test.cpp
   accuracy_study_test.cpp

@@ -4,7 +4,7 @@ add_executable(brickcast_volume_tests
   file_formats_test.cpp
   bad_files_test.cpp
   value_range_test.cpp
-  colin27_test.cpp
+  colin27_file_test.cpp
   ghost_layers_test.cpp
   fuzz_regressions_test.cpp
   range_cache_test.cpp
