@@ -61,13 +61,13 @@ class Agent {
       const auto now = Clock::now();
       const auto wait = std::max(Clock::duration::zero(), next_heartbeat - now);
       zmq::pollitem_t items[] = {{socket_.handle(), 0, ZMQ_POLLIN, 0}, {wake_.handle(), 0, ZMQ_POLLIN, 0}};
-      zmq::poll(items, 2, std::chrono::duration_cast<std::chrono::milliseconds>(wait) + std::chrono::milliseconds(1));
+      proto::poll(items, 2, std::chrono::duration_cast<std::chrono::milliseconds>(wait) + std::chrono::milliseconds(1));
       if (items[1].revents & ZMQ_POLLIN) {
         drain_worker();
         finish_survey();
       }
       if (items[0].revents & ZMQ_POLLIN) {
-        while (socket_.get(zmq::sockopt::events) & ZMQ_POLLIN) {
+        while (proto::has_message(socket_)) {
           proto::Received r = proto::receive(socket_, false);
           if (!r.envelope) {
             spdlog::warn("agent: refused a message from the manager: {}", r.error);

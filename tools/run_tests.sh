@@ -18,9 +18,8 @@ rm -f "$here/out/default.png"
 /usr/bin/python3 "$here/tools/check_png.py" "$here/out/default.png" 512 512
 
 # Every parser fuzzed for a bounded time under ASan + UBSan (tools/fuzz.sh builds build-fuzz).
-# survey_result is left to tools/fuzz.sh runs by hand: one run in five aborted there and the
-# input did not reproduce alone (state carried between inputs in the harness), not yet found.
-FUZZ_SEED=${FUZZ_SEED:-1} bash "$here/tools/fuzz.sh" "${FUZZ_SECONDS:-10}" protocol scene range_cache volume_header page_message
+FUZZ_SEED=${FUZZ_SEED:-1} bash "$here/tools/fuzz.sh" "${FUZZ_SECONDS:-10}" protocol survey_result scene range_cache \
+  volume_header page_message
 
 if [ "${SANITIZERS:-1}" != 0 ]; then
   asan_dir=${ASAN_BUILD_DIR:-$here/build-asan}

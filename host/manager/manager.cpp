@@ -501,9 +501,9 @@ ManagedFrame Manager::Impl::render_frame(std::optional<Stripe> stripe, const std
 
 void Manager::Impl::serve_socket(std::chrono::milliseconds wait, Clock::time_point& next_heartbeat) {
   zmq::pollitem_t items[] = {{router_.handle(), 0, ZMQ_POLLIN, 0}};
-  zmq::poll(items, 1, wait);
+  proto::poll(items, 1, wait);
   if (items[0].revents & ZMQ_POLLIN)
-    while (router_.get(zmq::sockopt::events) & ZMQ_POLLIN) handle(proto::receive(router_, true));
+    while (proto::has_message(router_)) handle(proto::receive(router_, true));
   if (Clock::now() >= next_heartbeat) {
     heartbeats();
     next_heartbeat =

@@ -26,7 +26,7 @@ ZapAuthenticator::~ZapAuthenticator() {
 void ZapAuthenticator::run() {
   while (!stop_) {
     zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
-    zmq::poll(&item, 1, std::chrono::milliseconds(100));
+    protocol::poll(&item, 1, std::chrono::milliseconds(100));
     if (!(item.revents & ZMQ_POLLIN)) continue;
     std::vector<zmq::message_t> req;
     if (!zmq::recv_multipart(socket_, std::back_inserter(req))) continue;

@@ -1,5 +1,7 @@
 #include "host/protocol/zmq_transport.h"
 
+#include <cerrno>
+
 namespace bc::protocol {
 
 void send(zmq::socket_t& socket, const Message& message, std::vector<zmq::message_t> payload,
@@ -68,6 +70,25 @@ Received receive(zmq::socket_t& socket, bool router) {
   for (std::size_t i = first + 1; i < frames.size(); ++i) e.payload.push_back(std::move(frames[i]));
   r.envelope = std::move(e);
   return r;
+}
+
+int poll(zmq::pollitem_t* items, std::size_t count, std::chrono::milliseconds wait) {
+  try {
+    return zmq::poll(items, count, wait);
+  } catch (const zmq::error_t& e) {
+    if (e.num() != EINTR) throw;
+    for (std::size_t i = 0; i < count; ++i) items[i].revents = 0;
+    return 0;
+  }
+}
+
+bool has_message(zmq::socket_t& socket) {
+  try {
+    return socket.get(zmq::sockopt::events) & ZMQ_POLLIN;
+  } catch (const zmq::error_t& e) {
+    if (e.num() != EINTR) throw;
+    return false;
+  }
 }
 
 std::string printable(std::string_view text, std::size_t max_bytes) {

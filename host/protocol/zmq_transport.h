@@ -3,6 +3,7 @@
 // multipart message: [routing id, on a ROUTER] header, payload frames. Receiving reads the
 // whole multipart message and checks the frame count against the header, so a sender can never
 // make us read past what it sent.
+#include <chrono>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -33,6 +34,12 @@ void send(zmq::socket_t& socket, const Message& message, std::vector<zmq::messag
 // The most frames a protocol message has: a header and at most two payload frames (a job's
 // alpha and voxels); one more is allowed as slack for future types.
 constexpr std::size_t kMaxFrames = 4;
+
+// zmq_poll, and whether a socket holds a message (ZMQ_EVENTS), with a signal's EINTR taken as
+// "nothing yet" rather than an exception out of the event loop: any process with a signal
+// handler (libFuzzer's, a user's) sees it, and so may one resumed after SIGSTOP.
+int poll(zmq::pollitem_t* items, std::size_t count, std::chrono::milliseconds wait);
+bool has_message(zmq::socket_t& socket);
 
 // Reads one multipart message (non-blocking: call after poll says the socket is readable).
 // `router`: the first frame is the peer's routing id.

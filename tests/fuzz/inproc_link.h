@@ -40,12 +40,16 @@ class InprocLink {
                 i + 1 < frames.size() ? zmq::send_flags::sndmore : zmq::send_flags::none);
     zmq::pollitem_t item{to.handle(), 0, ZMQ_POLLIN, 0};
     // inproc hands the message over at once; the timeout only guards against a lost one.
-    if (zmq::poll(&item, 1, std::chrono::milliseconds(2000)) != 1) {
+    // libFuzzer's SIGALRM may interrupt a wait (EINTR): protocol::poll and has_message take it.
+    int ready = 0;
+    for (int tries = 0; tries < 3 && ready != 1; ++tries)
+      ready = protocol::poll(&item, 1, std::chrono::milliseconds(2000));
+    if (ready != 1) {
       std::fprintf(stderr, "brickcast fuzz: inproc message not delivered\n");
       std::abort();
     }
     protocol::Received r = protocol::receive(to, to_manager);
-    if (to.get(zmq::sockopt::events) & ZMQ_POLLIN) {
+    if (protocol::has_message(to)) {
       std::fprintf(stderr, "brickcast fuzz: receive() left frames of the message behind\n");
       std::abort();
     }
