@@ -31,6 +31,7 @@ add_library(brickcast_render
   scene/scene.cpp
   scene/scene_parser.cpp
   scene/transfer_function.cpp
+  scene/volume_file_scene.cpp
 )
 target_include_directories(brickcast_render PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_render PUBLIC brickcast_volume brickcast_scheduler glm::glm nlohmann_json::nlohmann_json)

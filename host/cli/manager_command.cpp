@@ -7,6 +7,7 @@
 #include "host/cli/distributed_options.h"
 #include "host/cli/frame_report.h"
 #include "host/scene/scene_parser.h"
+#include "host/scene/volume_file_scene.h"
 #include "host/volume/volume_source.h"
 
 namespace bc::cli {
@@ -25,7 +26,9 @@ struct ManagerCommandOptions {
 void register_manager_command(CLI::App& app) {
   auto o = std::make_shared<ManagerCommandOptions>();
   CLI::App* cmd = app.add_subcommand("manager", "Render one frame with the agents that connect (ZeroMQ ROUTER)");
-  cmd->add_option("scene", o->scene, "Scene JSON file")->required()->check(CLI::ExistingFile);
+  cmd->add_option("scene", o->scene, "Scene JSON file, or a volume file (NIfTI, NRRD, MetaImage) with a default view")
+      ->required()
+      ->check(CLI::ExistingFile);
   add_output_options(cmd, o->output);
   cmd->add_option("--composite", o->compositor, "cpu | vulkan")->check(CLI::IsMember({"cpu", "vulkan"}));
   cmd->add_option("--device", o->device, "Vulkan device for the compositor");
@@ -33,7 +36,7 @@ void register_manager_command(CLI::App& app) {
   cmd->add_option("--agents", o->distributed.agents, "Also start agents: local:N[:DEVICE] or slurm:N[:DEVICE]");
   add_distributed_options(cmd, o->distributed, true);
   cmd->callback([o] {
-    const Scene scene = load_scene(o->scene, o->overrides);
+    const Scene scene = load_scene_or_volume(o->scene, o->overrides);
     render_distributed_and_report(scene, o->distributed, o->output, o->compositor, o->device, 1,
                                   nlohmann::json::object());
   });

@@ -16,6 +16,7 @@
 #include "host/error.h"
 #include "host/frame/local_frame.h"
 #include "host/scene/scene_parser.h"
+#include "host/scene/volume_file_scene.h"
 #include "host/study/quality_choice.h"
 #include "host/volume/volume_source.h"
 #include "host/vulkan/vulkan_compositor.h"
@@ -110,7 +111,7 @@ nlohmann::json quality_json(const QualityChoice& q) {
 }
 
 void run_render(const RenderOptions& o) {
-  Scene scene = load_scene(o.scene, o.overrides);
+  Scene scene = load_scene_or_volume(o.scene, o.overrides);
   const bool distributed = !o.distributed.agents.empty();
   // With agents in Shared mode this process reads no voxel (the manager's rule) unless
   // --quality renders its preview here.
@@ -151,7 +152,10 @@ void run_render(const RenderOptions& o) {
 void register_render_command(CLI::App& app) {
   auto opts = std::make_shared<RenderOptions>();
   CLI::App* cmd = app.add_subcommand("render", "Render one frame of a scene");
-  cmd->add_option("scene", opts->scene, "Scene JSON file")->required()->check(CLI::ExistingFile);
+  cmd->add_option("scene", opts->scene,
+                  "Scene JSON file, or a volume file (NIfTI, NRRD, MetaImage) with a default view")
+      ->required()
+      ->check(CLI::ExistingFile);
   add_output_options(cmd, opts->output);
   cmd->add_option("--renderer", opts->renderer, "reference | cpu | vulkan (in this process)")
       ->check(CLI::IsMember({"reference", "cpu", "vulkan"}));

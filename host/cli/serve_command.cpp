@@ -20,6 +20,7 @@
 #include "host/io/loopback.h"
 #include "host/protocol/scene_message.h"
 #include "host/scene/scene_parser.h"
+#include "host/scene/volume_file_scene.h"
 #include "host/serve/http_server.h"
 #include "host/serve/manager_frames.h"
 #include "host/serve/view_session.h"
@@ -43,40 +44,7 @@ struct ServeOptions {
   DistributedOptions distributed;
 };
 
-// A volume file alone: the whole volume seen from a corner, a grey ramp (until the newcomer
-// issue's automatic defaults exist). Built as a document so render's parser checks it.
-nlohmann::json default_scene_document(const std::filesystem::path& file) {
-  VolumeSpec spec;
-  spec.kind = VolumeSpec::Kind::File;
-  spec.path = std::filesystem::absolute(file);
-  const VolumeInfo info = read_volume_info(spec);
-  const glm::dvec3 lo = info.origin;
-  const glm::dvec3 hi = info.origin + glm::dvec3(info.dims[0] - 1, info.dims[1] - 1, info.dims[2] - 1) * info.spacing;
-  const glm::dvec3 centre = (lo + hi) * 0.5;
-  const double radius =
-      0.5 * std::sqrt((hi.x - lo.x) * (hi.x - lo.x) + (hi.y - lo.y) * (hi.y - lo.y) + (hi.z - lo.z) * (hi.z - lo.z));
-  const double distance = radius / std::tan(15.0 * 3.14159265358979 / 180.0) * 1.1;  // fov_y 30
-  const glm::dvec3 dir = glm::dvec3(1, -1, 0.8) / std::sqrt(2.64);
-  const glm::dvec3 eye = centre + dir * distance;
-  return {{"volume", {{"file", spec.path.string()}}},
-          {"transfer_function", {{"points", {{0, 0, 0, 0, 0}, {0.1, 0, 0, 0, 0}, {1, 1, 1, 1, 0.05}}}}},
-          {"camera",
-           {{"projection", "perspective"},
-            {"eye", {eye.x, eye.y, eye.z}},
-            {"target", {centre.x, centre.y, centre.z}},
-            {"up", {0, 0, 1}},
-            {"fov_y", 30}}},
-          {"image", {{"width", 512}, {"height", 512}, {"background", {0, 0, 0}}}},
-          {"render", {{"step", 0.5}, {"tau", 0.99}}}};
-}
-
-Scene load_input(const ServeOptions& o) {
-  const std::filesystem::path input(o.input);
-  if (input.extension() == ".json") return load_scene(input, o.overrides);
-  nlohmann::json doc = default_scene_document(input);
-  for (const std::string& assignment : o.overrides) apply_override(doc, assignment);
-  return parse_scene(doc, o.input + " (the default scene of a volume file)", input.parent_path());
-}
+Scene load_input(const ServeOptions& o) { return load_scene_or_volume(o.input, o.overrides); }
 
 HttpServerOptions http_options(const ServeOptions& o) {
   HttpServerOptions h;

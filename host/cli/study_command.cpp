@@ -13,6 +13,7 @@
 #include "host/io/atomic_file.h"
 #include "host/io/data_files.h"
 #include "host/scene/scene_parser.h"
+#include "host/scene/volume_file_scene.h"
 #include "host/study/accuracy_study.h"
 #include "host/volume/volume_source.h"
 
@@ -28,7 +29,7 @@ struct StudyCommandOptions {
 };
 
 void run_study_command(StudyCommandOptions& o) {
-  const Scene scene = load_scene(o.scene, o.overrides);
+  const Scene scene = load_scene_or_volume(o.scene, o.overrides);
   const auto volume = open_volume(scene.volume);
   o.study.log = [](const std::string& s) { std::fprintf(stderr, "study: %s\n", s.c_str()); };
   const std::vector<StudyPoint> points = run_study(scene, *volume, o.study);
@@ -83,7 +84,9 @@ void run_study_command(StudyCommandOptions& o) {
 void register_study_command(CLI::App& app) {
   auto o = std::make_shared<StudyCommandOptions>();
   CLI::App* cmd = app.add_subcommand("study", "Measure the speed/accuracy trade of a scene's settings");
-  cmd->add_option("scene", o->scene, "Scene JSON file")->required()->check(CLI::ExistingFile);
+  cmd->add_option("scene", o->scene, "Scene JSON file, or a volume file (NIfTI, NRRD, MetaImage) with a default view")
+      ->required()
+      ->check(CLI::ExistingFile);
   cmd->add_option("--out", o->out, "Folder for the CSV, JSON and plot");
   cmd->add_option("--set", o->overrides, "Override a scene key: path.to.key=JSON (repeatable)");
   cmd->add_option("--runs", o->study.runs, "Timed frames per setting (median)")->check(CLI::Range(1, 100));

@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "host/image_io/image_writers.h"
 #include "tests/distributed/distributed_fixture.h"
 #include "tests/frame/child_process.h"
 
@@ -65,6 +66,32 @@ TEST_F(CliReport, RenderWithAgentsAndManagerWriteTheSameStatsKeys) {
     EXPECT_EQ(j->at("frame_seconds").size(), 1u) << j->dump();
     EXPECT_EQ(j->at("agents").size(), 1u) << j->dump();
   }
+}
+
+TEST_F(CliReport, AVolumeFileRendersWithNoScene) {
+  // A 24^3 uint8 NRRD holding a bright ball: `render FILE` needs no scene (issue #13).
+  const auto volume = dir_ / "ball.nrrd";
+  {
+    std::ofstream f(volume, std::ios::binary);
+    f << "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 24 24 24\nencoding: raw\n\n";
+    for (int k = 0; k < 24; ++k)
+      for (int j = 0; j < 24; ++j)
+        for (int i = 0; i < 24; ++i) {
+          const double r2 = (i - 11.5) * (i - 11.5) + (j - 11.5) * (j - 11.5) + (k - 11.5) * (k - 11.5);
+          f.put(static_cast<char>(r2 < 64 ? 250 : 10));
+        }
+  }
+  const auto exr = dir_ / "ball.exr", stats = dir_ / "ball.json";
+  test::wait_child_peak(test::start_child({BRICKCAST_EXE, "render", volume.string(), "-o", (dir_ / "ball.png").string(),
+                                           "--exr", exr.string(), "--set", "image.width=64", "--set", "image.height=64",
+                                           "--stats", stats.string()}),
+                        "render FILE");
+  ASSERT_TRUE(std::filesystem::exists(dir_ / "ball.png"));
+  const Image image = read_exr(exr);
+  const float centre = image.pixel(32, 32)[3], corner = image.pixel(0, 0)[3];
+  EXPECT_GT(centre, 0.5f) << "the ball is in the middle of the default view";
+  EXPECT_LT(corner, centre) << "and the view has room around it";
+  EXPECT_EQ(read_json(stats).at("width"), 64);
 }
 
 }  // namespace

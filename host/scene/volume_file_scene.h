@@ -1,0 +1,24 @@
+#pragma once
+// A file is a scene (issue #13): `render`, `serve`, `study` and `manager` take a volume file
+// (NIfTI, NRRD, MetaImage) where they take a scene, and see it whole with a plain default view
+// until the automatic framing and transfer function of the newcomer issue exist.
+#include <filesystem>
+#include <span>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "host/scene/scene.h"
+
+namespace bc {
+
+// The default scene of a volume file, as a document (so the scene parser checks it and
+// overrides apply to it): the whole volume from the (+x, -y, +z) corner, perspective 30 degrees
+// with its bounding sphere filling the view with a 10 % margin, a grey ramp over the window.
+nlohmann::json volume_file_scene_document(const std::filesystem::path& file);
+
+// A scene file (.json) loaded as load_scene does, or a volume file's default scene; then the
+// `overrides` (path.to.key=JSON), either way.
+Scene load_scene_or_volume(const std::filesystem::path& input, std::span<const std::string> overrides = {});
+
+}  // namespace bc
