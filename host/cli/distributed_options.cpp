@@ -90,6 +90,13 @@ std::unique_ptr<AgentLauncher> start_agents(const Scene& scene, const Distribute
   return agents;
 }
 
+namespace {
+
+// Runs `frames` frames (the same scene; agents keep their bricks) with a manager and, when
+// o.agents is set, the agents it starts; returns the last, and each frame's wall seconds.
+// The manager reads no voxel in Shared mode (manager.h). With more than one stripe, each frame
+// is rendered stripe by stripe, the last frame's stripes go to `striped` and the returned image
+// is empty; the figures add up over the stripes.
 ManagedFrame run_distributed(const Scene& scene, const DistributedOptions& o, const std::string& compositor,
                              const std::string& device, int frames, std::vector<double>& frame_seconds,
                              const std::vector<Stripe>& stripes, StripedOutputs* striped) {
@@ -136,30 +143,7 @@ ManagedFrame run_distributed(const Scene& scene, const DistributedOptions& o, co
   return f;
 }
 
-void add_stripe_entries(nlohmann::json& extra, const std::vector<Stripe>& stripes) {
-  if (stripes.size() <= 1) return;
-  extra["stripes"] = stripes.size();
-  extra["stripe_rows"] = stripes.front().rows;
-}
-
-void render_distributed_and_report(const Scene& scene, const DistributedOptions& o, const OutputOptions& output,
-                                   const std::string& compositor, const std::string& device, int frames,
-                                   nlohmann::json extra) {
-  const std::vector<Stripe> stripes = output_stripes(output, scene);
-  std::optional<StripedOutputs> striped;
-  if (stripes.size() > 1) striped.emplace(output, scene);
-  add_stripe_entries(extra, stripes);
-  std::vector<double> frame_seconds;
-  const ManagedFrame f =
-      run_distributed(scene, o, compositor, device, frames, frame_seconds, stripes, striped ? &*striped : nullptr);
-  if (striped) striped->finish();
-  extra.update(agents_json(f));
-  extra["frame_seconds"] = frame_seconds;
-  const VolumeInfo info = read_volume_info(scene.volume);
-  write_outputs(output, f.output, scene, info, describe_volume(scene.volume, info), extra);
-  print_agent_summary(f);
-}
-
+// Per-agent figures for the stats JSON, and printed as a summary.
 nlohmann::json agents_json(const ManagedFrame& f) {
   nlohmann::json agents = nlohmann::json::array();
   const double wall = std::max(1e-9, f.output.stats.wall_seconds);
@@ -188,6 +172,32 @@ void print_agent_summary(const ManagedFrame& f) {
                 100 * a.busy_seconds / wall);
   std::printf("  backups %d, rescues %d, late results %d, malformed messages %d, agents lost %d\n", f.backups,
               f.rescues, f.late_results, f.malformed, f.agents_lost);
+}
+
+}  // namespace
+
+void add_stripe_entries(nlohmann::json& extra, const std::vector<Stripe>& stripes) {
+  if (stripes.size() <= 1) return;
+  extra["stripes"] = stripes.size();
+  extra["stripe_rows"] = stripes.front().rows;
+}
+
+void render_distributed_and_report(const Scene& scene, const DistributedOptions& o, const OutputOptions& output,
+                                   const std::string& compositor, const std::string& device, int frames,
+                                   nlohmann::json extra) {
+  const std::vector<Stripe> stripes = output_stripes(output, scene);
+  std::optional<StripedOutputs> striped;
+  if (stripes.size() > 1) striped.emplace(output, scene);
+  add_stripe_entries(extra, stripes);
+  std::vector<double> frame_seconds;
+  const ManagedFrame f =
+      run_distributed(scene, o, compositor, device, frames, frame_seconds, stripes, striped ? &*striped : nullptr);
+  if (striped) striped->finish();
+  extra.update(agents_json(f));
+  extra["frame_seconds"] = frame_seconds;
+  const VolumeInfo info = read_volume_info(scene.volume);
+  write_outputs(output, f.output, scene, info, describe_volume(scene.volume, info), extra);
+  print_agent_summary(f);
 }
 
 }  // namespace bc::cli

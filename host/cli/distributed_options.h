@@ -48,15 +48,6 @@ std::unique_ptr<AgentLauncher> start_agents(const Scene& scene, const Distribute
 int min_agents(const DistributedOptions& o);
 ManagerOptions manager_options(const DistributedOptions& o, const std::string& compositor, const std::string& device);
 
-// Runs `frames` frames (the same scene; agents keep their bricks) with a manager and, when
-// o.agents is set, the agents it starts; returns the last, and each frame's wall seconds.
-// The manager reads no voxel in Shared mode (manager.h). With more than one stripe, each frame
-// is rendered stripe by stripe, the last frame's stripes go to `striped` and the returned image
-// is empty; the figures add up over the stripes.
-ManagedFrame run_distributed(const Scene& scene, const DistributedOptions& o, const std::string& compositor,
-                             const std::string& device, int frames, std::vector<double>& frame_seconds,
-                             const std::vector<Stripe>& stripes = {}, StripedOutputs* striped = nullptr);
-
 // The distributed run and its report, one copy for `render --agents` and `manager`: stripes
 // opened before any work (an EXR that cannot fit is refused first), `frames` frames, the outputs
 // and the stats (`extra`, then stripes, stripe_rows, frame_seconds and agents_json), and the
@@ -67,9 +58,5 @@ void render_distributed_and_report(const Scene& scene, const DistributedOptions&
 
 // The stats entries of a striped output (nothing for one stripe).
 void add_stripe_entries(nlohmann::json& extra, const std::vector<Stripe>& stripes);
-
-// Per-agent figures for stats JSON, and printed as a summary.
-nlohmann::json agents_json(const ManagedFrame& f);
-void print_agent_summary(const ManagedFrame& f);
 
 }  // namespace bc::cli

@@ -3,7 +3,6 @@
 // page itself over HTTP and WebSocket. Runs until SIGINT or SIGTERM.
 #include <signal.h>
 
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -19,7 +18,6 @@
 #include "host/error.h"
 #include "host/io/loopback.h"
 #include "host/protocol/scene_message.h"
-#include "host/scene/scene_parser.h"
 #include "host/scene/volume_file_scene.h"
 #include "host/serve/http_server.h"
 #include "host/serve/manager_frames.h"
@@ -43,8 +41,6 @@ struct ServeOptions {
   double settle_ms = 100;
   DistributedOptions distributed;
 };
-
-Scene load_input(const ServeOptions& o) { return load_scene_or_volume(o.input, o.overrides); }
 
 HttpServerOptions http_options(const ServeOptions& o) {
   HttpServerOptions h;
@@ -76,7 +72,7 @@ void run_serve(const ServeOptions& o) {
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
-  const Scene scene = load_input(o);
+  const Scene scene = load_scene_or_volume(o.input, o.overrides);
   const HttpServerOptions http = http_options(o);
   // The page's histogram needs voxels: this process reads them once (slices, value_range.h),
   // as `render --quality` does for its preview; agents still read their own bricks.

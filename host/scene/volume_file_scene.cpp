@@ -4,11 +4,14 @@
 #include <numbers>
 
 #include <glm/glm.hpp>
+#include <nlohmann/json.hpp>
 
 #include "host/scene/scene_parser.h"
 #include "host/volume/volume_source.h"
 
 namespace bc {
+
+namespace {
 
 nlohmann::json volume_file_scene_document(const std::filesystem::path& file) {
   VolumeSpec spec;
@@ -33,6 +36,8 @@ nlohmann::json volume_file_scene_document(const std::filesystem::path& file) {
           {"image", {{"width", 512}, {"height", 512}, {"background", {0, 0, 0}}}},
           {"render", {{"step", 0.5}, {"tau", 0.99}}}};
 }
+
+}  // namespace
 
 Scene load_scene_or_volume(const std::filesystem::path& input, std::span<const std::string> overrides) {
   if (input.extension() == ".json") return load_scene(input, overrides);

@@ -6,19 +6,15 @@
 #include <span>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
 #include "host/scene/scene.h"
 
 namespace bc {
 
-// The default scene of a volume file, as a document (so the scene parser checks it and
-// overrides apply to it): the whole volume from the (+x, -y, +z) corner, perspective 30 degrees
-// with its bounding sphere filling the view with a 10 % margin, a grey ramp over the window.
-nlohmann::json volume_file_scene_document(const std::filesystem::path& file);
-
 // A scene file (.json) loaded as load_scene does, or a volume file's default scene; then the
-// `overrides` (path.to.key=JSON), either way.
+// `overrides` (path.to.key=JSON), either way. The default scene is built as a document, so the
+// scene parser checks it and overrides apply to it: the whole volume from the (+x, -y, +z)
+// corner, perspective 30 degrees with its bounding sphere filling the view with a 10 % margin,
+// a grey ramp over the window.
 Scene load_scene_or_volume(const std::filesystem::path& input, std::span<const std::string> overrides = {});
 
 }  // namespace bc
