@@ -25,6 +25,8 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // Times are sums of seconds; a wake-up computed as a sum must count as reached.
 constexpr double kTimeSlack = 1e-9;
+// The median must fall below 1 / this of the one the straggler keys were set with to re-key them.
+constexpr double kStraggleRekey = 1.1;
 
 std::vector<std::int32_t> priority_rank(const VisibilityDag& dag, const SchedulerConfig& cfg) {
   const std::int32_t n = dag.brick_count();
@@ -355,7 +357,10 @@ void Scheduler::send(double now, BrickId b, AgentId a, CopyKind kind, std::vecto
   set_busy_projection(a, true);
   // A backup is watched too: when it is as late as its primary, both may sit on agents whose
   // owners took them (a blind manager cannot tell), and the third copy goes (wants_backup).
-  if (kind != CopyKind::kRescue && config_.policy.backups) straggle_at_.push({now + straggler_threshold(b, a), b});
+  if (kind != CopyKind::kRescue && config_.policy.backups) {
+    straggle_at_.push({now + straggler_threshold(b, a), b});
+    straggle_median_ = std::max(straggle_median_, time_per_cost_.empty() ? kInf : time_per_cost_.median());
+  }
   if (kind == CopyKind::kBackup) {
     bi.backup_sent = true;
     ++backups_sent_;
@@ -760,6 +765,12 @@ double Scheduler::late_from(BrickId b) const {
   return t;
 }
 
+void Scheduler::rekey_stragglers() {
+  for (const AgentInfo& ag : agents_)
+    if (ag.job != kNoBrick && wants_backup(ag.job)) straggle_at_.push({late_from(ag.job), ag.job});
+  straggle_median_ = time_per_cost_.empty() ? kInf : time_per_cost_.median();
+}
+
 void Scheduler::dispatch_backups(double now, std::vector<Decision>& out) {
   backup_wakeup_ = kInf;
   if (idle_.empty()) return;
@@ -769,9 +780,11 @@ void Scheduler::dispatch_backups(double now, std::vector<Decision>& out) {
     end_game_ = false;
   } else if (!end_game_) {
     end_game_ = true;
-    for (const AgentInfo& ag : agents_)
-      if (ag.job != kNoBrick && wants_backup(ag.job)) straggle_at_.push({late_from(ag.job), ag.job});
+    rekey_stragglers();
   }
+  // The median fell well below what the keys were set with (the first results, or slow agents'
+  // jobs keyed from their own time): every job in flight is looked at again.
+  if (!time_per_cost_.empty() && time_per_cost_.median() * kStraggleRekey < straggle_median_) rekey_stragglers();
   while (!straggle_at_.empty() && straggle_at_.top().first <= now + kTimeSlack) {
     const BrickId b = straggle_at_.top().second;
     straggle_at_.pop();

@@ -174,6 +174,7 @@ class Scheduler {
   void dispatch(double now, std::vector<Decision>& out);
   void dispatch_rescues(double now, std::vector<Decision>& out, std::vector<AgentId>& spoken_for);
   void dispatch_backups(double now, std::vector<Decision>& out);
+  void rekey_stragglers();  // every job in flight into straggle_at_ again, at today's threshold
   bool rate_ok(double now) const;
   // Late reservations: an optimistic copy is re-examined when it may first come back before
   // its front neighbours are composited (risk_time, for the inputs as they stand) and when
@@ -243,9 +244,13 @@ class Scheduler {
   std::vector<std::int32_t> level_left_;  // bricks of each level not yet composited or skipped
   std::int32_t lowest_open_level_ = 0;
   std::int32_t finished_ = 0;
-  std::int32_t pending_ = 0;           // bricks kPending
-  std::int32_t ready_pending_ = 0;     // of those, with flag 0
-  bool end_game_ = false;              // nothing pending: dispatch_backups re-keyed every job in flight
+  std::int32_t pending_ = 0;        // bricks kPending
+  std::int32_t ready_pending_ = 0;  // of those, with flag 0
+  bool end_game_ = false;           // nothing pending: dispatch_backups re-keyed every job in flight
+  // The largest median any straggler key in straggle_at_ was set with (infinite: set with no
+  // median yet, from the job's own time); once the median falls well below it, every job in
+  // flight is re-keyed (a key set too late leaves a slow agent's job without a backup).
+  double straggle_median_ = 0;
   std::uint64_t committed_bytes_ = 0;  // held tiles plus tiles reserved for speculative copies
   std::uint64_t held_bytes_ = 0;
   std::uint64_t peak_held_bytes_ = 0;

@@ -283,6 +283,21 @@ TEST(Scheduler, OnceNothingIsPendingAJobIsAStragglerAsSoonAsItIsLate) {
   EXPECT_EQ(parse_policy("combined:endgame_backup_factor=2").endgame_backup_factor, 2);
 }
 
+TEST(Scheduler, ASlowAgentsJobKeyedBeforeAnyResultIsLookedAtAgainOnceTheMedianFalls) {
+  // Sent before any result, a job's straggler time comes from its own agent's speed alone (10 s
+  // on the slow one); the first result (1 s a cost) shows it late, and the idle fast agent,
+  // which would finish it by 2 s, takes a backup at once rather than at 10 s.
+  Driver d({{2, 1, 1}}, Viewpoint{true, {0, 0, 0}, {0, 0, 1}}, "backup:speed_aware=false");
+  d.on(0, Event::joined(0, 1));
+  d.on(0, Event::joined(1, 10));
+  d.on(0, Event::joined(2, 10));  // idle: the end game starts before any result
+  const auto r = d.on(1, Event::result(0, 0));
+  EXPECT_EQ(sent(r, CopyKind::kBackup), std::vector<BrickId>{1});
+  EXPECT_TRUE(has(r, K::kSend, 1) &&
+              std::any_of(r.begin(), r.end(), [](const Decision& x) { return x.kind == K::kSend && x.agent == 0; }))
+      << "onto the fast agent";
+}
+
 TEST(Scheduler, WhenPrimaryAndBackupAreBothLateAThirdCopyGoesAndNoMore) {
   // A blind manager cannot tell that both agents holding a brick were taken by their owners;
   // once the backup is as late as the primary was, the third copy (the rescue slot) goes.
