@@ -28,9 +28,11 @@ target_link_libraries(brickcast_volume PUBLIC brickcast_io glm::glm Threads::Thr
 # Scene, camera, sampling rule, tiles, images and the CPU compositor.
 add_library(brickcast_render
   scene/camera.cpp
+  scene/camera_framing.cpp
   scene/scene.cpp
   scene/scene_parser.cpp
   scene/transfer_function.cpp
+  scene/tf_sources.cpp
   scene/volume_file_scene.cpp
 )
 target_include_directories(brickcast_render PUBLIC ${PROJECT_SOURCE_DIR})

@@ -7,6 +7,8 @@ add_executable(brickcast
   keygen_command.cpp
   study_command.cpp
   serve_command.cpp
+  info_command.cpp
+  tf_command.cpp
   frame_report.cpp
   distributed_options.cpp
 )

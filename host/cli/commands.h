@@ -12,5 +12,7 @@ void register_agent_command(CLI::App& app);
 void register_keygen_command(CLI::App& app);
 void register_study_command(CLI::App& app);
 void register_serve_command(CLI::App& app);
+void register_info_command(CLI::App& app);
+void register_tf_command(CLI::App& app);
 
 }  // namespace bc::cli

@@ -9,6 +9,7 @@
 #include "host/image_io/image_writers.h"
 #include "host/io/atomic_file.h"
 #include "host/render/domain_samples.h"
+#include "host/scene/camera_framing.h"
 
 namespace bc::cli {
 
@@ -105,6 +106,18 @@ void write_outputs(const OutputOptions& o, const FrameOutput& frame, const Scene
                         {"tau", scene.render.tau},
                         {"interpolation", to_string(scene.render.interpolation)},
                         {"tile_format", to_string(scene.render.tile_format)}};
+    // The camera as rendered, framed or not (contract §14): pin a view by pasting it into a scene.
+    j["camera"] = camera_json(scene.camera);
+    if (scene.framing) {
+      const Framing& f = *scene.framing;
+      j["framing"] = {{"view", f.view},
+                      {"azimuth", f.azimuth},
+                      {"elevation", f.elevation},
+                      {"roll", f.roll},
+                      {"zoom", f.zoom},
+                      {"margin", f.margin},
+                      {"fit", f.fit == Framing::Fit::Box ? "box" : "sphere"}};
+    }
     j.update(extra);
     write_file_atomically(o.stats, j.dump(2) + "\n");
   }

@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
   bc::cli::register_keygen_command(app);
   bc::cli::register_study_command(app);
   bc::cli::register_serve_command(app);
+  bc::cli::register_info_command(app);
+  bc::cli::register_tf_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "host/scene/camera.h"
+#include "host/scene/camera_framing.h"
 #include "host/scene/transfer_function.h"
 #include "host/volume/volume_spec.h"
 
@@ -46,7 +47,8 @@ struct Scene {
   VolumeSpec volume;
   std::optional<std::array<double, 2>> window;  // [lo, hi]; default: contract §1
   TransferFunction transfer_function;
-  Camera camera;
+  Camera camera;                   // contract §3, framed at load time where the scene left it open
+  std::optional<Framing> framing;  // how it was framed (contract §14), when it was
   ImageSpec image;
   RenderSettings render;
   ShadingSettings shading;

@@ -1,5 +1,6 @@
 #include "host/scene/scene_parser.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -8,6 +9,9 @@
 
 #include "host/error.h"
 #include "host/io/json_input.h"
+#include "host/scene/camera_framing.h"
+#include "host/scene/tf_sources.h"
+#include "host/volume/volume_source.h"
 
 namespace bc {
 
@@ -188,7 +192,7 @@ VolumeSpec parse_volume(ObjectReader r, const std::filesystem::path& base_dir) {
   return v;
 }
 
-TransferFunction parse_transfer_function(ObjectReader r) {
+std::vector<TfPoint> parse_points(ObjectReader& r) {
   const json& pts = r.raw("points");
   if (!pts.is_array() || pts.empty()) r.fail("must be a non-empty array of [s, r, g, b, a]", "points");
   if (pts.size() > kMaxTfPoints)
@@ -208,30 +212,102 @@ TransferFunction parse_transfer_function(ObjectReader r) {
       r.fail("s must not decrease (contract §2), got " + brief_json(p), where);
     points.push_back({v[0], v[1], v[2], v[3], v[4]});
   }
+  return points;
+}
+
+// contract §2's points, given as such, as a built-in preset, or as a ParaView colour map; a map
+// in data values is placed over the scene's window, which it sets when the scene has none.
+TransferFunction parse_transfer_function(ObjectReader r, const std::filesystem::path& base_dir,
+                                         std::optional<std::array<double, 2>>& window) {
+  const int kinds = int(r.has("points")) + int(r.has("preset")) + int(r.has("paraview"));
+  if (kinds != 1)
+    r.fail(
+        "needs exactly one of \"points\", \"preset\", \"paraview\" (with --set, replace the whole object: "
+        "--set 'transfer_function={\"preset\": \"grey\"}')");
+  auto place = [&](const std::vector<TfPoint>& data) {
+    if (!window) window = std::array<double, 2>{data.front().s, data.back().s};
+    return points_over_window(data, (*window)[0], (*window)[1]);
+  };
+  std::vector<TfPoint> points;
+  if (r.has("points")) {
+    points = parse_points(r);
+  } else if (r.has("preset")) {
+    const std::string name = r.string("preset");
+    const TfPreset* preset = find_tf_preset(name);
+    if (!preset) r.fail("unknown preset \"" + name + "\" (one of: " + tf_preset_names() + ")", "preset");
+    points = preset->points;
+    if (r.has("window")) {
+      const auto w = r.numbers<2>("window", -kHuge, kHuge);
+      if (w[1] < w[0]) r.fail("hi must not be below lo, got " + brief_json(r.raw("window")), "window");
+      // The preset's [0, 1] stretched over its own window, in data values.
+      for (TfPoint& p : points) p.s = w[0] + p.s * (w[1] - w[0]);
+      points = place(points);
+    }
+  } else {
+    std::filesystem::path file = r.string("paraview");
+    if (file.is_relative()) file = base_dir / file;
+    std::optional<std::string> name;
+    if (r.has("name")) name = r.string("name");
+    const bool rescale = r.has("rescale") && r.boolean("rescale");
+    ParaviewMap map;
+    try {
+      map = read_paraview_map(file, name);
+    } catch (const Error& e) {
+      r.fail(e.what(), "paraview");
+    }
+    if (rescale) {
+      // As ParaView applies a preset: its x range stretched over the window.
+      const double x0 = map.points.front().s, x1 = map.points.back().s;
+      for (TfPoint& p : map.points) p.s = x1 > x0 ? std::clamp((p.s - x0) / (x1 - x0), 0.0, 1.0) : 0.0;
+      points = std::move(map.points);
+    } else {
+      points = place(map.points);
+    }
+  }
+  if (points.size() > kMaxTfPoints)
+    r.fail(std::to_string(points.size()) + " control points (at most " + std::to_string(kMaxTfPoints) + ")");
   r.finish();
   return TransferFunction(std::move(points));
 }
 
-Camera parse_camera(ObjectReader r) {
-  Camera c;
+// contract §3 and §14: whatever the object leaves out is framed once the image size is known.
+CameraRequest parse_camera(ObjectReader r) {
+  CameraRequest c;
   c.projection = r.has("projection")
                      ? r.choice<Camera::Projection>("projection", {{"perspective", Camera::Projection::Perspective},
                                                                    {"orthographic", Camera::Projection::Orthographic}})
                      : Camera::Projection::Perspective;
-  c.eye = vec3(r.numbers<3>("eye", -kHuge, kHuge));
-  c.target = vec3(r.numbers<3>("target", -kHuge, kHuge));
-  c.up = r.has("up") ? vec3(r.numbers<3>("up", -kHuge, kHuge)) : glm::dvec3(0, 0, 1);
+  if (r.has("eye")) c.eye = vec3(r.numbers<3>("eye", -kHuge, kHuge));
+  if (r.has("target")) c.target = vec3(r.numbers<3>("target", -kHuge, kHuge));
+  if (r.has("up")) c.up = vec3(r.numbers<3>("up", -kHuge, kHuge));
   if (r.has("fov_y")) {
     c.fov_y = r.number("fov_y", 0, 180);
     if (c.fov_y <= 0 || c.fov_y >= 180) r.fail("must lie strictly between 0 and 180 degrees", "fov_y");
   }
   if (r.has("height")) {
     c.height = r.number("height", 0, kHuge);
-    if (c.height <= 0) r.fail("must be positive", "height");
-  } else if (c.projection == Camera::Projection::Orthographic) {
-    r.fail("orthographic cameras need \"height\" (world units)");
+    if (*c.height <= 0) r.fail("must be positive", "height");
   }
-  if (c.eye == c.target) r.fail("eye and target coincide");
+  if (c.eye && c.target && *c.eye == *c.target) r.fail("eye and target coincide");
+  Framing& f = c.framing;
+  if (r.has("view")) {
+    f.view = r.string("view");
+    if (!find_view(f.view)) r.fail("unknown view \"" + f.view + "\" (one of: " + view_names() + ")", "view");
+  }
+  // Angles: any finite number of degrees (the JSON reader refuses NaN and infinities).
+  f.azimuth = r.number("azimuth", -kHuge, kHuge, f.azimuth);
+  f.elevation = r.number("elevation", -90, 90, f.elevation);
+  f.roll = r.number("roll", -kHuge, kHuge, f.roll);
+  if (r.has("zoom")) {
+    f.zoom = r.number("zoom", 0, kHuge);
+    if (f.zoom <= 0) r.fail("must be greater than 0, got " + brief_json(r.raw("zoom")), "zoom");
+  }
+  if (r.has("margin")) {
+    f.margin = r.number("margin", 0, 1);
+    if (f.margin >= 1) r.fail("must lie in [0, 1) (the fraction of the half-image left free), got 1", "margin");
+  }
+  if (r.has("fit"))
+    f.fit = r.choice<Framing::Fit>("fit", {{"box", Framing::Fit::Box}, {"sphere", Framing::Fit::Sphere}});
   r.finish();
   return c;
 }
@@ -298,9 +374,23 @@ Scene parse_scene(const json& doc, const std::string& source, const std::filesys
     if (w[1] < w[0]) r.fail("hi must not be below lo, got " + brief_json(r.raw("window")), "window");
     scene.window = w;
   }
-  scene.transfer_function = parse_transfer_function(r.object("transfer_function"));
-  scene.camera = parse_camera(r.object("camera"));
+  scene.transfer_function = parse_transfer_function(r.object("transfer_function"), base_dir, scene.window);
+  const CameraRequest camera =
+      r.has("camera") ? parse_camera(r.object("camera")) : parse_camera(ObjectReader(json::object(), "camera", source));
   scene.image = parse_image(r.object("image"));
+  // Framed here, at load time, with the final image's aspect (contract §14); a camera that gives
+  // eye, target (and an orthographic height) reads no volume header.
+  try {
+    if (needs_framing(camera)) {
+      scene.camera = resolve_camera(camera, world_domain_box(read_volume_info(scene.volume)), scene.image.width,
+                                    scene.image.height);
+      scene.framing = camera.framing;
+    } else {
+      scene.camera = resolve_camera(camera, WorldBox{}, scene.image.width, scene.image.height);
+    }
+  } catch (const Error& e) {
+    throw Error(source + ": " + e.what());
+  }
   if (r.has("render")) scene.render = parse_render(r.object("render"));
   if (r.has("shading")) scene.shading = parse_shading(r.object("shading"));
   r.finish();

@@ -1,7 +1,7 @@
 #pragma once
 // A file is a scene (issue #13): `render`, `serve`, `study` and `manager` take a volume file
-// (NIfTI, NRRD, MetaImage) where they take a scene, and see it whole with a plain default view
-// until the automatic framing and transfer function of the newcomer issue exist.
+// (NIfTI, NRRD, MetaImage) where they take a scene, and see it whole: the iso view framed to its
+// bounding box (contract §14) and a grey ramp over its value range.
 #include <filesystem>
 #include <span>
 #include <string>
@@ -12,9 +12,8 @@ namespace bc {
 
 // A scene file (.json) loaded as load_scene does, or a volume file's default scene; then the
 // `overrides` (path.to.key=JSON), either way. The default scene is built as a document, so the
-// scene parser checks it and overrides apply to it: the whole volume from the (+x, -y, +z)
-// corner, perspective 30 degrees with its bounding sphere filling the view with a 10 % margin,
-// a grey ramp over the window.
+// scene parser checks it and overrides apply to it: the iso view of contract §14 with the box
+// fit (perspective, 30 degrees, 10 % margin), a grey ramp over the window.
 Scene load_scene_or_volume(const std::filesystem::path& input, std::span<const std::string> overrides = {});
 
 }  // namespace bc

@@ -148,6 +148,14 @@ std::vector<BrickValueRange> brick_ranges(const VolumeSpec& spec, const VolumeSo
   return out;
 }
 
+std::optional<std::filesystem::path> cached_brick_ranges_file(const VolumeSpec& spec, const BrickGrid& grid) {
+  const std::size_t n = static_cast<std::size_t>(grid.brick_count());
+  for (bool for_writing : {false, true})
+    if (const auto file = cache_file(spec, grid.brick_size(), for_writing))
+      if (read_cache(*file, spec, n)) return file;
+  return std::nullopt;
+}
+
 ValueRange window_of_ranges(const std::vector<BrickValueRange>& ranges) {
   ValueRange w{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
   for (const BrickValueRange& r : ranges)

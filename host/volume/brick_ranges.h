@@ -29,6 +29,10 @@ std::vector<BrickValueRange> compute_brick_ranges(const VolumeSource& volume, co
 // cached when `spec` is a file).
 std::vector<BrickValueRange> brick_ranges(const VolumeSpec& spec, const VolumeSource& volume, const BrickGrid& grid);
 
+// Where a valid ranges cache for this volume and grid lies, without computing anything (for
+// `brickcast info`); nullopt when there is none that matches.
+std::optional<std::filesystem::path> cached_brick_ranges_file(const VolumeSpec& spec, const BrickGrid& grid);
+
 // The contract's §1.1 default window of a file volume from its bricks' ranges: every grid point
 // lies in some brick, so their finite ranges together are the volume's (no finite value: 0, 0).
 // Procedural sources use their type's stored range instead.

@@ -97,4 +97,13 @@ std::shared_ptr<const VolumeSource> open_brick_source(const VolumeSpec& spec) {
   return open_raw_copy(raw, info);
 }
 
+std::optional<fs::path> existing_decoded_copy(const VolumeSpec& spec) {
+  if (spec.kind != VolumeSpec::Kind::File) return std::nullopt;
+  const auto dir = user_cache_dir();
+  if (!dir) return std::nullopt;
+  const fs::path raw = cache_path_for(*dir, spec.path, ".decoded.raw");
+  if (raw_copy_matches(raw, raw.string() + ".json", spec, read_volume_info(spec))) return raw;
+  return std::nullopt;
+}
+
 }  // namespace bc

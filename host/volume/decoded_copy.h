@@ -6,7 +6,9 @@
 // reads bricks from that with pread: after the one decode the process holds only the bricks it reads (an agent: its
 // brick cache), and a later run on the same host skips the decode. Where no cache folder can be written, the decoded
 // volume stays in memory as before.
+#include <filesystem>
 #include <memory>
+#include <optional>
 
 #include "host/volume/volume_source.h"
 #include "host/volume/volume_spec.h"
@@ -14,5 +16,9 @@
 namespace bc {
 
 std::shared_ptr<const VolumeSource> open_brick_source(const VolumeSpec& spec);
+
+// The decoded copy of the spec's file that open_brick_source would use, if one is there and
+// matches (for `brickcast info`); nothing is decoded or written.
+std::optional<std::filesystem::path> existing_decoded_copy(const VolumeSpec& spec);
 
 }  // namespace bc

@@ -734,4 +734,39 @@ std::unique_ptr<VolumeSource> open_file_volume(const VolumeSpec& spec) {
   return decode_into_memory(path, *format, h, voxel_bytes);
 }
 
+FileHeaderFacts read_file_header_facts(const VolumeSpec& spec) {
+  const fs::path& path = spec.path;
+  const auto format = format_of(path);
+  if (!format)
+    fail(path,
+         "unknown extension '" + path.extension().string() + "' (expected .nii, .nii.gz, .nrrd, .nhdr, .mhd or .mha)");
+  Header h = read_header(path, *format);
+  FileHeaderFacts f;
+  f.format = *format == Format::Nrrd ? "NRRD" : *format == Format::Meta ? "MetaImage" : "NIfTI-1";
+  switch (h.io->GetByteOrder()) {
+    case itk::CommonEnums::IOByteOrder::BigEndian:
+      f.byte_order = "big";
+      break;
+    case itk::CommonEnums::IOByteOrder::LittleEndian:
+      f.byte_order = "little";
+      break;
+    default:
+      f.byte_order = "not applicable";
+  }
+  if (voxel_size(h.info.type) == 1) f.byte_order = "not applicable";
+  const std::int64_t voxel_bytes = grid_bytes(h.info.dims, h.info.type, "file " + path.string());
+  f.encoding = raw_layout(path, *format, h, voxel_bytes) ? "raw (read in place)" : "compressed (decoded whole)";
+  for (unsigned a = 0; a < 3; ++a) {
+    const std::vector<double> d = h.io->GetDirection(a);
+    int best = 0;
+    for (int k = 0; k < 3; ++k) {
+      f.direction[a][k] = k < int(d.size()) ? d[k] : 0.0;
+      if (std::abs(f.direction[a][k]) > std::abs(f.direction[a][best])) best = k;
+    }
+    const char* letters[3][2] = {{"L", "R"}, {"P", "A"}, {"S", "I"}};
+    f.orientation += letters[best][f.direction[a][best] < 0 ? 1 : 0];
+  }
+  return f;
+}
+
 }  // namespace bc

@@ -196,10 +196,13 @@ TEST(SceneParser, ASizeOneAxisIsRefused) {
   EXPECT_NE(error_of(doc).find("volume.dims: axis 1 is 1: every axis needs at least 2 grid points"), std::string::npos);
 }
 
-TEST(SceneParser, OrthographicCameraNeedsHeight) {
+// contract §14: an orthographic camera without "height" gets the height that fits the volume.
+TEST(SceneParser, OrthographicCameraWithoutHeightIsFitted) {
   json doc = minimal_scene();
   doc["camera"]["projection"] = "orthographic";
-  EXPECT_NE(error_of(doc).find("camera: orthographic cameras need \"height\""), std::string::npos);
+  const Scene s = parse_scene(doc, "scene.json", "/data");
+  EXPECT_GT(s.camera.height, 0);
+  EXPECT_NE(s.camera.height, Camera{}.height);
 }
 
 TEST(SceneOverrides, SetReplacesNestedKeysAndCreatesMissingObjects) {

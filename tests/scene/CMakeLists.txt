@@ -1,3 +1,6 @@
-add_executable(brickcast_scene_tests scene_limits_test.cpp)
+add_executable(brickcast_scene_tests scene_limits_test.cpp camera_framing_test.cpp tf_sources_test.cpp info_command_test.cpp)
 target_link_libraries(brickcast_scene_tests PRIVATE brickcast_render GTest::gtest_main)
-gtest_discover_tests(brickcast_scene_tests)
+# info_command_test runs the binary (info, tf export, render --stats).
+target_compile_definitions(brickcast_scene_tests PRIVATE BRICKCAST_EXE="$<TARGET_FILE:brickcast>")
+add_dependencies(brickcast_scene_tests brickcast)
+gtest_discover_tests(brickcast_scene_tests DISCOVERY_TIMEOUT 60)
