@@ -189,5 +189,18 @@ TEST(ParaviewMaps, PointsOverAWindowCutTheMapWhereTheWindowEnds) {
   EXPECT_NEAR(p[1].a, 0.5, 1e-15);
 }
 
+TEST(ParaviewMaps, TheShippedExampleSceneReadsItsMapRescaledToTheWindow) {
+  const Scene s = load_scene(std::filesystem::path(BRICKCAST_SOURCE_DIR) / "scenes/framed.json");
+  // scenes/maps/cool-to-warm.json is the cool-to-warm preset exported over [0, 255].
+  const auto& want = find_tf_preset("cool-to-warm")->points;
+  ASSERT_EQ(s.transfer_function.points().size(), want.size());
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    EXPECT_NEAR(s.transfer_function.points()[i].s, want[i].s, 1e-12);
+    EXPECT_EQ(s.transfer_function.points()[i].g, want[i].g);
+  }
+  EXPECT_FALSE(s.window.has_value());
+  EXPECT_EQ(s.framing->view, "front");
+}
+
 }  // namespace
 }  // namespace bc
