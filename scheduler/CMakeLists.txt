@@ -10,6 +10,7 @@ add_library(brickcast_scheduler
   simulator/scenario.cpp
   simulator/simulator.cpp
   simulator/lower_bound.cpp
+  simulator/clairvoyant.cpp
   simulator/trace_writer.cpp
   simulator/report.cpp
   simulator/random_pool.cpp

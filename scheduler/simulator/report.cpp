@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "scheduler/error.h"
+#include "scheduler/simulator/clairvoyant.h"
 #include "scheduler/simulator/random_pool.h"
 #include "scheduler/simulator/trace_writer.h"
 
@@ -196,7 +197,8 @@ void run_random_pools(const SimulateOptions& options, std::ostream& out) {
   std::vector<std::vector<double>> ratio(np);
   std::vector<int> best(np, 0), behind(np, 0), drops(np, 0);
   std::vector<double> wasted(np, 0), computed(np, 0);
-  std::vector<double> raised;  // how much the indivisible-brick bound raised the bound, where it did
+  std::vector<double> raised;       // how much the indivisible-brick bound raised the bound, where it did
+  std::vector<double> clairvoyant;  // a clairvoyant list schedule's makespan / bound, where it kept the budget
   std::vector<std::pair<double, std::string>> worst;  // the last policy's worst pools, for the note
   nlohmann::json all = nlohmann::json::array();
   for (int i = 0; i < options.random_pools; ++i) {
@@ -227,10 +229,17 @@ void run_random_pools(const SimulateOptions& options, std::ostream& out) {
       wasted[k] += p.wasted_agent_s;
       computed[k] += p.utilisation;  // summed for the mean below
     }
-    worst.emplace_back(r.results.back().makespan / bound, s.name + ": " + s.description);
-    if (!options.json_path.empty()) all.push_back(report_json(r));
+    const ClairvoyantSchedule c = clairvoyant_schedule(s);
+    if (c.makespan < kNever) clairvoyant.push_back(c.makespan / bound);
+    char line[64];
+    std::snprintf(line, sizeof line, " (clairvoyant %.3f)", c.makespan / bound);
+    worst.emplace_back(r.results.back().makespan / bound, s.name + ": " + s.description + line);
+    if (!options.json_path.empty()) {
+      all.push_back(report_json(r));
+      all.back()["clairvoyant_makespan"] = c.makespan < kNever ? nlohmann::json(c.makespan) : nlohmann::json(nullptr);
+    }
   }
-  char line[256];
+  char line[512];
   std::snprintf(line, sizeof line, "%d random pools, seed %llu (makespan / lower bound valid for every policy)\n",
                 options.random_pools, static_cast<unsigned long long>(seed));
   out << line;
@@ -246,6 +255,12 @@ void run_random_pools(const SimulateOptions& options, std::ostream& out) {
   std::snprintf(line, sizeof line,
                 "the indivisible-brick bound raised the bound on %zu of %d pools (median x%.3f, max x%.3f)\n",
                 raised.size(), options.random_pools, quantile(raised, 0.5), quantile(raised, 1.0));
+  out << line;
+  std::snprintf(line, sizeof line,
+                "a clairvoyant list schedule (knows every owner's schedule) within the budget on %zu of %d pools: "
+                "median %.3f, p90 %.3f, max %.3f x the bound\n",
+                clairvoyant.size(), options.random_pools, quantile(clairvoyant, 0.5), quantile(clairvoyant, 0.9),
+                quantile(clairvoyant, 1.0));
   out << line;
   std::sort(worst.begin(), worst.end(), std::greater<>());
   out << "worst pools for " << policies.back() << ":\n";

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "scheduler/error.h"
+#include "scheduler/simulator/clairvoyant.h"
 #include "scheduler/simulator/lower_bound.h"
 #include "scheduler/simulator/random_pool.h"
 #include "scheduler/simulator/report.h"
@@ -236,6 +237,31 @@ TEST(Simulator, TraceStartSaysTheCopiesAndJobsPerAgentACheckerMayAllow) {
   EXPECT_EQ(start["max_copies"], 3);
   ASSERT_EQ(start["agents"].size(), 2u);
   for (const json& a : start["agents"]) EXPECT_EQ(a["inflight"], 1);
+}
+
+TEST(RandomPool, TheBoundNeverExceedsAClairvoyantScheduleThatKeepsTheBudget) {
+  // A clairvoyant list schedule is a feasible schedule (when it keeps the held-tile budget), so
+  // the bound valid for every policy may not exceed it; and on the random pools it comes within
+  // 2 x of the bound (docs/scheduling.md: the tail is not a loose bound).
+  int kept = 0;
+  for (std::uint64_t seed : {1, 2})
+    for (int i = 0; i < 200; ++i) {
+      const json doc = random_pool(seed, i);
+      const Scenario s = parse_scenario(doc, doc["name"].get<std::string>());
+      const ClairvoyantSchedule c = clairvoyant_schedule(s);
+      if (c.makespan == kNever) continue;
+      ++kept;
+      const double bound = lower_bounds(s).all_policies;
+      EXPECT_LE(bound, c.makespan * (1 + 1e-9)) << s.name;
+      EXPECT_LT(c.makespan, 2 * bound) << s.name;
+    }
+  EXPECT_GE(kept, 390);
+  // By hand: 3 bricks in a row, one agent at 2 s a cost, nothing else: 6 s, nothing held.
+  const Scenario row = parse_scenario(json::parse(R"({"grid": [3, 1, 1], "eye": [-1, 0.5, 0.5],
+      "agents": [{"count": 1, "seconds_per_cost": 2}], "brick_cost": 1})"),
+                                      "row");
+  EXPECT_DOUBLE_EQ(clairvoyant_schedule(row).makespan, 6);
+  EXPECT_EQ(clairvoyant_schedule(row).peak_held_tiles, 0);
 }
 
 TEST(RandomPool, SameSeedAndIndexGiveTheSameScenarioAndTheSetCoversTheIssuesSpace) {
