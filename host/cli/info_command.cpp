@@ -187,7 +187,9 @@ void print_text(const json& r, int bins) {
               b["empty_under_transfer_function"].get<long long>());
   const json& c = r["cache"];
   std::printf("  caches      brick ranges: %s; decoded copy: %s\n",
-              c["brick_ranges"].is_null() ? "none (computed now)" : c["brick_ranges"].get<std::string>().c_str(),
+              v["format"] == "procedural"   ? "not kept for a procedural volume (computed now)"
+              : c["brick_ranges"].is_null() ? "none before this command (computed now and kept)"
+                                            : c["brick_ranges"].get<std::string>().c_str(),
               c["decoded_copy"].is_null() ? "none" : c["decoded_copy"].get<std::string>().c_str());
   const json& m = r["memory"];
   std::printf("  memory      volume %s%s, one brick %s, image %s\n", mib(m["volume_bytes"].get<double>()).c_str(),
