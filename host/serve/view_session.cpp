@@ -22,6 +22,9 @@ using Clock = std::chrono::steady_clock;
 using nlohmann::json;
 
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+Clock::duration duration_of(double seconds) {
+  return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+}
 
 json error_message(const std::optional<std::int64_t>& id, const std::string& why) {
   json m{{"type", "error"}, {"message", why}};
@@ -104,7 +107,10 @@ json ViewSession::receive(std::string_view text) {
       scene_.camera = initial_.camera;
     }
     const std::uint64_t v = ++version_;
-    last_change_ = Clock::now();
+    const auto now = Clock::now();
+    const bool in_a_drag = now - last_change_ < duration_of(o_.stream_gap_s);
+    last_change_ = now;
+    exact_not_before_ = in_a_drag ? now + duration_of(o_.settle_s) : now;
     scene_message = {
         {"type", "scene"}, {"version", v}, {"scene", bc::scene_document(scene_)}, {"quality", quality_report_}};
   } catch (const std::exception& e) {
@@ -223,7 +229,6 @@ std::optional<ViewSession::Work> ViewSession::next_work() {
 }
 
 void ViewSession::loop() {
-  const auto settle = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o_.settle_s));
   for (;;) {
     {
       std::unique_lock lock(mutex_);
@@ -231,8 +236,8 @@ void ViewSession::loop() {
         if (stop_) return;
         const std::uint64_t v = version_.load();
         if (exact_version_ != v) {
-          if (coarse_version_ != v || Clock::now() >= last_change_ + settle) break;
-          changed_.wait_until(lock, last_change_ + settle);  // the exact frame, once the view is still
+          if (coarse_version_ != v || Clock::now() >= exact_not_before_) break;
+          changed_.wait_until(lock, exact_not_before_);  // the exact frame, once a drag is still
           continue;
         }
         changed_.wait(lock);

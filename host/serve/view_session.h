@@ -44,6 +44,10 @@ struct SessionOptions {
   // during a drag it would be superseded at once, and the brick each agent was rendering for it
   // would delay the next coarse frame.
   double settle_s = 0.1;
+  // A change this soon after the one before is taken as part of a drag and waits `settle_s`; an
+  // isolated change (a click, a key, the first event of a drag) gets its exact frame as soon as
+  // its coarse one is done, since nothing is expected to supersede it.
+  double stream_gap_s = 0.5;
   // `render --quality`'s preview renderer (host/study/quality_choice.h).
   std::string quality_renderer = "cpu";
   std::string device;
@@ -133,6 +137,7 @@ class ViewSession {
   std::uint64_t coarse_version_ = 0;  // the last version a coarse frame was made (or skipped) for
   std::uint64_t exact_version_ = 0;   // the last version whose exact frame is shown (or failed)
   std::chrono::steady_clock::time_point last_change_{};
+  std::chrono::steady_clock::time_point exact_not_before_{};  // settle_s after a change in a drag
   std::shared_ptr<const ShownFrame> shown_;
   std::vector<FrameRecord> records_;
   std::uint64_t next_frame_ = 1;

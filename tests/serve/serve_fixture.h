@@ -78,7 +78,8 @@ struct LiveSession {
   std::unique_ptr<AgentLauncher> agents;
   Heard heard;
 
-  explicit LiveSession(Scene s, int agent_count = 2, double coarse_budget_s = 0.06) : scene(std::move(s)) {
+  explicit LiveSession(Scene s, int agent_count = 2, double coarse_budget_s = 0.06, double settle_s = 0.1)
+      : scene(std::move(s)) {
     ManagerOptions mo;
     mo.log_progress = false;
     mo.no_agents_timeout_s = 30;
@@ -96,6 +97,7 @@ struct LiveSession {
     facts.description = volume->describe();
     SessionOptions so;
     so.coarse_budget_s = coarse_budget_s;
+    so.settle_s = settle_s;
     session = std::make_unique<ViewSession>(scene, std::move(facts), std::move(frames), volume, so);
     session->set_listener([this](const nlohmann::json& m, const std::string*) { heard.add(m); });
     session->start();

@@ -37,23 +37,58 @@ TEST(ViewSession, EachChangeIsShownCoarseFirstThenExact) {
   EXPECT_EQ(frames[1]["height"], 80);
 }
 
+// The seconds from an edit's ack to its exact frame on the listener.
+double seconds_to_exact(LiveSession& live, const json& ack) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::uint64_t v = ack["version"];
+  EXPECT_TRUE(live.heard.wait_for(
+      [v](const json& m) { return m["type"] == "frame" && m["kind"] == "exact" && m["version"] == v; }, 90));
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+TEST(ViewSession, AnIsolatedChangeGetsItsExactFrameWithoutWaitingToSettle) {
+  constexpr double kSettle = 4;                               // far longer than a frame of this scene takes
+  LiveSession live(test::viewer_scene(), 2, 0.002, kSettle);  // a budget that always asks for a coarse frame
+  ASSERT_TRUE(live.session->wait_for_exact(90));
+  EXPECT_LT(seconds_to_exact(live, live.edit(live.orbit(20))), kSettle / 2);
+}
+
+TEST(ViewSession, AChangeFollowingAnotherWaitsForTheViewToSettle) {
+  constexpr double kSettle = 1.5;
+  LiveSession live(test::viewer_scene(), 2, 0.002, kSettle);
+  ASSERT_TRUE(live.session->wait_for_exact(90));
+  live.edit(live.orbit(10));
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));  // within a drag's stream gap
+  EXPECT_GE(seconds_to_exact(live, live.edit(live.orbit(20), 2)), kSettle - 0.06);
+}
+
 TEST(ViewSession, AChangeSupersedesTheExactFrameInFlightAndItsLateTilesAreDropped) {
-  // A longer exact frame: a change arrives while its bricks are on the agents.
+  // A longer exact frame: a change arrives while its bricks are on the agents. An agent drops a
+  // cancelled job, even a running one, so a tile comes back late only when it was done before the
+  // cancel reached its agent: a race, tried again until one does.
   LiveSession live(test::viewer_scene(384, 320, 0.1));
-  ASSERT_TRUE(live.heard.wait_for(
-      [](const json& m) { return m["type"] == "progress" && m["kind"] == "exact" && m["done"] > 0; }));
-  const json ack = live.edit(live.orbit(30));
-  ASSERT_TRUE(live.session->wait_for_exact(120));
-  const auto records = live.session->records();
-  const auto superseded =
-      std::find_if(records.begin(), records.end(), [](const FrameRecord& r) { return r.exact && r.superseded; });
-  ASSERT_NE(superseded, records.end());
-  int late = 0;
-  for (auto r = superseded + 1; r != records.end(); ++r) late += r->late_results;
-  EXPECT_GT(late, 0) << "the superseded frame's running jobs came back and were dropped";
+  std::uint64_t version = live.session->version();
+  int late = 0, superseded = 0;
+  for (int attempt = 1; attempt <= 8 && late == 0; ++attempt) {
+    ASSERT_TRUE(live.heard.wait_for([version](const json& m) {
+      return m["type"] == "progress" && m["kind"] == "exact" && m["version"] == version && m["done"] > 0;
+    }));
+    const std::size_t before = live.session->records().size();
+    version = live.edit(live.orbit(30 * attempt), attempt)["version"];
+    ASSERT_TRUE(live.session->wait_for_exact(120));
+    const auto records = live.session->records();
+    bool after_superseded = false;
+    for (std::size_t i = before; i < records.size(); ++i) {
+      if (after_superseded) late += records[i].late_results;
+      if (records[i].exact && records[i].superseded) after_superseded = true, ++superseded;
+    }
+    if (late == 0) version = live.edit(live.orbit(30 * attempt + 1), 100 + attempt)["version"];
+  }
+  EXPECT_GT(superseded, 0);
+  EXPECT_GT(late, 0) << "the superseded frames' finished jobs came back and were dropped";
   // None of those tiles reached the image.
   const auto shown = live.session->shown();
-  EXPECT_EQ(shown->version, ack["version"].get<std::uint64_t>());
+  EXPECT_EQ(shown->version, version);
   const Scene saved = parse_scene(live.session->scene_document(), "saved scene", "/");
   EXPECT_LE(test::max_difference(shown->image, test::render_in_process(saved)), 1e-6f);
 }
