@@ -16,6 +16,7 @@
 #include "host/error.h"
 #include "host/io/loopback.h"
 #include "host/manager/progress.h"
+#include "host/manager/trace_file.h"
 #include "host/manager/zap_authenticator.h"
 #include "host/protocol/scene_message.h"
 #include "host/protocol/zmq_transport.h"
@@ -28,7 +29,6 @@
 #include "host/vulkan/vulkan_compositor.h"
 #include "host/vulkan/vulkan_context.h"
 #include "scheduler/scheduler.h"
-#include "scheduler/simulator/trace_writer.h"
 #include "scheduler/trace_format.h"
 
 namespace bc {
@@ -239,7 +239,14 @@ class Manager::Impl {
   std::string scene_json_, terms_json_;
   std::optional<std::vector<BrickValueRange>> ranges_;  // with render.skip_empty
   std::uint32_t survey_id_ = 0;
-  std::string survey_agent_;                // routing id of the agent asked, empty when none is
+  // The agents asked for the survey (routing ids), and when another is asked too: one that
+  // heartbeats but never answers must not hold the manager for ever.
+  std::vector<std::string> survey_agents_;
+  Clock::time_point survey_next_ask_{};
+  double survey_hedge_s_ = 0;
+  bool surveying(const std::string& id) const {
+    return std::find(survey_agents_.begin(), survey_agents_.end(), id) != survey_agents_.end();
+  }
   std::string survey_error_;                // the last agent's reason for failing it
   std::array<int, 2> survey_counts_{0, 0};  // malformed messages and agents lost while surveying
   std::optional<Stripe> stripe_;            // this frame's rows, when striped
@@ -248,7 +255,7 @@ class Manager::Impl {
   Clock::time_point t0_;
   std::unique_ptr<sched::Scheduler> scheduler_;
   std::unique_ptr<Compositor> compositor_;
-  std::unique_ptr<sched::sim::JsonLinesWriter> trace_;
+  std::unique_ptr<TraceFile> trace_;
   std::map<std::string, Connection> conns_;
   std::set<std::string> banned_;  // routing ids dropped for misbehaving
   std::vector<Connection*> slot_owner_;
@@ -284,19 +291,30 @@ void Manager::dismiss_agents() { impl_->dismiss_agents(); }
 void Manager::Impl::volume_facts_known() { frame_ = FrameSetup(scene_, info_, *window_); }
 
 void Manager::Impl::send_survey() {
-  // The longest-connected agent is asked; if it is lost or cannot read the volume, the next.
-  const auto first = std::min_element(conns_.begin(), conns_.end(),
-                                      [](const auto& a, const auto& b) { return a.second.index < b.second.index; });
-  if (first == conns_.end()) return;
-  survey_agent_ = first->first;
+  // The longest-connected agent not yet asked. While none has answered, one more is asked after
+  // --survey-hedge seconds, then after twice that, and so on; the first answer is taken.
+  const Connection* next = nullptr;
+  for (const auto& [id, c] : conns_)
+    if (!surveying(id) && (!next || c.index < next->index)) next = &c;
+  if (!next) return;
+  if (survey_agents_.empty()) {
+    ++survey_id_;
+    survey_hedge_s_ = o_.survey_hedge_s;
+  } else {
+    spdlog::warn("manager: no survey answer after {:.0f} s: asking another agent too", survey_hedge_s_);
+    survey_hedge_s_ *= 2;
+  }
+  survey_agents_.push_back(next->routing_id);
+  survey_next_ask_ =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(survey_hedge_s_));
   proto::Survey s;
-  s.id = ++survey_id_;
+  s.id = survey_id_;
   s.want_window = !window_;
   s.want_ranges = scene_.render.skip_empty && !ranges_;
   std::vector<zmq::message_t> payload;
   payload.push_back(frame_of(scene_json_));
-  proto::send(router_, s, std::move(payload), survey_agent_);
-  spdlog::info("manager: asked {} for the volume's {}", first->second.report.name,
+  proto::send(router_, s, std::move(payload), next->routing_id);
+  spdlog::info("manager: asked {} for the volume's {}", next->report.name,
                s.want_window && s.want_ranges ? "window and brick ranges"
                : s.want_window                ? "window"
                                               : "brick ranges");
@@ -309,7 +327,8 @@ bool Manager::Impl::survey(const std::function<bool()>& superseded) {
   while (!facts_known()) {
     if (!frame_error_.empty()) throw Error(frame_error_);
     if (superseded && superseded()) return false;
-    if (survey_agent_.empty() || !conns_.count(survey_agent_)) send_survey();
+    std::erase_if(survey_agents_, [&](const std::string& id) { return !conns_.count(id); });
+    if (survey_agents_.empty() || Clock::now() >= survey_next_ask_) send_survey();
     serve_socket(std::chrono::milliseconds(100), next_heartbeat);
     wait_for_agents();
   }
@@ -320,7 +339,7 @@ bool Manager::Impl::survey(const std::function<bool()>& superseded) {
 
 void Manager::Impl::on_survey_result(Connection& c, const proto::SurveyResult& m,
                                      std::vector<zmq::message_t>& payload) {
-  if (c.routing_id != survey_agent_ || m.id != survey_id_) return;  // an answer we no longer wait for
+  if (!surveying(c.routing_id) || m.id != survey_id_) return;  // an answer we no longer wait for
   const bool want_window = !window_, want_ranges = scene_.render.skip_empty && !ranges_;
   if (m.has_window != want_window || m.has_ranges != want_ranges)
     return misbehaved(c.routing_id, "survey result does not answer what was asked");
@@ -340,7 +359,7 @@ void Manager::Impl::on_survey_result(Connection& c, const proto::SurveyResult& m
   if (m.has_window) default_window_ = window_ = ValueRange{m.lo, m.hi};
   if (ranges) ranges_ = std::move(ranges);
   spdlog::info("manager: {} surveyed the volume", c.report.name);
-  survey_agent_.clear();
+  survey_agents_.clear();
 }
 
 void Manager::Impl::wait_for_agents() {
@@ -398,7 +417,7 @@ void Manager::Impl::start_frame(std::optional<Stripe> stripe) {
   }
   compositor_->begin(scene_.image.width, stripe_ ? stripe_->rows : scene_.image.height);
   if (!o_.trace_path.empty()) {
-    trace_ = std::make_unique<sched::sim::JsonLinesWriter>(o_.trace_path);
+    trace_ = std::make_unique<TraceFile>(o_.trace_path);
     json start{{"event", "start"},
                {"t", 0.0},
                {"grid", dag_.shape().counts},
@@ -502,8 +521,12 @@ ManagedFrame Manager::Impl::render_frame(std::optional<Stripe> stripe, const std
 void Manager::Impl::serve_socket(std::chrono::milliseconds wait, Clock::time_point& next_heartbeat) {
   zmq::pollitem_t items[] = {{router_.handle(), 0, ZMQ_POLLIN, 0}};
   proto::poll(items, 1, wait);
+  // The drain is bounded in time: one peer sending as fast as it can would otherwise keep it going
+  // for ever, the scheduler would never tick, and the agents, hearing no heartbeat, would take
+  // the manager for gone.
+  const auto drain_until = std::min(next_heartbeat, Clock::now() + std::chrono::milliseconds(50));
   if (items[0].revents & ZMQ_POLLIN)
-    while (proto::has_message(router_)) handle(proto::receive(router_, true));
+    while (Clock::now() < drain_until && proto::has_message(router_)) handle(proto::receive(router_, true));
   if (Clock::now() >= next_heartbeat) {
     heartbeats();
     next_heartbeat =
@@ -514,7 +537,7 @@ void Manager::Impl::serve_socket(std::chrono::milliseconds wait, Clock::time_poi
 void Manager::Impl::close_trace(double end_s) {
   if (!trace_) return;
   trace_->record(sched::trace::end(end_s));
-  trace_->close();
+  trace_->commit();
   trace_.reset();
 }
 
@@ -742,7 +765,7 @@ void Manager::Impl::on_tile(Connection& c, const proto::TileResult& t, std::vect
 void Manager::Impl::on_failed(Connection& c, const proto::Failed& f, std::vector<zmq::message_t>& payload) {
   const std::string why = proto::printable(payload[0].to_string_view());
   if (f.brick == proto::Failed::kSurveyFailure) {
-    if (c.routing_id != survey_agent_ || f.frame != survey_id_) return;
+    if (!surveying(c.routing_id) || f.frame != survey_id_) return;
     spdlog::error("manager: {} cannot survey the volume: {}", c.report.name, why);
     survey_error_ = why;
     drop(c.routing_id, "cannot read the volume");  // the next agent is asked

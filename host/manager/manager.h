@@ -33,6 +33,7 @@ struct ManagerOptions {
   int max_attempts = 3;             // failed attempts of one brick before the frame fails
   double no_agents_timeout_s = 60;  // with no agent at all for this long: error (0: wait forever)
   int min_agents = 1;               // no job is sent before this many agents are ready
+  double survey_hedge_s = 10;       // with no survey answer this long, another agent is asked too
   std::uint64_t held_budget_bytes = std::uint64_t(256) << 20;
   std::string trace_path;                 // JSON lines, the simulator's format
   bool progress = false;                  // a progress bar on stderr (a terminal)

@@ -182,6 +182,88 @@ TEST(HostilePeers, AFailedMessageForFrameZeroWhileTheSurveyIsOutstandingIsIgnore
   EXPECT_LE(max_abs_difference(result->output.image, ref.expected), 1e-6);
 }
 
+// A peer that says hello and then sends heartbeats: every `period`, or (period 0) in bursts of a
+// thousand with a millisecond between, which on two cores leaves the agents some CPU.
+class HeartbeatingPeer {
+ public:
+  HeartbeatingPeer(const std::string& endpoint, std::chrono::milliseconds period)
+      : thread_([this, endpoint, period] {
+          zmq::context_t ctx;
+          zmq::socket_t peer(ctx, zmq::socket_type::dealer);
+          peer.set(zmq::sockopt::linger, 0);
+          peer.connect(endpoint);
+          proto::send(peer, proto::Hello{});
+          while (!over_) {
+            proto::send(peer, proto::Heartbeat{});
+            ++sent_;
+            if (period.count() > 0)
+              std::this_thread::sleep_for(period);
+            else if (sent_ % 1000 == 0)
+              std::this_thread::sleep_for(std::chrono::milliseconds(1));
+          }
+        }) {}
+  ~HeartbeatingPeer() {
+    over_ = true;
+    thread_.join();
+  }
+  long sent() const { return sent_; }
+
+ private:
+  std::atomic<bool> over_{false};
+  std::atomic<long> sent_{0};
+  std::thread thread_;
+};
+
+TEST(HostilePeers, APeerThatHeartbeatsButNeverAnswersTheSurveyHoldsNothingUp) {
+  // The first peer to connect is asked for the survey; it stays alive and never answers. After
+  // --survey-hedge seconds the next agent is asked too, and the frame goes on.
+  const test::Reference ref(test::distributed_scene());
+  ManagerOptions o = test::quick_manager("combined");
+  o.survey_hedge_s = 0.5;
+  Manager manager(ref.scene, o);
+  const HeartbeatingPeer mute(manager.endpoints().front(), std::chrono::milliseconds(100));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const auto agents = test::start_agents(manager, 2);
+  const ManagedFrame f = manager.render_frame();
+  manager.dismiss_agents();
+  EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-6);
+}
+
+TEST(HostilePeers, AFloodOfHeartbeatsFromOnePeerStarvesNeitherTheOtherAgentsNorTheFrame) {
+  // One greeted peer floods the manager with heartbeats for the whole run. The manager must still
+  // heartbeat the real agents (they reconnect after 3 missed ones, 0.75 s here), hear theirs,
+  // and finish frames.
+  const test::Reference ref(test::distributed_scene());
+  ManagerOptions o = test::quick_manager("combined");
+  o.heartbeat_s = 0.25;
+  Manager manager(ref.scene, o);
+  const auto agents = test::start_agents(manager, 2, {"--heartbeat", "0.25"});
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // they are agent-0 and agent-1
+  std::vector<ManagedFrame> frames;
+  std::string error;
+  long flooded = 0;
+  {
+    const HeartbeatingPeer flood(manager.endpoints().front(), std::chrono::milliseconds(0));
+    try {
+      for (int i = 0; i < 4; ++i) frames.push_back(manager.render_frame());
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    flooded = flood.sent();
+  }
+  manager.dismiss_agents();
+  ASSERT_EQ(error, "");
+  EXPECT_GT(flooded, 10000) << "the peer did not flood";
+  for (const auto& f : frames) {
+    EXPECT_EQ(f.agents_lost, 0);
+    EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-6);
+  }
+  // An agent that took the manager for gone would have said hello again, as agent-3 or later.
+  for (const auto& f : frames)
+    for (const AgentReport& a : f.agents)
+      EXPECT_LT(std::stoi(a.name.substr(a.name.find('-') + 1)), 3) << a.name << ": the manager's heartbeats starved";
+}
+
 TEST(ManagerOptions, AnUnknownPolicyIsRefusedBeforeAnyWork) {
   const test::Reference ref(test::distributed_scene());
   try {
