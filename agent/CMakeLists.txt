@@ -26,6 +26,7 @@ target_link_libraries(brickcast_renderers PUBLIC brickcast_agent_cpu brickcast_a
 add_library(brickcast_agent
   frame_assets.cpp
   render_worker.cpp
+  slow_work.cpp
   agent_process.cpp
 )
 target_include_directories(brickcast_agent PUBLIC ${PROJECT_SOURCE_DIR})

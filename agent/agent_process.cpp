@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cstring>
 #include <memory>
-#include <mutex>
 #include <thread>
 
 #include <spdlog/spdlog.h>
@@ -14,6 +13,7 @@
 
 #include "agent/render_worker.h"
 #include "agent/renderers.h"
+#include "agent/slow_work.h"
 #include "host/error.h"
 #include "host/io/loopback.h"
 #include "host/protocol/zmq_transport.h"
@@ -43,14 +43,13 @@ class Agent {
     wake_ = zmq::socket_t(context_, zmq::socket_type::pull);
     wake_.bind(wake_endpoint_);
     worker_ = std::make_unique<RenderWorker>(std::move(renderer), context_, wake_endpoint_, o.cache_bytes);
+    slow_ = std::make_unique<SlowWork>(context_, wake_endpoint_);
     roots_ = effective_data_roots(o);
     if (roots_.empty())
       spdlog::warn("agent: no --data-root given for a remote manager: only procedural and inline volumes will render");
   }
 
-  ~Agent() {
-    if (survey_thread_.joinable()) survey_thread_.join();
-  }
+  ~Agent() { slow_.reset(); }  // its work reads members: it stops first
 
   int run() {
     connect();
@@ -64,7 +63,7 @@ class Agent {
       proto::poll(items, 2, std::chrono::duration_cast<std::chrono::milliseconds>(wait) + std::chrono::milliseconds(1));
       if (items[1].revents & ZMQ_POLLIN) {
         drain_worker();
-        finish_survey();
+        for (const SlowWork::Answer& answer : slow_->take_answers()) answer();
       }
       if (items[0].revents & ZMQ_POLLIN) {
         while (proto::has_message(socket_)) {
@@ -121,57 +120,40 @@ class Agent {
     proto::send(socket_, hello);
     last_heard_ = Clock::now();
     assets_.reset();
+    ++connection_;  // answers to the last connection's requests are not sent on this one
   }
 
-  // A survey reads the whole volume (once per volume and brick size: brick_ranges caches it), so
-  // it runs on its own thread while this one keeps answering heartbeats.
-  void start_survey(const proto::Survey& s, std::string scene_json) {
-    if (survey_thread_.joinable()) survey_thread_.join();
-    survey_thread_ =
-        std::jthread([this, s, scene_json = std::move(scene_json), opened = opened_, roots = roots_]() mutable {
-          SurveyDone done{s, {}, {}, {}};
-          try {
-            done.survey = survey_volume(scene_json, s.want_window, s.want_ranges, opened, roots);
-          } catch (const std::exception& e) {
-            done.error = e.what();
-          }
-          done.opened = std::move(opened);
-          {
-            std::lock_guard lock(survey_mutex_);
-            survey_done_ = std::move(done);
-          }
-          zmq::socket_t wake(context_, zmq::socket_type::push);
-          wake.set(zmq::sockopt::linger, 0);
-          wake.connect(wake_endpoint_);
-          wake.send(zmq::str_buffer("survey"), zmq::send_flags::dontwait);
+  // A survey reads the whole volume (once per volume and brick size: brick_ranges caches it).
+  void post_survey(const proto::Survey& request, std::string scene_json) {
+    slow_->post("survey", [this, request, scene_json = std::move(scene_json), connection = connection_] {
+      try {
+        VolumeSurvey survey = survey_volume(scene_json, request.want_window, request.want_ranges, opened_, roots_);
+        return SlowWork::Answer([this, request, connection, survey = std::move(survey)] {
+          if (connection == connection_) send_survey(request, survey);
         });
+      } catch (const std::exception& e) {
+        spdlog::error("agent: survey {}: {}", request.id, e.what());
+        return SlowWork::Answer([this, request, connection, why = std::string(e.what())] {
+          if (connection == connection_)
+            proto::send(socket_, proto::Failed{request.id, proto::Failed::kSurveyFailure, 0}, one_frame(why));
+        });
+      }
+    });
   }
 
-  void finish_survey() {
-    std::optional<SurveyDone> done;
-    {
-      std::lock_guard lock(survey_mutex_);
-      done.swap(survey_done_);
-    }
-    if (!done) return;
-    if (!done->error.empty()) {
-      spdlog::error("agent: survey {}: {}", done->request.id, done->error);
-      proto::send(socket_, proto::Failed{done->request.id, proto::Failed::kSurveyFailure, 0}, one_frame(done->error));
-      return;
-    }
-    opened_ = std::move(done->opened);
+  void send_survey(const proto::Survey& request, const VolumeSurvey& survey) {
     proto::SurveyResult r;
-    r.id = done->request.id;
+    r.id = request.id;
     std::vector<zmq::message_t> payload;
-    if (done->survey.window) {
+    if (survey.window) {
       r.has_window = true;
-      r.lo = done->survey.window->lo;
-      r.hi = done->survey.window->hi;
+      r.lo = survey.window->lo;
+      r.hi = survey.window->hi;
     }
-    if (done->survey.ranges) {
+    if (survey.ranges) {
       r.has_ranges = true;
-      r.bricks = static_cast<std::uint32_t>(done->survey.ranges->size());
-      const auto bytes = proto::encode_ranges(*done->survey.ranges);
+      r.bricks = static_cast<std::uint32_t>(survey.ranges->size());
+      const auto bytes = proto::encode_ranges(*survey.ranges);
       payload.emplace_back(bytes.data(), bytes.size());
     } else {
       payload.emplace_back(0);
@@ -179,20 +161,34 @@ class Agent {
     proto::send(socket_, r, std::move(payload));
   }
 
+  // A frame's scene opens its volume, which for a compressed file may mean decoding it first.
+  // Until the answer is sent the previous frame's assets stay: its late jobs still render.
+  void post_scene(std::uint32_t frame, std::string scene_json, std::string terms_json) {
+    slow_->post("scene", [this, frame, scene_json = std::move(scene_json), terms_json = std::move(terms_json),
+                          connection = connection_] {
+      try {
+        auto assets = std::make_shared<const FrameAssets>(load_frame_assets(scene_json, terms_json, opened_, roots_));
+        return SlowWork::Answer([this, frame, connection, assets] {
+          if (connection != connection_) return;
+          assets_ = assets;
+          frame_ = frame;
+          proto::send(socket_, proto::SceneReady{frame});
+        });
+      } catch (const std::exception& e) {
+        spdlog::error("agent: scene of frame {}: {}", frame, e.what());
+        return SlowWork::Answer([this, frame, connection, why = std::string(e.what())] {
+          if (connection == connection_)
+            proto::send(socket_, proto::Failed{frame, proto::Failed::kSceneFailure, 0}, one_frame(why));
+        });
+      }
+    });
+  }
+
   // False when the manager said bye.
   bool handle(proto::Envelope e) {
     if (std::holds_alternative<proto::Bye>(e.message)) return false;
     if (const auto* s = std::get_if<proto::Scene>(&e.message)) {
-      try {
-        auto a = std::make_shared<FrameAssets>(
-            load_frame_assets(e.payload[0].to_string(), e.payload[1].to_string(), opened_, roots_));
-        assets_ = std::move(a);
-        frame_ = s->frame;
-        proto::send(socket_, proto::SceneReady{s->frame});
-      } catch (const std::exception& ex) {
-        spdlog::error("agent: scene of frame {}: {}", s->frame, ex.what());
-        proto::send(socket_, proto::Failed{s->frame, proto::Failed::kSceneFailure, 0}, one_frame(ex.what()));
-      }
+      post_scene(s->frame, e.payload[0].to_string(), e.payload[1].to_string());
     } else if (const auto* j = std::get_if<proto::Job>(&e.message)) {
       if (!assets_ || j->frame != frame_) {  // refused before its payloads are copied
         proto::send(socket_, proto::Failed{j->frame, j->brick, j->attempt}, one_frame("no scene for this frame"));
@@ -217,7 +213,7 @@ class Agent {
                            static_cast<const std::byte*>(voxels->data()) + voxels->size());
       worker_->submit(std::move(task));
     } else if (const auto* sv = std::get_if<proto::Survey>(&e.message)) {
-      start_survey(*sv, e.payload[0].to_string());
+      post_survey(*sv, e.payload[0].to_string());
     } else if (const auto* c = std::get_if<proto::Cancel>(&e.message)) {
       worker_->cancel(c->frame, c->brick, c->attempt);
     }
@@ -264,16 +260,9 @@ class Agent {
   std::unique_ptr<RenderWorker> worker_;
   std::shared_ptr<const FrameAssets> assets_;
   std::vector<std::filesystem::path> roots_;
-  OpenedVolume opened_;  // the volume bricks and surveys are read from (Shared mode)
-  struct SurveyDone {
-    proto::Survey request;
-    VolumeSurvey survey;
-    OpenedVolume opened;
-    std::string error;
-  };
-  std::mutex survey_mutex_;
-  std::optional<SurveyDone> survey_done_;
-  std::jthread survey_thread_;  // last member: joined before the rest is destroyed
+  OpenedVolume opened_;  // what bricks and surveys are read from (Shared mode); slow_'s thread only
+  std::unique_ptr<SlowWork> slow_;
+  std::uint64_t connection_ = 0;  // counts connects
   std::uint32_t frame_ = 0;
   Clock::time_point last_heard_;
 };

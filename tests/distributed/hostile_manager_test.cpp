@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <zlib.h>
+
 #include <zmq.hpp>
 
 #include "host/frame/stripes.h"
@@ -33,15 +35,19 @@ class FakeManager {
     endpoint_ = router_.get(zmq::sockopt::last_endpoint);
   }
   const std::string& endpoint() const { return endpoint_; }
+  int heartbeats = 0;  // heard from the agent so far
 
   // The next message from the agent other than a heartbeat (or nothing within `seconds`).
   std::optional<proto::Envelope> next(double seconds = 10) {
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
     while (std::chrono::steady_clock::now() < until) {
+      // A manager heartbeats its agents; an agent with a short --heartbeat would otherwise reconnect.
+      if (!agent_.empty()) send(proto::Heartbeat{});
       zmq::pollitem_t item{router_.handle(), 0, ZMQ_POLLIN, 0};
       zmq::poll(&item, 1, std::chrono::milliseconds(50));
       if (!(item.revents & ZMQ_POLLIN)) continue;
       proto::Received r = proto::receive(router_, true);
+      if (r.envelope && std::holds_alternative<proto::Heartbeat>(r.envelope->message)) ++heartbeats;
       if (!r.envelope || std::holds_alternative<proto::Heartbeat>(r.envelope->message)) continue;
       agent_ = r.routing_id;
       return std::move(r.envelope);
@@ -182,6 +188,45 @@ TEST(HostileManager, AVolumePathOutsideTheDataRootsIsNeverOpenedNorItsSizeEchoed
   const std::string short_file = failure_text(t.load(scene, 3));
   EXPECT_NE(short_file.find("cannot be read on this agent"), std::string::npos) << short_file;
   EXPECT_EQ(short_file.find("5 bytes"), std::string::npos) << short_file;
+}
+
+TEST(HostileManager, AnAgentKeepsItsHeartbeatsWhileAFrameDecodesItsVolume) {
+  // A gzip NRRD (float32 256^3: 67 MB decoded) is decoded whole, on the agent's first frame,
+  // into a raw copy in its cache. That takes a good part of a second; a manager that heard no
+  // heartbeat for 3 intervals (0.15 s here) would take the agent for lost.
+  const auto root = std::filesystem::temp_directory_path() / "brickcast_slow_open_test";
+  std::filesystem::remove_all(root);
+  std::filesystem::create_directories(root);
+  ::setenv("XDG_CACHE_HOME", (root / "cache").c_str(), 1);  // the agent's decoded copy goes there
+  constexpr int kN = 256;
+  const auto file = root / "big.nrrd";
+  std::ofstream(file, std::ios::binary) << "NRRD0004\ntype: float\ndimension: 3\nsizes: " << kN << " " << kN << " "
+                                        << kN << "\nencoding: gzip\nendian: little\n\n";
+  gzFile gz = gzopen(file.c_str(), "ab1");
+  ASSERT_NE(gz, nullptr);
+  std::vector<float> slice(std::size_t(kN) * kN);
+  for (int k = 0; k < kN; ++k) {
+    for (std::size_t i = 0; i < slice.size(); ++i) slice[i] = float(k + i % 7);
+    ASSERT_EQ(gzwrite(gz, slice.data(), unsigned(slice.size() * sizeof(float))), int(slice.size() * sizeof(float)));
+  }
+  gzclose(gz);
+  AgentUnderTest t({"--data-root", root.string(), "--heartbeat", "0.05"});
+  json scene = procedural_scene();
+  scene["volume"] = {{"file", file.string()}};
+  json terms = {
+      {"data", "shared"},
+      {"window", {0, 262}},
+      {"volume", {{"dims", {kN, kN, kN}}, {"spacing", {1, 1, 1}}, {"origin", {0, 0, 0}}, {"type", "float32"}}}};
+  const int before = t.manager.heartbeats;
+  const auto t0 = std::chrono::steady_clock::now();
+  t.manager.send(proto::Scene{1}, frames_of({scene.dump(), terms.dump()}));
+  const auto answer = t.manager.next(60);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(answer && std::holds_alternative<proto::SceneReady>(answer->message)) << failure_text(answer);
+  ASSERT_GT(seconds, 0.3) << "the volume opened too fast for this test to tell";
+  EXPECT_GE(t.manager.heartbeats - before, int(seconds / 0.05 / 3))
+      << "heartbeats stopped during the " << seconds << " s the volume took to open";
+  std::filesystem::remove_all(root);
 }
 
 TEST(HostileManager, AnAgentWithoutAManagerGivesUpAfterItsTime) {
