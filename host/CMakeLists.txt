@@ -71,6 +71,7 @@ add_library(brickcast_manager
   manager/manager.cpp
   manager/zap_authenticator.cpp
   manager/progress.cpp
+  manager/trace_file.cpp
   manager/agent_launcher.cpp
 )
 target_include_directories(brickcast_manager PUBLIC ${PROJECT_SOURCE_DIR})

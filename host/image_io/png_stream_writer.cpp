@@ -1,7 +1,10 @@
 #include "host/image_io/png_stream_writer.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 
 #include <spng.h>
 
@@ -50,7 +53,12 @@ PngStreamWriter::~PngStreamWriter() {
   ctx_.reset();  // before the file it writes to; an unfinished file is removed with out_
 }
 
-void PngStreamWriter::fail(const std::string& why) { throw Error(file_.string() + ": PNG encoding failed: " + why); }
+void PngStreamWriter::fail(const std::string& why) {
+  // libspng reports a failed write as a broken encoder state: say what the disk said instead.
+  const int error = errno;
+  if (out_ && std::ferror(out_->stream())) throw Error(file_.string() + ": cannot write: " + std::strerror(error));
+  throw Error(file_.string() + ": PNG encoding failed: " + why);
+}
 
 void PngStreamWriter::write_rows(const Image& rows) {
   if (rows.width != width_ || next_row_ + rows.height > height_) fail("rows do not fit the image");

@@ -2,6 +2,7 @@
 // figures (they had drifted: the manager's lacked frame_seconds and stripe_rows).
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <fstream>
 #include <set>
 #include <string>
@@ -42,6 +43,23 @@ class CliReport : public ::testing::Test {
     std::set<std::string> k;
     for (const auto& [key, value] : j.items()) k.insert(key);
     return k;
+  }
+
+  // `command` run by bash with a file-size limit of `kib` KiB; its exit status and what it printed.
+  static std::pair<int, std::string> run_limited(int kib, const std::string& command) {
+    const std::string line = "bash -c 'ulimit -f " + std::to_string(kib) + " && exec " + command + "' 2>&1";
+    std::FILE* p = ::popen(line.c_str(), "r");
+    std::string out;
+    char buffer[4096];
+    for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, p)) > 0;) out.append(buffer, n);
+    const int status = ::pclose(p);
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  }
+  std::vector<std::string> files_in_dir_except_scene() const {
+    std::vector<std::string> names;
+    for (const auto& e : std::filesystem::directory_iterator(dir_))
+      if (e.path() != scene()) names.push_back(e.path().filename().string());
+    return names;
   }
 
   std::filesystem::path dir_;
@@ -92,6 +110,27 @@ TEST_F(CliReport, AVolumeFileRendersWithNoScene) {
   EXPECT_GT(centre, 0.5f) << "the ball is in the middle of the default view";
   EXPECT_LT(corner, centre) << "and the view has room around it";
   EXPECT_EQ(read_json(stats).at("width"), 64);
+}
+
+TEST_F(CliReport, AFullDiskFailsEachOutputByNameAndLeavesNoPartialFile) {
+  // A file-size limit is a full disk that the test can make: every write past it fails (EFBIG;
+  // brickcast ignores SIGXFSZ so that it is an error, not a kill). 8 KiB is less than any of
+  // this image's outputs.
+  const std::string bin = BRICKCAST_EXE, sc = scene().string(), d = dir_.string();
+  for (const auto& [outputs, name] : {std::pair{"-o ", "out.png"}, {"-o \"\" --exr ", "out.exr"}}) {
+    const auto [rc, out] = run_limited(8, bin + " render " + sc + " " + outputs + d + "/" + name);
+    EXPECT_EQ(rc, 1) << out;
+    EXPECT_NE(out.find(name), std::string::npos) << "the error names the file: " << out;
+    EXPECT_NE(out.find("File too large"), std::string::npos) << "the error says why: " << out;
+    EXPECT_TRUE(files_in_dir_except_scene().empty()) << name << ": " << out;
+  }
+  // The manager's scheduling trace, a line per event, is written the same way.
+  const auto [rc, out] = run_limited(1, bin + " manager " + sc + " --bind ipc://" + d + "/m.sock --agents local:1" +
+                                            " -o \"\" --trace " + d + "/t.jsonl");
+  EXPECT_EQ(rc, 1) << out;
+  EXPECT_NE(out.find("t.jsonl"), std::string::npos) << out;
+  for (const std::string& name : files_in_dir_except_scene())
+    EXPECT_EQ(name.find("t.jsonl"), std::string::npos) << "left behind: " << name << "\n" << out;
 }
 
 }  // namespace
