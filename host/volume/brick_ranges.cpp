@@ -125,7 +125,10 @@ std::vector<BrickValueRange> compute_brick_ranges(const VolumeSource& volume, co
 std::vector<BrickValueRange> brick_ranges(const VolumeSpec& spec, const VolumeSource& volume, const BrickGrid& grid) {
   const std::size_t n = static_cast<std::size_t>(grid.brick_count());
   if (const auto file = cache_file(spec, grid.brick_size(), false))
-    if (auto cached = read_cache(*file, spec, n)) return std::move(*cached);
+    if (auto cached = read_cache(*file, spec, n)) {
+      touch_cache_file(*file);
+      return std::move(*cached);
+    }
   const auto file = cache_file(spec, grid.brick_size(), true);
   std::optional<CacheLock> lock;
   if (file) {
@@ -141,6 +144,7 @@ std::vector<BrickValueRange> brick_ranges(const VolumeSpec& spec, const VolumeSo
     try {
       write_file_atomically(*file, nlohmann::json{{"stamp", volume_stamp(spec)}, {"ranges", ranges}}.dump() + "\n",
                             cache_mode_for(spec.path));
+      trim_cache(*file);
     } catch (const Error&) {
       // A cache: failing to keep it costs time only.
     }

@@ -65,6 +65,13 @@ bool raw_copy_matches(const fs::path& raw, const fs::path& meta, const VolumeSpe
          fs::file_size(raw, ec) == std::uintmax_t(info.point_count()) * voxel_size(info.type) && !ec;
 }
 
+// A copy found in the cache: marked as used, so the least recently used go first (--cache-max).
+std::shared_ptr<const VolumeSource> open_used_copy(const fs::path& raw, const fs::path& meta, const VolumeInfo& info) {
+  touch_cache_file(raw);
+  touch_cache_file(meta);
+  return open_raw_copy(raw, info);
+}
+
 }  // namespace
 
 std::shared_ptr<const VolumeSource> open_brick_source(const VolumeSpec& spec) {
@@ -74,12 +81,12 @@ std::shared_ptr<const VolumeSource> open_brick_source(const VolumeSpec& spec) {
   const fs::path raw = cache_path_for(*dir, spec.path, ".decoded.raw");
   const fs::path meta = raw.string() + ".json";
   const VolumeInfo header = read_volume_info(spec);  // the header alone
-  if (raw_copy_matches(raw, meta, spec, header)) return open_raw_copy(raw, header);
+  if (raw_copy_matches(raw, meta, spec, header)) return open_used_copy(raw, meta, header);
   std::error_code ec;
   fs::create_directories(*dir, ec);
   // N agents on one host decode once: the first holds the lock, the others then find the copy.
   const CacheLock lock(raw);
-  if (raw_copy_matches(raw, meta, spec, header)) return open_raw_copy(raw, header);
+  if (raw_copy_matches(raw, meta, spec, header)) return open_used_copy(raw, meta, header);
   std::shared_ptr<const VolumeSource> source = open_volume(spec);
   if (!dynamic_cast<const MemoryVolumeSource*>(source.get())) return source;  // read from the file directly
   const VolumeInfo info = source->info();
@@ -87,6 +94,7 @@ std::shared_ptr<const VolumeSource> open_brick_source(const VolumeSpec& spec) {
     const mode_t mode = cache_mode_for(spec.path);
     write_raw(*source, raw, mode);
     write_file_atomically(meta, stamp(spec, info).dump() + "\n", mode);
+    trim_cache(raw);
   } catch (const std::exception& e) {
     // A cache: without it the agent renders all the same, holding the decoded volume.
     spdlog::warn("agent: cannot keep a decoded copy of {} in {} ({}): the volume stays in memory", spec.path.string(),

@@ -18,6 +18,22 @@ namespace bc {
 // $XDG_CACHE_HOME/brickcast, else ~/.cache/brickcast; empty when neither is set.
 std::optional<std::filesystem::path> user_cache_dir();
 
+// The most the cache folder may hold, in bytes: $BRICKCAST_CACHE_MAX (GiB; `brickcast
+// --cache-max` sets it, so the agents a command starts inherit it), else 16 GiB. A value that is
+// not a number >= 0 is an error naming it.
+std::uint64_t cache_limit_bytes();
+
+// Marks a file in the cache folder as just used (its modification time), the order in which
+// trim_cache removes files. Files elsewhere (a cache beside the volume) are left as they are.
+void touch_cache_file(const std::filesystem::path& file);
+
+// After `written` was added to the cache folder: removes its least recently used files until it
+// holds no more than cache_limit_bytes(). Kept whatever the limit: `written` and the files beside
+// it of the same entry (NAME and NAME.json), files used in the last minute (another process may
+// be about to open one), lock files and temporaries being written. Failures are ignored: a cache
+// costs time, never a run.
+void trim_cache(const std::filesystem::path& written);
+
 // A cache file name for `file` in user_cache_dir(): its absolute path flattened ('/' -> '_'),
 // so two volumes of one name stay apart, then `suffix`.
 std::filesystem::path cache_path_for(const std::filesystem::path& dir, const std::filesystem::path& file,

@@ -8,6 +8,7 @@ add_executable(brickcast_volume_tests
   ghost_layers_test.cpp
   fuzz_regressions_test.cpp
   range_cache_test.cpp
+  cache_limit_test.cpp
   test_files.cpp
 )
 target_link_libraries(brickcast_volume_tests PRIVATE brickcast_volume GTest::gtest_main nlohmann_json::nlohmann_json ZLIB::ZLIB)
