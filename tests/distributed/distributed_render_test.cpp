@@ -129,13 +129,24 @@ TEST(Faults, AnAgentPausedPastTheLivenessGetsABackupAndTheImageIsIdentical) {
   const auto agents = test::start_agents(manager, 2);
   const ManagedFrame f = manager.render_frame();
   ASSERT_TRUE(fault.victim) << "no agent got ten jobs";
+  const auto lines = test::read_trace(o.trace_path);  // the next frame's trace replaces it
   ::kill(*fault.victim, SIGCONT);
+  // Woken, the agent answers again and works on a later frame, whose image is exact. (Its jobs of
+  // the ended frame were cancelled; the cancel usually reaches it before the running one ends, so
+  // a late tile from it is possible, not certain: ViewSession's supersede test pins late tiles.)
+  bool victim_worked = false;
+  for (int i = 0; i < 5 && !victim_worked; ++i) {
+    const ManagedFrame next = manager.render_frame();
+    EXPECT_LE(max_abs_difference(next.output.image, ref.expected), 1e-6);
+    for (const auto& a : next.agents)
+      victim_worked = victim_worked || (a.pid == std::uint32_t(*fault.victim) && a.jobs > 0);
+  }
   manager.dismiss_agents();
   EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-6);
+  EXPECT_TRUE(victim_worked) << "the agent woken after its pause never worked again";
   // A backup or rescue of a brick the paused agent held when it stopped, and that brick's
   // result from another agent: `combined` may send backups of any straggler in any frame, so
   // only a copy of the paused agent's own brick shows the pause was worked around.
-  const auto lines = test::read_trace(o.trace_path);
   int victim = -1;
   for (const auto& line : lines)
     if (line["event"] == "agent" && line.contains("pid") && line["pid"] == std::uint32_t(*fault.victim))
