@@ -302,7 +302,7 @@ void Scheduler::cancel_copies(BrickId b, AgentId except, std::vector<Decision>& 
     update_idle(a);
   }
   bi.copies = 0;
-  bi.agents = {kNoAgent, kNoAgent, kNoAgent};
+  bi.agents.fill(kNoAgent);
 }
 
 void Scheduler::take_job_away(AgentId a) {
@@ -357,7 +357,7 @@ void Scheduler::send(double now, BrickId b, AgentId a, CopyKind kind, std::vecto
   set_busy_projection(a, true);
   // A backup is watched too: when it is as late as its primary, both may sit on agents whose
   // owners took them (a blind manager cannot tell), and the third copy goes (wants_backup).
-  if (kind != CopyKind::kRescue && config_.policy.backups) {
+  if ((kind != CopyKind::kRescue || pending_ == 0) && config_.policy.backups) {
     straggle_at_.push({now + straggler_threshold(b, a), b});
     straggle_median_ = std::max(straggle_median_, time_per_cost_.empty() ? kInf : time_per_cost_.median());
   }
@@ -754,7 +754,8 @@ void Scheduler::dispatch_rescues(double now, std::vector<Decision>& out, std::ve
 
 bool Scheduler::wants_backup(BrickId b) const {
   const BrickInfo& bi = bricks_[b];
-  return bi.state == BrickState::kInFlight && bi.copies < kMaxCopies && (!bi.backup_sent || !bi.rescue_sent);
+  return bi.state == BrickState::kInFlight &&
+         (bi.copies < 3 ? (!bi.backup_sent || !bi.rescue_sent) : (bi.copies < kMaxCopies && pending_ == 0));
 }
 
 double Scheduler::late_from(BrickId b) const {

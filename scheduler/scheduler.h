@@ -85,7 +85,7 @@ class Scheduler {
   std::int32_t rank(BrickId b) const { return rank_of_[b]; }
 
  private:
-  static constexpr int kMaxCopies = 3;  // primary, one backup, one rescue
+  static constexpr int kMaxCopies = 5;  // primary, one backup, one rescue; more in the end game
 
   struct BrickInfo {
     BrickState state = BrickState::kPending;
@@ -107,7 +107,7 @@ class Scheduler {
     double fronts_last = 0;
     double fronts_last_fresh = 0;
     double fronts_first = 0;  // the earliest of those times: when it stops being fresh
-    std::array<AgentId, kMaxCopies> agents{kNoAgent, kNoAgent, kNoAgent};
+    std::array<AgentId, kMaxCopies> agents{kNoAgent, kNoAgent, kNoAgent, kNoAgent, kNoAgent};
   };
 
   struct AgentInfo {

@@ -298,10 +298,11 @@ TEST(Scheduler, ASlowAgentsJobKeyedBeforeAnyResultIsLookedAtAgainOnceTheMedianFa
       << "onto the fast agent";
 }
 
-TEST(Scheduler, WhenPrimaryAndBackupAreBothLateAThirdCopyGoesAndNoMore) {
+TEST(Scheduler, WhenPrimaryAndBackupAreBothLateAThirdCopyGoesAndNoMoreWhileBricksArePending) {
   // A blind manager cannot tell that both agents holding a brick were taken by their owners;
-  // once the backup is as late as the primary was, the third copy (the rescue slot) goes.
-  Driver d({{1, 1, 1}}, kCorner, "backup:endgame_backup_factor=1.5");
+  // once the backup is as late as the primary was, the third copy (the rescue slot) goes. While
+  // another brick is pending (brick 1, behind brick 0), that is all.
+  Driver d({{2, 1, 1}}, kCorner, "backup:endgame_backup_factor=1.5");
   d.on(0, Event::joined(0, 1));
   d.on(0, Event::joined(1, 1));
   d.on(0, Event::joined(2, 1));
@@ -313,9 +314,24 @@ TEST(Scheduler, WhenPrimaryAndBackupAreBothLateAThirdCopyGoesAndNoMore) {
   EXPECT_EQ(sent(d.tick(3), CopyKind::kRescue), std::vector<BrickId>{0});
   const auto later = d.tick(20);
   EXPECT_TRUE(sent(later, CopyKind::kRescue).empty() && sent(later, CopyKind::kBackup).empty())
-      << "at most three copies";
+      << "at most three copies while a brick is pending";
   const auto r = d.on(21, Event::result(0, 2));
   EXPECT_EQ(std::count_if(r.begin(), r.end(), [](auto& x) { return x.kind == K::kCancel; }), 2);
+}
+
+TEST(Scheduler, OnceNothingIsPendingALateBrickGetsUpToFiveCopies) {
+  // The end game: idle agents have nothing else to do, and on a blind manager's pool whose
+  // owners keep their agents long, three copies may all sit on taken agents (pool-2-167).
+  Driver d({{1, 1, 1}}, kCorner, "backup:endgame_backup_factor=1.5");
+  for (AgentId a = 0; a < 7; ++a) d.on(0, Event::joined(a, 1));
+  EXPECT_EQ(sent(d.tick(1.5), CopyKind::kBackup), std::vector<BrickId>{0});
+  EXPECT_EQ(sent(d.tick(3), CopyKind::kRescue), std::vector<BrickId>{0});
+  EXPECT_EQ(sent(d.tick(4.5), CopyKind::kRescue), std::vector<BrickId>{0});
+  EXPECT_EQ(sent(d.tick(6), CopyKind::kRescue), std::vector<BrickId>{0});
+  EXPECT_TRUE(sent(d.tick(20), CopyKind::kRescue).empty()) << "at most five copies";
+  EXPECT_EQ(Scheduler::max_copies(), 5);
+  const auto r = d.on(21, Event::result(0, 4));
+  EXPECT_EQ(std::count_if(r.begin(), r.end(), [](auto& x) { return x.kind == K::kCancel; }), 4);
 }
 
 TEST(Scheduler, PausedAgentsJobGetsARescueCopyAtOnce) {

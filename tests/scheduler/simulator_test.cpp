@@ -234,7 +234,7 @@ TEST(Simulator, TraceStartSaysTheCopiesAndJobsPerAgentACheckerMayAllow) {
   Recorder trace;
   simulate(parse_scenario(doc, "start"), parse_policy("combined"), &trace);
   const json& start = trace.lines.front();
-  EXPECT_EQ(start["max_copies"], 3);
+  EXPECT_EQ(start["max_copies"], 5);
   ASSERT_EQ(start["agents"].size(), 2u);
   for (const json& a : start["agents"]) EXPECT_EQ(a["inflight"], 1);
 }
