@@ -19,11 +19,17 @@ add_library(brickcast_volume
   volume/memory_volume_source.cpp
   volume/compressed_size.cpp
   volume/itk_volume_source.cpp
+  volume/hdf5_volume_source.cpp
+  volume/zarr_volume_source.cpp
+  volume/dicom_volume_source.cpp
   volume/open_volume.cpp
 )
 target_include_directories(brickcast_volume PUBLIC ${PROJECT_SOURCE_DIR})
 # ITK only privately: nothing outside itk_volume_source.cpp sees its headers.
 target_link_libraries(brickcast_volume PUBLIC brickcast_io glm::glm Threads::Threads PRIVATE nlohmann_json::nlohmann_json spdlog::spdlog ${ITK_LIBRARIES} ZLIB::ZLIB)
+# The chunked and sliced formats, each private to its own source file: libhdf5 (HDF5), zstd and
+# blosc (Zarr chunks; zlib above), GDCM (DICOM series).
+target_link_libraries(brickcast_volume PRIVATE PkgConfig::HDF5 PkgConfig::ZSTD PkgConfig::BLOSC gdcmMSFF)
 
 # Scene, camera, sampling rule, tiles, images and the CPU compositor.
 add_library(brickcast_render

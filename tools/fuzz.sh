@@ -12,7 +12,7 @@ here=$(cd "$(dirname "$0")/.." && pwd)
 seconds=${1:-20}
 shift || true
 build_dir=${FUZZ_BUILD_DIR:-$here/build-fuzz}
-all=(protocol survey_result scene range_cache volume_header page_message)
+all=(protocol survey_result scene range_cache volume_header page_message zarr_metadata)
 if [ $# -gt 0 ]; then harnesses=("$@"); else harnesses=("${all[@]}"); fi
 
 if [ ! -f "$build_dir/build.ninja" ]; then

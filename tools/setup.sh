@@ -13,6 +13,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libtbb-dev
   libinsighttoolkit5-dev zlib1g-dev libspng-dev libtinyexr-dev
+  libhdf5-dev libzstd-dev libblosc-dev libgdcm-dev
   mricron-data python3 python3-numpy python3-matplotlib python3-zmq
   clang libclang-rt-14-dev clang-format
   libboost-dev chromium

@@ -75,6 +75,24 @@ json header_json(const Scene& scene, const VolumeInfo& info) {
                                                           : "little";
       j["encoding"] = "raw (read in place)";
       break;
+    case VolumeSpec::Kind::Hdf5:
+      j["source"] = spec.path.string() + (spec.dataset.empty() ? "" : ":" + spec.dataset);
+      j["format"] = "HDF5";
+      j["byte_order"] = "converted by libhdf5";
+      j["encoding"] = "hyperslabs (read by box)";
+      break;
+    case VolumeSpec::Kind::Zarr:
+      j["source"] = spec.path.string();
+      j["format"] = "Zarr v2 (level " + std::to_string(spec.level) + ")";
+      j["byte_order"] = "the array's dtype";
+      j["encoding"] = "chunks (decoded by box)";
+      break;
+    case VolumeSpec::Kind::Dicom:
+      j["source"] = spec.path.string();
+      j["format"] = "DICOM series";
+      j["byte_order"] = "native (decoded)";
+      j["encoding"] = "slices (decoded into memory)";
+      break;
     case VolumeSpec::Kind::Procedural:
       j["source"] = spec.procedural;
       j["format"] = "procedural";

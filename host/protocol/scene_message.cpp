@@ -25,6 +25,17 @@ nlohmann::json scene_document(const Scene& s) {
     case VolumeSpec::Kind::Procedural:
       volume = {{"procedural", v.procedural}, {"dims", v.dims}, {"type", std::string(to_string(v.type))}};
       break;
+    case VolumeSpec::Kind::Hdf5:
+      volume = {{"hdf5", v.path.string()}};
+      if (!v.dataset.empty()) volume["dataset"] = v.dataset;
+      break;
+    case VolumeSpec::Kind::Zarr:
+      volume = {{"zarr", v.path.string()}, {"level", v.level}};
+      break;
+    case VolumeSpec::Kind::Dicom:
+      volume = {{"dicom", v.path.string()}};
+      if (!v.series.empty()) volume["series"] = v.series;
+      break;
   }
   if (v.spacing) volume["spacing"] = {v.spacing->x, v.spacing->y, v.spacing->z};
   if (v.origin) volume["origin"] = {v.origin->x, v.origin->y, v.origin->z};

@@ -162,9 +162,30 @@ VolumeSpec parse_volume(ObjectReader r, const std::filesystem::path& base_dir) {
     if (!vt) r.fail("unsupported voxel type \"" + t + "\" (one of: uint8, uint16, int16, float32)", "type");
     return *vt;
   };
-  const int kinds = int(r.has("file")) + int(r.has("raw")) + int(r.has("procedural"));
-  if (kinds != 1) r.fail("needs exactly one of \"file\", \"raw\", \"procedural\"");
-  if (r.has("file")) {
+  // A folder given as "dir/" names the folder itself (its name, not "", keys the caches).
+  auto folder_of = [&](const std::string& key) {
+    std::filesystem::path p = path_of(key).lexically_normal();
+    return p.has_filename() ? p : p.parent_path();
+  };
+  const int kinds = int(r.has("file")) + int(r.has("raw")) + int(r.has("procedural")) + int(r.has("hdf5")) +
+                    int(r.has("zarr")) + int(r.has("dicom"));
+  if (kinds != 1) r.fail("needs exactly one of \"file\", \"raw\", \"procedural\", \"hdf5\", \"zarr\", \"dicom\"");
+  if (r.has("hdf5")) {
+    v.kind = VolumeSpec::Kind::Hdf5;
+    v.path = path_of("hdf5");
+    if (r.has("dataset")) {
+      v.dataset = r.string("dataset");
+      if (v.dataset.empty()) r.fail("must name a dataset (\"/group/name\")", "dataset");
+    }
+  } else if (r.has("zarr")) {
+    v.kind = VolumeSpec::Kind::Zarr;
+    v.path = folder_of("zarr");
+    if (r.has("level")) v.level = r.integer("level", 0, 63);
+  } else if (r.has("dicom")) {
+    v.kind = VolumeSpec::Kind::Dicom;
+    v.path = folder_of("dicom");
+    if (r.has("series")) v.series = r.string("series");
+  } else if (r.has("file")) {
     v.kind = VolumeSpec::Kind::File;
     v.path = path_of("file");
   } else if (r.has("raw")) {

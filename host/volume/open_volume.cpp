@@ -1,12 +1,15 @@
 #include <filesystem>
 
 #include "host/error.h"
+#include "host/volume/dicom_volume_source.h"
+#include "host/volume/hdf5_volume_source.h"
 #include "host/volume/itk_volume_source.h"
 #include "host/volume/procedural_volume_source.h"
 #include "host/volume/raw_volume_source.h"
 #include "host/volume/volume_checks.h"
 #include "host/volume/volume_source.h"
 #include "host/volume/volume_spec.h"
+#include "host/volume/zarr_volume_source.h"
 
 namespace bc {
 namespace {
@@ -44,6 +47,13 @@ std::unique_ptr<VolumeSource> open_volume(const VolumeSpec& spec) {
     case VolumeSpec::Kind::File:
       require_file(spec.path);
       return open_file_volume(spec);
+    case VolumeSpec::Kind::Hdf5:
+      require_file(spec.path);
+      return open_hdf5_volume(spec);
+    case VolumeSpec::Kind::Zarr:
+      return open_zarr_volume(spec);
+    case VolumeSpec::Kind::Dicom:
+      return open_dicom_volume(spec);
   }
   throw Error("volume: unknown kind");
 }
@@ -59,6 +69,14 @@ VolumeInfo read_volume_info(const VolumeSpec& spec) {
     case VolumeSpec::Kind::File:
       require_file(spec.path);
       return read_file_volume_info(spec);
+    // Opening reads metadata only: HDF5's header, Zarr's .zarray/.zattrs (no chunk).
+    case VolumeSpec::Kind::Hdf5:
+      require_file(spec.path);
+      return open_hdf5_volume(spec)->info();
+    case VolumeSpec::Kind::Zarr:
+      return open_zarr_volume(spec)->info();
+    case VolumeSpec::Kind::Dicom:
+      return read_dicom_volume_info(spec);
   }
   throw Error("volume: unknown kind");
 }

@@ -111,6 +111,21 @@ nlohmann::json volume_stamp(const VolumeSpec& spec) {
          {"mtime_ns", std::int64_t(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec},
          {"inode", std::uint64_t(st.st_ino)},
          {"device", std::uint64_t(st.st_dev)}};
+  // A folder's own time changes only when entries come or go: Zarr's metadata files and the
+  // chosen level, dataset or series say which grid is meant.
+  const auto file_stamp = [](const fs::path& p) {
+    struct stat f {};
+    if (::stat(p.c_str(), &f) != 0) return nlohmann::json();
+    return nlohmann::json{{"size", std::uint64_t(f.st_size)},
+                          {"mtime_ns", std::int64_t(f.st_mtim.tv_sec) * 1000000000 + f.st_mtim.tv_nsec}};
+  };
+  if (spec.kind == VolumeSpec::Kind::Hdf5) j["dataset"] = spec.dataset;
+  if (spec.kind == VolumeSpec::Kind::Zarr) {
+    j["level"] = spec.level;
+    j["zarray"] = file_stamp(spec.path / ".zarray");
+    j["zattrs"] = file_stamp(spec.path / ".zattrs");
+  }
+  if (spec.kind == VolumeSpec::Kind::Dicom) j["series"] = spec.series;
   if (spec.kind == VolumeSpec::Kind::Raw) {
     j["dims"] = spec.dims;
     j["type"] = std::string(to_string(spec.type));

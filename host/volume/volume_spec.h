@@ -14,9 +14,14 @@
 namespace bc {
 
 struct VolumeSpec {
-  enum class Kind { File, Raw, Procedural };
+  // Hdf5, Zarr, Dicom: chunked and sliced formats read box by box (hdf5_volume_source.h,
+  // zarr_volume_source.h, dicom_volume_source.h).
+  enum class Kind { File, Raw, Procedural, Hdf5, Zarr, Dicom };
   Kind kind = Kind::Procedural;
-  std::filesystem::path path;                // File, Raw
+  std::filesystem::path path;                // File, Raw, Hdf5 (the file), Zarr and Dicom (a folder)
+  std::string dataset;                       // Hdf5: the dataset's path ("/fields/density"); "" = the only 3-D one
+  std::int64_t level = 0;                    // Zarr: the OME-Zarr multiscale level (0 = full resolution)
+  std::string series;                        // Dicom: the SeriesInstanceUID ("" = the folder's only series)
   std::string procedural;                    // Procedural: "shepp-logan" | "marschner-lobb"
   Index3 dims{0, 0, 0};                      // Raw, Procedural
   VoxelType type = VoxelType::UInt8;         // Raw, Procedural

@@ -139,9 +139,32 @@ def volume_header():
     }
 
 
+def zarr_metadata():
+    def zarray(dtype, compressor, shape=(3, 2, 2), chunks=(2, 2, 2), fill=0, extra=None):
+        meta = {"zarr_format": 2, "shape": list(shape), "chunks": list(chunks), "dtype": dtype, "order": "C",
+                "fill_value": fill, "filters": None, "compressor": compressor}
+        meta.update(extra or {})
+        return json.dumps(meta).encode()
+    chunk8 = bytes(range(8))
+    chunk16 = struct.pack(">8H", *range(8))
+    attrs = {"multiscales": [{"version": "0.4", "axes": [{"name": n, "type": "space"} for n in "zyx"],
+                              "datasets": [{"path": "0", "coordinateTransformations": [
+                                  {"type": "scale", "scale": [2.0, 1.0, 0.5]},
+                                  {"type": "translation", "translation": [1.0, 0.0, 0.0]}]}]}]}
+    return {
+        "raw_u1": b"\x00" + zarray("|u1", None) + b"\n@@CHUNK@@\n" + chunk8,
+        "zlib_u2_big": b"\x00" + zarray(">u2", {"id": "zlib", "level": 1}) + b"\n@@CHUNK@@\n" + zlib.compress(chunk16),
+        "gzip_f4_nan_fill": b"\x00" + zarray("<f4", {"id": "gzip", "level": 1}, fill="NaN"),
+        "slash_5d": b"\x00" + zarray("<i2", None, shape=(1, 1, 3, 2, 2), chunks=(1, 1, 2, 2, 2),
+                                     extra={"dimension_separator": "/"}),
+        "ome_group": b"\x01" + json.dumps(attrs).encode() + b"\n@@CHUNK@@\n" + zlib.compress(bytes(64)),
+    }
+
+
 def main():
     for name, seeds in [("protocol", protocol()), ("survey_result", survey()), ("scene", scene()),
-                        ("range_cache", range_cache()), ("volume_header", volume_header())]:
+                        ("range_cache", range_cache()), ("volume_header", volume_header()),
+                        ("zarr_metadata", zarr_metadata())]:
         d = os.path.join(HERE, "corpus", name)
         shutil.rmtree(d, ignore_errors=True)
         os.makedirs(d)

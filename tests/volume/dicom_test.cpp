@@ -1,0 +1,211 @@
+// DICOM series: CT slices written here tag by tag with GDCM's plain Writer (position,
+// orientation, pixel spacing, rescale), under file names that do not sort by position, read
+// back through open_volume.
+#include <gdcmDataElement.h>
+#include <gdcmWriter.h>
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <sstream>
+
+#include "host/volume/volume_source.h"
+#include "host/volume/volume_spec.h"
+#include "test_files.h"
+
+namespace bc {
+namespace {
+
+using test::Bytes;
+namespace fs = std::filesystem;
+
+struct SliceWrite {
+  std::uint16_t columns = 6, rows = 5;
+  bool is_signed = false;
+  unsigned short bits_stored = 12;
+  double slope = 1.0, intercept = -1024.0;
+  double row_spacing = 0.5, column_spacing = 0.75;
+  std::string series = "1.2.826.0.1.3680043.2.1125.1.1";
+};
+
+// The stored value of point (x, y) of slice k: distinct, within 12 bits.
+std::uint16_t stored(const SliceWrite& w, std::int64_t x, std::int64_t y, std::int64_t k) {
+  return std::uint16_t((k * w.rows + y) * w.columns + x) * 13 % 4096;
+}
+
+// The slice's data set written tag by tag (gdcm::Writer fills the file meta from it): the
+// reader under test sees exactly these values, none derived by GDCM's image helpers.
+void write_slice(const fs::path& path, const SliceWrite& w, int k, double z) {
+  gdcm::Writer writer;
+  gdcm::DataSet& ds = writer.GetFile().GetDataSet();
+  const auto text = [&](std::uint16_t group, std::uint16_t element, const gdcm::VR& vr, std::string value) {
+    if (value.size() % 2) value += vr == gdcm::VR::UI ? '\0' : ' ';  // DICOM values have even length
+    gdcm::DataElement e(gdcm::Tag(group, element));
+    e.SetVR(vr);
+    e.SetByteValue(value.data(), std::uint32_t(value.size()));
+    ds.Replace(e);
+  };
+  const auto us = [&](std::uint16_t element, std::uint16_t value) {
+    gdcm::DataElement e(gdcm::Tag(0x0028, element));
+    e.SetVR(gdcm::VR::US);
+    e.SetByteValue(reinterpret_cast<const char*>(&value), 2);
+    ds.Replace(e);
+  };
+  const auto num = [](double v) {
+    std::ostringstream o;
+    o << v;
+    return o.str();
+  };
+  text(0x0008, 0x0016, gdcm::VR::UI, "1.2.840.10008.5.1.4.1.1.2");  // CT Image Storage
+  text(0x0008, 0x0018, gdcm::VR::UI, w.series + "." + std::to_string(k + 1));
+  text(0x0008, 0x0060, gdcm::VR::CS, "CT");
+  text(0x0020, 0x000d, gdcm::VR::UI, "1.2.826.0.1.3680043.2.1125.9");
+  text(0x0020, 0x000e, gdcm::VR::UI, w.series);
+  text(0x0020, 0x0013, gdcm::VR::IS, std::to_string(k + 1));
+  text(0x0020, 0x0032, gdcm::VR::DS, "-10\\20\\" + num(z));
+  text(0x0020, 0x0037, gdcm::VR::DS, "1\\0\\0\\0\\1\\0");
+  us(0x0002, 1);
+  text(0x0028, 0x0004, gdcm::VR::CS, "MONOCHROME2");
+  us(0x0010, w.rows);
+  us(0x0011, w.columns);
+  text(0x0028, 0x0030, gdcm::VR::DS, num(w.row_spacing) + "\\" + num(w.column_spacing));
+  us(0x0100, 16);
+  us(0x0101, w.bits_stored);
+  us(0x0102, std::uint16_t(w.bits_stored - 1));
+  us(0x0103, w.is_signed ? 1 : 0);
+  text(0x0028, 0x1052, gdcm::VR::DS, num(w.intercept));
+  text(0x0028, 0x1053, gdcm::VR::DS, num(w.slope));
+  std::vector<std::uint16_t> pixels;
+  for (std::int64_t y = 0; y < w.rows; ++y)
+    for (std::int64_t x = 0; x < w.columns; ++x) pixels.push_back(stored(w, x, y, k));
+  gdcm::DataElement data(gdcm::Tag(0x7fe0, 0x0010));
+  data.SetVR(gdcm::VR::OW);
+  data.SetByteValue(reinterpret_cast<const char*>(pixels.data()), std::uint32_t(pixels.size() * 2));
+  ds.Replace(data);
+  writer.GetFile().GetHeader().SetDataSetTransferSyntax(gdcm::TransferSyntax::ExplicitVRLittleEndian);
+  writer.SetFileName(path.c_str());
+  ASSERT_TRUE(writer.Write()) << path;
+}
+
+// Slices k = 0 .. n-1 at z = 100 + 2.5 k, written under names that do not sort by position.
+void write_series(const fs::path& dir, const SliceWrite& w, int n, int skip = -1) {
+  fs::create_directories(dir);
+  for (int k = 0; k < n; ++k)
+    if (k != skip)
+      write_slice(dir / ("IM" + std::to_string((k * 7) % n) + "_" + std::to_string(k * 31 % 97)), w, k, 100 + 2.5 * k);
+}
+
+VolumeSpec dicom_spec(const fs::path& dir, const std::string& series = "") {
+  VolumeSpec s;
+  s.kind = VolumeSpec::Kind::Dicom;
+  s.path = dir;
+  s.series = series;
+  return s;
+}
+
+std::string dicom_error(const VolumeSpec& spec) {
+  return test::error_of([&] { open_volume(spec); });
+}
+
+TEST(Dicom, ACtSeriesIsOrderedByPositionWithRescaleAppliedAsInt16) {
+  test::TempDir dir;
+  SliceWrite w;
+  write_series(dir / "ct", w, 4);
+  const auto v = open_volume(dicom_spec(dir / "ct"));
+  const VolumeInfo& info = v->info();
+  EXPECT_EQ(info.dims, (Index3{6, 5, 4}));
+  EXPECT_EQ(info.type, VoxelType::Int16);  // slope 1, intercept -1024, 12 bits stored: HU fit int16
+  EXPECT_NEAR(info.spacing.x, 0.75, 1e-9);
+  EXPECT_NEAR(info.spacing.y, 0.5, 1e-9);
+  EXPECT_NEAR(info.spacing.z, 2.5, 1e-9);  // from the positions
+  EXPECT_NEAR(info.origin.x, -10.0, 1e-9);
+  EXPECT_NEAR(info.origin.z, 100.0, 1e-9);
+  const Bytes got = test::read_all(*v);
+  for (std::int64_t k = 0; k < 4; ++k)
+    for (std::int64_t y = 0; y < 5; ++y)
+      for (std::int64_t x = 0; x < 6; ++x) {
+        std::int16_t value;
+        std::memcpy(&value, got.data() + 2 * std::size_t((k * 5 + y) * 6 + x), 2);
+        ASSERT_EQ(value, int(stored(w, x, y, k)) - 1024) << x << " " << y << " " << k;
+      }
+}
+
+TEST(Dicom, NoRescaleKeepsTheStoredTypeAndAFractionalSlopeGivesFloat32) {
+  test::TempDir dir;
+  SliceWrite plain;
+  plain.intercept = 0.0;
+  write_series(dir / "plain", plain, 3);
+  const auto p = open_volume(dicom_spec(dir / "plain"));
+  EXPECT_EQ(p->info().type, VoxelType::UInt16);
+  std::uint16_t first;
+  std::memcpy(&first, test::read_box(*p, GridBox{{1, 0, 2}, {2, 1, 3}}).data(), 2);
+  EXPECT_EQ(first, stored(plain, 1, 0, 2));
+
+  SliceWrite scaled;
+  scaled.slope = 0.5;
+  scaled.intercept = 3.0;
+  write_series(dir / "scaled", scaled, 3);
+  const auto s = open_volume(dicom_spec(dir / "scaled"));
+  EXPECT_EQ(s->info().type, VoxelType::Float32);
+  float value;
+  std::memcpy(&value, test::read_box(*s, GridBox{{1, 0, 2}, {2, 1, 3}}).data(), 4);
+  EXPECT_EQ(value, 0.5f * float(stored(scaled, 1, 0, 2)) + 3.0f);
+}
+
+TEST(Dicom, AMissingSliceIsRefusedNamingTheGap) {
+  test::TempDir dir;
+  write_series(dir / "gap", SliceWrite{}, 6, 3);
+  const std::string e = dicom_error(dicom_spec(dir / "gap"));
+  EXPECT_EQ(
+      e.rfind("dicom " + (dir / "gap").string() + ": series 1.2.826.0.1.3680043.2.1125.1.1: uneven slice positions: ",
+              0),
+      0u)
+      << e;
+  EXPECT_NE(e.find("(a missing slice?)"), std::string::npos) << e;
+}
+
+TEST(Dicom, ADoubledSliceIsRefused) {
+  test::TempDir dir;
+  const SliceWrite w;
+  write_series(dir / "dup", w, 3);
+  write_slice(dir / "dup" / "again", w, 1, 100 + 2.5);
+  const std::string e = dicom_error(dicom_spec(dir / "dup"));
+  EXPECT_NE(e.find("lie at the same position (a duplicate slice?)"), std::string::npos) << e;
+}
+
+TEST(Dicom, TwoSeriesInOneFolderAreListedAndOneIsPickedBySeries) {
+  test::TempDir dir;
+  SliceWrite a, b;
+  b.series = "1.2.826.0.1.3680043.2.1125.1.2";
+  b.columns = 4;
+  write_series(dir / "two", a, 3);
+  fs::create_directories(dir / "more");
+  write_series(dir / "more", b, 2);
+  for (const auto& e : fs::directory_iterator(dir / "more"))
+    fs::rename(e.path(), dir / "two" / ("B" + e.path().filename().string()));
+  const std::string e = dicom_error(dicom_spec(dir / "two"));
+  EXPECT_EQ(
+      e, "dicom " + (dir / "two").string() +
+             ": 2 series in one folder: 1.2.826.0.1.3680043.2.1125.1.1 (3 slices), 1.2.826.0.1.3680043.2.1125.1.2 (2 "
+             "slices); pick one with \"series\"");
+  EXPECT_EQ(read_volume_info(dicom_spec(dir / "two", b.series)).dims, (Index3{4, 5, 2}));
+  EXPECT_EQ(read_volume_info(dicom_spec(dir / "two", a.series)).dims, (Index3{6, 5, 3}));
+  EXPECT_NE(dicom_error(dicom_spec(dir / "two", "9.9")).find("no series 9.9 (the folder has "), std::string::npos);
+}
+
+TEST(Dicom, SlicesOfDifferentSizesOrNoImagesAreRefused) {
+  test::TempDir dir;
+  SliceWrite w;
+  write_series(dir / "mixed", w, 3);
+  SliceWrite wide = w;
+  wide.columns = 8;
+  write_slice(dir / "mixed" / "wide", wide, 3, 100 + 2.5 * 3);
+  const std::string e = dicom_error(dicom_spec(dir / "mixed"));
+  EXPECT_EQ(e.rfind("file " + (dir / "mixed" / "wide").string() + ": is 8x5, the series' first slice 6x5", 0), 0u) << e;
+  fs::create_directories(dir / "none");
+  test::write_file(dir / "none" / "readme.txt", test::as_bytes("hello"));
+  EXPECT_EQ(dicom_error(dicom_spec(dir / "none")),
+            "dicom " + (dir / "none").string() + ": no DICOM image in the folder (1 files)");
+}
+
+}  // namespace
+}  // namespace bc
