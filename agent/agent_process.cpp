@@ -127,7 +127,8 @@ class Agent {
   void post_survey(const proto::Survey& request, std::string scene_json) {
     slow_->post("survey", [this, request, scene_json = std::move(scene_json), connection = connection_] {
       try {
-        VolumeSurvey survey = survey_volume(scene_json, request.want_window, request.want_ranges, opened_, roots_);
+        VolumeSurvey survey = survey_volume(scene_json, request.want_window, request.want_ranges,
+                                            request.want_histogram, opened_, roots_);
         return SlowWork::Answer([this, request, connection, survey = std::move(survey)] {
           if (connection == connection_) send_survey(request, survey);
         });
@@ -154,6 +155,13 @@ class Agent {
       r.has_ranges = true;
       r.bricks = static_cast<std::uint32_t>(survey.ranges->size());
       const auto bytes = proto::encode_ranges(*survey.ranges);
+      payload.emplace_back(bytes.data(), bytes.size());
+    } else {
+      payload.emplace_back(0);
+    }
+    if (survey.histogram) {
+      r.has_histogram = true;
+      const auto bytes = proto::encode_histogram(*survey.histogram);
       payload.emplace_back(bytes.data(), bytes.size());
     } else {
       payload.emplace_back(0);

@@ -83,15 +83,21 @@ std::shared_ptr<const VolumeSource> open_for(const Scene& scene, const std::stri
 
 }  // namespace
 
-VolumeSurvey survey_volume(const std::string& scene_json, bool want_window, bool want_ranges, OpenedVolume& opened,
-                           const std::vector<std::filesystem::path>& roots) {
+VolumeSurvey survey_volume(const std::string& scene_json, bool want_window, bool want_ranges, bool want_histogram,
+                           OpenedVolume& opened, const std::vector<std::filesystem::path>& roots) {
   const json doc = parse_json_input(scene_json, "survey message");
   const Scene scene = parse_scene(doc, "scene from manager", "/");
   check_volume_access(scene.volume, roots);
   const auto volume = open_for(scene, doc.at("volume").dump(), opened);
   VolumeSurvey out;
-  if (want_ranges)
-    out.ranges = brick_ranges(scene.volume, *volume, BrickGrid(volume->info().dims, scene.render.brick_size));
+  const BrickGrid grid(volume->info().dims, scene.render.brick_size);
+  if (want_histogram) {
+    BrickSurvey survey = brick_survey(scene.volume, *volume, grid);
+    out.histogram = survey.histogram;
+    if (want_ranges) out.ranges = std::move(survey.ranges);
+  } else if (want_ranges) {
+    out.ranges = brick_ranges(scene.volume, *volume, grid);
+  }
   if (want_window) out.window = default_window(scene.volume, *volume, out.ranges ? &*out.ranges : nullptr);
   return out;
 }

@@ -58,11 +58,13 @@ std::string check_job(const FrameAssets& assets, const protocol::Job& job, const
 // reads voxels): the contract §1 default window and the value range of every brick of
 // render.brick_size (brick_ranges.h: cached beside the file, so a later survey is a file read).
 
+// The value histogram (contract §2.1) comes from the same pass and cache as the ranges.
 struct VolumeSurvey {
   std::optional<ValueRange> window;
   std::optional<std::vector<BrickValueRange>> ranges;
+  std::optional<ValueHistogram> histogram;
 };
-VolumeSurvey survey_volume(const std::string& scene_json, bool want_window, bool want_ranges, OpenedVolume& opened,
-                           const std::vector<std::filesystem::path>& roots);
+VolumeSurvey survey_volume(const std::string& scene_json, bool want_window, bool want_ranges, bool want_histogram,
+                           OpenedVolume& opened, const std::vector<std::filesystem::path>& roots);
 
 }  // namespace bc

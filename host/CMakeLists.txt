@@ -12,6 +12,7 @@ add_library(brickcast_volume
   volume/brick_data.cpp
   volume/brick_cache.cpp
   volume/brick_ranges.cpp
+  volume/value_histogram.cpp
   volume/volume_checks.cpp
   volume/value_range.cpp
   volume/procedural_volume_source.cpp
@@ -39,6 +40,8 @@ add_library(brickcast_render
   scene/scene_parser.cpp
   scene/transfer_function.cpp
   scene/tf_sources.cpp
+  scene/histogram_tf.cpp
+  scene/camera_path.cpp
   scene/volume_file_scene.cpp
 )
 target_include_directories(brickcast_render PUBLIC ${PROJECT_SOURCE_DIR})
@@ -68,7 +71,7 @@ target_include_directories(brickcast_frame PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_frame PUBLIC brickcast_render brickcast_scheduler brickcast_vulkan)
 
 # The manager–agent protocol over ZeroMQ.
-add_library(brickcast_protocol protocol/messages.cpp protocol/zmq_transport.cpp protocol/curve_keys.cpp protocol/scene_message.cpp)
+add_library(brickcast_protocol protocol/messages.cpp protocol/zmq_transport.cpp protocol/curve_keys.cpp protocol/scene_message.cpp protocol/survey_check.cpp)
 target_include_directories(brickcast_protocol PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_protocol PUBLIC brickcast_render cppzmq)
 

@@ -11,6 +11,7 @@ add_executable(brickcast
   tf_command.cpp
   frame_report.cpp
   distributed_options.cpp
+  frame_sequence.cpp
 )
 target_link_libraries(brickcast PRIVATE
   brickcast_serve brickcast_study brickcast_manager brickcast_agent brickcast_frame brickcast_renderers brickcast_vulkan brickcast_image_io

@@ -99,7 +99,7 @@ namespace {
 // is empty; the figures add up over the stripes.
 ManagedFrame run_distributed(const Scene& scene, const DistributedOptions& o, const std::string& compositor,
                              const std::string& device, int frames, std::vector<double>& frame_seconds,
-                             const std::vector<Stripe>& stripes, StripedOutputs* striped) {
+                             const std::vector<Stripe>& stripes, StripedOutputs* striped, Scene& rendered) {
   ManagerOptions mo = manager_options(o, compositor, device);
   mo.min_agents = min_agents(o);
   const auto ipc_dir = bind_local_agents_over_ipc(o, mo);
@@ -139,9 +139,14 @@ ManagedFrame run_distributed(const Scene& scene, const DistributedOptions& o, co
     }
     frame_seconds.push_back(f.output.stats.wall_seconds);
   }
+  rendered = manager.scene();  // the default transfer function resolved (contract §2.1)
   manager.dismiss_agents();
   return f;
 }
+
+void print_agent_summary(const ManagedFrame& f);
+
+}  // namespace
 
 // Per-agent figures for the stats JSON, and printed as a summary.
 nlohmann::json agents_json(const ManagedFrame& f) {
@@ -165,6 +170,8 @@ nlohmann::json agents_json(const ManagedFrame& f) {
           {"wasted_agent_seconds", f.wasted_agent_seconds}};
 }
 
+namespace {
+
 void print_agent_summary(const ManagedFrame& f) {
   const double wall = std::max(1e-9, f.output.stats.wall_seconds);
   for (const AgentReport& a : f.agents)
@@ -182,6 +189,30 @@ void add_stripe_entries(nlohmann::json& extra, const std::vector<Stripe>& stripe
   extra["stripe_rows"] = stripes.front().rows;
 }
 
+void render_distributed_frames(const std::vector<Scene>& scenes, const DistributedOptions& o,
+                               const OutputOptions& output, const std::string& compositor, const std::string& device,
+                               const std::function<void(int, const ManagedFrame&, const Scene&)>& done) {
+  if (scenes.empty()) return;
+  if (output_stripes(output, scenes.front()).size() > 1)
+    throw Error("an animation's frames are rendered whole: " + std::to_string(scenes.front().image.width) + "x" +
+                std::to_string(scenes.front().image.height) + " does not fit --image-budget " +
+                std::to_string(output.image_budget_mib) + " MiB; raise it");
+  ManagerOptions mo = manager_options(o, compositor, device);
+  mo.min_agents = min_agents(o);
+  // The progress over the whole animation is the sequence's; a frame's own would bury it.
+  mo.progress = mo.log_progress = false;
+  const auto ipc_dir = bind_local_agents_over_ipc(o, mo);
+  Manager manager(scenes.front(), mo);
+  for (const auto& ep : manager.endpoints()) spdlog::info("manager: listening on {}", ep);
+  const std::unique_ptr<AgentLauncher> agents = start_agents(scenes.front(), o, manager);
+  for (std::size_t i = 0; i < scenes.size(); ++i) {
+    if (i > 0) manager.set_scene(scenes[i]);  // the agents keep their bricks, the survey is kept
+    const ManagedFrame f = manager.render_frame();
+    done(int(i), f, manager.scene());
+  }
+  manager.dismiss_agents();
+}
+
 void render_distributed_and_report(const Scene& scene, const DistributedOptions& o, const OutputOptions& output,
                                    const std::string& compositor, const std::string& device, int frames,
                                    nlohmann::json extra) {
@@ -190,13 +221,14 @@ void render_distributed_and_report(const Scene& scene, const DistributedOptions&
   if (stripes.size() > 1) striped.emplace(output, scene);
   add_stripe_entries(extra, stripes);
   std::vector<double> frame_seconds;
-  const ManagedFrame f =
-      run_distributed(scene, o, compositor, device, frames, frame_seconds, stripes, striped ? &*striped : nullptr);
+  Scene rendered = scene;
+  const ManagedFrame f = run_distributed(scene, o, compositor, device, frames, frame_seconds, stripes,
+                                         striped ? &*striped : nullptr, rendered);
   if (striped) striped->finish();
   extra.update(agents_json(f));
   extra["frame_seconds"] = frame_seconds;
   const VolumeInfo info = read_volume_info(scene.volume);
-  write_outputs(output, f.output, scene, info, describe_volume(scene.volume, info), extra);
+  write_outputs(output, f.output, rendered, info, describe_volume(scene.volume, info), extra);
   print_agent_summary(f);
 }
 

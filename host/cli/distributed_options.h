@@ -2,6 +2,7 @@
 // Options shared by `brickcast render --agents ...` and `brickcast manager`: how the manager
 // binds, schedules, secures itself and which agents it starts.
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -52,6 +53,14 @@ ManagerOptions manager_options(const DistributedOptions& o, const std::string& c
 // opened before any work (an EXR that cannot fit is refused first), `frames` frames, the outputs
 // and the stats (`extra`, then stripes, stripe_rows, frame_seconds and agents_json), and the
 // agents' summary printed.
+// contract §16: each scene a frame, by one manager and one pool of agents (bricks kept warm);
+// `done(i, frame, scene)` is called as frame i completes, with the scene the manager rendered
+// (its default transfer function resolved, §2.1). Every frame must fit --image-budget whole.
+void render_distributed_frames(const std::vector<Scene>& scenes, const DistributedOptions& o,
+                               const OutputOptions& output, const std::string& compositor, const std::string& device,
+                               const std::function<void(int, const ManagedFrame&, const Scene&)>& done);
+nlohmann::json agents_json(const ManagedFrame& f);
+
 void render_distributed_and_report(const Scene& scene, const DistributedOptions& o, const OutputOptions& output,
                                    const std::string& compositor, const std::string& device, int frames,
                                    nlohmann::json extra);

@@ -108,6 +108,10 @@ void write_outputs(const OutputOptions& o, const FrameOutput& frame, const Scene
                         {"tile_format", to_string(scene.render.tile_format)}};
     // The camera as rendered, framed or not (contract §14): pin a view by pasting it into a scene.
     j["camera"] = camera_json(scene.camera);
+    // The points as rendered (contract §2.1's default resolved): pin them by pasting them too.
+    nlohmann::json points = nlohmann::json::array();
+    for (const TfPoint& p : scene.transfer_function.points()) points.push_back({p.s, p.r, p.g, p.b, p.a});
+    j["transfer_function"] = {{"points", points}};
     if (scene.framing) {
       const Framing& f = *scene.framing;
       j["framing"] = {{"view", f.view},

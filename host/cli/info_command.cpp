@@ -104,7 +104,7 @@ json header_json(const Scene& scene, const VolumeInfo& info) {
 }
 
 json build_report(const InfoOptions& o) {
-  const Scene scene = load_scene_or_volume(o.input, o.overrides);
+  Scene scene = load_scene_or_volume(o.input, o.overrides);
   const VolumeSpec& spec = scene.volume;
   const VolumeInfo header = read_volume_info(spec);
   const BrickGrid grid(header.dims, scene.render.brick_size);
@@ -117,7 +117,8 @@ json build_report(const InfoOptions& o) {
                      {"decoded_copy", decoded ? json(decoded->string()) : json(nullptr)}};
 
   const auto volume = open_volume(spec);
-  const std::vector<BrickValueRange> ranges = brick_ranges(spec, *volume, grid);
+  const BrickSurvey survey = brick_survey(spec, *volume, grid);
+  const std::vector<BrickValueRange>& ranges = survey.ranges;
   const ValueRange data = window_of_ranges(ranges);
   bool pos_inf = false, neg_inf = false;
   for (const BrickValueRange& r : ranges) {
@@ -125,6 +126,8 @@ json build_report(const InfoOptions& o) {
     neg_inf = neg_inf || r.neg_inf;
   }
   const ValueRange default_w = default_window(spec, *volume, &ranges);
+  const bool from_histogram = bool(scene.histogram_tf);
+  resolve_histogram_tf(scene, survey.histogram, default_w);  // contract §2.1, as render resolves it
   const FrameSetup frame(scene, header, default_w);
   report["values"] = {{"min", data.lo}, {"max", data.hi}, {"has_pos_inf", pos_inf}, {"has_neg_inf", neg_inf}};
   report["window"] = {{"lo", frame.window.lo},
@@ -140,7 +143,8 @@ json build_report(const InfoOptions& o) {
                       {"counts", grid.counts()},
                       {"total", grid.brick_count()},
                       {"empty_under_transfer_function", empty},
-                      {"transfer_function_points", scene.transfer_function.points().size()}};
+                      {"transfer_function_points", scene.transfer_function.points().size()},
+                      {"transfer_function_from_histogram", from_histogram}};
 
   // Memory: the grid in its own type; one brick with its ghost layers (what a job holds); the
   // image the manager accumulates (RGBA32F) and the tiles of one frame at most (every brick's

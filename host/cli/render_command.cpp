@@ -12,9 +12,11 @@
 #include "host/cli/commands.h"
 #include "host/cli/distributed_options.h"
 #include "host/cli/frame_report.h"
+#include "host/cli/frame_sequence.h"
 #include "host/composite/cpu_compositor.h"
 #include "host/error.h"
 #include "host/frame/local_frame.h"
+#include "host/scene/camera_path.h"
 #include "host/scene/scene_parser.h"
 #include "host/scene/volume_file_scene.h"
 #include "host/study/quality_choice.h"
@@ -37,6 +39,10 @@ struct RenderOptions {
   int frames = 1;
   std::string quality;  // psnr=DB
   DistributedOptions distributed;
+  int orbit = 0;  // contract §16: frames of an orbit (0: none)
+  std::string axis = "up";
+  std::optional<double> elevation;
+  double fps = 24;  // of an encoded video
 };
 
 // With more than one stripe, the last frame's stripes go to `striped` as they are rendered and
@@ -110,13 +116,74 @@ nlohmann::json quality_json(const QualityChoice& q) {
             {"preintegrated", q.render.preintegrated}}}};
 }
 
+// contract §16: an orbit or the scene's animation, one frame per scene, outputs numbered.
+void run_sequence(const RenderOptions& o, Scene scene) {
+  if (!o.quality.empty()) throw Error("--quality picks settings for one frame: leave it out of an animation");
+  if (o.frames != 1) throw Error("--frames repeats one frame for timing: leave it out of an animation");
+  const bool distributed = !o.distributed.agents.empty();
+  std::shared_ptr<const VolumeSource> volume;
+  if (!distributed) {
+    volume = open_volume(scene.volume);
+    resolve_histogram_tf(scene, *volume);  // contract §2.1, before the frames copy the scene
+  }
+  const OrbitAxis axis = o.axis == "x"   ? OrbitAxis::X
+                         : o.axis == "y" ? OrbitAxis::Y
+                         : o.axis == "z" ? OrbitAxis::Z
+                                         : OrbitAxis::Up;
+  const std::vector<Scene> scenes =
+      o.orbit > 0 ? orbit_scenes(scene, o.orbit, axis, o.elevation) : animation_scenes(scene);
+  FrameSequence seq(o.output, int(scenes.size()), o.fps);
+  const VolumeInfo info = volume ? volume->info() : read_volume_info(scene.volume);
+  const std::string described = volume ? volume->describe() : describe_volume(scene.volume, info);
+  if (distributed) {
+    render_distributed_frames(scenes, o.distributed, o.output, o.compositor.empty() ? "cpu" : o.compositor, o.device,
+                              [&](int i, const ManagedFrame& f, const Scene& rendered) {
+                                nlohmann::json extra = agents_json(f);
+                                seq.frame_done(i, f.output, rendered, info, described, extra);
+                              });
+  } else {
+    if (output_stripes(o.output, scene).size() > 1)
+      throw Error("an animation's frames are rendered whole: raise --image-budget");
+    std::shared_ptr<VulkanContext> vk;
+    auto vulkan = [&] {
+      if (!vk) vk = VulkanContext::create(o.device);
+      return vk;
+    };
+    if (o.renderer == "reference")
+      throw Error("--renderer reference renders single frames: use cpu or vulkan for an animation");
+    const std::string& renderer_name = o.renderer;
+    std::unique_ptr<BrickRenderer> renderer = make_brick_renderer(renderer_name, o.threads, vk, o.device);
+    std::unique_ptr<Compositor> compositor;
+    const std::string comp = o.compositor.empty() ? (renderer_name == "vulkan" ? "vulkan" : "cpu") : o.compositor;
+    if (comp == "vulkan")
+      compositor = make_vulkan_compositor(vulkan());
+    else
+      compositor = std::make_unique<CpuCompositor>();
+    BrickCache cache(std::uint64_t(4) << 30);  // bricks kept from frame to frame
+    const ValueRange default_w = volume->default_window();
+    const std::vector<BrickValueRange> ranges =
+        scene.render.skip_empty ? brick_ranges(scene.volume, *volume, BrickGrid(info.dims, scene.render.brick_size))
+                                : std::vector<BrickValueRange>{};
+    for (std::size_t i = 0; i < scenes.size(); ++i) {
+      const FrameSetup frame(scenes[i], info, default_w);
+      const FrameOutput out = render_local_frame(frame, *volume, *renderer, *compositor, &cache, ranges);
+      seq.frame_done(int(i), out, scenes[i], info, described, nlohmann::json::object());
+    }
+  }
+  seq.finish();
+}
+
 void run_render(const RenderOptions& o) {
   Scene scene = load_scene_or_volume(o.scene, o.overrides);
+  if (o.orbit > 0 || scene.animation) return run_sequence(o, std::move(scene));
   const bool distributed = !o.distributed.agents.empty();
   // With agents in Shared mode this process reads no voxel (the manager's rule) unless
   // --quality renders its preview here.
   std::shared_ptr<const VolumeSource> volume;
   if (!distributed || !o.quality.empty()) volume = open_volume(scene.volume);
+  // contract §2.1: a scene without a transfer function gets it from the histogram here when this
+  // process reads the volume, else from the agents' survey (the manager resolves it).
+  if (volume) resolve_histogram_tf(scene, *volume);
   nlohmann::json extra = nlohmann::json::object();
   if (!o.quality.empty()) {
     const QualityChoice q =
@@ -172,6 +239,16 @@ void register_render_command(CLI::App& app) {
   cmd->add_option("--agents", opts->distributed.agents,
                   "Render with a manager and agents it starts: local:N[:cpu|vulkan|DEVICE] or slurm:N[:...]");
   add_distributed_options(cmd, opts->distributed, false);
+  cmd->add_option("--orbit", opts->orbit,
+                  "Render N frames turning the eye once about the target (out.png -> out-0000.png ...; "
+                  "out.mp4 or .webm through ffmpeg)")
+      ->check(CLI::Range(1, 100000));
+  cmd->add_option("--axis", opts->axis, "The orbit's axis: up (the camera's) | x | y | z")
+      ->check(CLI::IsMember({"up", "x", "y", "z"}));
+  cmd->add_option("--elevation", opts->elevation, "Degrees above the plane normal to the orbit's axis")
+      ->check(CLI::Range(-90.0, 90.0));
+  cmd->add_option("--fps", opts->fps, "Frames a second of an encoded video (default 24)")
+      ->check(CLI::Range(1.0, 240.0));
   cmd->callback([opts] { run_render(*opts); });
 }
 

@@ -72,11 +72,14 @@ void run_serve(const ServeOptions& o) {
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
-  const Scene scene = load_scene_or_volume(o.input, o.overrides);
+  Scene scene = load_scene_or_volume(o.input, o.overrides);
   const HttpServerOptions http = http_options(o);
   // The page's histogram needs voxels: this process reads them once (slices, value_range.h),
-  // as `render --quality` does for its preview; agents still read their own bricks.
+  // as `render --quality` does for its preview; agents still read their own bricks. A scene
+  // without a transfer function gets its default here (contract §2.1, a survey it caches), so
+  // the page starts from its points.
   std::shared_ptr<const VolumeSource> volume = open_volume(scene.volume);
+  resolve_histogram_tf(scene, *volume);
   VolumeFacts facts;
   facts.info = volume->info();
   facts.default_window = default_window(scene.volume, *volume, nullptr);

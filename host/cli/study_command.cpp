@@ -29,8 +29,9 @@ struct StudyCommandOptions {
 };
 
 void run_study_command(StudyCommandOptions& o) {
-  const Scene scene = load_scene_or_volume(o.scene, o.overrides);
+  Scene scene = load_scene_or_volume(o.scene, o.overrides);
   const auto volume = open_volume(scene.volume);
+  resolve_histogram_tf(scene, *volume);  // contract §2.1: the default transfer function
   o.study.log = [](const std::string& s) { std::fprintf(stderr, "study: %s\n", s.c_str()); };
   const std::vector<StudyPoint> points = run_study(scene, *volume, o.study);
   std::filesystem::create_directories(o.out);

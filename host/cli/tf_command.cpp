@@ -27,14 +27,17 @@ struct TfExportOptions {
 };
 
 void run_tf_export(const TfExportOptions& o) {
-  const Scene scene = load_scene_or_volume(o.scene, o.overrides);
+  Scene scene = load_scene_or_volume(o.scene, o.overrides);
   ValueRange window;
-  if (scene.window) {
+  if (scene.window && !scene.histogram_tf) {
     window = {(*scene.window)[0], (*scene.window)[1]};
   } else {
-    // contract §1.1: the volume's own range (a scan, or its cached brick ranges' reuse).
+    // contract §1.1: the volume's own range (a scan, or its cached brick ranges' reuse); a scene
+    // without a transfer function exports its default (§2.1), from the survey.
     const auto volume = open_volume(scene.volume);
-    window = default_window(scene.volume, *volume, nullptr);
+    resolve_histogram_tf(scene, *volume);
+    window = scene.window ? ValueRange{(*scene.window)[0], (*scene.window)[1]}
+                          : default_window(scene.volume, *volume, nullptr);
   }
   if (!(window.hi > window.lo))
     throw Error(o.scene + ": window [" + std::to_string(window.lo) + ", " + std::to_string(window.hi) +

@@ -7,6 +7,7 @@
 #include <deque>
 #include <map>
 #include <set>
+#include <span>
 
 #include <spdlog/spdlog.h>
 #include <nlohmann/json.hpp>
@@ -19,6 +20,7 @@
 #include "host/manager/trace_file.h"
 #include "host/manager/zap_authenticator.h"
 #include "host/protocol/scene_message.h"
+#include "host/protocol/survey_check.h"
 #include "host/protocol/zmq_transport.h"
 #include "host/render/brick_visibility.h"
 #include "host/render/tile_footprint.h"
@@ -146,6 +148,7 @@ class Manager::Impl {
   }
 
   std::optional<ValueRange> window() const { return window_; }
+  const Scene& scene() const { return scene_; }
 
   const std::vector<std::string>& endpoints() const { return endpoints_; }
   const std::string& public_key() const {
@@ -175,12 +178,18 @@ class Manager::Impl {
     return double(c.count()) / full;
   }
 
-  bool facts_known() const { return window_ && (!scene_.render.skip_empty || ranges_); }
+  // contract §2.1: a scene without its own transfer function waits for the histogram too.
+  bool wants_histogram() const { return scene_.histogram_tf && !histogram_; }
+  bool facts_known() const { return window_ && (!scene_.render.skip_empty || ranges_) && !wants_histogram(); }
   // Inline mode reads the voxels itself: brick by brick (brick_ranges.h), never the whole volume
   // in one buffer.
   void inline_facts() {
     if (!volume_) return;
-    if (scene_.render.skip_empty && !ranges_) ranges_ = brick_ranges(scene_.volume, *volume_, grid_);
+    if ((scene_.render.skip_empty && !ranges_) || wants_histogram()) {
+      BrickSurvey survey = brick_survey(scene_.volume, *volume_, grid_);
+      if (scene_.render.skip_empty) ranges_ = std::move(survey.ranges);
+      histogram_ = survey.histogram;
+    }
     if (!window_) {
       if (!default_window_) default_window_ = default_window(scene_.volume, *volume_, ranges_ ? &*ranges_ : nullptr);
       window_ = default_window_;
@@ -238,6 +247,7 @@ class Manager::Impl {
   std::vector<std::string> endpoints_;
   std::string scene_json_, terms_json_;
   std::optional<std::vector<BrickValueRange>> ranges_;  // with render.skip_empty
+  std::optional<ValueHistogram> histogram_;             // for a scene's histogram_tf (any brick size)
   std::uint32_t survey_id_ = 0;
   // The agents asked for the survey (routing ids), and when another is asked too: one that
   // heartbeats but never answers must not hold the manager for ever.
@@ -286,9 +296,17 @@ ManagedFrame Manager::render_frame(std::optional<Stripe> stripe, const std::func
 }
 void Manager::set_scene(const Scene& scene) { impl_->set_scene(scene); }
 std::optional<ValueRange> Manager::window() const { return impl_->window(); }
+const Scene& Manager::scene() const { return impl_->scene(); }
 void Manager::dismiss_agents() { impl_->dismiss_agents(); }
 
-void Manager::Impl::volume_facts_known() { frame_ = FrameSetup(scene_, info_, *window_); }
+void Manager::Impl::volume_facts_known() {
+  if (scene_.histogram_tf) {
+    // contract §2.1: resolved here, so agents get plain points and frame_ skips by them.
+    resolve_histogram_tf(scene_, *histogram_, *window_);
+    scene_json_ = scene_document(scene_).dump();
+  }
+  frame_ = FrameSetup(scene_, info_, *window_);
+}
 
 void Manager::Impl::send_survey() {
   // The longest-connected agent not yet asked. While none has answered, one more is asked after
@@ -311,13 +329,14 @@ void Manager::Impl::send_survey() {
   s.id = survey_id_;
   s.want_window = !window_;
   s.want_ranges = scene_.render.skip_empty && !ranges_;
+  s.want_histogram = wants_histogram();
   std::vector<zmq::message_t> payload;
   payload.push_back(frame_of(scene_json_));
   proto::send(router_, s, std::move(payload), next->routing_id);
-  spdlog::info("manager: asked {} for the volume's {}", next->report.name,
-               s.want_window && s.want_ranges ? "window and brick ranges"
-               : s.want_window                ? "window"
-                                              : "brick ranges");
+  std::string what = s.want_window ? "window" : "";
+  for (const auto& [want, name] : {std::pair{s.want_ranges, "brick ranges"}, {s.want_histogram, "histogram"}})
+    if (want) what += (what.empty() ? "" : ", ") + std::string(name);
+  spdlog::info("manager: asked {} for the volume's {}", next->report.name, what);
 }
 
 bool Manager::Impl::survey(const std::function<bool()>& superseded) {
@@ -340,24 +359,15 @@ bool Manager::Impl::survey(const std::function<bool()>& superseded) {
 void Manager::Impl::on_survey_result(Connection& c, const proto::SurveyResult& m,
                                      std::vector<zmq::message_t>& payload) {
   if (!surveying(c.routing_id) || m.id != survey_id_) return;  // an answer we no longer wait for
-  const bool want_window = !window_, want_ranges = scene_.render.skip_empty && !ranges_;
-  if (m.has_window != want_window || m.has_ranges != want_ranges)
-    return misbehaved(c.routing_id, "survey result does not answer what was asked");
-  if (m.has_window && !(std::isfinite(m.lo) && std::isfinite(m.hi) && m.lo <= m.hi))
-    return misbehaved(c.routing_id, "survey result: window is not finite lo <= hi");
-  std::optional<std::vector<BrickValueRange>> ranges;
-  if (m.has_ranges) {
-    if (m.bricks != std::uint64_t(grid_.brick_count()))
-      return misbehaved(c.routing_id, "survey result: " + std::to_string(m.bricks) + " brick ranges for " +
-                                          std::to_string(grid_.brick_count()) + " bricks");
-    ranges = proto::decode_ranges(payload[0].data(), payload[0].size(), m.bricks);
-    if (!ranges) return misbehaved(c.routing_id, "survey result: malformed brick ranges");
-    for (const BrickValueRange& r : *ranges)
-      if (std::isnan(r.lo) || std::isnan(r.hi) || (r.lo <= r.hi && !(std::isfinite(r.lo) && std::isfinite(r.hi))))
-        return misbehaved(c.routing_id, "survey result: a brick range is not finite lo <= hi (or empty)");
-  }
-  if (m.has_window) default_window_ = window_ = ValueRange{m.lo, m.hi};
-  if (ranges) ranges_ = std::move(ranges);
+  auto bytes = [](const zmq::message_t& f) { return std::span(static_cast<const std::byte*>(f.data()), f.size()); };
+  proto::SurveyCheck checked =
+      proto::check_survey_result(m, bytes(payload[0]), bytes(payload[1]),
+                                 {!window_, scene_.render.skip_empty && !ranges_, wants_histogram()}, grid_);
+  if (!checked.answer) return misbehaved(c.routing_id, checked.error);
+  proto::SurveyAnswer& a = *checked.answer;
+  if (a.window) default_window_ = window_ = a.window;
+  if (a.ranges) ranges_ = std::move(a.ranges);
+  if (a.histogram) histogram_ = a.histogram;
   spdlog::info("manager: {} surveyed the volume", c.report.name);
   survey_agents_.clear();
 }

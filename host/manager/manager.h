@@ -74,10 +74,10 @@ struct ManagedFrame {
 
 // The manager never reads a voxel in Shared mode: it knows the volume by its header
 // (read_volume_info) and asks an agent, with a survey message, for what needs the voxels: the
-// contract §1 default window (unless the scene sets one) and, with render.skip_empty, each brick's
-// value range. The answer is kept for every later frame. In Inline mode it opens the volume
-// itself and reads one brick at a time to ship it (a compressed file from a decoded raw copy,
-// host/volume/decoded_copy.h: decoded whole once, on the first run on that host).
+// contract §1 default window (unless the scene sets one), with render.skip_empty each brick's
+// value range, and for a scene without a transfer function the value histogram (§2.1). The answer is kept for every
+// later frame. In Inline mode it opens the volume itself and reads one brick at a time to ship it (a compressed file
+// from a decoded raw copy, host/volume/decoded_copy.h: decoded whole once, on the first run on that host).
 class Manager {
  public:
   Manager(const Scene& scene, ManagerOptions options);
@@ -104,6 +104,9 @@ class Manager {
   void set_scene(const Scene& scene);
   // The window frames use: the scene's, else the contract §1 default once surveyed.
   std::optional<ValueRange> window() const;
+  // The scene frames use: the last one given, its default transfer function resolved into
+  // points (contract §2.1) once the survey brought the histogram.
+  const Scene& scene() const;
   // Tells every connected agent goodbye (they exit).
   void dismiss_agents();
 

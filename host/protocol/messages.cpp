@@ -103,9 +103,11 @@ void body(wire::Writer&, const Bye&) {}
 void body(wire::Writer& w, const Failed& m) { w.put(m.frame).put(m.brick).put(m.attempt); }
 void body(wire::Writer& w, const Survey& m) {
   w.put(m.id).put<std::uint8_t>(m.want_window ? 1 : 0).put<std::uint8_t>(m.want_ranges ? 1 : 0);
+  w.put<std::uint8_t>(m.want_histogram ? 1 : 0);
 }
 void body(wire::Writer& w, const SurveyResult& m) {
   w.put(m.id).put<std::uint8_t>(m.has_window ? 1 : 0).put<std::uint8_t>(m.has_ranges ? 1 : 0);
+  w.put<std::uint8_t>(m.has_histogram ? 1 : 0);
   w.put(m.lo).put(m.hi).put(m.bricks);
 }
 
@@ -162,18 +164,22 @@ bool read_body(wire::Reader& r, Failed& m, std::string&) {
   return r.get(m.frame) && r.get(m.brick) && r.get(m.attempt);
 }
 bool read_body(wire::Reader& r, Survey& m, std::string& why) {
-  std::uint8_t w = 0, g = 0;
-  if (!(r.get(m.id) && r.get(w) && r.get(g))) return false;
+  std::uint8_t w = 0, g = 0, h = 0;
+  if (!(r.get(m.id) && r.get(w) && r.get(g) && r.get(h))) return false;
   m.want_window = w != 0;
   m.want_ranges = g != 0;
-  return flag(w, "survey want_window", why) && flag(g, "survey want_ranges", why);
+  m.want_histogram = h != 0;
+  return flag(w, "survey want_window", why) && flag(g, "survey want_ranges", why) &&
+         flag(h, "survey want_histogram", why);
 }
 bool read_body(wire::Reader& r, SurveyResult& m, std::string& why) {
-  std::uint8_t w = 0, g = 0;
-  if (!(r.get(m.id) && r.get(w) && r.get(g) && r.get(m.lo) && r.get(m.hi) && r.get(m.bricks))) return false;
+  std::uint8_t w = 0, g = 0, h = 0;
+  if (!(r.get(m.id) && r.get(w) && r.get(g) && r.get(h) && r.get(m.lo) && r.get(m.hi) && r.get(m.bricks))) return false;
   m.has_window = w != 0;
   m.has_ranges = g != 0;
-  return flag(w, "survey-result has_window", why) && flag(g, "survey-result has_ranges", why);
+  m.has_histogram = h != 0;
+  return flag(w, "survey-result has_window", why) && flag(g, "survey-result has_ranges", why) &&
+         flag(h, "survey-result has_histogram", why);
 }
 
 template <typename T>
@@ -241,9 +247,8 @@ std::size_t payload_frames(const Message& m) {
         using T = std::decay_t<decltype(msg)>;
         if constexpr (std::is_same_v<T, Scene>) return 2;
         if constexpr (std::is_same_v<T, Job>) return std::size_t(msg.has_alpha) + std::size_t(msg.inline_voxels);
-        if constexpr (std::is_same_v<T, TileResult> || std::is_same_v<T, Failed> || std::is_same_v<T, Survey> ||
-                      std::is_same_v<T, SurveyResult>)
-          return 1;
+        if constexpr (std::is_same_v<T, SurveyResult>) return 2;
+        if constexpr (std::is_same_v<T, TileResult> || std::is_same_v<T, Failed> || std::is_same_v<T, Survey>) return 1;
         return 0;
       },
       m);
@@ -274,6 +279,23 @@ std::optional<std::vector<BrickValueRange>> decode_ranges(const void* data, std:
     b.neg_inf = flags & 2;
   }
   return out;
+}
+
+std::vector<std::byte> encode_histogram(const ValueHistogram& h) {
+  wire::Writer w;
+  w.put(h.lo).put(h.hi);
+  for (std::uint64_t c : h.counts) w.put(c);
+  return w.take();
+}
+
+std::optional<ValueHistogram> decode_histogram(const void* data, std::size_t size) {
+  if (size != kHistogramBytes) return std::nullopt;
+  wire::Reader r(data, size);
+  ValueHistogram h;
+  if (!(r.get(h.lo) && r.get(h.hi))) return std::nullopt;
+  for (std::uint64_t& c : h.counts)
+    if (!r.get(c)) return std::nullopt;
+  return h;
 }
 
 }  // namespace bc::protocol

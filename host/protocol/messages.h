@@ -71,13 +71,16 @@ struct Survey {
   std::uint32_t id = 0;
   bool want_window = false;
   bool want_ranges = false;
+  bool want_histogram = false;  // contract §2.1: the scene's transfer function comes from it
 };
-// agent -> manager: the answer. Payload frame: `bricks` ranges of kRangeBytes each (encode_ranges)
-// when has_ranges, else empty.
+// agent -> manager: the answer. Payload frames: `bricks` ranges of kRangeBytes each
+// (encode_ranges) when has_ranges, else empty; the histogram (kHistogramBytes, encode_histogram)
+// when has_histogram, else empty.
 struct SurveyResult {
   std::uint32_t id = 0;
   bool has_window = false;
   bool has_ranges = false;
+  bool has_histogram = false;
   double lo = 0, hi = 0;  // the window, when has_window
   std::uint32_t bricks = 0;
 };
@@ -112,5 +115,11 @@ constexpr std::size_t kRangeBytes = 17;
 std::vector<std::byte> encode_ranges(const std::vector<BrickValueRange>& ranges);
 // Empty when `size` is not count * kRangeBytes or a flag byte has unknown bits.
 std::optional<std::vector<BrickValueRange>> decode_ranges(const void* data, std::size_t size, std::size_t count);
+
+// The value histogram on the wire: f64 lo, f64 hi, then kHistogramBins u64 counts.
+constexpr std::size_t kHistogramBytes = 16 + 8 * std::size_t(kHistogramBins);
+std::vector<std::byte> encode_histogram(const ValueHistogram& h);
+// Empty when `size` is not kHistogramBytes (the values are checked by check_survey_result).
+std::optional<ValueHistogram> decode_histogram(const void* data, std::size_t size);
 
 }  // namespace bc::protocol

@@ -48,8 +48,12 @@ nlohmann::json scene_document(const Scene& s) {
                  {"up", {c.up.x, c.up.y, c.up.z}},
                  {"fov_y", c.fov_y}};
   if (c.projection == Camera::Projection::Orthographic) camera["height"] = c.height;
+  // contract §2.1: an unresolved default goes as such (a survey's scene); resolved, as points.
+  const json tf = s.histogram_tf ? json{{"auto", s.histogram_tf->preset},
+                                        {"percentiles", {s.histogram_tf->low, s.histogram_tf->high}}}
+                                 : json{{"points", points}};
   json doc = {{"volume", volume},
-              {"transfer_function", {{"points", points}}},
+              {"transfer_function", tf},
               {"camera", camera},
               {"image", {{"width", s.image.width}, {"height", s.image.height}, {"background", s.image.background}}},
               {"render",

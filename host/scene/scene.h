@@ -3,13 +3,17 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "host/scene/camera.h"
 #include "host/scene/camera_framing.h"
+#include "host/scene/histogram_tf.h"
 #include "host/scene/transfer_function.h"
 #include "host/volume/volume_spec.h"
 
 namespace bc {
+
+class VolumeSource;
 
 enum class Interpolation { Trilinear, TrilinearHardware, Nearest };
 enum class TileFormat { RGBA32F, RGBA16F, RGBA8 };
@@ -43,16 +47,41 @@ struct ShadingSettings {
   double shininess = 32;
 };
 
+// contract §16: a scene's `animation`, its keyframes resolved at load time.
+struct Keyframe {
+  double time = 0;
+  Camera camera;                               // resolved (§14) when the keyframe gave one
+  bool has_camera = false;                     // else the previous keyframe's (the scene's for the first)
+  std::optional<std::vector<TfPoint>> points;  // else the previous keyframe's (the scene's for the first)
+};
+
+struct Animation {
+  std::vector<Keyframe> keyframes;  // at least one, times strictly increasing
+  int frames = 0;                   // frame i at time t0 + i (t1 - t0) / (frames - 1)
+};
+
 struct Scene {
   VolumeSpec volume;
   std::optional<std::array<double, 2>> window;  // [lo, hi]; default: contract §1
   TransferFunction transfer_function;
+  // contract §2.1: set while the transfer function is still to come from the histogram (the
+  // scene gave none, or "auto"); transfer_function then holds the preset's own points until
+  // resolve_histogram_tf() replaces them and clears this.
+  std::optional<HistogramTf> histogram_tf;
   Camera camera;                   // contract §3, framed at load time where the scene left it open
   std::optional<Framing> framing;  // how it was framed (contract §14), when it was
   ImageSpec image;
   RenderSettings render;
   ShadingSettings shading;
+  std::optional<Animation> animation;  // contract §16
 };
+
+// contract §2.1: replaces an unresolved histogram_tf by its points over the scene's window (or
+// `default_window`, §1.1) and clears it; nothing when the scene has its own transfer function.
+void resolve_histogram_tf(Scene& scene, const ValueHistogram& histogram, ValueRange default_window);
+// The same for a command that reads the volume itself: the histogram and the default window from
+// the brick survey at the scene's brick size (brick_ranges.h: cached, as the agents' survey).
+void resolve_histogram_tf(Scene& scene, const VolumeSource& volume);
 
 const char* to_string(Interpolation);
 const char* to_string(TileFormat);

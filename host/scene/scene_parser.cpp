@@ -239,12 +239,29 @@ std::vector<TfPoint> parse_points(ObjectReader& r) {
 // contract §2's points, given as such, as a built-in preset, or as a ParaView colour map; a map
 // in data values is placed over the scene's window, which it sets when the scene has none.
 TransferFunction parse_transfer_function(ObjectReader r, const std::filesystem::path& base_dir,
-                                         std::optional<std::array<double, 2>>& window) {
-  const int kinds = int(r.has("points")) + int(r.has("preset")) + int(r.has("paraview"));
+                                         std::optional<std::array<double, 2>>& window,
+                                         std::optional<HistogramTf>& histogram_tf) {
+  const int kinds = int(r.has("points")) + int(r.has("preset")) + int(r.has("paraview")) + int(r.has("auto"));
   if (kinds != 1)
     r.fail(
-        "needs exactly one of \"points\", \"preset\", \"paraview\" (with --set, replace the whole object: "
-        "--set 'transfer_function={\"preset\": \"grey\"}')");
+        "needs exactly one of \"points\", \"preset\", \"paraview\", \"auto\" (with --set, replace the whole "
+        "object: --set 'transfer_function={\"preset\": \"grey\"}')");
+  if (r.has("auto")) {
+    // contract §2.1: resolved once the histogram is known; the preset's points stand in until then.
+    HistogramTf tf;
+    tf.preset = r.string("auto");
+    const TfPreset* preset = find_tf_preset(tf.preset);
+    if (!preset) r.fail("unknown preset \"" + tf.preset + "\" (one of: " + tf_preset_names() + ")", "auto");
+    if (r.has("percentiles")) {
+      const auto p = r.numbers<2>("percentiles", 0, 100);
+      if (p[1] < p[0]) r.fail("high must not be below low, got " + brief_json(r.raw("percentiles")), "percentiles");
+      tf.low = p[0];
+      tf.high = p[1];
+    }
+    r.finish();
+    histogram_tf = tf;
+    return TransferFunction(preset->points);
+  }
   auto place = [&](const std::vector<TfPoint>& data) {
     if (!window) window = std::array<double, 2>{data.front().s, data.back().s};
     return points_over_window(data, (*window)[0], (*window)[1]);
@@ -384,6 +401,63 @@ ShadingSettings parse_shading(ObjectReader r) {
   return s;
 }
 
+// contract §16: keyframes of camera and transfer function, in the scene's own terms; each
+// keyframe camera is framed (§14) as the scene's would be, with the final image size.
+Animation parse_animation(ObjectReader r, const Scene& scene, const std::filesystem::path& base_dir,
+                          const std::string& source) {
+  Animation an;
+  const json& list = r.raw("keyframes");
+  if (!list.is_array() || list.empty()) r.fail("must be a non-empty array of keyframes", "keyframes");
+  if (list.size() > 10000) r.fail("more than 10000 keyframes", "keyframes");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string where = r.key_path("keyframes[" + std::to_string(i) + "]");
+    ObjectReader k(list[i], where, source);
+    Keyframe key;
+    key.time = k.number("time", -kHuge, kHuge);
+    if (!an.keyframes.empty() && !(key.time > an.keyframes.back().time))
+      k.fail(brief_json(json(key.time)) + " is not after keyframes[" + std::to_string(i - 1) + "].time " +
+                 brief_json(json(an.keyframes.back().time)) + " (keyframes must be in time order)",
+             "time");
+    if (k.has("camera")) {
+      const CameraRequest c = parse_camera(k.object("camera"));
+      try {
+        key.camera = resolve_camera(c, needs_framing(c) ? world_domain_box(read_volume_info(scene.volume)) : WorldBox{},
+                                    scene.image.width, scene.image.height);
+      } catch (const Error& e) {
+        throw Error(source + ": " + where + ".camera: " + e.what());
+      }
+      key.has_camera = true;
+    }
+    if (k.has("transfer_function")) {
+      std::optional<std::array<double, 2>> window = scene.window;
+      std::optional<HistogramTf> auto_tf;
+      const TransferFunction tf = parse_transfer_function(k.object("transfer_function"), base_dir, window, auto_tf);
+      if (auto_tf) k.fail("\"auto\" is for the scene's own transfer function, not a keyframe's", "transfer_function");
+      if (window != scene.window)
+        k.fail("points in data values need the scene's own \"window\" (one window for the whole animation)",
+               "transfer_function");
+      key.points = tf.points();
+    }
+    k.finish();
+    an.keyframes.push_back(std::move(key));
+  }
+  const bool any_tf =
+      std::any_of(an.keyframes.begin(), an.keyframes.end(), [](const Keyframe& k) { return bool(k.points); });
+  if (any_tf && !an.keyframes.front().points)
+    r.fail("a keyframe has a transfer_function, so the first must have one too (it is what the others blend from)",
+           "keyframes[0].transfer_function");
+  const double span = an.keyframes.back().time - an.keyframes.front().time;
+  if (r.has("frames")) {
+    an.frames = int(r.integer("frames", 1, 100000));
+  } else {
+    const double n = std::round(span * 24) + 1;  // 24 frames a unit of time
+    if (n > 100000) r.fail("more than 100000 frames at 24 a unit of time: give \"frames\"", "frames");
+    an.frames = int(n);
+  }
+  r.finish();
+  return an;
+}
+
 }  // namespace
 
 Scene parse_scene(const json& doc, const std::string& source, const std::filesystem::path& base_dir) {
@@ -395,7 +469,12 @@ Scene parse_scene(const json& doc, const std::string& source, const std::filesys
     if (w[1] < w[0]) r.fail("hi must not be below lo, got " + brief_json(r.raw("window")), "window");
     scene.window = w;
   }
-  scene.transfer_function = parse_transfer_function(r.object("transfer_function"), base_dir, scene.window);
+  // contract §2.1: without one, the transfer function comes from the volume's histogram.
+  scene.transfer_function =
+      r.has("transfer_function")
+          ? parse_transfer_function(r.object("transfer_function"), base_dir, scene.window, scene.histogram_tf)
+          : parse_transfer_function(ObjectReader(json{{"auto", "grey"}}, "transfer_function", source), base_dir,
+                                    scene.window, scene.histogram_tf);
   const CameraRequest camera =
       r.has("camera") ? parse_camera(r.object("camera")) : parse_camera(ObjectReader(json::object(), "camera", source));
   scene.image = parse_image(r.object("image"));
@@ -414,6 +493,7 @@ Scene parse_scene(const json& doc, const std::string& source, const std::filesys
   }
   if (r.has("render")) scene.render = parse_render(r.object("render"));
   if (r.has("shading")) scene.shading = parse_shading(r.object("shading"));
+  if (r.has("animation")) scene.animation = parse_animation(r.object("animation"), scene, base_dir, source);
   r.finish();
   return scene;
 }

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "host/volume/brick_grid.h"
+#include "host/volume/value_histogram.h"
 #include "host/volume/volume_info.h"
 
 namespace bc {
@@ -25,8 +26,21 @@ struct BrickValueRange {
 
 std::vector<BrickValueRange> compute_brick_ranges(const VolumeSource& volume, const BrickGrid& grid);
 
-// The ranges of every brick, from the cache when it matches the volume, else computed (and
-// cached when `spec` is a file).
+// What a survey learns from the voxels: every brick's range and the volume's value histogram
+// (each grid point counted once, by the brick that owns it, contract §4), in one read of each
+// brick; float32 reads each brick twice, since its bins need the range first.
+struct BrickSurvey {
+  std::vector<BrickValueRange> ranges;
+  ValueHistogram histogram;
+};
+BrickSurvey compute_brick_survey(const VolumeSource& volume, const BrickGrid& grid);
+
+// Ranges and histogram from the cache when it holds both for this volume, else computed (and
+// cached when `spec` is a file), as brick_ranges() below.
+BrickSurvey brick_survey(const VolumeSpec& spec, const VolumeSource& volume, const BrickGrid& grid);
+
+// The ranges of every brick, from the cache when it matches the volume, else computed with the
+// histogram (and both cached when `spec` is a file).
 std::vector<BrickValueRange> brick_ranges(const VolumeSpec& spec, const VolumeSource& volume, const BrickGrid& grid);
 
 // Where a valid ranges cache for this volume and grid lies, without computing anything (for

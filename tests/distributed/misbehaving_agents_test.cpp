@@ -47,8 +47,8 @@ struct FakeAgent {
     if (const auto* s = std::get_if<proto::Scene>(&r.envelope->message))
       proto::send(socket, proto::SceneReady{s->frame});
     if (const auto* s = std::get_if<proto::Survey>(&r.envelope->message)) {
-      const VolumeSurvey v =
-          survey_volume(r.envelope->payload[0].to_string(), s->want_window, s->want_ranges, opened, {});
+      const VolumeSurvey v = survey_volume(r.envelope->payload[0].to_string(), s->want_window, s->want_ranges,
+                                           s->want_histogram, opened, {});
       proto::SurveyResult a;
       a.id = s->id;
       a.has_window = bool(v.window);
@@ -60,6 +60,13 @@ struct FakeAgent {
         ranges.resize(ranges.size() - std::size_t(survey_bricks_off_by));
         a.bricks = std::uint32_t(ranges.size());
         const auto bytes = proto::encode_ranges(ranges);
+        payload.emplace_back(bytes.data(), bytes.size());
+      } else {
+        payload.emplace_back(0);
+      }
+      a.has_histogram = bool(v.histogram);
+      if (v.histogram) {
+        const auto bytes = proto::encode_histogram(*v.histogram);
         payload.emplace_back(bytes.data(), bytes.size());
       } else {
         payload.emplace_back(0);

@@ -29,10 +29,16 @@ def ranges(rs):
     return b"".join(struct.pack("<ddB", lo, hi, flags) for lo, hi, flags in rs)
 
 
-def survey_result(id_, window, rs):
+def histogram(h):
+    lo, hi, counts = h
+    return struct.pack("<dd", lo, hi) + struct.pack("<256Q", *counts)
+
+
+def survey_result(id_, window, rs, hist=None):
     lo, hi = window if window else (0.0, 0.0)
-    body = struct.pack("<IBBddI", id_, int(window is not None), int(rs is not None), lo, hi, len(rs) if rs else 0)
-    return header(11, body), ranges(rs) if rs else b""
+    body = struct.pack("<IBBBddI", id_, int(window is not None), int(rs is not None), int(hist is not None), lo, hi,
+                       len(rs) if rs else 0)
+    return header(11, body), ranges(rs) if rs else b"", histogram(hist) if hist else b""
 
 
 def protocol():
@@ -50,13 +56,13 @@ def protocol():
         "cancel": b"\x00" + frames(header(7, struct.pack("<IIH", 3, 7, 1))),
         "bye": b"\x01" + frames(header(8)),
         "failed": b"\x01" + frames(header(9, struct.pack("<IIH", 1, 0xFFFFFFFE, 0)), b"cannot read the volume"),
-        "survey": b"\x00" + frames(header(10, struct.pack("<IBB", 1, 1, 1)), b'{"volume": {}}'),
+        "survey": b"\x00" + frames(header(10, struct.pack("<IBBB", 1, 1, 1, 1)), b'{"volume": {}}'),
         "survey_result": b"\x01" + frames(*sr),
     }
 
 
 def survey():
-    # bits 0-1: want window / ranges; bits 2-3: brick size 2 << n of a 17^3 volume (16 cells).
+    # bits 0-1: want window / ranges; bits 2-3: brick size 2 << n of a 17^3 volume (16 cells); bit 4: histogram.
     def brick_count(n):
         return (16 // (2 << n)) ** 3
     out = {}
@@ -66,6 +72,13 @@ def survey():
     rs = [(float(i), float(i) + 0.5, 0) for i in range(brick_count(2))]
     rs[1] = (float("inf"), float("-inf"), 3)  # empty, with both infinities
     out["both_b8"] = bytes([3 | (2 << 2)]) + frames(*survey_result(1, (-1.0, 1.0), rs))
+    # bit 4: the histogram (contract §2.1), here with the ranges it must agree with.
+    rs = [(0.0, 1.0, 0)] * brick_count(3)
+    counts = [0] * 256
+    counts[0], counts[255] = 4000, 913
+    out["histogram_b16"] = bytes([2 | (3 << 2) | 16]) + frames(*survey_result(1, None, rs, (0.0, 1.0, counts)))
+    out["all_b8"] = bytes([3 | (2 << 2) | 16]) + frames(
+        *survey_result(1, (0.0, 1.0), [(0.0, 1.0, 0)] * brick_count(2), (0.0, 1.0, counts)))
     return out
 
 

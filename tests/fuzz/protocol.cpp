@@ -75,6 +75,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
   for (std::size_t i = 1; i < frames.size(); ++i) {
     check_ranges(frames[i], frames[i].size() / proto::kRangeBytes);
+    // A histogram frame (contract §2.1) decodes only at its exact size, and back to its bytes.
+    if (const auto h = proto::decode_histogram(frames[i].data(), frames[i].size()))
+      if (proto::encode_histogram(*h) != bytes_of(frames[i])) broken("a histogram does not encode back to its bytes");
     if (d.message)
       if (const auto* s = std::get_if<proto::SurveyResult>(&*d.message)) check_ranges(frames[i], s->bricks);
   }

@@ -1,3 +1,3 @@
-add_executable(brickcast_protocol_tests messages_test.cpp scene_message_test.cpp)
+add_executable(brickcast_protocol_tests messages_test.cpp scene_message_test.cpp survey_check_test.cpp)
 target_link_libraries(brickcast_protocol_tests PRIVATE brickcast_protocol GTest::gtest_main)
 gtest_discover_tests(brickcast_protocol_tests)

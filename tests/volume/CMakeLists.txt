@@ -8,6 +8,7 @@ add_executable(brickcast_volume_tests
   ghost_layers_test.cpp
   fuzz_regressions_test.cpp
   range_cache_test.cpp
+  value_histogram_test.cpp
   cache_limit_test.cpp
   hdf5_test.cpp
   zarr_test.cpp
