@@ -44,6 +44,8 @@ const gdcm::Tag kSlope(0x0028, 0x1053);
 
 // More files than any one folder of slices holds; bounds the header scan.
 constexpr std::size_t kMaxFiles = std::size_t{1} << 16;
+// One slice is decoded whole (compressed data gives no size to check against before that).
+constexpr std::int64_t kMaxSliceBytes = std::int64_t{1} << 30;
 
 std::string trim(std::string s) {
   const auto not_space = [](unsigned char c) { return c != ' ' && c != '\0'; };
@@ -248,6 +250,9 @@ Plan plan_series(const VolumeSpec& spec) {
   }
   apply_overrides(info, spec);
   validate_info(info, label);
+  if (std::int64_t(columns) * rows * std::int64_t(voxel_size(info.type)) > kMaxSliceBytes)
+    throw Error(label + ": slices of " + std::to_string(columns) + "x" + std::to_string(rows) + " are more than " +
+                std::to_string(kMaxSliceBytes >> 20) + " MiB each");
   if (grid_bytes(info.dims, info.type, label) > kMaxDecodedBytes)
     throw Error(label + ": " + dims_string(info.dims) + " " + std::string(to_string(info.type)) + " is more than " +
                 std::to_string(kMaxDecodedBytes >> 30) + " GiB decoded");
@@ -273,7 +278,9 @@ std::unique_ptr<VolumeSource> open_dicom_volume(const VolumeSpec& spec) {
   const std::size_t slice_points = std::size_t(info.dims[0] * info.dims[1]);
   const std::size_t out_size = voxel_size(info.type);
   const std::size_t in_size = plan.bits_allocated / 8;
-  std::vector<std::byte> voxels(slice_points * std::size_t(info.dims[2]) * out_size);
+  // Grown slice by slice, once each slice's pixel data is there: headers alone never size the
+  // volume's buffer (a folder of tiny files claiming huge slices fails on its first file).
+  std::vector<std::byte> voxels;
   std::vector<char> pixels;
   for (std::size_t k = 0; k < plan.slices.size(); ++k) {
     const Slice& s = plan.slices[k];
@@ -285,12 +292,24 @@ std::unique_ptr<VolumeSource> open_dicom_volume(const VolumeSpec& spec) {
     if (image.GetDimension(0) != unsigned(info.dims[0]) || image.GetDimension(1) != unsigned(info.dims[1]) ||
         pf.GetBitsAllocated() != plan.bits_allocated || pf.GetSamplesPerPixel() != 1)
       throw Error("file " + s.file + ": its pixel data does not match its header (size, bits or samples)");
+    // Native pixel data must hold the slice before a buffer is sized by the header.
+    // Encapsulated (compressed) data is bounded by the slice cap of plan_series. (A file cut
+    // inside its pixel data is padded by GDCM with a warning: not caught here.)
+    if (!image.GetTransferSyntax().IsEncapsulated()) {
+      const gdcm::ByteValue* value = image.GetDataElement().GetByteValue();
+      const std::size_t have = value ? std::size_t(std::uint32_t(value->GetLength())) : 0;
+      if (have < slice_points * in_size)
+        throw Error("file " + s.file + ": pixel data of " + std::to_string(have) + " bytes, its header's " +
+                    std::to_string(info.dims[0]) + "x" + std::to_string(info.dims[1]) + " slice needs " +
+                    std::to_string(slice_points * in_size));
+    }
     const std::size_t bytes = image.GetBufferLength();
     if (bytes != slice_points * in_size)
       throw Error("file " + s.file + ": pixel data of " + std::to_string(bytes) + " bytes, the slice needs " +
                   std::to_string(slice_points * in_size));
     pixels.resize(bytes);
     if (!image.GetBuffer(pixels.data())) throw Error("file " + s.file + ": GDCM cannot decode its pixel data");
+    voxels.resize((k + 1) * slice_points * out_size);
     std::byte* out = voxels.data() + k * slice_points * out_size;
     // GDCM hands out the stored values in native byte order.
     for (std::size_t i = 0; i < slice_points; ++i) {

@@ -20,6 +20,7 @@ namespace fs = std::filesystem;
 
 struct SliceWrite {
   std::uint16_t columns = 6, rows = 5;
+  int pixel_columns = -1;  // columns of pixel data actually written (-1: `columns`)
   bool is_signed = false;
   unsigned short bits_stored = 12;
   double slope = 1.0, intercept = -1024.0;
@@ -76,7 +77,8 @@ void write_slice(const fs::path& path, const SliceWrite& w, int k, double z) {
   text(0x0028, 0x1053, gdcm::VR::DS, num(w.slope));
   std::vector<std::uint16_t> pixels;
   for (std::int64_t y = 0; y < w.rows; ++y)
-    for (std::int64_t x = 0; x < w.columns; ++x) pixels.push_back(stored(w, x, y, k));
+    for (std::int64_t x = 0; x < (w.pixel_columns < 0 ? w.columns : w.pixel_columns); ++x)
+      pixels.push_back(stored(w, x, y, k));
   gdcm::DataElement data(gdcm::Tag(0x7fe0, 0x0010));
   data.SetVR(gdcm::VR::OW);
   data.SetByteValue(reinterpret_cast<const char*>(pixels.data()), std::uint32_t(pixels.size() * 2));
@@ -170,6 +172,19 @@ TEST(Dicom, ADoubledSliceIsRefused) {
   write_slice(dir / "dup" / "again", w, 1, 100 + 2.5);
   const std::string e = dicom_error(dicom_spec(dir / "dup"));
   EXPECT_NE(e.find("lie at the same position (a duplicate slice?)"), std::string::npos) << e;
+}
+
+TEST(Dicom, PixelDataShorterThanItsHeaderClaimsIsRefusedNamingTheFile) {
+  test::TempDir dir;
+  fs::create_directories(dir / "short");
+  // Each header claims 6000 columns; the pixel data holds 6.
+  SliceWrite wide;
+  wide.columns = 6000;
+  wide.pixel_columns = 6;
+  for (int k = 0; k < 3; ++k) write_slice(dir / "short" / ("IM" + std::to_string(k) + "_0"), wide, k, 100 + 2.5 * k);
+  const std::string e = dicom_error(dicom_spec(dir / "short"));
+  const fs::path first = dir / "short" / "IM0_0";
+  EXPECT_EQ(e, "file " + first.string() + ": pixel data of 60 bytes, its header's 6000x5 slice needs 60000") << e;
 }
 
 TEST(Dicom, TwoSeriesInOneFolderAreListedAndOneIsPickedBySeries) {
