@@ -140,7 +140,8 @@ void register_serve_command(CLI::App& app) {
   cmd->add_option("--set", o->overrides, "Override a scene key: path.to.key=JSON (repeatable)");
   cmd->add_option("--coarse-ms", o->coarse_ms, "The coarse frame's time budget in milliseconds")
       ->check(CLI::Range(1.0, 10000.0));
-  cmd->add_option("--settle-ms", o->settle_ms, "During a drag, how long the view must be still before the exact frame starts")
+  cmd->add_option("--settle-ms", o->settle_ms,
+                  "During a drag, how long the view must be still before the exact frame starts")
       ->check(CLI::Range(0.0, 10000.0));
   add_distributed_options(cmd, o->distributed, false, "--agent-bind");
   cmd->callback([o] { run_serve(*o); });
