@@ -26,10 +26,11 @@ if [ "${SANITIZERS:-1}" != 0 ]; then
   # -O1 rather than -O2: less compile time on two cores; the suites still run in seconds.
   cmake -S "$here" -B "$asan_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBRICKCAST_SANITIZE=ON \
     "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g"
-  # Not here: the frame and distributed suites start `brickcast` processes and drive Vulkan
-  # (lavapipe), so they would need a whole second build of the binary under ASan (and Mesa's
-  # own allocations reported as leaks); their parsers and message checks are covered here by the
-  # protocol and scene suites and by the fuzzers above, which run under ASan + UBSan.
+  # Not here: the frame, distributed and serve suites start `brickcast` processes, so they need
+  # the whole binary built under ASan, some 6 more minutes of CI's 30 on two cores; they run
+  # under ASan + UBSan in tools/sanitize_processes.sh, a tool run by hand (figures in the README).
+  # Their parsers and message checks are covered here by the protocol and scene suites and by
+  # the fuzzers above.
   cmake --build "$asan_dir" -j"${JOBS:-2}" --target brickcast_io_tests brickcast_scheduler_tests brickcast_volume_tests \
     brickcast_scene_tests brickcast_protocol_tests brickcast_render_tests
   for suite in io scheduler volume scene protocol render; do

@@ -116,7 +116,11 @@ class Manager::Impl {
       router_.set(zmq::sockopt::zap_domain, "brickcast");
     }
     for (const auto& ep : o_.bind) {
-      router_.bind(ep);
+      try {
+        router_.bind(ep);
+      } catch (const zmq::error_t& e) {  // a missing ipc folder, a port in use, a bad address
+        throw Error("manager: cannot bind " + ep + ": " + e.what());
+      }
       endpoints_.push_back(router_.get(zmq::sockopt::last_endpoint));
     }
     max_tile_pixels_ = std::int64_t(scene.image.width) * scene.image.height;

@@ -5,8 +5,10 @@
 #include <spawn.h>
 #include <sys/wait.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 
 #include <zlib.h>
 
@@ -197,7 +199,10 @@ TEST(HostileManager, AnAgentKeepsItsHeartbeatsWhileAFrameDecodesItsVolume) {
   const auto root = std::filesystem::temp_directory_path() / "brickcast_slow_open_test";
   std::filesystem::remove_all(root);
   std::filesystem::create_directories(root);
-  ::setenv("XDG_CACHE_HOME", (root / "cache").c_str(), 1);  // the agent's decoded copy goes there
+  // The agent's decoded copy goes there; the variable is put back for the tests after this one.
+  const char* saved = std::getenv("XDG_CACHE_HOME");
+  const std::optional<std::string> xdg = saved ? std::optional<std::string>(saved) : std::nullopt;
+  ::setenv("XDG_CACHE_HOME", (root / "cache").c_str(), 1);
   constexpr int kN = 256;
   const auto file = root / "big.nrrd";
   std::ofstream(file, std::ios::binary) << "NRRD0004\ntype: float\ndimension: 3\nsizes: " << kN << " " << kN << " "
@@ -211,6 +216,10 @@ TEST(HostileManager, AnAgentKeepsItsHeartbeatsWhileAFrameDecodesItsVolume) {
   }
   gzclose(gz);
   AgentUnderTest t({"--data-root", root.string(), "--heartbeat", "0.05"});
+  if (xdg)
+    ::setenv("XDG_CACHE_HOME", xdg->c_str(), 1);
+  else
+    ::unsetenv("XDG_CACHE_HOME");
   json scene = procedural_scene();
   scene["volume"] = {{"file", file.string()}};
   json terms = {

@@ -202,6 +202,8 @@ class HeartbeatingPeer {
           zmq::context_t ctx;
           zmq::socket_t peer(ctx, zmq::socket_type::dealer);
           peer.set(zmq::sockopt::linger, 0);
+          // Between frames the manager does not read: a blocking send would never see over_.
+          peer.set(zmq::sockopt::sndtimeo, 50);
           peer.connect(endpoint);
           proto::send(peer, proto::Hello{});
           while (!over_) {

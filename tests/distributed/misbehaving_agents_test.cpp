@@ -230,5 +230,19 @@ TEST(NoAgents, TheManagerSaysSoAndGivesUpAfterItsTimeout) {
   }
 }
 
+TEST(ManagerOptions, AnEndpointThatCannotBeBoundIsAnErrorNamingIt) {
+  const test::Reference ref(test::distributed_scene());
+  ManagerOptions o = test::quick_manager("dynamic");
+  o.bind = {"ipc:///nonexistent-brickcast-folder/m.sock"};
+  try {
+    Manager manager(ref.scene, o);
+    FAIL() << "bound " << o.bind[0];
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot bind ipc:///nonexistent-brickcast-folder/m.sock: No such file"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace bc
