@@ -251,7 +251,8 @@ TEST(HostilePeers, AFloodOfHeartbeatsFromOnePeerStarvesNeitherTheOtherAgentsNorT
   o.heartbeat_s = 0.25;
   Manager manager(ref.scene, o);
   const auto agents = test::start_agents(manager, 2, {"--heartbeat", "0.25"});
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // they are agent-0 and agent-1
+  // A first frame before the flood: the real agents are agent-0 and agent-1, and surveyed.
+  manager.render_frame();
   std::vector<ManagedFrame> frames;
   std::string error;
   long flooded = 0;
