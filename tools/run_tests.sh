@@ -19,7 +19,7 @@ rm -f "$here/out/default.png"
 
 # Every parser fuzzed for a bounded time under ASan + UBSan (tools/fuzz.sh builds build-fuzz).
 FUZZ_SEED=${FUZZ_SEED:-1} bash "$here/tools/fuzz.sh" "${FUZZ_SECONDS:-10}" protocol survey_result scene range_cache \
-  volume_header page_message
+  volume_header page_message zarr_metadata
 
 if [ "${SANITIZERS:-1}" != 0 ]; then
   asan_dir=${ASAN_BUILD_DIR:-$here/build-asan}

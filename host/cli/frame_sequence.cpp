@@ -95,10 +95,10 @@ void FrameSequence::finish() {
   std::snprintf(rate, sizeof rate, "%g", fps_);
   // yuv420p and even dimensions: what players expect of H.264; VP9 for WebM.
   std::vector<std::string> args{"ffmpeg", "-y", "-loglevel", "error", "-framerate", rate, "-i", pattern.string()};
-  for (const char* a : webm ? std::initializer_list<const char*>{"-c:v", "libvpx-vp9", "-b:v", "0", "-crf", "32"}
-                            : std::initializer_list<const char*>{"-c:v", "libx264", "-pix_fmt", "yuv420p", "-vf",
-                                                                 "pad=ceil(iw/2)*2:ceil(ih/2)*2"})
-    args.emplace_back(a);
+  const std::vector<std::string> codec =
+      webm ? std::vector<std::string>{"-c:v", "libvpx-vp9", "-b:v", "0", "-crf", "32"}
+           : std::vector<std::string>{"-c:v", "libx264", "-pix_fmt", "yuv420p", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"};
+  args.insert(args.end(), codec.begin(), codec.end());
   args.push_back(video_);
   std::string shown;
   for (const std::string& a : args) shown += (shown.empty() ? "" : " ") + a;
