@@ -699,14 +699,20 @@ std::unique_ptr<VolumeSource> decode_into_memory(const fs::path& path, Format fo
   return std::make_unique<MemoryVolumeSource>(h.info, std::move(voxels), path.filename().string());
 }
 
-}  // namespace
-
-VolumeInfo read_file_volume_info(const VolumeSpec& spec) {
-  const fs::path& path = spec.path;
+// The file's format by its extension; any other extension is an error naming it.
+std::optional<Format> known_format(const fs::path& path) {
   const auto format = format_of(path);
   if (!format)
     fail(path,
          "unknown extension '" + path.extension().string() + "' (expected .nii, .nii.gz, .nrrd, .nhdr, .mhd or .mha)");
+  return format;
+}
+
+}  // namespace
+
+VolumeInfo read_file_volume_info(const VolumeSpec& spec) {
+  const fs::path& path = spec.path;
+  const auto format = known_format(path);
   Header h = read_header(path, *format);
   apply_overrides(h.info, spec);
   validate_info(h.info, "file " + path.string());
@@ -715,10 +721,7 @@ VolumeInfo read_file_volume_info(const VolumeSpec& spec) {
 
 std::unique_ptr<VolumeSource> open_file_volume(const VolumeSpec& spec) {
   const fs::path& path = spec.path;
-  const auto format = format_of(path);
-  if (!format)
-    fail(path,
-         "unknown extension '" + path.extension().string() + "' (expected .nii, .nii.gz, .nrrd, .nhdr, .mhd or .mha)");
+  const auto format = known_format(path);
   // NrrdIO fails on a missing detached file with a vague message: name it ourselves first.
   if (*format == Format::Nrrd) {
     const NrrdHeader nh = parse_nrrd_header(path);
@@ -736,10 +739,7 @@ std::unique_ptr<VolumeSource> open_file_volume(const VolumeSpec& spec) {
 
 FileHeaderFacts read_file_header_facts(const VolumeSpec& spec) {
   const fs::path& path = spec.path;
-  const auto format = format_of(path);
-  if (!format)
-    fail(path,
-         "unknown extension '" + path.extension().string() + "' (expected .nii, .nii.gz, .nrrd, .nhdr, .mhd or .mha)");
+  const auto format = known_format(path);
   Header h = read_header(path, *format);
   FileHeaderFacts f;
   f.format = *format == Format::Nrrd ? "NRRD" : *format == Format::Meta ? "MetaImage" : "NIfTI-1";
