@@ -176,8 +176,9 @@ vec4 transfer(float x) {
   return v;
 }
 
-// RayGenerator::ray then to_grid, in double with the host's operation order (contract §3).
-void grid_ray(ivec2 p, out dvec3 o, out dvec3 d) {
+// FrameSetup::grid_ray: RayGenerator::ray then to_grid, in double with the host's operation
+// order (contract §3), and the pixel's contract §12 jitter (0 when off).
+void grid_ray(ivec2 p, out dvec3 o, out dvec3 d, out double jitter) {
   const double width = double(frame.image.x), height = double(frame.image.y);
   precise double aspect = width / height;
   precise double u = (2.0lf * (double(p.x) + 0.5lf) / width - 1.0lf) * aspect;
@@ -199,11 +200,12 @@ void grid_ray(ivec2 p, out dvec3 o, out dvec3 d) {
   precise dvec3 gd = direction / frame.spacing.xyz;
   o = go;
   d = gd;
+  jitter = frame.table.y != 0 ? bc_jitter(uint(p.x), uint(p.y), uint(frame.image.x), uint(frame.table.z)) : 0.0lf;
 }
 
-bool owns_sample(dvec3 o, dvec3 d, double k, double dt, dvec3 lo, dvec3 hi, ivec3 closed) {
+bool owns_sample(dvec3 o, dvec3 d, double k, double jitter, double dt, dvec3 lo, dvec3 hi, ivec3 closed) {
   for (int a = 0; a < 3; ++a)
-    if (!bc_owns(bc_grid_position(o[a], d[a], k, dt), lo[a], hi[a], closed[a] != 0)) return false;
+    if (!bc_owns(bc_grid_position(o[a], d[a], k, jitter, dt), lo[a], hi[a], closed[a] != 0)) return false;
   return true;
 }
 
@@ -356,24 +358,25 @@ void colour_into(out vec4 colour, Sample q, float exponent) {
 
 // contract §11: whether p_{k-1}, in front of a ray's first sample k in the brick, counts: k > 1
 // and p_{k-1} in D (positions in double, as the CPU caster decides it).
-bool has_front(dvec3 o, dvec3 d, double k, double dt) {
+bool has_front(dvec3 o, dvec3 d, double k, double jitter, double dt) {
   if (k <= 1.0lf) return false;
   for (int a = 0; a < 3; ++a)
-    if (!bc_owns(bc_grid_position(o[a], d[a], k - 1.0lf, dt), 0.0lf, double(frame.dims[a] - 1), true)) return false;
+    if (!bc_owns(bc_grid_position(o[a], d[a], k - 1.0lf, jitter, dt), 0.0lf, double(frame.dims[a] - 1), true))
+      return false;
   return true;
 }
 
 // contract §11: the value at p_{k-1} (NaN: none, or a NaN corner), from the ghost layers. Nearest:
 // the voxel of the double position, as the CPU caster's front_value. Trilinear: as its lanes,
 // at g0 - delta in float with the cell clamped to the brick's points.
-float front_value(dvec3 o, dvec3 d, double k, double dt, vec3 g0, vec3 delta, ivec3 points_lo) {
+float front_value(dvec3 o, dvec3 d, double k, double jitter, double dt, vec3 g0, vec3 delta, ivec3 points_lo) {
   const float nan_ = uintBitsToFloat(0x7fc00000u);
   const float lo_f = frame.shading.x, hi_f = frame.shading.y;
-  if (!has_front(o, d, k, dt)) return nan_;
+  if (!has_front(o, d, k, jitter, dt)) return nan_;
   if (kInterpolation == kNearest) {
     ivec3 n;
     for (int a = 0; a < 3; ++a)
-      n[a] = clamp(int(floor(bc_grid_position(o[a], d[a], k - 1.0lf, dt) + 0.5lf)), 0, frame.dims[a] - 1);
+      n[a] = clamp(int(floor(bc_grid_position(o[a], d[a], k - 1.0lf, jitter, dt) + 0.5lf)), 0, frame.dims[a] - 1);
     const float f = voxel(n - points_lo);
     return kVoxelType == kVoxelFloat32 ? bc_replace_infinity(f, lo_f, hi_f) : f;
   }
@@ -423,14 +426,15 @@ float nearest_cosine(ivec3 l, vec3 dir) {
 uint march(ivec2 local, out vec4 rgba) {
   rgba = vec4(0.0);
   dvec3 o, d;
-  grid_ray(job.rect.xy + local, o, d);
+  double jitter;
+  grid_ray(job.rect.xy + local, o, d, jitter);
   const double dt = frame.params.z;
   const dvec3 lo = dvec3(job.cell_lo.xyz), hi = dvec3(job.cell_hi.xyz);
   const ivec3 closed = ivec3(job.cell_lo.w & 1, job.cell_lo.w & 2, job.cell_lo.w & 4);
   double first, last;
-  bc_sample_range(o, d, lo, hi, dt, first, last);
-  while (first <= last && !owns_sample(o, d, first, dt, lo, hi, closed)) first += 1.0lf;
-  while (last >= first && !owns_sample(o, d, last, dt, lo, hi, closed)) last -= 1.0lf;
+  bc_sample_range(o, d, lo, hi, dt, jitter, first, last);
+  while (first <= last && !owns_sample(o, d, first, jitter, dt, lo, hi, closed)) first += 1.0lf;
+  while (last >= first && !owns_sample(o, d, last, jitter, dt, lo, hi, closed)) last -= 1.0lf;
   if (last < first) return 0u;
 
   const float lo_f = frame.shading.x, hi_f = frame.shading.y;
@@ -441,7 +445,7 @@ uint march(ivec2 local, out vec4 rgba) {
   const ivec3 points_lo = job.points_lo.xyz;
   vec3 g0, delta;
   for (int a = 0; a < 3; ++a) {
-    g0[a] = float(bc_grid_position(o[a], d[a], first, dt));
+    g0[a] = float(bc_grid_position(o[a], d[a], first, jitter, dt));
     precise double s = dt * d[a];
     delta[a] = float(s);
   }
@@ -453,7 +457,7 @@ uint march(ivec2 local, out vec4 rgba) {
     dir = vec3(wd);
   }
   // contract §11: the front of the first sample's segment (NaN: none, s_f = s_b).
-  const float front = kPreint ? front_value(o, d, first, dt, g0, delta, points_lo) : 0.0;
+  const float front = kPreint ? front_value(o, d, first, jitter, dt, g0, delta, points_lo) : 0.0;
   CellRing ring;
   for (int q = 0; q < kAhead; ++q) {
     precise vec3 gq = g0 + float(q) * delta;
@@ -485,7 +489,7 @@ uint march(ivec2 local, out vec4 rgba) {
     if (kInterpolation == kNearest) {
       ivec3 n;
       for (int a = 0; a < 3; ++a) {
-        precise double g = bc_grid_position(o[a], d[a], first + double(j), dt) + 0.5lf;
+        precise double g = bc_grid_position(o[a], d[a], first + double(j), jitter, dt) + 0.5lf;
         n[a] = clamp(int(floor(g)), 0, frame.dims[a] - 1);
       }
       float value = voxel(n - points_lo);

@@ -76,16 +76,45 @@ bool bc_owns(double g, double lo, double hi, bool inclusive_hi) {
   return g >= lo && (inclusive_hi ? g <= hi : g < hi);
 }
 
-// grid_position of grid_ray.h: g_k = o + (k dt) d on one axis, unfused.
-double bc_grid_position(double o, double d, double k, double dt) {
-  precise double t = k * dt;
+// 64-bit unsigned arithmetic modulo 2^64 in two 32-bit halves (x low, y high), so the jitter
+// needs no shaderInt64.
+uvec2 bc_add64(uvec2 a, uvec2 b) {
+  uint carry;
+  const uint lo = uaddCarry(a.x, b.x, carry);
+  return uvec2(lo, a.y + b.y + carry);
+}
+uvec2 bc_mul64(uvec2 a, uvec2 b) {
+  uint hi, lo;
+  umulExtended(a.x, b.x, hi, lo);
+  return uvec2(lo, hi + a.x * b.y + a.y * b.x);
+}
+uvec2 bc_xor_shift64(uvec2 a, int n) {  // a ^ (a >> n), 0 < n < 32
+  return a ^ uvec2((a.x >> n) | (a.y << (32 - n)), a.y >> n);
+}
+
+// sampling::jitter (contract §12): j(x, y) in [0, 1) of pixel (x, y) of the full image of width W.
+double bc_jitter(uint x, uint y, uint width, uint seed) {
+  uint hi, lo;
+  umulExtended(y, width, hi, lo);
+  uvec2 z = bc_add64(uvec2(lo, hi), uvec2(x, 0u));
+  z = bc_add64(z, uvec2(0u, seed));
+  z = bc_add64(z, uvec2(0x7F4A7C15u, 0x9E3779B9u));
+  z = bc_mul64(bc_xor_shift64(z, 30), uvec2(0x1CE4E5B9u, 0xBF58476Du));
+  z = bc_mul64(bc_xor_shift64(z, 27), uvec2(0x133111EBu, 0x94D049BBu));
+  z = bc_xor_shift64(z, 31);
+  return double(z.y >> 8u) * (1.0lf / 16777216.0lf);
+}
+
+// grid_position of grid_ray.h: g_k = o + ((k + j) dt) d on one axis, unfused (contract §4, §12).
+double bc_grid_position(double o, double d, double k, double j, double dt) {
+  precise double t = (k + j) * dt;
   precise double g = o + t * d;
   return g;
 }
 
-// sampling::sample_range: a superset [first, last] of the k >= 1 whose t = k dt may fall in
-// [lo, hi]; empty when last < first. k is held in double (exact integers).
-void bc_sample_range(dvec3 o, dvec3 d, dvec3 lo, dvec3 hi, double dt, out double first, out double last) {
+// sampling::sample_range: a superset [first, last] of the k >= 1 whose t = (k + j) dt may fall
+// in [lo, hi]; empty when last < first. k is held in double (exact integers).
+void bc_sample_range(dvec3 o, dvec3 d, dvec3 lo, dvec3 hi, double dt, double j, out double first, out double last) {
   double t0 = 0.0lf, t1 = 1.0e308lf;  // at least one axis of d is non-zero: t1 ends finite
   first = 1.0lf;
   last = 0.0lf;
@@ -100,8 +129,8 @@ void bc_sample_range(dvec3 o, dvec3 d, dvec3 lo, dvec3 hi, double dt, out double
     t1 = min(t1, max(ta, tb));
   }
   if (!(t0 <= t1)) return;
-  precise double k0 = floor(t0 / dt) - 1.0lf;
-  precise double k1 = ceil(t1 / dt) + 1.0lf;
+  precise double k0 = floor(t0 / dt - j) - 1.0lf;
+  precise double k1 = ceil(t1 / dt - j) + 1.0lf;
   const double k_max = 9.0e18lf;
   first = max(1.0lf, min(k0, k_max));
   last = min(k1, k_max);

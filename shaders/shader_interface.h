@@ -80,7 +80,8 @@ BC_CONST(kSpecCount, 180)
 //   dims: grid points per axis
 //   shading: window lo, window hi, opacity exponent, 1 - tau
 //   light: contract §10 headlight: ambient, diffuse, specular, shininess
-//   table: contract §11: N of the pre-integration table, -, -, -
+//   table: contract §11: N of the pre-integration table; contract §12: jitter on (0 | 1), its
+//     seed's 32 bits; -
 // clang-format off
 #define BC_BRICK_FRAME_MEMBERS \
   BC_DVEC4(eye)            \

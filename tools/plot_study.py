@@ -14,7 +14,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 MARKS = {"baseline": "*", "step": "o", "tau": "s", "tile_format": "^", "interpolation": "D", "brick_size": "v",
-         "renderer": "P", "preintegration": "X", "preintegration_table": "x", "grid": "."}
+         "renderer": "P", "preintegration": "X", "preintegration_table": "x", "jitter": "1", "grid": "."}
 
 
 def main():

@@ -84,8 +84,7 @@ struct MarchContext {
   shading::Headlight<float> light{};
 
   GridRay ray(int x, int y) const {
-    return rays.empty() ? to_grid(frame.rays.ray(x, y), frame.volume)
-                        : rays[std::size_t(y - rays_y0) * frame.image.width + x];
+    return rays.empty() ? frame.grid_ray(x, y) : rays[std::size_t(y - rays_y0) * frame.image.width + x];
   }
   int rays_y0 = 0;  // the first image row `rays` holds
   // The unit world direction of a grid ray (grid units are world units over the spacing).
@@ -681,7 +680,7 @@ void CpuBrickRenderer::ensure_rays(const TileRect& rect) {
                           const std::size_t row = std::size_t(y - rays_y0_) * w;
                           for (int x = rect.x; x < rect.x + rect.width; ++x) {
                             if (ray_built_[row + x]) continue;
-                            rays_[row + x] = to_grid(frame_->rays.ray(x, y), frame_->volume);
+                            rays_[row + x] = frame_->grid_ray(x, y);
                             ray_built_[row + x] = 1;
                           }
                         }

@@ -126,8 +126,8 @@ ReferenceResult render_reference(const FrameSetup& frame, const VolumeSource& vo
         for (int x = 0; x < frame.image.width; ++x) {
           const Ray world = frame.rays.ray(x, y);
           const double dir[3] = {world.direction.x, world.direction.y, world.direction.z};
-          const GridRay ray = to_grid(world, info);
-          const auto range = sampling::sample_range(ray.o, ray.d, domain.lo, domain.hi, frame.dt);
+          const GridRay ray = frame.grid_ray(x, y);  // contract §12: with the pixel's jitter
+          const auto range = sampling::sample_range(ray.o, ray.d, domain.lo, domain.hi, frame.dt, ray.j);
           double C[3] = {0, 0, 0}, A = 0;
           // contract §11: the value at p_{k-1} when it is in D (NaN: it has a NaN corner).
           double previous = std::numeric_limits<double>::quiet_NaN();

@@ -198,6 +198,8 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
     u.light[2] = float(f.shading.specular);
     u.light[3] = float(f.shading.shininess);
     u.table[0] = preint_ ? f.render.preintegration_table : 0;
+    u.table[1] = f.render.jitter ? 1 : 0;
+    u.table[2] = static_cast<std::int32_t>(f.render.jitter_seed);  // the seed's bits; the shader reads them unsigned
     std::memcpy(frame_buffer_.data(), &u, sizeof u);
 
     // Transfer function as the CPU caster's float segments (host/render/tf_segments.h).

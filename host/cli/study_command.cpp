@@ -93,6 +93,9 @@ void register_study_command(CLI::App& app) {
   cmd->add_option("--runs", o->study.runs, "Timed frames per setting (median)")->check(CLI::Range(1, 100));
   cmd->add_option("--renderers", o->study.renderers, "cpu, vulkan");
   cmd->add_option("--device", o->study.device, "Vulkan device name");
+  cmd->add_option("--axes", o->study.axes,
+                  "Only these axes: baseline, step, tau, tile_format, brick_size, interpolation, preintegration, "
+                  "preintegration_table, jitter, renderer, grid");
   cmd->add_flag("!--no-plot", o->plot, "Skip the PNG plot");
   cmd->callback([o] { run_study_command(*o); });
 }

@@ -68,6 +68,8 @@ nlohmann::json scene_document(const Scene& s) {
   doc["render"]["pass_alpha"] = s.render.pass_alpha;
   doc["render"]["preintegrated"] = s.render.preintegrated;
   doc["render"]["preintegration_table"] = s.render.preintegration_table;
+  doc["render"]["jitter"] = s.render.jitter;
+  doc["render"]["jitter_seed"] = s.render.jitter_seed;
   doc["shading"] = {{"enabled", s.shading.enabled},
                     {"ambient", s.shading.ambient},
                     {"diffuse", s.shading.diffuse},

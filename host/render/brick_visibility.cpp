@@ -66,7 +66,7 @@ bool footprint_is_opaque(const FrameSetup& frame, const BrickGrid& grid, const I
   for (int y = 0; y < rect.height; ++y)
     for (int x = 0; x < rect.width; ++x) {
       if (double(alpha[std::size_t(y) * rect.width + x]) >= tau) continue;
-      const GridRay ray = to_grid(frame.rays.ray(rect.x + x, rect.y + y), frame.volume);
+      const GridRay ray = frame.grid_ray(rect.x + x, rect.y + y);
       const auto run = owned_samples(ray, box, frame.dt);
       if (run.first <= run.last) return false;
     }

@@ -20,7 +20,7 @@ std::int64_t samples_in_domain(const FrameSetup& frame) {
     std::int64_t sum = 0;
     for (int y = next_row++; y < height; y = next_row++)
       for (int x = 0; x < width; ++x) {
-        const sampling::SampleRange run = owned_samples(to_grid(frame.rays.ray(x, y), frame.volume), domain, frame.dt);
+        const sampling::SampleRange run = owned_samples(frame.grid_ray(x, y), domain, frame.dt);
         if (run.last >= run.first) sum += run.last - run.first + 1;
       }
     total += sum;

@@ -2,6 +2,7 @@
 // Everything a brick renderer needs for one frame, fixed for the whole frame: the volume's
 // geometry, the window, the transfer function, the sampling settings and the camera. Built
 // once from a scene and a volume; the same object feeds the reference, CPU and Vulkan renderers.
+#include "host/render/grid_ray.h"
 #include "host/scene/camera.h"
 #include "host/scene/scene.h"
 #include "host/volume/volume_info.h"
@@ -22,6 +23,15 @@ struct FrameSetup {
 
   // Throws bc::Error (check_frame_work) when the frame's work is absurd.
   FrameSetup(const Scene& scene, const VolumeInfo& info, ValueRange default_window);
+
+  // The ray of pixel (x, y) of the full image in grid units, with its contract §12 jitter when
+  // render.jitter is on: every renderer and every count of samples takes its rays from here.
+  GridRay grid_ray(int x, int y) const {
+    const double j = render.jitter ? sampling::jitter(std::uint64_t(x), std::uint64_t(y), std::uint64_t(image.width),
+                                                      render.jitter_seed)
+                                   : 0.0;
+    return to_grid(rays.ray(x, y), volume, j);
+  }
 };
 
 // What one frame may ask for. Samples per ray: 4096^3 at step 1/64 stays below; bricks: the

@@ -4,6 +4,7 @@
 // tests hold the three to the contract.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace bc::sampling {
@@ -45,16 +46,28 @@ inline bool owns(Real g, Real lo, Real hi, bool inclusive_hi) {
   return g >= lo && (inclusive_hi ? g <= hi : g < hi);
 }
 
-// Range of sample indices k (k >= 1) whose t = k*dt may fall in the grid-unit box [lo, hi] for
-// the ray g(t) = o + t*d; one extra index on each side, so callers test membership per sample
-// and the rounding of this slab test never drops a sample.
+// contract §12: the jitter j(x, y) in [0, 1) of pixel (x, y) of the full image of width W, a
+// splitmix64 finaliser of the pixel's index and the seed (64-bit unsigned, modulo 2^64), its top
+// 24 bits (exact in float and double). shaders/sampling.glsl's bc_jitter is the same in 32-bit halves.
+inline double jitter(std::uint64_t x, std::uint64_t y, std::uint64_t width, std::uint32_t seed) {
+  std::uint64_t z = (y * width + x) + (std::uint64_t(seed) << 32) + 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  z = z ^ (z >> 31);
+  return double(z >> 40) * 0x1p-24;
+}
+
+// Range of sample indices k (k >= 1) whose t = (k + j)*dt (j: contract §12's jitter, 0 without)
+// may fall in the grid-unit box [lo, hi] for the ray g(t) = o + t*d; one extra index on each
+// side, so callers test membership per sample and the rounding of this slab test never drops a
+// sample.
 struct SampleRange {
   long long first = 1;
   long long last = 0;  // empty when last < first
 };
 
-inline SampleRange sample_range(const double o[3], const double d[3], const double lo[3], const double hi[3],
-                                double dt) {
+inline SampleRange sample_range(const double o[3], const double d[3], const double lo[3], const double hi[3], double dt,
+                                double j) {
   double t0 = 0, t1 = std::numeric_limits<double>::infinity();
   for (int a = 0; a < 3; ++a) {
     if (d[a] == 0) {
@@ -67,7 +80,8 @@ inline SampleRange sample_range(const double o[3], const double d[3], const doub
     t1 = std::min(t1, tb);
   }
   if (!(t0 <= t1)) return {1, 0};
-  const double k0 = std::floor(t0 / dt) - 1, k1 = std::ceil(t1 / dt) + 1;
+  // With j = 0 the subtraction is exact: the ends are those of t = k dt, bit for bit.
+  const double k0 = std::floor(t0 / dt - j) - 1, k1 = std::ceil(t1 / dt - j) + 1;
   constexpr double kMax = 9.0e18;
   return {static_cast<long long>(std::max(1.0, std::min(k0, kMax))), static_cast<long long>(std::min(k1, kMax))};
 }

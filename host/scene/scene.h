@@ -1,6 +1,7 @@
 #pragma once
 // A scene: what to render and how (the JSON keys of the scene file; see scene_parser.h).
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -36,6 +37,8 @@ struct RenderSettings {
   bool pass_alpha = true;           // rays start from the alpha in front of the brick (with tau < 1)
   bool preintegrated = false;       // contract §11: samples look up a pre-integrated segment table
   int preintegration_table = 256;   // N: the table has N x N entries (contract §11)
+  bool jitter = false;              // contract §12: each pixel's samples start j(x, y) of a step later
+  std::uint32_t jitter_seed = 0;    // contract §12
 };
 
 // contract §10: the headlight of gradient shading; off unless enabled.

@@ -385,6 +385,8 @@ RenderSettings parse_render(ObjectReader r) {
   if (r.has("pass_alpha")) s.pass_alpha = r.boolean("pass_alpha");
   if (r.has("preintegrated")) s.preintegrated = r.boolean("preintegrated");
   if (r.has("preintegration_table")) s.preintegration_table = int(r.integer("preintegration_table", 2, 4096));
+  if (r.has("jitter")) s.jitter = r.boolean("jitter");
+  if (r.has("jitter_seed")) s.jitter_seed = std::uint32_t(r.integer("jitter_seed", 0, 0xFFFFFFFFll));
   r.finish();
   return s;
 }

@@ -95,6 +95,15 @@ std::vector<StudySetting> study_settings(const Scene& scene, const StudyOptions&
     r.preintegration_table = n;
     add("preintegration_table", "preintegrated step=2 table=" + std::to_string(n), "cpu", r);
   }
+  // contract §12: jitter turns the rings of samples at equal t into noise; paired with the same
+  // steps without it, at the scene's tau.
+  for (const double step : {2.0, 1.0, 0.5})
+    for (const bool jitter : {false, true}) {
+      RenderSettings r = base;
+      r.step = step;
+      r.jitter = jitter;
+      add("jitter", std::string(jitter ? "jitter" : "no jitter") + " step=" + number(step), "cpu", r);
+    }
   for (const std::string& renderer : options.renderers) {
     if (renderer == "cpu") continue;
     add("renderer", "renderer=" + renderer, renderer, base);
@@ -124,6 +133,7 @@ std::vector<StudyPoint> run_study(const Scene& scene, const VolumeSource& volume
   ref_scene.render.step = 0.125;
   ref_scene.render.tau = 1.0;
   ref_scene.render.interpolation = Interpolation::Trilinear;
+  ref_scene.render.jitter = false;
   const ValueRange window = volume.default_window();
   log("reference: step 1/8 voxel, tau 1, double precision");
   const Image reference = render_reference(FrameSetup(ref_scene, volume.info(), window), volume).image;
@@ -140,6 +150,9 @@ std::vector<StudyPoint> run_study(const Scene& scene, const VolumeSource& volume
 
   std::vector<StudyPoint> points;
   for (const StudySetting& setting : study_settings(scene, options)) {
+    if (!options.axes.empty() &&
+        std::find(options.axes.begin(), options.axes.end(), setting.axis) == options.axes.end())
+      continue;
     Scene s = scene;
     s.render = setting.render;
     const FrameSetup frame(s, volume.info(), window);

@@ -14,7 +14,8 @@ namespace bc {
 class VolumeSource;
 
 struct StudySetting {
-  std::string axis;   // "baseline", "step", "tau", "tile_format", "interpolation", "brick_size", "renderer", "grid"
+  std::string axis;   // "baseline", "step", "tau", "tile_format", "interpolation", "brick_size", "renderer",
+                      // "preintegration", "preintegration_table", "jitter", "grid"
   std::string label;  // e.g. "step=0.25"
   std::string renderer = "cpu";
   RenderSettings render;
@@ -34,6 +35,7 @@ struct StudyOptions {
   int runs = 3;
   std::vector<std::string> renderers{"cpu", "vulkan"};
   std::string device;
+  std::vector<std::string> axes;  // only the settings on these axes; empty: all
   std::function<void(const std::string&)> log;
 };
 

@@ -51,3 +51,27 @@ TEST(AccuracyStudy, ImageErrorIsMaxAbsRmseAndPsnr) {
 
 }  // namespace
 }  // namespace bc
+
+namespace bc {
+namespace {
+
+// contract §12: the jitter axis pairs each step with and without jitter; --axes keeps only the
+// axes named.
+TEST(AccuracyStudy, AxesKeepOnlyTheirSettingsAndJitterPairsEachStep) {
+  const auto volume = test::smooth_volume({17, 17, 17}, VoxelType::UInt8);
+  Scene scene = test::perspective_scene(volume->info(), {-30, -35, 40}, 16, 12);
+  StudyOptions o;
+  o.runs = 1;
+  o.renderers = {"cpu"};
+  o.axes = {"jitter"};
+  const auto points = run_study(scene, *volume, o);
+  ASSERT_EQ(points.size(), 6u);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    EXPECT_EQ(points[i].setting.axis, "jitter");
+    EXPECT_EQ(points[i].setting.render.jitter, i % 2 == 1) << points[i].setting.label;
+    EXPECT_EQ(points[i].setting.render.step, points[i - i % 2].setting.render.step);
+  }
+}
+
+}  // namespace
+}  // namespace bc

@@ -399,6 +399,35 @@ TEST(VulkanBrickRenderer, PreintegratedFrameEqualsTheReference) {
   }
 }
 
+// contract §12: with jitter the shader's offset (bc_jitter, 32-bit halves) is the host's, so
+// every brick takes the CPU caster's samples, and the frame equals the reference.
+TEST(VulkanBrickRenderer, JitteredBricksTakeTheCpuSamples) {
+  const auto volume = test::smooth_volume({29, 23, 19}, VoxelType::UInt16);
+  Scene scene = test::brick_perspective_scene(volume->info(), {-25, -40, 45}, 8);
+  scene.render.jitter = true;
+  scene.render.jitter_seed = 4000000000u;
+  expect_same_as_cpu(scene, *volume);
+  scene.render.interpolation = Interpolation::Nearest;
+  expect_same_as_cpu(scene, *volume);
+  Scene ortho = test::brick_orthographic_scene(volume->info(), {0.6, -0.5, -0.62}, 45, 7);
+  ortho.render.jitter = true;
+  ortho.render.preintegrated = true;
+  ortho.render.step = 1.7;
+  expect_same_as_cpu(ortho, *volume);
+}
+
+TEST(VulkanBrickRenderer, JitteredFrameEqualsTheReference) {
+  const auto volume = test::smooth_volume({37, 53, 29}, VoxelType::UInt8);
+  Scene scene = test::perspective_scene(volume->info(), {-30, -45, 60});
+  scene.render.jitter = true;
+  scene.render.jitter_seed = 21;
+  scene.render.skip_opaque = false;
+  for (const std::int64_t brick : {7, 16}) {
+    scene.render.brick_size = brick;
+    EXPECT_LE(vulkan_frame_vs_reference(scene, *volume), 1e-5) << "brick " << brick;
+  }
+}
+
 TEST(VulkanBrickRenderer, ResidentGradientsFollowTheSpacing) {
   // Same voxels, other spacing: the bricks' images stay resident between the frames, their
   // gradients (contract §10, divided by the spacing) must be made again.
