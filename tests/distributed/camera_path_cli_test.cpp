@@ -15,6 +15,7 @@
 
 #include "host/image_io/image_writers.h"
 #include "host/io/private_dir.h"
+#include "tests/run_command.h"
 
 namespace bc {
 namespace {
@@ -22,21 +23,11 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct CliRun {
-  int status = -1;
-  std::string out;
-};
+using CliRun = test::CommandRun;
 
 CliRun run(const fs::path& dir, const std::string& args, const std::string& env = "") {
-  const std::string cmd = "cd '" + dir.string() + "' && XDG_CACHE_HOME='" + (dir / "cache").string() + "' " + env +
-                          " " BRICKCAST_EXE " " + args + " 2>&1";
-  CliRun r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buf{};
-  while (std::size_t n = std::fread(buf.data(), 1, buf.size(), pipe)) r.out.append(buf.data(), n);
-  r.status = pclose(pipe);
-  return r;
+  return test::run_command("cd '" + dir.string() + "' && XDG_CACHE_HOME='" + (dir / "cache").string() + "' " + env +
+                           " " BRICKCAST_EXE " " + args);
 }
 
 json read_json(const fs::path& p) { return json::parse(std::ifstream(p)); }
@@ -124,20 +115,21 @@ TEST_F(CameraPathCli, BadPathsAreErrorsNamingTheKeyAndWriteNothing) {
   const auto before = files();
   const CliRun zero = run(dir_.path(), "render scene.json --orbit 0 -o out.png");
   EXPECT_NE(zero.status, 0);
+  EXPECT_LT(zero.status, 128) << "refused, not killed";
   EXPECT_NE(zero.out.find("--orbit"), std::string::npos) << zero.out;
   write_scene(
       "order.json",
       R"({"volume": {"raw": "ball.raw", "dims": [24, 24, 24], "type": "uint8"}, "image": {"width": 8, "height": 8},
       "animation": {"keyframes": [{"time": 1}, {"time": 0}]}})");
   const CliRun order = run(dir_.path(), "render order.json -o out.png");
-  EXPECT_NE(order.status, 0);
+  EXPECT_EQ(order.status, 1);
   EXPECT_NE(order.out.find("animation.keyframes[1].time"), std::string::npos) << order.out;
   write_scene(
       "zoom.json",
       R"({"volume": {"raw": "ball.raw", "dims": [24, 24, 24], "type": "uint8"}, "image": {"width": 8, "height": 8},
       "animation": {"keyframes": [{"time": 0, "camera": {"zoom": -1}}, {"time": 1}]}})");
   const CliRun zoom = run(dir_.path(), "render zoom.json -o out.png");
-  EXPECT_NE(zoom.status, 0);
+  EXPECT_EQ(zoom.status, 1);
   EXPECT_NE(zoom.out.find("animation.keyframes[0].camera.zoom"), std::string::npos) << zoom.out;
   auto after = files();
   after.erase("order.json");

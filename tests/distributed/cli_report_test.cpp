@@ -12,6 +12,7 @@
 #include "host/image_io/image_writers.h"
 #include "tests/distributed/distributed_fixture.h"
 #include "tests/frame/child_process.h"
+#include "tests/run_command.h"
 
 namespace bc {
 namespace {
@@ -47,13 +48,8 @@ class CliReport : public ::testing::Test {
 
   // `command` run by bash with a file-size limit of `kib` KiB; its exit status and what it printed.
   static std::pair<int, std::string> run_limited(int kib, const std::string& command) {
-    const std::string line = "bash -c 'ulimit -f " + std::to_string(kib) + " && exec " + command + "' 2>&1";
-    std::FILE* p = ::popen(line.c_str(), "r");
-    std::string out;
-    char buffer[4096];
-    for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, p)) > 0;) out.append(buffer, n);
-    const int status = ::pclose(p);
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+    auto r = test::run_command("bash -c 'ulimit -f " + std::to_string(kib) + " && exec " + command + "'");
+    return {r.status, std::move(r.out)};
   }
   std::vector<std::string> files_in_dir_except_scene() const {
     std::vector<std::string> names;

@@ -168,6 +168,76 @@ TEST(Faults, AnAgentPausedPastTheLivenessGetsABackupAndTheImageIsIdentical) {
   EXPECT_GE(results_elsewhere, 1) << "no other agent returned a brick the paused agent held";
 }
 
+// Pauses an agent at its tenth job and wakes it as soon as another agent is sent a copy of a
+// brick it holds, so the frame is still running when it works again.
+struct WakeWhenCopied {
+  FaultAtTenthJob pause;
+  std::map<int, std::set<int>> outstanding;  // per agent: bricks sent and not yet answered by it
+  int victim = -1;
+  std::set<int> held;    // the victim's outstanding bricks when it was paused
+  std::set<int> copied;  // those of them another agent was sent a copy of
+  bool woken = false;
+  int late_results = 0;  // the victim's own results for `copied` bricks after it was woken
+
+  void arm(ManagerOptions& o) {
+    o.on_event = [this](const nlohmann::json& e) { on_event(e); };
+  }
+
+  void on_event(const nlohmann::json& e) {
+    const std::string kind = e["event"];
+    if (kind != "send" && kind != "result" && kind != "agent") return;
+    const int agent = e["agent"];
+    const auto pid = pause.on_event(e);
+    if (kind == "send") outstanding[agent].insert(int(e["brick"]));
+    if (pid) {
+      victim = agent;
+      held = outstanding[agent];
+      ::kill(*pid, SIGSTOP);
+      return;
+    }
+    if (kind == "result") {
+      if (woken && agent == victim && copied.count(int(e["brick"]))) ++late_results;
+      outstanding[agent].erase(int(e["brick"]));
+    }
+    if (kind == "send" && victim >= 0 && agent != victim && held.count(int(e["brick"]))) {
+      copied.insert(int(e["brick"]));
+      if (!woken) ::kill(*pause.victim, SIGCONT);
+      woken = true;
+    }
+  }
+
+  // Ready for another try on the next frame: the same agents, a new victim.
+  void reset() {
+    pause.sends.clear();
+    pause.victim.reset();
+    outstanding.clear();
+    victim = -1;
+    held.clear();
+    copied.clear();
+    woken = false;
+  }
+};
+
+TEST(Faults, AnAgentWokenWhileItsBrickIsCopiedDeliversItsLateResults) {
+  const test::Reference ref(test::distributed_scene());
+  ManagerOptions o = test::quick_manager("combined");
+  WakeWhenCopied fault;
+  fault.arm(o);
+  Manager manager(ref.scene, o);
+  const auto agents = test::start_agents(manager, 2);
+  // The woken agent's running job may still lose to its copy and be cancelled: a few frames.
+  for (int i = 0; i < 4 && fault.late_results == 0; ++i) {
+    fault.reset();
+    const ManagedFrame f = manager.render_frame();
+    EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-6);
+    ASSERT_TRUE(fault.pause.victim) << "no agent got ten jobs";
+    ASSERT_FALSE(fault.held.empty()) << "the paused agent held no job";
+    ASSERT_TRUE(fault.woken) << "no copy of a brick the paused agent held was sent";
+  }
+  manager.dismiss_agents();
+  EXPECT_GE(fault.late_results, 1) << "the woken agent never returned a brick it held while paused";
+}
+
 TEST(Faults, AnAgentGivenUpOnReconnectsAndWorksOnTheNextFrame) {
   const test::Reference ref(test::distributed_scene());
   // `dynamic` sends no rescues: the first frame ends only once the paused agent is lost.

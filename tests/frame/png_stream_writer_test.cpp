@@ -2,6 +2,8 @@
 // under the target name until the last row is in.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <iterator>
 
@@ -55,8 +57,19 @@ TEST(PngStreamWriter, RowsInUnevenPiecesGiveTheSameFileAsTheWholeImage) {
     ASSERT_TRUE(decoded.has_value()) << name << " is missing, empty or not a PNG";
     EXPECT_EQ(decoded->width, 37u) << name;
     EXPECT_EQ(decoded->height, 29u) << name;
-    // The gradient shows: column 0 is the background alone, the last column is not.
-    EXPECT_NE(decoded->rgb[0], decoded->rgb[3 * 36]) << name;
+    // Every pixel is the image over the background, sRGB-encoded (IEC 61966-2-1), in 8 bits.
+    int wrong = 0;
+    for (int y = 0; y < 29; ++y)
+      for (int x = 0; x < 37; ++x)
+        for (int c = 0; c < 3; ++c) {
+          const float* p = im.pixel(x, y);
+          const double bg[3] = {0.2, 0.3, 0.4};
+          const double linear = std::clamp(p[c] + (1.0 - p[3]) * bg[c], 0.0, 1.0);
+          const double encoded = linear <= 0.0031308 ? 12.92 * linear : 1.055 * std::pow(linear, 1 / 2.4) - 0.055;
+          const int want = int(std::floor(encoded * 255.0 + 0.5));
+          if (std::abs(int(decoded->rgb[(std::size_t(y) * 37 + x) * 3 + c]) - want) > 0) ++wrong;
+        }
+    EXPECT_EQ(wrong, 0) << name << ": pixels differ from the image over its background";
   }
   EXPECT_TRUE(slurp(dir / "rows.png") == slurp(dir / "whole.png"));
   std::filesystem::remove_all(dir);

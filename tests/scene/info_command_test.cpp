@@ -13,6 +13,7 @@
 #include "host/io/private_dir.h"
 #include "host/scene/scene_parser.h"
 #include "host/scene/tf_sources.h"
+#include "tests/run_command.h"
 
 namespace bc {
 namespace {
@@ -39,21 +40,11 @@ fs::path write_volume(const fs::path& dir) {
   return p;
 }
 
-struct CliRun {
-  int status = -1;
-  std::string out;
-};
+using CliRun = test::CommandRun;
 
 // The binary with its caches kept inside `dir`.
 CliRun run(const fs::path& dir, const std::string& args) {
-  const std::string cmd = "XDG_CACHE_HOME='" + (dir / "cache").string() + "' " BRICKCAST_EXE " " + args + " 2>&1";
-  CliRun r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buf{};
-  while (std::size_t n = std::fread(buf.data(), 1, buf.size(), pipe)) r.out.append(buf.data(), n);
-  r.status = pclose(pipe);
-  return r;
+  return test::run_command("XDG_CACHE_HOME='" + (dir / "cache").string() + "' " BRICKCAST_EXE " " + args);
 }
 
 TEST(InfoCommand, JsonReportsHeaderValuesBricksAndCaches) {
@@ -103,7 +94,7 @@ TEST(InfoCommand, JsonReportsHeaderValuesBricksAndCaches) {
 TEST(InfoCommand, AMissingFileIsAnErrorNamingIt) {
   const PrivateDir dir("brickcast-info");
   const CliRun r = run(dir.path(), "info " + (dir / "nope.nrrd").string());
-  EXPECT_NE(r.status, 0);
+  EXPECT_EQ(r.status, 1) << "a clear error, not a crash";
   EXPECT_NE(r.out.find("nope.nrrd"), std::string::npos) << r.out;
 }
 
@@ -131,7 +122,7 @@ TEST(TfExport, ExportThenReadGivesTheScenePoints) {
   const CliRun bad =
       run(dir.path(), "tf export " + vol.string() + " --set 'transfer_function={\"preset\": \"nope\"}' -o " +
                           (dir / "bad.json").string());
-  EXPECT_NE(bad.status, 0);
+  EXPECT_EQ(bad.status, 1);
   EXPECT_NE(bad.out.find("unknown preset \"nope\""), std::string::npos) << bad.out;
   EXPECT_FALSE(fs::exists(dir / "bad.json"));
 }
