@@ -175,7 +175,10 @@ class Agent {
     slow_->post("scene", [this, frame, scene_json = std::move(scene_json), terms_json = std::move(terms_json),
                           connection = connection_] {
       try {
-        auto assets = std::make_shared<const FrameAssets>(load_frame_assets(scene_json, terms_json, opened_, roots_));
+        const auto t0 = Clock::now();
+        FrameAssets loaded = load_frame_assets(scene_json, terms_json, opened_, roots_);
+        loaded.load_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+        auto assets = std::make_shared<const FrameAssets>(std::move(loaded));
         return SlowWork::Answer([this, frame, connection, assets] {
           if (connection != connection_) return;
           assets_ = assets;
@@ -253,6 +256,9 @@ class Agent {
       t.rect = d.tile->rect;
       t.samples = d.samples;
       t.render_us = d.render_us;
+      t.setup_us = d.setup_us;
+      t.load_us = d.load_us;
+      t.read_bytes = d.read_bytes;
       std::vector<zmq::message_t> payload;
       payload.emplace_back(d.tile->pixels.data(), d.tile->pixels.size());
       proto::send(socket_, t, std::move(payload));

@@ -30,6 +30,7 @@ struct FrameAssets {
   std::optional<FrameSetup> frame;
   std::optional<BrickGrid> grid;
   std::optional<Stripe> rows;  // a striped frame's rows
+  double load_seconds = 0;     // loading these assets: part of the agent's per-frame fixed cost
 };
 
 // A volume the agent has open and the scene key it was opened for: reused while the key stays.

@@ -1,5 +1,6 @@
 #include "agent/render_worker.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "host/error.h"
@@ -71,17 +72,27 @@ void RenderWorker::run(zmq::context_t& context) {
   }
 }
 
+namespace {
+std::uint32_t micros(double seconds) { return static_cast<std::uint32_t>(std::clamp(seconds * 1e6, 0.0, 4e9)); }
+double seconds_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+}  // namespace
+
 RenderDone RenderWorker::render(const RenderTask& task) {
-  RenderDone done{task.job, std::nullopt, {}, 0, 0};
+  RenderDone done;
+  done.job = task.job;
   const auto t0 = std::chrono::steady_clock::now();
   try {
     const FrameAssets& a = *task.assets;
     if (task.job.brick >= std::uint64_t(a.grid->brick_count()))
       throw Error("job for brick " + std::to_string(task.job.brick) + " of " + std::to_string(a.grid->brick_count()));
     if (current_assets_ != task.assets) {
+      // The frame's fixed cost (issue #12): what the agent pays however few bricks it renders.
       renderer_->begin_frame(*a.frame, *a.grid);
       if (a.rows) renderer_->restrict_rows(a.rows->y0, a.rows->rows);
       current_assets_ = task.assets;
+      done.setup_us = micros(a.load_seconds + seconds_since(t0));
     }
     const Index3 brick = a.grid->index(task.job.brick);
     std::shared_ptr<const BrickData> data;
@@ -97,7 +108,13 @@ RenderDone RenderWorker::render(const RenderTask& task) {
       d->voxels = task.voxels;
       data = std::move(d);
     } else {
+      const auto t_load = std::chrono::steady_clock::now();
+      const bool held = cache_.find(a.volume_key, brick, a.grid->points(brick, a.frame->ghost)) != nullptr;
       data = fetch_brick(*a.volume, *a.grid, brick, a.frame->ghost, &cache_, a.volume_key);
+      if (!held) {
+        done.read_bytes = data->voxels.size();
+        done.load_us = micros(seconds_since(t_load));
+      }
     }
     if (task.job.has_alpha && task.alpha.size() != std::size_t(task.job.rect.pixel_count()))
       throw Error("alpha_in holds " + std::to_string(task.alpha.size()) + " values for a rect of " +

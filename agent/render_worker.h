@@ -34,6 +34,9 @@ struct RenderDone {
   std::string error;
   std::uint64_t samples = 0;
   std::uint32_t render_us = 0;
+  std::uint32_t setup_us = 0;    // the frame's fixed cost, on the job that began the frame
+  std::uint32_t load_us = 0;     // reading the brick (0: held in the cache, or inline)
+  std::uint64_t read_bytes = 0;  // voxel bytes read from the volume for it
 };
 
 class RenderWorker {

@@ -28,3 +28,8 @@ target_link_libraries(brickcast_scheduler_bench PRIVATE brickcast_scheduler benc
 # `brickcast_scheduler_pools --random 200 --seed 1` (the table of docs/scheduling.md).
 add_executable(brickcast_scheduler_pools bench/pools.cpp)
 target_link_libraries(brickcast_scheduler_pools PRIVATE brickcast_scheduler)
+
+# Bricks stay where they are: reads per frame of a camera orbit with and without affinity
+# (`brickcast_orbit_affinity --agents 8`, docs/scheduling.md).
+add_executable(brickcast_orbit_affinity bench/orbit_affinity.cpp)
+target_link_libraries(brickcast_orbit_affinity PRIVATE brickcast_scheduler)

@@ -36,9 +36,15 @@ struct Event {
   // kAgentJoined only: the agent joins paused (its owner has it now). One event, so that no
   // job can be placed on it between "joined" and "paused".
   bool joins_paused = false;
+  // kAgentJoined only: agents of one group share what they hold (the slots of one process);
+  // kNoGroup (-1): the agent is a group of its own.
+  std::int32_t group = -1;
 
   static Event joined(AgentId a, double spc) { return {Kind::kAgentJoined, a, kNoBrick, spc}; }
   static Event joined(AgentId a, double spc, bool paused) { return {Kind::kAgentJoined, a, kNoBrick, spc, paused}; }
+  static Event joined(AgentId a, double spc, bool paused, std::int32_t group) {
+    return {Kind::kAgentJoined, a, kNoBrick, spc, paused, group};
+  }
   static Event ready(AgentId a) { return {Kind::kAgentReady, a, kNoBrick, 0}; }
   static Event lost(AgentId a) { return {Kind::kAgentLost, a, kNoBrick, 0}; }
   static Event paused(AgentId a) { return {Kind::kAgentPaused, a, kNoBrick, 0}; }

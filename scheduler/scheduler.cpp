@@ -77,6 +77,10 @@ Scheduler::Scheduler(const VisibilityDag& dag, SchedulerConfig config)
   if (!config_.tile_bytes.empty() && config_.tile_bytes.size() != n)
     throw std::invalid_argument("Scheduler: tile_bytes has " + std::to_string(config_.tile_bytes.size()) +
                                 " entries for " + std::to_string(n) + " bricks");
+  if (!config_.home.empty() && config_.home.size() != n)
+    throw std::invalid_argument("Scheduler: home has " + std::to_string(config_.home.size()) + " entries for " +
+                                std::to_string(n) + " bricks");
+  if (!(config_.fetch_s >= 0)) throw std::invalid_argument("Scheduler: fetch_s must be >= 0");
   for (BrickId b = 0; b < dag_.brick_count(); ++b) {
     bricks_[b].flag = dag_.initial_flag(b);
     ready_pending_ += bricks_[b].flag == 0;
@@ -95,10 +99,48 @@ Scheduler::Scheduler(const VisibilityDag& dag, SchedulerConfig config)
 
 // ---- bookkeeping -----------------------------------------------------------------------
 
+void Scheduler::erase_idle(AgentId a) {
+  const AgentInfo& ag = agents_[a];
+  idle_.erase({ag.seconds_per_cost, a});
+  if (!config_.home.empty()) idle_by_group_.erase({ag.group, ag.seconds_per_cost, a});
+}
+
 void Scheduler::update_idle(AgentId a) {
   AgentInfo& ag = agents_[a];
-  idle_.erase({ag.seconds_per_cost, a});
-  if (eligible(ag)) idle_.insert({ag.seconds_per_cost, a});
+  erase_idle(a);
+  if (!eligible(ag)) return;
+  idle_.insert({ag.seconds_per_cost, a});
+  if (!config_.home.empty()) idle_by_group_.insert({ag.group, ag.seconds_per_cost, a});
+}
+
+AgentId Scheduler::prefer_home(BrickId b, AgentId fastest) const {
+  if (config_.home.empty() || fastest == kNoAgent) return fastest;
+  const std::int32_t g = config_.home[b];
+  if (g == kNoGroup || agents_[fastest].group == g) return fastest;
+  // O(log A): the fastest idle agent of group g.
+  const auto it = idle_by_group_.lower_bound({g, -kInf, kNoAgent});
+  if (it == idle_by_group_.end() || std::get<0>(*it) != g) return fastest;
+  const auto [group, spc, holder] = *it;
+  const double c = cost(b);
+  return c * spc <= c * agents_[fastest].seconds_per_cost + config_.fetch_s ? holder : fastest;
+}
+
+bool Scheduler::wait_for_home(double now, BrickId b, AgentId to) const {
+  if (config_.home.empty() || to == kNoAgent) return false;
+  const std::int32_t g = config_.home[b];
+  if (g == kNoGroup || agents_[to].group == g) return false;
+  const auto members = group_members_.find(g);
+  if (members == group_members_.end()) return false;
+  const double c = cost(b);
+  const double there = now + c * agents_[to].seconds_per_cost + config_.fetch_s;
+  for (AgentId m : members->second) {
+    const AgentInfo& ag = agents_[m];
+    // An overdue job says nothing of when it ends: nothing waits for it. Its result (or loss,
+    // or pause) is an event, so a waiting brick is looked at again then.
+    if (ag.group != g || !ag.joined || ag.lost || ag.paused || ag.job == kNoBrick || ag.expected_done < now) continue;
+    if (ag.expected_done + c * ag.seconds_per_cost <= there) return true;
+  }
+  return false;
 }
 
 void Scheduler::update_speed(AgentInfo& ag) {
@@ -422,10 +464,15 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
   switch (e.kind) {
     case Event::Kind::kAgentJoined: {
       AgentInfo& ag = agents_[e.agent];
-      if (ag.joined) idle_.erase({ag.seconds_per_cost, e.agent});
+      if (ag.joined) erase_idle(e.agent);
       take_job_away(e.agent);
       ag = AgentInfo{};
       ag.joined = true;
+      ag.group = e.group == kNoGroup ? e.agent : e.group;
+      if (!config_.home.empty()) {
+        auto& members = group_members_[ag.group];
+        if (std::find(members.begin(), members.end(), e.agent) == members.end()) members.push_back(e.agent);
+      }
       ag.paused = ag.joined_paused = e.joins_paused;
       ag.paused_at = ag.joined_at = now;
       ag.declared_spc = e.seconds_per_cost > 0 ? e.seconds_per_cost : 1.0;
@@ -472,7 +519,7 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
       break;
     case Event::Kind::kAgentSpeed: {
       AgentInfo& ag = agents_[e.agent];
-      idle_.erase({ag.seconds_per_cost, e.agent});
+      erase_idle(e.agent);
       set_busy_projection(e.agent, false);  // indexed by its speed
       if (e.seconds_per_cost > 0) ag.declared_spc = e.seconds_per_cost;
       update_speed(ag);
@@ -558,6 +605,18 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
       break;
     }
   }
+  dispatch(now, out);
+}
+
+void Scheduler::handle_all(double now, const std::vector<Event>& events, std::vector<Decision>& out) {
+  batching_ = true;
+  try {
+    for (const Event& e : events) handle(now, e, out);
+  } catch (...) {
+    batching_ = false;
+    throw;
+  }
+  batching_ = false;
   dispatch(now, out);
 }
 
@@ -1050,15 +1109,20 @@ void Scheduler::dispatch_bulk(double now, std::vector<Decision>& out) {
       owed = pass_over(owed);
       continue;
     }
+    const AgentId to = prefer_home(b, a);
+    if (wait_for_home(now, b, to)) {
+      pass(where, b);
+      continue;
+    }
     if (where >= 2) {
       const bool expect_held =
-          bricks_[b].dropped || now + job_time(b, a) <= fronts_expected_composited(now, b) + kTimeSlack;
+          bricks_[b].dropped || now + job_time(b, to) <= fronts_expected_composited(now, b) + kTimeSlack;
       if (expect_held && !reserve(b)) {
         pass(where, b);
         // The budget holds no tile: the speculable bricks before the first that may go
         // without a reservation would each be deferred in turn (same agent, no ready brick).
         if (where == 3 && config_.held_budget_bytes - committed_bytes_ < min_tile_) {
-          const double done = now + job_time(b, a);
+          const double done = now + job_time(b, to);
           const double typical = time_per_cost_.empty() ? 0.0 : time_per_cost_.median() * unit_cost_;
           // An overdue front (e < now) counts as now + typical: it keeps the brick held.
           const bool overdue_holds = done <= now + typical + kTimeSlack;
@@ -1070,7 +1134,7 @@ void Scheduler::dispatch_bulk(double now, std::vector<Decision>& out) {
       }
     }
     pass(where, b);
-    send(now, b, a, CopyKind::kPrimary, out);
+    send(now, b, to, CopyKind::kPrimary, out);
     spoken_below = mine;
     if (where >= 2 && !bricks_[b].reserved) {
       bricks_[b].optimistic = true;
@@ -1089,6 +1153,7 @@ void Scheduler::dispatch_bulk(double now, std::vector<Decision>& out) {
 }
 
 void Scheduler::dispatch(double now, std::vector<Decision>& out) {
+  if (batching_) return;
   reserve_at_risk(now);
   deferral_wakeup_ = kInf;
   std::vector<AgentId> spoken_for;
@@ -1131,6 +1196,8 @@ void Scheduler::dispatch(double now, std::vector<Decision>& out) {
     } else {
       a = placement(now, b, &spoken_for);
     }
+    a = prefer_home(b, a);
+    if (wait_for_home(now, b, a)) a = kNoAgent;
     heaps[heap_used]->pop();
     if (a == kNoAgent) {
       deferred.push_back(b);

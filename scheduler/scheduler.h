@@ -16,6 +16,7 @@
 #include <optional>
 #include <queue>
 #include <set>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -38,6 +39,8 @@ enum class BrickState : std::uint8_t {
   kSkipped,
 };
 
+constexpr std::int32_t kNoGroup = -1;
+
 struct SchedulerConfig {
   PolicyConfig policy;
   std::vector<double> brick_cost;         // per brick, in cost units; empty: 1 each
@@ -45,6 +48,13 @@ struct SchedulerConfig {
   std::uint64_t held_budget_bytes = std::numeric_limits<std::uint64_t>::max();
   double min_send_interval_s = 0;  // manager submission rate limit (1 / jobs per s)
   double expected_transfer_s = 0;  // per job, both ways: used only in projections
+  // Bricks stay where they are (docs/scheduling.md, affinity): per brick, the group of the
+  // agent that holds its data from an earlier frame (kNoGroup: none); empty: no brick is held.
+  // The fastest idle agent of that group gets the brick instead of the fastest idle agent when
+  // it is expected to finish no later once the other pays fetch_s to read the brick; and the
+  // brick waits for a busy agent of that group projected to finish it no later that way.
+  std::vector<std::int32_t> home;
+  double fetch_s = 0;  // 0: the holder only where the speeds tie
   // Tests only: place by scanning every agent and pass over bricks one by one from the heaps,
   // the definition the indexes and the bulk dispatch must agree with.
   bool scan_placement = false;
@@ -57,6 +67,9 @@ class Scheduler {
   // Feed one event at time `now` (seconds, never decreasing); the decisions it leads to are
   // appended to `out`, in the order to carry them out.
   void handle(double now, const Event& event, std::vector<Decision>& out);
+  // The same for several events at one time, with one dispatch after the last: agents that
+  // join together (a frame's pool) are all there when the first brick is placed.
+  void handle_all(double now, const std::vector<Event>& events, std::vector<Decision>& out);
   // Re-examine time-driven rules (rate limit, stragglers) at `now`.
   void tick(double now, std::vector<Decision>& out);
   // When tick() may next have something to do, if ever.
@@ -125,13 +138,14 @@ class Scheduler {
     double measured_s = 0;     // sum over its used results of send-to-result less transfer
     double measured_cost = 0;  // sum of those results' brick costs
     double joined_at = 0;
-    double paused_at = 0;        // when its current pause (or silence) began
-    bool joined_paused = false;  // its current pause began before it joined: its length is unknown
-    double pause_s = 0;          // sum of its pauses that ended (resumed)
-    double pause_len_s = 0;      // the same, less any that began before it joined
-    std::int32_t pauses = 0;     // how many of those
-    double job_paused_s = 0;     // known paused time since its job was sent (pauses that ended)
-    double worked_s = 0;         // sum over its used results of send-to-result less known pauses and transfer
+    double paused_at = 0;           // when its current pause (or silence) began
+    bool joined_paused = false;     // its current pause began before it joined: its length is unknown
+    double pause_s = 0;             // sum of its pauses that ended (resumed)
+    double pause_len_s = 0;         // the same, less any that began before it joined
+    std::int32_t pauses = 0;        // how many of those
+    double job_paused_s = 0;        // known paused time since its job was sent (pauses that ended)
+    double worked_s = 0;            // sum over its used results of send-to-result less known pauses and transfer
+    std::int32_t group = kNoGroup;  // what holds bricks for it (Event::group): one process's slots
   };
 
   double cost(BrickId b) const { return config_.brick_cost.empty() ? 1.0 : config_.brick_cost[b]; }
@@ -141,6 +155,12 @@ class Scheduler {
   }
   bool eligible(const AgentInfo& a) const { return a.joined && !a.lost && !a.paused && a.job == kNoBrick; }
   void update_idle(AgentId a);
+  void erase_idle(AgentId a);
+  // The agent a brick goes to instead of `fastest` (idle, the scheduler's pick): an idle agent
+  // of its home group when affinity costs nothing (SchedulerConfig::home).
+  AgentId prefer_home(BrickId b, AgentId fastest) const;
+  // True when b should wait for a busy agent of its home group instead of going to `to`.
+  bool wait_for_home(double now, BrickId b, AgentId to) const;
   void update_speed(AgentInfo& ag);  // seconds_per_cost from the declared and measured figures
   void set_busy_projection(AgentId a, bool busy);
 
@@ -211,6 +231,9 @@ class Scheduler {
   RankHeap count_one_;                         // pending, obscure count 1 (dynamic-eh)
   RankHeap speculable_;                        // pending, 0 < count <= k, every front neighbour sent
   std::set<std::pair<double, AgentId>> idle_;  // eligible agents, fastest first
+  // The same by group, fastest first within each: kept only when config_.home is given.
+  std::set<std::tuple<std::int32_t, double, AgentId>> idle_by_group_;
+  std::map<std::int32_t, std::vector<AgentId>> group_members_;  // the same condition; a group is small
   // Agents with a job (not paused), by speed class (see set_busy_projection), then projected end.
   // Bricks of different costs only; with one cost busy_index_ instead.
   std::map<int, std::set<std::pair<double, AgentId>>> busy_by_class_;
@@ -225,6 +248,7 @@ class Scheduler {
   // a cursor meanwhile are candidates first (late, ascending), as they would be in a heap.
   bool bulk_ = false;
   bool dispatching_ = false;
+  bool batching_ = false;  // in handle_all: no dispatch until its last event
   RankTree ready_tree_, spec_tree_;
   std::int32_t ready_cur_ = 0, spec_cur_ = 0;
   std::vector<std::int32_t> ready_late_, spec_late_;

@@ -99,7 +99,8 @@ namespace {
 // is empty; the figures add up over the stripes.
 ManagedFrame run_distributed(const Scene& scene, const DistributedOptions& o, const std::string& compositor,
                              const std::string& device, int frames, std::vector<double>& frame_seconds,
-                             const std::vector<Stripe>& stripes, StripedOutputs* striped, Scene& rendered) {
+                             std::vector<std::uint64_t>& frame_read_bytes, const std::vector<Stripe>& stripes,
+                             StripedOutputs* striped, Scene& rendered) {
   ManagerOptions mo = manager_options(o, compositor, device);
   mo.min_agents = min_agents(o);
   const auto ipc_dir = bind_local_agents_over_ipc(o, mo);
@@ -122,6 +123,8 @@ ManagedFrame run_distributed(const Scene& scene, const DistributedOptions& o, co
         f.agents_lost += part.agents_lost;
         f.peak_held_bytes = std::max(f.peak_held_bytes, part.peak_held_bytes);
         f.wasted_agent_seconds += part.wasted_agent_seconds;
+        f.shipped_bytes += part.shipped_bytes;
+        f.bricks_at_home += part.bricks_at_home;
         for (const AgentReport& a : part.agents) {
           auto same =
               std::find_if(f.agents.begin(), f.agents.end(), [&](const AgentReport& b) { return b.name == a.name; });
@@ -133,11 +136,16 @@ ManagedFrame run_distributed(const Scene& scene, const DistributedOptions& o, co
           same->copies += a.copies;
           same->busy_seconds += a.busy_seconds;
           same->samples += a.samples;
+          same->setup_seconds += a.setup_seconds;
+          same->load_seconds += a.load_seconds;
+          same->read_bytes += a.read_bytes;
+          same->bricks_read += a.bricks_read;
         }
         if (i + 1 == frames) striped->add(s, part.output.image);
       }
     }
     frame_seconds.push_back(f.output.stats.wall_seconds);
+    frame_read_bytes.push_back(agent_read_bytes(f));
   }
   rendered = manager.scene();  // the default transfer function resolved (contract §2.1)
   manager.dismiss_agents();
@@ -147,6 +155,12 @@ ManagedFrame run_distributed(const Scene& scene, const DistributedOptions& o, co
 void print_agent_summary(const ManagedFrame& f);
 
 }  // namespace
+
+std::uint64_t agent_read_bytes(const ManagedFrame& f) {
+  std::uint64_t bytes = 0;
+  for (const AgentReport& a : f.agents) bytes += a.read_bytes;
+  return bytes;
+}
 
 // Per-agent figures for the stats JSON, and printed as a summary.
 nlohmann::json agents_json(const ManagedFrame& f) {
@@ -159,7 +173,11 @@ nlohmann::json agents_json(const ManagedFrame& f) {
                       {"copies", a.copies},
                       {"busy_seconds", a.busy_seconds},
                       {"busy_share", a.busy_seconds / wall},
-                      {"samples", a.samples}});
+                      {"samples", a.samples},
+                      {"setup_seconds", a.setup_seconds},
+                      {"load_seconds", a.load_seconds},
+                      {"read_bytes", a.read_bytes},
+                      {"bricks_read", a.bricks_read}});
   return {{"agents", agents},
           {"backups", f.backups},
           {"rescues", f.rescues},
@@ -167,7 +185,10 @@ nlohmann::json agents_json(const ManagedFrame& f) {
           {"late_results", f.late_results},
           {"agents_lost", f.agents_lost},
           {"peak_held_bytes", f.peak_held_bytes},
-          {"wasted_agent_seconds", f.wasted_agent_seconds}};
+          {"wasted_agent_seconds", f.wasted_agent_seconds},
+          {"agent_read_bytes", agent_read_bytes(f)},
+          {"inline_bytes_shipped", f.shipped_bytes},
+          {"bricks_at_home", f.bricks_at_home}};
 }
 
 namespace {
@@ -175,8 +196,8 @@ namespace {
 void print_agent_summary(const ManagedFrame& f) {
   const double wall = std::max(1e-9, f.output.stats.wall_seconds);
   for (const AgentReport& a : f.agents)
-    std::printf("  %-40s %4d jobs (%d sent)  busy %5.1f %%\n", a.name.c_str(), a.jobs, a.copies,
-                100 * a.busy_seconds / wall);
+    std::printf("  %-40s %4d jobs (%d sent)  busy %5.1f %%  set-up %.1f ms  read %.1f MB\n", a.name.c_str(), a.jobs,
+                a.copies, 100 * a.busy_seconds / wall, 1e3 * a.setup_seconds, a.read_bytes / 1e6);
   std::printf("  backups %d, rescues %d, late results %d, malformed messages %d, agents lost %d\n", f.backups,
               f.rescues, f.late_results, f.malformed, f.agents_lost);
 }
@@ -221,12 +242,14 @@ void render_distributed_and_report(const Scene& scene, const DistributedOptions&
   if (stripes.size() > 1) striped.emplace(output, scene);
   add_stripe_entries(extra, stripes);
   std::vector<double> frame_seconds;
+  std::vector<std::uint64_t> frame_read_bytes;
   Scene rendered = scene;
-  const ManagedFrame f = run_distributed(scene, o, compositor, device, frames, frame_seconds, stripes,
+  const ManagedFrame f = run_distributed(scene, o, compositor, device, frames, frame_seconds, frame_read_bytes, stripes,
                                          striped ? &*striped : nullptr, rendered);
   if (striped) striped->finish();
   extra.update(agents_json(f));
   extra["frame_seconds"] = frame_seconds;
+  extra["frame_agent_read_bytes"] = frame_read_bytes;
   const VolumeInfo info = read_volume_info(scene.volume);
   write_outputs(output, f.output, rendered, info, describe_volume(scene.volume, info), extra);
   print_agent_summary(f);

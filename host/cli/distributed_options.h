@@ -51,7 +51,7 @@ ManagerOptions manager_options(const DistributedOptions& o, const std::string& c
 
 // The distributed run and its report, one copy for `render --agents` and `manager`: stripes
 // opened before any work (an EXR that cannot fit is refused first), `frames` frames, the outputs
-// and the stats (`extra`, then stripes, stripe_rows, frame_seconds and agents_json), and the
+// and the stats (`extra`, then stripes, stripe_rows, frame_seconds, frame_agent_read_bytes and agents_json), and the
 // agents' summary printed.
 // contract §16: each scene a frame, by one manager and one pool of agents (bricks kept warm);
 // `done(i, frame, scene)` is called as frame i completes, with the scene the manager rendered
@@ -60,6 +60,8 @@ void render_distributed_frames(const std::vector<Scene>& scenes, const Distribut
                                const OutputOptions& output, const std::string& compositor, const std::string& device,
                                const std::function<void(int, const ManagedFrame&, const Scene&)>& done);
 nlohmann::json agents_json(const ManagedFrame& f);
+// Voxel bytes every agent read from the volume for the frame (bricks they did not hold).
+std::uint64_t agent_read_bytes(const ManagedFrame& f);
 
 void render_distributed_and_report(const Scene& scene, const DistributedOptions& o, const OutputOptions& output,
                                    const std::string& compositor, const std::string& device, int frames,

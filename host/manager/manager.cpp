@@ -142,6 +142,7 @@ class Manager::Impl {
     if (!same_grid) {
       grid_ = BrickGrid(info_.dims, scene_.render.brick_size);
       ranges_.reset();  // brick ranges are per brick: asked again (a file read where cached)
+      home_.clear();    // other bricks: nobody holds them
     }
     window_ = scene_.window ? std::optional(ValueRange{(*scene_.window)[0], (*scene_.window)[1]}) : default_window_;
     inline_facts();
@@ -215,7 +216,8 @@ class Manager::Impl {
   void handle(proto::Received r);
   void on_hello(const std::string& id, const proto::Hello& h, const std::string& user_id);
   void on_scene_ready(Connection& c, const proto::SceneReady& m);
-  void join(Connection& c);  // the ready agent's slots enter the scheduler
+  void join(const std::vector<Connection*>& joining);  // the ready agents' slots enter the scheduler
+  void trace_ready(Connection& c);
   void on_tile(Connection& c, const proto::TileResult& t, std::vector<zmq::message_t>& payload);
   void on_failed(Connection& c, const proto::Failed& f, std::vector<zmq::message_t>& payload);
   // `peer_key`: the CURVE key of a peer not (or no longer) connected, to ban it by key too.
@@ -282,6 +284,12 @@ class Manager::Impl {
   std::vector<sched::Decision> decisions_;
   ManagedFrame result_;
   int next_agent_index_ = 0;
+  // Bricks stay where they are (docs/scheduling.md, affinity): per brick, the index of the
+  // agent whose tile was used last (sched::kNoGroup: none yet), and what reading a brick an
+  // agent did not hold has cost so far (the scheduler's fetch_s).
+  std::vector<std::int32_t> home_;
+  double fetch_seconds_ = 0;
+  int fetches_ = 0;
   Clock::time_point no_agents_since_;
   std::string frame_error_;
   bool started_ = false;  // min_agents have been ready this frame
@@ -420,6 +428,15 @@ void Manager::Impl::start_frame(std::optional<Stripe> stripe) {
     cfg.tile_bytes[b] = std::uint64_t(rects_[b].pixel_count()) * bytes_per_pixel(scene_.render.tile_format);
   }
   cfg.held_budget_bytes = o_.held_budget_bytes;
+  // Shared mode: an agent keeps the bricks it read (agent_process.h cache_bytes). Inline bricks
+  // are shipped with every job, so nobody holds them. The first frame has no homes: its
+  // decisions are those of a scheduler without affinity.
+  if (home_.size() != n) home_.assign(n, sched::kNoGroup);
+  if (o_.data == BrickDataMode::Shared &&
+      std::any_of(home_.begin(), home_.end(), [](std::int32_t g) { return g != sched::kNoGroup; })) {
+    cfg.home = home_;
+    cfg.fetch_s = fetches_ > 0 ? fetch_seconds_ / fetches_ : 0.0;
+  }
   scheduler_ = std::make_unique<sched::Scheduler>(dag_, cfg);
   slot_owner_.clear();
   // Made once: a Vulkan context per frame (or per stripe) would cost a device creation each.
@@ -475,6 +492,9 @@ void Manager::Impl::start_frame(std::optional<Stripe> stripe) {
     c.report.jobs = c.report.copies = 0;
     c.report.busy_seconds = 0;
     c.report.samples = 0;
+    c.report.setup_seconds = c.report.load_seconds = 0;
+    c.report.read_bytes = 0;
+    c.report.bricks_read = 0;
     send_scene(id);
   }
 }
@@ -652,23 +672,37 @@ void Manager::Impl::on_scene_ready(Connection& c, const proto::SceneReady& m) {
   const int ready =
       static_cast<int>(std::count_if(conns_.begin(), conns_.end(), [](auto& kv) { return kv.second.ready; }));
   if (!started_ && ready < o_.min_agents) return;  // joined together once enough are ready
+  std::vector<Connection*> joining;
   if (!started_) {
     started_ = true;
     for (auto& [id, other] : conns_)
-      if (other.ready && &other != &c) join(other);
+      if (other.ready && &other != &c) joining.push_back(&other);
   }
-  join(c);
+  joining.push_back(&c);
+  join(joining);
 }
 
-void Manager::Impl::join(Connection& c) {
-  // One scheduler agent per job the agent may hold: pipelining without a second model.
-  const int slots = std::clamp<int>(c.hello.inflight, 1, 16);
-  for (int i = 0; i < slots; ++i) {
-    const auto slot = static_cast<sched::AgentId>(slot_owner_.size());
-    slot_owner_.push_back(&c);
-    c.slots.push_back(slot);
-    feed(sched::Event::joined(slot, 1.0 * slots, c.silent));  // a silent agent joins paused: no work for it
+void Manager::Impl::join(const std::vector<Connection*>& joining) {
+  // Together, in one dispatch: every agent of the pool is there when the first brick is placed
+  // (the one that holds it from the last frame among them).
+  std::vector<sched::Event> joins;
+  for (Connection* c : joining) {
+    // One scheduler agent per job the agent may hold: pipelining without a second model.
+    const int slots = std::clamp<int>(c->hello.inflight, 1, 16);
+    for (int i = 0; i < slots; ++i) {
+      const auto slot = static_cast<sched::AgentId>(slot_owner_.size());
+      slot_owner_.push_back(c);
+      c->slots.push_back(slot);
+      // A silent agent joins paused: no work for it. Its slots are one group: they hold the same bricks.
+      joins.push_back(sched::Event::joined(slot, 1.0 * slots, c->silent, c->index));
+    }
   }
+  if (scheduler_) scheduler_->handle_all(now_s(), joins, decisions_);
+  for (Connection* c : joining) trace_ready(*c);
+}
+
+void Manager::Impl::trace_ready(Connection& c) {
+  const int slots = int(c.slots.size());
   json ready = sched::trace::agent(0, c.index, "ready");
   ready["inflight"] = slots;
   ready["name"] = c.report.name;
@@ -692,6 +726,7 @@ void Manager::Impl::send_job(sched::BrickId b, sched::AgentId slot, sched::CopyK
   if (o_.data == BrickDataMode::Inline) {
     const BrickData d = load_brick(*volume_, grid_, grid_.index(b), frame_.ghost);
     job.inline_voxels = true;
+    result_.shipped_bytes += d.voxels.size();
     payload.emplace_back(d.voxels.data(), d.voxels.size());
   }
   proto::send(router_, job, std::move(payload), c->routing_id);
@@ -746,6 +781,15 @@ void Manager::Impl::on_tile(Connection& c, const proto::TileResult& t, std::vect
   copy_gone(&c, b, t.attempt);
   c.failures_in_a_row = 0;
   const double render_s = t.render_us * 1e-6;
+  // Paid whether or not this copy's tile is the one used.
+  c.report.setup_seconds += t.setup_us * 1e-6;
+  c.report.read_bytes += t.read_bytes;
+  if (t.read_bytes > 0) {
+    ++c.report.bricks_read;
+    c.report.load_seconds += t.load_us * 1e-6;
+    fetch_seconds_ += t.load_us * 1e-6;
+    ++fetches_;
+  }
   c.report.busy_seconds += render_s;
   c.report.samples += t.samples;
   result_.output.stats.samples += t.samples;
@@ -761,6 +805,8 @@ void Manager::Impl::on_tile(Connection& c, const proto::TileResult& t, std::vect
   trace(returned);
   if (!held_[b]) {
     held_[b] = std::move(tile);
+    if (home_[b] == c.index) ++result_.bricks_at_home;
+    home_[b] = c.index;
     ++c.report.jobs;
     ++result_.output.stats.bricks_rendered;
     feed(sched::Event::result(b, slot));

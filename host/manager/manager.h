@@ -56,6 +56,11 @@ struct AgentReport {
   int copies = 0;  // jobs it was sent
   double busy_seconds = 0;
   std::uint64_t samples = 0;
+  // Its per-frame fixed cost (scene set-up and the renderer's begin_frame), as it told it.
+  double setup_seconds = 0;
+  double load_seconds = 0;       // reading bricks it did not hold
+  std::uint64_t read_bytes = 0;  // voxel bytes it read from the volume (Shared mode)
+  int bricks_read = 0;           // tiles used whose brick it had to read
 };
 
 struct ManagedFrame {
@@ -69,6 +74,8 @@ struct ManagedFrame {
   int agents_silent = 0;  // times an agent missed heartbeats long enough to be reported silent
   std::uint64_t peak_held_bytes = 0;
   double wasted_agent_seconds = 0;  // agent time spent on tiles dropped for the held-tile budget
+  std::uint64_t shipped_bytes = 0;  // voxel bytes the manager sent with jobs (Inline mode)
+  int bricks_at_home = 0;           // bricks rendered by the agent that rendered them the frame before
   bool superseded = false;          // abandoned for a newer frame: no image
 };
 

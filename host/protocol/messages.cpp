@@ -95,7 +95,7 @@ void body(wire::Writer& w, const TileResult& m) {
       .put<std::uint8_t>(static_cast<std::uint8_t>(m.format))
       .put<std::uint8_t>(0);
   put_rect(w, m.rect);
-  w.put(m.samples).put(m.render_us);
+  w.put(m.samples).put(m.render_us).put(m.setup_us).put(m.load_us).put(m.read_bytes);
 }
 void body(wire::Writer&, const Heartbeat&) {}
 void body(wire::Writer& w, const Cancel& m) { w.put(m.frame).put(m.brick).put(m.attempt); }
@@ -148,7 +148,7 @@ bool read_body(wire::Reader& r, Job& m, std::string& why) {
 bool read_body(wire::Reader& r, TileResult& m, std::string& why) {
   std::uint8_t format = 0, pad = 0;
   if (!(r.get(m.frame) && r.get(m.brick) && r.get(m.attempt) && r.get(format) && r.get(pad) && get_rect(r, m.rect) &&
-        r.get(m.samples) && r.get(m.render_us)))
+        r.get(m.samples) && r.get(m.render_us) && r.get(m.setup_us) && r.get(m.load_us) && r.get(m.read_bytes)))
     return false;
   if (format > 2) return refuse(why, "tile format " + std::to_string(format) + " unknown");
   if (pad != 0) return refuse(why, "tile pad byte is " + std::to_string(pad) + ", not 0");
@@ -213,7 +213,8 @@ Decoded decode(const void* data, std::size_t size) {
   if (!(r.get(magic) && r.get(version) && r.get(type))) return {std::nullopt, "frame shorter than a header"};
   if (magic != kMagic) return {std::nullopt, "bad magic"};
   if (version != kVersion)
-    return {std::nullopt, "protocol version " + std::to_string(version) + " (this side speaks 1)"};
+    return {std::nullopt,
+            "protocol version " + std::to_string(version) + " (this side speaks " + std::to_string(kVersion) + ")"};
   switch (static_cast<Type>(type)) {
     case Type::Hello:
       return decode_as<Hello>(r);

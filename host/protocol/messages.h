@@ -1,5 +1,5 @@
 #pragma once
-// The manager–agent protocol, version 1 (docs/protocol.md). Each message is a ZeroMQ multipart
+// The manager–agent protocol, version 2 (docs/protocol.md). Each message is a ZeroMQ multipart
 // message: one fixed little-endian header frame (decoded here, size checked exactly), then the
 // payload frames its type defines. Decoding never trusts a length: a frame whose size does not
 // match its type is refused with a message saying why.
@@ -15,7 +15,7 @@
 namespace bc::protocol {
 
 constexpr std::uint32_t kMagic = 0x54534342;  // "BCST"
-constexpr std::uint16_t kVersion = 1;
+constexpr std::uint16_t kVersion = 2;         // 2: tiles carry the agent's set-up and read figures
 
 enum class AgentKind : std::uint8_t { Cpu = 0, Vulkan = 1 };
 
@@ -55,6 +55,11 @@ struct TileResult {
   TileRect rect;
   std::uint64_t samples = 0;
   std::uint32_t render_us = 0;
+  // The agent's per-frame fixed cost (its scene's set-up, the renderer's begin_frame), told
+  // with the first tile of the frame that paid it; 0 on the others.
+  std::uint32_t setup_us = 0;
+  std::uint32_t load_us = 0;     // reading this brick's voxels (0: it held them)
+  std::uint64_t read_bytes = 0;  // voxel bytes read from the volume for this brick (0: held or inline)
 };
 struct Heartbeat {};
 // manager -> agent: drop this job (another copy won, or the frame is over).

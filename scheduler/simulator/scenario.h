@@ -46,6 +46,15 @@ struct Scenario {
   std::uint64_t seed = 1;
   double horizon_s = 0;               // periodic and random schedules are laid out up to here
   std::vector<std::string> policies;  // the scenario's default policies
+  // Frames of a sequence (not read from a scenario file): holds[a][b] when agent a holds brick
+  // b's data from an earlier frame (empty: nobody holds anything); an agent that does not pays
+  // read_s more for the job (reading the brick), which the scheduler is told as fetch_s.
+  // home[b]: the agent whose tile of b was used last frame (kNoGroup: none), the scheduler's
+  // affinity (SchedulerConfig::home) when `affinity`.
+  std::vector<std::vector<bool>> holds;
+  std::vector<std::int32_t> home;
+  double read_s = 0;
+  bool affinity = false;
 
   double send_transfer_s() const { return latency_s + static_cast<double>(brick_bytes) / bandwidth_bytes_per_s; }
   double return_transfer_s(BrickId b) const {

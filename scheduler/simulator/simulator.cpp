@@ -50,6 +50,7 @@ class Simulation {
   Simulation(const Scenario& s, const PolicyConfig& p, TraceSink* trace)
       : s_(s), dag_(s.grid, s.view), sched_(dag_, scheduler_config(s, p)), trace_(trace) {
     result_.policy = p.name;
+    result_.rendered_by.assign(std::size_t(s.grid.brick_count()), kNoAgent);
     runs_.resize(s.agents.size());
     for (std::size_t a = 0; a < s.agents.size(); ++a) runs_[a].availability = s.agents[a].availability;
   }
@@ -94,6 +95,10 @@ class Simulation {
     double tiles = 0;
     for (BrickId b = 0; b < s.grid.brick_count(); ++b) tiles += s.return_transfer_s(b);
     c.expected_transfer_s = s.send_transfer_s() + tiles / s.grid.brick_count();
+    if (s.affinity && !s.home.empty()) {
+      c.home = s.home;
+      c.fetch_s = s.read_s;
+    }
     return c;
   }
 
@@ -216,7 +221,11 @@ class Simulation {
       push(j.arrive_at, EvKind::kOwner, d.agent);
       push(j.arrive_at + s_.pause_on_jobs_s, EvKind::kOwner, d.agent);
     }
-    j.finish_at = r.availability.finish_time(j.arrive_at, s_.brick_cost[d.brick] * s_.agents[d.agent].seconds_per_cost);
+    const bool held = !s_.holds.empty() && s_.holds[d.agent][d.brick];
+    if (!s_.holds.empty() && !held) ++result_.reads;
+    const double read = s_.holds.empty() || held ? 0.0 : s_.read_s;
+    j.finish_at =
+        r.availability.finish_time(j.arrive_at, s_.brick_cost[d.brick] * s_.agents[d.agent].seconds_per_cost + read);
     j.result_at = j.finish_at + s_.return_transfer_s(d.brick);
     r.job = j;
     push(j.result_at, EvKind::kResult, d.agent, d.brick, j.serial);
@@ -273,6 +282,8 @@ class Simulation {
         if (r.lost || r.job.serial != e.serial) break;  // cancelled or lost meanwhile
         const BrickId b = r.job.brick;
         end_job(e.agent, t, true);
+        if (result_.rendered_by[b] == kNoAgent && sched_.state(b) == BrickState::kInFlight)
+          result_.rendered_by[b] = e.agent;
         if (trace_) trace_->record(trace::result(t, b, e.agent));
         show(t, e.agent);
         deliver(t, Event::result(b, e.agent));

@@ -8,6 +8,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "scheduler/events.h"
 #include "scheduler/policy.h"
 #include "scheduler/simulator/scenario.h"
 
@@ -37,6 +38,8 @@ struct PolicyResult {
   double wasted_agent_s = 0;            // agent-seconds spent computing the tiles that were dropped
   std::vector<double> composite_times;  // when each brick was composited, in order
   bool past_horizon = false;            // ran past the laid-out owner schedules
+  std::vector<AgentId> rendered_by;     // per brick, the agent whose result was used (kNoAgent: skipped)
+  std::int32_t reads = 0;               // copies sent to an agent that did not hold the brick (Scenario::holds)
 };
 
 PolicyResult simulate(const Scenario& scenario, const PolicyConfig& policy, TraceSink* trace = nullptr);

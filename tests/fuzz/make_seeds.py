@@ -10,7 +10,7 @@ import struct
 import zlib
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-MAGIC, VERSION = 0x54534342, 1
+MAGIC, VERSION = 0x54534342, 2
 
 
 def frames(*fs):
@@ -44,7 +44,7 @@ def survey_result(id_, window, rs, hist=None):
 def protocol():
     hello = header(1, struct.pack("<BHHIB", 1, 8, 2, 4242, 8) + b"lavapipe")
     job = header(4, struct.pack("<IIHBB", 3, 7, 1, 1, 0) + rect(0, 0, 2, 2))
-    tile = header(5, struct.pack("<IIHBB", 3, 7, 1, 0, 0) + rect(0, 0, 2, 2) + struct.pack("<QI", 1000, 250))
+    tile = header(5, struct.pack("<IIHBB", 3, 7, 1, 0, 0) + rect(0, 0, 2, 2) + struct.pack("<QIIIQ", 1000, 250, 30, 20, 4096))
     sr = survey_result(1, (0.0, 255.0), [(0.0, 10.0, 0), (float("inf"), float("-inf"), 1)])
     return {
         "hello": b"\x01" + frames(hello),

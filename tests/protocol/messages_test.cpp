@@ -30,6 +30,9 @@ std::vector<Message> one_of_each() {
   t.rect = {1, 2, 3, 4};
   t.samples = 123456789;
   t.render_us = 42;
+  t.setup_us = 7;
+  t.load_us = 3;
+  t.read_bytes = 287496;
   SurveyResult r;
   r.id = 5;
   r.has_window = true;
@@ -71,7 +74,7 @@ TEST(Messages, BadMagicVersionTypeAndFieldValuesAreRefusedWithTheReason) {
     return decode(copy.data(), copy.size()).error;
   };
   EXPECT_EQ(with(0, std::byte{0}), "bad magic");
-  EXPECT_EQ(with(4, std::byte{9}), "protocol version 9 (this side speaks 1)");
+  EXPECT_EQ(with(4, std::byte{9}), "protocol version 9 (this side speaks 2)");
   EXPECT_EQ(with(6, std::byte{99}), "unknown message type 99");
   Hello h;
   h.inflight = 0;  // a hello with no job slot

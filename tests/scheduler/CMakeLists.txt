@@ -4,6 +4,7 @@ add_executable(brickcast_scheduler_tests
   trace_checker_test.cpp
   scheduler_test.cpp
   placement_test.cpp
+  affinity_test.cpp
   simulator_test.cpp
 )
 target_link_libraries(brickcast_scheduler_tests PRIVATE brickcast_scheduler GTest::gtest_main)
