@@ -23,6 +23,8 @@ add_library(brickcast_volume
   volume/hdf5_volume_source.cpp
   volume/zarr_volume_source.cpp
   volume/dicom_volume_source.cpp
+  volume/reversed_axes.cpp
+  volume/volume_pyramid.cpp
   volume/open_volume.cpp
 )
 target_include_directories(brickcast_volume PUBLIC ${PROJECT_SOURCE_DIR})
@@ -50,6 +52,7 @@ target_sources(brickcast_render PRIVATE
   render/frame_setup.cpp
   render/tile.cpp
   render/tile_footprint.cpp
+  render/brick_lod.cpp
   render/brick_visibility.cpp
   render/image.cpp
   render/preintegration_table.cpp

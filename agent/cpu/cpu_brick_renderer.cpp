@@ -82,6 +82,10 @@ struct MarchContext {
   const float* gradients = nullptr;             // contract §10 per grid point of brick.points, 4 floats each, or null
   const OpacityTable* opacity_table = nullptr;  // contract §2 for exponents other than 1 and 1/2, when it is accurate
   shading::Headlight<float> light{};
+  // contract §13: a brick of level l reads its level's grid, at position g / 2^l (lod_scale) with
+  // the level's dims; positions, ownership and membership stay level 0's. Level 0: 1 and the dims.
+  double lod_scale = 1;
+  Index3 lod_dims{0, 0, 0};
 
   GridRay ray(int x, int y) const {
     return rays.empty() ? frame.grid_ray(x, y) : rays[std::size_t(y - rays_y0) * frame.image.width + x];
@@ -115,8 +119,8 @@ float front_value_nearest(const MarchContext& m, const VoxelView<T>& view, const
   if (k <= 1 || !owns_sample(ray, k - 1, f.dt, m.domain)) return std::numeric_limits<float>::quiet_NaN();
   std::int64_t n[3];
   for (int a = 0; a < 3; ++a)
-    n[a] = std::clamp<std::int64_t>(std::int64_t(std::floor(grid_position(ray, k - 1, f.dt, a) + 0.5)), 0,
-                                    f.volume.dims[a] - 1);
+    n[a] = std::clamp<std::int64_t>(std::int64_t(std::floor(grid_position(ray, k - 1, f.dt, a) * m.lod_scale + 0.5)), 0,
+                                    m.lod_dims[a] - 1);
   return voxel_value(view, n[0], n[1], n[2], float(f.window.lo), float(f.window.hi));
 }
 
@@ -142,7 +146,7 @@ std::uint64_t march_rows_nearest(const MarchContext& m, int row_begin, int row_e
   const float exponent = float(f.opacity_exponent);
   const bool terminate = f.render.tau < 1;
   const double one_minus_tau = 1 - f.render.tau;
-  const Index3& dims = f.volume.dims;
+  const Index3& dims = m.lod_dims;
   const TileRect& rect = m.job.rect;
   const bool shade = m.gradients, preint = m.table;
   std::uint64_t samples = 0;
@@ -163,8 +167,8 @@ std::uint64_t march_rows_nearest(const MarchContext& m, int row_begin, int row_e
         ++samples;
         std::int64_t n[3];
         for (int a = 0; a < 3; ++a)
-          n[a] =
-              std::clamp<std::int64_t>(std::int64_t(std::floor(grid_position(ray, k, f.dt, a) + 0.5)), 0, dims[a] - 1);
+          n[a] = std::clamp<std::int64_t>(std::int64_t(std::floor(grid_position(ray, k, f.dt, a) * m.lod_scale + 0.5)),
+                                          0, dims[a] - 1);
         const float value = voxel_value(view, n[0], n[1], n[2], lo, hi);
         const float front = previous;
         previous = value;
@@ -383,8 +387,9 @@ template <bool Shade, bool Preint>
     lanes.steps = std::max(lanes.steps, lanes.end[l]);
     lanes.count[l] = float(lanes.end[l]);
     for (int a = 0; a < 3; ++a) {
-      lanes.g0[a][l] = float(grid_position(ray, range.first, f.dt, a) - double(view_lo[a]));
-      lanes.step[a][l] = float(f.dt * ray.d[a]);
+      // contract §13: the level's position g / 2^l (lod_scale 1 at level 0 changes no bit).
+      lanes.g0[a][l] = float(grid_position(ray, range.first, f.dt, a) * m.lod_scale - double(view_lo[a]));
+      lanes.step[a][l] = float(f.dt * ray.d[a] * m.lod_scale);
     }
     if constexpr (Shade) {
       float d[3];
@@ -699,14 +704,29 @@ BrickResult CpuBrickRenderer::render(const BrickData& brick, const BrickJob& job
                       rect.x >= 0 && rect.x + rect.width <= frame_->image.width;
   if (cached) ensure_rays(rect);
   std::vector<float> rgba(static_cast<std::size_t>(rect.pixel_count()) * 4, 0.0f);
-  const GridBox cells = grid_->cells(job.brick);
+  // contract §13: the cells and grid of the brick's level (level 0: the brick's own).
+  const int level = brick.level;
+  if (level > frame_->render.lod_max_level)
+    throw Error("CpuBrickRenderer: brick of level " + std::to_string(level) + " beyond render.lod_max_level " +
+                std::to_string(frame_->render.lod_max_level));
+  const GridBox cells = grid_->level_cells(job.brick, level);
   MarchContext m{*frame_, cached ? rays_ : no_rays,     *tf_,  brick,
                  job,     owned_box(*grid_, job.brick), cells, domain_box(frame_->volume)};
   m.rays_y0 = rays_y0_;
+  m.lod_scale = std::ldexp(1.0, -level);
+  m.lod_dims = level_dims(frame_->volume.dims, level);
   const bool shade = frame_->shading.enabled, preint = !table_.empty();
   if (shade) {
+    // contract §13: gradients on the level's grid, with its spacing 2^l times the volume's.
+    std::optional<FrameSetup> level_frame;
+    if (level > 0) {
+      level_frame.emplace(*frame_);
+      level_frame->volume.dims = m.lod_dims;
+      level_frame->volume.spacing *= std::ldexp(1.0, level);
+    }
+    const FrameSetup& gf = level_frame ? *level_frame : *frame_;
     dispatch_voxel_type(brick.type,
-                        [&](auto tag) { brick_gradients<decltype(tag)>(*frame_, brick, cells, gradients_, *arena_); });
+                        [&](auto tag) { brick_gradients<decltype(tag)>(gf, brick, cells, gradients_, *arena_); });
     m.gradients = gradients_.data();
     const ShadingSettings& l = frame_->shading;
     m.light = {float(l.ambient), float(l.diffuse), float(l.specular), float(l.shininess)};

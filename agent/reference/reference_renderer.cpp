@@ -8,6 +8,7 @@
 #include <thread>
 #include <vector>
 
+#include "host/error.h"
 #include "host/render/grid_ray.h"
 #include "host/render/preintegration_table.h"
 #include "host/render/sampling.h"
@@ -95,6 +96,10 @@ struct ReferenceSampler {
 }  // namespace
 
 ReferenceResult render_reference(const FrameSetup& frame, const VolumeSource& volume) {
+  if (frame.render.lod_max_level > 0)
+    throw Error(
+        "render.lod_max_level: the reference renderer does not implement levels of detail (contract §13) "
+        "yet; render with --renderer cpu, or set render.lod_max_level to 0");
   const VolumeInfo& info = volume.info();
   std::vector<std::byte> voxels(static_cast<std::size_t>(info.point_count()) * voxel_size(info.type));
   volume.read(info.whole(), voxels);

@@ -166,6 +166,10 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
   std::string device() const override { return context_->device_name(); }
 
   void begin_frame(const FrameSetup& f, const BrickGrid& grid) override {
+    if (f.render.lod_max_level > 0)
+      throw Error(
+          "render.lod_max_level: the Vulkan caster does not implement levels of detail (contract §13) yet; "
+          "render with --renderer cpu, or set render.lod_max_level to 0");
     FrameUniforms u{};
     const Camera& cam = f.rays.camera();
     const CameraFrame& cf = f.rays.frame();

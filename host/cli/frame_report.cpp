@@ -62,6 +62,9 @@ void add_stripe_stats(FrameStats& total, const FrameStats& s) {
   total.composite_seconds += s.composite_seconds;
   total.load_seconds += s.load_seconds;
   total.samples += s.samples;
+  total.voxels_read += s.voxels_read;
+  if (total.bricks_at_level.size() < s.bricks_at_level.size()) total.bricks_at_level.resize(s.bricks_at_level.size());
+  for (std::size_t l = 0; l < s.bricks_at_level.size(); ++l) total.bricks_at_level[l] += s.bricks_at_level[l];
   total.tile_bytes += s.tile_bytes;
   total.bricks_total = s.bricks_total;
   total.bricks_rendered += s.bricks_rendered;
@@ -106,6 +109,14 @@ void write_outputs(const OutputOptions& o, const FrameOutput& frame, const Scene
                         {"tau", scene.render.tau},
                         {"interpolation", to_string(scene.render.interpolation)},
                         {"tile_format", to_string(scene.render.tile_format)}};
+    // In process only (the manager's agents read their own bricks): grid points of the bricks
+    // rendered, and with contract §13 on, how many bricks each level rendered.
+    if (st.bricks_at_level.size() > 0) j["voxels_read"] = st.voxels_read;
+    if (scene.render.lod_max_level > 0) {
+      j["lod_max_level"] = scene.render.lod_max_level;
+      j["lod_pixel_ratio"] = scene.render.lod_pixel_ratio;
+      j["bricks_at_level"] = st.bricks_at_level;
+    }
     // The camera as rendered, framed or not (contract §14): pin a view by pasting it into a scene.
     j["camera"] = camera_json(scene.camera);
     // The points as rendered (contract §2.1's default resolved): pin them by pasting them too.

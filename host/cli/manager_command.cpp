@@ -26,9 +26,7 @@ struct ManagerCommandOptions {
 void register_manager_command(CLI::App& app) {
   auto o = std::make_shared<ManagerCommandOptions>();
   CLI::App* cmd = app.add_subcommand("manager", "Render one frame with the agents that connect (ZeroMQ ROUTER)");
-  cmd->add_option("scene", o->scene, "Scene JSON file, or a volume file (NIfTI, NRRD, MetaImage) with a default view")
-      ->required()
-      ->check(CLI::ExistingFile);
+  cmd->add_option("scene", o->scene, kSceneInputHelp)->required()->check(scene_input_check());
   add_output_options(cmd, o->output);
   cmd->add_option("--composite", o->compositor, "cpu | vulkan")->check(CLI::IsMember({"cpu", "vulkan"}));
   cmd->add_option("--device", o->device, "Vulkan device for the compositor");

@@ -20,6 +20,7 @@
 #include "host/scene/scene_parser.h"
 #include "host/scene/volume_file_scene.h"
 #include "host/study/quality_choice.h"
+#include "host/volume/volume_pyramid.h"
 #include "host/volume/volume_source.h"
 #include "host/vulkan/vulkan_compositor.h"
 #include "host/vulkan/vulkan_context.h"
@@ -44,6 +45,27 @@ struct RenderOptions {
   std::optional<double> elevation;
   double fps = 24;  // of an encoded video
 };
+
+// contract §13: the pyramid and its levels' ranges when the frame asks for levels of detail
+// (the CPU caster only), else null. Built (or found in the cache) once, before the first frame.
+struct LodLevels {
+  std::unique_ptr<VolumePyramid> pyramid;
+  FrameLevels levels;
+};
+using LodLevelsPtr = std::unique_ptr<LodLevels>;
+
+LodLevelsPtr lod_levels(const std::string& renderer, const VolumeSpec& spec, const VolumeSource& volume,
+                        const FrameSetup& frame, const BrickGrid& grid) {
+  if (frame.render.lod_max_level == 0) return nullptr;
+  if (renderer != "cpu")
+    throw Error(
+        "render.lod_max_level: levels of detail (contract §13) are implemented by the cpu caster only; "
+        "use --renderer cpu, or set render.lod_max_level to 0");
+  auto out = std::make_unique<LodLevels>();
+  out->pyramid = std::make_unique<VolumePyramid>(spec, volume, frame.render.lod_max_level, frame.window);
+  out->levels = frame_levels(*out->pyramid, grid, frame.render.skip_empty);
+  return out;
+}
 
 // With more than one stripe, the last frame's stripes go to `striped` as they are rendered and
 // the returned image is empty.
@@ -82,17 +104,20 @@ FrameOutput render_in_process(const RenderOptions& o, const VolumeSpec& spec, co
   else
     compositor = std::make_unique<CpuCompositor>();
   BrickCache cache(std::uint64_t(4) << 30);  // later frames reuse the bricks
+  const BrickGrid grid(frame.volume.dims, frame.render.brick_size);
   const std::vector<BrickValueRange> ranges =
-      frame.render.skip_empty ? brick_ranges(spec, volume, BrickGrid(frame.volume.dims, frame.render.brick_size))
-                              : std::vector<BrickValueRange>{};
+      frame.render.skip_empty ? brick_ranges(spec, volume, grid) : std::vector<BrickValueRange>{};
+  const LodLevelsPtr levels = lod_levels(o.renderer, spec, volume, frame, grid);
   FrameOutput out;
   for (int i = 0; i < o.frames; ++i) {
     if (stripes.size() == 1) {
-      out = render_local_frame(frame, volume, *renderer, *compositor, &cache, ranges);
+      out = render_local_frame(frame, volume, *renderer, *compositor, &cache, ranges, std::nullopt,
+                               levels ? &levels->levels : nullptr);
     } else {
       out = FrameOutput{};
       for (const Stripe& s : stripes) {
-        const FrameOutput part = render_local_frame(frame, volume, *renderer, *compositor, &cache, ranges, s);
+        const FrameOutput part = render_local_frame(frame, volume, *renderer, *compositor, &cache, ranges, s,
+                                                    levels ? &levels->levels : nullptr);
         add_stripe_stats(out.stats, part.stats);
         if (i + 1 == o.frames) striped->add(s, part.image);
       }
@@ -161,12 +186,17 @@ void run_sequence(const RenderOptions& o, Scene scene) {
       compositor = std::make_unique<CpuCompositor>();
     BrickCache cache(std::uint64_t(4) << 30);  // bricks kept from frame to frame
     const ValueRange default_w = volume->default_window();
+    const BrickGrid grid(info.dims, scene.render.brick_size);
     const std::vector<BrickValueRange> ranges =
-        scene.render.skip_empty ? brick_ranges(scene.volume, *volume, BrickGrid(info.dims, scene.render.brick_size))
-                                : std::vector<BrickValueRange>{};
+        scene.render.skip_empty ? brick_ranges(scene.volume, *volume, grid) : std::vector<BrickValueRange>{};
+    // contract §13: one pyramid for the sequence, filtered with the first frame's window (it
+    // matters only for float32 volumes holding infinities).
+    const LodLevelsPtr levels =
+        lod_levels(renderer_name, scene.volume, *volume, FrameSetup(scenes.front(), info, default_w), grid);
     for (std::size_t i = 0; i < scenes.size(); ++i) {
       const FrameSetup frame(scenes[i], info, default_w);
-      const FrameOutput out = render_local_frame(frame, *volume, *renderer, *compositor, &cache, ranges);
+      const FrameOutput out = render_local_frame(frame, *volume, *renderer, *compositor, &cache, ranges, std::nullopt,
+                                                 levels ? &levels->levels : nullptr);
       seq.frame_done(int(i), out, scenes[i], info, described, nlohmann::json::object());
     }
   }
@@ -219,10 +249,7 @@ void run_render(const RenderOptions& o) {
 void register_render_command(CLI::App& app) {
   auto opts = std::make_shared<RenderOptions>();
   CLI::App* cmd = app.add_subcommand("render", "Render one frame of a scene");
-  cmd->add_option("scene", opts->scene,
-                  "Scene JSON file, or a volume file (NIfTI, NRRD, MetaImage) with a default view")
-      ->required()
-      ->check(CLI::ExistingFile);
+  cmd->add_option("scene", opts->scene, kSceneInputHelp)->required()->check(scene_input_check());
   add_output_options(cmd, opts->output);
   cmd->add_option("--renderer", opts->renderer, "reference | cpu | vulkan (in this process)")
       ->check(CLI::IsMember({"reference", "cpu", "vulkan"}));

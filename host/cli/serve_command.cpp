@@ -126,9 +126,7 @@ void run_serve(const ServeOptions& o) {
 void register_serve_command(CLI::App& app) {
   auto o = std::make_shared<ServeOptions>();
   CLI::App* cmd = app.add_subcommand("serve", "Explore a scene or volume file live in a web page (docs/viewer.md)");
-  cmd->add_option("input", o->input, "Scene JSON file, or a volume file (NIfTI, NRRD, MetaImage)")
-      ->required()
-      ->check(CLI::ExistingFile);
+  cmd->add_option("input", o->input, kSceneInputHelp)->required()->check(scene_input_check());
   cmd->add_option("--bind", o->bind, "HOST:PORT of the web page (default 127.0.0.1:8080; port 0: any free port)");
   cmd->add_option("--agents", o->distributed.agents,
                   "local:N[:DEVICE] | slurm:N[:DEVICE] | none (agents connect themselves)")

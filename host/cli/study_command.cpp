@@ -85,9 +85,7 @@ void run_study_command(StudyCommandOptions& o) {
 void register_study_command(CLI::App& app) {
   auto o = std::make_shared<StudyCommandOptions>();
   CLI::App* cmd = app.add_subcommand("study", "Measure the speed/accuracy trade of a scene's settings");
-  cmd->add_option("scene", o->scene, "Scene JSON file, or a volume file (NIfTI, NRRD, MetaImage) with a default view")
-      ->required()
-      ->check(CLI::ExistingFile);
+  cmd->add_option("scene", o->scene, kSceneInputHelp)->required()->check(scene_input_check());
   cmd->add_option("--out", o->out, "Folder for the CSV, JSON and plot");
   cmd->add_option("--set", o->overrides, "Override a scene key: path.to.key=JSON (repeatable)");
   cmd->add_option("--runs", o->study.runs, "Timed frames per setting (median)")->check(CLI::Range(1, 100));

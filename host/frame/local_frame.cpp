@@ -3,8 +3,11 @@
 #include <chrono>
 #include <vector>
 
+#include "host/error.h"
+#include "host/render/brick_lod.h"
 #include "host/render/brick_visibility.h"
 #include "host/render/tile_footprint.h"
+#include "host/volume/volume_pyramid.h"
 #include "host/volume/volume_source.h"
 #include "host/vulkan/vulkan_frame.h"
 
@@ -47,11 +50,24 @@ sched::VisibilityDag visibility_dag(const FrameSetup& frame, const BrickGrid& gr
   return sched::VisibilityDag(shape, view);
 }
 
+FrameLevels frame_levels(const VolumePyramid& pyramid, const BrickGrid& grid, bool with_ranges) {
+  FrameLevels out;
+  out.pyramid = &pyramid;
+  if (with_ranges)
+    for (int l = 1; l <= pyramid.max_level(); ++l)
+      out.ranges.push_back(compute_level_ranges(pyramid.level(l), grid, l));
+  return out;
+}
+
 FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volume, BrickRenderer& renderer,
                                Compositor& compositor, BrickCache* cache, std::span<const BrickValueRange> ranges,
-                               std::optional<Stripe> stripe) {
+                               std::optional<Stripe> stripe, const FrameLevels* levels) {
   const auto t_frame = Clock::now();
   const BrickGrid grid(frame.volume.dims, frame.render.brick_size);
+  const int max_level = frame.render.lod_max_level;
+  if (max_level > 0 && (!levels || !levels->pyramid || levels->pyramid->max_level() < max_level))
+    throw Error("render.lod_max_level " + std::to_string(max_level) +
+                ": this frame has no pyramid of that many levels (contract §13)");
   const sched::VisibilityDag dag = visibility_dag(frame, grid);
   FrameOutput out;
   FrameStats& st = out.stats;
@@ -59,6 +75,7 @@ FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volu
   st.device = renderer.device();
   st.compositor = compositor.name();
   st.bricks_total = grid.brick_count();
+  st.bricks_at_level.assign(std::size_t(max_level) + 1, 0);
 
   renderer.begin_frame(frame, grid);
   if (stripe) renderer.restrict_rows(stripe->y0, stripe->rows);
@@ -84,7 +101,12 @@ FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volu
       ++st.bricks_offscreen;
       continue;
     }
-    if (skip_empty && brick_is_empty(ranges, grid, brick, frame)) {
+    // contract §13: the brick's level, whose ranges decide the empty skip (§7.1).
+    const int level = brick_lod_level(frame, grid, brick);
+    const bool level_ranges = level > 0 && levels->ranges.size() >= std::size_t(level);
+    if (level > 0 ? frame.render.skip_empty && level_ranges &&
+                        brick_is_empty(levels->ranges[std::size_t(level - 1)], grid, brick, frame)
+                  : skip_empty && brick_is_empty(ranges, grid, brick, frame)) {
       ++st.bricks_skipped_empty;
       continue;
     }
@@ -100,8 +122,11 @@ FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volu
     }
     if (read_alpha && frame.render.pass_alpha) job.alpha_in = alpha;
     t = Clock::now();
-    std::shared_ptr<const BrickData> data = fetch_brick(volume, grid, brick, frame.ghost, cache, "local");
+    const VolumeSource& source = level > 0 ? levels->pyramid->level(level) : volume;
+    std::shared_ptr<const BrickData> data = fetch_brick(source, grid, brick, frame.ghost, cache, "local", level);
     st.load_seconds += seconds_since(t);
+    st.voxels_read += std::uint64_t(data->points.count());
+    ++st.bricks_at_level[std::size_t(level)];
     if (whole_frame) {
       frame_bricks.push_back({data.get(), job});
       frame_data.push_back(std::move(data));

@@ -6,6 +6,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "host/composite/compositor.h"
 #include "host/frame/stripes.h"
@@ -19,6 +20,17 @@
 namespace bc {
 
 class VolumeSource;
+class VolumePyramid;
+
+// contract §13: what a frame with render.lod_max_level > 0 reads besides the volume: the pyramid
+// (its level 0 the frame's volume) and, for render.skip_empty, each level's brick ranges.
+struct FrameLevels {
+  const VolumePyramid* pyramid = nullptr;
+  std::vector<std::vector<BrickValueRange>> ranges;  // [l - 1] for level l >= 1; empty: none
+};
+
+// The levels of `pyramid` for a frame on `grid`, with each level's ranges when `with_ranges`.
+FrameLevels frame_levels(const VolumePyramid& pyramid, const BrickGrid& grid, bool with_ranges);
 
 struct FrameStats {
   double wall_seconds = 0;
@@ -26,7 +38,9 @@ struct FrameStats {
   double composite_seconds = 0;  // inside Compositor::composite / read_alpha
   double load_seconds = 0;       // reading bricks from the volume
   std::uint64_t samples = 0;
-  std::uint64_t tile_bytes = 0;  // pixels of every tile produced, in the scene's tile format
+  std::uint64_t voxels_read = 0;  // grid points (of their levels, contract §13) of the bricks rendered, ghosts included
+  std::vector<std::int64_t> bricks_at_level;  // bricks rendered at each level (contract §13), [0] = full resolution
+  std::uint64_t tile_bytes = 0;               // pixels of every tile produced, in the scene's tile format
   std::int64_t bricks_total = 0;
   std::int64_t bricks_rendered = 0;
   std::int64_t bricks_offscreen = 0;       // empty footprint: nothing to render
@@ -47,9 +61,11 @@ sched::VisibilityDag visibility_dag(const FrameSetup& frame, const BrickGrid& gr
 // `ranges` (brick_ranges.h), when given, lets render.skip_empty skip transparent bricks.
 // With `stripe`, only its rows (stripes.h): every footprint clipped to them, the image the
 // stripe; the per-brick path then (the Vulkan whole-frame path composites in image rows).
+// `levels` is required when frame.render.lod_max_level > 0 (contract §13): each brick is then
+// read from its level of the pyramid and skipped on that level's ranges.
 FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volume, BrickRenderer& renderer,
                                Compositor& compositor, BrickCache* cache = nullptr,
                                std::span<const BrickValueRange> ranges = {},
-                               std::optional<Stripe> stripe = std::nullopt);
+                               std::optional<Stripe> stripe = std::nullopt, const FrameLevels* levels = nullptr);
 
 }  // namespace bc

@@ -297,8 +297,20 @@ class Manager::Impl {
   int in_flight_ = 0;     // copies outstanding on agents
 };
 
+namespace {
+// contract §13 is implemented in process only (the CPU caster): agents would render full
+// resolution and the manager skip on level-0 ranges, so a scene asking for levels is refused.
+const Scene& without_lod(const Scene& scene) {
+  if (scene.render.lod_max_level > 0)
+    throw Error(
+        "render.lod_max_level: distributed rendering does not implement levels of detail (contract §13) "
+        "yet; render in process with --renderer cpu, or set render.lod_max_level to 0");
+  return scene;
+}
+}  // namespace
+
 Manager::Manager(const Scene& scene, ManagerOptions options)
-    : impl_(std::make_unique<Impl>(scene, std::move(options))) {}
+    : impl_(std::make_unique<Impl>(without_lod(scene), std::move(options))) {}
 Manager::~Manager() = default;
 const std::vector<std::string>& Manager::endpoints() const { return impl_->endpoints(); }
 const std::string& Manager::public_key() const { return impl_->public_key(); }
@@ -306,7 +318,7 @@ int Manager::refused_handshakes() const { return impl_->refused_handshakes(); }
 ManagedFrame Manager::render_frame(std::optional<Stripe> stripe, const std::function<bool()>& superseded) {
   return impl_->render_frame(stripe, superseded);
 }
-void Manager::set_scene(const Scene& scene) { impl_->set_scene(scene); }
+void Manager::set_scene(const Scene& scene) { impl_->set_scene(without_lod(scene)); }
 std::optional<ValueRange> Manager::window() const { return impl_->window(); }
 const Scene& Manager::scene() const { return impl_->scene(); }
 void Manager::dismiss_agents() { impl_->dismiss_agents(); }

@@ -37,6 +37,7 @@ nlohmann::json scene_document(const Scene& s) {
       if (!v.series.empty()) volume["series"] = v.series;
       break;
   }
+  if (v.axes_xyz) volume["axes"] = "xyz";
   if (v.spacing) volume["spacing"] = {v.spacing->x, v.spacing->y, v.spacing->z};
   if (v.origin) volume["origin"] = {v.origin->x, v.origin->y, v.origin->z};
   json points = json::array();
@@ -70,6 +71,8 @@ nlohmann::json scene_document(const Scene& s) {
   doc["render"]["preintegration_table"] = s.render.preintegration_table;
   doc["render"]["jitter"] = s.render.jitter;
   doc["render"]["jitter_seed"] = s.render.jitter_seed;
+  doc["render"]["lod_max_level"] = s.render.lod_max_level;
+  doc["render"]["lod_pixel_ratio"] = s.render.lod_pixel_ratio;
   doc["shading"] = {{"enabled", s.shading.enabled},
                     {"ambient", s.shading.ambient},
                     {"diffuse", s.shading.diffuse},

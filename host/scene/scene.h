@@ -39,6 +39,8 @@ struct RenderSettings {
   int preintegration_table = 256;   // N: the table has N x N entries (contract §11)
   bool jitter = false;              // contract §12: each pixel's samples start j(x, y) of a step later
   std::uint32_t jitter_seed = 0;    // contract §12
+  int lod_max_level = 0;            // contract §13 L: the coarsest pyramid level a brick may use; 0 = off
+  double lod_pixel_ratio = 1;       // contract §13 r: a level's voxel may cover up to r pixels
 };
 
 // contract §10: the headlight of gradient shading; off unless enabled.

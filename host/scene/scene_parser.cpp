@@ -204,6 +204,11 @@ VolumeSpec parse_volume(ObjectReader r, const std::filesystem::path& base_dir) {
     v.dims = dims_of(r, "dims");
     v.type = r.has("type") ? type_of() : VoxelType::UInt8;
   }
+  if (r.has("axes")) {
+    if (v.kind != VolumeSpec::Kind::Hdf5 && v.kind != VolumeSpec::Kind::Zarr)
+      r.fail("applies to \"hdf5\" and \"zarr\" volumes only (C-order arrays)", "axes");
+    v.axes_xyz = r.choice<bool>("axes", {{"zyx", false}, {"xyz", true}});
+  }
   if (r.has("spacing")) {
     v.spacing = vec3(r.numbers<3>("spacing", 0, kHuge));
     if (v.spacing->x <= 0 || v.spacing->y <= 0 || v.spacing->z <= 0) r.fail("must be positive", "spacing");
@@ -387,6 +392,12 @@ RenderSettings parse_render(ObjectReader r) {
   if (r.has("preintegration_table")) s.preintegration_table = int(r.integer("preintegration_table", 2, 4096));
   if (r.has("jitter")) s.jitter = r.boolean("jitter");
   if (r.has("jitter_seed")) s.jitter_seed = std::uint32_t(r.integer("jitter_seed", 0, 0xFFFFFFFFll));
+  // contract §13; 30 levels halve any axis of at most 2^31 points down to 2.
+  if (r.has("lod_max_level")) s.lod_max_level = int(r.integer("lod_max_level", 0, 30));
+  if (r.has("lod_pixel_ratio")) {
+    s.lod_pixel_ratio = r.number("lod_pixel_ratio", 0, 1e6);
+    if (s.lod_pixel_ratio <= 0) r.fail("must be positive", "lod_pixel_ratio");
+  }
   r.finish();
   return s;
 }

@@ -26,11 +26,13 @@ void BrickCache::insert(const std::string& volume_key, std::shared_ptr<const Bri
 }
 
 std::shared_ptr<const BrickData> fetch_brick(const VolumeSource& volume, const BrickGrid& grid, const Index3& brick,
-                                             int ghost, BrickCache* cache, const std::string& volume_key) {
+                                             int ghost, BrickCache* cache, const std::string& volume_key, int level) {
+  // A level's brick may hold the same box as another level's: the level is part of the key.
+  const std::string key = level == 0 ? volume_key : volume_key + "@level" + std::to_string(level);
   if (cache)
-    if (auto hit = cache->find(volume_key, brick, grid.points(brick, ghost))) return hit;
-  auto data = std::make_shared<const BrickData>(load_brick(volume, grid, brick, ghost));
-  if (cache) cache->insert(volume_key, data);
+    if (auto hit = cache->find(key, brick, grid.points(brick, ghost, level))) return hit;
+  auto data = std::make_shared<const BrickData>(load_brick(volume, grid, brick, ghost, level));
+  if (cache) cache->insert(key, data);
   return data;
 }
 

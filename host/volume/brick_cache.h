@@ -33,9 +33,10 @@ class BrickCache {
 };
 
 // The brick as this frame's renderer needs it: its grid points plus `ghost` layers each side
-// (contract §5; FrameSetup::ghost). From `cache` when it holds it (cache may be null), else read
-// from `volume` and kept there.
+// (contract §5; FrameSetup::ghost), at pyramid `level` (§13; `volume` is then that level). From
+// `cache` when it holds it (cache may be null), else read from `volume` and kept there.
 std::shared_ptr<const BrickData> fetch_brick(const VolumeSource& volume, const BrickGrid& grid, const Index3& brick,
-                                             int ghost, BrickCache* cache, const std::string& volume_key);
+                                             int ghost, BrickCache* cache, const std::string& volume_key,
+                                             int level = 0);
 
 }  // namespace bc

@@ -13,16 +13,19 @@ class VolumeSource;
 
 struct BrickData {
   Index3 brick{0, 0, 0};
-  GridBox points;  // which grid points `voxels` holds
+  GridBox points;  // which grid points `voxels` holds (of pyramid level `level`'s grid)
+  int level = 0;   // contract §13: 0 = the volume itself
   VoxelType type = VoxelType::UInt8;
   std::vector<std::byte> voxels;
 };
 
-// Reads the grid points of `brick` plus `ghost` layers each side (contract §5, clipped to the grid).
-BrickData load_brick(const VolumeSource& volume, const BrickGrid& grid, const Index3& brick, int ghost = 0);
+// Reads the grid points of `brick` plus `ghost` layers each side (contract §5, clipped to the
+// grid); at `level` > 0 (contract §13) those of that pyramid level, which `volume` then is.
+BrickData load_brick(const VolumeSource& volume, const BrickGrid& grid, const Index3& brick, int ghost = 0,
+                     int level = 0);
 
-// Throws bc::Error unless `data` holds exactly the points of brick `brick` with `ghost` layers:
-// a renderer given fewer would read outside its buffer, one given a stale brick a wrong image.
+// Throws bc::Error unless `data` holds exactly the points of brick `brick` with `ghost` layers
+// at its level: a renderer given fewer would read outside its buffer, a stale brick a wrong image.
 void require_points(const BrickData& data, const BrickGrid& grid, const Index3& brick, int ghost);
 
 }  // namespace bc

@@ -9,6 +9,10 @@
 
 namespace bc {
 
+// contract §13: the grid points per axis of pyramid level `level`, n_l - 1 = ceil((n - 1) / 2^l)
+// (halving the cells level by level, odd counts rounded up, comes to the same).
+Index3 level_dims(const Index3& dims, int level);
+
 class BrickGrid {
  public:
   BrickGrid(const Index3& dims, std::int64_t brick_size);
@@ -30,6 +34,12 @@ class BrickGrid {
   // Grid points the brick's samples read: a .. a+b (clipped), plus `ghost` more layers on each
   // side where they exist (gradients need one).
   GridBox points(const Index3& brick, int ghost = 0) const;
+
+  // contract §13 at pyramid level `level` (level_dims below): the level's cells covering the
+  // brick's box [a / 2^l, min(a + b, dims - 1) / 2^l] (outward to whole cells), and the points
+  // they read plus `ghost` level-l layers, clipped. Level 0 gives cells() and points().
+  GridBox level_cells(const Index3& brick, int level) const;
+  GridBox points(const Index3& brick, int ghost, int level) const;
 
   // True when the brick is the last on `axis`, so it also owns g = dims-1 (contract §4).
   bool is_last(const Index3& brick, int axis) const { return brick[axis] == counts_[axis] - 1; }

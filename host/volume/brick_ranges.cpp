@@ -249,6 +249,33 @@ std::vector<BrickValueRange> compute_brick_ranges(const VolumeSource& volume, co
   return compute_brick_survey(volume, grid).ranges;
 }
 
+std::vector<BrickValueRange> compute_level_ranges(const VolumeSource& level_source, const BrickGrid& grid, int level) {
+  std::vector<BrickValueRange> out(static_cast<std::size_t>(grid.brick_count()));
+  const VoxelType type = level_source.info().type;
+  over_bricks(
+      grid, 0,
+      [&](std::int64_t id, int&) {
+        const BrickData b = load_brick(level_source, grid, grid.index(id), 0, level);
+        BrickValueRange& r = out[std::size_t(id)];
+        switch (type) {
+          case VoxelType::UInt8:
+            r = range_of<std::uint8_t>(b.voxels);
+            break;
+          case VoxelType::UInt16:
+            r = range_of<std::uint16_t>(b.voxels);
+            break;
+          case VoxelType::Int16:
+            r = range_of<std::int16_t>(b.voxels);
+            break;
+          case VoxelType::Float32:
+            r = range_of<float>(b.voxels);
+            break;
+        }
+      },
+      [](int) {});
+  return out;
+}
+
 namespace {
 
 // From the cache when it holds what is wanted, else computed (N agents on one host survey once:

@@ -26,6 +26,10 @@ struct BrickValueRange {
 
 std::vector<BrickValueRange> compute_brick_ranges(const VolumeSource& volume, const BrickGrid& grid);
 
+// contract §13, §7.1: each brick's range over the points of pyramid level `level` it reads
+// (BrickGrid::points(brick, 0, level)); `level_source` is that level (volume_pyramid.h).
+std::vector<BrickValueRange> compute_level_ranges(const VolumeSource& level_source, const BrickGrid& grid, int level);
+
 // What a survey learns from the voxels: every brick's range and the volume's value histogram
 // (each grid point counted once, by the brick that owns it, contract §4), in one read of each
 // brick; float32 reads each brick twice, since its bins need the range first.

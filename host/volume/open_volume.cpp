@@ -6,6 +6,7 @@
 #include "host/volume/itk_volume_source.h"
 #include "host/volume/procedural_volume_source.h"
 #include "host/volume/raw_volume_source.h"
+#include "host/volume/reversed_axes.h"
 #include "host/volume/volume_checks.h"
 #include "host/volume/volume_source.h"
 #include "host/volume/volume_spec.h"
@@ -35,6 +36,18 @@ void require_file(const std::filesystem::path& path) {
   if (!std::filesystem::is_regular_file(path, ec)) throw Error("file " + path.string() + ": not a regular file");
 }
 
+// Hdf5 and Zarr, with "axes": "xyz" honoured: the file is opened as stored, its axes then
+// reversed, and the scene's spacing/origin (in the scene's x, y, z) applied last.
+std::unique_ptr<VolumeSource> open_chunked(const VolumeSpec& spec) {
+  const auto open = spec.kind == VolumeSpec::Kind::Hdf5 ? open_hdf5_volume : open_zarr_volume;
+  if (!spec.axes_xyz) return open(spec);
+  VolumeSpec stored = spec;
+  stored.axes_xyz = false;
+  stored.spacing.reset();
+  stored.origin.reset();
+  return reverse_axes(open(stored), spec);
+}
+
 }  // namespace
 
 std::unique_ptr<VolumeSource> open_volume(const VolumeSpec& spec) {
@@ -49,9 +62,9 @@ std::unique_ptr<VolumeSource> open_volume(const VolumeSpec& spec) {
       return open_file_volume(spec);
     case VolumeSpec::Kind::Hdf5:
       require_file(spec.path);
-      return open_hdf5_volume(spec);
+      return open_chunked(spec);
     case VolumeSpec::Kind::Zarr:
-      return open_zarr_volume(spec);
+      return open_chunked(spec);
     case VolumeSpec::Kind::Dicom:
       return open_dicom_volume(spec);
   }
@@ -72,9 +85,9 @@ VolumeInfo read_volume_info(const VolumeSpec& spec) {
     // Opening reads metadata only: HDF5's header, Zarr's .zarray/.zattrs (no chunk).
     case VolumeSpec::Kind::Hdf5:
       require_file(spec.path);
-      return open_hdf5_volume(spec)->info();
+      return open_chunked(spec)->info();
     case VolumeSpec::Kind::Zarr:
-      return open_zarr_volume(spec)->info();
+      return open_chunked(spec)->info();
     case VolumeSpec::Kind::Dicom:
       return read_dicom_volume_info(spec);
   }

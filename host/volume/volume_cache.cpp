@@ -126,6 +126,7 @@ nlohmann::json volume_stamp(const VolumeSpec& spec) {
     j["zattrs"] = file_stamp(spec.path / ".zattrs");
   }
   if (spec.kind == VolumeSpec::Kind::Dicom) j["series"] = spec.series;
+  if (spec.axes_xyz) j["axes"] = "xyz";  // the same file, another grid
   if (spec.kind == VolumeSpec::Kind::Raw) {
     j["dims"] = spec.dims;
     j["type"] = std::string(to_string(spec.type));

@@ -21,6 +21,7 @@ struct VolumeSpec {
   std::filesystem::path path;                // File, Raw, Hdf5 (the file), Zarr and Dicom (a folder)
   std::string dataset;                       // Hdf5: the dataset's path ("/fields/density"); "" = the only 3-D one
   std::int64_t level = 0;                    // Zarr: the OME-Zarr multiscale level (0 = full resolution)
+  bool axes_xyz = false;                     // Hdf5, Zarr: the scene's "axes": "xyz" (reversed_axes.h)
   std::string series;                        // Dicom: the SeriesInstanceUID ("" = the folder's only series)
   std::string procedural;                    // Procedural: "shepp-logan" | "marschner-lobb"
   Index3 dims{0, 0, 0};                      // Raw, Procedural

@@ -108,3 +108,30 @@ TEST(SceneLimits, OrdinaryScenesAreWithinTheLimits) {
 
 }  // namespace
 }  // namespace bc
+
+namespace bc {
+namespace {
+
+TEST(SceneKeys, AxesAndLevelOfDetailKeysOutOfTheirRangeAreRefusedNamingTheKey) {
+  nlohmann::json doc = base_scene();
+  doc["volume"]["axes"] = "xyz";  // a procedural volume has no stored order
+  EXPECT_NE(error_of([&] { parse_scene(doc, "scene.json", "/"); }).find("volume.axes"), std::string::npos);
+  doc = base_scene();
+  doc["volume"] = {{"zarr", "/v.zarr"}, {"axes", "yxz"}};
+  EXPECT_NE(error_of([&] { parse_scene(doc, "scene.json", "/"); }).find("volume.axes"), std::string::npos);
+  doc = base_scene();
+  doc["render"]["lod_max_level"] = 31;
+  EXPECT_NE(error_of([&] { parse_scene(doc, "scene.json", "/"); }).find("render.lod_max_level"), std::string::npos);
+  doc = base_scene();
+  doc["render"]["lod_pixel_ratio"] = 0;
+  EXPECT_NE(error_of([&] { parse_scene(doc, "scene.json", "/"); }).find("render.lod_pixel_ratio"), std::string::npos);
+  doc = base_scene();
+  doc["render"]["lod_max_level"] = 2;
+  doc["render"]["lod_pixel_ratio"] = 0.5;
+  const Scene s = parse_scene(doc, "scene.json", "/");
+  EXPECT_EQ(s.render.lod_max_level, 2);
+  EXPECT_EQ(s.render.lod_pixel_ratio, 0.5);
+}
+
+}  // namespace
+}  // namespace bc

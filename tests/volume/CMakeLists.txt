@@ -13,6 +13,8 @@ add_executable(brickcast_volume_tests
   hdf5_test.cpp
   zarr_test.cpp
   dicom_test.cpp
+  dicom_writer.cpp
+  pyramid_test.cpp
   chunked_render_test.cpp
   test_files.cpp
 )

@@ -82,6 +82,37 @@ void write_hdf5(const fs::path& path, const Bytes& voxels) {
   H5Fclose(file);
 }
 
+// The same voxels written the other way round, as a Fortran code or an array indexed [x][y][z]
+// writes them: shape (x, y, z), the last axis z fastest; uncompressed Zarr and contiguous HDF5.
+void write_xyz(const fs::path& dir, const Bytes& voxels) {
+  Bytes xyz(voxels.size());
+  for (std::int64_t z = 0; z < kDims[2]; ++z)
+    for (std::int64_t y = 0; y < kDims[1]; ++y)
+      for (std::int64_t x = 0; x < kDims[0]; ++x)
+        std::memcpy(xyz.data() + 2 * std::size_t((x * kDims[1] + y) * kDims[2] + z),
+                    voxels.data() + 2 * std::size_t((z * kDims[1] + y) * kDims[0] + x), 2);
+  const fs::path zarr = dir / "xyz.zarr";
+  fs::create_directories(zarr);
+  const json meta = {{"zarr_format", 2},
+                     {"shape", {kDims[0], kDims[1], kDims[2]}},
+                     {"chunks", {kDims[0], kDims[1], kDims[2]}},
+                     {"dtype", "<u2"},
+                     {"order", "C"},
+                     {"fill_value", 0},
+                     {"filters", nullptr},
+                     {"compressor", nullptr}};
+  test::write_file(zarr / ".zarray", test::as_bytes(meta.dump()));
+  test::write_file(zarr / "0.0.0", xyz);
+  const hid_t file = H5Fcreate((dir / "xyz.h5").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  const hsize_t shape[3] = {hsize_t(kDims[0]), hsize_t(kDims[1]), hsize_t(kDims[2])};
+  const hid_t space = H5Screate_simple(3, shape, nullptr);
+  const hid_t d = H5Dcreate2(file, "/v", H5T_STD_U16LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  H5Dwrite(d, H5T_NATIVE_UINT16, H5S_ALL, H5S_ALL, H5P_DEFAULT, xyz.data());
+  H5Dclose(d);
+  H5Sclose(space);
+  H5Fclose(file);
+}
+
 Image render(const fs::path& dir, const json& volume) {
   json scene = {{"volume", volume},
                 {"camera", {{"view", "iso"}, {"projection", "orthographic"}}},
@@ -118,6 +149,32 @@ TEST(ChunkedFormats, RawZarrAndHdf5CopiesOfOneVolumeRenderTheIdenticalImage) {
   EXPECT_TRUE(render(dir.path(), {{"zarr", "v_zstd.zarr"}}).rgba == raw.rgba);
   EXPECT_TRUE(render(dir.path(), {{"zarr", "v_blosc.zarr/"}}).rgba == raw.rgba);
   EXPECT_TRUE(render(dir.path(), {{"hdf5", "v.h5"}, {"dataset", "/phantom"}}).rgba == raw.rgba);
+}
+
+TEST(ChunkedFormats, AxesXyzReadsFilesWrittenXSlowestAsTheZyxCopy) {
+  test::TempDir dir;
+  VolumeSpec phantom;
+  phantom.kind = VolumeSpec::Kind::Procedural;
+  phantom.procedural = "shepp-logan";
+  phantom.dims = kDims;
+  phantom.type = VoxelType::UInt16;
+  const Bytes voxels = test::read_all(*open_volume(phantom));
+  write_zarr(dir / "zyx.zarr", voxels, "zstd");
+  write_xyz(dir.path(), voxels);
+  const Image zyx = render(dir.path(), {{"zarr", "zyx.zarr"}});
+  // The spacing override is in the scene's x, y, z, applied after the axes are reversed.
+  EXPECT_TRUE(render(dir.path(), {{"zarr", "xyz.zarr"}, {"axes", "xyz"}}).rgba == zyx.rgba);
+  EXPECT_TRUE(render(dir.path(), {{"hdf5", "xyz.h5"}, {"axes", "xyz"}}).rgba == zyx.rgba);
+  VolumeSpec xyz;
+  xyz.kind = VolumeSpec::Kind::Hdf5;
+  xyz.path = dir / "xyz.h5";
+  xyz.axes_xyz = true;
+  xyz.spacing = glm::dvec3(1, 2, 3);
+  const VolumeInfo info = read_volume_info(xyz);
+  EXPECT_EQ(info.dims, kDims);
+  EXPECT_EQ(info.spacing, glm::dvec3(1, 2, 3));
+  // Read as stored, the grid is the transpose: a different image.
+  EXPECT_FALSE(render(dir.path(), {{"zarr", "xyz.zarr"}}).rgba == zyx.rgba);
 }
 
 }  // namespace
