@@ -6,8 +6,6 @@
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
-#include <array>
-#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -15,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "host/io/private_dir.h"
+#include "tests/run_command.h"
 #include "tests/volume/dicom_writer.h"
 
 namespace bc {
@@ -27,20 +26,9 @@ constexpr int kNx = 20, kNy = 14, kNz = 11;
 
 std::uint16_t value(int x, int y, int z) { return std::uint16_t((x * 37 + y * 11 + z * 5) % 97 * 40); }
 
-struct CliRun {
-  int status = -1;
-  std::string out;
-};
-
-CliRun run(const fs::path& dir, const std::string& args) {
-  const std::string cmd = "XDG_CACHE_HOME='" + (dir / "cache").string() + "' " BRICKCAST_EXE " " + args + " 2>&1";
-  CliRun r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buf{};
-  while (std::size_t n = std::fread(buf.data(), 1, buf.size(), pipe)) r.out.append(buf.data(), n);
-  r.status = pclose(pipe);
-  return r;
+// The binary with its caches kept inside `dir`.
+test::CommandRun run(const fs::path& dir, const std::string& args) {
+  return test::run_command("XDG_CACHE_HOME='" + (dir / "cache").string() + "' " BRICKCAST_EXE " " + args);
 }
 
 std::string slurp(const fs::path& p) {
@@ -89,7 +77,7 @@ void write_hdf5(const fs::path& path) {
 std::pair<std::string, std::string> render_both(const fs::path& dir, const std::string& input, const json& volume,
                                                 const std::string& name) {
   const fs::path direct = dir / (name + "_direct.png"), scene_png = dir / (name + "_scene.png");
-  const CliRun a = run(dir, "render '" + input + "' --renderer cpu -o " + direct.string());
+  const test::CommandRun a = run(dir, "render '" + input + "' --renderer cpu -o " + direct.string());
   EXPECT_EQ(a.status, 0) << a.out;
   const json scene = {{"volume", volume},
                       {"camera", {{"projection", "perspective"}, {"fov_y", 30}}},
@@ -97,7 +85,7 @@ std::pair<std::string, std::string> render_both(const fs::path& dir, const std::
                       {"render", {{"step", 0.5}, {"tau", 0.99}}}};
   const fs::path scene_file = dir / (name + ".json");
   std::ofstream(scene_file) << scene.dump();
-  const CliRun b = run(dir, "render " + scene_file.string() + " --renderer cpu -o " + scene_png.string());
+  const test::CommandRun b = run(dir, "render " + scene_file.string() + " --renderer cpu -o " + scene_png.string());
   EXPECT_EQ(b.status, 0) << b.out;
   return {slurp(direct), slurp(scene_png)};
 }
@@ -128,13 +116,13 @@ TEST(VolumeInput, ZarrHdf5AndDicomGivenAsTheSceneRenderAsTheirExplicitScenes) {
 
 TEST(VolumeInput, AMissingVolumeOrDatasetIsRefusedNamingIt) {
   const PrivateDir dir("brickcast-volume-input");
-  const CliRun missing = run(dir.path(), "render " + (dir.path() / "none.zarr").string() + " -o x.png");
-  EXPECT_NE(missing.status, 0);
+  const test::CommandRun missing = run(dir.path(), "render " + (dir.path() / "none.zarr").string() + " -o x.png");
+  EXPECT_NE(missing.status, 0);  // CLI11 refuses the argument itself (its exit code)
   EXPECT_NE(missing.out.find("none.zarr"), std::string::npos) << missing.out;
   const fs::path h5 = dir.path() / "v.h5";
   write_hdf5(h5);
-  const CliRun bad = run(dir.path(), "render " + h5.string() + ":/fields/nothing --renderer cpu -o x.png");
-  EXPECT_NE(bad.status, 0);
+  const test::CommandRun bad = run(dir.path(), "render " + h5.string() + ":/fields/nothing --renderer cpu -o x.png");
+  EXPECT_EQ(bad.status, 1);
   EXPECT_NE(bad.out.find("/fields/nothing"), std::string::npos) << bad.out;
 }
 
