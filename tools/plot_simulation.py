@@ -51,7 +51,7 @@ def progress(runs, out):
     for run in runs:
         start = run[0]
         g = start["grid"]
-        total = g[0] * g[1] * g[2]
+        total = start.get("bricks_total") or g[0] * g[1] * g[2]  # a striped frame counts every stripe's
         times = [e["t"] for e in run if e.get("event") in ("composite", "skip")]
         xs, ys = [0.0], [0.0]
         for i, t in enumerate(times, 1):

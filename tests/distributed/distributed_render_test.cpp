@@ -1,12 +1,14 @@
 // The distributed image equals the in-process image (rgba32f, 1e-6) for every policy, and a
 // frame survives agents that are killed or paused.
 #include <signal.h>
+#include <sys/wait.h>
 
 #include <algorithm>
 #include <atomic>
 #include <map>
 #include <optional>
 #include <set>
+#include <thread>
 
 #include "tests/distributed/distributed_fixture.h"
 
@@ -264,6 +266,26 @@ TEST(Faults, AnAgentGivenUpOnReconnectsAndWorksOnTheNextFrame) {
   EXPECT_LE(max_abs_difference(first.output.image, ref.expected), 1e-6);
   EXPECT_LE(max_abs_difference(second.output.image, ref.expected), 1e-6);
   EXPECT_TRUE(second_frame_pids.count(*fault.victim)) << "the agent never came back";
+}
+
+TEST(AgentLauncher, AnAgentStartedWhileSigtermIsBlockedStillEndsOnSigterm) {
+  // serve blocks SIGINT and SIGTERM for a signal thread of its own; its agents must not inherit that.
+  sigset_t term, before;
+  sigemptyset(&term);
+  sigaddset(&term, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &term, &before);
+  const auto agents = launch_agents(test::cpu_agents(1), "ipc://" + test::temp_path("nobody.ipc"), {}, BRICKCAST_EXE);
+  pthread_sigmask(SIG_SETMASK, &before, nullptr);
+  const pid_t pid = agents->pids().front();
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  pid_t done = 0;
+  for (int i = 0; i < 250 && done == 0; ++i) {
+    done = ::waitpid(pid, &status, WNOHANG);
+    if (done == 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_EQ(done, pid) << "the agent ignored SIGTERM for 5 s";
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM);
 }
 
 TEST(MixedPools, CpuAndVulkanAgentsShareAFrameWithTheSameImage) {
