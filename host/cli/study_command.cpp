@@ -39,15 +39,16 @@ void run_study_command(StudyCommandOptions& o) {
   const auto csv_path = std::filesystem::path(o.out) / (name + "-study.csv");
   const auto json_path = std::filesystem::path(o.out) / (name + "-study.json");
   std::ostringstream csv;
-  csv << "axis,label,renderer,step,tau,tile_format,interpolation,brick_size,median_ms,samples,tile_bytes,max_abs,rmse,"
-         "psnr,pareto\n";
+  csv << "axis,label,renderer,step,tau,tile_format,interpolation,brick_size,lod_max_level,lod_pixel_ratio,median_ms,"
+         "samples,voxels_read,tile_bytes,max_abs,rmse,psnr,pareto\n";
   nlohmann::json j = nlohmann::json::array();
   for (const StudyPoint& p : points) {
     const RenderSettings& r = p.setting.render;
     csv << p.setting.axis << ",\"" << p.setting.label << "\"," << p.setting.renderer << "," << r.step << "," << r.tau
         << "," << to_string(r.tile_format) << "," << to_string(r.interpolation) << "," << r.brick_size << ","
-        << p.median_ms << "," << p.samples << "," << p.tile_bytes << "," << p.max_abs << "," << p.rmse << "," << p.psnr
-        << "," << (p.pareto ? 1 : 0) << "\n";
+        << r.lod_max_level << "," << r.lod_pixel_ratio << "," << p.median_ms << "," << p.samples << "," << p.voxels_read
+        << "," << p.tile_bytes << "," << p.max_abs << "," << p.rmse << "," << p.psnr << "," << (p.pareto ? 1 : 0)
+        << "\n";
     j.push_back({{"axis", p.setting.axis},
                  {"label", p.setting.label},
                  {"renderer", p.setting.renderer},
@@ -56,6 +57,9 @@ void run_study_command(StudyCommandOptions& o) {
                  {"tile_format", to_string(r.tile_format)},
                  {"interpolation", to_string(r.interpolation)},
                  {"brick_size", r.brick_size},
+                 {"lod_max_level", r.lod_max_level},
+                 {"lod_pixel_ratio", r.lod_pixel_ratio},
+                 {"voxels_read", p.voxels_read},
                  {"median_ms", p.median_ms},
                  {"ms", p.ms},
                  {"samples", p.samples},
@@ -93,7 +97,7 @@ void register_study_command(CLI::App& app) {
   cmd->add_option("--device", o->study.device, "Vulkan device name");
   cmd->add_option("--axes", o->study.axes,
                   "Only these axes: baseline, step, tau, tile_format, brick_size, interpolation, preintegration, "
-                  "preintegration_table, jitter, renderer, grid");
+                  "preintegration_table, jitter, lod, renderer, grid");
   cmd->add_flag("!--no-plot", o->plot, "Skip the PNG plot");
   cmd->callback([o] { run_study_command(*o); });
 }

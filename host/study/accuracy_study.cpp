@@ -12,12 +12,16 @@
 #include "host/frame/local_frame.h"
 #include "host/render/image.h"
 #include "host/volume/brick_ranges.h"
+#include "host/volume/volume_pyramid.h"
 #include "host/volume/volume_source.h"
 #include "host/vulkan/vulkan_context.h"
 
 namespace bc {
 
 namespace {
+
+// The pyramid the study's lod axis builds once (levels 1 .. 4).
+constexpr int kStudyLodLevels = 4;
 
 std::string number(double x) {
   char buf[32];
@@ -104,6 +108,13 @@ std::vector<StudySetting> study_settings(const Scene& scene, const StudyOptions&
       r.jitter = jitter;
       add("jitter", std::string(jitter ? "jitter" : "no jitter") + " step=" + number(step), "cpu", r);
     }
+  // contract §13: levels of detail up to level 4, the pixel ratio swept (the CPU caster only).
+  for (const double ratio : {0.5, 1.0, 2.0, 4.0}) {
+    RenderSettings r = base;
+    r.lod_max_level = kStudyLodLevels;
+    r.lod_pixel_ratio = ratio;
+    add("lod", "lod ratio=" + number(ratio), "cpu", r);
+  }
   for (const std::string& renderer : options.renderers) {
     if (renderer == "cpu") continue;
     add("renderer", "renderer=" + renderer, renderer, base);
@@ -134,6 +145,7 @@ std::vector<StudyPoint> run_study(const Scene& scene, const VolumeSource& volume
   ref_scene.render.tau = 1.0;
   ref_scene.render.interpolation = Interpolation::Trilinear;
   ref_scene.render.jitter = false;
+  ref_scene.render.lod_max_level = 0;  // the reference renders full resolution only
   const ValueRange window = volume.default_window();
   log("reference: step 1/8 voxel, tau 1, double precision");
   const Image reference = render_reference(FrameSetup(ref_scene, volume.info(), window), volume).image;
@@ -147,6 +159,8 @@ std::vector<StudyPoint> run_study(const Scene& scene, const VolumeSource& volume
   };
   std::map<std::int64_t, std::unique_ptr<BrickCache>> caches;  // per brick size
   std::map<std::int64_t, std::vector<BrickValueRange>> ranges;
+  std::unique_ptr<VolumePyramid> pyramid;          // contract §13, built for the first lod setting
+  std::map<std::int64_t, FrameLevels> lod_levels;  // per brick size
 
   std::vector<StudyPoint> points;
   for (const StudySetting& setting : study_settings(scene, options)) {
@@ -161,11 +175,21 @@ std::vector<StudyPoint> run_study(const Scene& scene, const VolumeSource& volume
     if (!ranges.count(b)) ranges[b] = brick_ranges(scene.volume, volume, BrickGrid(volume.info().dims, b));
     BrickRenderer& renderer = renderer_for(setting.renderer);
     CpuCompositor compositor;
-    StudyPoint p{setting, 0, {}, 0, 0, 0, 0, 0, false};
-    FrameOutput out = render_local_frame(frame, volume, renderer, compositor, caches[b].get(), ranges[b]);  // warm-up
+    const FrameLevels* levels = nullptr;
+    if (s.render.lod_max_level > 0) {
+      if (!pyramid)
+        pyramid = std::make_unique<VolumePyramid>(scene.volume, volume,
+                                                  std::max(kStudyLodLevels, s.render.lod_max_level), window);
+      if (!lod_levels.count(b))
+        lod_levels[b] = frame_levels(*pyramid, BrickGrid(volume.info().dims, b), s.render.skip_empty);
+      levels = &lod_levels[b];
+    }
+    StudyPoint p{setting, 0, {}, 0, 0, 0, 0, 0, 0, false};
+    FrameOutput out = render_local_frame(frame, volume, renderer, compositor, caches[b].get(), ranges[b], std::nullopt,
+                                         levels);  // warm-up
     for (int i = 0; i < std::max(1, options.runs); ++i) {
       const auto t0 = std::chrono::steady_clock::now();
-      out = render_local_frame(frame, volume, renderer, compositor, caches[b].get(), ranges[b]);
+      out = render_local_frame(frame, volume, renderer, compositor, caches[b].get(), ranges[b], std::nullopt, levels);
       p.ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     }
     auto sorted = p.ms;
@@ -173,6 +197,7 @@ std::vector<StudyPoint> run_study(const Scene& scene, const VolumeSource& volume
     p.median_ms = sorted[sorted.size() / 2];
     p.samples = out.stats.samples;
     p.tile_bytes = out.stats.tile_bytes;
+    p.voxels_read = out.stats.voxels_read;
     const ImageError e = image_error(out.image, reference);
     p.max_abs = e.max_abs, p.rmse = e.rmse, p.psnr = e.psnr;
     log(setting.label + " (" + setting.renderer + "): " + number(p.median_ms) + " ms, PSNR " + number(p.psnr) + " dB");

@@ -27,6 +27,7 @@ struct StudyPoint {
   std::vector<double> ms;
   std::uint64_t samples = 0;
   std::uint64_t tile_bytes = 0;
+  std::uint64_t voxels_read = 0;  // grid points of the bricks rendered (their levels', contract §13)
   double max_abs = 0, rmse = 0, psnr = 0;
   bool pareto = false;  // no other point is both faster and at least as accurate
 };

@@ -303,9 +303,13 @@ VolumePyramid::VolumePyramid(const VolumeSpec& spec, const VolumeSource& base, i
       continue;
     }
     const nlohmann::json key = level_key(spec, info0, l, window);
-    const auto dir = user_cache_dir();
+    // Only a spec that names its voxels keys a cache entry (a source built in memory, as the
+    // tests' and the study's, comes with a default procedural spec that does not).
+    const bool named = spec.kind != VolumeSpec::Kind::Procedural ||
+                       (!spec.procedural.empty() && spec.dims == info0.dims && spec.type == info0.type);
+    const auto dir = named ? user_cache_dir() : std::nullopt;
     if (!dir) {
-      // No cache folder: the level in memory (an eighth of the level below).
+      // No cache folder (or nothing to key it by): the level in memory (an eighth of the one below).
       std::vector<std::byte> voxels(std::size_t(grid_bytes(info.dims, info.type, "pyramid level")));
       const std::size_t plane = std::size_t(info.dims[0] * info.dims[1]) * voxel_size(info.type);
       build_level(finer, info.dims, window, [&](std::int64_t z0, std::span<const std::byte> slab) {

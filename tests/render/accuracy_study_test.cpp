@@ -75,3 +75,31 @@ TEST(AccuracyStudy, AxesKeepOnlyTheirSettingsAndJitterPairsEachStep) {
 
 }  // namespace
 }  // namespace bc
+
+namespace bc {
+namespace {
+
+// contract §13: the lod axis sweeps the pixel ratio at up to level 4; a larger ratio lets more
+// bricks take coarser levels, so it reads no more voxels.
+TEST(AccuracyStudy, TheLodAxisReadsFewerVoxelsAsThePixelRatioGrows) {
+  const auto volume = test::smooth_volume({33, 33, 33}, VoxelType::UInt8);
+  Scene scene = test::perspective_scene(volume->info(), {-60, -70, 80}, 24, 20);
+  scene.render.brick_size = 8;
+  StudyOptions o;
+  o.runs = 1;
+  o.renderers = {"cpu"};
+  o.axes = {"lod", "baseline"};
+  const auto points = run_study(scene, *volume, o);
+  ASSERT_EQ(points.size(), 5u);
+  EXPECT_EQ(points[0].setting.axis, "baseline");
+  for (std::size_t i = 1; i < points.size(); ++i) {
+    EXPECT_EQ(points[i].setting.axis, "lod");
+    EXPECT_EQ(points[i].setting.render.lod_max_level, 4);
+    EXPECT_LE(points[i].voxels_read, points[i - 1].voxels_read) << points[i].setting.label;
+    EXPECT_GT(points[i].psnr, 20.0) << points[i].setting.label;
+  }
+  EXPECT_LT(points[4].voxels_read * 4, points[0].voxels_read) << "ratio 4 must read far fewer voxels";
+}
+
+}  // namespace
+}  // namespace bc
