@@ -50,6 +50,7 @@ target_include_directories(brickcast_render PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_render PUBLIC brickcast_volume brickcast_scheduler glm::glm nlohmann_json::nlohmann_json)
 target_sources(brickcast_render PRIVATE
   render/frame_setup.cpp
+  render/macrocells.cpp
   render/tile.cpp
   render/tile_footprint.cpp
   render/brick_lod.cpp

@@ -21,6 +21,7 @@
 #include "host/error.h"
 #include "host/render/grid_gradients.h"
 #include "host/render/grid_ray.h"
+#include "host/render/macrocells.h"
 #include "host/render/preintegration_table.h"
 #include "host/render/sampling.h"
 #include "host/render/shading.h"
@@ -86,6 +87,10 @@ struct MarchContext {
   // the level's dims; positions, ownership and membership stay level 0's. Level 0: 1 and the dims.
   double lod_scale = 1;
   Index3 lod_dims{0, 0, 0};
+  // contract §7.3: the brick's macrocells and which are empty this frame; null when none is
+  // skipped (nearest sampling, pre-integration, render.skip_macrocells off, or none empty).
+  const MacrocellRanges* macrocells = nullptr;
+  const std::uint8_t* empty_macrocells = nullptr;
 
   GridRay ray(int x, int y) const {
     return rays.empty() ? frame.grid_ray(x, y) : rays[std::size_t(y - rays_y0) * frame.image.width + x];
@@ -95,6 +100,12 @@ struct MarchContext {
   void world_direction(const GridRay& r, float out[3]) const {
     for (int a = 0; a < 3; ++a) out[a] = float(r.d[a] * frame.volume.spacing[a]);
   }
+};
+
+// Samples a march took, and the transparent ones it skipped in empty macrocells (contract §7.3)
+// before the ray ended: together, those it would have taken without skipping.
+struct MarchCount {
+  std::uint64_t taken = 0, skipped = 0;
 };
 
 // contract §2 opacity correction with the exponent's case chosen once per brick, not per sample.
@@ -139,7 +150,7 @@ inline __m128 table_lookup(const MarchContext& m, float s_front, float s_back) {
 
 // Nearest-neighbour sampling, one ray at a time: positions in double, as the reference takes them.
 template <typename T, AlphaMode Mode>
-std::uint64_t march_rows_nearest(const MarchContext& m, int row_begin, int row_end, float* out) {
+MarchCount march_rows_nearest(const MarchContext& m, int row_begin, int row_end, float* out) {
   const FrameSetup& f = m.frame;
   const VoxelView<T> view(m.brick.voxels.data(), m.brick.points);
   const float lo = float(f.window.lo), hi = float(f.window.hi);
@@ -205,7 +216,7 @@ std::uint64_t march_rows_nearest(const MarchContext& m, int row_begin, int row_e
       o[0] = float(C[0]), o[1] = float(C[1]), o[2] = float(C[2]), o[3] = float(1 - trans);
     }
   }
-  return samples;
+  return {samples, 0};
 }
 
 // The 2 x-adjacent corner values at p and p + 1 of each lane, as floats across lanes.
@@ -372,7 +383,20 @@ struct Lanes {
   alignas(16) double T_in[4] = {1, 1, 1, 1};  // transmittance in front of the brick
   int end[4] = {0, 0, 0, 0};                  // samples each lane takes (lowered when it terminates)
   int steps = 0;                              // the most of them
+  // contract §7.3: each lane's runs of samples outside empty macrocells; taken sample j of a lane
+  // is its sample j + (the begin of the run holding j - the samples taken before that run).
+  static constexpr int kRuns = 16;
+  KeptRun runs[4][kRuns];
+  int run_count[4] = {0, 0, 0, 0};
+  int total[4] = {0, 0, 0, 0};  // the lane's owned samples, skipped ones included
 };
+
+// The shift from taken sample j to the ray's sample of lane l (contract §7.3).
+inline int lane_shift(const Lanes& lanes, int l, int j) {
+  int r = 0;
+  while (r + 1 < lanes.run_count[l] && lanes.runs[l][r].taken_end <= j) ++r;
+  return lanes.runs[l][r].begin - (r > 0 ? lanes.runs[l][r - 1].taken_end : 0);
+}
 
 template <bool Shade, bool Preint>
 [[gnu::always_inline]] inline Lanes start_lanes(const MarchContext& m, const Index3& view_lo, int tx0, int ty) {
@@ -383,7 +407,19 @@ template <bool Shade, bool Preint>
     const GridRay ray = m.ray(rect.x + tx0 + l, rect.y + ty);
     const auto range = owned_samples(ray, m.box, f.dt);
     if (range.last < range.first) continue;
-    lanes.end[l] = int(range.last - range.first) + 1;
+    if (!m.job.alpha_in.empty()) lanes.T_in[l] = 1.0 - m.job.alpha_in[std::int64_t(ty) * rect.width + tx0 + l];
+    lanes.total[l] = int(range.last - range.first) + 1;
+    // contract §7.3: a ray that alpha_in alone ends stops after its first sample, skipped or not.
+    const bool ends_at_once = f.render.tau < 1 && lanes.T_in[l] <= 1 - f.render.tau;
+    if (m.empty_macrocells && !ends_at_once) {
+      lanes.run_count[l] =
+          kept_runs(*m.macrocells, m.empty_macrocells, ray, f.dt, range.first, range.last, lanes.runs[l], Lanes::kRuns);
+    } else {
+      lanes.runs[l][0] = {0, lanes.total[l]};
+      lanes.run_count[l] = 1;
+    }
+    if (lanes.run_count[l] == 0) continue;  // every sample transparent: the pixel stays (0, 0, 0, 0)
+    lanes.end[l] = lanes.runs[l][lanes.run_count[l] - 1].taken_end;
     lanes.steps = std::max(lanes.steps, lanes.end[l]);
     lanes.count[l] = float(lanes.end[l]);
     for (int a = 0; a < 3; ++a) {
@@ -399,7 +435,6 @@ template <bool Shade, bool Preint>
     // contract §11: p_{k-1} of the first sample counts when k > 1 and it is in D (exact, in double).
     if constexpr (Preint)
       lanes.front[l] = range.first > 1 && owns_sample(ray, range.first - 1, f.dt, m.domain) ? 1.0f : 0.0f;
-    if (!m.job.alpha_in.empty()) lanes.T_in[l] = 1.0 - m.job.alpha_in[std::int64_t(ty) * rect.width + tx0 + l];
   }
   return lanes;
 }
@@ -409,7 +444,7 @@ template <bool Shade, bool Preint>
 // its own exact run [first, last]; lane j-th samples are first + j. Shade (contract §10) and
 // Preint (§11) are template switches, so the plain path compiles exactly as without them.
 template <typename T, AlphaMode Mode, bool Shade, bool Preint>
-std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row_end, float* out) {
+MarchCount march_rows_trilinear(const MarchContext& m, int row_begin, int row_end, float* out) {
   constexpr bool kFloat = std::is_same_v<T, float>;
   const FrameSetup& f = m.frame;
   const VoxelView<T> view(m.brick.voxels.data(), m.brick.points);
@@ -445,7 +480,7 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
   const unsigned integer_shininess =
       m.light.shininess == std::floor(m.light.shininess) ? static_cast<unsigned>(m.light.shininess) : 0u;
   const TileRect& rect = m.job.rect;
-  std::uint64_t samples = 0;
+  MarchCount samples;
   // contract §1 normalisation; max(s, 0) also turns a NaN value into 0 for the lookup.
   auto normalise4 = [&](__m128 x) {
     return flat ? _mm_and_ps(_mm_cmpge_ps(x, lo4), one)
@@ -495,7 +530,10 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
       Lanes lanes = start_lanes<Shade, Preint>(m, view.lo, tx0, ty);
       const int steps = lanes.steps;
       int* end = lanes.end;
-      if (steps == 0) continue;
+      if (steps == 0) {  // no lane takes a sample; some may have skipped all theirs (contract §7.3)
+        for (int l = 0; l < 4; ++l) samples.skipped += std::uint64_t(lanes.total[l]);
+        continue;
+      }
       __m128 G0[3], S[3], D[3];
       for (int a = 0; a < 3; ++a)
         G0[a] = _mm_load_ps(lanes.g0[a]), S[a] = _mm_load_ps(lanes.step[a]), D[a] = _mm_load_ps(lanes.dir[a]);
@@ -517,6 +555,25 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
             _mm_or_ps(_mm_and_ps(has, v), _mm_andnot_ps(has, _mm_set1_ps(std::numeric_limits<float>::quiet_NaN())));
       }
 
+      // contract §7.3: taken step j of lane l is at its step j + shift[l]; shift changes at the
+      // end of a run (next_switch: the first taken step where some lane's does).
+      alignas(16) std::int32_t shift[4] = {0, 0, 0, 0};
+      for (int l = 0; l < 4; ++l) shift[l] = lanes.run_count[l] > 0 ? lanes.runs[l][0].begin : 0;
+      int run[4] = {0, 0, 0, 0};
+      int next_switch = std::numeric_limits<int>::max();
+      auto settle_runs = [&](int j) {
+        next_switch = std::numeric_limits<int>::max();
+        for (int l = 0; l < 4; ++l) {
+          while (run[l] + 1 < lanes.run_count[l] && lanes.runs[l][run[l]].taken_end <= j) {
+            ++run[l];
+            shift[l] = lanes.runs[l][run[l]].begin - lanes.runs[l][run[l] - 1].taken_end;
+          }
+          if (run[l] + 1 < lanes.run_count[l]) next_switch = std::min(next_switch, lanes.runs[l][run[l]].taken_end);
+        }
+      };
+      settle_runs(0);
+      __m128i shift4 = _mm_load_si128(reinterpret_cast<const __m128i*>(shift));
+
       // Three passes over chunks of steps: values, then colour and opacity, then compositing.
       // One pass per sample would be a dependency chain longer than the core's reorder window;
       // split, each pass's steps overlap. Steps past a lane's termination are computed, not taken.
@@ -527,7 +584,13 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
         for (int jj = 0; jj < n; ++jj) {
           __m128 w[3];
           std::ptrdiff_t base[4];
-          value[jj] = interpolate(_mm_set1_ps(float(j0 + jj)), G0, S, cell_lo, cell_hi, w, base);
+          if (j0 + jj == next_switch) {
+            settle_runs(j0 + jj);
+            shift4 = _mm_load_si128(reinterpret_cast<const __m128i*>(shift));
+          }
+          // Whole steps below 2^24: exact in float, as the position's factor without skipping.
+          const __m128 fj = _mm_cvtepi32_ps(_mm_add_epi32(_mm_set1_epi32(j0 + jj), shift4));
+          value[jj] = interpolate(fj, G0, S, cell_lo, cell_hi, w, base);
           if constexpr (Shade) cosine[jj] = headlight_cosine4(m.gradients, nx, nxy, w, base, D);
         }
 
@@ -598,8 +661,14 @@ std::uint64_t march_rows_trilinear(const MarchContext& m, int row_begin, int row
         _mm_store_pd(&out_t[2 * h], trans[h]);
       }
       for (int l = 0; l < 4 && tx0 + l < rect.width; ++l) {
-        if (end[l] == 0) continue;
-        samples += std::uint64_t(end[l]);
+        if (end[l] == 0) {
+          samples.skipped += std::uint64_t(lanes.total[l]);
+          continue;
+        }
+        samples.taken += std::uint64_t(end[l]);
+        // Skipped before its last taken sample, and after it when the ray did not terminate.
+        const bool terminated = _mm_movemask_ps(done) >> l & 1;
+        samples.skipped += std::uint64_t(terminated ? lane_shift(lanes, l, end[l] - 1) : lanes.total[l] - end[l]);
         float* o = out + 4 * (std::int64_t(ty) * rect.width + tx0 + l);
         o[0] = float(out_c[0][l]), o[1] = float(out_c[1][l]), o[2] = float(out_c[2][l]), o[3] = float(1 - out_t[l]);
       }
@@ -736,10 +805,21 @@ BrickResult CpuBrickRenderer::render(const BrickData& brick, const BrickJob& job
   const bool nearest = frame_->render.interpolation == Interpolation::Nearest;
   const float exponent = float(frame_->opacity_exponent);
   const AlphaMode mode = exponent == 1.0f ? AlphaMode::Exact : exponent == 0.5f ? AlphaMode::Half : AlphaMode::General;
-  std::atomic<std::uint64_t> samples{0};
+  // contract §7.3: nearest and pre-integrated frames skip no macrocell (the trilinear packets
+  // alone skip; §11's segments reach into the macrocell before), nor bricks of a coarser level
+  // (§13: their cells are not level 0's, which kept_runs classifies).
+  std::shared_ptr<const MacrocellRanges> macrocells;
+  std::vector<std::uint8_t> empty;
+  if (frame_->render.skip_macrocells && !nearest && !preint && level == 0) {
+    macrocells = macrocell_ranges(brick, cells);
+    empty = empty_macrocells(*macrocells, *frame_);
+    if (std::find(empty.begin(), empty.end(), 1) != empty.end())
+      m.macrocells = macrocells.get(), m.empty_macrocells = empty.data();
+  }
+  std::atomic<std::uint64_t> samples{0}, skipped{0};
   arena_->execute([&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, rect.height, 2), [&](const tbb::blocked_range<int>& rows) {
-      const std::uint64_t n = dispatch_voxel_type(brick.type, [&](auto tag) {
+      const MarchCount n = dispatch_voxel_type(brick.type, [&](auto tag) {
         using T = decltype(tag);
         auto trilinear = [&]<AlphaMode M, bool S>() {
           // Pre-integration's table already holds the corrected opacity: one alpha mode.
@@ -761,10 +841,11 @@ BrickResult CpuBrickRenderer::render(const BrickData& brick, const BrickJob& job
         }
         return march.template operator()<AlphaMode::General>();
       });
-      samples += n;
+      samples += n.taken;
+      skipped += n.skipped;
     });
   });
-  return BrickResult{Tile::encode(rect, frame_->render.tile_format, rgba), samples.load()};
+  return BrickResult{Tile::encode(rect, frame_->render.tile_format, rgba), samples.load(), skipped.load()};
 }
 
 }  // namespace bc

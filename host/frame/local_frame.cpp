@@ -138,6 +138,7 @@ FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volu
     BrickResult result = renderer.render(*data, job);
     st.render_seconds += seconds_since(t);
     st.samples += result.samples;
+    st.samples_skipped += result.samples_skipped;
     st.tile_bytes += result.tile.pixels.size();
     ++st.bricks_rendered;
     t = Clock::now();

@@ -38,6 +38,7 @@ struct FrameStats {
   double composite_seconds = 0;  // inside Compositor::composite / read_alpha
   double load_seconds = 0;       // reading bricks from the volume
   std::uint64_t samples = 0;
+  std::uint64_t samples_skipped = 0;  // contract §7.3: transparent, in empty macrocells (not taken)
   std::uint64_t voxels_read = 0;  // grid points (of their levels, contract §13) of the bricks rendered, ghosts included
   std::vector<std::int64_t> bricks_at_level;  // bricks rendered at each level (contract §13), [0] = full resolution
   std::uint64_t tile_bytes = 0;               // pixels of every tile produced, in the scene's tile format

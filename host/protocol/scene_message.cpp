@@ -67,6 +67,7 @@ nlohmann::json scene_document(const Scene& s) {
   doc["render"]["skip_empty"] = s.render.skip_empty;
   doc["render"]["skip_opaque"] = s.render.skip_opaque;
   doc["render"]["pass_alpha"] = s.render.pass_alpha;
+  doc["render"]["skip_macrocells"] = s.render.skip_macrocells;
   doc["render"]["preintegrated"] = s.render.preintegrated;
   doc["render"]["preintegration_table"] = s.render.preintegration_table;
   doc["render"]["jitter"] = s.render.jitter;

@@ -24,7 +24,10 @@ struct BrickJob {
 
 struct BrickResult {
   Tile tile;
-  std::uint64_t samples = 0;
+  std::uint64_t samples = 0;  // taken
+  // contract §7.3: transparent samples skipped in empty macrocells; with `samples`, those the
+  // brick takes without skipping.
+  std::uint64_t samples_skipped = 0;
 };
 
 class BrickRenderer {

@@ -35,6 +35,7 @@ struct RenderSettings {
   bool skip_empty = true;           // skip bricks the transfer function makes fully transparent
   bool skip_opaque = true;          // skip bricks behind an opaque footprint (with tau < 1)
   bool pass_alpha = true;           // rays start from the alpha in front of the brick (with tau < 1)
+  bool skip_macrocells = true;      // contract §7.3: rays skip empty macrocells inside a brick
   bool preintegrated = false;       // contract §11: samples look up a pre-integrated segment table
   int preintegration_table = 256;   // N: the table has N x N entries (contract §11)
   bool jitter = false;              // contract §12: each pixel's samples start j(x, y) of a step later

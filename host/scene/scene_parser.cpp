@@ -388,6 +388,7 @@ RenderSettings parse_render(ObjectReader r) {
   if (r.has("skip_empty")) s.skip_empty = r.boolean("skip_empty");
   if (r.has("skip_opaque")) s.skip_opaque = r.boolean("skip_opaque");
   if (r.has("pass_alpha")) s.pass_alpha = r.boolean("pass_alpha");
+  if (r.has("skip_macrocells")) s.skip_macrocells = r.boolean("skip_macrocells");
   if (r.has("preintegrated")) s.preintegrated = r.boolean("preintegrated");
   if (r.has("preintegration_table")) s.preintegration_table = int(r.integer("preintegration_table", 2, 4096));
   if (r.has("jitter")) s.jitter = r.boolean("jitter");

@@ -65,6 +65,7 @@ Striped render_striped(const FrameSetup& frame, const VolumeSource& volume, int 
     EXPECT_EQ(part.image.height, s.rows);
     std::copy(part.image.rgba.begin(), part.image.rgba.end(), out.image.pixel(0, s.y0));
     out.stats.samples += part.stats.samples;
+    out.stats.samples_skipped += part.stats.samples_skipped;
     out.stats.bricks_rendered += part.stats.bricks_rendered;
     out.stats.bricks_skipped_empty += part.stats.bricks_skipped_empty;
     out.stats.bricks_skipped_opaque += part.stats.bricks_skipped_opaque;
@@ -133,7 +134,7 @@ TEST(OnePixelImage, TheBrickedFrameEqualsTheReference) {
     ASSERT_EQ(out.image.width, 1);
     ASSERT_EQ(out.image.height, 1);
     EXPECT_GT(out.image.rgba[3], 0.01f) << "the pixel's ray should meet the volume";
-    EXPECT_EQ(out.stats.samples, ref.samples);
+    EXPECT_EQ(out.stats.samples + out.stats.samples_skipped, ref.samples);
     EXPECT_LE(max_abs_difference(out.image, ref.image), 1e-5);
   }
 }

@@ -22,7 +22,7 @@ json every_key() {
                "fov_y": 45, "height": 17},
     "image": {"width": 33, "height": 21, "background": [0.1, 0.2, 0.3]},
     "render": {"step": 0.75, "tau": 0.9, "interpolation": "nearest", "tile_format": "rgba16f", "brick_size": 16,
-               "reference_distance": 2, "skip_empty": false, "skip_opaque": false, "pass_alpha": false,
+               "reference_distance": 2, "skip_empty": false, "skip_opaque": false, "pass_alpha": false, "skip_macrocells": false,
                "preintegrated": true, "preintegration_table": 64, "jitter": true, "jitter_seed": 3000000000},
     "shading": {"enabled": true, "ambient": 0.1, "diffuse": 0.2, "specular": 0.4, "shininess": 8}
   })");

@@ -33,7 +33,7 @@ TEST_P(ClosedForm, TheCpuCasterRendersTheWorkedOutImage) {
   CpuCompositor compositor;
   const FrameOutput out = render_local_frame(frame, *c.volume, renderer, compositor);
   EXPECT_GT(out.stats.bricks_rendered, 1) << "the case must split the rays over bricks";
-  test::oracle::expect_image(c, out.image, out.stats.samples, "cpu");
+  test::oracle::expect_image(c, out.image, out.stats.samples + out.stats.samples_skipped, "cpu");
 }
 
 INSTANTIATE_TEST_SUITE_P(Oracle, ClosedForm, ::testing::ValuesIn(test::oracle::closed_form_cases()),

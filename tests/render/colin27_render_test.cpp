@@ -25,7 +25,7 @@ TEST(Colin27, BrickedEqualsReferenceOnADownScaledImage) {
   CpuBrickRenderer renderer(2);
   CpuCompositor compositor;
   const FrameOutput out = render_local_frame(frame, *volume, renderer, compositor);
-  EXPECT_EQ(out.stats.samples, ref.samples);
+  EXPECT_EQ(out.stats.samples + out.stats.samples_skipped, ref.samples);
   EXPECT_LE(max_abs_difference(out.image, ref.image), 1e-5);
   double coverage = 0;
   for (std::size_t i = 3; i < out.image.rgba.size(); i += 4) coverage += out.image.rgba[i];

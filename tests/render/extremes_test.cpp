@@ -294,7 +294,8 @@ TEST(Extremes, MoreThanTwoToTheThirtyTwoVoxelsRenderWithBoundedMemory) {
   scene.render.brick_size = 48;
   const FrameOutput b = render_bricked(scene, *volume);
   EXPECT_GT(a.stats.samples, 0u);
-  EXPECT_EQ(a.stats.samples, b.stats.samples) << "the split changes nothing";
+  EXPECT_EQ(a.stats.samples + a.stats.samples_skipped, b.stats.samples + b.stats.samples_skipped)
+      << "the split changes nothing";
   EXPECT_LE(max_abs_difference(a.image, b.image), 1e-5);
   EXPECT_LT(a.stats.bricks_rendered, 64) << "only bricks on screen are read";
   rusage usage{};

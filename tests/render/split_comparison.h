@@ -30,7 +30,9 @@ inline SplitComparison bricked_vs_reference(const Scene& scene, const VolumeSour
   CpuBrickRenderer renderer(2);
   CpuCompositor compositor;
   FrameOutput out = render_local_frame(frame, volume, renderer, compositor);
-  EXPECT_EQ(out.stats.samples, ref.samples) << "the split must take exactly the reference's samples";
+  // contract §7.3: the samples skipped in empty macrocells are the reference's transparent ones.
+  EXPECT_EQ(out.stats.samples + out.stats.samples_skipped, ref.samples)
+      << "the split must take (or skip as transparent) exactly the reference's samples";
   const double e = max_abs_difference(out.image, ref.image);
   return {e, std::move(out.image), std::move(ref.image), out.stats};
 }

@@ -14,14 +14,46 @@
 
 namespace bc::test {
 
-// f in [0.05, 0.95]; with `specials`, every 97th float32 voxel NaN and every 89th +-Inf.
-inline std::unique_ptr<VolumeSource> smooth_volume(const Index3& dims, VoxelType type, glm::dvec3 spacing = {1, 1, 1},
-                                                   glm::dvec3 origin = {0, 0, 0}, bool specials = false) {
+// Stores f in [0, 1] as voxel n of a buffer of `type`: 255 f, 65535 f, 60000 f - 30000, or the
+// float 3 f - 1 (replaced by `special` when it is set: NaN or +-Inf).
+inline void store_voxel(std::vector<std::byte>& bytes, std::size_t n, VoxelType type, double f, float special = 0) {
+  switch (type) {
+    case VoxelType::UInt8: {
+      const auto v = static_cast<std::uint8_t>(std::lround(255 * f));
+      std::memcpy(&bytes[n], &v, 1);
+      break;
+    }
+    case VoxelType::UInt16: {
+      const auto v = static_cast<std::uint16_t>(std::lround(65535 * f));
+      std::memcpy(&bytes[2 * n], &v, 2);
+      break;
+    }
+    case VoxelType::Int16: {
+      const auto v = static_cast<std::int16_t>(std::lround(60000 * f - 30000));
+      std::memcpy(&bytes[2 * n], &v, 2);
+      break;
+    }
+    case VoxelType::Float32: {
+      const float v = special != 0 ? special : static_cast<float>(f * 3 - 1);  // NaN != 0 too
+      std::memcpy(&bytes[4 * n], &v, 4);
+      break;
+    }
+  }
+}
+
+inline VolumeInfo volume_info(const Index3& dims, VoxelType type, glm::dvec3 spacing, glm::dvec3 origin) {
   VolumeInfo info;
   info.dims = dims;
   info.spacing = spacing;
   info.origin = origin;
   info.type = type;
+  return info;
+}
+
+// f in [0.05, 0.95]; with `specials`, every 97th float32 voxel NaN and every 89th +-Inf.
+inline std::unique_ptr<VolumeSource> smooth_volume(const Index3& dims, VoxelType type, glm::dvec3 spacing = {1, 1, 1},
+                                                   glm::dvec3 origin = {0, 0, 0}, bool specials = false) {
+  const VolumeInfo info = volume_info(dims, type, spacing, origin);
   std::vector<std::byte> bytes(static_cast<std::size_t>(info.point_count()) * voxel_size(type));
   std::size_t n = 0;
   for (std::int64_t k = 0; k < dims[2]; ++k)
@@ -30,31 +62,11 @@ inline std::unique_ptr<VolumeSource> smooth_volume(const Index3& dims, VoxelType
         const double x = double(i) / (dims[0] - 1), y = double(j) / (dims[1] - 1), z = double(k) / (dims[2] - 1);
         const double f =
             0.5 + 0.25 * std::sin(7 * x + 2 * y) * std::cos(5 * z - 3 * x) + 0.2 * std::sin(11 * y * z + 1);
-        switch (type) {
-          case VoxelType::UInt8: {
-            const auto v = static_cast<std::uint8_t>(std::lround(255 * f));
-            std::memcpy(&bytes[n], &v, 1);
-            break;
-          }
-          case VoxelType::UInt16: {
-            const auto v = static_cast<std::uint16_t>(std::lround(65535 * f));
-            std::memcpy(&bytes[2 * n], &v, 2);
-            break;
-          }
-          case VoxelType::Int16: {
-            const auto v = static_cast<std::int16_t>(std::lround(60000 * f - 30000));
-            std::memcpy(&bytes[2 * n], &v, 2);
-            break;
-          }
-          case VoxelType::Float32: {
-            auto v = static_cast<float>(f * 3 - 1);
-            if (specials && n % 97 == 50) v = std::numeric_limits<float>::quiet_NaN();
-            if (specials && n % 89 == 30)
-              v = (n / 89) % 2 ? std::numeric_limits<float>::infinity() : -std::numeric_limits<float>::infinity();
-            std::memcpy(&bytes[4 * n], &v, 4);
-            break;
-          }
-        }
+        float special = 0;
+        if (specials && n % 97 == 50) special = std::numeric_limits<float>::quiet_NaN();
+        if (specials && n % 89 == 30)
+          special = (n / 89) % 2 ? std::numeric_limits<float>::infinity() : -std::numeric_limits<float>::infinity();
+        store_voxel(bytes, n, type, f, special);
       }
   return std::make_unique<MemoryVolumeSource>(info, std::move(bytes), "synthetic");
 }

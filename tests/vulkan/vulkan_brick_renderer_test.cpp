@@ -69,9 +69,10 @@ Comparison compare_bricks(const Scene& scene, const VolumeSource& volume, Vulkan
     EXPECT_EQ(b.tile.format, scene.render.tile_format);
     EXPECT_EQ(b.tile.pixels.size(), a.tile.pixels.size());
     ++out.bricks;
-    out.cpu_samples += a.samples;
+    // The Vulkan caster skips no macrocell (contract §7.3): it takes the CPU's skipped samples too.
+    out.cpu_samples += a.samples + a.samples_skipped;
     out.vulkan_samples += b.samples;
-    if (a.samples != b.samples) ++out.brick_sample_mismatches;
+    if (a.samples + a.samples_skipped != b.samples) ++out.brick_sample_mismatches;
     for (std::int64_t i = 0; i < job.rect.pixel_count(); ++i) {
       const auto p = a.tile.pixel(i), q = b.tile.pixel(i);
       for (int c = 0; c < 4; ++c) out.max_difference = std::max(out.max_difference, double(std::abs(p[c] - q[c])));
@@ -294,7 +295,7 @@ TEST(VulkanBrickRenderer, WholeFrameWithVulkanCompositorEqualsCpu) {
   const FrameOutput b = render_local_frame(frame, *volume, *vulkan, *vulkan_compositor);
   EXPECT_EQ(b.stats.renderer, "vulkan");
   EXPECT_EQ(b.stats.device, test::vulkan_context()->device_name());
-  EXPECT_EQ(b.stats.samples, a.stats.samples);
+  EXPECT_EQ(b.stats.samples, a.stats.samples + a.stats.samples_skipped);
   EXPECT_GT(a.stats.samples, 0u);
   EXPECT_LE(max_abs_difference(a.image, b.image), 1e-4);
 }
