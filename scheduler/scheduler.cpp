@@ -132,7 +132,9 @@ bool Scheduler::wait_for_home(double now, BrickId b, AgentId to) const {
   const auto members = group_members_.find(g);
   if (members == group_members_.end()) return false;
   const double c = cost(b);
-  const double there = now + c * agents_[to].seconds_per_cost + config_.fetch_s;
+  // Sent there, the read delays b by fetch_s and then everything `to` does next by as much:
+  // waiting for the holder costs no more while it finishes b within both.
+  const double there = now + c * agents_[to].seconds_per_cost + 2 * config_.fetch_s;
   for (AgentId m : members->second) {
     const AgentInfo& ag = agents_[m];
     // An overdue job says nothing of when it ends: nothing waits for it. Its result (or loss,

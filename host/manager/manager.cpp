@@ -470,6 +470,10 @@ void Manager::Impl::start_frame(std::optional<Stripe> stripe) {
                {"brick_cost", cfg.brick_cost},
                {"held_tile_budget_bytes", o_.held_budget_bytes},
                {"max_copies", sched::Scheduler::max_copies()}};
+    if (!cfg.home.empty()) {  // affinity (docs/scheduling.md): who holds each brick, and a read's cost
+      start["home"] = cfg.home;
+      start["fetch_s"] = cfg.fetch_s;
+    }
     const Camera& cam = scene_.camera;
     if (cam.projection == Camera::Projection::Orthographic)
       start["direction"] = {frame_.rays.frame().forward.x, frame_.rays.frame().forward.y,
