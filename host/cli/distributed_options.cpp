@@ -29,6 +29,8 @@ void add_distributed_options(CLI::App* cmd, DistributedOptions& o, bool bind_req
   cmd->add_flag("--insecure", o.insecure, "Allow binding a non-loopback address without CURVE");
   cmd->add_option("--trace", o.trace, "Write the scheduling trace (JSON lines, the simulator's format)");
   cmd->add_option("--inflight", o.inflight, "Jobs in flight per agent the manager starts")->check(CLI::Range(1, 16));
+  cmd->add_flag("--no-affinity", o.no_affinity,
+                "Place every frame's bricks afresh, not preferring the agent that read a brick before (for A/B runs)");
   cmd->add_option("--max-attempts", o.max_attempts, "Failed attempts of one brick before the frame fails")
       ->check(CLI::Range(1, 100));
   cmd->add_option("--wait-agents", o.no_agents_timeout_s,
@@ -45,6 +47,7 @@ ManagerOptions manager_options(const DistributedOptions& o, const std::string& c
   m.compositor = compositor;
   m.device = device;
   m.max_attempts = o.max_attempts;
+  m.affinity = !o.no_affinity;
   m.no_agents_timeout_s = o.no_agents_timeout_s;
   m.trace_path = o.trace;
   m.insecure = o.insecure;

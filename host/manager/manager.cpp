@@ -444,7 +444,7 @@ void Manager::Impl::start_frame(std::optional<Stripe> stripe) {
   // are shipped with every job, so nobody holds them. The first frame has no homes: its
   // decisions are those of a scheduler without affinity.
   if (home_.size() != n) home_.assign(n, sched::kNoGroup);
-  if (o_.data == BrickDataMode::Shared &&
+  if (o_.affinity && o_.data == BrickDataMode::Shared &&
       std::any_of(home_.begin(), home_.end(), [](std::int32_t g) { return g != sched::kNoGroup; })) {
     cfg.home = home_;
     cfg.fetch_s = fetches_ > 0 ? fetch_seconds_ / fetches_ : 0.0;

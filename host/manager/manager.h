@@ -35,6 +35,9 @@ struct ManagerOptions {
   int min_agents = 1;               // no job is sent before this many agents are ready
   double survey_hedge_s = 10;       // with no survey answer this long, another agent is asked too
   std::uint64_t held_budget_bytes = std::uint64_t(256) << 20;
+  // Bricks stay where they are (docs/scheduling.md, affinity): from the second frame on, a brick
+  // prefers the agent that rendered it last (Shared mode).
+  bool affinity = true;
   std::string trace_path;                 // JSON lines, the simulator's format
   bool progress = false;                  // a progress bar on stderr (a terminal)
   bool log_progress = true;               // plain progress lines
