@@ -184,25 +184,37 @@ int main(int argc, char** argv) {
   try {
     const std::vector<int> jobs = parse_jobs(pause_jobs);
     if (!jobs.empty() && pause_seconds <= 0) throw bc::Error("--pause-jobs needs --pause-seconds > 0");
-    // The scene: the default scene's transfer function and settings, framed from the front.
-    const json doc = {
-        {"volume", {{"procedural", "shepp-logan"}, {"dims", {size, size, size}}, {"type", "uint16"}}},
-        {"window", {0, 65535}},
-        {"transfer_function",
-         {{"points",
-           {{0.00, 0.0, 0.0, 0.0, 0.0},
-            {0.15, 0.0, 0.0, 0.0, 0.0},
-            {0.20, 0.45, 0.55, 0.8, 0.006},
-            {0.25, 0.9, 0.6, 0.3, 0.0},
-            {0.30, 1.0, 0.5, 0.1, 0.5},
-            {0.36, 1.0, 0.5, 0.1, 0.0},
-            {0.90, 1.0, 1.0, 1.0, 0.0},
-            {1.00, 1.0, 1.0, 1.0, 0.04}}}}},
-        {"camera", {{"projection", "perspective"}, {"view", "front"}, {"fov_y", 30}}},
-        {"image", {{"width", width}, {"height", height}, {"background", {0.05, 0.05, 0.08}}}},
-        // The paper's agents render every brick: no empty-space skip (and so no survey of voxels).
-        {"render",
-         {{"step", 0.5}, {"tau", 0.99}, {"brick_size", brick}, {"skip_empty", false}, {"tile_format", "rgba32f"}}}};
+    // The scene: scenes/default.json's transfer function and settings, framed from the front.
+    const json doc = {// The world size of scenes/default.json (spacing 256 / N) and its opacity per world unit
+                      // (contract §2: reference_distance N / 256 voxels): every resolution gives its picture.
+                      {"volume",
+                       {{"procedural", "shepp-logan"},
+                        {"dims", {size, size, size}},
+                        {"type", "uint16"},
+                        {"spacing", {256.0 / size, 256.0 / size, 256.0 / size}}}},
+                      {"window", {0, 65535}},
+                      {"transfer_function",
+                       {{"points",
+                         {{0.00, 0.0, 0.0, 0.0, 0.0},
+                          {0.15, 0.0, 0.0, 0.0, 0.0},
+                          {0.20, 0.45, 0.55, 0.8, 0.006},
+                          {0.25, 0.9, 0.6, 0.3, 0.0},
+                          {0.30, 1.0, 0.5, 0.1, 0.5},
+                          {0.36, 1.0, 0.5, 0.1, 0.0},
+                          {0.90, 1.0, 1.0, 1.0, 0.0},
+                          {1.00, 1.0, 1.0, 1.0, 0.04}}}}},
+                      {"camera", {{"projection", "perspective"}, {"view", "front"}, {"fov_y", 30}}},
+                      {"image", {{"width", width}, {"height", height}, {"background", {0.05, 0.05, 0.08}}}},
+                      // The paper's agents render every voxel: no empty-space skip (and so no survey of voxels).
+                      {"render",
+                       {{"step", 0.5},
+                        {"tau", 0.99},
+                        {"brick_size", brick},
+                        {"reference_distance", size / 256.0},
+                        {"skip_empty", false},
+                        {"skip_macrocells", false},
+                        {"jitter", true},  // contract §12: no wood-grain rings in the picture, at the same cost
+                        {"tile_format", "rgba32f"}}}};
     const bc::Scene scene = bc::parse_scene(doc, "paper_run", ".");
     const auto stripes = bc::plan_stripes(width, height, std::uint64_t(budget_mib) << 20);
 
@@ -363,7 +375,7 @@ int main(int argc, char** argv) {
     if (!png_out.empty()) {
       for (std::size_t i = 0; i < weight.size(); ++i)
         for (int c = 0; c < 4; ++c) small.rgba[i * 4 + c] /= std::max(1.0f, weight[i]);
-      bc::write_png(png_out, small, scene.image.background, true);
+      bc::write_png(png_out, small, scene.image.background, false);
     }
     if (!json_out.empty()) {
       bc::AtomicFile out(json_out);
