@@ -29,6 +29,7 @@ struct StudyCommandOptions {
 };
 
 void run_study_command(StudyCommandOptions& o) {
+  check_study_axes(o.study.axes);
   Scene scene = load_scene_or_volume(o.scene, o.overrides);
   const auto volume = open_volume(scene.volume);
   resolve_histogram_tf(scene, *volume);  // contract §2.1: the default transfer function
@@ -95,9 +96,9 @@ void register_study_command(CLI::App& app) {
   cmd->add_option("--runs", o->study.runs, "Timed frames per setting (median)")->check(CLI::Range(1, 100));
   cmd->add_option("--renderers", o->study.renderers, "cpu, vulkan");
   cmd->add_option("--device", o->study.device, "Vulkan device name");
-  cmd->add_option("--axes", o->study.axes,
-                  "Only these axes: baseline, step, tau, tile_format, brick_size, interpolation, preintegration, "
-                  "preintegration_table, jitter, lod, renderer, grid");
+  std::string axes;
+  for (const auto& a : kStudyAxes) axes += (axes.empty() ? "" : ", ") + a;
+  cmd->add_option("--axes", o->study.axes, "Only these axes (space- or comma-separated): " + axes)->delimiter(',');
   cmd->add_flag("!--no-plot", o->plot, "Skip the PNG plot");
   cmd->callback([o] { run_study_command(*o); });
 }

@@ -9,6 +9,7 @@
 #include "agent/reference/reference_renderer.h"
 #include "agent/renderers.h"
 #include "host/composite/cpu_compositor.h"
+#include "host/error.h"
 #include "host/frame/local_frame.h"
 #include "host/render/image.h"
 #include "host/volume/brick_ranges.h"
@@ -136,7 +137,17 @@ std::vector<StudySetting> study_settings(const Scene& scene, const StudyOptions&
   return out;
 }
 
+void check_study_axes(const std::vector<std::string>& axes) {
+  for (const auto& a : axes)
+    if (std::find(kStudyAxes.begin(), kStudyAxes.end(), a) == kStudyAxes.end()) {
+      std::string known;
+      for (const auto& k : kStudyAxes) known += (known.empty() ? "" : ", ") + k;
+      throw Error("study: unknown axis \"" + a + "\" (the axes: " + known + ")");
+    }
+}
+
 std::vector<StudyPoint> run_study(const Scene& scene, const VolumeSource& volume, const StudyOptions& options) {
+  check_study_axes(options.axes);  // before the reference, the slow part
   auto log = [&](const std::string& s) {
     if (options.log) options.log(s);
   };

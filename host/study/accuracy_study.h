@@ -13,9 +13,25 @@ namespace bc {
 
 class VolumeSource;
 
+// The study's axes, in the order it runs them.
+inline const std::vector<std::string> kStudyAxes{"baseline",
+                                                 "step",
+                                                 "tau",
+                                                 "tile_format",
+                                                 "brick_size",
+                                                 "interpolation",
+                                                 "preintegration",
+                                                 "preintegration_table",
+                                                 "jitter",
+                                                 "lod",
+                                                 "renderer",
+                                                 "grid"};
+
+// Throws bc::Error naming the first of `axes` that is not one of kStudyAxes.
+void check_study_axes(const std::vector<std::string>& axes);
+
 struct StudySetting {
-  std::string axis;   // "baseline", "step", "tau", "tile_format", "interpolation", "brick_size", "renderer",
-                      // "preintegration", "preintegration_table", "jitter", "grid"
+  std::string axis;   // one of kStudyAxes
   std::string label;  // e.g. "step=0.25"
   std::string renderer = "cpu";
   RenderSettings render;

@@ -2,8 +2,10 @@
 // front holds exactly the settings no other setting beats on both time and accuracy.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <optional>
 
+#include "host/error.h"
 #include "host/render/image.h"
 #include "host/study/accuracy_study.h"
 #include "tests/render/test_scenes.h"
@@ -57,6 +59,23 @@ namespace {
 
 // contract §12: the jitter axis pairs each step with and without jitter; --axes keeps only the
 // axes named.
+TEST(AccuracyStudy, EverySettingIsOnANamedAxisAndAnUnknownAxisIsRefusedByName) {
+  const auto volume = test::smooth_volume({17, 17, 17}, VoxelType::UInt8);
+  const Scene scene = test::perspective_scene(volume->info(), {-30, -35, 40}, 16, 12);
+  StudyOptions o;
+  o.renderers = {"cpu", "vulkan"};
+  for (const StudySetting& s : study_settings(scene, o))
+    EXPECT_NE(std::find(kStudyAxes.begin(), kStudyAxes.end(), s.axis), kStudyAxes.end()) << s.axis;
+  // "baseline,lod" as one word used to select nothing and run nothing, silently.
+  o.axes = {"baseline,lod"};
+  try {
+    run_study(scene, *volume, o);
+    ADD_FAILURE() << "an unknown axis was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown axis \"baseline,lod\""), std::string::npos) << e.what();
+  }
+}
+
 TEST(AccuracyStudy, AxesKeepOnlyTheirSettingsAndJitterPairsEachStep) {
   const auto volume = test::smooth_volume({17, 17, 17}, VoxelType::UInt8);
   Scene scene = test::perspective_scene(volume->info(), {-30, -35, 40}, 16, 12);
