@@ -94,12 +94,21 @@ void FrameSequence::finish() {
   char rate[32];
   std::snprintf(rate, sizeof rate, "%g", fps_);
   // yuv420p and even dimensions: what players expect of H.264; VP9 for WebM.
-  std::vector<std::string> args{"ffmpeg", "-y", "-loglevel", "error", "-framerate", rate, "-i", pattern.string()};
+  // Exactly this run's frames (a longer earlier run's later frames may still be beside them),
+  // encoded under a temporary name beside the video and renamed when ffmpeg succeeds, so a
+  // failed or interrupted encode leaves no partial video under the name.
+  const std::filesystem::path target(video_);
+  const std::filesystem::path partial =
+      target.parent_path() /
+      ("." + target.stem().string() + ".partial-" + std::to_string(::getpid()) + target.extension().string());
+  std::vector<std::string> args{
+      "ffmpeg",        "-y", "-loglevel", "error",          "-framerate", rate,
+      "-start_number", "0",  "-i",        pattern.string(), "-frames:v",  std::to_string(frames_)};
   const std::vector<std::string> codec =
       webm ? std::vector<std::string>{"-c:v", "libvpx-vp9", "-b:v", "0", "-crf", "32"}
            : std::vector<std::string>{"-c:v", "libx264", "-pix_fmt", "yuv420p", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"};
   args.insert(args.end(), codec.begin(), codec.end());
-  args.push_back(video_);
+  args.push_back(partial.string());
   std::string shown;
   for (const std::string& a : args) shown += (shown.empty() ? "" : " ") + a;
   std::printf("brickcast: encoding: %s\n", shown.c_str());
@@ -113,8 +122,16 @@ void FrameSequence::finish() {
   int status = 0;
   while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+  std::error_code ec;
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    std::filesystem::remove(partial, ec);
     throw Error(video_ + ": ffmpeg failed (" + shown + "); the frames are " + first.string() + " ...");
+  }
+  std::filesystem::rename(partial, target, ec);
+  if (ec) {
+    std::filesystem::remove(partial, ec);
+    throw Error("cannot write " + video_ + ": " + ec.message());
+  }
   std::printf("  wrote %s\n", video_.c_str());
 }
 

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <set>
 #include <string>
@@ -146,6 +147,25 @@ TEST_F(CameraPathCli, AVideoWithoutFfmpegSaysSoAndLeavesThePngFrames) {
   EXPECT_NE(r.out.find("ffmpeg is not installed"), std::string::npos) << r.out;
   for (const char* f : {"spin-0000.png", "spin-0001.png", "spin-0002.png"}) EXPECT_TRUE(fs::exists(dir_ / f)) << f;
   EXPECT_FALSE(fs::exists(dir_ / "spin.mp4"));
+}
+
+// Only where ffmpeg is installed (tools/setup.sh does not install it): skipped elsewhere.
+TEST_F(CameraPathCli, AVideoHoldsExactlyThisRunsFramesAndNoPartialFileIsLeft) {
+  if (test::run_command("command -v ffmpeg && command -v ffprobe").status != 0)
+    GTEST_SKIP() << "ffmpeg or ffprobe is not installed";
+  // A longer run first: its later frames stay beside the shorter run's and must not be encoded.
+  const CliRun eight = run(dir_.path(), "render scene.json --orbit 8 --renderer cpu -o spin.webm");
+  ASSERT_EQ(eight.status, 0) << eight.out;
+  const CliRun four = run(dir_.path(), "render scene.json --orbit 4 --renderer cpu -o spin.webm");
+  ASSERT_EQ(four.status, 0) << four.out;
+  EXPECT_NE(four.out.find("encoding: ffmpeg"), std::string::npos) << four.out;
+  const auto probe = test::run_command(
+      "ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames -of csv=p=0 '" +
+      (dir_ / "spin.webm").string() + "'");
+  ASSERT_EQ(probe.status, 0) << probe.out;
+  EXPECT_EQ(std::atoi(probe.out.c_str()), 4) << probe.out;
+  for (const auto& e : fs::directory_iterator(dir_.path()))
+    EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
 }
 
 }  // namespace
