@@ -51,12 +51,6 @@ TEST(AccuracyStudy, ImageErrorIsMaxAbsRmseAndPsnr) {
   EXPECT_NEAR(e.psnr, 20 * std::log10(1 / e.rmse), 1e-9);
 }
 
-}  // namespace
-}  // namespace bc
-
-namespace bc {
-namespace {
-
 // contract §12: the jitter axis pairs each step with and without jitter; --axes keeps only the
 // axes named.
 TEST(AccuracyStudy, EverySettingIsOnANamedAxisAndAnUnknownAxisIsRefusedByName) {
@@ -91,12 +85,6 @@ TEST(AccuracyStudy, AxesKeepOnlyTheirSettingsAndJitterPairsEachStep) {
     EXPECT_EQ(points[i].setting.render.step, points[i - i % 2].setting.render.step);
   }
 }
-
-}  // namespace
-}  // namespace bc
-
-namespace bc {
-namespace {
 
 // contract §13: the lod axis sweeps the pixel ratio at up to level 4; a larger ratio lets more
 // bricks take coarser levels, so it reads no more voxels.

@@ -32,6 +32,8 @@ TEST(SkipEmpty, TransparentBricksAreSkippedAndTheImageIsUnchanged) {
   // Opacity only above s = 0.6: most bricks hold nothing visible.
   scene.transfer_function = TransferFunction({{0, 0, 0, 0, 0}, {0.6, 1, 0.5, 0.2, 0}, {1, 1, 1, 1, 0.8}});
   scene.render.brick_size = 8;
+  // Bricks alone: macrocells (contract §7.3) would skip the same empty samples inside them.
+  scene.render.skip_macrocells = false;
   const BrickGrid grid(volume->info().dims, 8);
   const auto ranges = compute_brick_ranges(*volume, grid);
   const FrameOutput all = render(scene, *volume, {});

@@ -129,14 +129,19 @@ Image render(const fs::path& dir, const json& volume) {
   return render_local_frame(frame, *v, renderer, compositor).image;
 }
 
-TEST(ChunkedFormats, RawZarrAndHdf5CopiesOfOneVolumeRenderTheIdenticalImage) {
-  test::TempDir dir;
+// The voxels every copy holds: Shepp-Logan in uint16 (contract §9).
+Bytes phantom_voxels() {
   VolumeSpec phantom;
   phantom.kind = VolumeSpec::Kind::Procedural;
   phantom.procedural = "shepp-logan";
   phantom.dims = kDims;
   phantom.type = VoxelType::UInt16;
-  const Bytes voxels = test::read_all(*open_volume(phantom));
+  return test::read_all(*open_volume(phantom));
+}
+
+TEST(ChunkedFormats, RawZarrAndHdf5CopiesOfOneVolumeRenderTheIdenticalImage) {
+  test::TempDir dir;
+  const Bytes voxels = phantom_voxels();
   test::write_file(dir / "v.raw", voxels);
   write_zarr(dir / "v_zstd.zarr", voxels, "zstd");
   write_zarr(dir / "v_blosc.zarr", voxels, "blosc");
@@ -153,12 +158,7 @@ TEST(ChunkedFormats, RawZarrAndHdf5CopiesOfOneVolumeRenderTheIdenticalImage) {
 
 TEST(ChunkedFormats, AxesXyzReadsFilesWrittenXSlowestAsTheZyxCopy) {
   test::TempDir dir;
-  VolumeSpec phantom;
-  phantom.kind = VolumeSpec::Kind::Procedural;
-  phantom.procedural = "shepp-logan";
-  phantom.dims = kDims;
-  phantom.type = VoxelType::UInt16;
-  const Bytes voxels = test::read_all(*open_volume(phantom));
+  const Bytes voxels = phantom_voxels();
   write_zarr(dir / "zyx.zarr", voxels, "zstd");
   write_xyz(dir.path(), voxels);
   const Image zyx = render(dir.path(), {{"zarr", "zyx.zarr"}});
