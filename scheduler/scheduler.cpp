@@ -611,14 +611,18 @@ void Scheduler::handle(double now, const Event& e, std::vector<Decision>& out) {
 }
 
 void Scheduler::handle_all(double now, const std::vector<Event>& events, std::vector<Decision>& out) {
-  batching_ = true;
-  try {
+  {
+    // Set for the events only, however they end (a bad event throws): the dispatch below and
+    // every later call dispatch as usual.
+    struct Batching {
+      bool& on;
+      explicit Batching(bool& flag) : on(flag) { on = true; }
+      ~Batching() { on = false; }
+      Batching(const Batching&) = delete;
+      Batching& operator=(const Batching&) = delete;
+    } batching{batching_};
     for (const Event& e : events) handle(now, e, out);
-  } catch (...) {
-    batching_ = false;
-    throw;
   }
-  batching_ = false;
   dispatch(now, out);
 }
 

@@ -175,6 +175,16 @@ TEST(Scheduler, NoWorkIsPlacedOnAnAgentLastKnownPausedOrSilentEvenWhenItsJobIsGo
   }
 }
 
+TEST(Scheduler, ABatchThatThrowsLeavesTheNextEventDispatching) {
+  Driver d({{2, 1, 1}}, Viewpoint{true, {0, 0, 0}, {0, 0, 1}}, "combined");  // two independent bricks
+  std::vector<Decision> out;
+  // The second event is for an agent that never joined: refused, after agent 0 joined.
+  EXPECT_THROW(d.sched.handle_all(0, {Event::joined(0, 1), Event::paused(7)}, out), std::invalid_argument);
+  EXPECT_TRUE(out.empty()) << "no dispatch inside a batch";
+  // The batch is over however it ended: the next event dispatches to both agents.
+  EXPECT_EQ(sent(d.on(0, Event::joined(1, 1))).size(), 2u);
+}
+
 TEST(Scheduler, SkippedBrickClearsItsBackNeighboursFlagsAtOnce) {
   Driver d({{3, 1, 1}}, kCorner, "dynamic");
   d.on(0, Event::skipped(0));
