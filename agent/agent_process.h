@@ -12,6 +12,10 @@
 
 namespace bc {
 
+// The brick cache an agent keeps unless told otherwise (`brickcast agent --brick-cache`); tools
+// that size a run's memory use it too.
+constexpr std::uint64_t kDefaultBrickCacheBytes = std::uint64_t(1) << 30;
+
 struct AgentOptions {
   std::string endpoint;
   std::string device = "cpu";  // "cpu", "vulkan" (default device) or a Vulkan device name
@@ -25,7 +29,7 @@ struct AgentOptions {
   std::string server_public_key;          // the manager's, with curve
   // Bricks read in Shared mode, kept for later jobs and frames up to this many bytes (LRU);
   // an agent reads only the bricks it is sent jobs for.
-  std::uint64_t cache_bytes = std::uint64_t(1) << 30;
+  std::uint64_t cache_bytes = kDefaultBrickCacheBytes;
   // Folders whose files a manager may make this agent read (Shared mode): a manager, or whoever
   // binds its port after it dies, must not make the agent open any file it can read. Empty: the
   // current directory's tree for a loopback manager, nothing for a remote one.

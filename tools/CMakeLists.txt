@@ -18,6 +18,6 @@ set_target_properties(brickcast_manager_load PROPERTIES RUNTIME_OUTPUT_DIRECTORY
 # The seed paper's real experiment at its scale (issue #16, tools/bench/paper_scale.sh): one run.
 add_executable(brickcast_paper_run bench/paper_run.cpp)
 target_link_libraries(brickcast_paper_run PRIVATE brickcast_manager brickcast_image_io CLI11::CLI11 spdlog::spdlog)
-target_compile_definitions(brickcast_paper_run PRIVATE BRICKCAST_EXE="$<TARGET_FILE:brickcast>")
+target_compile_definitions(brickcast_paper_run PRIVATE BRICKCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}" BRICKCAST_EXE="$<TARGET_FILE:brickcast>")
 add_dependencies(brickcast_paper_run brickcast)
 set_target_properties(brickcast_paper_run PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tools)

@@ -16,7 +16,7 @@ struct AgentCommandOptions {
   std::string key_file, server_key_file;
   double give_up = 300;
   std::vector<std::string> data_roots;
-  std::uint64_t brick_cache_mib = 1024;
+  std::uint64_t brick_cache_mib = bc::kDefaultBrickCacheBytes >> 20;
 };
 }  // namespace
 

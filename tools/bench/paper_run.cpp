@@ -29,28 +29,24 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "agent/agent_process.h"
 #include "host/error.h"
 #include "host/frame/stripes.h"
 #include "host/image_io/image_writers.h"
 #include "host/io/atomic_file.h"
+#include "host/io/json_input.h"
 #include "host/io/private_dir.h"
 #include "host/manager/agent_launcher.h"
 #include "host/manager/manager.h"
 #include "host/scene/scene_parser.h"
+#include "tools/proc_status.h"
 
 namespace {
 
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-long status_kib(const std::string& file, const char* field) {
-  std::ifstream in(file);
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind(field, 0) == 0) return std::stol(line.substr(std::string(field).size()));
-  return -1;
-}
-
-long mem_available_kib() { return status_kib("/proc/meminfo", "MemAvailable:"); }
+long mem_available_kib() { return bc::tools::proc_field_kib("/proc/meminfo", "MemAvailable:"); }
 
 // SIGINT and SIGTERM are taken by a thread of their own (blocked everywhere else): it stops
 // the agents, removes the scratch folder and exits, so an interrupted run leaves nothing.
@@ -157,6 +153,7 @@ int main(int argc, char** argv) {
   CLI::App app{"One run of the seed paper's real experiment (issue #16)"};
   int size = 2048, brick = 512, width = 3000, height = 3600, agents_n = 2, threads = 1;
   std::string policy = "dynamic", pause_jobs, json_out, trace_out, png_out, exe = BRICKCAST_EXE;
+  std::string scene_file = std::string(BRICKCAST_SOURCE_DIR) + "/scenes/default.json";
   double pause_seconds = 0;
   int png_scale = 8;
   unsigned budget_mib = 1024;
@@ -177,6 +174,8 @@ int main(int argc, char** argv) {
   app.add_option("--trace", trace_out, "Write the frame's trace (JSON lines, pauses marked)");
   app.add_option("--png", png_out, "Write the image, downscaled by --png-scale");
   app.add_option("--png-scale", png_scale, "Downscale factor of --png")->check(CLI::Range(1, 64));
+  app.add_option("--scene", scene_file, "Scene whose transfer function and render settings are used")
+      ->check(CLI::ExistingFile);
   app.add_option("--exe", exe, "The brickcast binary the agents run");
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::warn);
@@ -184,49 +183,39 @@ int main(int argc, char** argv) {
   try {
     const std::vector<int> jobs = parse_jobs(pause_jobs);
     if (!jobs.empty() && pause_seconds <= 0) throw bc::Error("--pause-jobs needs --pause-seconds > 0");
-    // The scene: scenes/default.json's transfer function and settings, framed from the front.
-    const json doc = {// The world size of scenes/default.json (spacing 256 / N) and its opacity per world unit
-                      // (contract §2: reference_distance N / 256 voxels): every resolution gives its picture.
-                      {"volume",
-                       {{"procedural", "shepp-logan"},
-                        {"dims", {size, size, size}},
-                        {"type", "uint16"},
-                        {"spacing", {256.0 / size, 256.0 / size, 256.0 / size}}}},
-                      {"window", {0, 65535}},
-                      {"transfer_function",
-                       {{"points",
-                         {{0.00, 0.0, 0.0, 0.0, 0.0},
-                          {0.15, 0.0, 0.0, 0.0, 0.0},
-                          {0.20, 0.45, 0.55, 0.8, 0.006},
-                          {0.25, 0.9, 0.6, 0.3, 0.0},
-                          {0.30, 1.0, 0.5, 0.1, 0.5},
-                          {0.36, 1.0, 0.5, 0.1, 0.0},
-                          {0.90, 1.0, 1.0, 1.0, 0.0},
-                          {1.00, 1.0, 1.0, 1.0, 0.04}}}}},
-                      {"camera", {{"projection", "perspective"}, {"view", "front"}, {"fov_y", 30}}},
-                      {"image", {{"width", width}, {"height", height}, {"background", {0.05, 0.05, 0.08}}}},
-                      // The paper's agents render every voxel: no empty-space skip (and so no survey of voxels).
-                      {"render",
-                       {{"step", 0.5},
-                        {"tau", 0.99},
-                        {"brick_size", brick},
-                        {"reference_distance", size / 256.0},
-                        {"skip_empty", false},
-                        {"skip_macrocells", false},
-                        {"jitter", true},  // contract §12: no wood-grain rings in the picture, at the same cost
-                        {"tile_format", "rgba32f"}}}};
-    const bc::Scene scene = bc::parse_scene(doc, "paper_run", ".");
+    // The scene: --scene's transfer function and settings (scenes/default.json unless told),
+    // with the paper's volume, screen and camera, framed from the front.
+    json doc = bc::read_json_file(scene_file);
+    // The world size of scenes/default.json (spacing 256 / N) and its opacity per world unit
+    // (contract §2: reference_distance N / 256 voxels): every resolution gives its picture.
+    doc["volume"] = {{"procedural", "shepp-logan"},
+                     {"dims", {size, size, size}},
+                     {"type", "uint16"},
+                     {"spacing", {256.0 / size, 256.0 / size, 256.0 / size}}};
+    doc["window"] = {0, 65535};
+    doc["camera"] = {{"projection", "perspective"}, {"view", "front"}, {"fov_y", 30}};
+    doc["image"]["width"] = width;
+    doc["image"]["height"] = height;
+    json& render = doc["render"];
+    render["brick_size"] = brick;
+    render["reference_distance"] = size / 256.0;
+    // The paper's agents render every voxel: no empty-space skip (and so no survey of voxels).
+    render["skip_empty"] = false;
+    render["skip_macrocells"] = false;
+    render["jitter"] = true;  // contract §12: no wood-grain rings in the picture, at the same cost
+    const bc::Scene scene = bc::parse_scene(doc, scene_file, std::filesystem::path(scene_file).parent_path());
     const auto stripes = bc::plan_stripes(width, height, std::uint64_t(budget_mib) << 20);
 
     // Refused up front when it cannot fit: the manager holds a stripe and up to its held-tile
-    // budget (256 MiB) of tiles; each agent its brick cache (the agent's default 1 GiB), a brick
+    // budget (256 MiB) of tiles; each agent its brick cache (the agent's default), a brick
     // with its ghost layers for each of its 2 jobs in flight, and their tiles.
     int stripe_rows = 0;
     for (const auto& s : stripes) stripe_rows = std::max(stripe_rows, s.rows);
     const double mib = 1.0 / (1 << 20);
     const double manager_mib = double(width) * stripe_rows * bc::kStripeBytesPerPixel * mib + 256;
     const double cells = double(brick + 3);
-    const double agent_mib = 1024 + 2 * cells * cells * cells * 2 * mib + 2 * double(width) * stripe_rows * 16 * mib;
+    const double agent_mib = double(bc::kDefaultBrickCacheBytes) * mib + 2 * cells * cells * cells * 2 * mib +
+                             2 * double(width) * stripe_rows * 16 * mib;
     const double need_mib = manager_mib + agents_n * agent_mib;
     const double have_mib = double(mem_available_kib()) / 1024;
     if (have_mib > 0 && need_mib > have_mib)
@@ -337,7 +326,7 @@ int main(int argc, char** argv) {
     const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
     std::vector<long> agent_peak_kib;
     for (pid_t p : agents->pids())
-      agent_peak_kib.push_back(status_kib("/proc/" + std::to_string(p) + "/status", "VmHWM:"));
+      agent_peak_kib.push_back(bc::tools::proc_field_kib("/proc/" + std::to_string(p) + "/status", "VmHWM:"));
     manager.dismiss_agents();
     double busy = 0;
     for (const auto& [pid, s] : busy_by_pid) busy += s;
@@ -365,7 +354,7 @@ int main(int argc, char** argv) {
                           // The paper's "average number of agents utilised": agent-seconds spent rendering the
                           // tiles that were used (a stopped job's pause included, as the agent held it) / elapsed.
                           {"average_agents_utilised", elapsed > 0 ? busy / elapsed : 0.0},
-                          {"manager_peak_rss_kib", status_kib("/proc/self/status", "VmHWM:")},
+                          {"manager_peak_rss_kib", bc::tools::proc_field_kib("/proc/self/status", "VmHWM:")},
                           {"agent_peak_rss_kib", agent_peak_kib}};
     if (!trace_out.empty()) {
       bc::AtomicFile out(trace_out);

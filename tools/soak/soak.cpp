@@ -11,7 +11,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <random>
 #include <string>
 #include <thread>
@@ -32,15 +31,9 @@
 #include "host/scene/scene_parser.h"
 #include "host/volume/volume_cache.h"
 #include "host/volume/volume_source.h"
+#include "tools/proc_status.h"
 
 namespace {
-
-long status_kib(const char* field) {
-  std::ifstream in("/proc/self/status");
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind(field, 0) == 0) return std::stol(line.substr(std::string(field).size()));
-  return -1;
-}
 
 int open_fds() {
   int n = 0;
@@ -161,7 +154,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "soak: frame %d differs from the clean image by %g\n", f, d);
       }
       if (f % 20 == 19) std::fprintf(stderr, "soak: %d frames\n", f + 1);
-      rss.push_back(status_kib("VmRSS:"));
+      rss.push_back(bc::tools::proc_field_kib("/proc/self/status", "VmRSS:"));
       fds.push_back(open_fds());
       ++done;
     }
