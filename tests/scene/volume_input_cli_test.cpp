@@ -4,17 +4,19 @@
 // naming the same volume with the explicit key ({"zarr": ...}, {"hdf5": ..., "dataset": ...},
 // {"dicom": ...}) and the volume-file defaults renders.
 #include <gtest/gtest.h>
-#include <hdf5.h>
 
 #include <fstream>
+#include <span>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "host/io/private_dir.h"
 #include "tests/run_command.h"
 #include "tests/volume/dicom_writer.h"
+#include "tests/volume/hdf5_writer.h"
 
 namespace bc {
 namespace {
@@ -60,16 +62,10 @@ void write_hdf5(const fs::path& path) {
   for (int z = 0; z < kNz; ++z)
     for (int y = 0; y < kNy; ++y)
       for (int x = 0; x < kNx; ++x) voxels.push_back(value(x, y, z));
-  const hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  const hsize_t shape[3] = {kNz, kNy, kNx};
-  const hid_t space = H5Screate_simple(3, shape, nullptr);
-  const hid_t group = H5Gcreate2(file, "/fields", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  const hid_t d = H5Dcreate2(file, "/fields/density", H5T_STD_U16LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  H5Dwrite(d, H5T_NATIVE_UINT16, H5S_ALL, H5S_ALL, H5P_DEFAULT, voxels.data());
-  H5Dclose(d);
-  H5Gclose(group);
-  H5Sclose(space);
-  H5Fclose(file);
+  test::H5Write w;
+  w.name = "/fields/density";
+  w.dims = {kNx, kNy, kNz};
+  test::write_h5(path, w, std::as_bytes(std::span(voxels)));
 }
 
 // The PNG of `input` given on the command line, and that of a scene with `volume` and the

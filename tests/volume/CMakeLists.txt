@@ -14,6 +14,7 @@ add_executable(brickcast_volume_tests
   zarr_test.cpp
   dicom_test.cpp
   dicom_writer.cpp
+  hdf5_writer.cpp
   pyramid_test.cpp
   chunked_render_test.cpp
   test_files.cpp

@@ -3,7 +3,6 @@
 // (bricked CPU caster, in process), bit for bit.
 #include <blosc.h>
 #include <gtest/gtest.h>
-#include <hdf5.h>
 #include <zstd.h>
 
 #include <cstring>
@@ -12,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "agent/cpu/cpu_brick_renderer.h"
+#include "hdf5_writer.h"
 #include "host/composite/cpu_compositor.h"
 #include "host/frame/local_frame.h"
 #include "host/scene/scene_parser.h"
@@ -67,19 +67,12 @@ void write_zarr(const fs::path& dir, const Bytes& voxels, const std::string& com
 }
 
 void write_hdf5(const fs::path& path, const Bytes& voxels) {
-  const hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  const hsize_t shape[3] = {hsize_t(kDims[2]), hsize_t(kDims[1]), hsize_t(kDims[0])};
-  const hsize_t chunk[3] = {hsize_t(kChunk[2]), hsize_t(kChunk[1]), hsize_t(kChunk[0])};
-  const hid_t space = H5Screate_simple(3, shape, nullptr);
-  const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
-  H5Pset_chunk(dcpl, 3, chunk);
-  H5Pset_deflate(dcpl, 4);
-  const hid_t d = H5Dcreate2(file, "/phantom", H5T_STD_U16LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
-  H5Dwrite(d, H5T_NATIVE_UINT16, H5S_ALL, H5S_ALL, H5P_DEFAULT, voxels.data());
-  H5Dclose(d);
-  H5Pclose(dcpl);
-  H5Sclose(space);
-  H5Fclose(file);
+  test::H5Write w;
+  w.name = "/phantom";
+  w.dims = kDims;
+  w.chunk = std::array<std::uint64_t, 3>{std::uint64_t(kChunk[2]), std::uint64_t(kChunk[1]), std::uint64_t(kChunk[0])};
+  w.gzip = 4;
+  test::write_h5(path, w, voxels);
 }
 
 // The same voxels written the other way round, as a Fortran code or an array indexed [x][y][z]
@@ -103,14 +96,10 @@ void write_xyz(const fs::path& dir, const Bytes& voxels) {
                      {"compressor", nullptr}};
   test::write_file(zarr / ".zarray", test::as_bytes(meta.dump()));
   test::write_file(zarr / "0.0.0", xyz);
-  const hid_t file = H5Fcreate((dir / "xyz.h5").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  const hsize_t shape[3] = {hsize_t(kDims[0]), hsize_t(kDims[1]), hsize_t(kDims[2])};
-  const hid_t space = H5Screate_simple(3, shape, nullptr);
-  const hid_t d = H5Dcreate2(file, "/v", H5T_STD_U16LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  H5Dwrite(d, H5T_NATIVE_UINT16, H5S_ALL, H5S_ALL, H5P_DEFAULT, xyz.data());
-  H5Dclose(d);
-  H5Sclose(space);
-  H5Fclose(file);
+  test::H5Write w;  // shape (x, y, z): the writer's x-fastest dims reversed
+  w.name = "/v";
+  w.dims = {kDims[2], kDims[1], kDims[0]};
+  test::write_h5(dir / "xyz.h5", w, xyz);
 }
 
 Image render(const fs::path& dir, const json& volume) {

@@ -5,9 +5,9 @@
 
 #include <array>
 #include <atomic>
-#include <optional>
 #include <thread>
 
+#include "hdf5_writer.h"
 #include "host/volume/volume_source.h"
 #include "host/volume/volume_spec.h"
 #include "test_files.h"
@@ -18,75 +18,12 @@ namespace {
 using test::Bytes;
 namespace fs = std::filesystem;
 
-hid_t file_type(VoxelType t, bool big) {
-  switch (t) {
-    case VoxelType::UInt8:
-      return H5T_STD_U8LE;
-    case VoxelType::UInt16:
-      return big ? H5T_STD_U16BE : H5T_STD_U16LE;
-    case VoxelType::Int16:
-      return big ? H5T_STD_I16BE : H5T_STD_I16LE;
-    case VoxelType::Float32:
-      return big ? H5T_IEEE_F32BE : H5T_IEEE_F32LE;
-  }
-  return H5T_STD_U8LE;
-}
+using test::H5Write;
 
-hid_t memory_type(VoxelType t) {
-  switch (t) {
-    case VoxelType::UInt8:
-      return H5T_NATIVE_UINT8;
-    case VoxelType::UInt16:
-      return H5T_NATIVE_UINT16;
-    case VoxelType::Int16:
-      return H5T_NATIVE_INT16;
-    case VoxelType::Float32:
-      return H5T_NATIVE_FLOAT;
-  }
-  return H5T_NATIVE_UINT8;
-}
-
-struct H5Write {
-  std::string name = "/volume";
-  Index3 dims{5, 4, 3};  // x, y, z
-  VoxelType type = VoxelType::UInt16;
-  bool big_endian = false;
-  std::optional<std::array<hsize_t, 3>> chunk;  // z, y, x
-  int gzip = -1;                                // deflate level, -1: none
-  std::optional<std::array<double, 3>> spacing_zyx;
-  std::string spacing_name = "spacing";
-};
-
-// Writes `w` into `path` (creating it, or adding to it when `append`); groups in the name are
-// created as needed. Returns the voxels written, x fastest.
+// Writes `w` with test::make_voxels' values and returns them, x fastest.
 Bytes write_h5(const fs::path& path, const H5Write& w, bool append = false) {
-  const hid_t file = append ? H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT)
-                            : H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  EXPECT_GE(file, 0);
-  const hsize_t shape[3] = {hsize_t(w.dims[2]), hsize_t(w.dims[1]), hsize_t(w.dims[0])};
-  const hid_t space = H5Screate_simple(3, shape, nullptr);
-  const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
-  if (w.chunk) H5Pset_chunk(dcpl, 3, w.chunk->data());
-  if (w.gzip >= 0) H5Pset_deflate(dcpl, unsigned(w.gzip));
-  const hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
-  H5Pset_create_intermediate_group(lcpl, 1);
-  const hid_t d = H5Dcreate2(file, w.name.c_str(), file_type(w.type, w.big_endian), space, lcpl, dcpl, H5P_DEFAULT);
-  EXPECT_GE(d, 0);
   const Bytes voxels = test::make_voxels(w.dims, w.type);
-  EXPECT_GE(H5Dwrite(d, memory_type(w.type), H5S_ALL, H5S_ALL, H5P_DEFAULT, voxels.data()), 0);
-  if (w.spacing_zyx) {
-    const hsize_t three = 3;
-    const hid_t aspace = H5Screate_simple(1, &three, nullptr);
-    const hid_t a = H5Acreate2(d, w.spacing_name.c_str(), H5T_IEEE_F64LE, aspace, H5P_DEFAULT, H5P_DEFAULT);
-    H5Awrite(a, H5T_NATIVE_DOUBLE, w.spacing_zyx->data());
-    H5Aclose(a);
-    H5Sclose(aspace);
-  }
-  H5Dclose(d);
-  H5Pclose(lcpl);
-  H5Pclose(dcpl);
-  H5Sclose(space);
-  H5Fclose(file);
+  test::write_h5(path, w, voxels, append);
   return voxels;
 }
 
@@ -122,7 +59,7 @@ TEST(Hdf5, GzipChunkedBigEndianBoxesAcrossChunkEdgesMatchTheGrid) {
   w.dims = {13, 11, 9};
   w.type = VoxelType::Int16;
   w.big_endian = true;
-  w.chunk = std::array<hsize_t, 3>{4, 4, 4};
+  w.chunk = std::array<std::uint64_t, 3>{4, 4, 4};
   w.gzip = 6;
   const Bytes voxels = write_h5(dir / "c.h5", w);
   const auto v = open_volume(h5_spec(dir / "c.h5"));
@@ -203,7 +140,7 @@ TEST(Hdf5, ATruncatedFileIsRefusedOrFailsItsReadNamingTheFile) {
   EXPECT_NE(e, "") << "a truncated file must not open silently";
 
   H5Write c = w;
-  c.chunk = std::array<hsize_t, 3>{4, 16, 16};
+  c.chunk = std::array<std::uint64_t, 3>{4, 16, 16};
   c.gzip = 1;
   write_h5(dir / "tc.h5", c);
   fs::resize_file(dir / "tc.h5", fs::file_size(dir / "tc.h5") * 2 / 3);
@@ -218,7 +155,7 @@ TEST(Hdf5, ConcurrentBoxReadsFromManyThreadsAllMatch) {
   test::TempDir dir;
   H5Write w;
   w.dims = {40, 36, 32};
-  w.chunk = std::array<hsize_t, 3>{8, 8, 8};
+  w.chunk = std::array<std::uint64_t, 3>{8, 8, 8};
   w.gzip = 1;
   const Bytes voxels = write_h5(dir / "m.h5", w);
   const auto v = open_volume(h5_spec(dir / "m.h5"));
