@@ -45,18 +45,5 @@ TEST(AgentCosts, EachAgentReportsItsPerFrameFixedCostAndTheBytesItRead) {
   EXPECT_EQ(first.bricks_at_home, 0) << "nobody holds a brick before the first frame";
 }
 
-TEST(AgentCosts, InlineModeCountsTheVoxelBytesShippedAndNoneRead) {
-  const test::Reference ref(test::distributed_scene());
-  ManagerOptions o = test::quick_manager("dynamic");
-  o.data = BrickDataMode::Inline;
-  Manager manager(ref.scene, o);
-  const auto agents = test::start_agents(manager, 1);
-  const ManagedFrame f = manager.render_frame();
-  manager.dismiss_agents();
-  EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-6);
-  EXPECT_EQ(read_bytes(f), 0u);
-  EXPECT_GE(f.shipped_bytes, std::uint64_t(f.output.stats.bricks_rendered) * 8 * 8 * 8);
-}
-
 }  // namespace
 }  // namespace bc

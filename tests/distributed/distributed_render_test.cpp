@@ -52,7 +52,7 @@ TEST(DistributedRender, TilesCroppedToTheirVisiblePixelsGiveTheSameImage) {
   EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-6);
 }
 
-TEST(DistributedRender, InlineBrickDataEqualsInProcess) {
+TEST(DistributedRender, InlineBrickDataEqualsInProcessWithTheVoxelsShippedAndNoneRead) {
   const test::Reference ref(test::distributed_scene());
   ManagerOptions o = test::quick_manager("dynamic");
   o.data = BrickDataMode::Inline;
@@ -61,6 +61,11 @@ TEST(DistributedRender, InlineBrickDataEqualsInProcess) {
   const ManagedFrame f = manager.render_frame();
   manager.dismiss_agents();
   EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-6);
+  // The agent's costs (issue #12): it read no voxel, and every rendered brick's 8^3 cells came
+  // in its job.
+  ASSERT_EQ(f.agents.size(), 1u);
+  EXPECT_EQ(f.agents[0].read_bytes, 0u);
+  EXPECT_GE(f.shipped_bytes, std::uint64_t(f.output.stats.bricks_rendered) * 8 * 8 * 8);
 }
 
 TEST(DistributedRender, AFrameInStripesEqualsTheWholeFrame) {
