@@ -1,6 +1,6 @@
 // brickcast_scheduler_pools: the random-pool benchmark (issue #17) and `brickcast simulate`'s
 // scenario runner, built from the scheduler library alone (no Vulkan, ZeroMQ or volumes).
-//   brickcast_scheduler_pools --random N [--seed S] [--policy P ...] [--write DIR] [--json F]
+//   brickcast_scheduler_pools --random N [--seed S] [--policy P ...] [--write DIR] [--json F] [--set KEY=JSON ...]
 //   brickcast_scheduler_pools SCENARIO.json [--policy P ...] [--json F] [--trace T]
 #include <cstdio>
 #include <iostream>
@@ -28,7 +28,12 @@ int main(int argc, char** argv) {
         o.write_dir = value();
       else if (a == "--json")
         o.json_path = value();
-      else if (a == "--trace")
+      else if (a == "--set") {
+        const std::string kv = value();
+        const auto eq = kv.find('=');
+        if (eq == std::string::npos || eq == 0) throw bc::sched::Error("--set wants KEY=JSON, got '" + kv + "'");
+        o.set_keys.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
+      } else if (a == "--trace")
         o.trace_path = value();
       else if (!a.empty() && a[0] == '-')
         throw bc::sched::Error("unknown option " + a);

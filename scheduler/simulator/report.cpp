@@ -202,7 +202,14 @@ void run_random_pools(const SimulateOptions& options, std::ostream& out) {
   std::vector<std::pair<double, std::string>> worst;  // the last policy's worst pools, for the note
   nlohmann::json all = nlohmann::json::array();
   for (int i = 0; i < options.random_pools; ++i) {
-    const nlohmann::json doc = random_pool(seed, i);
+    nlohmann::json doc = random_pool(seed, i);
+    for (const auto& [key, value] : options.set_keys) {
+      try {
+        doc[key] = nlohmann::json::parse(value);
+      } catch (const nlohmann::json::parse_error&) {
+        throw sched::Error("--set " + key + "=" + value + ": the value is not JSON");
+      }
+    }
     const Scenario s = parse_scenario(doc, doc["name"].get<std::string>());
     if (!options.write_dir.empty()) {
       const std::string path = options.write_dir + "/" + s.name + ".json";

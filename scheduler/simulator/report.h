@@ -5,6 +5,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json_fwd.hpp>
@@ -24,6 +25,9 @@ struct SimulateOptions {
   std::optional<std::uint64_t> seed;
   int random_pools = 0;   // > 0: the random-pool benchmark instead of a scenario file
   std::string write_dir;  // random pools: write each pool's scenario file here
+  // Random pools: scenario keys set in every pool before it runs (a what-if measurement, e.g.
+  // manager_knows_owner = true), as key and JSON value.
+  std::vector<std::pair<std::string, std::string>> set_keys;
 };
 
 struct Report {
