@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <vector>
 
 #include "host/error.h"
 #include "host/volume/volume_checks.h"
@@ -16,6 +17,10 @@ namespace bc {
 namespace {
 
 std::string file_label(const std::filesystem::path& p) { return "file " + p.string(); }
+
+// The largest span of rows read in one call (bytes; 8 MiB holds a 66-row span of a 32768-wide
+// uint16 volume).
+constexpr std::int64_t kRawSpanBytes = std::int64_t(8) << 20;
 
 }  // namespace
 
@@ -77,8 +82,21 @@ void RawVolumeSource::read(const GridBox& box, std::span<std::byte> dst) const {
   const bool full_x = box.extent(0) == d[0];
   const bool full_xy = full_x && box.extent(1) == d[1];
   const std::int64_t run = full_xy ? box.count() : full_x ? d[0] * box.extent(1) : box.extent(0);
+  // Otherwise a slab's rows are read in one pread of the span from its first row to its last
+  // when that span is small: one call instead of one per row (a 64-cell brick's 66 x 66 rows
+  // cost ~1 us each in system calls, most of its read), and rows shorter than a page touch
+  // every page of the span anyway.
+  const std::int64_t span = (box.extent(1) - 1) * d[0] + box.extent(0);
+  const bool by_span = !full_x && box.extent(1) > 1 && span * vs <= kRawSpanBytes;
+  std::vector<std::byte> slab(by_span ? std::size_t(span * vs) : 0);
   std::byte* out = dst.data();
   for (std::int64_t k = box.lo[2]; k < box.hi[2]; ++k) {
+    if (by_span) {
+      read_exact(slab.data(), span * vs, layout_.offset + ((k * d[1] + box.lo[1]) * d[0] + box.lo[0]) * vs);
+      for (std::int64_t j = 0; j < box.extent(1); ++j, out += run * vs)
+        std::memcpy(out, slab.data() + j * d[0] * vs, std::size_t(run * vs));
+      continue;
+    }
     for (std::int64_t j = box.lo[1]; j < box.hi[1]; ++j) {
       const std::int64_t index = (k * d[1] + j) * d[0] + box.lo[0];
       read_exact(out, run * vs, layout_.offset + index * vs);

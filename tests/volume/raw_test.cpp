@@ -42,7 +42,7 @@ TEST(RawVolume, ReadsBackWhatWasWrittenForEveryTypeAndByteOrder) {
 }
 
 TEST(RawVolume, EveryBoxShapeReadsTheSameAsTheWholeVolume) {
-  // Rows, whole-row slabs and whole slabs take different (coalesced) read paths.
+  // Rows, spans of rows, whole-row slabs and whole slabs take different (coalesced) read paths.
   test::TempDir dir;
   const Index3 dims{9, 6, 5};
   const Bytes voxels = test::make_voxels(dims, VoxelType::UInt16);
@@ -50,7 +50,8 @@ TEST(RawVolume, EveryBoxShapeReadsTheSameAsTheWholeVolume) {
   auto v = open_volume(raw_spec(dir / "v.raw", dims, VoxelType::UInt16, std::endian::big, 0));
   for (const GridBox& box :
        {GridBox{{2, 1, 1}, {5, 4, 3}}, GridBox{{0, 2, 1}, {9, 5, 4}}, GridBox{{0, 0, 2}, {9, 6, 5}},
-        GridBox{{8, 5, 4}, {9, 6, 5}}, GridBox{{0, 0, 0}, {9, 1, 5}}})
+        GridBox{{8, 5, 4}, {9, 6, 5}}, GridBox{{0, 0, 0}, {9, 1, 5}}, GridBox{{3, 2, 0}, {7, 3, 5}},
+        GridBox{{1, 0, 0}, {8, 6, 5}}})
     EXPECT_EQ(test::read_box(*v, box), test::cut(voxels, dims, box, 2));
 }
 
