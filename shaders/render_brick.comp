@@ -32,9 +32,13 @@ layout(std430, set = 0, binding = kBrickBindingAlphaIn) readonly buffer AlphaIn 
 layout(std430, set = 0, binding = kBrickBindingTileOut) writeonly buffer TileOut32 { uvec4 tile_words4[]; };
 layout(std430, set = 0, binding = kBrickBindingTileOut) writeonly buffer TileOut16 { uvec2 tile_words2[]; };
 layout(std430, set = 0, binding = kBrickBindingTileOut) writeonly buffer TileOut8 { uint tile_words[]; };
-// Samples per pixel of the tile, summed by the host: one atomic per lane (llvmpipe runs them
-// lane by lane, on a line both threads write) cost more than the rest of a short ray.
-layout(std430, set = 0, binding = kBrickBindingCounts) writeonly buffer Counts { uint pixel_samples[]; };
+// Samples per pixel of the tile, taken and (contract §7.3) skipped, summed by the host: one
+// atomic per lane (llvmpipe runs them lane by lane, on a line both threads write) cost more than
+// the rest of a short ray.
+layout(std430, set = 0, binding = kBrickBindingCounts) writeonly buffer Counts { uvec2 pixel_samples[]; };
+// contract §7.3: the brick's empty macrocells, one bit each (shader_interface.h's BrickJob.macro),
+// as host/render/macrocells.h's empty_macrocells decided them for this frame.
+layout(std430, set = 0, binding = kBrickBindingMacrocells) readonly buffer Macrocells { uint macro_empty[]; };
 // The transfer function as the CPU caster's segments (CpuFloatTf): segment m holds where
 // exactly m points lie at or below s, with its value at s0 and its slope; tf_s[m] = (s0, the
 // s of the point that opens segment m, -, -). Constant segments below the first point and
@@ -141,6 +145,10 @@ layout(constant_id = kSpecOrthographic) const bool kOrthographic = false;
 // contract §10 gradient shading and §11 pre-integration; false: the shader is the unshaded one.
 layout(constant_id = kSpecShade) const bool kShade = false;
 layout(constant_id = kSpecPreint) const bool kPreint = false;
+// contract §7.3: rays skip the empty macrocells of bricks that have one (trilinear only); false:
+// the shader is the one without skipping. kRunCapacity: the most kept runs of a ray.
+layout(constant_id = kSpecMacrocells) const bool kMacrocells = false;
+layout(constant_id = kSpecRunCapacity) const int kRunCapacity = 16;
 
 // Step into segment m: its opening point lies at or below x.
 #define BC_TF_STEP(m)                                                                           \
@@ -209,6 +217,90 @@ bool owns_sample(dvec3 o, dvec3 d, double k, double jitter, double dt, dvec3 lo,
   return true;
 }
 
+// contract §7.3: the macrocell of ray sample k (exact, in double on g_k): that of its cell
+// clamp(floor(g), lo, hi - 1) on each axis, as host/render/macrocells.cpp's kept_runs (cells
+// lie at or above 0 there, so truncation is floor).
+ivec3 macrocell_of(dvec3 o, dvec3 d, double k, double jitter, double dt) {
+  ivec3 c;
+  for (int a = 0; a < 3; ++a) {
+    const double g = bc_grid_position(o[a], d[a], k, jitter, dt);
+    c[a] = (clamp(int(g), job.cell_lo[a], job.cell_hi[a] - 1) - job.cell_lo[a]) >> job.macro.w;
+  }
+  return c;
+}
+
+bool macrocell_is_empty(ivec3 c) {
+  const int i = c.x + job.macro.x * (c.y + job.macro.y * c.z);
+  return ((macro_empty[i >> 5] >> (i & 31)) & 1u) != 0u;
+}
+
+// contract §7.3: a ray's runs of owned samples [first, last] outside empty macrocells, as
+// kept_runs (host/render/macrocells.h) finds them: the same runs, merged and capped the same way
+// (past kRunCapacity the last run takes the rest of the ray). runs[r] = (samples taken up to
+// the end of run r, shift): taken sample t of run r is the ray's sample first + t + shift.
+// Returns how many (0: every sample skipped).
+ivec2 g_runs[kRunCapacity];
+int kept_runs(dvec3 o, dvec3 d, double jitter, double dt, double first, double last) {
+  const int total = int(last - first) + 1;
+  // Only to guess where the ray leaves a macrocell; the guess is then settled exactly.
+  dvec3 inv_d;
+  for (int a = 0; a < 3; ++a) inv_d[a] = d[a] != 0.0lf ? 1.0lf / d[a] : 0.0lf;
+  const double inv_dt = 1.0lf / dt;
+  const int m = job.macro.w;
+  int runs = 0;
+  int past = -1;  // the relative index just past the last run
+  ivec3 c = macrocell_of(o, d, first, jitter, dt);
+  double k = first;
+  while (k <= last) {
+    double t_exit = 1.0e308lf;
+    for (int a = 0; a < 3; ++a) {
+      if (d[a] > 0.0lf && c[a] < job.macro[a] - 1)
+        t_exit = min(t_exit, (double(job.cell_lo[a] + ((c[a] + 1) << m)) - o[a]) * inv_d[a]);
+      if (d[a] < 0.0lf && c[a] > 0) t_exit = min(t_exit, (double(job.cell_lo[a] + (c[a] << m)) - o[a]) * inv_d[a]);
+    }
+    double end = last;
+    if (t_exit < 1.0e308lf) end = clamp(floor(t_exit * inv_dt - jitter), k, last);
+    while (end > k && macrocell_of(o, d, end, jitter, dt) != c) end -= 1.0lf;
+    ivec3 next = c;
+    while (end < last) {
+      next = macrocell_of(o, d, end + 1.0lf, jitter, dt);
+      if (next != c) break;
+      end += 1.0lf;
+    }
+    if (!macrocell_is_empty(c)) {
+      const int begin = int(k - first), n = int(end - k) + 1;
+      if (runs > 0 && past == begin) {
+        g_runs[runs - 1].x += n;  // continues the run before
+      } else if (runs < kRunCapacity) {
+        const int before = runs > 0 ? g_runs[runs - 1].x : 0;
+        g_runs[runs] = ivec2(before + n, begin - before);
+        ++runs;
+      } else {
+        g_runs[runs - 1].x += total - past;  // out of room: the last run takes the rest
+        return runs;
+      }
+      past = begin + n;
+    }
+    c = next;
+    k = end + 1.0lf;
+  }
+  return runs;
+}
+
+// Where taken sample t lies, for t increasing from 0 (contract §7.3): run is the run holding t,
+// the ray's relative sample index t + shift.
+struct RunCursor {
+  int run, end, shift, count;
+};
+int sample_at(int t, inout RunCursor r) {
+  if (t == r.end && r.run + 1 < r.count) {
+    r.run += 1;
+    r.end = g_runs[r.run].x;
+    r.shift = g_runs[r.run].y;
+  }
+  return t + r.shift;
+}
+
 // The trilinear sample loop as a pipeline (march): sample j's step composites j, looks up the
 // colour of j + 1, interpolates the scalar of j + 2 and loads the texel of j + 2 + kAhead.
 // Lavapipe's sample step is ~300 instructions, about the core's reorder window, so one
@@ -222,6 +314,8 @@ const int kAhead = 1;
 struct CellRing {
   ivec3 c[kAhead];  // cells of the next kAhead samples, c[0] the next
   CellTexel t[kAhead];
+  int i[kAhead];  // kMacrocells: their samples' index relative to the ray's first (see sample_at)
+  RunCursor runs;
 };
 
 // One sample as the pipeline carries it: its normalised scalar, whether it is transparent
@@ -289,11 +383,15 @@ Sample trilinear_sample(int j, inout CellRing ring, vec3 g0, vec3 delta, ivec3 c
   const float lo_f = frame.shading.x, hi_f = frame.shading.y;
   const ivec3 c = ring.c[0];
   const CellTexel t = ring.t[0];
-  for (int q = 0; q + 1 < kAhead; ++q) ring.c[q] = ring.c[q + 1], ring.t[q] = ring.t[q + 1];
-  precise vec3 ga = g0 + float(j + kAhead) * delta;
+  // contract §7.3: taken sample j is the ray's sample i (j itself without skipping).
+  const int i = kMacrocells ? ring.i[0] : j;
+  for (int q = 0; q + 1 < kAhead; ++q) ring.c[q] = ring.c[q + 1], ring.t[q] = ring.t[q + 1], ring.i[q] = ring.i[q + 1];
+  const int ia = kMacrocells ? sample_at(j + kAhead, ring.runs) : j + kAhead;
+  if (kMacrocells) ring.i[kAhead - 1] = ia;
+  precise vec3 ga = g0 + float(ia) * delta;
   ring.c[kAhead - 1] = clamp(ivec3(floor(ga)), cell_lo, cell_hi);
   ring.t[kAhead - 1] = load_cell(ring.c[kAhead - 1] - points_lo);
-  precise vec3 g = g0 + float(j) * delta;
+  precise vec3 g = g0 + float(i) * delta;
   precise vec3 w = g - vec3(c);
   float v[8];
   cell_corners(t, v);
@@ -422,8 +520,9 @@ float nearest_cosine(ivec3 l, vec3 dir) {
   return min(1.0, x);
 }
 
-// Marches one pixel of the tile; returns the samples taken and writes its premultiplied rgba.
-uint march(ivec2 local, out vec4 rgba) {
+// Marches one pixel of the tile; returns the samples taken and (contract §7.3) skipped, and
+// writes its premultiplied rgba.
+uvec2 march(ivec2 local, out vec4 rgba) {
   rgba = vec4(0.0);
   dvec3 o, d;
   double jitter;
@@ -435,7 +534,7 @@ uint march(ivec2 local, out vec4 rgba) {
   bc_sample_range(o, d, lo, hi, dt, jitter, first, last);
   while (first <= last && !owns_sample(o, d, first, jitter, dt, lo, hi, closed)) first += 1.0lf;
   while (last >= first && !owns_sample(o, d, last, jitter, dt, lo, hi, closed)) last -= 1.0lf;
-  if (last < first) return 0u;
+  if (last < first) return uvec2(0u);
 
   const float lo_f = frame.shading.x, hi_f = frame.shading.y;
   const float exponent = frame.shading.z, one_minus_tau = frame.shading.w;
@@ -450,6 +549,19 @@ uint march(ivec2 local, out vec4 rgba) {
     delta[a] = float(s);
   }
   const int count = int(last - first) + 1;
+  // contract §7.3: the samples to take, one run unless the brick skips macrocells; not for a ray
+  // that alpha_in alone ends (it takes its first sample and stops, as without skipping).
+  int steps = count;
+  RunCursor runs = RunCursor(0, count, 0, 1);
+  if (kMacrocells) {
+    g_runs[0] = ivec2(count, 0);
+    if (!(kTerminate && T_in <= one_minus_tau)) {
+      const int n = kept_runs(o, d, jitter, dt, first, last);
+      if (n == 0) return uvec2(0u, uint(count));  // every sample transparent: (0, 0, 0, 0)
+      runs = RunCursor(0, g_runs[0].x, g_runs[0].y, n);
+      steps = g_runs[n - 1].x;
+    }
+  }
   // contract §10: the ray's unit world direction, as the CPU caster's (grid direction times spacing).
   vec3 dir = vec3(0.0);
   if (kShade) {
@@ -459,8 +571,11 @@ uint march(ivec2 local, out vec4 rgba) {
   // contract §11: the front of the first sample's segment (NaN: none, s_f = s_b).
   const float front = kPreint ? front_value(o, d, first, jitter, dt, g0, delta, points_lo) : 0.0;
   CellRing ring;
+  ring.runs = runs;
   for (int q = 0; q < kAhead; ++q) {
-    precise vec3 gq = g0 + float(q) * delta;
+    const int iq = kMacrocells ? sample_at(q, ring.runs) : q;
+    if (kMacrocells) ring.i[q] = iq;
+    precise vec3 gq = g0 + float(iq) * delta;
     ring.c[q] = clamp(ivec3(floor(gq)), cell_lo, cell_hi);
     if (kInterpolation == kTrilinear) ring.t[q] = load_cell(ring.c[q] - points_lo);
   }
@@ -483,7 +598,8 @@ uint march(ivec2 local, out vec4 rgba) {
   vec3 C = vec3(0.0);
   float A = 0.0;
   uint samples = 0u;
-  for (int j = 0; j < count; ++j) {
+  bool terminated = false;  // kMacrocells: the ray ended on its alpha
+  for (int j = 0; j < steps; ++j) {
     ++samples;
     Sample q = Sample(0.0, false, -1.0, 0.0);  // skip: contract §1, a NaN value (or corner) is transparent
     if (kInterpolation == kNearest) {
@@ -524,7 +640,10 @@ uint march(ivec2 local, out vec4 rgba) {
       // contract §4: a transparent sample is taken and counts for termination, as the CPU caster
       // (it matters for a ray's first sample). Its own branch: the plain types' loop is unchanged.
       precise float remaining = T_in * (1.0 - A);
-      if (kTerminate && remaining <= one_minus_tau) break;
+      if (kTerminate && remaining <= one_minus_tau) {
+        if (kMacrocells) terminated = true;
+        break;
+      }
       continue;
     }
     // Premultiplied by the opacity here, or already (the pre-integrated table's entries).
@@ -537,11 +656,21 @@ uint march(ivec2 local, out vec4 rgba) {
     // contract §4: terminate on the accumulated alpha, counting what lies in front.
     if (kTerminate) {
       precise float remaining = T_in * (1.0 - A);
-      if (remaining <= one_minus_tau) break;
+      if (remaining <= one_minus_tau) {
+        if (kMacrocells) terminated = true;
+        break;
+      }
     }
   }
   rgba = vec4(C, A);
-  return samples;
+  // contract §7.3: skipped before the last sample taken, and after it unless the ray ended there.
+  uint skipped = 0u;
+  if (kMacrocells) {
+    int r = 0;
+    while (r + 1 < runs.count && g_runs[r].x <= int(samples) - 1) ++r;
+    skipped = terminated ? uint(g_runs[r].y) : uint(count - steps);
+  }
+  return uvec2(samples, skipped);
 }
 
 void store(int pix, vec4 rgba) {
@@ -575,7 +704,7 @@ void main() {
   const ivec2 local = ivec2(block % blocks_x, block / blocks_x) * 8 + in_block;
   if (local.x < job.rect.z && local.y < job.rect.w) {
     vec4 rgba;
-    const uint samples = march(local, rgba);
+    const uvec2 samples = march(local, rgba);
     const int pix = local.y * job.rect.z + local.x;
     store(pix, rgba);
     pixel_samples[pix] = samples;

@@ -44,14 +44,15 @@ BC_CONST(kAlphaExponentAny, 2)
 BC_CONST(kBrickBindingFrame, 0)           // uniform Frame
 BC_CONST(kBrickBindingAlphaIn, 1)         // storage: the alpha in front of the brick
 BC_CONST(kBrickBindingTileOut, 2)         // storage: the tile, whole-pixel words
-BC_CONST(kBrickBindingCounts, 3)          // storage: samples per pixel
+BC_CONST(kBrickBindingCounts, 3)          // storage: samples taken and skipped per pixel (uvec2)
 BC_CONST(kBrickBindingTf, 4)              // uniform Tf
 BC_CONST(kBrickBindingFilteredVoxels, 5)  // combined image sampler (trilinear-hw)
 BC_CONST(kBrickBindingCells16, 6)         // storage image rgba16ui
 BC_CONST(kBrickBindingCells32, 7)         // storage image rgba32ui
 BC_CONST(kBrickBindingGradients, 8)       // storage image rgba32f (contract §10)
 BC_CONST(kBrickBindingTable, 9)           // storage image rgba32f (contract §11)
-BC_CONST(kBrickBindingCount, 10)
+BC_CONST(kBrickBindingMacrocells, 10)     // storage: the brick's empty macrocells, one bit each (§7.3)
+BC_CONST(kBrickBindingCount, 11)
 
 // Transfer-function points the uniform block holds, and how many the specialisation
 // constants hold (segments 0 .. kTfUnrolled, render_brick.comp's `transfer`).
@@ -72,7 +73,11 @@ BC_CONST(kSpecTfStride, 10)
 BC_CONST(kSpecOrthographic, 177)  // kSpecTfFirst + kSpecTfStride * (kTfUnrolled + 1)
 BC_CONST(kSpecShade, 178)
 BC_CONST(kSpecPreint, 179)
-BC_CONST(kSpecCount, 180)
+// contract §7.3: the shader that skips empty macrocells (for bricks that have one), and the most
+// kept runs a ray holds (macrocells.h's kKeptRunCapacity, the CPU caster's).
+BC_CONST(kSpecMacrocells, 180)
+BC_CONST(kSpecRunCapacity, 181)
+BC_CONST(kSpecCount, 182)
 
 // std140 uniform block Frame, fixed for the frame (bc::FrameSetup).
 //   params: tan(fov_y / 2), camera height, dt, -
@@ -105,6 +110,9 @@ BC_CONST(kSpecCount, 180)
 //   points_lo: grid index of voxel (0,0,0) of the image; image_ext: the image's extent (it
 //     may exceed the brick's points); points_ext: the brick's points per axis, ghosts included
 //   alpha_at: alpha_in index of tile pixel (x, y) is alpha_at.x + y alpha_at.y + x alpha_at.z
+//   macro: contract §7.3: macrocells per axis (x 0: none is skipped) and log2 of their size;
+//     macrocell (x, y, z) is bit i % 32 of word i / 32 of the Macrocells buffer, i = x + count.x
+//     (y + count.y z), set when it is empty (host/render/macrocells.h's empty_macrocells)
 // clang-format off
 #define BC_BRICK_JOB_MEMBERS \
   BC_IVEC4(rect)         \
@@ -113,7 +121,8 @@ BC_CONST(kSpecCount, 180)
   BC_IVEC4(points_lo)    \
   BC_IVEC4(image_ext)    \
   BC_IVEC4(alpha_at)     \
-  BC_IVEC4(points_ext)
+  BC_IVEC4(points_ext)   \
+  BC_IVEC4(macro)
 // clang-format on
 
 // --- composite_tile.comp (descriptor set 0) ---
@@ -138,7 +147,8 @@ struct CompositeJob {
 // every member at its own alignment, so the C++ layout is the shader's.
 static_assert(offsetof(BrickFrame, params) == 192 && offsetof(BrickFrame, image) == 224);
 static_assert(offsetof(BrickFrame, table) == 288 && sizeof(BrickFrame) == 304);
-static_assert(offsetof(BrickJob, points_ext) == 96 && sizeof(BrickJob) == 112);
+// 128 bytes: the push-constant size every Vulkan device offers (maxPushConstantsSize).
+static_assert(offsetof(BrickJob, macro) == 112 && sizeof(BrickJob) == 128);
 static_assert(offsetof(CompositeJob, image_width) == 16 && sizeof(CompositeJob) == 20);
 static_assert(kSpecOrthographic == kSpecTfFirst + kSpecTfStride * (kTfUnrolled + 1));
 }  // namespace bc::shader

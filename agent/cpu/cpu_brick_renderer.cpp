@@ -385,7 +385,7 @@ struct Lanes {
   int steps = 0;                              // the most of them
   // contract §7.3: each lane's runs of samples outside empty macrocells; taken sample j of a lane
   // is its sample j + (the begin of the run holding j - the samples taken before that run).
-  static constexpr int kRuns = 16;
+  static constexpr int kRuns = kKeptRunCapacity;
   KeptRun runs[4][kRuns];
   int run_count[4] = {0, 0, 0, 0};
   int total[4] = {0, 0, 0, 0};  // the lane's owned samples, skipped ones included

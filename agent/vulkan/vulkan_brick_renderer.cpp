@@ -7,13 +7,13 @@
 #include <cstring>
 #include <limits>
 #include <map>
-#include <numeric>
 #include <optional>
 #include <vector>
 
 #include "agent/vulkan/cell_texels.h"
 #include "agent/vulkan/gradient_texels.h"
 #include "host/error.h"
+#include "host/render/macrocells.h"
 #include "host/render/preintegration_table.h"
 #include "host/render/tf_segments.h"
 #include "host/vulkan/command_runner.h"
@@ -42,13 +42,14 @@ enum Binding : std::uint32_t {
   kCells32 = shader::kBrickBindingCells32,
   kGradients = shader::kBrickBindingGradients,
   kTable = shader::kBrickBindingTable,
+  kMacrocells = shader::kBrickBindingMacrocells,
   kBindingCount = shader::kBrickBindingCount
 };
 constexpr std::array<vk::DescriptorType, kBindingCount> kBindingTypes = {
     vk::DescriptorType::eUniformBuffer, vk::DescriptorType::eStorageBuffer, vk::DescriptorType::eStorageBuffer,
     vk::DescriptorType::eStorageBuffer, vk::DescriptorType::eUniformBuffer, vk::DescriptorType::eCombinedImageSampler,
     vk::DescriptorType::eStorageImage,  vk::DescriptorType::eStorageImage,  vk::DescriptorType::eStorageImage,
-    vk::DescriptorType::eStorageImage};
+    vk::DescriptorType::eStorageImage,  vk::DescriptorType::eStorageBuffer};
 
 constexpr std::size_t kTfCapacity = shader::kTfCapacity;
 constexpr std::size_t kTfSegments = kTfCapacity + 1;
@@ -57,6 +58,7 @@ constexpr std::size_t kTfBytes = 3 * kTfSegments * 4 * sizeof(float);  // std140
 
 using FrameUniforms = shader::BrickFrame;
 using JobConstants = shader::BrickJob;
+constexpr std::size_t kCountBytes = 2 * sizeof(std::uint32_t);  // per pixel: samples taken, skipped
 
 // The image format whose filtered value, scaled back, is the voxel value (trilinear-hw).
 // SNORM maps -32768 to -1 like -32767: the one value the fast option cannot tell apart.
@@ -151,6 +153,7 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
     grow(alpha_in_, kAlphaIn, 256, HostBuffer::Use::Upload);
     grow(tile_, kTileOut, 256, HostBuffer::Use::Readback);
     grow(counts_, kCounts, 256, HostBuffer::Use::Readback);
+    grow(macrocells_, kMacrocells, 256, HostBuffer::Use::Upload);
     commands_.run([&](const vk::raii::CommandBuffer& cmd) {
       for (SampledImage3D& image : placeholders_)
         image.transition(cmd, read_layout(image.format()), vk::PipelineStageFlagBits::eComputeShader,
@@ -268,7 +271,19 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
     constants[shader::kSpecOrthographic] = cam.projection == Camera::Projection::Orthographic ? 1 : 0;
     constants[shader::kSpecShade] = shade_ ? 1 : 0;
     constants[shader::kSpecPreint] = preint_ ? 1 : 0;
+    constants[shader::kSpecRunCapacity] = kKeptRunCapacity;
     pipeline_ = &program_.pipeline(constants);
+    // contract §7.3: as the CPU caster, the exact trilinear path skips, pre-integration does not
+    // (a segment reaches back into the macrocell before); bricks with an empty macrocell get the
+    // skipping shader. Asked again after it: a new pipeline may drop those kept before.
+    skip_macrocells_ = f.render.skip_macrocells && interp == Interpolation::Trilinear && !preint_;
+    macro_pipeline_ = nullptr;
+    if (skip_macrocells_) {
+      constants[shader::kSpecMacrocells] = 1;
+      macro_pipeline_ = &program_.pipeline(constants);
+      constants[shader::kSpecMacrocells] = 0;
+      pipeline_ = &program_.pipeline(constants);
+    }
     frame_.emplace(f);
     grid_.emplace(grid);
   }
@@ -299,13 +314,20 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
     }
     const std::size_t tile_bytes = pixels * bytes_per_pixel(format);
     grow(tile_, kTileOut, tile_bytes, HostBuffer::Use::Readback);
-    grow(counts_, kCounts, pixels * sizeof(std::uint32_t), HostBuffer::Use::Readback);
+    grow(counts_, kCounts, pixels * kCountBytes, HostBuffer::Use::Readback);
 
-    const JobConstants jc = job_constants(brick, job, voxels, !job.alpha_in.empty());
+    JobConstants jc = job_constants(brick, job, voxels, !job.alpha_in.empty());
+    std::vector<std::uint32_t> bits;
+    macrocell_bits(brick, job.brick, jc, bits);
+    if (!bits.empty()) {
+      grow(macrocells_, kMacrocells, bits.size() * sizeof(std::uint32_t), HostBuffer::Use::Upload);
+      std::memcpy(macrocells_->data(), bits.data(), bits.size() * sizeof(std::uint32_t));
+    }
+    const vk::raii::Pipeline& pipeline = bits.empty() ? *pipeline_ : *macro_pipeline_;
     commands_.run([&](const vk::raii::CommandBuffer& cmd) {
       if (upload) record_image_upload(cmd, voxels);
       if (upload_gradients) record_upload(cmd, *gradients, *gradient_staging_, gradient_extent_);
-      cmd.bindPipeline(vk::PipelineBindPoint::eCompute, **pipeline_);
+      cmd.bindPipeline(vk::PipelineBindPoint::eCompute, *pipeline);
       cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *program_.layout(), 0, program_.descriptor_set(),
                              nullptr);
       cmd.pushConstants<JobConstants>(*program_.layout(), vk::ShaderStageFlagBits::eCompute, 0, jc);
@@ -320,14 +342,15 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
     result.tile.format = format;
     result.tile.pixels.assign(tile_->data(), tile_->data() + tile_bytes);
     const auto* counts = reinterpret_cast<const std::uint32_t*>(counts_->data());
-    result.samples = std::accumulate(counts, counts + pixels, std::uint64_t(0));
+    for (std::size_t i = 0; i < pixels; ++i)
+      result.samples += counts[2 * i], result.samples_skipped += counts[2 * i + 1];
     return result;
   }
 
   const VulkanContext& vulkan_context() const override { return *context_; }
 
-  std::uint64_t render_frame(std::span<const VulkanFrameBrick> bricks, VulkanFrameCompositor& compositor,
-                             bool alpha_in) override {
+  VulkanFrameSamples render_frame(std::span<const VulkanFrameBrick> bricks, VulkanFrameCompositor& compositor,
+                                  bool alpha_in) override {
     if (!frame_) throw Error("VulkanBrickRenderer: render_frame() before begin_frame()");
     if (&compositor.vulkan_context() != context_.get())
       throw Error("VulkanBrickRenderer: render_frame() with a compositor on another Vulkan context");
@@ -341,15 +364,33 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
     std::size_t tile_bytes = 0;
     std::vector<vk::DeviceSize> count_at;
     vk::DeviceSize count_bytes = 0;
-    for (const VulkanFrameBrick& b : bricks) {
+    // contract §7.3: each brick's empty-macrocell bits (none: it renders without skipping), one
+    // region of one buffer each.
+    std::vector<std::array<std::int32_t, 4>> macro(bricks.size());
+    std::vector<vk::DeviceSize> macro_at(bricks.size(), 0), macro_size(bricks.size(), 0);
+    std::vector<std::uint32_t> all_bits, bits;
+    for (std::size_t i = 0; i < bricks.size(); ++i) {
+      const VulkanFrameBrick& b = bricks[i];
       if (b.data->type != f.volume.type) throw Error("VulkanBrickRenderer: brick voxel type differs from the volume's");
       const std::size_t pixels = static_cast<std::size_t>(b.job.rect.pixel_count());
       tile_bytes = std::max(tile_bytes, pixels * bytes_per_pixel(format));
       count_at.push_back(count_bytes);
-      count_bytes += (pixels * sizeof(std::uint32_t) + align - 1) / align * align;
+      count_bytes += (pixels * kCountBytes + align - 1) / align * align;
+      if (b.job.rect.empty()) continue;
+      JobConstants jc{};
+      macrocell_bits(*b.data, b.job.brick, jc, bits);
+      std::copy(std::begin(jc.macro), std::end(jc.macro), macro[i].begin());
+      if (bits.empty()) continue;
+      macro_at[i] = all_bits.size() * sizeof(std::uint32_t);
+      macro_size[i] = bits.size() * sizeof(std::uint32_t);
+      all_bits.insert(all_bits.end(), bits.begin(), bits.end());
+      all_bits.resize((all_bits.size() * sizeof(std::uint32_t) + align - 1) / align * align / sizeof(std::uint32_t),
+                      0u);
     }
     grow(tile_, kTileOut, tile_bytes, HostBuffer::Use::Readback);
     grow(counts_, kCounts, count_bytes, HostBuffer::Use::Readback);
+    grow(macrocells_, kMacrocells, all_bits.size() * sizeof(std::uint32_t), HostBuffer::Use::Upload);
+    std::memcpy(macrocells_->data(), all_bits.data(), all_bits.size() * sizeof(std::uint32_t));
 
     // Kept until the device has run the frame: each brick's descriptor set, the staging buffers
     // of its uploads, and any image evicted (or outgrown) after an earlier dispatch used it.
@@ -384,7 +425,9 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
         program_.bind_buffer(set, kAlphaIn, compositor.accumulated());
         program_.bind_buffer(set, kTileOut, tile_->buffer());
         program_.bind_buffer(set, kCounts, counts_->buffer(), count_at[i],
-                             static_cast<vk::DeviceSize>(job.rect.pixel_count()) * sizeof(std::uint32_t));
+                             static_cast<vk::DeviceSize>(job.rect.pixel_count()) * kCountBytes);
+        program_.bind_buffer(set, kMacrocells, macrocells_->buffer(), macro_at[i],
+                             macro_size[i] > 0 ? macro_size[i] : VK_WHOLE_SIZE);
         program_.bind_buffer(set, kTf, tf_.buffer());
         for (SampledImage3D& image : placeholders_)
           program_.bind_image(set, image_binding(image.format()), image.view(), image.sampler());
@@ -400,7 +443,8 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
         jc.alpha_at[0] = (job.rect.y * width + job.rect.x) * 4 + 3;
         jc.alpha_at[1] = width * 4;
         jc.alpha_at[2] = 4;
-        cmd.bindPipeline(vk::PipelineBindPoint::eCompute, **pipeline_);
+        std::copy(macro[i].begin(), macro[i].end(), jc.macro);
+        cmd.bindPipeline(vk::PipelineBindPoint::eCompute, macro_size[i] > 0 ? **macro_pipeline_ : **pipeline_);
         cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *program_.layout(), 0, set, nullptr);
         cmd.pushConstants<JobConstants>(*program_.layout(), vk::ShaderStageFlagBits::eCompute, 0, jc);
         cmd.dispatch(static_cast<std::uint32_t>(blocks(job.rect)), 1, 1);
@@ -416,10 +460,11 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
                           nullptr, nullptr);
     });
 
-    std::uint64_t samples = 0;
+    VulkanFrameSamples samples;
     for (std::size_t i = 0; i < bricks.size(); ++i) {
       const auto* counts = reinterpret_cast<const std::uint32_t*>(counts_->data() + count_at[i]);
-      samples = std::accumulate(counts, counts + bricks[i].job.rect.pixel_count(), samples);
+      for (std::int64_t p = 0; p < bricks[i].job.rect.pixel_count(); ++p)
+        samples.taken += counts[2 * p], samples.skipped += counts[2 * p + 1];
     }
     return samples;
   }
@@ -448,6 +493,24 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
     jc.alpha_at[1] = rect.width;
     jc.alpha_at[2] = 1;
     return jc;
+  }
+
+  // contract §7.3: when the frame skips macrocells and the brick has an empty one, its
+  // macrocells (host/render/macrocells.h, the CPU caster's ranges and test) as the shader's bits
+  // and jc.macro; else `bits` empty and jc.macro 0 (the shader without skipping).
+  void macrocell_bits(const BrickData& brick, const Index3& index, JobConstants& jc,
+                      std::vector<std::uint32_t>& bits) const {
+    bits.clear();
+    std::fill(std::begin(jc.macro), std::end(jc.macro), 0);
+    if (!skip_macrocells_) return;
+    const std::shared_ptr<const MacrocellRanges> m = macrocell_ranges(brick, grid_->cells(index));
+    const std::vector<std::uint8_t> empty = empty_macrocells(*m, *frame_);
+    if (std::find(empty.begin(), empty.end(), std::uint8_t(1)) == empty.end()) return;
+    bits.assign((empty.size() + 31) / 32, 0u);
+    for (std::size_t i = 0; i < empty.size(); ++i)
+      if (empty[i]) bits[i >> 5] |= 1u << (i & 31);
+    for (int a = 0; a < 3; ++a) jc.macro[a] = to_i32(m->count[a], "a brick's macrocells");
+    jc.macro[3] = std::countr_zero(static_cast<unsigned>(m->size));
   }
 
   // Replaces `buffer` by a larger one (and rebinds it) when it holds fewer than `bytes`.
@@ -663,6 +726,7 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
   std::array<SampledImage3D, 3> placeholders_;                    // one per image binding, in binding order
   SampledImage3D float_placeholder_;                              // RGBA32F: gradients and table when unused
   std::optional<HostBuffer> staging_, alpha_in_, tile_, counts_;  // counts_: samples per pixel
+  std::optional<HostBuffer> macrocells_;                          // contract §7.3: empty-macrocell bits
   std::optional<SampledImage3D> voxel_image_;                     // streaming: a brick too large to keep resident
   std::optional<SampledImage3D> gradient_stream_, table_image_;   // contract §10 streaming gradients, §11 table
   std::optional<HostBuffer> gradient_staging_;
@@ -676,6 +740,8 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
   vk::Format image_format_ = vk::Format::eUndefined;
   vk::Filter image_filter_ = vk::Filter::eNearest;
   const vk::raii::Pipeline* pipeline_ = nullptr;
+  const vk::raii::Pipeline* macro_pipeline_ = nullptr;  // contract §7.3: skips empty macrocells
+  bool skip_macrocells_ = false;
   std::optional<FrameSetup> frame_;
   std::optional<BrickGrid> grid_;
 };

@@ -149,8 +149,10 @@ FrameOutput render_local_frame(const FrameSetup& frame, const VolumeSource& volu
   if (whole_frame) {
     // Renders and composites in one; counted as render time.
     const auto t = Clock::now();
-    st.samples = whole_frame.renderer->render_frame(frame_bricks, *whole_frame.compositor,
-                                                    frame.render.tau < 1 && frame.render.pass_alpha);
+    const VulkanFrameSamples n = whole_frame.renderer->render_frame(frame_bricks, *whole_frame.compositor,
+                                                                    frame.render.tau < 1 && frame.render.pass_alpha);
+    st.samples = n.taken;
+    st.samples_skipped = n.skipped;
     st.render_seconds += seconds_since(t);
   }
   out.image = compositor.finish();

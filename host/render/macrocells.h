@@ -45,6 +45,8 @@ struct KeptRun {
 };
 // Writes at most `capacity` runs to `out` and returns how many; past the capacity the rest of
 // the ray is one run (nothing more skipped). `empty` from empty_macrocells.
+// The capacity both casters use (the Vulkan caster's kRunCapacity), so they skip the same samples.
+inline constexpr int kKeptRunCapacity = 16;
 int kept_runs(const MacrocellRanges& m, const std::uint8_t* empty, const GridRay& ray, double dt, std::int64_t first,
               std::int64_t last, KeptRun* out, int capacity);
 

@@ -37,6 +37,11 @@ struct VulkanFrameBrick {
   BrickJob job;  // alpha_in unused: the alpha is read from the compositor's image
 };
 
+// The samples a whole frame took, and (contract §7.3) skipped in empty macrocells.
+struct VulkanFrameSamples {
+  std::uint64_t taken = 0, skipped = 0;
+};
+
 // What the Vulkan brick renderer offers the fast path.
 class VulkanFrameRenderer {
  public:
@@ -44,10 +49,10 @@ class VulkanFrameRenderer {
   virtual const VulkanContext& vulkan_context() const = 0;
   // Renders and composites `bricks` in their order (each after everything in front of it) into
   // `compositor`'s image, in one submission, after begin_frame(); waits for it and returns the
-  // samples taken. `alpha_in`: rays start from the accumulated alpha (contract §4), as a BrickJob's
-  // alpha_in would give them.
-  virtual std::uint64_t render_frame(std::span<const VulkanFrameBrick> bricks, VulkanFrameCompositor& compositor,
-                                     bool alpha_in) = 0;
+  // samples taken and skipped. `alpha_in`: rays start from the accumulated alpha (contract §4), as
+  // a BrickJob's alpha_in would give them.
+  virtual VulkanFrameSamples render_frame(std::span<const VulkanFrameBrick> bricks, VulkanFrameCompositor& compositor,
+                                          bool alpha_in) = 0;
 };
 
 }  // namespace bc

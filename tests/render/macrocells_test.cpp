@@ -26,38 +26,9 @@
 namespace bc {
 namespace {
 
-// Three blobs in a field of 0 (float32: with NaN and -Inf voxels in the empty space, +Inf ones
-// inside the blobs): the space around them, inside bricks that hold a blob's edge, is empty.
-std::unique_ptr<VolumeSource> blobs_volume(const Index3& dims, VoxelType type, glm::dvec3 spacing = {1, 1, 1},
-                                           glm::dvec3 origin = {0, 0, 0}) {
-  const VolumeInfo info = test::volume_info(dims, type, spacing, origin);
-  std::vector<std::byte> bytes(static_cast<std::size_t>(info.point_count()) * voxel_size(type));
-  const glm::dvec3 centres[3] = {{0.3, 0.35, 0.4}, {0.7, 0.6, 0.55}, {0.45, 0.75, 0.3}};
-  std::size_t n = 0;
-  for (std::int64_t k = 0; k < dims[2]; ++k)
-    for (std::int64_t j = 0; j < dims[1]; ++j)
-      for (std::int64_t i = 0; i < dims[0]; ++i, ++n) {
-        const glm::dvec3 p(double(i) / (dims[0] - 1), double(j) / (dims[1] - 1), double(k) / (dims[2] - 1));
-        double f = 0;
-        for (const glm::dvec3& c : centres) f = std::max(f, 1 - glm::length(p - c) / 0.18);
-        float special = 0;
-        if (type == VoxelType::Float32 && f == 0 && n % 97 == 50) special = std::numeric_limits<float>::quiet_NaN();
-        if (type == VoxelType::Float32 && f == 0 && n % 89 == 30) special = -std::numeric_limits<float>::infinity();
-        if (type == VoxelType::Float32 && f > 0.5 && n % 101 == 7) special = std::numeric_limits<float>::infinity();
-        test::store_voxel(bytes, n, type, f, special);
-      }
-  return std::make_unique<MemoryVolumeSource>(info, std::move(bytes), "blobs");
-}
-
-// Opacity only above s = 0.1: the space around the blobs is empty.
-TransferFunction high_values_only() {
-  return TransferFunction(
-      {{0.0, 0.0, 0.0, 0.0, 0.0}, {0.1, 0.3, 0.3, 0.3, 0.0}, {0.5, 1.0, 0.5, 0.2, 0.4}, {1.0, 1.0, 1.0, 1.0, 0.6}});
-}
-
 Scene sparse_scene(const VolumeInfo& info, std::int64_t brick) {
   Scene scene = test::perspective_scene(info, {-30, -45, 60}, 48, 40);
-  scene.transfer_function = high_values_only();
+  scene.transfer_function = test::high_values_only();
   scene.render.brick_size = brick;
   return scene;
 }
@@ -92,22 +63,22 @@ void expect_skipping_exact(Scene scene, const VolumeSource& volume, bool expect_
 }
 
 TEST(Macrocells, SkippingKeepsTheImageExactlyAndTakesFewerSamples) {
-  const auto u8 = blobs_volume({65, 57, 49}, VoxelType::UInt8);
+  const auto u8 = test::blobs_volume({65, 57, 49}, VoxelType::UInt8);
   for (const std::int64_t brick : {7, 16, 32, 64}) {
     SCOPED_TRACE(testing::Message() << "brick " << brick);
     expect_skipping_exact(sparse_scene(u8->info(), brick), *u8, brick >= 16);
   }
-  const auto i16 = blobs_volume({65, 57, 49}, VoxelType::Int16, {0.7, 1.3, 2.1}, {-5, 3, 1});
+  const auto i16 = test::blobs_volume({65, 57, 49}, VoxelType::Int16, {0.7, 1.3, 2.1}, {-5, 3, 1});
   Scene ortho = test::orthographic_scene(i16->info(), {0.6, -0.5, -0.62}, 120, 48, 40);
-  ortho.transfer_function = high_values_only();
+  ortho.transfer_function = test::high_values_only();
   ortho.render.brick_size = 32;
   expect_skipping_exact(ortho, *i16);
 }
 
 TEST(Macrocells, ExactWithFloatSpecialsJitterShadingAndAnEyeInside) {
-  const auto f32 = blobs_volume({65, 57, 49}, VoxelType::Float32);
+  const auto f32 = test::blobs_volume({65, 57, 49}, VoxelType::Float32);
   expect_skipping_exact(sparse_scene(f32->info(), 32), *f32);
-  const auto u16 = blobs_volume({65, 57, 49}, VoxelType::UInt16);
+  const auto u16 = test::blobs_volume({65, 57, 49}, VoxelType::UInt16);
   Scene jitter = sparse_scene(u16->info(), 32);
   jitter.render.jitter = true;
   jitter.render.jitter_seed = 5;
@@ -125,7 +96,7 @@ TEST(Macrocells, ExactWithFloatSpecialsJitterShadingAndAnEyeInside) {
 // With early termination and alpha passing, a ray ends at the same sample: skipped samples are
 // transparent and leave the alpha, and a ray that alpha_in alone ends skips nothing first.
 TEST(Macrocells, ExactWithEarlyTerminationAndAlphaPassing) {
-  const auto volume = blobs_volume({65, 57, 49}, VoxelType::UInt8);
+  const auto volume = test::blobs_volume({65, 57, 49}, VoxelType::UInt8);
   for (const double tau : {0.9, 0.6}) {
     Scene scene = sparse_scene(volume->info(), 16);
     scene.transfer_function = TransferFunction(
@@ -137,7 +108,7 @@ TEST(Macrocells, ExactWithEarlyTerminationAndAlphaPassing) {
 }
 
 TEST(Macrocells, ARayThatAlphaInEndsTakesItsFirstSampleAsWithoutSkipping) {
-  const auto volume = blobs_volume({65, 57, 49}, VoxelType::UInt8);
+  const auto volume = test::blobs_volume({65, 57, 49}, VoxelType::UInt8);
   Scene scene = sparse_scene(volume->info(), 32);
   scene.render.tau = 0.99;
   const FrameSetup frame(scene, volume->info(), volume->default_window());
@@ -166,7 +137,7 @@ TEST(Macrocells, ARayThatAlphaInEndsTakesItsFirstSampleAsWithoutSkipping) {
 // brick) lies in a macrocell that is not empty; and each macrocell's range holds every value
 // its cells read, a cell off by one included.
 TEST(Macrocells, KeptRunsAreExactlyTheSamplesOutsideEmptyMacrocells) {
-  const auto volume = blobs_volume({65, 57, 49}, VoxelType::UInt8);
+  const auto volume = test::blobs_volume({65, 57, 49}, VoxelType::UInt8);
   const Scene scene = sparse_scene(volume->info(), 32);
   const FrameSetup frame(scene, volume->info(), volume->default_window());
   const BrickGrid grid(volume->info().dims, 32);

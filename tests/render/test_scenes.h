@@ -1,6 +1,7 @@
 #pragma once
 // Small scenes built in code for the renderer tests: a smooth synthetic field in memory, a
 // transfer function with enough opacity that sampling errors show, and camera helpers.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -116,6 +117,35 @@ inline Scene brick_orthographic_scene(const VolumeInfo& v, glm::dvec3 direction,
   Scene s = orthographic_scene(v, direction, height, 48, 40);
   s.render.brick_size = brick_size;
   return s;
+}
+
+// contract §7.3's test scene: three blobs in a field of 0 (float32: with NaN and -Inf voxels in the empty space, +Inf
+// ones inside the blobs): the space around them, inside bricks that hold a blob's edge, is empty.
+inline std::unique_ptr<VolumeSource> blobs_volume(const Index3& dims, VoxelType type, glm::dvec3 spacing = {1, 1, 1},
+                                                  glm::dvec3 origin = {0, 0, 0}) {
+  const VolumeInfo info = volume_info(dims, type, spacing, origin);
+  std::vector<std::byte> bytes(static_cast<std::size_t>(info.point_count()) * voxel_size(type));
+  const glm::dvec3 centres[3] = {{0.3, 0.35, 0.4}, {0.7, 0.6, 0.55}, {0.45, 0.75, 0.3}};
+  std::size_t n = 0;
+  for (std::int64_t k = 0; k < dims[2]; ++k)
+    for (std::int64_t j = 0; j < dims[1]; ++j)
+      for (std::int64_t i = 0; i < dims[0]; ++i, ++n) {
+        const glm::dvec3 p(double(i) / (dims[0] - 1), double(j) / (dims[1] - 1), double(k) / (dims[2] - 1));
+        double f = 0;
+        for (const glm::dvec3& c : centres) f = std::max(f, 1 - glm::length(p - c) / 0.18);
+        float special = 0;
+        if (type == VoxelType::Float32 && f == 0 && n % 97 == 50) special = std::numeric_limits<float>::quiet_NaN();
+        if (type == VoxelType::Float32 && f == 0 && n % 89 == 30) special = -std::numeric_limits<float>::infinity();
+        if (type == VoxelType::Float32 && f > 0.5 && n % 101 == 7) special = std::numeric_limits<float>::infinity();
+        store_voxel(bytes, n, type, f, special);
+      }
+  return std::make_unique<MemoryVolumeSource>(info, std::move(bytes), "blobs");
+}
+
+// Opacity only above s = 0.1: the space around the blobs is empty.
+inline TransferFunction high_values_only() {
+  return TransferFunction(
+      {{0.0, 0.0, 0.0, 0.0, 0.0}, {0.1, 0.3, 0.3, 0.3, 0.0}, {0.5, 1.0, 0.5, 0.2, 0.4}, {1.0, 1.0, 1.0, 1.0, 0.6}});
 }
 
 }  // namespace bc::test

@@ -4,6 +4,7 @@ add_executable(brickcast_vulkan_tests
   vulkan_compositor_test.cpp
   vulkan_frame_test.cpp
   vulkan_closed_form_oracle_test.cpp
+  vulkan_macrocells_test.cpp
   renderers_test.cpp
 )
 target_include_directories(brickcast_vulkan_tests PRIVATE ${PROJECT_SOURCE_DIR})

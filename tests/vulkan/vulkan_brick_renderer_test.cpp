@@ -27,8 +27,9 @@ namespace {
 struct Comparison {
   double max_difference = 0;  // decoded tile channels, CPU vs Vulkan
   std::uint64_t cpu_samples = 0, vulkan_samples = 0;
+  std::uint64_t cpu_skipped = 0, vulkan_skipped = 0;  // contract §7.3, in empty macrocells
   std::int64_t bricks = 0;
-  std::int64_t brick_sample_mismatches = 0;  // bricks whose sample counts differ
+  std::int64_t brick_sample_mismatches = 0;  // bricks whose samples taken or skipped differ
   std::int64_t encoding_mismatches = 0;      // quantised tiles != Tile::encode of Vulkan's rgba32f tile
 };
 
@@ -69,10 +70,12 @@ Comparison compare_bricks(const Scene& scene, const VolumeSource& volume, Vulkan
     EXPECT_EQ(b.tile.format, scene.render.tile_format);
     EXPECT_EQ(b.tile.pixels.size(), a.tile.pixels.size());
     ++out.bricks;
-    // The Vulkan caster skips no macrocell (contract §7.3): it takes the CPU's skipped samples too.
-    out.cpu_samples += a.samples + a.samples_skipped;
+    // contract §7.3: one rule, so the same samples skipped in empty macrocells too.
+    out.cpu_samples += a.samples;
     out.vulkan_samples += b.samples;
-    if (a.samples + a.samples_skipped != b.samples) ++out.brick_sample_mismatches;
+    out.cpu_skipped += a.samples_skipped;
+    out.vulkan_skipped += b.samples_skipped;
+    if (a.samples != b.samples || a.samples_skipped != b.samples_skipped) ++out.brick_sample_mismatches;
     for (std::int64_t i = 0; i < job.rect.pixel_count(); ++i) {
       const auto p = a.tile.pixel(i), q = b.tile.pixel(i);
       for (int c = 0; c < 4; ++c) out.max_difference = std::max(out.max_difference, double(std::abs(p[c] - q[c])));
@@ -107,6 +110,7 @@ void expect_same_as_cpu(const Scene& scene, const VolumeSource& volume) {
   EXPECT_GT(c.bricks, 1);
   EXPECT_GT(c.cpu_samples, 0u);
   EXPECT_EQ(c.vulkan_samples, c.cpu_samples);
+  EXPECT_EQ(c.vulkan_skipped, c.cpu_skipped);
   EXPECT_EQ(c.brick_sample_mismatches, 0);
   EXPECT_EQ(c.encoding_mismatches, 0);
   EXPECT_LE(c.max_difference, tolerance(scene.render.tile_format));
@@ -488,6 +492,50 @@ TEST(VulkanBrickRenderer, HardwareTrilinearWithShadingIsAnError) {
   const FrameSetup frame(scene, volume->info(), volume->default_window());
   const auto vulkan = make_vulkan_brick_renderer(test::vulkan_context());
   EXPECT_THROW(vulkan->begin_frame(frame, BrickGrid(frame.volume.dims, frame.render.brick_size)), Error);
+}
+
+// contract §7.3: both casters skip empty macrocells by one rule (macrocells.h's ranges, test and
+// run capacity; the same exact cell of each sample), so per brick they take and skip the same
+// samples: perspective and orthographic, float specials, jitter, shading, an eye inside the
+// volume, and early termination from alpha_in (a ray that alpha_in alone ends skips nothing).
+TEST(VulkanBrickRenderer, SkipsTheSameEmptyMacrocellSamplesAsTheCpu) {
+  const auto u8 = test::blobs_volume({65, 57, 49}, VoxelType::UInt8);
+  const auto f32 = test::blobs_volume({65, 57, 49}, VoxelType::Float32);
+  const auto i16 = test::blobs_volume({65, 57, 49}, VoxelType::Int16, {0.7, 1.3, 2.1}, {-5, 3, 1});
+  auto sparse = [](const VolumeInfo& info, std::int64_t brick) {
+    Scene s = test::perspective_scene(info, {-30, -45, 60}, 48, 40);
+    s.transfer_function = test::high_values_only();
+    s.render.brick_size = brick;
+    return s;
+  };
+  std::vector<std::pair<Scene, const VolumeSource*>> cases;
+  cases.emplace_back(sparse(u8->info(), 32), u8.get());
+  cases.emplace_back(sparse(f32->info(), 16), f32.get());
+  Scene ortho = test::orthographic_scene(i16->info(), {0.6, -0.5, -0.62}, 120, 48, 40);
+  ortho.transfer_function = test::high_values_only();
+  ortho.render.brick_size = 32;
+  cases.emplace_back(ortho, i16.get());
+  Scene lit = sparse(u8->info(), 16);
+  lit.shading.enabled = true;
+  lit.render.jitter = true;
+  lit.render.jitter_seed = 5;
+  cases.emplace_back(lit, u8.get());
+  Scene inside = sparse(u8->info(), 32);
+  inside.camera.eye = {20.3, 30.7, 25.1};
+  inside.camera.fov_y = 100;
+  cases.emplace_back(inside, u8.get());
+  Scene terminating = sparse(u8->info(), 16);
+  terminating.render.tau = 0.6;
+  cases.emplace_back(terminating, u8.get());
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    SCOPED_TRACE("case " + std::to_string(i));
+    const Comparison c = compare_bricks(cases[i].first, *cases[i].second);
+    EXPECT_GT(c.cpu_skipped, 0u) << "the scene must have empty macrocells";
+    EXPECT_EQ(c.vulkan_samples, c.cpu_samples);
+    EXPECT_EQ(c.vulkan_skipped, c.cpu_skipped);
+    EXPECT_EQ(c.brick_sample_mismatches, 0);
+    EXPECT_LE(c.max_difference, 1e-4);
+  }
 }
 
 TEST(VulkanBrickRenderer, RenderBeforeBeginFrameIsAnError) {

@@ -24,7 +24,8 @@ TEST_P(VulkanClosedForm, PerBrickRendersTheWorkedOutImage) {
   CpuCompositor compositor;
   const FrameOutput out = render_local_frame(frame, *c.volume, *renderer, compositor);
   EXPECT_GT(out.stats.bricks_rendered, 1) << "the case must split the rays over bricks";
-  test::oracle::expect_image(c, out.image, out.stats.samples, "vulkan per brick");
+  // contract §7.3: the samples skipped in empty macrocells are samples in D too.
+  test::oracle::expect_image(c, out.image, out.stats.samples + out.stats.samples_skipped, "vulkan per brick");
 }
 
 TEST_P(VulkanClosedForm, WholeFrameRendersTheWorkedOutImage) {
@@ -34,7 +35,7 @@ TEST_P(VulkanClosedForm, WholeFrameRendersTheWorkedOutImage) {
   const auto compositor = make_vulkan_compositor(test::vulkan_context());
   const FrameOutput out = render_local_frame(frame, *c.volume, *renderer, *compositor);
   EXPECT_EQ(out.stats.compositor, compositor->name());
-  test::oracle::expect_image(c, out.image, out.stats.samples, "vulkan whole frame");
+  test::oracle::expect_image(c, out.image, out.stats.samples + out.stats.samples_skipped, "vulkan whole frame");
 }
 
 INSTANTIATE_TEST_SUITE_P(Oracle, VulkanClosedForm, ::testing::ValuesIn(test::oracle::closed_form_cases()),
