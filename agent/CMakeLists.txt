@@ -30,5 +30,5 @@ add_library(brickcast_agent
   agent_process.cpp
 )
 target_include_directories(brickcast_agent PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(brickcast_agent PUBLIC brickcast_renderers brickcast_protocol spdlog::spdlog
+target_link_libraries(brickcast_agent PUBLIC brickcast_renderers brickcast_protocol brickcast_frame spdlog::spdlog
   PRIVATE Threads::Threads)

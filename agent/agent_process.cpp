@@ -259,6 +259,8 @@ class Agent {
       t.setup_us = d.setup_us;
       t.load_us = d.load_us;
       t.read_bytes = d.read_bytes;
+      t.bricks_read = d.bricks_read;
+      t.bricks_opaque = d.bricks_opaque;
       std::vector<zmq::message_t> payload;
       payload.emplace_back(d.tile->pixels.data(), d.tile->pixels.size());
       proto::send(socket_, t, std::move(payload));

@@ -35,15 +35,34 @@ void check_volume_access(const VolumeSpec& spec, const std::vector<std::filesyst
               std::to_string(roots.size()) + " given); start the agent with --data-root DIR");
 }
 
+std::vector<RunBrick> job_bricks(const FrameAssets& a, const protocol::Job& job) {
+  std::vector<RunBrick> out;
+  BrickRun run{a.grid->index(job.brick), job.run_axis, job.run_length};
+  for (const Index3& b : bricks_in_order(*a.frame, *a.grid, run)) {
+    if (job.skip >> (b[run.axis] - run.first[run.axis]) & 1) continue;
+    TileRect rect = tile_footprint(*a.frame, *a.grid, b);
+    if (a.rows) rect = clip_to_stripe(rect, *a.rows);
+    out.push_back({b, rect});
+  }
+  return out;
+}
+
 std::string check_job(const FrameAssets& a, const protocol::Job& job, const void* alpha, std::size_t alpha_bytes,
                       std::size_t voxel_bytes) {
-  if (job.brick >= std::uint64_t(a.grid->brick_count()))
-    return "job for brick " + std::to_string(job.brick) + " of " + std::to_string(a.grid->brick_count());
-  const Index3 brick = a.grid->index(job.brick);
-  TileRect expected = tile_footprint(*a.frame, *a.grid, brick);
-  if (a.rows) expected = clip_to_stripe(expected, *a.rows);
+  // contract §5.2: the run lies in the grid (decode() checked its axis, length and skip mask).
+  if (const std::string bad = check_run(*a.grid, job.brick, job.run_axis, job.run_length); !bad.empty())
+    return "job's " + bad;
+  TileRect expected;
+  std::size_t want_voxels = 0;
+  for (const RunBrick& b : job_bricks(a, job)) {
+    if (b.rect.empty())
+      return "job names brick " + std::to_string(a.grid->id(b.brick)) + ", which has no footprint, for rendering";
+    expected = rect_union(expected, b.rect);
+    want_voxels += std::size_t(a.grid->points(b.brick, a.frame->ghost).count()) * voxel_size(a.info.type);
+  }
   if (!(job.rect == expected) || expected.empty())
-    return "job rect is not brick " + std::to_string(job.brick) + "'s footprint";
+    return job.run_length == 1 ? "job rect is not brick " + std::to_string(job.brick) + "'s footprint"
+                               : "job rect is not the union of its run's footprints";
   const std::size_t pixels = std::size_t(expected.pixel_count());
   if (job.has_alpha) {
     if (alpha_bytes != pixels * sizeof(float))
@@ -57,11 +76,8 @@ std::string check_job(const FrameAssets& a, const protocol::Job& job, const void
     }
   }
   if (job.inline_voxels != (a.mode == BrickDataMode::Inline)) return "job's voxels do not match the frame's data mode";
-  if (job.inline_voxels) {
-    const std::size_t want = std::size_t(a.grid->points(brick, a.frame->ghost).count()) * voxel_size(a.info.type);
-    if (voxel_bytes != want)
-      return "inline voxels of " + std::to_string(voxel_bytes) + " bytes, expected " + std::to_string(want);
-  }
+  if (job.inline_voxels && voxel_bytes != want_voxels)
+    return "inline voxels of " + std::to_string(voxel_bytes) + " bytes, expected " + std::to_string(want_voxels);
   return {};
 }
 

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "host/frame/brick_runs.h"
 #include "host/frame/stripes.h"
 #include "host/protocol/messages.h"
 #include "host/protocol/scene_message.h"
@@ -49,9 +50,14 @@ FrameAssets load_frame_assets(const std::string& scene_json, const std::string& 
 // Throws bc::Error when the scene's volume file lies outside every root (procedural: never).
 void check_volume_access(const VolumeSpec& spec, const std::vector<std::filesystem::path>& roots);
 
+// The bricks a job asks for (contract §5.2): its run's bricks front to back, less those its skip
+// mask names, each with its footprint (clipped to the stripe). The job's run must lie in the grid.
+std::vector<RunBrick> job_bricks(const FrameAssets& assets, const protocol::Job& job);
+
 // Why a job cannot be rendered with these assets (empty: it can): every field checked as
-// strictly as the manager checks tiles. The rect must be the brick's own footprint (clipped to
-// the stripe), the payloads exactly their sizes, alpha values finite in [0, 1].
+// strictly as the manager checks tiles. The run must lie in the grid, every brick it renders
+// have a footprint, the rect be their union (one brick: its own footprint, clipped to the
+// stripe), the payloads exactly their sizes, alpha values finite in [0, 1].
 std::string check_job(const FrameAssets& assets, const protocol::Job& job, const void* alpha, std::size_t alpha_bytes,
                       std::size_t voxel_bytes);
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <map>
 
 #include "host/error.h"
 
@@ -94,35 +95,57 @@ RenderDone RenderWorker::render(const RenderTask& task) {
       current_assets_ = task.assets;
       done.setup_us = micros(a.load_seconds + seconds_since(t0));
     }
-    const Index3 brick = a.grid->index(task.job.brick);
-    std::shared_ptr<const BrickData> data;
+    // contract §5.2: the job's run, front to back (one brick when run_length is 1).
+    if (const std::string bad = check_run(*a.grid, task.job.brick, task.job.run_axis, task.job.run_length);
+        !bad.empty())
+      throw Error("job's " + bad);
+    const std::vector<RunBrick> bricks = job_bricks(a, task.job);
+    // Inline voxels come one brick after another in the order of the run's axis.
+    std::map<std::int64_t, std::size_t> inline_at;  // brick id -> its first byte
     if (task.job.inline_voxels) {
-      auto d = std::make_shared<BrickData>();
-      d->brick = brick;
-      d->points = a.grid->points(brick, a.frame->ghost);
-      d->type = a.info.type;
-      if (task.voxels.size() != std::size_t(d->points.count()) * voxel_size(d->type))
+      std::vector<Index3> along;
+      for (const RunBrick& b : bricks) along.push_back(b.brick);
+      const int axis = task.job.run_axis;
+      std::sort(along.begin(), along.end(), [&](const Index3& x, const Index3& y) { return x[axis] < y[axis]; });
+      std::size_t at = 0;
+      for (const Index3& b : along) {
+        inline_at[a.grid->id(b)] = at;
+        at += std::size_t(a.grid->points(b, a.frame->ghost).count()) * voxel_size(a.info.type);
+      }
+      if (task.voxels.size() != at)
         throw Error("brick " + std::to_string(task.job.brick) + ": inline voxels of " +
-                    std::to_string(task.voxels.size()) + " bytes, expected " +
-                    std::to_string(d->points.count() * voxel_size(d->type)));
-      d->voxels = task.voxels;
-      data = std::move(d);
-    } else {
+                    std::to_string(task.voxels.size()) + " bytes, expected " + std::to_string(at));
+    }
+    double load_s = 0;
+    const BrickLoader load = [&](const Index3& brick) -> std::shared_ptr<const BrickData> {
+      if (task.job.inline_voxels) {
+        auto d = std::make_shared<BrickData>();
+        d->brick = brick;
+        d->points = a.grid->points(brick, a.frame->ghost);
+        d->type = a.info.type;
+        const std::size_t at = inline_at.at(a.grid->id(brick));
+        const std::size_t n = std::size_t(d->points.count()) * voxel_size(d->type);
+        d->voxels.assign(task.voxels.begin() + std::ptrdiff_t(at), task.voxels.begin() + std::ptrdiff_t(at + n));
+        return d;
+      }
       const auto t_load = std::chrono::steady_clock::now();
       const bool held = cache_.find(a.volume_key, brick, a.grid->points(brick, a.frame->ghost)) != nullptr;
-      data = fetch_brick(*a.volume, *a.grid, brick, a.frame->ghost, &cache_, a.volume_key);
+      auto data = fetch_brick(*a.volume, *a.grid, brick, a.frame->ghost, &cache_, a.volume_key);
       if (!held) {
-        done.read_bytes = data->voxels.size();
-        done.load_us = micros(seconds_since(t_load));
+        done.read_bytes += data->voxels.size();
+        ++done.bricks_read;
+        load_s += seconds_since(t_load);
       }
-    }
+      return data;
+    };
     if (task.job.has_alpha && task.alpha.size() != std::size_t(task.job.rect.pixel_count()))
       throw Error("alpha_in holds " + std::to_string(task.alpha.size()) + " values for a rect of " +
                   std::to_string(task.job.rect.pixel_count()) + " pixels");
-    const BrickJob job{brick, task.job.rect, task.alpha};
-    BrickResult r = renderer_->render(*data, job);
+    RunResult r = render_run(*renderer_, *a.frame, *a.grid, bricks, task.job.rect, task.alpha, load);
+    done.load_us = micros(load_s);
     done.tile = std::move(r.tile);
     done.samples = r.samples;
+    done.bricks_opaque = static_cast<std::uint16_t>(r.bricks_skipped_opaque);
   } catch (const std::exception& e) {
     done.error = e.what();
   }

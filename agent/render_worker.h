@@ -34,9 +34,11 @@ struct RenderDone {
   std::string error;
   std::uint64_t samples = 0;
   std::uint32_t render_us = 0;
-  std::uint32_t setup_us = 0;    // the frame's fixed cost, on the job that began the frame
-  std::uint32_t load_us = 0;     // reading the brick (0: held in the cache, or inline)
-  std::uint64_t read_bytes = 0;  // voxel bytes read from the volume for it
+  std::uint32_t setup_us = 0;       // the frame's fixed cost, on the job that began the frame
+  std::uint32_t load_us = 0;        // reading the job's bricks (0: held in the cache, or inline)
+  std::uint64_t read_bytes = 0;     // voxel bytes read from the volume for them
+  std::uint16_t bricks_read = 0;    // its bricks that were not held
+  std::uint16_t bricks_opaque = 0;  // its bricks skipped as opaque (contract §7.2)
 };
 
 class RenderWorker {

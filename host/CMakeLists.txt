@@ -70,7 +70,7 @@ target_include_directories(brickcast_image_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_image_io PUBLIC brickcast_render PRIVATE PkgConfig::SPNG tinyexr::tinyexr ZLIB::ZLIB)
 
 # In-process frames: the DAG-ordered brick loop over any renderer and compositor.
-add_library(brickcast_frame frame/local_frame.cpp frame/stripes.cpp)
+add_library(brickcast_frame frame/local_frame.cpp frame/stripes.cpp frame/brick_runs.cpp)
 target_include_directories(brickcast_frame PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_frame PUBLIC brickcast_render brickcast_scheduler brickcast_vulkan)
 

@@ -12,6 +12,7 @@
 #include <spdlog/spdlog.h>
 
 #include "host/error.h"
+#include "host/frame/brick_runs.h"
 #include "host/manager/zap_authenticator.h"
 #include "host/protocol/curve_keys.h"
 #include "host/volume/volume_source.h"
@@ -31,6 +32,10 @@ void add_distributed_options(CLI::App* cmd, DistributedOptions& o, bool bind_req
   cmd->add_option("--inflight", o.inflight, "Jobs in flight per agent the manager starts")->check(CLI::Range(1, 16));
   cmd->add_flag("--no-affinity", o.no_affinity,
                 "Place every frame's bricks afresh, not preferring the agent that read a brick before (for A/B runs)");
+  cmd->add_option("--run-length", o.run_length,
+                  "Agents render runs of this many bricks along the view's main axis and send one tile a run "
+                  "(contract §5.2; 1: a tile a brick)")
+      ->check(CLI::Range(1, kMaxRunLength));
   cmd->add_option("--max-attempts", o.max_attempts, "Failed attempts of one brick before the frame fails")
       ->check(CLI::Range(1, 100));
   cmd->add_option("--wait-agents", o.no_agents_timeout_s,
@@ -48,6 +53,7 @@ ManagerOptions manager_options(const DistributedOptions& o, const std::string& c
   m.device = device;
   m.max_attempts = o.max_attempts;
   m.affinity = !o.no_affinity;
+  m.run_length = o.run_length;
   m.no_agents_timeout_s = o.no_agents_timeout_s;
   m.trace_path = o.trace;
   m.insecure = o.insecure;
@@ -128,6 +134,11 @@ ManagedFrame run_distributed(const Scene& scene, const DistributedOptions& o, co
         f.wasted_agent_seconds += part.wasted_agent_seconds;
         f.shipped_bytes += part.shipped_bytes;
         f.bricks_at_home += part.bricks_at_home;
+        f.run_length = part.run_length;
+        f.run_axis = part.run_axis;
+        f.jobs_sent += part.jobs_sent;
+        f.tiles_received += part.tiles_received;
+        f.tiles_composited += part.tiles_composited;
         for (const AgentReport& a : part.agents) {
           auto same =
               std::find_if(f.agents.begin(), f.agents.end(), [&](const AgentReport& b) { return b.name == a.name; });
@@ -191,7 +202,12 @@ nlohmann::json agents_json(const ManagedFrame& f) {
           {"wasted_agent_seconds", f.wasted_agent_seconds},
           {"agent_read_bytes", agent_read_bytes(f)},
           {"inline_bytes_shipped", f.shipped_bytes},
-          {"bricks_at_home", f.bricks_at_home}};
+          {"bricks_at_home", f.bricks_at_home},
+          {"run_length", f.run_length},
+          {"run_axis", f.run_axis},
+          {"jobs_sent", f.jobs_sent},
+          {"tiles_received", f.tiles_received},
+          {"tiles_composited", f.tiles_composited}};
 }
 
 namespace {
@@ -203,6 +219,8 @@ void print_agent_summary(const ManagedFrame& f) {
                 a.copies, 100 * a.busy_seconds / wall, 1e3 * a.setup_seconds, a.read_bytes / 1e6);
   std::printf("  backups %d, rescues %d, late results %d, malformed messages %d, agents lost %d\n", f.backups,
               f.rescues, f.late_results, f.malformed, f.agents_lost);
+  std::printf("  runs of %d bricks: %d jobs sent, %d tiles received, %d composited\n", f.run_length, f.jobs_sent,
+              f.tiles_received, f.tiles_composited);
 }
 
 }  // namespace

@@ -29,6 +29,7 @@ struct DistributedOptions {
   int inflight = 2;  // for agents the manager starts
   int max_attempts = 3;
   bool no_affinity = false;  // --no-affinity: bricks do not stay with the agent that holds them
+  int run_length = 1;        // --run-length: bricks an agent composites into one tile (contract §5.2)
   double no_agents_timeout_s = 60;
   int min_agents = 0;  // 0: the number of agents the manager starts, else 1
   std::string agents;  // local:N[:DEVICE] | slurm:N[:DEVICE]

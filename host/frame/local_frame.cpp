@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "host/error.h"
+#include "host/frame/brick_runs.h"
 #include "host/render/brick_lod.h"
 #include "host/render/brick_visibility.h"
 #include "host/render/tile_footprint.h"
@@ -36,18 +37,7 @@ WholeFrame whole_frame_path(BrickRenderer& renderer, Compositor& compositor) {
 }  // namespace
 
 sched::VisibilityDag visibility_dag(const FrameSetup& frame, const BrickGrid& grid) {
-  sched::GridShape shape;
-  for (int a = 0; a < 3; ++a) shape.counts[a] = static_cast<std::int32_t>(grid.counts()[a]);
-  sched::Viewpoint view;
-  const Camera& cam = frame.rays.camera();
-  view.orthographic = cam.projection == Camera::Projection::Orthographic;
-  for (int a = 0; a < 3; ++a) {
-    // Grid units divided by the brick size: brick i spans [i, i+1] (its lower face is exact).
-    const double eye_grid = (cam.eye[a] - frame.volume.origin[a]) / frame.volume.spacing[a];
-    view.eye[a] = eye_grid / static_cast<double>(grid.brick_size());
-    view.direction[a] = frame.rays.frame().forward[a];  // positive spacing keeps its signs
-  }
-  return sched::VisibilityDag(shape, view);
+  return visibility_dag(frame, grid, RunGrid(grid, 0, 1));  // runs of one brick: the bricks
 }
 
 FrameLevels frame_levels(const VolumePyramid& pyramid, const BrickGrid& grid, bool with_ranges) {

@@ -15,6 +15,7 @@
 
 #include "host/composite/cpu_compositor.h"
 #include "host/error.h"
+#include "host/frame/brick_runs.h"
 #include "host/io/loopback.h"
 #include "host/manager/progress.h"
 #include "host/manager/trace_file.h"
@@ -90,7 +91,8 @@ class Manager::Impl {
         // The camera and the grid alone fix the DAG and the footprints; the window comes later.
         frame_(scene, info_, ValueRange{}),
         grid_(info_.dims, scene.render.brick_size),
-        dag_(visibility_dag(frame_, grid_)),
+        runs_(grid_, run_axis(frame_), o_.run_length),
+        dag_(visibility_dag(frame_, grid_, runs_)),
         router_(context_, zmq::socket_type::router) {
     try {
       sched::parse_policy(o_.policy);  // a typo in --policy is refused now, not at the first frame
@@ -148,7 +150,8 @@ class Manager::Impl {
     inline_facts();
     // The camera and the grid fix the DAG and the footprints (start_frame rebuilds the rest).
     frame_ = FrameSetup(scene_, info_, window_.value_or(ValueRange{}));
-    dag_ = visibility_dag(frame_, grid_);
+    runs_ = RunGrid(grid_, run_axis(frame_), o_.run_length);  // contract §5.2: the axis follows the view
+    dag_ = visibility_dag(frame_, grid_, runs_);
     if (facts_known()) volume_facts_known();
   }
 
@@ -177,10 +180,18 @@ class Manager::Impl {
     if (trace_) trace_->record(line);
     if (o_.on_event) o_.on_event(line);
   }
-  double brick_cost(sched::BrickId b) const {
-    const GridBox c = grid_.cells(grid_.index(b));
+  double brick_cost(const Index3& b) const {
+    const GridBox c = grid_.cells(b);
     const double full = double(grid_.brick_size()) * double(grid_.brick_size()) * double(grid_.brick_size());
     return double(c.count()) / full;
+  }
+  // The wire names a run by its first brick (contract §5.2); the scheduler by its run id.
+  std::uint32_t first_brick(sched::BrickId r) const { return std::uint32_t(grid_.id(runs_.run(r).first)); }
+  // The run a peer's brick id names, or -1 when it is not a run's first brick.
+  sched::BrickId run_named(std::uint32_t brick) const {
+    if (brick >= std::uint64_t(grid_.brick_count())) return -1;
+    const std::int64_t r = runs_.run_of(grid_.index(brick));
+    return first_brick(sched::BrickId(r)) == brick ? sched::BrickId(r) : -1;
   }
 
   // contract §2.1: a scene without its own transfer function waits for the histogram too.
@@ -246,6 +257,7 @@ class Manager::Impl {
   std::int64_t max_tile_pixels_ = 0;
   FrameSetup frame_;
   BrickGrid grid_;
+  RunGrid runs_;  // contract §5.2: what the scheduler calls bricks are runs of grid_'s bricks
   sched::VisibilityDag dag_;
   zmq::context_t context_;
   std::unique_ptr<ZapAuthenticator> zap_;
@@ -280,11 +292,17 @@ class Manager::Impl {
   std::vector<int> failures_;
   std::vector<std::set<int>> failed_on_;  // per brick, the agents (by index) it failed on
   std::vector<std::optional<Tile>> held_;
-  std::vector<TileRect> rects_;
+  std::vector<TileRect> rects_;  // per run: the union of the footprints of the bricks it renders
+  // Per run: the bricks it renders, front to back (contract §5.2), their cost, and the skip mask
+  // of its job (bricks offscreen or empty: bit i for brick i along the run's axis).
+  std::vector<std::vector<Index3>> run_bricks_;
+  std::vector<double> run_cost_;
+  std::vector<std::uint64_t> run_skip_;
+  std::vector<int> held_opaque_;  // per run: of its held tile's bricks, those the agent skipped as opaque
   std::vector<sched::Decision> decisions_;
   ManagedFrame result_;
   int next_agent_index_ = 0;
-  // Bricks stay where they are (docs/scheduling.md, affinity): per brick, the index of the
+  // Bricks stay where they are (docs/scheduling.md, affinity): per brick (not run), the index of the
   // agent whose tile was used last (sched::kNoGroup: none yet), and what reading a brick an
   // agent did not hold has cost so far (the scheduler's fetch_s).
   std::vector<std::int32_t> home_;
@@ -433,20 +451,63 @@ void Manager::Impl::start_frame(std::optional<Stripe> stripe) {
   cfg.policy = sched::parse_policy(o_.policy);  // checked in the constructor
   cfg.brick_cost.resize(n);
   cfg.tile_bytes.resize(n);
-  for (std::size_t b = 0; b < n; ++b) {
-    rects_[b] = tile_footprint(frame_, grid_, grid_.index(static_cast<std::int64_t>(b)));
-    if (stripe_) rects_[b] = clip_to_stripe(rects_[b], *stripe_);
-    cfg.brick_cost[b] = brick_cost(static_cast<sched::BrickId>(b));
-    cfg.tile_bytes[b] = std::uint64_t(rects_[b].pixel_count()) * bytes_per_pixel(scene_.render.tile_format);
+  run_bricks_.assign(n, {});
+  run_cost_.assign(n, 0);
+  run_skip_.assign(n, 0);
+  held_opaque_.assign(n, 0);
+  // Bricks whose footprint misses the image, or whose values the transfer function makes
+  // transparent, have nothing to render (contract §7): a run renders the others, and a run
+  // with none is skipped at once.
+  std::vector<const char*> skip_reason(n, nullptr);
+  for (std::size_t r = 0; r < n; ++r) {
+    const BrickRun run = runs_.run(static_cast<std::int64_t>(r));
+    rects_[r] = {};
+    double all_cost = 0;
+    bool any_onscreen = false;
+    for (const Index3& b : bricks_in_order(frame_, grid_, run)) {
+      TileRect rect = tile_footprint(frame_, grid_, b);
+      if (stripe_) rect = clip_to_stripe(rect, *stripe_);
+      all_cost += brick_cost(b);
+      const std::uint64_t bit = std::uint64_t(1) << (b[run.axis] - run.first[run.axis]);
+      if (rect.empty()) {
+        ++result_.output.stats.bricks_offscreen;
+        run_skip_[r] |= bit;
+        continue;
+      }
+      any_onscreen = true;
+      if (ranges_ && brick_is_empty(*ranges_, grid_, b, frame_)) {
+        ++result_.output.stats.bricks_skipped_empty;
+        run_skip_[r] |= bit;
+        continue;
+      }
+      run_bricks_[r].push_back(b);
+      run_cost_[r] += brick_cost(b);
+      rects_[r] = rect_union(rects_[r], rect);
+    }
+    if (run_bricks_[r].empty()) skip_reason[r] = any_onscreen ? "empty" : "offscreen";
+    cfg.brick_cost[r] = run_bricks_[r].empty() ? all_cost : run_cost_[r];
+    cfg.tile_bytes[r] = std::uint64_t(rects_[r].pixel_count()) * bytes_per_pixel(scene_.render.tile_format);
   }
   cfg.held_budget_bytes = o_.held_budget_bytes;
   // Shared mode: an agent keeps the bricks it read (agent_process.h cache_bytes). Inline bricks
   // are shipped with every job, so nobody holds them. The first frame has no homes: its
-  // decisions are those of a scheduler without affinity.
-  if (home_.size() != n) home_.assign(n, sched::kNoGroup);
+  // decisions are those of a scheduler without affinity. Homes are kept per brick, so they
+  // outlive a change of run axis: a run's home is the agent holding most of its bricks (the
+  // front one's on a tie).
+  const auto bricks = static_cast<std::size_t>(grid_.brick_count());
+  if (home_.size() != bricks) home_.assign(bricks, sched::kNoGroup);
   if (o_.affinity && o_.data == BrickDataMode::Shared &&
       std::any_of(home_.begin(), home_.end(), [](std::int32_t g) { return g != sched::kNoGroup; })) {
-    cfg.home = home_;
+    cfg.home.assign(n, sched::kNoGroup);
+    for (std::size_t r = 0; r < n; ++r) {
+      std::map<std::int32_t, int> votes;
+      int best = 0;
+      for (const Index3& b : run_bricks_[r]) {
+        const std::int32_t h = home_[std::size_t(grid_.id(b))];
+        if (h == sched::kNoGroup) continue;
+        if (++votes[h] > best) best = votes[h], cfg.home[r] = h;
+      }
+    }
     cfg.fetch_s = fetches_ > 0 ? fetch_seconds_ / fetches_ : 0.0;
   }
   scheduler_ = std::make_unique<sched::Scheduler>(dag_, cfg);
@@ -475,30 +536,30 @@ void Manager::Impl::start_frame(std::optional<Stripe> stripe) {
       start["fetch_s"] = cfg.fetch_s;
     }
     const Camera& cam = scene_.camera;
-    if (cam.projection == Camera::Projection::Orthographic)
+    if (cam.projection == Camera::Projection::Orthographic) {
       start["direction"] = {frame_.rays.frame().forward.x, frame_.rays.frame().forward.y,
                             frame_.rays.frame().forward.z};
-    else
-      start["eye"] = {(cam.eye.x - frame_.volume.origin.x) / frame_.volume.spacing.x / double(grid_.brick_size()),
-                      (cam.eye.y - frame_.volume.origin.y) / frame_.volume.spacing.y / double(grid_.brick_size()),
-                      (cam.eye.z - frame_.volume.origin.z) / frame_.volume.spacing.z / double(grid_.brick_size())};
+    } else {
+      // In the units of the DAG's cells: bricks, or runs on the run axis (contract §5.2).
+      std::array<double, 3> eye{};
+      for (int a = 0; a < 3; ++a)
+        eye[a] = (cam.eye[a] - frame_.volume.origin[a]) / frame_.volume.spacing[a] /
+                 (double(grid_.brick_size()) * (a == runs_.axis() ? runs_.length() : 1));
+      start["eye"] = eye;
+    }
+    if (runs_.length() > 1) {
+      start["run_length"] = runs_.length();
+      start["run_axis"] = runs_.axis();
+    }
     trace_->record(start);
   }
-  // Bricks whose footprint misses the image, or whose values the transfer function makes
-  // transparent, have nothing to render: skipped at once (contract §7).
-  for (std::size_t b = 0; b < n; ++b) {
-    const char* reason = nullptr;
-    if (rects_[b].empty()) {
-      reason = "offscreen";
-      ++result_.output.stats.bricks_offscreen;
-    } else if (ranges_ && brick_is_empty(*ranges_, grid_, grid_.index(std::int64_t(b)), frame_)) {
-      reason = "empty";
-      ++result_.output.stats.bricks_skipped_empty;
-    }
-    if (!reason) continue;
-    trace(sched::trace::skip(0, static_cast<sched::BrickId>(b), reason));
+  result_.run_length = runs_.length();
+  result_.run_axis = runs_.axis();
+  for (std::size_t r = 0; r < n; ++r) {
+    if (!skip_reason[r]) continue;
+    trace(sched::trace::skip(0, static_cast<sched::BrickId>(r), skip_reason[r]));
     ++finished_;
-    feed(sched::Event::skipped(static_cast<sched::BrickId>(b)));
+    feed(sched::Event::skipped(static_cast<sched::BrickId>(r)));
   }
   // Agents still connected from an earlier frame get the scene again.
   for (auto& [id, c] : conns_) {
@@ -554,7 +615,7 @@ ManagedFrame Manager::Impl::render_frame(std::optional<Stripe> stripe, const std
   result_.output.image = compositor_->finish();
   FrameStats& st = result_.output.stats;
   st.wall_seconds = now_s();
-  st.bricks_total = dag_.brick_count();
+  st.bricks_total = grid_.brick_count();
   st.renderer = "distributed";
   st.compositor = compositor_->name();
   st.device = std::to_string(conns_.size()) + " agents";
@@ -596,7 +657,7 @@ ManagedFrame Manager::Impl::abandon_frame() {
     for (const Copy& cp : copies_[b]) {
       Connection* c = slot_owner_[cp.slot];
       if (!c) continue;
-      proto::send(router_, proto::Cancel{frame_id_, std::uint32_t(b), cp.attempt}, {}, c->routing_id);
+      proto::send(router_, proto::Cancel{frame_id_, first_brick(sched::BrickId(b)), cp.attempt}, {}, c->routing_id);
       trace(sched::trace::cancel(0, static_cast<sched::BrickId>(b), c->index));
     }
     copies_[b].clear();
@@ -731,7 +792,10 @@ void Manager::Impl::send_job(sched::BrickId b, sched::AgentId slot, sched::CopyK
   Connection* c = slot_owner_[slot];
   proto::Job job;
   job.frame = frame_id_;
-  job.brick = static_cast<std::uint32_t>(b);
+  job.brick = first_brick(b);  // contract §5.2: the run, by its first brick, axis and length
+  job.run_axis = static_cast<std::uint8_t>(runs_.axis());
+  job.run_length = static_cast<std::uint16_t>(runs_.run(b).length);
+  job.skip = run_skip_[b];
   job.attempt = ++attempts_[b];
   job.rect = rects_[b];
   std::vector<zmq::message_t> payload;
@@ -740,12 +804,21 @@ void Manager::Impl::send_job(sched::BrickId b, sched::AgentId slot, sched::CopyK
     payload.emplace_back(alpha.data(), alpha.size() * sizeof(float));
   }
   if (o_.data == BrickDataMode::Inline) {
-    const BrickData d = load_brick(*volume_, grid_, grid_.index(b), frame_.ghost);
+    // The voxels of the bricks it renders, one after another along the run's axis.
+    std::vector<Index3> along = run_bricks_[b];
+    const int axis = runs_.axis();
+    std::sort(along.begin(), along.end(), [&](const Index3& x, const Index3& y) { return x[axis] < y[axis]; });
+    std::vector<std::byte> voxels;
+    for (const Index3& i : along) {
+      const BrickData d = load_brick(*volume_, grid_, i, frame_.ghost);
+      voxels.insert(voxels.end(), d.voxels.begin(), d.voxels.end());
+    }
     job.inline_voxels = true;
-    result_.shipped_bytes += d.voxels.size();
-    payload.emplace_back(d.voxels.data(), d.voxels.size());
+    result_.shipped_bytes += voxels.size();
+    payload.emplace_back(voxels.data(), voxels.size());
   }
   proto::send(router_, job, std::move(payload), c->routing_id);
+  ++result_.jobs_sent;
   copies_[b].push_back({job.attempt, slot});
   ++in_flight_;
   ++c->report.copies;
@@ -762,9 +835,9 @@ void Manager::Impl::on_tile(Connection& c, const proto::TileResult& t, std::vect
     ++result_.late_results;
     return;
   }
-  if (t.brick >= std::uint32_t(dag_.brick_count()))
-    return misbehaved(c.routing_id, "tile for unknown brick " + std::to_string(t.brick));
-  const auto b = static_cast<sched::BrickId>(t.brick);
+  const sched::BrickId b = run_named(t.brick);
+  if (b < 0) return misbehaved(c.routing_id, "tile for unknown brick " + std::to_string(t.brick));
+  ++result_.tiles_received;
   auto& copies = copies_[b];
   const auto copy = std::find_if(copies.begin(), copies.end(),
                                  [&](const Copy& cp) { return cp.attempt == t.attempt && slot_owner_[cp.slot] == &c; });
@@ -775,7 +848,8 @@ void Manager::Impl::on_tile(Connection& c, const proto::TileResult& t, std::vect
     return;
   }
   if (t.format != scene_.render.tile_format) return misbehaved(c.routing_id, "tile in the wrong format");
-  // contract §5: the footprint, or the part of it an agent cropped its transparent border from.
+  // contract §5: the footprint (§5.2: of the run), or the part of it an agent cropped its
+  // transparent border from.
   if (!rect_within(t.rect, rects_[b])) return misbehaved(c.routing_id, "tile rect is not within the brick's footprint");
   const std::size_t expected = std::size_t(t.rect.pixel_count()) * bytes_per_pixel(t.format);
   if (payload[0].size() != expected)
@@ -801,7 +875,7 @@ void Manager::Impl::on_tile(Connection& c, const proto::TileResult& t, std::vect
   c.report.setup_seconds += t.setup_us * 1e-6;
   c.report.read_bytes += t.read_bytes;
   if (t.read_bytes > 0) {
-    ++c.report.bricks_read;
+    c.report.bricks_read += std::max<int>(1, t.bricks_read);
     c.report.load_seconds += t.load_us * 1e-6;
     fetch_seconds_ += t.load_us * 1e-6;
     ++fetches_;
@@ -811,7 +885,7 @@ void Manager::Impl::on_tile(Connection& c, const proto::TileResult& t, std::vect
   result_.output.stats.samples += t.samples;
   result_.output.stats.render_seconds += render_s;
   // Online speed: seconds per unit brick cost, the median of what this agent has returned.
-  c.seconds_per_cost.push_back(render_s / std::max(1e-9, brick_cost(b)));
+  c.seconds_per_cost.push_back(render_s / std::max(1e-9, run_cost_[b]));
   auto sorted = c.seconds_per_cost;
   std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
   const double spc = std::max(1e-6, sorted[sorted.size() / 2]) * double(c.slots.size());
@@ -821,10 +895,17 @@ void Manager::Impl::on_tile(Connection& c, const proto::TileResult& t, std::vect
   trace(returned);
   if (!held_[b]) {
     held_[b] = std::move(tile);
-    if (home_[b] == c.index) ++result_.bricks_at_home;
-    home_[b] = c.index;
+    for (const Index3& i : run_bricks_[b]) {
+      std::int32_t& home = home_[std::size_t(grid_.id(i))];
+      if (home == c.index) ++result_.bricks_at_home;
+      home = c.index;
+    }
     ++c.report.jobs;
-    ++result_.output.stats.bricks_rendered;
+    // The agent skipped those of the run's bricks it found opaque (contract §7.2).
+    const int opaque = std::min<int>(t.bricks_opaque, int(run_bricks_[b].size()));
+    result_.output.stats.bricks_rendered += std::int64_t(run_bricks_[b].size()) - opaque;
+    result_.output.stats.bricks_skipped_opaque += opaque;
+    held_opaque_[b] = opaque;
     feed(sched::Event::result(b, slot));
   } else {
     // Another copy's tile is held already. This is still this slot's result: told as a result
@@ -852,8 +933,9 @@ void Manager::Impl::on_failed(Connection& c, const proto::Failed& f, std::vector
     drop(c.routing_id, "cannot load the scene");
     return;
   }
-  if (!scheduler_ || f.frame != frame_id_ || f.brick >= copies_.size()) return;
-  const auto b = static_cast<sched::BrickId>(f.brick);
+  if (!scheduler_ || f.frame != frame_id_) return;
+  const sched::BrickId b = run_named(f.brick);
+  if (b < 0) return;
   auto& copies = copies_[b];
   const auto copy = std::find_if(copies.begin(), copies.end(),
                                  [&](const Copy& cp) { return cp.attempt == f.attempt && slot_owner_[cp.slot] == &c; });
@@ -870,10 +952,12 @@ void Manager::Impl::on_failed(Connection& c, const proto::Failed& f, std::vector
   // fails the frame only once it failed on two agents (or on the only one there is).
   const bool agent_broken = ++c.failures_in_a_row >= o_.max_attempts && conns_.size() > 1;
   if (failures_[b] >= o_.max_attempts && (failed_on_[b].size() >= 2 || conns_.size() == 1)) {
-    const Index3 i = grid_.index(b);
-    frame_error_ = "brick " + std::to_string(b) + " (" + std::to_string(i[0]) + ", " + std::to_string(i[1]) + ", " +
-                   std::to_string(i[2]) + ") failed on " + std::to_string(failures_[b]) +
-                   " attempts; last error: " + why;
+    const Index3 i = grid_.index(f.brick);
+    const int length = runs_.run(b).length;
+    frame_error_ =
+        (length > 1 ? "the run of " + std::to_string(length) + " bricks from brick " : std::string("brick ")) +
+        std::to_string(f.brick) + " (" + std::to_string(i[0]) + ", " + std::to_string(i[1]) + ", " +
+        std::to_string(i[2]) + ") failed on " + std::to_string(failures_[b]) + " attempts; last error: " + why;
     return;
   }
   if (agent_broken) {
@@ -977,9 +1061,14 @@ void Manager::Impl::carry_out() {
         if (r.tau < 1 && (r.pass_alpha || r.skip_opaque) && scheduler_->flag(d.brick) == 0) {
           alpha.resize(static_cast<std::size_t>(rects_[d.brick].pixel_count()));
           compositor_->read_alpha(stripe_ ? in_stripe(rects_[d.brick], *stripe_) : rects_[d.brick], alpha);
-          if (r.skip_opaque && footprint_is_opaque(frame_, grid_, grid_.index(d.brick), rects_[d.brick], alpha)) {
+          // A run is skipped when each of its bricks is (every pixel of the run's rect whose ray
+          // owns a sample in the brick is opaque); the agent skips those of a run it renders.
+          const auto& bricks = run_bricks_[d.brick];
+          if (r.skip_opaque && std::all_of(bricks.begin(), bricks.end(), [&](const Index3& i) {
+                return footprint_is_opaque(frame_, grid_, i, rects_[d.brick], alpha);
+              })) {
             trace(sched::trace::skip(0, d.brick, "opaque"));
-            ++result_.output.stats.bricks_skipped_opaque;
+            result_.output.stats.bricks_skipped_opaque += std::int64_t(bricks.size());
             ++finished_;
             feed(sched::Event::skipped(d.brick));
             break;
@@ -998,7 +1087,7 @@ void Manager::Impl::carry_out() {
             continue;
           }
           if (Connection* c = slot_owner_[cp->slot])
-            proto::send(router_, proto::Cancel{frame_id_, std::uint32_t(d.brick), cp->attempt}, {}, c->routing_id);
+            proto::send(router_, proto::Cancel{frame_id_, first_brick(d.brick), cp->attempt}, {}, c->routing_id);
           Connection* owner = slot_owner_[cp->slot];
           trace(sched::trace::cancel(0, d.brick, owner ? owner->index : -1));
           const std::uint16_t attempt = cp->attempt;
@@ -1014,7 +1103,9 @@ void Manager::Impl::carry_out() {
         // Holding the tile would break the held-tile budget: the brick is sent again later.
         if (held_[d.brick]) {
           held_[d.brick].reset();
-          --result_.output.stats.bricks_rendered;
+          const int opaque = std::exchange(held_opaque_[d.brick], 0);
+          result_.output.stats.bricks_rendered -= std::int64_t(run_bricks_[d.brick].size()) - opaque;
+          result_.output.stats.bricks_skipped_opaque -= opaque;
         }
         trace(sched::trace::drop(0, d.brick, "budget"));
         break;
@@ -1023,6 +1114,7 @@ void Manager::Impl::carry_out() {
           if (stripe_) held_[d.brick]->rect = in_stripe(held_[d.brick]->rect, *stripe_);
           compositor_->composite(*held_[d.brick]);
           held_[d.brick].reset();
+          ++result_.tiles_composited;
         }
         ++finished_;
         trace(sched::trace::composite(0, d.brick));

@@ -38,6 +38,9 @@ struct ManagerOptions {
   // Bricks stay where they are (docs/scheduling.md, affinity): from the second frame on, a brick
   // prefers the agent that rendered it last (Shared mode).
   bool affinity = true;
+  // contract §5.2: agents render runs of this many bricks along the view's main axis and send
+  // one tile a run (1: a tile a brick). The scheduler schedules runs.
+  int run_length = 1;
   std::string trace_path;                 // JSON lines, the simulator's format
   bool progress = false;                  // a progress bar on stderr (a terminal)
   bool log_progress = true;               // plain progress lines
@@ -63,7 +66,7 @@ struct AgentReport {
   double setup_seconds = 0;
   double load_seconds = 0;       // reading bricks it did not hold
   std::uint64_t read_bytes = 0;  // voxel bytes it read from the volume (Shared mode)
-  int bricks_read = 0;           // tiles used whose brick it had to read
+  int bricks_read = 0;           // bricks it had to read (did not hold)
 };
 
 struct ManagedFrame {
@@ -79,7 +82,14 @@ struct ManagedFrame {
   double wasted_agent_seconds = 0;  // agent time spent on tiles dropped for the held-tile budget
   std::uint64_t shipped_bytes = 0;  // voxel bytes the manager sent with jobs (Inline mode)
   int bricks_at_home = 0;           // bricks rendered by the agent that rendered them the frame before
-  bool superseded = false;          // abandoned for a newer frame: no image
+  // contract §5.2: the frame's runs (length, axis) and the messages they cost: jobs sent (copies
+  // included) and tiles received (used or not), besides heartbeats and the scene.
+  int run_length = 1;
+  int run_axis = 0;
+  int jobs_sent = 0;
+  int tiles_received = 0;
+  int tiles_composited = 0;
+  bool superseded = false;  // abandoned for a newer frame: no image
 };
 
 // The manager never reads a voxel in Shared mode: it knows the volume by its header

@@ -87,6 +87,7 @@ void body(wire::Writer& w, const Job& m) {
   w.put(m.frame).put(m.brick).put(m.attempt);
   w.put<std::uint8_t>(m.has_alpha ? 1 : 0).put<std::uint8_t>(m.inline_voxels ? 1 : 0);
   put_rect(w, m.rect);
+  w.put(m.run_axis).put(m.run_length).put(m.skip);
 }
 void body(wire::Writer& w, const TileResult& m) {
   w.put(m.frame)
@@ -95,7 +96,13 @@ void body(wire::Writer& w, const TileResult& m) {
       .put<std::uint8_t>(static_cast<std::uint8_t>(m.format))
       .put<std::uint8_t>(0);
   put_rect(w, m.rect);
-  w.put(m.samples).put(m.render_us).put(m.setup_us).put(m.load_us).put(m.read_bytes);
+  w.put(m.samples)
+      .put(m.render_us)
+      .put(m.setup_us)
+      .put(m.load_us)
+      .put(m.read_bytes)
+      .put(m.bricks_read)
+      .put(m.bricks_opaque);
 }
 void body(wire::Writer&, const Heartbeat&) {}
 void body(wire::Writer& w, const Cancel& m) { w.put(m.frame).put(m.brick).put(m.attempt); }
@@ -139,16 +146,27 @@ bool flag(std::uint8_t v, const char* name, std::string& why) {
 }
 bool read_body(wire::Reader& r, Job& m, std::string& why) {
   std::uint8_t a = 0, v = 0;
-  if (!(r.get(m.frame) && r.get(m.brick) && r.get(m.attempt) && r.get(a) && r.get(v) && get_rect(r, m.rect)))
+  if (!(r.get(m.frame) && r.get(m.brick) && r.get(m.attempt) && r.get(a) && r.get(v) && get_rect(r, m.rect) &&
+        r.get(m.run_axis) && r.get(m.run_length) && r.get(m.skip)))
     return false;
   m.has_alpha = a != 0;
   m.inline_voxels = v != 0;
-  return flag(a, "job has_alpha", why) && flag(v, "job inline_voxels", why);
+  if (!(flag(a, "job has_alpha", why) && flag(v, "job inline_voxels", why))) return false;
+  // contract §5.2: what a run is without the grid; whether it lies in the grid is the agent's check.
+  if (m.run_axis > 2) return refuse(why, "job run axis " + std::to_string(m.run_axis) + " is not 0, 1 or 2");
+  if (m.run_length < 1 || m.run_length > std::uint16_t(kMaxRunLength))
+    return refuse(why,
+                  "job run length " + std::to_string(m.run_length) + " is not in 1.." + std::to_string(kMaxRunLength));
+  const std::uint64_t all = m.run_length >= 64 ? ~std::uint64_t(0) : (std::uint64_t(1) << m.run_length) - 1;
+  if (m.skip & ~all) return refuse(why, "job skip mask names bricks beyond the run's " + std::to_string(m.run_length));
+  if (m.skip == all) return refuse(why, "job skips every brick of its run");
+  return true;
 }
 bool read_body(wire::Reader& r, TileResult& m, std::string& why) {
   std::uint8_t format = 0, pad = 0;
   if (!(r.get(m.frame) && r.get(m.brick) && r.get(m.attempt) && r.get(format) && r.get(pad) && get_rect(r, m.rect) &&
-        r.get(m.samples) && r.get(m.render_us) && r.get(m.setup_us) && r.get(m.load_us) && r.get(m.read_bytes)))
+        r.get(m.samples) && r.get(m.render_us) && r.get(m.setup_us) && r.get(m.load_us) && r.get(m.read_bytes) &&
+        r.get(m.bricks_read) && r.get(m.bricks_opaque)))
     return false;
   if (format > 2) return refuse(why, "tile format " + std::to_string(format) + " unknown");
   if (pad != 0) return refuse(why, "tile pad byte is " + std::to_string(pad) + ", not 0");

@@ -1,5 +1,5 @@
 #pragma once
-// The manager–agent protocol, version 2 (docs/protocol.md). Each message is a ZeroMQ multipart
+// The manager–agent protocol, version 3 (docs/protocol.md). Each message is a ZeroMQ multipart
 // message: one fixed little-endian header frame (decoded here, size checked exactly), then the
 // payload frames its type defines. Decoding never trusts a length: a frame whose size does not
 // match its type is refused with a message saying why.
@@ -9,13 +9,15 @@
 #include <variant>
 #include <vector>
 
+#include "host/frame/brick_runs.h"
 #include "host/render/tile.h"
 #include "host/volume/brick_ranges.h"
 
 namespace bc::protocol {
 
 constexpr std::uint32_t kMagic = 0x54534342;  // "BCST"
-constexpr std::uint16_t kVersion = 2;         // 2: tiles carry the agent's set-up and read figures
+// 2: tiles carry the agent's set-up and read figures; 3: a job names a run of bricks (contract §5.2).
+constexpr std::uint16_t kVersion = 3;
 
 enum class AgentKind : std::uint8_t { Cpu = 0, Vulkan = 1 };
 
@@ -36,8 +38,15 @@ struct Scene {
 struct SceneReady {
   std::uint32_t frame = 0;
 };
-// manager -> agent: render a brick. Payload frames, in order: alpha_in (rect float32s) when
-// has_alpha; the brick's voxels (BrickGrid::points, volume type) when inline_voxels.
+static_assert(kMaxRunLength <= 64, "a job's skip mask has one bit a brick of its run (contract §5.2)");
+
+// manager -> agent: render a run of bricks (contract §5.2; one brick when run_length is 1) and
+// composite them into one tile. `brick` is the run's first brick (the lowest index on
+// run_axis), the run the next run_length bricks along run_axis; bit i of `skip` set: brick
+// i of the run has nothing to render (offscreen or empty, contract §7), so it is not rendered.
+// `rect` is the union of the footprints of the bricks rendered. Payload frames, in order:
+// alpha_in (rect float32s) when has_alpha; the voxels of the bricks rendered (BrickGrid::points,
+// volume type, one after the other in the order of the run's axis) when inline_voxels.
 struct Job {
   std::uint32_t frame = 0;
   std::uint32_t brick = 0;
@@ -45,6 +54,9 @@ struct Job {
   bool has_alpha = false;
   bool inline_voxels = false;
   TileRect rect;
+  std::uint8_t run_axis = 0;
+  std::uint16_t run_length = 1;
+  std::uint64_t skip = 0;
 };
 // agent -> manager: a rendered tile. Payload frame: the pixels (rect x bytes_per_pixel(format)).
 struct TileResult {
@@ -58,8 +70,10 @@ struct TileResult {
   // The agent's per-frame fixed cost (its scene's set-up, the renderer's begin_frame), told
   // with the first tile of the frame that paid it; 0 on the others.
   std::uint32_t setup_us = 0;
-  std::uint32_t load_us = 0;     // reading this brick's voxels (0: it held them)
-  std::uint64_t read_bytes = 0;  // voxel bytes read from the volume for this brick (0: held or inline)
+  std::uint32_t load_us = 0;        // reading the job's bricks' voxels (0: it held them)
+  std::uint64_t read_bytes = 0;     // voxel bytes read from the volume for the job (0: held or inline)
+  std::uint16_t bricks_read = 0;    // the job's bricks it read (did not hold)
+  std::uint16_t bricks_opaque = 0;  // the run's bricks it skipped as opaque (contract §7.2)
 };
 struct Heartbeat {};
 // manager -> agent: drop this job (another copy won, or the frame is over).

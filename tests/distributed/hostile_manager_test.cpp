@@ -149,6 +149,12 @@ TEST(HostileManager, JobsWhoseFieldsDoNotMatchTheFrameAreRefusedAndAGoodOneStill
     proto::Job voxels = job(rect);
     voxels.inline_voxels = true;
     v.emplace_back(voxels, frames_of({"xx"}));  // voxels in a shared-mode frame
+    proto::Job run = job(rect);  // contract §5.2: a run of 2 from brick (1, 1, 0) leaves the 2 x 2 x 2 grid
+    run.run_length = 2;
+    v.emplace_back(run, frames_of({}));
+    proto::Job pair = job(rect, 2);  // a run that fits, with the rect of one brick only
+    pair.run_length = 2;
+    v.emplace_back(pair, frames_of({}));
     return v;
   }();
   for (const auto& [j, payload] : bad) {
@@ -157,6 +163,9 @@ TEST(HostileManager, JobsWhoseFieldsDoNotMatchTheFrameAreRefusedAndAGoodOneStill
     t.manager.send(j, std::move(copy));
     const std::string why = failure_text(t.manager.next());
     EXPECT_EQ(why.rfind("job refused: ", 0), 0u) << why;
+    if (j.run_length == 2 && j.brick == 3) {
+      EXPECT_NE(why.find("run of 2 bricks from brick 3 leaves the grid on axis 0"), std::string::npos) << why;
+    }
   }
   t.manager.send(job(rect));
   const auto tile = t.manager.next();

@@ -1,5 +1,6 @@
 add_executable(brickcast_frame_tests
   stripes_test.cpp
+  brick_runs_test.cpp
   large_image_test.cpp
   png_stream_writer_test.cpp
 )

@@ -10,7 +10,7 @@ import struct
 import zlib
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-MAGIC, VERSION = 0x54534342, 2
+MAGIC, VERSION = 0x54534342, 3
 
 
 def frames(*fs):
@@ -43,14 +43,19 @@ def survey_result(id_, window, rs, hist=None):
 
 def protocol():
     hello = header(1, struct.pack("<BHHIB", 1, 8, 2, 4242, 8) + b"lavapipe")
-    job = header(4, struct.pack("<IIHBB", 3, 7, 1, 1, 0) + rect(0, 0, 2, 2))
-    tile = header(5, struct.pack("<IIHBB", 3, 7, 1, 0, 0) + rect(0, 0, 2, 2) + struct.pack("<QIIIQ", 1000, 250, 30, 20, 4096))
+    # A job: frame, brick, attempt, has_alpha, inline_voxels, rect, then its run (contract §5.2):
+    # u8 axis, u16 length, u64 skip mask.
+    job = header(4, struct.pack("<IIHBB", 3, 7, 1, 1, 0) + rect(0, 0, 2, 2) + struct.pack("<BHQ", 0, 1, 0))
+    run_job = header(4, struct.pack("<IIHBB", 3, 7, 1, 0, 0) + rect(0, 0, 2, 2) + struct.pack("<BHQ", 2, 4, 0b0100))
+    tile = header(5, struct.pack("<IIHBB", 3, 7, 1, 0, 0) + rect(0, 0, 2, 2) +
+                  struct.pack("<QIIIQHH", 1000, 250, 30, 20, 4096, 2, 1))
     sr = survey_result(1, (0.0, 255.0), [(0.0, 10.0, 0), (float("inf"), float("-inf"), 1)])
     return {
         "hello": b"\x01" + frames(hello),
         "scene": b"\x00" + frames(header(2, struct.pack("<I", 3)), b'{"volume": {}}', b'{"data": "shared"}'),
         "scene_ready": b"\x01" + frames(header(3, struct.pack("<I", 3))),
         "job_alpha": b"\x00" + frames(job, struct.pack("<4f", 0, 0.5, 1, 0)),
+        "job_run": b"\x00" + frames(run_job),
         "tile": b"\x01" + frames(tile, struct.pack("<16f", *([0.25] * 16))),
         "heartbeat": b"\x00" + frames(header(6)),
         "cancel": b"\x00" + frames(header(7, struct.pack("<IIH", 3, 7, 1))),

@@ -22,6 +22,9 @@ std::vector<Message> one_of_each() {
   j.attempt = 2;
   j.has_alpha = true;
   j.rect = {1, 2, 3, 4};
+  j.run_axis = 2;
+  j.run_length = 4;
+  j.skip = 0b0101;
   TileResult t;
   t.frame = 4;
   t.brick = 9;
@@ -33,6 +36,8 @@ std::vector<Message> one_of_each() {
   t.setup_us = 7;
   t.load_us = 3;
   t.read_bytes = 287496;
+  t.bricks_read = 3;
+  t.bricks_opaque = 1;
   SurveyResult r;
   r.id = 5;
   r.has_window = true;
@@ -74,7 +79,7 @@ TEST(Messages, BadMagicVersionTypeAndFieldValuesAreRefusedWithTheReason) {
     return decode(copy.data(), copy.size()).error;
   };
   EXPECT_EQ(with(0, std::byte{0}), "bad magic");
-  EXPECT_EQ(with(4, std::byte{9}), "protocol version 9 (this side speaks 2)");
+  EXPECT_EQ(with(4, std::byte{9}), "protocol version 9 (this side speaks 3)");
   EXPECT_EQ(with(6, std::byte{99}), "unknown message type 99");
   Hello h;
   h.inflight = 0;  // a hello with no job slot
@@ -89,6 +94,28 @@ TEST(Messages, BadMagicVersionTypeAndFieldValuesAreRefusedWithTheReason) {
   auto jb = encode(Job{});
   jb[8 + 10] = std::byte{2};  // has_alpha is a flag
   EXPECT_EQ(decode(jb.data(), jb.size()).error, "job has_alpha is 2, not 0 or 1");
+}
+
+TEST(Messages, AJobWhoseRunIsNoRunIsRefusedWithTheReason) {
+  // contract §5.2: a run lies on axis 0..2, holds 1..64 bricks, and its skip mask names only
+  // bricks of the run and not all of them (a job with nothing to render is never sent).
+  auto refused = [](auto change) {
+    Job j;
+    change(j);
+    const auto bytes = encode(j);
+    const Decoded d = decode(bytes.data(), bytes.size());
+    return d.message ? std::string("(accepted)") : d.error;
+  };
+  EXPECT_EQ(refused([](Job& j) { j.run_axis = 3; }), "job run axis 3 is not 0, 1 or 2");
+  EXPECT_EQ(refused([](Job& j) { j.run_length = 0; }), "job run length 0 is not in 1..64");
+  EXPECT_EQ(refused([](Job& j) { j.run_length = 65; }), "job run length 65 is not in 1..64");
+  EXPECT_EQ(refused([](Job& j) { j.run_length = 0xffff; }), "job run length 65535 is not in 1..64");
+  EXPECT_EQ(refused([](Job& j) { j.run_length = 4, j.skip = 0b10000; }),
+            "job skip mask names bricks beyond the run's 4");
+  EXPECT_EQ(refused([](Job& j) { j.run_length = 4, j.skip = 0b1111; }), "job skips every brick of its run");
+  EXPECT_EQ(refused([](Job& j) { j.run_length = 64, j.skip = ~std::uint64_t(0); }), "job skips every brick of its run");
+  EXPECT_EQ(refused([](Job& j) { j.run_length = 64, j.skip = ~std::uint64_t(0) >> 1; }), "(accepted)");
+  EXPECT_EQ(refused([](Job& j) { j.run_length = 1; }), "(accepted)");
 }
 
 TEST(Messages, TileWithANonzeroPadByteIsRefusedWithTheReason) {

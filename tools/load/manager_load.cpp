@@ -2,10 +2,12 @@
 // of this process) that answer each job after a fixed delay with a transparent tile of the job's
 // footprint, so that the manager, not rendering, is what is measured (issue #12's load test).
 //   brickcast_manager_load [--agents 64,256,1024] [--bricks 32] [--image 2048] [--delay-ms 2]
-//                          [--format rgba32f|rgba16f|rgba8] [--inflight 2] [--json out.json]
+//                          [--format rgba32f|rgba16f|rgba8] [--inflight 2] [--run-length 1] [--json out.json]
 // Prints per N: decisions (jobs sent) per second, tiles composited per second, tile MB/s into the
 // manager, the manager thread's CPU share, peak RSS, frame time, agents that went silent or were
-// lost (a missed heartbeat), and which resource saturated first.
+// lost (a missed heartbeat), and which resource saturated first. With --run-length K the manager
+// sends runs of K bricks (contract §5.2) and the synthetic agents answer one tile a run, over the
+// run's footprint.
 #include <sys/resource.h>
 #include <time.h>
 
@@ -181,13 +183,14 @@ void run_agents(const std::string& endpoint, int n, int inflight, std::chrono::m
 }
 
 json measure(int n, int bricks, int image, double delay_ms, const std::string& format, int inflight,
-             const std::string& policy) {
+             const std::string& policy, int run_length) {
   ensure_descriptors(n);
   const bc::Scene scene = load_scene(bricks, image, format);
   bc::ManagerOptions o;
   o.policy = policy;
   o.log_progress = false;
   o.min_agents = n;
+  o.run_length = run_length;
   o.no_agents_timeout_s = 60;
   const double rss0 = rss_mib();
   bc::Manager manager(scene, o);
@@ -223,8 +226,10 @@ json measure(int n, int bricks, int image, double delay_ms, const std::string& f
   if (!error.empty()) throw bc::Error("load test with " + std::to_string(n) + " agents: " + error);
   std::uint64_t sends = 0;
   for (const auto& a : f.agents) sends += std::uint64_t(a.copies);
-  const int composited = f.output.stats.bricks_total - f.output.stats.bricks_offscreen;
+  const int composited = f.tiles_composited;
   return {{"agents", n},
+          {"run_length", run_length},
+          {"bricks_composited_per_s", double(f.output.stats.bricks_rendered) / wall},
           {"bricks", f.output.stats.bricks_total},
           {"image", image},
           {"format", format},
@@ -254,7 +259,7 @@ json measure(int n, int bricks, int image, double delay_ms, const std::string& f
 int main(int argc, char** argv) {
   CLI::App app{"brickcast_manager_load: one manager, N synthetic agents"};
   std::string agent_list = "64,256,1024";
-  int bricks = 32, image = 2048, inflight = 2;
+  int bricks = 32, image = 2048, inflight = 2, run_length = 1;
   double delay_ms = 2;
   std::string format = "rgba32f", json_out, policy = "combined";
   app.add_option("--agents", agent_list, "Comma-separated agent counts");
@@ -264,23 +269,26 @@ int main(int argc, char** argv) {
   app.add_option("--format", format, "Tile format")->check(CLI::IsMember({"rgba32f", "rgba16f", "rgba8"}));
   app.add_option("--inflight", inflight, "Jobs in flight per agent")->check(CLI::Range(1, 16));
   app.add_option("--policy", policy, "Scheduling policy (docs/scheduling.md)");
+  app.add_option("--run-length", run_length, "Bricks a synthetic agent answers with one tile (contract §5.2)")
+      ->check(CLI::Range(1, 64));
   app.add_option("--json", json_out, "Write the figures as JSON");
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::warn);
   try {
     json all = json::array();
     std::stringstream list(agent_list);
-    std::printf("%7s %8s %12s %12s %10s %9s %10s %10s %9s %6s\n", "agents", "bricks", "decisions/s", "tiles/s",
-                "tile MB/s", "mgr CPU", "all cores", "peak RSS", "frame s", "lost");
+    std::printf("%7s %4s %8s %12s %12s %10s %10s %9s %10s %10s %9s %6s\n", "agents", "run", "bricks", "decisions/s",
+                "tiles/s", "bricks/s", "tile MB/s", "mgr CPU", "all cores", "peak RSS", "frame s", "lost");
     for (std::string item; std::getline(list, item, ',');) {
       const int n = std::stoi(item);
       if (n < 1 || n > 8192) throw bc::Error("--agents " + item + ": must lie in 1..8192");
-      json r = measure(n, bricks, image, delay_ms, format, inflight, policy);
-      std::printf("%7d %8d %12.0f %12.0f %10.0f %8.0f%% %5.2f of %d %6.0f MiB %9.2f %6d\n", n, r["bricks"].get<int>(),
-                  r["decisions_per_s"].get<double>(), r["tiles_composited_per_s"].get<double>(),
-                  r["tile_mb_per_s"].get<double>(), 100 * r["manager_cpu_share"].get<double>(),
-                  r["process_cpu_cores"].get<double>(), r["cores"].get<int>(), r["peak_rss_mib"].get<double>(),
-                  r["frame_seconds"].get<double>(), r["agents_lost"].get<int>() + r["agents_silent"].get<int>());
+      json r = measure(n, bricks, image, delay_ms, format, inflight, policy, run_length);
+      std::printf("%7d %4d %8d %12.0f %12.0f %10.0f %10.0f %8.0f%% %5.2f of %d %6.0f MiB %9.2f %6d\n", n, run_length,
+                  r["bricks"].get<int>(), r["decisions_per_s"].get<double>(), r["tiles_composited_per_s"].get<double>(),
+                  r["bricks_composited_per_s"].get<double>(), r["tile_mb_per_s"].get<double>(),
+                  100 * r["manager_cpu_share"].get<double>(), r["process_cpu_cores"].get<double>(),
+                  r["cores"].get<int>(), r["peak_rss_mib"].get<double>(), r["frame_seconds"].get<double>(),
+                  r["agents_lost"].get<int>() + r["agents_silent"].get<int>());
       std::fflush(stdout);
       all.push_back(r);
     }
