@@ -63,6 +63,25 @@ TEST(BrickRuns, InlineVoxelsOfARunEqualInProcess) {
   EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-6);
 }
 
+TEST(BrickRuns, AVulkanAgentRendersRunsToo) {
+  // The run is composited on the agent's CPU whatever its caster: only BrickRenderer is used.
+  const test::Reference ref(orthographic_scene());
+  ManagerOptions o = test::quick_manager("dynamic");
+  o.run_length = 4;
+  Manager manager(ref.scene, o);
+  AgentPool vulkan = test::cpu_agents(1);
+  vulkan.device = "vulkan";
+  const auto agent = launch_agents(vulkan, manager.endpoints().front(), {"--inflight", "2"}, BRICKCAST_EXE);
+  const ManagedFrame f = manager.render_frame();
+  manager.dismiss_agents();
+  ASSERT_EQ(f.agents.size(), 1u);
+  EXPECT_EQ(f.agents[0].kind, "vulkan");
+  EXPECT_EQ(f.malformed, 0);
+  EXPECT_LT(f.tiles_composited, f.output.stats.bricks_rendered);
+  // The CPU and Vulkan casters take the same samples; they differ by float rounding only.
+  EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-4);
+}
+
 TEST(BrickRuns, RunsOfOneAreATileABrick) {
   const test::Reference ref(test::distributed_scene());
   const ManagedFrame f = render_with_runs(ref, 1, "dynamic");
