@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "host/scene/scene_parser.h"
+#include "host/volume/dicom_volume_source.h"
 
 namespace bc {
 
@@ -17,7 +18,7 @@ bool is_hdf5_name(const fs::path& p) {
 
 // The scene's `volume` key for a path given where a scene goes: a Zarr folder (.zarray, or an
 // OME-Zarr group's .zattrs/.zgroup), any other folder a DICOM series, an HDF5 file (its only 3-D
-// dataset, or FILE.h5:/path/in/file), else a volume file (NIfTI, NRRD, MetaImage).
+// dataset, or FILE.h5:/path/in/file), a DICOMDIR, else a volume file (NIfTI, NRRD, MetaImage).
 nlohmann::json volume_key(const fs::path& input) {
   std::error_code ec;
   const std::string text = input.string();
@@ -34,6 +35,7 @@ nlohmann::json volume_key(const fs::path& input) {
       if (fs::exists(dir / marker, ec)) return {{"zarr", dir.string()}};
     return {{"dicom", dir.string()}};
   }
+  if (is_dicomdir_name(input)) return {{"dicom", abs.string()}};
   return {{"file", abs.string()}};
 }
 

@@ -6,10 +6,13 @@
 #include <gdcmDirectory.h>
 #include <gdcmImage.h>
 #include <gdcmImageReader.h>
+#include <gdcmReader.h>
 #include <gdcmScanner.h>
+#include <gdcmSequenceOfItems.h>
 #include <gdcmTag.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -96,18 +99,75 @@ struct Plan {
 
 std::string folder_label(const fs::path& dir) { return "dicom " + dir.string(); }
 
-Plan plan_series(const VolumeSpec& spec) {
-  const std::string label = folder_label(spec.path);
-  std::error_code ec;
-  if (!fs::is_directory(spec.path, ec)) throw Error(label + ": not a folder (a DICOM series is a folder of slices)");
+// The image files a DICOMDIR (PS3.10 media directory) lists: each IMAGE record's
+// ReferencedFileID, its components joined under the DICOMDIR's folder. A component that could
+// leave that folder ("..", ".", a separator, empty) or a listed file that is missing is refused
+// naming the record's value: the DICOMDIR is as hostile as any other input.
+std::vector<std::string> dicomdir_images(const fs::path& dicomdir) {
+  const std::string label = "DICOMDIR " + dicomdir.string();
+  gdcm::Reader reader;
+  reader.SetFileName(dicomdir.c_str());
+  if (!reader.Read()) throw Error(label + ": not a DICOM file GDCM can read");
+  const gdcm::DataSet& ds = reader.GetFile().GetDataSet();
+  const gdcm::Tag kRecords(0x0004, 0x1220), kRecordType(0x0004, 0x1430), kFileId(0x0004, 0x1500);
+  if (!ds.FindDataElement(kRecords)) throw Error(label + ": not a DICOMDIR (no directory record sequence)");
+  const gdcm::SmartPointer<gdcm::SequenceOfItems> records = ds.GetDataElement(kRecords).GetValueAsSQ();
+  if (!records) throw Error(label + ": its directory record sequence cannot be read");
+  const auto value = [](const gdcm::DataSet& item, const gdcm::Tag& t) {
+    if (!item.FindDataElement(t)) return std::string();
+    const gdcm::ByteValue* v = item.GetDataElement(t).GetByteValue();
+    return v ? trim(std::string(v->GetPointer(), v->GetLength())) : std::string();
+  };
   std::vector<std::string> files;
-  for (const auto& e : fs::directory_iterator(spec.path, ec)) {
+  for (gdcm::SequenceOfItems::SizeType i = 1; i <= records->GetNumberOfItems(); ++i) {
+    const gdcm::DataSet& item = records->GetItem(i).GetNestedDataSet();
+    if (value(item, kRecordType) != "IMAGE") continue;
+    const std::string id = value(item, kFileId);
+    if (id.empty()) throw Error(label + ": IMAGE record " + std::to_string(i) + " has no ReferencedFileID");
+    fs::path file = dicomdir.parent_path();
+    for (std::size_t at = 0;;) {
+      const std::size_t end = std::min(id.find('\\', at), id.size());
+      const std::string part = trim(id.substr(at, end - at));
+      if (part.empty() || part == "." || part == ".." || part.find('/') != std::string::npos)
+        throw Error(label + ": ReferencedFileID \"" + id + "\" would leave the DICOMDIR's folder");
+      file /= part;
+      if (end >= id.size()) break;
+      at = end + 1;
+    }
+    std::error_code ec;
+    if (!fs::is_regular_file(file, ec))
+      throw Error(label + ": lists " + file.string() + " (ReferencedFileID \"" + id + "\"), which is missing");
+    if (files.size() >= kMaxFiles) throw Error(label + ": more than " + std::to_string(kMaxFiles) + " images listed");
+    files.push_back(file.string());
+  }
+  if (files.empty()) throw Error(label + ": lists no IMAGE record");
+  return files;
+}
+
+// The files to scan: those a DICOMDIR lists (given itself, or found in the folder: a CD's
+// images sit in subfolders beneath it), else every file of the folder.
+std::vector<std::string> series_files(const fs::path& path, const std::string& label) {
+  std::error_code ec;
+  if (fs::is_regular_file(path, ec)) {
+    if (!is_dicomdir_name(path)) throw Error(label + ": not a folder of slices or a DICOMDIR");
+    return dicomdir_images(path);
+  }
+  if (!fs::is_directory(path, ec)) throw Error(label + ": not a folder (a DICOM series is a folder of slices)");
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(path, ec)) {
     if (!e.is_regular_file(ec)) continue;
+    if (is_dicomdir_name(e.path())) return dicomdir_images(e.path());
     if (files.size() >= kMaxFiles)
       throw Error(label + ": more than " + std::to_string(kMaxFiles) + " files: not one series' folder");
     files.push_back(e.path().string());
   }
   if (ec) throw Error(label + ": cannot list: " + ec.message());
+  return files;
+}
+
+Plan plan_series(const VolumeSpec& spec) {
+  const std::string label = folder_label(spec.path);
+  std::vector<std::string> files = series_files(spec.path, label);
   std::sort(files.begin(), files.end());
 
   gdcm::Scanner scanner;
@@ -269,6 +329,12 @@ void store_value(std::byte* out, double v) {
 }
 
 }  // namespace
+
+bool is_dicomdir_name(const std::filesystem::path& p) {
+  std::string name = p.filename().string();
+  for (char& c : name) c = char(std::toupper(static_cast<unsigned char>(c)));
+  return name == "DICOMDIR";
+}
 
 VolumeInfo read_dicom_volume_info(const VolumeSpec& spec) { return plan_series(spec).info; }
 

@@ -86,7 +86,7 @@ std::pair<std::string, std::string> render_both(const fs::path& dir, const std::
   return {slurp(direct), slurp(scene_png)};
 }
 
-TEST(VolumeInput, ZarrHdf5AndDicomGivenAsTheSceneRenderAsTheirExplicitScenes) {
+TEST(VolumeInput, ZarrHdf5DicomAndADicomdirGivenAsTheSceneRenderAsTheirExplicitScenes) {
   const PrivateDir dir("brickcast-volume-input");
   const fs::path zarr = dir.path() / "v.zarr", h5 = dir.path() / "v.h5", dicom = dir.path() / "series";
   write_zarr_array(zarr);
@@ -108,6 +108,13 @@ TEST(VolumeInput, ZarrHdf5AndDicomGivenAsTheSceneRenderAsTheirExplicitScenes) {
       render_both(dir.path(), dicom.string(), {{"dicom", dicom.string()}}, "dicom");
   EXPECT_GT(dicom_direct.size(), 100u);
   EXPECT_TRUE(dicom_direct == dicom_scene);
+  // A disc's DICOMDIR, its images in a subfolder, is the same series.
+  std::vector<std::string> references;
+  for (const auto& e : fs::directory_iterator(dicom)) references.push_back("series\\" + e.path().filename().string());
+  test::write_dicomdir(dir.path() / "DICOMDIR", references);
+  const auto [dicomdir_direct, unused_scene] = render_both(dir.path(), (dir.path() / "DICOMDIR").string(),
+                                                           {{"dicom", (dir.path() / "DICOMDIR").string()}}, "dicomdir");
+  EXPECT_TRUE(dicomdir_direct == dicom_direct);
 }
 
 TEST(VolumeInput, AMissingVolumeOrDatasetIsRefusedNamingIt) {

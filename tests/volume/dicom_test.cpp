@@ -5,6 +5,7 @@
 
 #include <cstring>
 #include <sstream>
+#include <vector>
 
 #include "dicom_writer.h"
 #include "host/volume/volume_source.h"
@@ -130,6 +131,45 @@ TEST(Dicom, TwoSeriesInOneFolderAreListedAndOneIsPickedBySeries) {
   EXPECT_EQ(read_volume_info(dicom_spec(dir / "two", b.series)).dims, (Index3{4, 5, 2}));
   EXPECT_EQ(read_volume_info(dicom_spec(dir / "two", a.series)).dims, (Index3{6, 5, 3}));
   EXPECT_NE(dicom_error(dicom_spec(dir / "two", "9.9")).find("no series 9.9 (the folder has "), std::string::npos);
+}
+
+// A disc's layout: DICOMDIR at the top, the images in subfolders it lists.
+TEST(Dicom, ADicomdirOrItsFolderReadsTheSeriesItListsInSubfolders) {
+  test::TempDir dir;
+  const SliceWrite w;
+  write_series(dir / "plain", w, 4);
+  write_series(dir / "cd" / "DICOM" / "SE1", w, 4);
+  std::vector<std::string> references;
+  for (const auto& e : fs::directory_iterator(dir / "cd" / "DICOM" / "SE1"))
+    references.push_back("DICOM\\SE1\\" + e.path().filename().string());
+  test::write_dicomdir(dir / "cd" / "DICOMDIR", references);
+  const auto plain = open_volume(dicom_spec(dir / "plain"));
+  for (const fs::path& p : {dir / "cd" / "DICOMDIR", dir / "cd"}) {
+    const auto listed = open_volume(dicom_spec(p));
+    EXPECT_EQ(listed->info().dims, (Index3{6, 5, 4})) << p;
+    EXPECT_EQ(listed->info().spacing, plain->info().spacing) << p;
+    const GridBox all{{0, 0, 0}, listed->info().dims};
+    EXPECT_EQ(test::read_box(*listed, all), test::read_box(*plain, all)) << p;
+  }
+}
+
+TEST(Dicom, ADicomdirReferenceLeavingItsFolderOrMissingIsRefusedNamingIt) {
+  test::TempDir dir;
+  write_series(dir / "cd" / "SE1", SliceWrite{}, 3);
+  write_series(dir / "outside", SliceWrite{}, 3);
+  const std::string image = fs::directory_iterator(dir / "outside")->path().filename().string();
+  const std::string label = "DICOMDIR " + (dir / "cd" / "DICOMDIR").string() + ": ";
+  test::write_dicomdir(dir / "cd" / "DICOMDIR", {"..\\outside\\" + image});
+  EXPECT_EQ(dicom_error(dicom_spec(dir / "cd" / "DICOMDIR")),
+            label + "ReferencedFileID \"..\\outside\\" + image + "\" would leave the DICOMDIR's folder");
+  test::write_dicomdir(dir / "cd" / "DICOMDIR", {"SE1\\NOSUCH"});
+  EXPECT_EQ(dicom_error(dicom_spec(dir / "cd" / "DICOMDIR")),
+            label + "lists " + (dir / "cd" / "SE1" / "NOSUCH").string() +
+                " (ReferencedFileID \"SE1\\NOSUCH\"), which is missing");
+  test::write_dicomdir(dir / "cd" / "DICOMDIR", {});
+  EXPECT_EQ(dicom_error(dicom_spec(dir / "cd")), label + "lists no IMAGE record");
+  test::write_file(dir / "cd" / "DICOMDIR", test::as_bytes("not dicom at all"));
+  EXPECT_EQ(dicom_error(dicom_spec(dir / "cd" / "DICOMDIR")), label + "not a DICOM file GDCM can read");
 }
 
 TEST(Dicom, SlicesOfDifferentSizesOrNoImagesAreRefused) {

@@ -1,6 +1,8 @@
 #include "dicom_writer.h"
 
 #include <gdcmDataElement.h>
+#include <gdcmSequenceOfItems.h>
+#include <gdcmTrace.h>
 #include <gdcmWriter.h>
 #include <gtest/gtest.h>
 
@@ -77,6 +79,49 @@ void write_series(const fs::path& dir, const SliceWrite& w, int n, int skip) {
   for (int k = 0; k < n; ++k)
     if (k != skip)
       write_slice(dir / ("IM" + std::to_string((k * 7) % n) + "_" + std::to_string(k * 31 % 97)), w, k, 100 + 2.5 * k);
+}
+
+void write_dicomdir(const fs::path& path, const std::vector<std::string>& references) {
+  const auto cs = [](std::uint16_t element, std::string value) {
+    if (value.size() % 2) value += ' ';
+    gdcm::DataElement e(gdcm::Tag(0x0004, element));
+    e.SetVR(gdcm::VR::CS);
+    e.SetByteValue(value.data(), std::uint32_t(value.size()));
+    return e;
+  };
+  gdcm::SmartPointer<gdcm::SequenceOfItems> records = new gdcm::SequenceOfItems;
+  records->SetLengthToUndefined();
+  const auto add = [&](const std::string& type, const std::string& reference) {
+    gdcm::Item item;
+    item.SetVLToUndefined();
+    item.GetNestedDataSet().Insert(cs(0x1430, type));
+    if (!reference.empty()) item.GetNestedDataSet().Insert(cs(0x1500, reference));
+    records->AddItem(item);
+  };
+  add("PATIENT", "");
+  add("STUDY", "");
+  add("SERIES", "");
+  for (const std::string& r : references) add("IMAGE", r);
+  gdcm::DataElement sequence(gdcm::Tag(0x0004, 0x1220));
+  sequence.SetVR(gdcm::VR::SQ);
+  sequence.SetValue(*records);
+  sequence.SetVLToUndefined();
+  gdcm::Trace::WarningOff();  // a DICOMDIR has no SOPClassUID in its data set, only in its meta
+  gdcm::Writer writer;
+  writer.GetFile().GetDataSet().Insert(sequence);
+  gdcm::FileMetaInformation& meta = writer.GetFile().GetHeader();
+  meta.SetDataSetTransferSyntax(gdcm::TransferSyntax::ExplicitVRLittleEndian);
+  const auto uid = [&](std::uint16_t element, std::string value) {
+    if (value.size() % 2) value += '\0';
+    gdcm::DataElement e(gdcm::Tag(0x0002, element));
+    e.SetVR(gdcm::VR::UI);
+    e.SetByteValue(value.data(), std::uint32_t(value.size()));
+    meta.Insert(e);
+  };
+  uid(0x0002, gdcm::MediaStorage::GetMSString(gdcm::MediaStorage::MediaStorageDirectoryStorage));
+  uid(0x0003, "1.2.826.0.1.3680043.2.1125.7");
+  writer.SetFileName(path.c_str());
+  ASSERT_TRUE(writer.Write()) << path;
 }
 
 }  // namespace bc::test

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace bc::test {
 
@@ -25,5 +26,10 @@ void write_slice(const std::filesystem::path& path, const SliceWrite& w, int k, 
 
 // Slices k = 0 .. n-1 at z = 100 + 2.5 k, written under names that do not sort by position.
 void write_series(const std::filesystem::path& dir, const SliceWrite& w, int n, int skip = -1);
+
+// A DICOMDIR at `path` written by hand (the PS3.10 media directory: a directory record sequence),
+// with one IMAGE record per entry of `references`, each a ReferencedFileID value as given
+// ("SE1\\IM0": components separated by backslashes, relative to the DICOMDIR's folder).
+void write_dicomdir(const std::filesystem::path& path, const std::vector<std::string>& references);
 
 }  // namespace bc::test
