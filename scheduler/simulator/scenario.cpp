@@ -209,6 +209,7 @@ Scenario parse_scenario(const json& doc, const std::string& source, const std::u
   if (r.has("held_tile_budget_bytes"))
     s.held_budget_bytes = static_cast<std::uint64_t>(r.number("held_tile_budget_bytes", 0, 0));
   s.manager_knows_owner = r.boolean("manager_knows_owner", true);
+  s.oracle_job_times = r.boolean("oracle_job_times", false);
   s.loss_detection_s = r.number("loss_detection_s", 0, 0);
   if (r.has("pause_on_jobs")) {
     Reader p = r.child("pause_on_jobs");

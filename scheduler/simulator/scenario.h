@@ -39,6 +39,10 @@ struct Scenario {
   double composite_s = 0;
   std::uint64_t held_budget_bytes = std::numeric_limits<std::uint64_t>::max();
   bool manager_knows_owner = true;
+  // A what-if, no manager can have it: before each decision the scheduler is told, as each
+  // agent's declared speed, how long one unit of cost sent to it now would take through its
+  // owner's schedule (the owners' near future, one fact of what a clairvoyant schedule knows).
+  bool oracle_job_times = false;
   double loss_detection_s = 0;
   std::vector<std::int64_t> pause_on_jobs;  // 1-based submission numbers whose agent pauses
   double pause_on_jobs_s = 0;

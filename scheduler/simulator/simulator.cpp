@@ -42,7 +42,8 @@ struct AgentRun {
   bool lost = false;
   bool reported_paused = false;  // what the manager was last told
   Job job;
-  std::string shown;  // the state last written to the trace
+  std::string shown;    // the state last written to the trace
+  double told_spc = 0;  // oracle_job_times: the speed last told
 };
 
 class Simulation {
@@ -165,8 +166,28 @@ class Simulation {
 
   void deliver(double t, const Event& e) {
     decisions_.clear();
-    sched_.handle(t, e, decisions_);
+    if (s_.oracle_job_times) {
+      std::vector<Event> batch{e};
+      add_oracle_speeds(t, batch);
+      sched_.handle_all(t, batch, decisions_);
+    } else {
+      sched_.handle(t, e, decisions_);
+    }
     apply(t);
+  }
+
+  // Scenario::oracle_job_times: each agent's seconds for one unit of cost sent now, through its
+  // owner's schedule, as a speed event where it changed (after `batch`, which may be its join).
+  void add_oracle_speeds(double t, std::vector<Event>& batch) {
+    for (std::size_t a = 0; a < runs_.size(); ++a) {
+      AgentRun& r = runs_[a];
+      if (!r.joined || r.lost) continue;
+      const double start = t + s_.send_transfer_s();
+      const double spc = std::min(1e12, r.availability.finish_time(start, s_.agents[a].seconds_per_cost) - start);
+      if (spc == r.told_spc) continue;
+      r.told_spc = spc;
+      batch.push_back(Event::speed(static_cast<AgentId>(a), spc));
+    }
   }
 
   void apply(double t) {
@@ -300,7 +321,16 @@ class Simulation {
       case EvKind::kWakeup:
         if (wakeup_pending_ && t == wakeup_at_) wakeup_pending_ = false;
         decisions_.clear();
-        sched_.tick(t, decisions_);
+        if (s_.oracle_job_times) {
+          std::vector<Event> speeds;
+          add_oracle_speeds(t, speeds);
+          if (speeds.empty())
+            sched_.tick(t, decisions_);
+          else
+            sched_.handle_all(t, speeds, decisions_);  // dispatches, as tick does
+        } else {
+          sched_.tick(t, decisions_);
+        }
         apply(t);
         break;
     }

@@ -229,6 +229,28 @@ TEST(Simulator, InformedManagerSendsNoJobToAnAgentPausedWhenItJoins) {
   }
 }
 
+TEST(Simulator, WithOracleJobTimesABlindManagerSeesWhichAgentItsOwnerHas) {
+  // Two independent bricks; the fast agent is taken by its owner from t = 0 to 100 and the
+  // manager is not told: it looks idle and fastest, so it gets the second brick. The what-if
+  // key tells the manager each agent's real time for a job sent now (101 s there), so the
+  // brick waits for the slow agent instead (done at 10 s) and the taken one gets nothing.
+  json doc = {{"grid", {2, 1, 1}},
+              {"direction", {0, 0, 1}},
+              {"agents",
+               {{{"name", "slow"}, {"seconds_per_cost", 5}},
+                {{"name", "fast"}, {"seconds_per_cost", 1}, {"availability", {{"unavailable", {{0, 100}}}}}}}},
+              {"manager_knows_owner", false}};
+  for (const bool oracle : {false, true}) {
+    doc["oracle_job_times"] = oracle;
+    Recorder trace;
+    simulate(parse_scenario(doc, "oracle"), parse_policy("combined:measured_speed=false"), &trace);
+    int to_taken = 0;
+    for (const json& l : trace.lines) to_taken += l["event"] == "send" && l["agent"] == 1;
+    EXPECT_EQ(to_taken > 0, !oracle) << (oracle ? "with" : "without") << " the oracle";
+    EXPECT_TRUE(bc::test::check_trace(trace.lines).empty());
+  }
+}
+
 TEST(Simulator, TraceStartSaysTheCopiesAndJobsPerAgentACheckerMayAllow) {
   const json doc = {{"grid", {2, 1, 1}}, {"eye", {-1, -1, -1}}, {"agents", {{{"count", 2}, {"seconds_per_cost", 1}}}}};
   Recorder trace;
