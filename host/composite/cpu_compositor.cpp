@@ -1,5 +1,6 @@
 #include "host/composite/cpu_compositor.h"
 
+#include <cstring>
 #include <stdexcept>
 
 namespace bc {
@@ -10,8 +11,21 @@ void CpuCompositor::composite(const Tile& tile) {
   const TileRect& r = tile.rect;
   if (r.x < 0 || r.y < 0 || r.x + r.width > image_.width || r.y + r.height > image_.height)
     throw std::invalid_argument("CpuCompositor: tile outside the image");
+  const bool floats = tile.format == TileFormat::RGBA32F && tile.pixels.size() == std::size_t(r.pixel_count()) * 16;
   for (int y = 0; y < r.height; ++y) {
     float* dst = image_.pixel(r.x, r.y + y);
+    if (floats) {
+      // rgba32f (contract §5.1: the float's bits) read in place: the same sums as decoding
+      // each pixel, without a call and a switch a pixel (the manager composites every tile).
+      const std::byte* row = tile.pixels.data() + std::size_t(y) * std::size_t(r.width) * 16;
+      for (int x = 0; x < r.width; ++x, dst += 4) {
+        float src[4];
+        std::memcpy(src, row + std::size_t(x) * 16, 16);
+        const float t = 1.0f - dst[3];
+        for (int c = 0; c < 4; ++c) dst[c] += t * src[c];
+      }
+      continue;
+    }
     for (int x = 0; x < r.width; ++x, dst += 4) {
       const auto src = tile.pixel(std::int64_t(y) * r.width + x);
       const float t = 1.0f - dst[3];

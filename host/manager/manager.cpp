@@ -860,12 +860,7 @@ void Manager::Impl::on_tile(Connection& c, const proto::TileResult& t, std::vect
   tile.format = t.format;
   tile.pixels.assign(static_cast<const std::byte*>(payload[0].data()),
                      static_cast<const std::byte*>(payload[0].data()) + expected);
-  for (std::int64_t i = 0; i < tile.rect.pixel_count(); ++i) {
-    const auto p = tile.pixel(i);
-    for (float v : p)
-      if (!std::isfinite(v) || v < 0.0f || v > 1.0001f)
-        return misbehaved(c.routing_id, "tile pixel out of [0, 1] or not finite");
-  }
+  if (!tile.values_within(0.0f, 1.0001f)) return misbehaved(c.routing_id, "tile pixel out of [0, 1] or not finite");
   const sched::AgentId slot = copy->slot;
   copies.erase(copy);
   copy_gone(&c, b, t.attempt);

@@ -86,4 +86,23 @@ std::array<float, 4> Tile::pixel(std::int64_t i) const {
   return out;
 }
 
+bool Tile::values_within(float lo, float hi) const {
+  const std::int64_t n = rect.pixel_count();
+  if (format == TileFormat::RGBA32F && pixels.size() == std::size_t(n) * 16) {
+    // The manager checks every tile it receives: one pass over the floats, without a branch a
+    // value, so that it vectorises (a NaN fails both comparisons, an infinity one of them).
+    bool ok = true;
+    for (std::size_t i = 0; i < std::size_t(n) * 4; ++i) {
+      float v;
+      std::memcpy(&v, pixels.data() + 4 * i, 4);
+      ok &= (v >= lo) & (v <= hi);
+    }
+    return ok;
+  }
+  for (std::int64_t i = 0; i < n; ++i)
+    for (float v : pixel(i))
+      if (!(v >= lo && v <= hi)) return false;
+  return true;
+}
+
 }  // namespace bc

@@ -41,6 +41,8 @@ struct Tile {
   static Tile encode(const TileRect& rect, TileFormat format, std::span<const float> rgba);
   // The premultiplied rgba of pixel i (row-major within rect).
   std::array<float, 4> pixel(std::int64_t i) const;
+  // Whether every decoded value v is finite with lo <= v <= hi (NaN and infinities are not).
+  bool values_within(float lo, float hi) const;
 };
 
 // contract §5: the smallest sub-rectangle of the tile holding every pixel with a non-zero

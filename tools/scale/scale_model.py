@@ -12,12 +12,18 @@ Measured here (2026-12-21, this 2-core machine; the commands in the README's "Sc
     At 4096^2 a brick of the 2048^3 volume has the same footprint as ml256's at 512^2 (the
     image grows as the brick count per axis), so the figure carries over.
   * per job: 1.6 ms of overhead (tools/bench/distributed_bench.sh, "overhead/job", ml256).
-  * compositing: 0.11 ms per tile on the manager's CPU compositor (composite_seconds / tiles).
-  * tile: 15k pixels of rgba32f = 245 KB; into the manager at 1.25 GB/s (10 GbE; loopback is
-    faster, a cluster's link is what a real manager has).
---runs K models agents that composite K bricks adjacent along the view's main axis into one tile
-before sending (fewer, larger messages): cost K per job, one tile per run whose footprint is
-1 + 0.35 (K - 1) times a brick's (the union of K stacked footprints seen from a corner).
+  * the manager, per tile (MEASURED below, 2026-12-22): its thread's CPU seconds per tile it
+    received, checked and composited, and the tile's size, from
+    `build/tools/brickcast_manager_load --agents 256 --image 4096 --run-length K` (one real
+    manager, 32^3 bricks at 4096^2 seen from a corner: this scenario's grid and image), the mean
+    of two runs; rgba32f.
+  * tiles travel into the manager at 1.25 GB/s (10 GbE; loopback is faster, a cluster's link is
+    what a real manager has).
+--runs K: agents render runs of K bricks adjacent along the view's main axis (x here) and
+composite them into one tile before sending (contract §5.2, `--run-length K`, implemented): a
+job costs K bricks plus the agent's compositing of K tiles (AGENT_COMPOSITE_S a brick tile,
+measured), one tile a run of the measured size, composited at the measured cost. Only run
+lengths with measured figures are modelled.
 """
 import argparse
 import json
@@ -31,21 +37,30 @@ BIN = os.environ.get("BRICKCAST", os.path.join(HERE, "..", "..", "build", "brick
 
 RENDER_S = 0.0041
 OVERHEAD_S = 0.0016
-COMPOSITE_S = 0.00011
-TILE_BYTES = 245_000
 BANDWIDTH = 1.25e9
+# Run length -> (manager thread seconds per tile, tile bytes), brickcast_manager_load at 256
+# agents, 4096^2, 32^3 bricks (2026-12-22: 0.276 / 0.301 ms and 178 / 176 KB for K = 1,
+# 0.489 / 0.510 ms and 737 / 746 KB for K = 4).
+MEASURED = {1: (0.000289, 177_000), 4: (0.000500, 741_000)}
+# The agent's CPU compositor, per brick tile of a run (render_run, contract §5.2): 0.06 ms
+# measured as the extra busy time per brick of runs of 4 against runs of 1 (ml256, tau 1, one
+# agent, median of 3 A/B pairs), plus its alpha pass with tau < 1 (the in-process compositor's
+# composite + read_alpha is 0.10 ms a tile of this footprint): 0.1 ms.
+AGENT_COMPOSITE_S = 0.0001
 
 
 def scenario(agents, policies, run):
-    tile = TILE_BYTES * (1 + 0.35 * (run - 1))
+    composite, tile = MEASURED[run]
+    per_brick = 1 + (AGENT_COMPOSITE_S / RENDER_S if run > 1 else 0)
+    runs_x = -(-32 // run)  # runs along x, the view's main axis from this corner
     return {
         "name": f"scale-{agents}-run{run}",
         "description": "2048^3 in 32^3 bricks of 64 at 4096^2, measured costs (tools/scale/scale_model.py)",
-        "grid": [32, 32, 32 // run],
-        "eye": [-1.5 * 32, -1.3 * 32, -1.2 * 32 // run],
-        "brick_cost": float(run),
+        "grid": [runs_x, 32, 32],
+        "eye": [-1.5 * 32 / run, -1.3 * 32, -1.2 * 32],
+        "brick_cost": float(run) * per_brick,
         "transfer": {"latency_s": OVERHEAD_S, "bandwidth_bytes_per_s": BANDWIDTH, "tile_bytes": tile},
-        "composite_s": COMPOSITE_S * (1 + 0.35 * (run - 1)),
+        "composite_s": composite,
         "policies": policies,
         "agents": [{"name": "cpu", "count": agents, "seconds_per_cost": RENDER_S}],
     }
@@ -71,6 +86,10 @@ def main():
     counts = [int(x) for x in a.agents.split(",")]
     policies = a.policies.split(",")
     runs = [int(x) for x in a.runs.split(",")]
+    for k in runs:
+        if k not in MEASURED:
+            sys.exit(f"scale_model.py: --runs {k}: no measured cost for runs of {k} bricks (measured: "
+                     f"{sorted(MEASURED)}); measure with brickcast_manager_load --run-length {k} and add it to MEASURED")
     os.makedirs(a.out, exist_ok=True)
     results = []
     with tempfile.TemporaryDirectory() as work:
@@ -91,8 +110,9 @@ def main():
                 x["efficiency"] = x["speedup"] / x["agents"]
             print(f"{run:>4} {pol:>12} " + " ".join(f"{x['efficiency']:7.2f}" for x in row))
     with open(os.path.join(a.out, "scale.json"), "w") as f:
-        json.dump({"constants": {"render_s": RENDER_S, "overhead_s": OVERHEAD_S, "composite_s": COMPOSITE_S,
-                                 "tile_bytes": TILE_BYTES, "bandwidth_bytes_per_s": BANDWIDTH},
+        json.dump({"constants": {"render_s": RENDER_S, "overhead_s": OVERHEAD_S,
+                                 "measured_composite_s_and_tile_bytes": MEASURED,
+                                 "agent_composite_s": AGENT_COMPOSITE_S, "bandwidth_bytes_per_s": BANDWIDTH},
                    "results": results}, f, indent=1)
     import matplotlib
     matplotlib.use("Agg")
@@ -102,13 +122,14 @@ def main():
         for pol in policies:
             row = [x for x in results if x["run"] == run and x["policy"] == pol]
             ax.plot([x["agents"] for x in row], [x["speedup"] for x in row], marker="o",
-                    linestyle="-" if run == 1 else "--", label=f"{pol}" + ("" if run == 1 else f", runs of {run} on the agent"))
+                    linestyle="-" if run == 1 else "--",
+                    label=f"{pol}" + (", a tile a brick" if run == 1 else f", runs of {run} (--run-length {run})"))
     ax.plot(counts, counts, color="grey", linewidth=0.8, label="ideal")
     ax.set_xscale("log", base=2)
     ax.set_yscale("log", base=2)
     ax.set_xlabel("agents (one CPU thread each)")
     ax.set_ylabel("speed-up over one agent")
-    ax.set_title("Scale model: 2048³ in 32³ bricks at 4096², one manager")
+    ax.set_title("Scale model, measured costs: 2048³ in 32³ bricks at 4096², one manager")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
