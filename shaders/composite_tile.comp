@@ -41,8 +41,5 @@ void main() {
   if (p.x >= job.rect.z || p.y >= job.rect.w) return;
   const vec4 src = tile_pixel(p.y * job.rect.z + p.x);
   const int dst = (job.rect.y + p.y) * job.image_width + job.rect.x + p.x;
-  const vec4 acc = image[dst];
-  precise float t = 1.0 - acc.a;
-  precise vec4 result = acc + t * src;
-  image[dst] = result;
+  image[dst] = bc_composite_under(image[dst], src);
 }

@@ -27,6 +27,9 @@ layout(std140, set = 0, binding = kBrickBindingFrame) uniform Frame { BC_BRICK_F
 // The alpha in front of the brick: an uploaded alpha_in over the tile, or the compositor's
 // accumulated rgba image itself (the whole-frame path); job.alpha_at says where to read.
 layout(std430, set = 0, binding = kBrickBindingAlphaIn) readonly buffer AlphaIn { float alpha_in[]; };
+// kComposite: that accumulated image, premultiplied rgba; pixel (x, y) of the tile is at the
+// index of its alpha (job.alpha_at) / 4.
+layout(std430, set = 0, binding = kBrickBindingAlphaIn) buffer Accumulated { vec4 accumulated[]; };
 // The tile, as whole-pixel words: llvmpipe stores each store statement in its own loop over the
 // lanes, so a pixel is one vector store, not four word stores.
 layout(std430, set = 0, binding = kBrickBindingTileOut) writeonly buffer TileOut32 { uvec4 tile_words4[]; };
@@ -149,6 +152,10 @@ layout(constant_id = kSpecPreint) const bool kPreint = false;
 // the shader is the one without skipping. kRunCapacity: the most kept runs of a ray.
 layout(constant_id = kSpecMacrocells) const bool kMacrocells = false;
 layout(constant_id = kSpecRunCapacity) const int kRunCapacity = 16;
+// The whole-frame path: composite into the accumulated image here (one dispatch a brick, not
+// two, and no tile written and read back: ~5 % of the ml256 frame), exactly as the composite
+// shader would the tile.
+layout(constant_id = kSpecComposite) const bool kComposite = false;
 
 // Step into segment m: its opening point lies at or below x.
 #define BC_TF_STEP(m)                                                                           \
@@ -706,7 +713,12 @@ void main() {
     vec4 rgba;
     const uvec2 samples = march(local, rgba);
     const int pix = local.y * job.rect.z + local.x;
-    store(pix, rgba);
+    if (kComposite) {
+      const int dst = (job.alpha_at.x + local.y * job.alpha_at.y + local.x * job.alpha_at.z) >> 2;
+      accumulated[dst] = bc_composite_under(accumulated[dst], bc_tile_round_trip(rgba, kTileFormat));
+    } else {
+      store(pix, rgba);
+    }
     pixel_samples[pix] = samples;
   }
 }

@@ -42,7 +42,7 @@ BC_CONST(kAlphaExponentAny, 2)
 
 // --- render_brick.comp (descriptor set 0) ---
 BC_CONST(kBrickBindingFrame, 0)           // uniform Frame
-BC_CONST(kBrickBindingAlphaIn, 1)         // storage: the alpha in front of the brick
+BC_CONST(kBrickBindingAlphaIn, 1)         // storage: the alpha in front of the brick (or the image)
 BC_CONST(kBrickBindingTileOut, 2)         // storage: the tile, whole-pixel words
 BC_CONST(kBrickBindingCounts, 3)          // storage: samples taken and skipped per pixel (uvec2)
 BC_CONST(kBrickBindingTf, 4)              // uniform Tf
@@ -77,7 +77,10 @@ BC_CONST(kSpecPreint, 179)
 // kept runs a ray holds (macrocells.h's kKeptRunCapacity, the CPU caster's).
 BC_CONST(kSpecMacrocells, 180)
 BC_CONST(kSpecRunCapacity, 181)
-BC_CONST(kSpecCount, 182)
+// The whole-frame path (host/vulkan/vulkan_frame.h): each pixel composites itself into the
+// accumulated image (bound as AlphaIn) instead of writing the tile for a composite dispatch.
+BC_CONST(kSpecComposite, 182)
+BC_CONST(kSpecCount, 183)
 
 // std140 uniform block Frame, fixed for the frame (bc::FrameSetup).
 //   params: tan(fov_y / 2), camera height, dt, -

@@ -66,3 +66,22 @@ float bc_unorm8_to_float(uint b) {
   precise float f = float(b) / 255.0;
   return f;
 }
+
+// What a tile of `format` hands the compositor for a pixel's rgba: its encoding, decoded as
+// Tile::pixel decodes it (rgba32f: the same bits).
+vec4 bc_tile_round_trip(vec4 rgba, int format) {
+  if (format == kTileRGBA32F) return rgba;
+  if (format == kTileRGBA16F)
+    return vec4(bc_half_to_float(bc_float_to_half(rgba.r)), bc_half_to_float(bc_float_to_half(rgba.g)),
+                bc_half_to_float(bc_float_to_half(rgba.b)), bc_half_to_float(bc_float_to_half(rgba.a)));
+  return vec4(bc_unorm8_to_float(bc_float_to_unorm8(rgba.r)), bc_unorm8_to_float(bc_float_to_unorm8(rgba.g)),
+              bc_unorm8_to_float(bc_float_to_unorm8(rgba.b)), bc_unorm8_to_float(bc_float_to_unorm8(rgba.a)));
+}
+
+// contract §5: a tile pixel under the accumulated one, C = C + (1 - A) C_tile, A = A + (1 - A)
+// A_tile, as host/composite/cpu_compositor.cpp.
+vec4 bc_composite_under(vec4 acc, vec4 src) {
+  precise float t = 1.0 - acc.a;
+  precise vec4 result = acc + t * src;
+  return result;
+}

@@ -272,18 +272,11 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
     constants[shader::kSpecShade] = shade_ ? 1 : 0;
     constants[shader::kSpecPreint] = preint_ ? 1 : 0;
     constants[shader::kSpecRunCapacity] = kKeptRunCapacity;
-    pipeline_ = &program_.pipeline(constants);
+    constants_ = std::move(constants);
     // contract §7.3: as the CPU caster, the exact trilinear path skips, pre-integration does not
     // (a segment reaches back into the macrocell before); bricks with an empty macrocell get the
-    // skipping shader. Asked again after it: a new pipeline may drop those kept before.
+    // skipping shader.
     skip_macrocells_ = f.render.skip_macrocells && interp == Interpolation::Trilinear && !preint_;
-    macro_pipeline_ = nullptr;
-    if (skip_macrocells_) {
-      constants[shader::kSpecMacrocells] = 1;
-      macro_pipeline_ = &program_.pipeline(constants);
-      constants[shader::kSpecMacrocells] = 0;
-      pipeline_ = &program_.pipeline(constants);
-    }
     frame_.emplace(f);
     grid_.emplace(grid);
   }
@@ -323,7 +316,7 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
       grow(macrocells_, kMacrocells, bits.size() * sizeof(std::uint32_t), HostBuffer::Use::Upload);
       std::memcpy(macrocells_->data(), bits.data(), bits.size() * sizeof(std::uint32_t));
     }
-    const vk::raii::Pipeline& pipeline = bits.empty() ? *pipeline_ : *macro_pipeline_;
+    const vk::raii::Pipeline& pipeline = variant(!bits.empty(), false);
     commands_.run([&](const vk::raii::CommandBuffer& cmd) {
       if (upload) record_image_upload(cmd, voxels);
       if (upload_gradients) record_upload(cmd, *gradients, *gradient_staging_, gradient_extent_);
@@ -355,13 +348,11 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
     if (&compositor.vulkan_context() != context_.get())
       throw Error("VulkanBrickRenderer: render_frame() with a compositor on another Vulkan context");
     const FrameSetup& f = *frame_;
-    const TileFormat format = f.render.tile_format;
     const bool hardware = f.render.interpolation == Interpolation::TrilinearHardware;
-    // One tile buffer for the whole frame (each composite has read it before the next render
-    // writes it), but a count region per brick, summed after the wait.
+    // Each pixel composites itself (kSpecComposite): no tile is written, the tile binding only
+    // has to be valid. A count region per brick, summed after the wait.
     const vk::DeviceSize align =
         std::max<vk::DeviceSize>(4, context_->physical_device().getProperties().limits.minStorageBufferOffsetAlignment);
-    std::size_t tile_bytes = 0;
     std::vector<vk::DeviceSize> count_at;
     vk::DeviceSize count_bytes = 0;
     // contract §7.3: each brick's empty-macrocell bits (none: it renders without skipping), one
@@ -373,7 +364,6 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
       const VulkanFrameBrick& b = bricks[i];
       if (b.data->type != f.volume.type) throw Error("VulkanBrickRenderer: brick voxel type differs from the volume's");
       const std::size_t pixels = static_cast<std::size_t>(b.job.rect.pixel_count());
-      tile_bytes = std::max(tile_bytes, pixels * bytes_per_pixel(format));
       count_at.push_back(count_bytes);
       count_bytes += (pixels * kCountBytes + align - 1) / align * align;
       if (b.job.rect.empty()) continue;
@@ -387,10 +377,18 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
       all_bits.resize((all_bits.size() * sizeof(std::uint32_t) + align - 1) / align * align / sizeof(std::uint32_t),
                       0u);
     }
-    grow(tile_, kTileOut, tile_bytes, HostBuffer::Use::Readback);
     grow(counts_, kCounts, count_bytes, HostBuffer::Use::Readback);
     grow(macrocells_, kMacrocells, all_bits.size() * sizeof(std::uint32_t), HostBuffer::Use::Upload);
     std::memcpy(macrocells_->data(), all_bits.data(), all_bits.size() * sizeof(std::uint32_t));
+
+    // Both shaders of the frame, asked twice: making one may drop the other (ComputeProgram keeps
+    // a few), but not on the second pass, after which both references are valid.
+    const bool any_macro = std::any_of(macro_size.begin(), macro_size.end(), [](vk::DeviceSize n) { return n > 0; });
+    const vk::raii::Pipeline *plain = nullptr, *macro_shader = nullptr;
+    for (int pass = 0; pass < 2; ++pass) {
+      plain = &variant(false, true);
+      if (any_macro) macro_shader = &variant(true, true);
+    }
 
     // Kept until the device has run the frame: each brick's descriptor set, the staging buffers
     // of its uploads, and any image evicted (or outgrown) after an earlier dispatch used it.
@@ -444,14 +442,11 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
         jc.alpha_at[1] = width * 4;
         jc.alpha_at[2] = 4;
         std::copy(macro[i].begin(), macro[i].end(), jc.macro);
-        cmd.bindPipeline(vk::PipelineBindPoint::eCompute, macro_size[i] > 0 ? **macro_pipeline_ : **pipeline_);
+        cmd.bindPipeline(vk::PipelineBindPoint::eCompute, macro_size[i] > 0 ? **macro_shader : **plain);
         cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *program_.layout(), 0, set, nullptr);
         cmd.pushConstants<JobConstants>(*program_.layout(), vk::ShaderStageFlagBits::eCompute, 0, jc);
         cmd.dispatch(static_cast<std::uint32_t>(blocks(job.rect)), 1, 1);
-        cmd.pipelineBarrier(vk::PipelineStageFlagBits::eComputeShader, vk::PipelineStageFlagBits::eComputeShader, {},
-                            between, nullptr, nullptr);
-        compositor.record_composite(cmd, tile_->buffer(), job.rect, format);
-        // The next render reads the alpha just composited and overwrites the tile just read.
+        // The next render reads (and composites into) the pixels just composited.
         cmd.pipelineBarrier(vk::PipelineStageFlagBits::eComputeShader, vk::PipelineStageFlagBits::eComputeShader, {},
                             between, nullptr, nullptr);
       }
@@ -493,6 +488,16 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
     jc.alpha_at[1] = rect.width;
     jc.alpha_at[2] = 1;
     return jc;
+  }
+
+  // The frame's pipeline: with macrocell skipping (contract §7.3) and with compositing into the
+  // accumulated image (the whole-frame path). Made on first use; a reference stays valid until
+  // the next new one is made (ComputeProgram may then drop those it keeps).
+  const vk::raii::Pipeline& variant(bool macrocells, bool composite) {
+    std::vector<std::int32_t> c = constants_;
+    c[shader::kSpecMacrocells] = macrocells ? 1 : 0;
+    c[shader::kSpecComposite] = composite ? 1 : 0;
+    return program_.pipeline(c);
   }
 
   // contract §7.3: when the frame skips macrocells and the brick has an empty one, its
@@ -739,8 +744,7 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
   std::array<std::uint32_t, 3> upload_extent_{};  // texels of the brick in the staging buffer
   vk::Format image_format_ = vk::Format::eUndefined;
   vk::Filter image_filter_ = vk::Filter::eNearest;
-  const vk::raii::Pipeline* pipeline_ = nullptr;
-  const vk::raii::Pipeline* macro_pipeline_ = nullptr;  // contract §7.3: skips empty macrocells
+  std::vector<std::int32_t> constants_;  // the frame's specialisation constants (variant sets two)
   bool skip_macrocells_ = false;
   std::optional<FrameSetup> frame_;
   std::optional<BrickGrid> grid_;

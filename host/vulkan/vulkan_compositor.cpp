@@ -54,7 +54,6 @@ class VulkanCompositor final : public Compositor, public VulkanFrameCompositor {
     if (tile.pixels.size() != bytes) throw std::invalid_argument("VulkanCompositor: tile size does not match its rect");
     grow(tile_, kTile, bytes, HostBuffer::Use::Upload);
     std::memcpy(tile_->data(), tile.pixels.data(), bytes);
-    use_tile_buffer(tile_->buffer());
     commands_.run([&](const vk::raii::CommandBuffer& cmd) {
       record_dispatch(cmd, r, tile.format);
       const vk::MemoryBarrier to_host(vk::AccessFlagBits::eShaderWrite, vk::AccessFlagBits::eHostRead);
@@ -69,16 +68,6 @@ class VulkanCompositor final : public Compositor, public VulkanFrameCompositor {
     return image_->buffer();
   }
   int image_width() const override { return width_; }
-
-  void record_composite(const vk::raii::CommandBuffer& cmd, vk::Buffer tile, const TileRect& r,
-                        TileFormat format) override {
-    if (!image_) throw Error("VulkanCompositor: record_composite() before begin()");
-    if (r.x < 0 || r.y < 0 || r.x + r.width > width_ || r.y + r.height > height_)
-      throw std::invalid_argument("VulkanCompositor: tile outside the image");
-    if (r.empty()) return;
-    use_tile_buffer(tile);
-    record_dispatch(cmd, r, format);
-  }
 
   // The image buffer is host-visible and coherent, and every composite() waits for the device,
   // so reading it is reading the result.
@@ -103,15 +92,6 @@ class VulkanCompositor final : public Compositor, public VulkanFrameCompositor {
     buffer.reset();
     buffer.emplace(*context_, std::max<std::size_t>(bytes, 256), kStorage, use);
     program_.bind_buffer(binding, buffer->buffer());
-    if (binding == kTile) bound_tile_ = buffer->buffer();
-  }
-
-  // Points the tile binding at `tile` unless it already is: rewriting a set that a recording
-  // command buffer has bound would invalidate that buffer.
-  void use_tile_buffer(vk::Buffer tile) {
-    if (tile == bound_tile_) return;
-    program_.bind_buffer(kTile, tile);
-    bound_tile_ = tile;
   }
 
   void record_dispatch(const vk::raii::CommandBuffer& cmd, const TileRect& r, TileFormat format) {
@@ -127,7 +107,6 @@ class VulkanCompositor final : public Compositor, public VulkanFrameCompositor {
   CommandRunner commands_;
   ComputeProgram program_;
   std::optional<HostBuffer> image_, tile_;
-  vk::Buffer bound_tile_;  // what the tile binding points at: tile_, or the fast path's tiles
   int width_ = 0, height_ = 0;
 };
 

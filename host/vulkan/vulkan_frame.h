@@ -1,16 +1,16 @@
 #pragma once
 // The whole-frame fast path: when the brick renderer and the compositor are both Vulkan on one
-// VulkanContext, render_local_frame records every brick's render dispatch and composite dispatch
-// into one command buffer, with one submit and one wait, instead of ~2 round trips a brick.
-// Each render reads the alpha in front of its brick straight from the compositor's accumulated
-// image on the device; the tiles never leave the device.
+// VulkanContext, render_local_frame records every brick's render dispatch into one command
+// buffer, with one submit and one wait, instead of ~2 round trips a brick. Each render reads
+// the alpha in front of its brick straight from the compositor's accumulated image on the
+// device and composites its pixels into it (as composite_tile.comp would the tile, through
+// tile_encoding.glsl's bc_tile_round_trip and bc_composite_under): no tile is written.
 #include <cstdint>
 #include <span>
 
 #include <vulkan/vulkan_raii.hpp>
 
 #include "host/render/brick_renderer.h"
-#include "host/render/tile.h"
 
 namespace bc {
 
@@ -25,11 +25,6 @@ class VulkanFrameCompositor {
   // The accumulated image of begin(): premultiplied rgba32f, row-major, `image_width()` wide.
   virtual vk::Buffer accumulated() const = 0;
   virtual int image_width() const = 0;
-  // Records the composite of the tile at offset 0 of `tile` (in `format`) over `rect`. `tile`
-  // must be the same buffer for every call recorded into one command buffer (the descriptor set
-  // may not change once bound); the caller records the barriers around it.
-  virtual void record_composite(const vk::raii::CommandBuffer& cmd, vk::Buffer tile, const TileRect& rect,
-                                TileFormat format) = 0;
 };
 
 struct VulkanFrameBrick {
