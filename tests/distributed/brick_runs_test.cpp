@@ -1,6 +1,8 @@
 // contract §5.2: agents (real processes) render runs of bricks and send one tile a run; the
 // image equals the in-process one (1e-6), on a grid whose brick count is not a multiple of the
 // run length, orthographic and with the eye inside the volume, and runs of 1 are a tile a brick.
+#include <algorithm>
+
 #include "tests/distributed/distributed_fixture.h"
 
 namespace bc {
@@ -61,6 +63,28 @@ TEST(BrickRuns, InlineVoxelsOfARunEqualInProcess) {
   const ManagedFrame f = render_with_runs(ref, 3, "dynamic", BrickDataMode::Inline, 1);
   EXPECT_EQ(f.malformed, 0);
   EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-6);
+}
+
+TEST(BrickRuns, AFrameInStripesOfRunsEqualsTheWholeFrame) {
+  // Each stripe clips the runs' footprints to its rows: bricks outside it are masked by the
+  // manager and clipped alike by the agent (contract §5, §5.2).
+  const test::Reference ref(test::distributed_scene());
+  ManagerOptions o = test::quick_manager("combined");
+  o.run_length = 4;
+  Manager manager(ref.scene, o);
+  const auto agents = test::start_agents(manager, 2);
+  const int w = ref.scene.image.width, h = ref.scene.image.height;
+  const auto stripes = plan_stripes(w, h, std::uint64_t(w) * kStripeBytesPerPixel * 9);
+  ASSERT_GT(stripes.size(), 5u);
+  Image stacked(w, h);
+  for (const Stripe& s : stripes) {
+    const ManagedFrame f = manager.render_frame(s);
+    ASSERT_EQ(f.output.image.height, s.rows);
+    EXPECT_EQ(f.malformed, 0);
+    std::copy(f.output.image.rgba.begin(), f.output.image.rgba.end(), stacked.pixel(0, s.y0));
+  }
+  manager.dismiss_agents();
+  EXPECT_LE(max_abs_difference(stacked, ref.expected), 1e-6);
 }
 
 TEST(BrickRuns, AVulkanAgentRendersRunsToo) {
