@@ -128,7 +128,7 @@ class Agent {
     slow_->post("survey", [this, request, scene_json = std::move(scene_json), connection = connection_] {
       try {
         VolumeSurvey survey = survey_volume(scene_json, request.want_window, request.want_ranges,
-                                            request.want_histogram, opened_, roots_);
+                                            request.want_histogram, request.levels, opened_, roots_);
         return SlowWork::Answer([this, request, connection, survey = std::move(survey)] {
           if (connection == connection_) send_survey(request, survey);
         });
@@ -166,6 +166,14 @@ class Agent {
     } else {
       payload.emplace_back(0);
     }
+    // contract §13: each level's ranges after the other, level 1 first.
+    r.levels = static_cast<std::uint8_t>(survey.level_ranges.size());
+    std::vector<std::byte> levels;
+    for (const auto& level : survey.level_ranges) {
+      const auto bytes = proto::encode_ranges(level);
+      levels.insert(levels.end(), bytes.begin(), bytes.end());
+    }
+    payload.emplace_back(levels.data(), levels.size());
     proto::send(socket_, r, std::move(payload));
   }
 

@@ -86,7 +86,7 @@ namespace {
 std::shared_ptr<const VolumeSource> open_for(const Scene& scene, const std::string& key, OpenedVolume& opened) {
   if (!opened.volume || opened.key != key) {
     try {
-      opened = {key, open_brick_source(scene.volume)};
+      opened = {key, open_brick_source(scene.volume), nullptr, {}};
     } catch (const std::exception& e) {
       // What is wrong with the file (its size, its header's values) stays in this host's log:
       // the manager, which may be anyone who reached our socket, learns only that it failed.
@@ -97,10 +97,34 @@ std::shared_ptr<const VolumeSource> open_for(const Scene& scene, const std::stri
   return opened.volume;
 }
 
+// contract §13: levels 1 .. render.lod_max_level of `volume`, reused from `opened` while the
+// volume, the level count and the window (float32 levels are per window) stay. Built (or found
+// in the cache folder, where local agents build it once under its lock) while a scene or a
+// survey loads, off the agent's message loop; it keeps its level 0 alive.
+std::shared_ptr<const VolumePyramid> opened_pyramid(OpenedVolume& opened, const Scene& scene,
+                                                    const std::shared_ptr<const VolumeSource>& volume,
+                                                    const std::string& volume_key, ValueRange window) {
+  const int levels = scene.render.lod_max_level;
+  const std::string key = volume_key + " levels " + std::to_string(levels) + " window " + std::to_string(window.lo) +
+                          " " + std::to_string(window.hi);
+  if (opened.pyramid_key != key || !opened.pyramid) {
+    struct Held {
+      Held(std::shared_ptr<const VolumeSource> b, const VolumeSpec& spec, int levels, ValueRange window)
+          : base(std::move(b)), pyramid(spec, *base, levels, window) {}
+      std::shared_ptr<const VolumeSource> base;
+      VolumePyramid pyramid;
+    };
+    auto held = std::make_shared<const Held>(volume, scene.volume, levels, window);
+    opened.pyramid = std::shared_ptr<const VolumePyramid>(held, &held->pyramid);
+    opened.pyramid_key = key;
+  }
+  return opened.pyramid;
+}
+
 }  // namespace
 
 VolumeSurvey survey_volume(const std::string& scene_json, bool want_window, bool want_ranges, bool want_histogram,
-                           OpenedVolume& opened, const std::vector<std::filesystem::path>& roots) {
+                           int levels, OpenedVolume& opened, const std::vector<std::filesystem::path>& roots) {
   const json doc = parse_json_input(scene_json, "survey message");
   const Scene scene = parse_scene(doc, "scene from manager", "/");
   check_volume_access(scene.volume, roots);
@@ -115,6 +139,18 @@ VolumeSurvey survey_volume(const std::string& scene_json, bool want_window, bool
     out.ranges = brick_ranges(scene.volume, *volume, grid);
   }
   if (want_window) out.window = default_window(scene.volume, *volume, out.ranges ? &*out.ranges : nullptr);
+  if (levels > 0) {
+    // contract §13, §7.1: each level's ranges, on the pyramid the frames will read (the scene's
+    // window, else the volume's default, as the manager's frames take it).
+    if (levels > scene.render.lod_max_level)
+      throw Error("survey asks for " + std::to_string(levels) + " levels of a scene with render.lod_max_level " +
+                  std::to_string(scene.render.lod_max_level));
+    const ValueRange window = scene.window ? ValueRange{(*scene.window)[0], (*scene.window)[1]}
+                              : out.window ? *out.window
+                                           : default_window(scene.volume, *volume, out.ranges ? &*out.ranges : nullptr);
+    const auto pyramid = opened_pyramid(opened, scene, volume, doc.at("volume").dump(), window);
+    for (int l = 1; l <= levels; ++l) out.level_ranges.push_back(compute_level_ranges(pyramid->level(l), grid, l));
+  }
   return out;
 }
 
@@ -139,6 +175,11 @@ FrameAssets load_frame_assets(const std::string& scene_json, const std::string& 
   }
   a.frame.emplace(a.scene, a.info, a.window);
   a.grid.emplace(a.info.dims, a.scene.render.brick_size);
+  if (a.scene.render.lod_max_level > 0) {
+    // Inline bricks are the manager's reads, and it reads no voxel: it refuses levels there.
+    if (a.mode != BrickDataMode::Shared) throw Error("render.lod_max_level: levels of detail need shared brick data");
+    a.pyramid = opened_pyramid(opened, a.scene, a.volume, a.volume_key, a.window);
+  }
   return a;
 }
 

@@ -17,6 +17,7 @@
 #include "host/render/frame_setup.h"
 #include "host/volume/brick_grid.h"
 #include "host/volume/brick_ranges.h"
+#include "host/volume/volume_pyramid.h"
 #include "host/volume/volume_source.h"
 
 namespace bc {
@@ -27,7 +28,10 @@ struct FrameAssets {
   ValueRange window;
   BrickDataMode mode = BrickDataMode::Shared;
   std::shared_ptr<const VolumeSource> volume;  // Shared mode only
-  std::string volume_key;                      // the scene's volume key, to reuse an open volume
+  // contract §13: levels 1 .. render.lod_max_level of `volume` (Shared mode, levels asked for);
+  // each brick's level is brick_lod_level's, which the agent works out as the manager does.
+  std::shared_ptr<const VolumePyramid> pyramid;
+  std::string volume_key;  // the scene's volume key, to reuse an open volume
   std::optional<FrameSetup> frame;
   std::optional<BrickGrid> grid;
   std::optional<Stripe> rows;  // a striped frame's rows
@@ -38,6 +42,10 @@ struct FrameAssets {
 struct OpenedVolume {
   std::string key;
   std::shared_ptr<const VolumeSource> volume;
+  // Its pyramid, reused while the volume, the level count and the window (float32 levels are
+  // per window) stay.
+  std::shared_ptr<const VolumePyramid> pyramid;
+  std::string pyramid_key;
 };
 
 // Parses the two payloads of a Scene message; opens the volume in Shared mode, reusing
@@ -66,12 +74,14 @@ std::string check_job(const FrameAssets& assets, const protocol::Job& job, const
 // render.brick_size (brick_ranges.h: cached beside the file, so a later survey is a file read).
 
 // The value histogram (contract §2.1) comes from the same pass and cache as the ranges.
+// With `levels` > 0 (contract §13), also each brick's ranges at pyramid levels 1 .. levels.
 struct VolumeSurvey {
   std::optional<ValueRange> window;
   std::optional<std::vector<BrickValueRange>> ranges;
   std::optional<ValueHistogram> histogram;
+  std::vector<std::vector<BrickValueRange>> level_ranges;  // [l - 1]: level l
 };
 VolumeSurvey survey_volume(const std::string& scene_json, bool want_window, bool want_ranges, bool want_histogram,
-                           OpenedVolume& opened, const std::vector<std::filesystem::path>& roots);
+                           int levels, OpenedVolume& opened, const std::vector<std::filesystem::path>& roots);
 
 }  // namespace bc

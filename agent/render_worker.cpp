@@ -5,6 +5,7 @@
 #include <map>
 
 #include "host/error.h"
+#include "host/render/brick_lod.h"
 
 namespace bc {
 
@@ -129,8 +130,11 @@ RenderDone RenderWorker::render(const RenderTask& task) {
         return d;
       }
       const auto t_load = std::chrono::steady_clock::now();
-      const bool held = cache_.find(a.volume_key, brick, a.grid->points(brick, a.frame->ghost)) != nullptr;
-      auto data = fetch_brick(*a.volume, *a.grid, brick, a.frame->ghost, &cache_, a.volume_key);
+      // contract §13: the brick's level, by the rule the manager uses.
+      const int level = a.pyramid ? brick_lod_level(*a.frame, *a.grid, brick) : 0;
+      const VolumeSource& source = level > 0 ? a.pyramid->level(level) : *a.volume;
+      const bool held = cached_brick(cache_, *a.grid, brick, a.frame->ghost, a.volume_key, level) != nullptr;
+      auto data = fetch_brick(source, *a.grid, brick, a.frame->ghost, &cache_, a.volume_key, level);
       if (!held) {
         done.read_bytes += data->voxels.size();
         ++done.bricks_read;

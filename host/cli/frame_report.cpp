@@ -109,9 +109,10 @@ void write_outputs(const OutputOptions& o, const FrameOutput& frame, const Scene
                         {"tau", scene.render.tau},
                         {"interpolation", to_string(scene.render.interpolation)},
                         {"tile_format", to_string(scene.render.tile_format)}};
-    // In process only (the manager's agents read their own bricks): grid points of the bricks
-    // rendered, and with contract §13 on, how many bricks each level rendered.
-    if (st.bricks_at_level.size() > 0) j["voxels_read"] = st.voxels_read;
+    // Grid points of the bricks rendered in process (a manager's agents read their own bricks and
+    // report bytes read), and with contract §13 on, how many bricks each level rendered (given
+    // to agents at each level, distributed).
+    if (st.bricks_at_level.size() > 0 && st.renderer != "distributed") j["voxels_read"] = st.voxels_read;
     if (scene.render.lod_max_level > 0) {
       j["lod_max_level"] = scene.render.lod_max_level;
       j["lod_pixel_ratio"] = scene.render.lod_pixel_ratio;

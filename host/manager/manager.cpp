@@ -23,6 +23,7 @@
 #include "host/protocol/scene_message.h"
 #include "host/protocol/survey_check.h"
 #include "host/protocol/zmq_transport.h"
+#include "host/render/brick_lod.h"
 #include "host/render/brick_visibility.h"
 #include "host/render/tile_footprint.h"
 #include "host/volume/brick_data.h"
@@ -81,6 +82,7 @@ struct Copy {
 
 class Manager::Impl {
  public:
+  const ManagerOptions& options() const { return o_; }
   Impl(const Scene& scene, ManagerOptions options)
       : scene_(scene),
         o_(std::move(options)),
@@ -139,6 +141,8 @@ class Manager::Impl {
       throw Error("manager: image " + std::to_string(scene.image.width) + "x" + std::to_string(scene.image.height) +
                   " is larger than the " + std::to_string(max_tile_pixels_) + " pixels the first scene fixed");
     const bool same_grid = scene.render.brick_size == scene_.render.brick_size;
+    const bool same_levels = scene.render.lod_max_level == scene_.render.lod_max_level && scene.window == scene_.window;
+    if (!same_grid || !same_levels) level_ranges_.clear();  // a level's ranges are per grid, level and window
     scene_ = scene;
     scene_json_ = scene_document(scene_).dump();
     if (!same_grid) {
@@ -196,7 +200,14 @@ class Manager::Impl {
 
   // contract §2.1: a scene without its own transfer function waits for the histogram too.
   bool wants_histogram() const { return scene_.histogram_tf && !histogram_; }
-  bool facts_known() const { return window_ && (!scene_.render.skip_empty || ranges_) && !wants_histogram(); }
+  // contract §13: with levels and the empty skip, each level's ranges too (surveyed with the
+  // level-0 ones, on the pyramid of the frame's window).
+  bool wants_levels() const {
+    return scene_.render.skip_empty && scene_.render.lod_max_level > 0 &&
+           int(level_ranges_.size()) != scene_.render.lod_max_level;
+  }
+  bool wants_ranges() const { return scene_.render.skip_empty && (!ranges_ || wants_levels()); }
+  bool facts_known() const { return window_ && !wants_ranges() && !wants_histogram(); }
   // Inline mode reads the voxels itself: brick by brick (brick_ranges.h), never the whole volume
   // in one buffer.
   void inline_facts() {
@@ -264,8 +275,9 @@ class Manager::Impl {
   zmq::socket_t router_;
   std::vector<std::string> endpoints_;
   std::string scene_json_, terms_json_;
-  std::optional<std::vector<BrickValueRange>> ranges_;  // with render.skip_empty
-  std::optional<ValueHistogram> histogram_;             // for a scene's histogram_tf (any brick size)
+  std::optional<std::vector<BrickValueRange>> ranges_;      // with render.skip_empty
+  std::vector<std::vector<BrickValueRange>> level_ranges_;  // with it and levels (§13): [l - 1] is level l
+  std::optional<ValueHistogram> histogram_;                 // for a scene's histogram_tf (any brick size)
   std::uint32_t survey_id_ = 0;
   // The agents asked for the survey (routing ids), and when another is asked too: one that
   // heartbeats but never answers must not hold the manager for ever.
@@ -316,19 +328,19 @@ class Manager::Impl {
 };
 
 namespace {
-// contract §13 is implemented in process only (the CPU caster): agents would render full
-// resolution and the manager skip on level-0 ranges, so a scene asking for levels is refused.
-const Scene& without_lod(const Scene& scene) {
-  if (scene.render.lod_max_level > 0)
+// contract §13 in distributed frames: each agent reads its bricks from its own pyramid of the
+// volume; inline bricks would be the manager's reads of that pyramid, and it reads no voxel.
+const Scene& checked_lod(const Scene& scene, const ManagerOptions& o) {
+  if (scene.render.lod_max_level > 0 && o.data == BrickDataMode::Inline)
     throw Error(
-        "render.lod_max_level: distributed rendering does not implement levels of detail (contract §13) "
-        "yet; render in process with --renderer cpu, or set render.lod_max_level to 0");
+        "render.lod_max_level: levels of detail (contract §13) need shared brick data (agents read their own "
+        "pyramid); use --data shared, or set render.lod_max_level to 0");
   return scene;
 }
 }  // namespace
 
 Manager::Manager(const Scene& scene, ManagerOptions options)
-    : impl_(std::make_unique<Impl>(without_lod(scene), std::move(options))) {}
+    : impl_(std::make_unique<Impl>(checked_lod(scene, options), std::move(options))) {}
 Manager::~Manager() = default;
 const std::vector<std::string>& Manager::endpoints() const { return impl_->endpoints(); }
 const std::string& Manager::public_key() const { return impl_->public_key(); }
@@ -336,7 +348,7 @@ int Manager::refused_handshakes() const { return impl_->refused_handshakes(); }
 ManagedFrame Manager::render_frame(std::optional<Stripe> stripe, const std::function<bool()>& superseded) {
   return impl_->render_frame(stripe, superseded);
 }
-void Manager::set_scene(const Scene& scene) { impl_->set_scene(without_lod(scene)); }
+void Manager::set_scene(const Scene& scene) { impl_->set_scene(checked_lod(scene, impl_->options())); }
 std::optional<ValueRange> Manager::window() const { return impl_->window(); }
 const Scene& Manager::scene() const { return impl_->scene(); }
 void Manager::dismiss_agents() { impl_->dismiss_agents(); }
@@ -370,8 +382,9 @@ void Manager::Impl::send_survey() {
   proto::Survey s;
   s.id = survey_id_;
   s.want_window = !window_;
-  s.want_ranges = scene_.render.skip_empty && !ranges_;
+  s.want_ranges = wants_ranges();
   s.want_histogram = wants_histogram();
+  s.levels = std::uint8_t(wants_levels() ? scene_.render.lod_max_level : 0);
   std::vector<zmq::message_t> payload;
   payload.push_back(frame_of(scene_json_));
   proto::send(router_, s, std::move(payload), next->routing_id);
@@ -402,13 +415,14 @@ void Manager::Impl::on_survey_result(Connection& c, const proto::SurveyResult& m
                                      std::vector<zmq::message_t>& payload) {
   if (!surveying(c.routing_id) || m.id != survey_id_) return;  // an answer we no longer wait for
   auto bytes = [](const zmq::message_t& f) { return std::span(static_cast<const std::byte*>(f.data()), f.size()); };
-  proto::SurveyCheck checked =
-      proto::check_survey_result(m, bytes(payload[0]), bytes(payload[1]),
-                                 {!window_, scene_.render.skip_empty && !ranges_, wants_histogram()}, grid_);
+  proto::SurveyCheck checked = proto::check_survey_result(
+      m, bytes(payload[0]), bytes(payload[1]), bytes(payload[2]),
+      {!window_, wants_ranges(), wants_histogram(), wants_levels() ? scene_.render.lod_max_level : 0}, grid_);
   if (!checked.answer) return misbehaved(c.routing_id, checked.error);
   proto::SurveyAnswer& a = *checked.answer;
   if (a.window) default_window_ = window_ = a.window;
   if (a.ranges) ranges_ = std::move(a.ranges);
+  if (!a.level_ranges.empty()) level_ranges_ = std::move(a.level_ranges);
   if (a.histogram) histogram_ = a.histogram;
   spdlog::info("manager: {} surveyed the volume", c.report.name);
   survey_agents_.clear();
@@ -437,6 +451,7 @@ void Manager::Impl::start_frame(std::optional<Stripe> stripe) {
   result_ = ManagedFrame{};
   result_.malformed = std::exchange(survey_counts_[0], 0);
   result_.agents_lost = std::exchange(survey_counts_[1], 0);
+  result_.output.stats.bricks_at_level.assign(std::size_t(scene_.render.lod_max_level) + 1, 0);
   finished_ = 0;
   in_flight_ = 0;
   started_ = false;
@@ -475,12 +490,18 @@ void Manager::Impl::start_frame(std::optional<Stripe> stripe) {
         continue;
       }
       any_onscreen = true;
-      if (ranges_ && brick_is_empty(*ranges_, grid_, b, frame_)) {
+      // contract §13: a brick at a coarser level is skipped on that level's ranges, as in process.
+      const int level = brick_lod_level(frame_, grid_, b);
+      const std::vector<BrickValueRange>* level_ranges =
+          level == 0 ? (ranges_ ? &*ranges_ : nullptr)
+                     : (level_ranges_.size() >= std::size_t(level) ? &level_ranges_[std::size_t(level - 1)] : nullptr);
+      if (level_ranges && brick_is_empty(*level_ranges, grid_, b, frame_)) {
         ++result_.output.stats.bricks_skipped_empty;
         run_skip_[r] |= bit;
         continue;
       }
       run_bricks_[r].push_back(b);
+      ++result_.output.stats.bricks_at_level[std::size_t(level)];  // given to agents at that level
       run_cost_[r] += brick_cost(b);
       rects_[r] = rect_union(rects_[r], rect);
     }

@@ -110,12 +110,12 @@ void body(wire::Writer&, const Bye&) {}
 void body(wire::Writer& w, const Failed& m) { w.put(m.frame).put(m.brick).put(m.attempt); }
 void body(wire::Writer& w, const Survey& m) {
   w.put(m.id).put<std::uint8_t>(m.want_window ? 1 : 0).put<std::uint8_t>(m.want_ranges ? 1 : 0);
-  w.put<std::uint8_t>(m.want_histogram ? 1 : 0);
+  w.put<std::uint8_t>(m.want_histogram ? 1 : 0).put(m.levels);
 }
 void body(wire::Writer& w, const SurveyResult& m) {
   w.put(m.id).put<std::uint8_t>(m.has_window ? 1 : 0).put<std::uint8_t>(m.has_ranges ? 1 : 0);
   w.put<std::uint8_t>(m.has_histogram ? 1 : 0);
-  w.put(m.lo).put(m.hi).put(m.bricks);
+  w.put(m.lo).put(m.hi).put(m.bricks).put(m.levels);
 }
 
 // Each read_body reads its type's fields (false when the header is short) and checks their
@@ -183,16 +183,23 @@ bool read_body(wire::Reader& r, Failed& m, std::string&) {
 }
 bool read_body(wire::Reader& r, Survey& m, std::string& why) {
   std::uint8_t w = 0, g = 0, h = 0;
-  if (!(r.get(m.id) && r.get(w) && r.get(g) && r.get(h))) return false;
+  if (!(r.get(m.id) && r.get(w) && r.get(g) && r.get(h) && r.get(m.levels))) return false;
   m.want_window = w != 0;
   m.want_ranges = g != 0;
   m.want_histogram = h != 0;
+  if (m.levels > Survey::kMaxLevels)
+    return refuse(why, "survey levels " + std::to_string(m.levels) + " > " + std::to_string(Survey::kMaxLevels));
+  if (m.levels > 0 && !m.want_ranges) return refuse(why, "survey levels without want_ranges");
   return flag(w, "survey want_window", why) && flag(g, "survey want_ranges", why) &&
          flag(h, "survey want_histogram", why);
 }
 bool read_body(wire::Reader& r, SurveyResult& m, std::string& why) {
   std::uint8_t w = 0, g = 0, h = 0;
-  if (!(r.get(m.id) && r.get(w) && r.get(g) && r.get(h) && r.get(m.lo) && r.get(m.hi) && r.get(m.bricks))) return false;
+  if (!(r.get(m.id) && r.get(w) && r.get(g) && r.get(h) && r.get(m.lo) && r.get(m.hi) && r.get(m.bricks) &&
+        r.get(m.levels)))
+    return false;
+  if (m.levels > Survey::kMaxLevels)
+    return refuse(why, "survey-result levels " + std::to_string(m.levels) + " > " + std::to_string(Survey::kMaxLevels));
   m.has_window = w != 0;
   m.has_ranges = g != 0;
   m.has_histogram = h != 0;
@@ -266,7 +273,7 @@ std::size_t payload_frames(const Message& m) {
         using T = std::decay_t<decltype(msg)>;
         if constexpr (std::is_same_v<T, Scene>) return 2;
         if constexpr (std::is_same_v<T, Job>) return std::size_t(msg.has_alpha) + std::size_t(msg.inline_voxels);
-        if constexpr (std::is_same_v<T, SurveyResult>) return 2;
+        if constexpr (std::is_same_v<T, SurveyResult>) return 3;
         if constexpr (std::is_same_v<T, TileResult> || std::is_same_v<T, Failed> || std::is_same_v<T, Survey>) return 1;
         return 0;
       },

@@ -17,7 +17,7 @@ namespace bc::protocol {
 
 constexpr std::uint32_t kMagic = 0x54534342;  // "BCST"
 // 2: tiles carry the agent's set-up and read figures; 3: a job names a run of bricks (contract §5.2).
-constexpr std::uint16_t kVersion = 3;
+constexpr std::uint16_t kVersion = 4;
 
 enum class AgentKind : std::uint8_t { Cpu = 0, Vulkan = 1 };
 
@@ -87,14 +87,16 @@ struct Bye {};
 // reads (contract §1 default window, per-brick value ranges for skipping). Payload frame: the scene
 // JSON (the volume key and render.brick_size say which volume and bricks).
 struct Survey {
+  static constexpr std::uint8_t kMaxLevels = 30;  // render.lod_max_level's range
   std::uint32_t id = 0;
   bool want_window = false;
   bool want_ranges = false;
   bool want_histogram = false;  // contract §2.1: the scene's transfer function comes from it
+  std::uint8_t levels = 0;      // contract §13: also the ranges of pyramid levels 1 .. levels
 };
 // agent -> manager: the answer. Payload frames: `bricks` ranges of kRangeBytes each
 // (encode_ranges) when has_ranges, else empty; the histogram (kHistogramBytes, encode_histogram)
-// when has_histogram, else empty.
+// when has_histogram, else empty; `levels` x `bricks` ranges, level 1 first, else empty.
 struct SurveyResult {
   std::uint32_t id = 0;
   bool has_window = false;
@@ -102,6 +104,7 @@ struct SurveyResult {
   bool has_histogram = false;
   double lo = 0, hi = 0;  // the window, when has_window
   std::uint32_t bricks = 0;
+  std::uint8_t levels = 0;
 };
 // agent -> manager: the job (or, with brick = kSceneFailure, the scene; kSurveyFailure, the
 // survey `frame`) could not be done. Payload frame: the error message.

@@ -14,12 +14,14 @@ namespace bc::protocol {
 
 struct SurveyWants {
   bool window = false, ranges = false, histogram = false;
+  int levels = 0;  // contract §13: the ranges of pyramid levels 1 .. levels too (with `ranges`)
 };
 
 struct SurveyAnswer {
   std::optional<ValueRange> window;
   std::optional<std::vector<BrickValueRange>> ranges;
   std::optional<ValueHistogram> histogram;
+  std::vector<std::vector<BrickValueRange>> level_ranges;  // [l - 1]: level l
 };
 
 struct SurveyCheck {
@@ -27,12 +29,13 @@ struct SurveyCheck {
   std::string error;
 };
 
-// `ranges_frame` and `histogram_frame` are the message's two payload frames. Accepted only when
-// it gives exactly what was wanted: a finite window lo <= hi; one range per brick of `grid`, each
-// finite lo <= hi or empty; a histogram of at most the grid's points whose range is the ranges'
-// finite range when both are given; a frame not asked for is empty.
+// `ranges_frame`, `histogram_frame` and `levels_frame` are the message's three payload frames.
+// Accepted only when it gives exactly what was wanted: a finite window lo <= hi; one range per
+// brick of `grid`, each finite lo <= hi or empty, and as many for each level wanted; a histogram
+// of at most the grid's points whose range is the ranges' finite range when both are given; a
+// frame not asked for is empty.
 SurveyCheck check_survey_result(const SurveyResult& m, std::span<const std::byte> ranges_frame,
-                                std::span<const std::byte> histogram_frame, const SurveyWants& wants,
-                                const BrickGrid& grid);
+                                std::span<const std::byte> histogram_frame, std::span<const std::byte> levels_frame,
+                                const SurveyWants& wants, const BrickGrid& grid);
 
 }  // namespace bc::protocol

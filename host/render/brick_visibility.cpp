@@ -8,6 +8,19 @@
 
 namespace bc {
 
+namespace {
+// `into` widened to hold `r` too.
+void merge(BrickValueRange& into, const BrickValueRange& r) {
+  if (r.lo <= r.hi) {
+    const bool had_finite = into.lo <= into.hi;
+    into.lo = had_finite ? std::min(into.lo, r.lo) : r.lo;
+    into.hi = had_finite ? std::max(into.hi, r.hi) : r.hi;
+  }
+  into.pos_inf = into.pos_inf || r.pos_inf;
+  into.neg_inf = into.neg_inf || r.neg_inf;
+}
+}  // namespace
+
 bool brick_is_empty(const BrickValueRange& r, const FrameSetup& frame) {
   const double lo = frame.window.lo, hi = frame.window.hi;
   const bool finite = r.lo <= r.hi;
@@ -46,14 +59,7 @@ bool brick_is_empty(std::span<const BrickValueRange> ranges, const BrickGrid& gr
          ++n[1])
       for (n[0] = std::max<std::int64_t>(0, brick[0] - reach); n[0] <= std::min(grid.counts()[0] - 1, brick[0] + reach);
            ++n[0]) {
-        const BrickValueRange& r = ranges[std::size_t(grid.id(n))];
-        if (r.lo <= r.hi) {
-          const bool had_finite = merged.lo <= merged.hi;
-          merged.lo = had_finite ? std::min(merged.lo, r.lo) : r.lo;
-          merged.hi = had_finite ? std::max(merged.hi, r.hi) : r.hi;
-        }
-        merged.pos_inf = merged.pos_inf || r.pos_inf;
-        merged.neg_inf = merged.neg_inf || r.neg_inf;
+        merge(merged, ranges[std::size_t(grid.id(n))]);
       }
   return brick_is_empty(merged, frame);
 }

@@ -25,14 +25,24 @@ void BrickCache::insert(const std::string& volume_key, std::shared_ptr<const Bri
   bytes_ += size;
 }
 
+namespace {
+// A level's brick may hold the same box as another level's: the level is part of the key.
+std::string level_key(const std::string& volume_key, int level) {
+  return level == 0 ? volume_key : volume_key + "@level" + std::to_string(level);
+}
+}  // namespace
+
+std::shared_ptr<const BrickData> cached_brick(BrickCache& cache, const BrickGrid& grid, const Index3& brick, int ghost,
+                                              const std::string& volume_key, int level) {
+  return cache.find(level_key(volume_key, level), brick, grid.points(brick, ghost, level));
+}
+
 std::shared_ptr<const BrickData> fetch_brick(const VolumeSource& volume, const BrickGrid& grid, const Index3& brick,
                                              int ghost, BrickCache* cache, const std::string& volume_key, int level) {
-  // A level's brick may hold the same box as another level's: the level is part of the key.
-  const std::string key = level == 0 ? volume_key : volume_key + "@level" + std::to_string(level);
   if (cache)
-    if (auto hit = cache->find(key, brick, grid.points(brick, ghost, level))) return hit;
+    if (auto hit = cached_brick(*cache, grid, brick, ghost, volume_key, level)) return hit;
   auto data = std::make_shared<const BrickData>(load_brick(volume, grid, brick, ghost, level));
-  if (cache) cache->insert(key, data);
+  if (cache) cache->insert(level_key(volume_key, level), data);
   return data;
 }
 

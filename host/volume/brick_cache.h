@@ -32,6 +32,11 @@ class BrickCache {
   std::map<Key, std::pair<std::shared_ptr<const BrickData>, std::list<Key>::iterator>> entries_;
 };
 
+// The brick `brick` (its points plus `ghost` layers, at pyramid `level`) when `cache` holds it,
+// else nullptr: what fetch_brick would return without reading.
+std::shared_ptr<const BrickData> cached_brick(BrickCache& cache, const BrickGrid& grid, const Index3& brick, int ghost,
+                                              const std::string& volume_key, int level = 0);
+
 // The brick as this frame's renderer needs it: its grid points plus `ghost` layers each side
 // (contract §5; FrameSetup::ghost), at pyramid `level` (§13; `volume` is then that level). From
 // `cache` when it holds it (cache may be null), else read from `volume` and kept there.

@@ -16,6 +16,7 @@
 #include "host/manager/agent_launcher.h"
 #include "host/manager/manager.h"
 #include "host/scene/scene_parser.h"
+#include "host/volume/volume_pyramid.h"
 #include "host/volume/volume_source.h"
 
 namespace bc::test {
@@ -40,7 +41,12 @@ inline Image in_process_image(const Scene& scene, const VolumeSource& volume) {
   const FrameSetup frame(scene, volume.info(), volume.default_window());
   CpuBrickRenderer renderer(2);
   CpuCompositor compositor;
-  return render_local_frame(frame, volume, renderer, compositor).image;
+  if (scene.render.lod_max_level == 0) return render_local_frame(frame, volume, renderer, compositor).image;
+  // contract §13: the CPU caster in process, from a pyramid of its own.
+  const VolumePyramid pyramid(scene.volume, volume, scene.render.lod_max_level, frame.window);
+  const BrickGrid grid(volume.info().dims, scene.render.brick_size);
+  const FrameLevels levels = frame_levels(pyramid, grid, false);  // no empty skip: the image is the same
+  return render_local_frame(frame, volume, renderer, compositor, nullptr, {}, std::nullopt, &levels).image;
 }
 
 // The scene, its volume and the in-process image every distributed frame must reproduce.

@@ -10,6 +10,7 @@
 #include <set>
 #include <thread>
 
+#include "host/render/brick_lod.h"
 #include "tests/distributed/distributed_fixture.h"
 
 namespace bc {
@@ -66,6 +67,65 @@ TEST(DistributedRender, InlineBrickDataEqualsInProcessWithTheVoxelsShippedAndNon
   ASSERT_EQ(f.agents.size(), 1u);
   EXPECT_EQ(f.agents[0].read_bytes, 0u);
   EXPECT_GE(f.shipped_bytes, std::uint64_t(f.output.stats.bricks_rendered) * 8 * 8 * 8);
+}
+
+TEST(DistributedRender, LevelsOfDetailEqualInProcessAndAgentsReadTheCoarserLevels) {
+  // contract §13: each agent works out every brick's level by the manager's rule and reads it
+  // from its own pyramid. At 3 pixels a voxel the bricks go to levels 1 and 2.
+  Scene scene = test::distributed_scene();
+  scene.render.lod_max_level = 2;
+  scene.render.lod_pixel_ratio = 3;
+  const test::Reference ref(scene);
+  Manager manager(ref.scene, test::quick_manager("dynamic"));
+  const auto agents = test::start_agents(manager, 1);
+  const ManagedFrame f = manager.render_frame();
+  manager.dismiss_agents();
+  EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-6);
+  const std::vector<std::int64_t>& at = f.output.stats.bricks_at_level;
+  ASSERT_EQ(at.size(), 3u);
+  EXPECT_GT(at[1], 0);
+  EXPECT_GT(at[2], 0);
+  // One agent reads each brick once, at its level: fewer bytes than at full resolution.
+  const FrameSetup frame(ref.scene, ref.volume->info(), ref.volume->default_window());
+  const BrickGrid grid(ref.volume->info().dims, ref.scene.render.brick_size);
+  std::uint64_t at_level = 0, full = 0;
+  for (std::int64_t id = 0; id < grid.brick_count(); ++id) {
+    const Index3 b = grid.index(id);
+    at_level += std::uint64_t(grid.points(b, frame.ghost, brick_lod_level(frame, grid, b)).count());
+    full += std::uint64_t(grid.points(b, frame.ghost).count());
+  }
+  ASSERT_EQ(f.agents.size(), 1u);
+  EXPECT_GT(f.agents[0].read_bytes, 0u);
+  EXPECT_LE(f.agents[0].read_bytes, at_level);
+  EXPECT_LT(at_level * 2, full);
+}
+
+TEST(DistributedRender, WithLevelsTheManagerSkipsTheBricksEmptyAtTheirLevelAsAFrameInProcessDoes) {
+  // contract §13, §7.1: the survey gives each level's ranges (the manager reads no voxel).
+  Scene scene = test::distributed_scene();
+  scene.volume.procedural = "shepp-logan";  // air around the head: empty bricks at every level
+  scene.transfer_function =
+      TransferFunction({{0, 0, 0, 0, 0}, {0.15, 0, 0, 0, 0}, {0.3, 1, 0.6, 0.3, 0.4}, {1, 1, 1, 1, 0.6}});
+  scene.render.lod_max_level = 2;
+  scene.render.lod_pixel_ratio = 3;
+  const auto volume = open_volume(scene.volume);
+  const FrameSetup frame(scene, volume->info(), volume->default_window());
+  const BrickGrid grid(volume->info().dims, scene.render.brick_size);
+  const VolumePyramid pyramid(scene.volume, *volume, 2, frame.window);
+  const FrameLevels levels = frame_levels(pyramid, grid, true);
+  CpuBrickRenderer renderer(2);
+  CpuCompositor compositor;
+  const std::vector<BrickValueRange> ranges = compute_brick_ranges(*volume, grid);
+  const FrameOutput local =
+      render_local_frame(frame, *volume, renderer, compositor, nullptr, ranges, std::nullopt, &levels);
+  Manager manager(scene, test::quick_manager("dynamic"));
+  const auto agents = test::start_agents(manager, 2);
+  const ManagedFrame f = manager.render_frame();
+  manager.dismiss_agents();
+  EXPECT_LE(max_abs_difference(f.output.image, local.image), 1e-6);
+  EXPECT_GT(local.stats.bricks_skipped_empty, 0);
+  EXPECT_EQ(f.output.stats.bricks_skipped_empty, local.stats.bricks_skipped_empty);
+  EXPECT_EQ(f.output.stats.bricks_at_level, local.stats.bricks_at_level);
 }
 
 TEST(DistributedRender, AFrameInStripesEqualsTheWholeFrame) {

@@ -57,14 +57,14 @@ std::vector<std::function<void(zmq::socket_t&)>> hostile_messages(std::uint32_t 
       r.has_window = true;
       r.lo = std::nan("");
       r.hi = 1;
-      proto::send(s, r, frames_of({"", ""}));
+      proto::send(s, r, frames_of({"", "", ""}));
     });
     out.push_back([=](zmq::socket_t& s) {
       proto::SurveyResult r;
       r.id = f;
       r.has_ranges = true;
       r.bricks = 0xffffffffu;
-      proto::send(s, r, frames_of({std::string(17, '\0'), ""}));
+      proto::send(s, r, frames_of({std::string(17, '\0'), "", ""}));
     });
     out.push_back([=](zmq::socket_t& s) {
       // A histogram counting more values than any volume of the scene's has points.
@@ -75,7 +75,7 @@ std::vector<std::function<void(zmq::socket_t&)>> hostile_messages(std::uint32_t 
       h.hi = 1;
       h.counts.fill(~std::uint64_t{0} / 2);
       const auto bytes = proto::encode_histogram(h);
-      proto::send(s, r, frames_of({"", std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size())}));
+      proto::send(s, r, frames_of({"", std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size()), ""}));
     });
     out.push_back([=](zmq::socket_t& s) {
       proto::Job j;

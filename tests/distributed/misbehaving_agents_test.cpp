@@ -48,7 +48,7 @@ struct FakeAgent {
       proto::send(socket, proto::SceneReady{s->frame});
     if (const auto* s = std::get_if<proto::Survey>(&r.envelope->message)) {
       const VolumeSurvey v = survey_volume(r.envelope->payload[0].to_string(), s->want_window, s->want_ranges,
-                                           s->want_histogram, opened, {});
+                                           s->want_histogram, 0, opened, {});
       proto::SurveyResult a;
       a.id = s->id;
       a.has_window = bool(v.window);
@@ -71,6 +71,7 @@ struct FakeAgent {
       } else {
         payload.emplace_back(0);
       }
+      payload.emplace_back(0);  // no level ranges
       proto::send(socket, a, std::move(payload));
       survey_answered = true;
     }

@@ -5,7 +5,8 @@
 // brick_is_empty, and the histogram into the default transfer function (contract §2.1), whose
 // points must be valid §2 points.
 // Input: one byte (bit 0: the manager wants the window, bit 1: the ranges, bits 2-3: brick
-// size 2/4/8/16 of a 17^3 volume, bit 4: the histogram), then frames (fuzz_support.h); survey
+// size 2/4/8/16 of a 17^3 volume, bit 4: the histogram, bit 5: with the ranges, those of 2
+// pyramid levels), then frames (fuzz_support.h); survey
 // id 1 is outstanding.
 #include <cmath>
 #include <cstdio>
@@ -49,8 +50,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size < 1) return 0;
   static bc::fuzz::InprocLink link;
   const bool want_window = data[0] & 1, want_ranges = data[0] & 2, want_histogram = data[0] & 16;
+  const int want_levels = want_ranges && (data[0] & 32) ? 2 : 0;
   const std::int64_t brick_size = std::int64_t{2} << ((data[0] >> 2) & 3);
-  const auto frames = bc::fuzz::split_frames(std::span(data + 1, size - 1), 4);
+  const auto frames = bc::fuzz::split_frames(std::span(data + 1, size - 1), 5);
 
   proto::Received r = link.deliver(frames, true);
   if (!r.envelope) return 0;  // the manager drops the sender
@@ -62,9 +64,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   info.dims = scene.volume.dims;
   const bc::BrickGrid grid(info.dims, brick_size);
   auto bytes = [](const zmq::message_t& f) { return std::span(static_cast<const std::byte*>(f.data()), f.size()); };
-  const proto::SurveyCheck checked =
-      proto::check_survey_result(*m, bytes(r.envelope->payload[0]), bytes(r.envelope->payload[1]),
-                                 {want_window, want_ranges, want_histogram}, grid);
+  const proto::SurveyCheck checked = proto::check_survey_result(
+      *m, bytes(r.envelope->payload[0]), bytes(r.envelope->payload[1]), bytes(r.envelope->payload[2]),
+      {want_window, want_ranges, want_histogram, want_levels}, grid);
   if (!checked.answer) return 0;
   const proto::SurveyAnswer& accepted = *checked.answer;
 
@@ -87,6 +89,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (accepted.ranges)
       for (std::int64_t b = 0; b < grid.brick_count(); ++b)
         (void)bc::brick_is_empty(*accepted.ranges, grid, grid.index(b), frame);
+    for (const auto& level : accepted.level_ranges)
+      for (std::int64_t b = 0; b < grid.brick_count(); ++b) (void)bc::brick_is_empty(level, grid, grid.index(b), frame);
   } catch (const bc::Error& e) {
     std::fprintf(stderr, "survey result: an accepted answer cannot be used: %s\n", e.what());
     std::abort();

@@ -43,8 +43,10 @@ std::vector<Message> one_of_each() {
   r.has_window = true;
   r.lo = -1;
   r.hi = 2;
-  return {h,     Scene{3},        SceneReady{3},          j, t, Heartbeat{}, Cancel{4, 9, 2},
-          Bye{}, Failed{4, 9, 2}, Survey{5, true, false}, r};
+  r.levels = 2;
+  Survey survey{5, true, true};
+  survey.levels = 2;
+  return {h, Scene{3}, SceneReady{3}, j, t, Heartbeat{}, Cancel{4, 9, 2}, Bye{}, Failed{4, 9, 2}, survey, r};
 }
 
 TEST(Messages, EveryTypeRoundTripsByteForByte) {
@@ -79,7 +81,7 @@ TEST(Messages, BadMagicVersionTypeAndFieldValuesAreRefusedWithTheReason) {
     return decode(copy.data(), copy.size()).error;
   };
   EXPECT_EQ(with(0, std::byte{0}), "bad magic");
-  EXPECT_EQ(with(4, std::byte{9}), "protocol version 9 (this side speaks 3)");
+  EXPECT_EQ(with(4, std::byte{9}), "protocol version 9 (this side speaks " + std::to_string(kVersion) + ")");
   EXPECT_EQ(with(6, std::byte{99}), "unknown message type 99");
   Hello h;
   h.inflight = 0;  // a hello with no job slot
@@ -94,6 +96,14 @@ TEST(Messages, BadMagicVersionTypeAndFieldValuesAreRefusedWithTheReason) {
   auto jb = encode(Job{});
   jb[8 + 10] = std::byte{2};  // has_alpha is a flag
   EXPECT_EQ(decode(jb.data(), jb.size()).error, "job has_alpha is 2, not 0 or 1");
+  Survey many{1, false, true};
+  many.levels = 31;  // contract §13: render.lod_max_level is at most 30
+  const auto sb = encode(many);
+  EXPECT_EQ(decode(sb.data(), sb.size()).error, "survey levels 31 > 30");
+  Survey bare{1, true, false};
+  bare.levels = 1;  // level ranges come with the ranges
+  const auto bb = encode(bare);
+  EXPECT_EQ(decode(bb.data(), bb.size()).error, "survey levels without want_ranges");
 }
 
 TEST(Messages, AJobWhoseRunIsNoRunIsRefusedWithTheReason) {
