@@ -173,6 +173,11 @@ class Manager::Impl {
   void dismiss_agents() {
     for (auto& [id, c] : conns_) proto::send(router_, proto::Bye{}, {}, id);
     conns_.clear();
+    // The socket closes with linger 0 (an unreachable peer must not hold the exit): a bye still
+    // queued then was dropped, and its agent waited out --give-up and exited 1 (seen in
+    // CompressedVolume.AnInlineModeManagerShipsBricksFromTheDecodedCopy under load). Half a
+    // second is enough to flush the byes and bounds the wait.
+    router_.set(zmq::sockopt::linger, 500);
   }
 
  private:
