@@ -131,6 +131,7 @@ ManagedFrame run_distributed(const Scene& scene, const DistributedOptions& o, co
         f.late_results += part.late_results;
         f.agents_lost += part.agents_lost;
         f.peak_held_bytes = std::max(f.peak_held_bytes, part.peak_held_bytes);
+        f.drops += part.drops;
         f.wasted_agent_seconds += part.wasted_agent_seconds;
         f.shipped_bytes += part.shipped_bytes;
         f.bricks_at_home += part.bricks_at_home;
@@ -199,6 +200,7 @@ nlohmann::json agents_json(const ManagedFrame& f) {
           {"late_results", f.late_results},
           {"agents_lost", f.agents_lost},
           {"peak_held_bytes", f.peak_held_bytes},
+          {"drops", f.drops},
           {"wasted_agent_seconds", f.wasted_agent_seconds},
           {"agent_read_bytes", agent_read_bytes(f)},
           {"inline_bytes_shipped", f.shipped_bytes},

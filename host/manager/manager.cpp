@@ -648,6 +648,7 @@ ManagedFrame Manager::Impl::render_frame(std::optional<Stripe> stripe, const std
   result_.backups = scheduler_->backup_count();
   result_.rescues = scheduler_->rescue_count();
   result_.peak_held_bytes = scheduler_->peak_held_bytes();
+  result_.drops = scheduler_->drop_count();
   result_.wasted_agent_seconds = scheduler_->dropped_agent_seconds();
   for (auto& [id, c] : conns_) result_.agents.push_back(c.report);
   std::sort(result_.agents.begin(), result_.agents.end(), [](auto& a, auto& b) { return a.name < b.name; });

@@ -79,6 +79,7 @@ struct ManagedFrame {
   int agents_lost = 0;
   int agents_silent = 0;  // times an agent missed heartbeats long enough to be reported silent
   std::uint64_t peak_held_bytes = 0;
+  int drops = 0;                    // tiles dropped for the held-tile budget (rendered again)
   double wasted_agent_seconds = 0;  // agent time spent on tiles dropped for the held-tile budget
   std::uint64_t shipped_bytes = 0;  // voxel bytes the manager sent with jobs (Inline mode)
   int bricks_at_home = 0;           // bricks rendered by the agent that rendered them the frame before

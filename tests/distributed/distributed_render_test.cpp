@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "host/render/brick_lod.h"
+#include "host/render/tile_footprint.h"
 #include "tests/distributed/distributed_fixture.h"
 
 namespace bc {
@@ -126,6 +127,32 @@ TEST(DistributedRender, WithLevelsTheManagerSkipsTheBricksEmptyAtTheirLevelAsAFr
   EXPECT_GT(local.stats.bricks_skipped_empty, 0);
   EXPECT_EQ(f.output.stats.bricks_skipped_empty, local.stats.bricks_skipped_empty);
   EXPECT_EQ(f.output.stats.bricks_at_level, local.stats.bricks_at_level);
+}
+
+TEST(DistributedRender, UnderAOneTileHeldBudgetTheImageIsExactTheBudgetHoldsAndEveryDropIsReported) {
+  // Issue #17: speculation under the smallest budget there is. A copy expected back after its
+  // front neighbours goes unreserved; when it comes back early to a full budget its tile is
+  // dropped and rendered again: the manager reports each drop (the trace's drop events) and
+  // the agent time it cost.
+  const test::Reference ref(test::distributed_scene());
+  const FrameSetup frame(ref.scene, ref.volume->info(), ref.volume->default_window());
+  const BrickGrid grid(ref.volume->info().dims, ref.scene.render.brick_size);
+  std::uint64_t largest = 0;
+  for (std::int64_t id = 0; id < grid.brick_count(); ++id)
+    largest = std::max(largest, std::uint64_t(tile_footprint(frame, grid, grid.index(id)).pixel_count()) * 16);
+  ManagerOptions o = test::quick_manager("combined");
+  o.held_budget_bytes = largest;
+  o.trace_path = test::temp_path("one_tile_budget.jsonl");
+  Manager manager(ref.scene, o);
+  const auto agents = test::start_agents(manager, 2);
+  const ManagedFrame f = manager.render_frame();
+  manager.dismiss_agents();
+  EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-6);
+  EXPECT_LE(f.peak_held_bytes, largest);
+  int drop_events = 0;
+  for (const nlohmann::json& e : test::read_trace(o.trace_path)) drop_events += e.value("event", "") == "drop";
+  EXPECT_EQ(f.drops, drop_events);
+  EXPECT_EQ(f.drops > 0, f.wasted_agent_seconds > 0) << f.drops << " drops, " << f.wasted_agent_seconds << " s";
 }
 
 TEST(DistributedRender, AFrameInStripesEqualsTheWholeFrame) {
