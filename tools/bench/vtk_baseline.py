@@ -1,12 +1,14 @@
 #!/usr/bin/python3
-# VTK baseline for render_bench: vtkFixedPointVolumeRayCastMapper (VTK's CPU ray caster) on the
-# same brickcast scene, timed like tools/bench/render_bench.cpp (one warm-up frame, then --frames
-# frames, median = sorted[n/2]).
+# VTK baselines for render_bench: vtkFixedPointVolumeRayCastMapper (VTK's CPU ray caster) or
+# vtkGPUVolumeRayCastMapper (its GPU ray caster, ParaView's default; here on Mesa's llvmpipe
+# OpenGL, the same CPU cores) on the same brickcast scene, timed like
+# tools/bench/render_bench.cpp (one warm-up frame, then --frames frames, median = sorted[n/2]).
 #
 # Needs Debian packages: python3-vtk9 python3-numpy xvfb
 #   apt-get install -y python3-vtk9 python3-numpy xvfb
 # Run with /usr/bin/python3 (Debian's modules are not visible to other interpreters):
-#   tools/bench/vtk_baseline.py [scenes/ml256.json] [--frames 5] [--threads 2] [--json out.json] [--png out.png]
+#   tools/bench/vtk_baseline.py [scenes/ml256.json] [--mapper fixed|gpu] [--frames 5] [--threads 2]
+#                               [--json out.json] [--png out.png]
 #
 # Debian's VTK is built against X11/GLX (no OSMesa/EGL), so even an offscreen window needs an X
 # server. If $DISPLAY is unset the script starts `Xvfb :N` itself and stops it at exit (or run it
@@ -15,6 +17,11 @@
 #
 # Differences from brickcast that are VTK's, not this script's: VTK's early ray termination
 # threshold is fixed (not render.tau), and its samples are not aligned to t = k*dt from the eye.
+# FixedPoint steps in 15-bit fixed-point positions with 8-bit-index colour/opacity tables. The
+# GPU mapper starts each ray at its entry into the volume's box (jittering off here), steps
+# SampleDistance in world units, interpolates the uint8 texture in the GL sampler (llvmpipe:
+# 8-bit filter weights) and looks colour and opacity up in 1D textures of the transfer function
+# (linear between texels); neither composites in brickcast's exact float order.
 # Opacity correction matches contract §2: ScalarOpacityUnitDistance = 1 voxel (reference_distance).
 import argparse
 import atexit
@@ -81,6 +88,10 @@ def main():
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--json", help="write the figures as JSON")
     ap.add_argument("--png", help="save the last frame as PNG")
+    # One mapper a process: with the FixedPoint window still open, the GPU mapper took 3.3x as
+    # long (845 against 257 ms on ml256), so tools/bench/renderers.sh runs each on its own.
+    ap.add_argument("--mapper", choices=["fixed", "gpu"], default="fixed",
+                    help="vtkFixedPointVolumeRayCastMapper (default) or vtkGPUVolumeRayCastMapper")
     args = ap.parse_args()
     if args.frames < 1 or args.threads < 1:
         sys.exit("vtk_baseline: error: --frames and --threads must be >= 1")
@@ -130,64 +141,101 @@ def main():
     prop.ShadeOff()
     prop.IndependentComponentsOn()
 
-    mapper = vtk.vtkFixedPointVolumeRayCastMapper()
-    mapper.SetInputData(image)
-    mapper.SetBlendModeToComposite()
-    mapper.AutoAdjustSampleDistancesOff()
-    mapper.LockSampleDistanceToInputSpacingOff()
-    mapper.SetSampleDistance(step)
-    mapper.SetInteractiveSampleDistance(step)
-    mapper.SetImageSampleDistance(1.0)  # one ray per pixel
-    mapper.SetMinimumImageSampleDistance(1.0)
-    mapper.SetMaximumImageSampleDistance(1.0)
-    mapper.IntermixIntersectingGeometryOff()
-    mapper.SetNumberOfThreads(args.threads)
+    def make_window(mapper):
+        volume = vtk.vtkVolume()
+        volume.SetMapper(mapper)
+        volume.SetProperty(prop)
+        ren = vtk.vtkRenderer()
+        ren.AddVolume(volume)
+        ren.SetBackground(*[float(c) for c in img.get("background", [0, 0, 0])][:3])
+        camera = ren.GetActiveCamera()
+        camera.ParallelProjectionOn()
+        camera.SetPosition(*cam["eye"])
+        camera.SetFocalPoint(*cam["target"])
+        camera.SetViewUp(*cam["up"])
+        camera.SetParallelScale(float(cam["height"]) / 2.0)
+        win = vtk.vtkRenderWindow()
+        win.SetOffScreenRendering(1)
+        win.SetSize(int(img["width"]), int(img["height"]))
+        win.SetMultiSamples(0)
+        win.AddRenderer(ren)
+        ren.ResetCameraClippingRange()  # near/far planes around the volume's bounds (keeps the view)
+        return win
 
-    volume = vtk.vtkVolume()
-    volume.SetMapper(mapper)
-    volume.SetProperty(prop)
+    def time_frames(frame):
+        frame()  # warm-up: builds the tables, the window, the GL textures (the GPU mapper's volume)
+        ms = []
+        for _ in range(args.frames):
+            t0 = time.perf_counter()
+            frame()
+            ms.append((time.perf_counter() - t0) * 1e3)
+        ms.sort()
+        return ms
 
-    ren = vtk.vtkRenderer()
-    ren.AddVolume(volume)
-    ren.SetBackground(*[float(c) for c in img.get("background", [0, 0, 0])][:3])
-    camera = ren.GetActiveCamera()
-    camera.ParallelProjectionOn()
-    camera.SetPosition(*cam["eye"])
-    camera.SetFocalPoint(*cam["target"])
-    camera.SetViewUp(*cam["up"])
-    camera.SetParallelScale(float(cam["height"]) / 2.0)
+    def configure(mapper):
+        # Both mappers: the scene's step, one ray per pixel, nothing adapted to the frame rate.
+        mapper.SetInputData(image)
+        mapper.SetBlendModeToComposite()
+        mapper.AutoAdjustSampleDistancesOff()
+        mapper.LockSampleDistanceToInputSpacingOff()
+        mapper.SetSampleDistance(step)
+        mapper.SetImageSampleDistance(1.0)
+        mapper.SetMinimumImageSampleDistance(1.0)
+        mapper.SetMaximumImageSampleDistance(1.0)
 
-    win = vtk.vtkRenderWindow()
-    win.SetOffScreenRendering(1)
-    win.SetSize(int(img["width"]), int(img["height"]))
-    win.SetMultiSamples(0)
-    win.AddRenderer(ren)
-    ren.ResetCameraClippingRange()  # near/far planes around the volume's bounds (keeps the view)
+    results = {}
+    wins = {}
+    if args.mapper == "fixed":
+        mapper = vtk.vtkFixedPointVolumeRayCastMapper()
+        configure(mapper)
+        mapper.SetInteractiveSampleDistance(step)
+        mapper.IntermixIntersectingGeometryOff()
+        mapper.SetNumberOfThreads(args.threads)
+        win = make_window(mapper)
 
-    def frame():
-        # The FixedPoint mapper ray-casts on every Render() anyway (checked: same time without
-        # this); Modified() just makes sure nothing is reused.
-        mapper.Modified()
-        win.Render()
+        def fixed_frame():
+            # The FixedPoint mapper ray-casts on every Render() anyway (checked: same time without
+            # this); Modified() just makes sure nothing is reused.
+            mapper.Modified()
+            win.Render()
 
-    frame()  # warm-up: builds the gradient/scalar tables, the window, the GL texture
-    ms = []
-    for _ in range(args.frames):
-        t0 = time.perf_counter()
-        frame()
-        ms.append((time.perf_counter() - t0) * 1e3)
-    threads = mapper.GetNumberOfThreads()
-    ms.sort()
-    median = ms[len(ms) // 2]
-    print(f"vtk_fixed_point  {vtk.vtkVersion.GetVTKVersion()} CPU, {threads} threads, "
-          f"{img['width']}x{img['height']}, step {step}  median {median:8.1f} ms/frame  "
-          f"(min {ms[0]:.1f}, max {ms[-1]:.1f})")
-    if median < 1.0:
-        print("vtk_baseline: warning: frames under 1 ms; the mapper may not be re-casting", file=sys.stderr)
+        ms = time_frames(fixed_frame)
+        threads = mapper.GetNumberOfThreads()
+        median = ms[len(ms) // 2]
+        print(f"vtk_fixed_point  {vtk.vtkVersion.GetVTKVersion()} CPU, {threads} threads, "
+              f"{img['width']}x{img['height']}, step {step}  median {median:8.1f} ms/frame  "
+              f"(min {ms[0]:.1f}, max {ms[-1]:.1f})")
+        if median < 1.0:
+            print("vtk_baseline: warning: frames under 1 ms; the mapper may not be re-casting", file=sys.stderr)
+        results["vtk_fixed_point"] = {"median_ms": median, "ms": ms, "threads": threads}
+        wins["vtk_fixed_point"] = win
+
+    if args.mapper == "gpu":
+        # VTK's GPU ray caster (what ParaView uses by default), here on whatever OpenGL the X
+        # server offers: Mesa's llvmpipe under Xvfb, i.e. the same CPU cores. The volume texture
+        # is uploaded once (warm-up); each Render() then re-casts every ray, and WaitForCompletion
+        # (glFinish) makes the time the frame's, not the time to queue it.
+        gpu = vtk.vtkGPUVolumeRayCastMapper()
+        configure(gpu)
+        gpu.SetUseJittering(0)
+        gwin = make_window(gpu)
+
+        def gpu_frame():
+            gwin.Render()
+            gwin.WaitForCompletion()
+
+        ms = time_frames(gpu_frame)
+        median = ms[len(ms) // 2]
+        renderer_name = gwin.ReportCapabilities().split("OpenGL renderer string:")[-1].splitlines()[0].strip()
+        print(f"vtk_gpu          {vtk.vtkVersion.GetVTKVersion()} OpenGL on {renderer_name}, "
+              f"{img['width']}x{img['height']}, step {step}  median {median:8.1f} ms/frame  "
+              f"(min {ms[0]:.1f}, max {ms[-1]:.1f})")
+        results["vtk_gpu"] = {"median_ms": median, "ms": ms, "gl_renderer": renderer_name}
+        wins["vtk_gpu"] = gwin
 
     if args.png:
         w2i = vtk.vtkWindowToImageFilter()
-        w2i.SetInput(win)
+        w2i.SetInput(next(iter(wins.values())))
         w2i.ReadFrontBufferOff()
         w2i.Update()
         png = vtk.vtkPNGWriter()
@@ -197,9 +245,10 @@ def main():
 
     if args.json:
         with open(args.json, "w") as fh:
-            json.dump({"vtk_fixed_point": {"median_ms": median, "ms": ms, "threads": threads}}, fh, indent=2)
+            json.dump(results, fh, indent=2)
             fh.write("\n")
-    win.Finalize()
+    for w in wins.values():
+        w.Finalize()
     return 0
 
 
