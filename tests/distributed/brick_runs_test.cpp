@@ -73,16 +73,7 @@ TEST(BrickRuns, AFrameInStripesOfRunsEqualsTheWholeFrame) {
   o.run_length = 4;
   Manager manager(ref.scene, o);
   const auto agents = test::start_agents(manager, 2);
-  const int w = ref.scene.image.width, h = ref.scene.image.height;
-  const auto stripes = plan_stripes(w, h, std::uint64_t(w) * kStripeBytesPerPixel * 9);
-  ASSERT_GT(stripes.size(), 5u);
-  Image stacked(w, h);
-  for (const Stripe& s : stripes) {
-    const ManagedFrame f = manager.render_frame(s);
-    ASSERT_EQ(f.output.image.height, s.rows);
-    EXPECT_EQ(f.malformed, 0);
-    std::copy(f.output.image.rgba.begin(), f.output.image.rgba.end(), stacked.pixel(0, s.y0));
-  }
+  const Image stacked = test::render_in_stripes(manager, ref.scene);
   manager.dismiss_agents();
   EXPECT_LE(max_abs_difference(stacked, ref.expected), 1e-6);
 }

@@ -3,6 +3,7 @@
 // started by the AgentLauncher (or fake clients written in the test), on loopback.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -13,6 +14,7 @@
 #include "agent/cpu/cpu_brick_renderer.h"
 #include "host/composite/cpu_compositor.h"
 #include "host/frame/local_frame.h"
+#include "host/frame/stripes.h"
 #include "host/manager/agent_launcher.h"
 #include "host/manager/manager.h"
 #include "host/scene/scene_parser.h"
@@ -58,6 +60,23 @@ struct Reference {
   explicit Reference(Scene s)
       : scene(std::move(s)), volume(open_volume(scene.volume)), expected(in_process_image(scene, *volume)) {}
 };
+
+// The frame in horizontal stripes of about 9 rows (stripes.h), each a frame of its own on
+// `manager`, stacked into the whole image; every stripe's frame must be clean.
+inline Image render_in_stripes(Manager& manager, const Scene& scene) {
+  const int w = scene.image.width, h = scene.image.height;
+  const auto stripes = plan_stripes(w, h, std::uint64_t(w) * kStripeBytesPerPixel * 9);
+  EXPECT_GT(stripes.size(), 5u);
+  Image stacked(w, h);
+  for (const Stripe& s : stripes) {
+    const ManagedFrame f = manager.render_frame(s);
+    EXPECT_EQ(f.output.image.height, s.rows);
+    EXPECT_EQ(f.malformed, 0);
+    if (f.output.image.height != s.rows) continue;
+    std::copy(f.output.image.rgba.begin(), f.output.image.rgba.end(), stacked.pixel(0, s.y0));
+  }
+  return stacked;
+}
 
 inline std::string temp_path(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / "brickcast_distributed_test";
