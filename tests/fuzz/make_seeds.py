@@ -34,11 +34,13 @@ def histogram(h):
     return struct.pack("<dd", lo, hi) + struct.pack("<256Q", *counts)
 
 
-def survey_result(id_, window, rs, hist=None):
+def survey_result(id_, window, rs, hist=None, levels=None):
+    """levels: each pyramid level's ranges (contract §13), level 1 first, in the third frame."""
     lo, hi = window if window else (0.0, 0.0)
-    body = struct.pack("<IBBBddI", id_, int(window is not None), int(rs is not None), int(hist is not None), lo, hi,
-                       len(rs) if rs else 0)
-    return header(11, body), ranges(rs) if rs else b"", histogram(hist) if hist else b""
+    body = struct.pack("<IBBBddIB", id_, int(window is not None), int(rs is not None), int(hist is not None), lo, hi,
+                       len(rs) if rs else 0, len(levels) if levels else 0)
+    level_bytes = b"".join(ranges(level) for level in levels) if levels else b""
+    return header(11, body), ranges(rs) if rs else b"", histogram(hist) if hist else b"", level_bytes
 
 
 def protocol():
@@ -61,13 +63,14 @@ def protocol():
         "cancel": b"\x00" + frames(header(7, struct.pack("<IIH", 3, 7, 1))),
         "bye": b"\x01" + frames(header(8)),
         "failed": b"\x01" + frames(header(9, struct.pack("<IIH", 1, 0xFFFFFFFE, 0)), b"cannot read the volume"),
-        "survey": b"\x00" + frames(header(10, struct.pack("<IBBB", 1, 1, 1, 1)), b'{"volume": {}}'),
+        "survey": b"\x00" + frames(header(10, struct.pack("<IBBBB", 1, 1, 1, 1, 2)), b'{"volume": {}}'),
         "survey_result": b"\x01" + frames(*sr),
     }
 
 
 def survey():
-    # bits 0-1: want window / ranges; bits 2-3: brick size 2 << n of a 17^3 volume (16 cells); bit 4: histogram.
+    # bits 0-1: want window / ranges; bits 2-3: brick size 2 << n of a 17^3 volume (16 cells); bit 4: histogram;
+    # bit 5: level ranges.
     def brick_count(n):
         return (16 // (2 << n)) ** 3
     out = {}
@@ -84,6 +87,9 @@ def survey():
     out["histogram_b16"] = bytes([2 | (3 << 2) | 16]) + frames(*survey_result(1, None, rs, (0.0, 1.0, counts)))
     out["all_b8"] = bytes([3 | (2 << 2) | 16]) + frames(
         *survey_result(1, (0.0, 1.0), [(0.0, 1.0, 0)] * brick_count(2), (0.0, 1.0, counts)))
+    # bit 5: with the ranges, those of 2 pyramid levels (contract §13).
+    rs = [(0.0, 1.0, 0)] * brick_count(3)
+    out["levels_b16"] = bytes([2 | (3 << 2) | 32]) + frames(*survey_result(1, None, rs, None, [rs, rs]))
     return out
 
 

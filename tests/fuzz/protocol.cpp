@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "host/protocol/messages.h"
+#include "host/protocol/zmq_transport.h"
 #include "tests/fuzz/fuzz_support.h"
 #include "tests/fuzz/inproc_link.h"
 
@@ -34,7 +35,8 @@ void check_round_trip(std::span<const std::uint8_t> frame, const proto::Message&
   if (std::holds_alternative<proto::TileResult>(m))
     again[19] = original[19];  // magic 4, version 2, type 2, frame, brick, attempt, format
   if (again != original) broken("re-encoded header differs");
-  if (proto::payload_frames(m) > 2) broken("more than 2 payload frames");
+  // The transport keeps at most kMaxFrames of a message, its header included.
+  if (proto::payload_frames(m) > proto::kMaxFrames - 1) broken("more payload frames than the transport keeps");
   if (!proto::type_name(m)) broken("no type name");
 }
 
