@@ -17,8 +17,9 @@ rm -f "$here/out/default.png"
 "$build_dir/brickcast" render "$here/scenes/default.json" --agents local:2 -o "$here/out/default.png"
 /usr/bin/python3 "$here/tools/check_png.py" "$here/out/default.png" 512 512
 
-# Every parser fuzzed for a bounded time under ASan + UBSan (tools/fuzz.sh builds build-fuzz).
-FUZZ_SEED=${FUZZ_SEED:-1} bash "$here/tools/fuzz.sh" "${FUZZ_SECONDS:-10}" protocol survey_result scene range_cache \
+# Every parser fuzzed for a bounded time under ASan + UBSan (tools/fuzz.sh builds build-fuzz): 6 s each keeps
+# the whole run inside its 30 minutes on two cores (29.1 min with 10 s, 2026-12-22); long runs are tools/fuzz.sh.
+FUZZ_SEED=${FUZZ_SEED:-1} bash "$here/tools/fuzz.sh" "${FUZZ_SECONDS:-6}" protocol survey_result scene range_cache \
   volume_header page_message zarr_metadata
 
 if [ "${SANITIZERS:-1}" != 0 ]; then
