@@ -47,7 +47,7 @@ add_subdirectory(tests)
 add_subdirectory(tools)
 
 # libFuzzer harnesses (tests/fuzz, run by tools/fuzz.sh): clang only, in a build folder of
-# their own (build-fuzz), since they instrument the libraries they link.
+# their own (build-fuzz, with -DBRICKCAST_SANITIZE=ON), since they instrument the libraries they link.
 option(BRICKCAST_FUZZ "Build the libFuzzer harnesses (needs CC=clang CXX=clang++)" OFF)
 if(BRICKCAST_FUZZ)
   add_subdirectory(tests/fuzz)

@@ -2,7 +2,7 @@
 # Runs every libFuzzer harness (tests/fuzz) for SECONDS each (default 20) under ASan + UBSan:
 # first its regression inputs (tests/fuzz/regressions/NAME/), then fuzzing from a copy of its
 # seed corpus (tests/fuzz/corpus/NAME/) in a temporary folder, so the repository's corpus is
-# never written. Builds build-fuzz (clang, -DBRICKCAST_FUZZ=ON) first when needed.
+# never written. Builds build-fuzz (clang, -DBRICKCAST_FUZZ=ON -DBRICKCAST_SANITIZE=ON) first.
 #   tools/fuzz.sh [SECONDS] [HARNESS...]     e.g. tools/fuzz.sh 60 scene protocol
 # Exits non-zero when any input crashes, hangs or allocates past the limits, after naming the
 # reproducer. Inputs under regressions/NAME/pending/ reproduce bugs not fixed yet: they are run
@@ -15,10 +15,10 @@ build_dir=${FUZZ_BUILD_DIR:-$here/build-fuzz}
 all=(protocol survey_result scene range_cache volume_header page_message zarr_metadata)
 if [ $# -gt 0 ]; then harnesses=("$@"); else harnesses=("${all[@]}"); fi
 
-if [ ! -f "$build_dir/build.ninja" ]; then
-  CC=clang CXX=clang++ cmake -S "$here" -B "$build_dir" -G Ninja -DBRICKCAST_FUZZ=ON \
-    -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g"
-fi
+# Configured every time (a no-op when nothing changed), so a folder made before the suites moved
+# in here gets -DBRICKCAST_SANITIZE=ON too. -O1: less compile time on two cores.
+CC=clang CXX=clang++ cmake -S "$here" -B "$build_dir" -G Ninja -DBRICKCAST_FUZZ=ON -DBRICKCAST_SANITIZE=ON \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g" >/dev/null
 targets=()
 for h in "${harnesses[@]}"; do targets+=("fuzz_$h"); done
 cmake --build "$build_dir" -j"${JOBS:-2}" --target "${targets[@]}"

@@ -23,15 +23,15 @@ FUZZ_SEED=${FUZZ_SEED:-1} bash "$here/tools/fuzz.sh" "${FUZZ_SECONDS:-6}" protoc
   volume_header page_message zarr_metadata
 
 if [ "${SANITIZERS:-1}" != 0 ]; then
-  asan_dir=${ASAN_BUILD_DIR:-$here/build-asan}
-  # -O1 rather than -O2: less compile time on two cores; the suites still run in seconds.
-  cmake -S "$here" -B "$asan_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBRICKCAST_SANITIZE=ON \
-    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g"
+  # Built in the fuzzers' folder (clang, ASan + UBSan, -O1): the libraries they share are compiled
+  # once for both, and clang compiles them about twice as fast as gcc does with the sanitizers
+  # (the separate gcc ASan folder cost 9.4 of CI's 30 minutes, 2026-12-22).
   # Not here: the frame, distributed and serve suites start `brickcast` processes, so they need
   # the whole binary built under ASan, some 6 more minutes of CI's 30 on two cores; they run
   # under ASan + UBSan in tools/sanitize_processes.sh, a tool run by hand (figures in the README).
   # Their parsers and message checks are covered here by the protocol and scene suites and by
   # the fuzzers above.
+  asan_dir=${FUZZ_BUILD_DIR:-$here/build-fuzz}
   cmake --build "$asan_dir" -j"${JOBS:-2}" --target brickcast_io_tests brickcast_scheduler_tests brickcast_volume_tests \
     brickcast_scene_tests brickcast_protocol_tests brickcast_render_tests
   for suite in io scheduler volume scene protocol render; do

@@ -4,7 +4,7 @@
 # are built with both. A tool, not part of CI: the ASan build of the whole binary costs some
 # 6 minutes on two cores. Slurm, the Vulkan-agent pool and the peak-RSS tests are left out:
 # no cluster, Mesa's own allocations, and ASan's shadow memory is not the release figure.
-#   tools/sanitize_processes.sh            (builds build-asan, as tools/run_tests.sh does)
+#   tools/sanitize_processes.sh            (builds build-asan with gcc; CI's CPU-only suites use build-fuzz)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 asan_dir=${ASAN_BUILD_DIR:-$here/build-asan}

@@ -556,9 +556,9 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
     evict(bytes, std::nullopt, retired);
     ResidentBrick& r =
         resident_
-            .try_emplace(
-                brick.brick, brick.points, brick.type, brick.voxels, lo, hi, bytes, ++use_clock_,
-                SampledImage3D(*context_, image_format_, upload_extent_, image_filter_, is_storage(image_format_)))
+            .try_emplace(brick.brick, ResidentBrick{brick.points, brick.type, brick.voxels, lo, hi, bytes, ++use_clock_,
+                                                    SampledImage3D(*context_, image_format_, upload_extent_,
+                                                                   image_filter_, is_storage(image_format_))})
             .first->second;
     resident_bytes_ += bytes;
     return r.image;

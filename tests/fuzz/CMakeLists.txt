@@ -1,8 +1,13 @@
 # libFuzzer harnesses, one per parser (tools/fuzz.sh builds and runs them). Configured only with
-# -DBRICKCAST_FUZZ=ON and clang, in a build folder of its own: the libraries below are compiled
-# with coverage instrumentation and sanitizers there, so nothing else in that folder links.
+# -DBRICKCAST_FUZZ=ON -DBRICKCAST_SANITIZE=ON and clang, in a build folder of its own (build-fuzz):
+# the libraries below are compiled there with coverage instrumentation and sanitizers. The CPU-only
+# test suites are built in the same folder for CI's ASan + UBSan run (tools/run_tests.sh), so each
+# library is compiled once for both; the ASan runtime supplies the coverage hooks they call.
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "BRICKCAST_FUZZ needs clang: configure with CC=clang CXX=clang++")
+endif()
+if(NOT BRICKCAST_SANITIZE)
+  message(FATAL_ERROR "BRICKCAST_FUZZ needs -DBRICKCAST_SANITIZE=ON (the suites built beside the harnesses link the sanitizers' runtime)")
 endif()
 
 # UBSan aborts on its first report so that libFuzzer keeps the input (by default it goes on).
@@ -11,7 +16,8 @@ set(brickcast_fuzz_sanitizers -fsanitize=address,undefined -fno-sanitize-recover
 # Only what some harness links: coverage + sanitizers, no libFuzzer main.
 foreach(lib brickcast_io brickcast_scheduler brickcast_volume brickcast_render brickcast_protocol)
   if(TARGET ${lib})
-    target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link ${brickcast_fuzz_sanitizers})
+    target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link
+      -fsanitize-coverage-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/coverage_ignorelist.txt ${brickcast_fuzz_sanitizers})
   endif()
 endforeach()
 
