@@ -3,6 +3,9 @@ add_executable(brickcast_render_bench bench/render_bench.cpp)
 target_link_libraries(brickcast_render_bench PRIVATE
   brickcast_frame brickcast_renderers brickcast_volume CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(brickcast_render_bench PRIVATE BRICKCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The AVX2 march's ceiling (issue #15): the corners' gathers alone, on ml256's packets of rays.
+add_executable(brickcast_gather_ceiling bench/gather_ceiling.cpp)
+target_link_libraries(brickcast_gather_ceiling PRIVATE Threads::Threads)
 
 # The soak run (tools/soak.sh): a manager and real agents through kills, pauses and junk.
 add_executable(brickcast_soak soak/soak.cpp)

@@ -5,9 +5,12 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <memory>
+#include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -16,6 +19,8 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "agent/cpu/cpu_march.h"
+#include "agent/cpu/march_avx2.h"
 #include "agent/cpu/opacity_table.h"
 #include "agent/cpu/simd_math.h"
 #include "host/error.h"
@@ -30,86 +35,9 @@
 
 namespace bc {
 
-// The transfer function as float segments (host/render/tf_segments.h, the Vulkan caster's
-// too), evaluated with the rule of TransferFunction::evaluate (contract §2) without per-sample
-// conversions or divisions; the later of two equal points wins. A table of 1024 bins gives the
-// segment at each bin's lower edge, and a short scan settles the exact one.
-struct CpuFloatTf {
-  static constexpr int kBins = 1024;
-  using Segment = TfSegment;
-  std::vector<float> s;
-  std::vector<Segment> segments;  // s.size() + 1
-  std::array<std::uint16_t, kBins + 1> first{};
-
-  explicit CpuFloatTf(const TransferFunction& tf) : segments(tf_segments(tf)) {
-    for (const auto& p : tf.points()) s.push_back(float(p.s));
-    const std::size_t n = s.size();
-    for (int b = 0; b <= kBins; ++b) {
-      const float lo = float(b) / kBins;
-      std::size_t m = 0;
-      while (m < n && s[m] <= lo) ++m;
-      first[b] = static_cast<std::uint16_t>(m);
-    }
-  }
-
-  // The segment of x in [0, 1].
-  const Segment& segment(float x) const {
-    std::size_t m = first[static_cast<int>(x * kBins)];
-    while (m < s.size() && s[m] <= x) ++m;
-    return segments[m];
-  }
-
-  std::array<float, 4> operator()(float x) const {
-    const Segment& g = segment(x);
-    const float d = x - g.s0;
-    return {g.value[0] + d * g.slope[0], g.value[1] + d * g.slope[1], g.value[2] + d * g.slope[2],
-            g.value[3] + d * g.slope[3]};
-  }
-};
-
 namespace {
 
-struct MarchContext {
-  const FrameSetup& frame;
-  const std::vector<GridRay>& rays;  // per pixel of image rows rays_y0.., or empty: generate each
-  const CpuFloatTf& tf;
-  const BrickData& brick;
-  const BrickJob& job;
-  OwnedBox box;
-  GridBox cells;
-  OwnedBox domain;               // contract §1 D: whether p_{k-1} counts for pre-integration
-  const float* table = nullptr;  // contract §11 entries, 4 floats each (PreintegrationTable layout), or null
-  int table_n = 0;
-  const float* gradients = nullptr;             // contract §10 per grid point of brick.points, 4 floats each, or null
-  const OpacityTable* opacity_table = nullptr;  // contract §2 for exponents other than 1 and 1/2, when it is accurate
-  shading::Headlight<float> light{};
-  // contract §13: a brick of level l reads its level's grid, at position g / 2^l (lod_scale) with
-  // the level's dims; positions, ownership and membership stay level 0's. Level 0: 1 and the dims.
-  double lod_scale = 1;
-  Index3 lod_dims{0, 0, 0};
-  // contract §7.3: the brick's macrocells and which are empty this frame; null when none is
-  // skipped (nearest sampling, pre-integration, render.skip_macrocells off, or none empty).
-  const MacrocellRanges* macrocells = nullptr;
-  const std::uint8_t* empty_macrocells = nullptr;
-
-  GridRay ray(int x, int y) const {
-    return rays.empty() ? frame.grid_ray(x, y) : rays[std::size_t(y - rays_y0) * frame.image.width + x];
-  }
-  int rays_y0 = 0;  // the first image row `rays` holds
-  // The unit world direction of a grid ray (grid units are world units over the spacing).
-  void world_direction(const GridRay& r, float out[3]) const {
-    for (int a = 0; a < 3; ++a) out[a] = float(r.d[a] * frame.volume.spacing[a]);
-  }
-};
-
-// Samples a march took, and the transparent ones it skipped in empty macrocells (contract §7.3)
-// before the ray ended: together, those it would have taken without skipping.
-struct MarchCount {
-  std::uint64_t taken = 0, skipped = 0;
-};
-
-// contract §2 opacity correction with the exponent's case chosen once per brick, not per sample.
-enum class AlphaMode { Exact, Half, General };
+using namespace cpu_march;
 
 template <AlphaMode Mode>
 inline float corrected(float a, float exponent) {
@@ -373,72 +301,6 @@ BC_LANES void shade4(const shading::Headlight<float>& light, unsigned integer_sh
 
 #undef BC_LANES
 
-// Four x-adjacent rays of a tile row, as march_rows_trilinear starts them: each lane's exact
-// run of samples (contract §4), its first position and step relative to the brick's first
-// point (float positions near 0 keep their rounding small), and what it needs besides.
-struct Lanes {
-  alignas(16) float g0[3][4] = {}, step[3][4] = {}, count[4] = {};
-  alignas(16) float dir[3][4] = {};           // Shade: unit world direction
-  alignas(16) float front[4] = {};            // Preint: 1 where p_{k-1} of the first sample counts
-  alignas(16) double T_in[4] = {1, 1, 1, 1};  // transmittance in front of the brick
-  int end[4] = {0, 0, 0, 0};                  // samples each lane takes (lowered when it terminates)
-  int steps = 0;                              // the most of them
-  // contract §7.3: each lane's runs of samples outside empty macrocells; taken sample j of a lane
-  // is its sample j + (the begin of the run holding j - the samples taken before that run).
-  static constexpr int kRuns = kKeptRunCapacity;
-  KeptRun runs[4][kRuns];
-  int run_count[4] = {0, 0, 0, 0};
-  int total[4] = {0, 0, 0, 0};  // the lane's owned samples, skipped ones included
-};
-
-// The shift from taken sample j to the ray's sample of lane l (contract §7.3).
-inline int lane_shift(const Lanes& lanes, int l, int j) {
-  int r = 0;
-  while (r + 1 < lanes.run_count[l] && lanes.runs[l][r].taken_end <= j) ++r;
-  return lanes.runs[l][r].begin - (r > 0 ? lanes.runs[l][r - 1].taken_end : 0);
-}
-
-template <bool Shade, bool Preint>
-[[gnu::always_inline]] inline Lanes start_lanes(const MarchContext& m, const Index3& view_lo, int tx0, int ty) {
-  const FrameSetup& f = m.frame;
-  const TileRect& rect = m.job.rect;
-  Lanes lanes;
-  for (int l = 0; l < 4 && tx0 + l < rect.width; ++l) {
-    const GridRay ray = m.ray(rect.x + tx0 + l, rect.y + ty);
-    const auto range = owned_samples(ray, m.box, f.dt);
-    if (range.last < range.first) continue;
-    if (!m.job.alpha_in.empty()) lanes.T_in[l] = 1.0 - m.job.alpha_in[std::int64_t(ty) * rect.width + tx0 + l];
-    lanes.total[l] = int(range.last - range.first) + 1;
-    // contract §7.3: a ray that alpha_in alone ends stops after its first sample, skipped or not.
-    const bool ends_at_once = f.render.tau < 1 && lanes.T_in[l] <= 1 - f.render.tau;
-    if (m.empty_macrocells && !ends_at_once) {
-      lanes.run_count[l] =
-          kept_runs(*m.macrocells, m.empty_macrocells, ray, f.dt, range.first, range.last, lanes.runs[l], Lanes::kRuns);
-    } else {
-      lanes.runs[l][0] = {0, lanes.total[l]};
-      lanes.run_count[l] = 1;
-    }
-    if (lanes.run_count[l] == 0) continue;  // every sample transparent: the pixel stays (0, 0, 0, 0)
-    lanes.end[l] = lanes.runs[l][lanes.run_count[l] - 1].taken_end;
-    lanes.steps = std::max(lanes.steps, lanes.end[l]);
-    lanes.count[l] = float(lanes.end[l]);
-    for (int a = 0; a < 3; ++a) {
-      // contract §13: the level's position g / 2^l (lod_scale 1 at level 0 changes no bit).
-      lanes.g0[a][l] = float(grid_position(ray, range.first, f.dt, a) * m.lod_scale - double(view_lo[a]));
-      lanes.step[a][l] = float(f.dt * ray.d[a] * m.lod_scale);
-    }
-    if constexpr (Shade) {
-      float d[3];
-      m.world_direction(ray, d);
-      for (int a = 0; a < 3; ++a) lanes.dir[a][l] = d[a];
-    }
-    // contract §11: p_{k-1} of the first sample counts when k > 1 and it is in D (exact, in double).
-    if constexpr (Preint)
-      lanes.front[l] = range.first > 1 && owns_sample(ray, range.first - 1, f.dt, m.domain) ? 1.0f : 0.0f;
-  }
-  return lanes;
-}
-
 // Trilinear sampling, 4 x-adjacent rays marched in lockstep, SIMD across the rays: one ray's
 // samples form a long dependency chain, four give the core independent work. Each lane keeps
 // its own exact run [first, last]; lane j-th samples are first + j. Shade (contract §10) and
@@ -527,7 +389,7 @@ MarchCount march_rows_trilinear(const MarchContext& m, int row_begin, int row_en
 
   for (int ty = row_begin; ty < row_end; ++ty) {
     for (int tx0 = 0; tx0 < rect.width; tx0 += 4) {
-      Lanes lanes = start_lanes<Shade, Preint>(m, view.lo, tx0, ty);
+      Lanes<4> lanes = start_lanes<4, Shade, Preint>(m, view.lo, tx0, ty);
       const int steps = lanes.steps;
       int* end = lanes.end;
       if (steps == 0) {  // no lane takes a sample; some may have skipped all theirs (contract §7.3)
@@ -555,24 +417,8 @@ MarchCount march_rows_trilinear(const MarchContext& m, int row_begin, int row_en
             _mm_or_ps(_mm_and_ps(has, v), _mm_andnot_ps(has, _mm_set1_ps(std::numeric_limits<float>::quiet_NaN())));
       }
 
-      // contract §7.3: taken step j of lane l is at its step j + shift[l]; shift changes at the
-      // end of a run (next_switch: the first taken step where some lane's does).
-      alignas(16) std::int32_t shift[4] = {0, 0, 0, 0};
-      for (int l = 0; l < 4; ++l) shift[l] = lanes.run_count[l] > 0 ? lanes.runs[l][0].begin : 0;
-      int run[4] = {0, 0, 0, 0};
-      int next_switch = std::numeric_limits<int>::max();
-      auto settle_runs = [&](int j) {
-        next_switch = std::numeric_limits<int>::max();
-        for (int l = 0; l < 4; ++l) {
-          while (run[l] + 1 < lanes.run_count[l] && lanes.runs[l][run[l]].taken_end <= j) {
-            ++run[l];
-            shift[l] = lanes.runs[l][run[l]].begin - lanes.runs[l][run[l] - 1].taken_end;
-          }
-          if (run[l] + 1 < lanes.run_count[l]) next_switch = std::min(next_switch, lanes.runs[l][run[l]].taken_end);
-        }
-      };
-      settle_runs(0);
-      __m128i shift4 = _mm_load_si128(reinterpret_cast<const __m128i*>(shift));
+      RunCursor<4> cursor(lanes);
+      __m128i shift4 = _mm_load_si128(reinterpret_cast<const __m128i*>(cursor.shift));
 
       // Three passes over chunks of steps: values, then colour and opacity, then compositing.
       // One pass per sample would be a dependency chain longer than the core's reorder window;
@@ -584,9 +430,9 @@ MarchCount march_rows_trilinear(const MarchContext& m, int row_begin, int row_en
         for (int jj = 0; jj < n; ++jj) {
           __m128 w[3];
           std::ptrdiff_t base[4];
-          if (j0 + jj == next_switch) {
-            settle_runs(j0 + jj);
-            shift4 = _mm_load_si128(reinterpret_cast<const __m128i*>(shift));
+          if (j0 + jj == cursor.next_switch) {
+            cursor.settle(lanes, j0 + jj);
+            shift4 = _mm_load_si128(reinterpret_cast<const __m128i*>(cursor.shift));
           }
           // Whole steps below 2^24: exact in float, as the position's factor without skipping.
           const __m128 fj = _mm_cvtepi32_ps(_mm_add_epi32(_mm_set1_epi32(j0 + jj), shift4));
@@ -660,18 +506,7 @@ MarchCount march_rows_trilinear(const MarchContext& m, int row_begin, int row_en
         for (int ch = 0; ch < 3; ++ch) _mm_store_pd(&out_c[ch][2 * h], C[ch][h]);
         _mm_store_pd(&out_t[2 * h], trans[h]);
       }
-      for (int l = 0; l < 4 && tx0 + l < rect.width; ++l) {
-        if (end[l] == 0) {
-          samples.skipped += std::uint64_t(lanes.total[l]);
-          continue;
-        }
-        samples.taken += std::uint64_t(end[l]);
-        // Skipped before its last taken sample, and after it when the ray did not terminate.
-        const bool terminated = _mm_movemask_ps(done) >> l & 1;
-        samples.skipped += std::uint64_t(terminated ? lane_shift(lanes, l, end[l] - 1) : lanes.total[l] - end[l]);
-        float* o = out + 4 * (std::int64_t(ty) * rect.width + tx0 + l);
-        o[0] = float(out_c[0][l]), o[1] = float(out_c[1][l]), o[2] = float(out_c[2][l]), o[3] = float(1 - out_t[l]);
-      }
+      finish_lanes(lanes, out_c, out_t, _mm_movemask_ps(done), tx0, ty, rect.width, out, samples);
     }
   }
   return samples;
@@ -693,13 +528,28 @@ void brick_gradients(const FrameSetup& f, const BrickData& brick, const GridBox&
 
 }  // namespace
 
-CpuBrickRenderer::CpuBrickRenderer(int threads)
+namespace {
+// BRICKCAST_CPU_SIMD=sse2 forces the SSE2 path (an A/B, or a machine to compare with); avx2
+// or unset: AVX2 where the CPU runs it.
+bool use_avx2(CpuSimd simd) {
+  const char* env = std::getenv("BRICKCAST_CPU_SIMD");
+  const std::string_view value = env ? env : "";
+  if (!value.empty() && value != "sse2" && value != "avx2")
+    throw Error("BRICKCAST_CPU_SIMD: unknown value '" + std::string(value) + "' (sse2 or avx2)");
+  return simd == CpuSimd::Auto && value != "sse2" && avx2_supported();
+}
+}  // namespace
+
+CpuBrickRenderer::CpuBrickRenderer(int threads, CpuSimd simd)
     : threads_(threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency()))),
+      avx2_(use_avx2(simd)),
       arena_(std::make_unique<tbb::task_arena>(threads_)) {}
 
 CpuBrickRenderer::~CpuBrickRenderer() = default;
 
-std::string CpuBrickRenderer::device() const { return "cpu (" + std::to_string(threads_) + " threads)"; }
+std::string CpuBrickRenderer::device() const {
+  return "cpu (" + std::to_string(threads_) + " threads, " + (avx2_ ? "avx2" : "sse2") + ")";
+}
 
 void CpuBrickRenderer::begin_frame(const FrameSetup& frame, const BrickGrid& grid) {
   frame_.emplace(frame);
@@ -816,9 +666,16 @@ BrickResult CpuBrickRenderer::render(const BrickData& brick, const BrickJob& job
     if (std::find(empty.begin(), empty.end(), 1) != empty.end())
       m.macrocells = macrocells.get(), m.empty_macrocells = empty.data();
   }
+  const bool avx2 = avx2_ && !nearest && avx2_march_takes(m);
   std::atomic<std::uint64_t> samples{0}, skipped{0};
   arena_->execute([&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, rect.height, 2), [&](const tbb::blocked_range<int>& rows) {
+      if (avx2) {
+        const MarchCount n = march_rows_trilinear_avx2(m, brick.type, mode, rows.begin(), rows.end(), rgba.data());
+        samples += n.taken;
+        skipped += n.skipped;
+        return;
+      }
       const MarchCount n = dispatch_voxel_type(brick.type, [&](auto tag) {
         using T = decltype(tag);
         auto trilinear = [&]<AlphaMode M, bool S>() {

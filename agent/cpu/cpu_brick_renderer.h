@@ -1,7 +1,7 @@
 #pragma once
 // The native CPU brick caster: float marching between the exact ends of each ray's owned
-// samples (host/render/grid_ray.h), 4 adjacent rays at a time across SSE2 lanes, rows spread
-// over a oneTBB task arena.
+// samples (host/render/grid_ray.h), 4 adjacent rays at a time across SSE2 lanes, or 8 across
+// AVX2 lanes where the CPU has them (agent/cpu/march_avx2.h), rows spread over a oneTBB task arena.
 #include <memory>
 #include <optional>
 #include <vector>
@@ -17,10 +17,15 @@ namespace bc {
 struct CpuFloatTf;
 class OpacityTable;
 
+// Which SIMD path the trilinear march takes. Auto: AVX2 where the CPU runs it, unless the
+// environment sets BRICKCAST_CPU_SIMD=sse2; Sse2: the 4-wide path everywhere. Both give the
+// same image and sample counts bit for bit.
+enum class CpuSimd { Auto, Sse2 };
+
 class CpuBrickRenderer final : public BrickRenderer {
  public:
   // threads = 0: every hardware thread.
-  explicit CpuBrickRenderer(int threads = 0);
+  explicit CpuBrickRenderer(int threads = 0, CpuSimd simd = CpuSimd::Auto);
   ~CpuBrickRenderer() override;
 
   void begin_frame(const FrameSetup& frame, const BrickGrid& grid) override;
@@ -28,9 +33,12 @@ class CpuBrickRenderer final : public BrickRenderer {
   BrickResult render(const BrickData& brick, const BrickJob& job) override;
   std::string name() const override { return "cpu"; }
   std::string device() const override;
+  // Whether the trilinear march runs 8-wide on AVX2 (else 4-wide on SSE2).
+  bool avx2() const { return avx2_; }
 
  private:
   int threads_;
+  bool avx2_;
   std::unique_ptr<tbb::task_arena> arena_;
   std::optional<FrameSetup> frame_;
   std::optional<BrickGrid> grid_;

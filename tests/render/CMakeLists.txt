@@ -17,6 +17,7 @@ add_executable(brickcast_render_tests
   closed_form_oracle_test.cpp
   jitter_test.cpp
   macrocells_test.cpp
+  simd_paths_test.cpp
 )
 target_include_directories(brickcast_render_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_render_tests PRIVATE

@@ -33,25 +33,29 @@ Scene sparse_scene(const VolumeInfo& info, std::int64_t brick) {
   return scene;
 }
 
-FrameOutput render_cpu(const Scene& scene, const VolumeSource& volume) {
+FrameOutput render_cpu(const Scene& scene, const VolumeSource& volume, CpuSimd simd = CpuSimd::Auto) {
   const FrameSetup frame(scene, volume.info(), volume.default_window());
-  CpuBrickRenderer renderer(2);
+  CpuBrickRenderer renderer(2, simd);
   CpuCompositor compositor;
   return render_local_frame(frame, volume, renderer, compositor);
 }
 
-// Renders with and without skipping: the same image exactly, fewer samples taken, and taken plus
-// skipped equal to what is taken without skipping; the bricked frame equals the reference.
+// Renders with and without skipping, on each SIMD path: the same image exactly, fewer samples
+// taken, and taken plus skipped equal to what is taken without skipping; the bricked frame
+// equals the reference.
 void expect_skipping_exact(Scene scene, const VolumeSource& volume, bool expect_saving = true) {
-  scene.render.skip_macrocells = false;
-  const FrameOutput off = render_cpu(scene, volume);
-  scene.render.skip_macrocells = true;
-  const FrameOutput on = render_cpu(scene, volume);
-  EXPECT_EQ(on.image.rgba, off.image.rgba) << "skipping changed the image";
-  EXPECT_EQ(off.stats.samples_skipped, 0u);
-  EXPECT_EQ(on.stats.samples + on.stats.samples_skipped, off.stats.samples);
-  if (expect_saving) {
-    EXPECT_LT(on.stats.samples, off.stats.samples) << "the scene must have empty macrocells";
+  for (const CpuSimd simd : test::cpu_simd_paths()) {
+    SCOPED_TRACE("cpu simd path " + test::simd_name(simd));
+    scene.render.skip_macrocells = false;
+    const FrameOutput off = render_cpu(scene, volume, simd);
+    scene.render.skip_macrocells = true;
+    const FrameOutput on = render_cpu(scene, volume, simd);
+    EXPECT_EQ(on.image.rgba, off.image.rgba) << "skipping changed the image";
+    EXPECT_EQ(off.stats.samples_skipped, 0u);
+    EXPECT_EQ(on.stats.samples + on.stats.samples_skipped, off.stats.samples);
+    if (expect_saving) {
+      EXPECT_LT(on.stats.samples, off.stats.samples) << "the scene must have empty macrocells";
+    }
   }
   if (scene.render.tau == 1) {
     EXPECT_LE(test::bricked_vs_reference(scene, volume).max_error, 1e-5);
