@@ -558,7 +558,8 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
         resident_
             .try_emplace(brick.brick, ResidentBrick{brick.points, brick.type, brick.voxels, lo, hi, bytes, ++use_clock_,
                                                     SampledImage3D(*context_, image_format_, upload_extent_,
-                                                                   image_filter_, is_storage(image_format_))})
+                                                                   image_filter_, is_storage(image_format_)),
+                                                    std::nullopt, glm::dvec3(0), 0.0f, 0.0f})
             .first->second;
     resident_bytes_ += bytes;
     return r.image;

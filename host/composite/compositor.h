@@ -15,7 +15,7 @@ class Compositor {
   virtual ~Compositor() = default;
   // Starts a new frame: every pixel transparent (C = 0, A = 0).
   virtual void begin(int width, int height) = 0;
-  virtual void composite(const Tile& tile) = 0;
+  virtual void composite(const TileView& tile) = 0;
   // The accumulated alpha over `rect`, row-major: what a brick's rays start from when it is
   // rendered after everything in front of it has been composited (contract §4).
   virtual void read_alpha(const TileRect& rect, std::span<float> alpha) = 0;

@@ -7,7 +7,7 @@ namespace bc {
 
 void CpuCompositor::begin(int width, int height) { image_ = Image(width, height); }
 
-void CpuCompositor::composite(const Tile& tile) {
+void CpuCompositor::composite(const TileView& tile) {
   const TileRect& r = tile.rect;
   if (r.x < 0 || r.y < 0 || r.x + r.width > image_.width || r.y + r.height > image_.height)
     throw std::invalid_argument("CpuCompositor: tile outside the image");

@@ -6,7 +6,7 @@ namespace bc {
 class CpuCompositor final : public Compositor {
  public:
   void begin(int width, int height) override;
-  void composite(const Tile& tile) override;
+  void composite(const TileView& tile) override;
   void read_alpha(const TileRect& rect, std::span<float> alpha) override;
   Image finish() override;
   std::string name() const override { return "cpu"; }

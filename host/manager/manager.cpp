@@ -45,6 +45,10 @@ namespace proto = protocol;
 
 zmq::message_t frame_of(const std::string& s) { return zmq::message_t(s.data(), s.size()); }
 
+// Tiles an agent's speed is the median of: more than one frame's jobs of most agents, so that
+// within a frame the estimate is every tile's, few enough to sort in a microsecond a tile.
+constexpr std::size_t kSpeedWindow = 256;
+
 // An agent starts rendering a job: the busy span names the copy it renders.
 json busy_event(int agent, sched::CopyKind kind) {
   json e = sched::trace::agent(0, agent, "busy");
@@ -60,7 +64,10 @@ struct Connection {
   bool silent = false;
   Clock::time_point last_heard;
   std::vector<sched::AgentId> slots;
-  std::vector<double> seconds_per_cost;  // measured, per returned tile
+  // Measured seconds per unit brick cost of its last kSpeedWindow tiles, oldest overwritten
+  // first: a warm pool's agent answers without end, and its speed is the recent one.
+  std::vector<double> seconds_per_cost;
+  std::size_t next_speed = 0;
   // Copies sent and not yet answered or cancelled, in the order the agent renders them.
   struct Queued {
     sched::BrickId brick;
@@ -308,8 +315,17 @@ class Manager::Impl {
   std::vector<std::uint16_t> attempts_;
   std::vector<int> failures_;
   std::vector<std::set<int>> failed_on_;  // per brick, the agents (by index) it failed on
-  std::vector<std::optional<Tile>> held_;
-  std::vector<TileRect> rects_;  // per run: the union of the footprints of the bricks it renders
+  // A returned tile, held until the DAG lets it be composited: its pixels stay in the message
+  // they came in, so neither the check nor the blend copies them first.
+  struct HeldTile {
+    TileRect rect;
+    TileFormat format;
+    zmq::message_t bytes;
+    TileView view() const { return {rect, format, {static_cast<const std::byte*>(bytes.data()), bytes.size()}}; }
+  };
+  std::vector<std::optional<HeldTile>> held_;
+  std::vector<double> speed_scratch_;  // on_tile's median, kept to spare an allocation a tile
+  std::vector<TileRect> rects_;        // per run: the union of the footprints of the bricks it renders
   // Per run: the bricks it renders, front to back (contract §5.2), their cost, and the skip mask
   // of its job (bricks offscreen or empty: bit i for brick i along the run's axis).
   std::vector<std::vector<Index3>> run_bricks_;
@@ -465,7 +481,8 @@ void Manager::Impl::start_frame(std::optional<Stripe> stripe) {
   attempts_.assign(n, 0);
   failures_.assign(n, 0);
   failed_on_.assign(n, {});
-  held_.assign(n, std::nullopt);
+  held_.clear();
+  held_.resize(n);
   rects_.resize(n);
   sched::SchedulerConfig cfg;
   cfg.policy = sched::parse_policy(o_.policy);  // checked in the constructor
@@ -696,7 +713,7 @@ ManagedFrame Manager::Impl::abandon_frame() {
   }
   slot_owner_.clear();
   in_flight_ = 0;
-  held_.assign(held_.size(), std::nullopt);
+  for (auto& h : held_) h.reset();
   scheduler_.reset();  // until the next frame starts, its tiles are late and jobs unanswerable
   close_trace(now_s());
   ManagedFrame abandoned = std::move(result_);
@@ -882,12 +899,9 @@ void Manager::Impl::on_tile(Connection& c, const proto::TileResult& t, std::vect
   if (payload[0].size() != expected)
     return misbehaved(c.routing_id, "tile payload of " + std::to_string(payload[0].size()) + " bytes, expected " +
                                         std::to_string(expected));
-  Tile tile;
-  tile.rect = t.rect;
-  tile.format = t.format;
-  tile.pixels.assign(static_cast<const std::byte*>(payload[0].data()),
-                     static_cast<const std::byte*>(payload[0].data()) + expected);
-  if (!tile.values_within(0.0f, 1.0001f)) return misbehaved(c.routing_id, "tile pixel out of [0, 1] or not finite");
+  HeldTile tile{t.rect, t.format, std::move(payload[0])};
+  if (!tile.view().values_within(0.0f, 1.0001f))
+    return misbehaved(c.routing_id, "tile pixel out of [0, 1] or not finite");
   const sched::AgentId slot = copy->slot;
   copies.erase(copy);
   copy_gone(&c, b, t.attempt);
@@ -907,10 +921,14 @@ void Manager::Impl::on_tile(Connection& c, const proto::TileResult& t, std::vect
   result_.output.stats.samples += t.samples;
   result_.output.stats.render_seconds += render_s;
   // Online speed: seconds per unit brick cost, the median of what this agent has returned.
-  c.seconds_per_cost.push_back(render_s / std::max(1e-9, run_cost_[b]));
-  auto sorted = c.seconds_per_cost;
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-  const double spc = std::max(1e-6, sorted[sorted.size() / 2]) * double(c.slots.size());
+  const double measured = render_s / std::max(1e-9, run_cost_[b]);
+  if (c.seconds_per_cost.size() < kSpeedWindow)
+    c.seconds_per_cost.push_back(measured);
+  else
+    c.seconds_per_cost[std::exchange(c.next_speed, (c.next_speed + 1) % kSpeedWindow)] = measured;
+  speed_scratch_.assign(c.seconds_per_cost.begin(), c.seconds_per_cost.end());
+  std::nth_element(speed_scratch_.begin(), speed_scratch_.begin() + speed_scratch_.size() / 2, speed_scratch_.end());
+  const double spc = std::max(1e-6, speed_scratch_[speed_scratch_.size() / 2]) * double(c.slots.size());
   json returned = sched::trace::result(0, b, c.index);
   returned["slot"] = slot;
   returned["render_s"] = render_s;
@@ -1134,7 +1152,7 @@ void Manager::Impl::carry_out() {
       case sched::Decision::Kind::kComposite: {
         if (held_[d.brick]) {
           if (stripe_) held_[d.brick]->rect = in_stripe(held_[d.brick]->rect, *stripe_);
-          compositor_->composite(*held_[d.brick]);
+          compositor_->composite(held_[d.brick]->view());
           held_[d.brick].reset();
           ++result_.tiles_composited;
         }

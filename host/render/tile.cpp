@@ -65,7 +65,7 @@ Tile Tile::encode(const TileRect& rect, TileFormat format, std::span<const float
   return t;
 }
 
-std::array<float, 4> Tile::pixel(std::int64_t i) const {
+std::array<float, 4> TileView::pixel(std::int64_t i) const {
   std::array<float, 4> out{};
   const std::byte* p = pixels.data() + i * bytes_per_pixel(format);
   switch (format) {
@@ -86,7 +86,7 @@ std::array<float, 4> Tile::pixel(std::int64_t i) const {
   return out;
 }
 
-bool Tile::values_within(float lo, float hi) const {
+bool TileView::values_within(float lo, float hi) const {
   const std::int64_t n = rect.pixel_count();
   if (format == TileFormat::RGBA32F && pixels.size() == std::size_t(n) * 16) {
     // The manager checks every tile it receives: one pass over the floats, without a branch a

@@ -32,6 +32,19 @@ constexpr std::size_t bytes_per_pixel(TileFormat f) {
   return 0;
 }
 
+// A tile's pixels where they already lie (a received message, a held buffer): what compositors
+// and checks read, so that the manager composites a tile without copying it first.
+struct TileView {
+  TileRect rect;
+  TileFormat format = TileFormat::RGBA32F;
+  std::span<const std::byte> pixels;  // row-major over rect, bytes_per_pixel(format) each
+
+  // The premultiplied rgba of pixel i (row-major within rect).
+  std::array<float, 4> pixel(std::int64_t i) const;
+  // Whether every decoded value v is finite with lo <= v <= hi (NaN and infinities are not).
+  bool values_within(float lo, float hi) const;
+};
+
 struct Tile {
   TileRect rect;
   TileFormat format = TileFormat::RGBA32F;
@@ -39,10 +52,9 @@ struct Tile {
 
   // Stores premultiplied rgba, one float quadruple per pixel of rect, in `format`.
   static Tile encode(const TileRect& rect, TileFormat format, std::span<const float> rgba);
-  // The premultiplied rgba of pixel i (row-major within rect).
-  std::array<float, 4> pixel(std::int64_t i) const;
-  // Whether every decoded value v is finite with lo <= v <= hi (NaN and infinities are not).
-  bool values_within(float lo, float hi) const;
+  operator TileView() const { return {rect, format, pixels}; }
+  std::array<float, 4> pixel(std::int64_t i) const { return TileView(*this).pixel(i); }
+  bool values_within(float lo, float hi) const { return TileView(*this).values_within(lo, hi); }
 };
 
 // contract §5: the smallest sub-rectangle of the tile holding every pixel with a non-zero

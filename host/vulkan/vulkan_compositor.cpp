@@ -44,7 +44,7 @@ class VulkanCompositor final : public Compositor, public VulkanFrameCompositor {
     std::memset(image_->data(), 0, bytes);
   }
 
-  void composite(const Tile& tile) override {
+  void composite(const TileView& tile) override {
     if (!image_) throw Error("VulkanCompositor: composite() before begin()");
     const TileRect& r = tile.rect;
     if (r.x < 0 || r.y < 0 || r.x + r.width > width_ || r.y + r.height > height_)
