@@ -387,8 +387,9 @@ void Scheduler::send(double now, BrickId b, AgentId a, CopyKind kind, std::vecto
   const double own = bi.copies == 0 ? arrive : std::min(arrive, expect_composited_[b]);
   expect_composited_[b] = std::max(own, fronts_expected_composited(now, b));
   AgentInfo& ag = agents_[a];
-  // Never place work on an agent last known paused, silent, lost or busy.
-  if (!eligible(ag) || bi.copies >= kMaxCopies)
+  // Never place work on an agent last known paused, silent, lost or busy, nor a second copy of
+  // a brick in one group (fastest_idle_apart).
+  if (!eligible(ag) || bi.copies >= kMaxCopies || group_holds_copy(b, a))
     throw std::logic_error("Scheduler: brick " + std::to_string(b) + " placed on agent " + std::to_string(a) +
                            " that cannot take it");
   bi.agents[bi.copies++] = a;
@@ -679,8 +680,26 @@ void Scheduler::release_spoken(std::vector<AgentId>& spoken_for) {
 
 // The fastest idle agent, unless (speed-aware) a faster agent that is projected to be free
 // soon would finish the brick earlier: then kNoAgent, and that agent is spoken for.
+bool Scheduler::group_holds_copy(BrickId b, AgentId a) const {
+  const BrickInfo& bi = bricks_[b];
+  for (int i = 0; i < bi.copies; ++i)
+    if (agents_[bi.agents[i]].group == agents_[a].group) return true;
+  return false;
+}
+
+std::pair<double, AgentId> Scheduler::fastest_idle_apart(BrickId b) const {
+  // Walks past at most the idle slots of the (<= kMaxCopies) holding groups.
+  for (const auto& entry : idle_)
+    if (!group_holds_copy(b, entry.second)) return entry;
+  return {kInf, kNoAgent};
+}
+
 AgentId Scheduler::placement(double now, BrickId b, std::vector<AgentId>* spoken_for) {
-  const auto [spc, a] = *idle_.begin();
+  // A brick in flight gets its next copy in another agent process (a real manager's agent with
+  // --inflight 2 is two scheduler agents of one group; in the simulator every group is one
+  // agent, busy with its copy, so this changes nothing there).
+  const auto [spc, a] = bricks_[b].copies > 0 ? fastest_idle_apart(b) : *idle_.begin();
+  if (a == kNoAgent) return kNoAgent;
   if (!config_.policy.speed_aware) return a;
   const double c = cost(b);
   BusyIndex::Entry best;
@@ -894,6 +913,10 @@ void Scheduler::dispatch_backups(double now, std::vector<Decision>& out) {
       // soon is waited for: a slow idle agent's backup of a fast agent's job rarely wins). Not
       // spoken for: the agent, once free, serves pending bricks first, and speaking for one
       // agent per straggler costs a walk per straggler at every event.
+      if (fastest_idle_apart(b).second == kNoAgent) {  // every idle agent's group holds a copy
+        stragglers_[kept++] = stragglers_[i];
+        continue;
+      }
       const AgentId a = placement(now, b, nullptr);
       if (a == kNoAgent) {
         waits_at_cost = cost(b);

@@ -187,6 +187,11 @@ class Scheduler {
   // busy_index_; spoken for, when spoken_for is given) until release_spoken() at the end of
   // the dispatch.
   AgentId placement(double now, BrickId b, std::vector<AgentId>* spoken_for);
+  // The fastest idle agent of a group holding no copy of b (kNoAgent: none), as
+  // (seconds per cost, agent). A group is one agent process, which renders its jobs in order:
+  // a second copy there waits behind the first and can never win.
+  std::pair<double, AgentId> fastest_idle_apart(BrickId b) const;
+  bool group_holds_copy(BrickId b, AgentId a) const;
   // The busy agent placement defers to, if any: the least (projected end, id) among those
   // indexed with end >= now and end + c * its seconds per cost < now + c * spc.
   bool faster_busy(double now, double c, double spc, BusyIndex::Entry& best);

@@ -109,7 +109,8 @@ def intervals(run):
             a, t = e["agent"], e["t"]
             if a in state:
                 close(a, t)
-            state[a], since[a] = e["state"], t
+            # A real manager writes "silent" for an agent it no longer hears: shown as paused.
+            state[a], since[a] = ("paused" if e["state"] == "silent" else e["state"]), t
             if "kind" in e:
                 opened_kind[a] = e["kind"]
             else:

@@ -189,10 +189,16 @@ class Manager::Impl {
 
  private:
   double now_s() const { return std::chrono::duration<double>(Clock::now() - t0_).count(); }
-  // Stamps the event with the frame's clock (the builders' time argument is overwritten).
+  // One step of the frame: a message, a tick or a round of heartbeats is handled at one time,
+  // and the decisions it leads to are carried out before the next step. The scheduler is told
+  // that time and the trace stamps the step's events with it, as the simulator stamps events
+  // at one time: a tile dropped on return is traced at its result's time (docs/scheduling.md,
+  // trace).
+  void begin_step() { step_s_ = std::max(step_s_, now_s()); }
+  // Stamps the event with the step's time (the builders' time argument is overwritten).
   void trace(json line) {
     if (!trace_ && !o_.on_event) return;
-    line["t"] = now_s();
+    line["t"] = step_s_;
     if (trace_) trace_->record(line);
     if (o_.on_event) o_.on_event(line);
   }
@@ -261,8 +267,10 @@ class Manager::Impl {
   // The one event loop step of the survey and of a frame: waits up to `wait` for messages,
   // handles every one that is there, and sends heartbeats when `next_heartbeat` is due.
   void serve_socket(std::chrono::milliseconds wait, Clock::time_point& next_heartbeat);
-  // Ends the frame's trace at `end_s` (finished or abandoned) and closes it, if one is written.
-  void close_trace(double end_s);
+  // Ends the frame's trace and closes it, if one is written: its makespan is the last composite's
+  // time, as in the simulator (the image is then complete), and `wall_s` the frame's whole time
+  // (its image read back too); an abandoned frame's makespan is when it was abandoned.
+  void close_trace(double makespan, double wall_s);
   void feed(const sched::Event& e);
   void carry_out();
   // `alpha`: the accumulated alpha over the brick's rect, when it is known (else empty).
@@ -305,6 +313,8 @@ class Manager::Impl {
 
   std::uint32_t frame_id_ = 0;
   Clock::time_point t0_;
+  double step_s_ = 0;  // the time of the step being handled (begin_step), seconds from t0_
+  double last_composite_s_ = 0;
   std::unique_ptr<sched::Scheduler> scheduler_;
   std::unique_ptr<Compositor> compositor_;
   std::unique_ptr<TraceFile> trace_;
@@ -468,6 +478,7 @@ void Manager::Impl::start_frame(std::optional<Stripe> stripe) {
   terms_json_ = write_frame_terms({o_.data, *window_, info_, stripe_}).dump();  // agents learn the stripe's rows
   ++frame_id_;
   t0_ = Clock::now();
+  step_s_ = last_composite_s_ = 0;
   no_agents_since_ = t0_;
   result_ = ManagedFrame{};
   result_.malformed = std::exchange(survey_counts_[0], 0);
@@ -648,7 +659,8 @@ ManagedFrame Manager::Impl::render_frame(std::optional<Stripe> stripe, const std
     serve_socket(std::clamp(std::chrono::duration_cast<std::chrono::milliseconds>(wake - now),
                             std::chrono::milliseconds(0), std::chrono::milliseconds(100)),
                  next_heartbeat);
-    scheduler_->tick(now_s(), decisions_);
+    begin_step();
+    scheduler_->tick(step_s_, decisions_);
     carry_out();
     progress.update(now_s(), finished_, in_flight_, static_cast<int>(conns_.size()));
     if (o_.on_progress) o_.on_progress(finished_, dag_.brick_count());
@@ -669,7 +681,7 @@ ManagedFrame Manager::Impl::render_frame(std::optional<Stripe> stripe, const std
   result_.wasted_agent_seconds = scheduler_->dropped_agent_seconds();
   for (auto& [id, c] : conns_) result_.agents.push_back(c.report);
   std::sort(result_.agents.begin(), result_.agents.end(), [](auto& a, auto& b) { return a.name < b.name; });
-  close_trace(st.wall_seconds);
+  close_trace(last_composite_s_, st.wall_seconds);
   return std::move(result_);
 }
 
@@ -681,22 +693,29 @@ void Manager::Impl::serve_socket(std::chrono::milliseconds wait, Clock::time_poi
   // the manager for gone.
   const auto drain_until = std::min(next_heartbeat, Clock::now() + std::chrono::milliseconds(50));
   if (items[0].revents & ZMQ_POLLIN)
-    while (Clock::now() < drain_until && proto::has_message(router_)) handle(proto::receive(router_, true));
+    while (Clock::now() < drain_until && proto::has_message(router_)) {
+      handle(proto::receive(router_, true));
+      carry_out();  // within the message's step: its decisions are traced at its time
+    }
   if (Clock::now() >= next_heartbeat) {
     heartbeats();
+    carry_out();
     next_heartbeat =
         Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o_.heartbeat_s));
   }
 }
 
-void Manager::Impl::close_trace(double end_s) {
+void Manager::Impl::close_trace(double makespan, double wall_s) {
   if (!trace_) return;
-  trace_->record(sched::trace::end(end_s));
+  json end = sched::trace::end(makespan);
+  end["wall_s"] = wall_s;
+  trace_->record(end);
   trace_->commit();
   trace_.reset();
 }
 
 ManagedFrame Manager::Impl::abandon_frame() {
+  begin_step();
   for (std::size_t b = 0; b < copies_.size(); ++b) {
     for (const Copy& cp : copies_[b]) {
       Connection* c = slot_owner_[cp.slot];
@@ -715,7 +734,7 @@ ManagedFrame Manager::Impl::abandon_frame() {
   in_flight_ = 0;
   for (auto& h : held_) h.reset();
   scheduler_.reset();  // until the next frame starts, its tiles are late and jobs unanswerable
-  close_trace(now_s());
+  close_trace(step_s_, step_s_);
   ManagedFrame abandoned = std::move(result_);
   abandoned.superseded = true;
   abandoned.output.stats.wall_seconds = now_s();
@@ -725,6 +744,7 @@ ManagedFrame Manager::Impl::abandon_frame() {
 
 void Manager::Impl::handle(proto::Received r) {
   if (banned_.count(r.routing_id)) return;
+  begin_step();
   if (!r.envelope) {
     misbehaved(r.routing_id, r.error, r.user_id);
     return;
@@ -749,7 +769,7 @@ void Manager::Impl::handle(proto::Received r) {
     c.silent = false;
     spdlog::info("manager: agent-{} answers again", c.index);
     for (sched::AgentId s : c.slots) feed(sched::Event::resumed(s));
-    trace(sched::trace::agent(0, c.index, "ready"));
+    trace(c.queue.empty() ? sched::trace::agent(0, c.index, "ready") : busy_event(c.index, c.queue.front().kind));
   }
   std::visit(
       [&](auto& m) {
@@ -818,13 +838,14 @@ void Manager::Impl::join(const std::vector<Connection*>& joining) {
       joins.push_back(sched::Event::joined(slot, 1.0 * slots, c->silent, c->index));
     }
   }
-  if (scheduler_) scheduler_->handle_all(now_s(), joins, decisions_);
+  if (scheduler_) scheduler_->handle_all(step_s_, joins, decisions_);
   for (Connection* c : joining) trace_ready(*c);
 }
 
 void Manager::Impl::trace_ready(Connection& c) {
   const int slots = int(c.slots.size());
-  json ready = sched::trace::agent(0, c.index, "ready");
+  // A silent agent joins paused (join): the trace says so, and a checker allows it no job.
+  json ready = sched::trace::agent(0, c.index, c.silent ? "silent" : "ready");
   ready["inflight"] = slots;
   ready["name"] = c.report.name;
   ready["pid"] = c.report.pid;
@@ -867,11 +888,11 @@ void Manager::Impl::send_job(sched::BrickId b, sched::AgentId slot, sched::CopyK
   ++in_flight_;
   ++c->report.copies;
   c->queue.push_back({b, job.attempt, kind});
-  if (c->queue.size() == 1) trace(busy_event(c->index, kind));
   json sent = sched::trace::send(0, b, c->index, int(copies_[b].size()) - 1, kind);
   sent["slot"] = slot;
   sent["attempt"] = job.attempt;
   trace(sent);
+  if (c->queue.size() == 1) trace(busy_event(c->index, kind));  // after the send: busy with this job
 }
 
 void Manager::Impl::on_tile(Connection& c, const proto::TileResult& t, std::vector<zmq::message_t>& payload) {
@@ -904,7 +925,6 @@ void Manager::Impl::on_tile(Connection& c, const proto::TileResult& t, std::vect
     return misbehaved(c.routing_id, "tile pixel out of [0, 1] or not finite");
   const sched::AgentId slot = copy->slot;
   copies.erase(copy);
-  copy_gone(&c, b, t.attempt);
   c.failures_in_a_row = 0;
   const double render_s = t.render_us * 1e-6;
   // Paid whether or not this copy's tile is the one used.
@@ -933,6 +953,7 @@ void Manager::Impl::on_tile(Connection& c, const proto::TileResult& t, std::vect
   returned["slot"] = slot;
   returned["render_s"] = render_s;
   trace(returned);
+  copy_gone(&c, b, t.attempt);  // after the result: the agent's next job starts once this one is back
   if (!held_[b]) {
     held_[b] = std::move(tile);
     for (const Index3& i : run_bricks_[b]) {
@@ -982,9 +1003,9 @@ void Manager::Impl::on_failed(Connection& c, const proto::Failed& f, std::vector
   if (copy == copies.end()) return;
   const sched::AgentId slot = copy->slot;
   copies.erase(copy);
-  copy_gone(&c, b, f.attempt);
   spdlog::warn("manager: brick {} attempt {} failed on {}: {}", b, f.attempt, c.report.name, why);
   trace({{"event", "failed"}, {"brick", b}, {"agent", c.index}, {"error", why}});
+  copy_gone(&c, b, f.attempt);
   ++failures_[b];
   failed_on_[b].insert(c.index);
   // An agent that fails every job, however fast, must not use up a brick's attempts while
@@ -1048,6 +1069,7 @@ void Manager::Impl::drop(const std::string& id, const char* why, bool farewell) 
 }
 
 void Manager::Impl::heartbeats() {
+  begin_step();
   const auto now = Clock::now();
   const auto beat = std::chrono::duration<double>(o_.heartbeat_s);
   std::vector<std::string> lost;
@@ -1060,7 +1082,7 @@ void Manager::Impl::heartbeats() {
       c.silent = true;
       ++result_.agents_silent;
       spdlog::warn("manager: {} silent for {:.1f} s", c.report.name, std::chrono::duration<double>(quiet).count());
-      trace(sched::trace::agent(0, c.index, "paused"));
+      trace(sched::trace::agent(0, c.index, "silent"));
       for (sched::AgentId s : c.slots) feed(sched::Event::silent(s));
     }
   }
@@ -1074,7 +1096,7 @@ void Manager::Impl::copy_gone(Connection* c, sched::BrickId b, std::uint16_t att
   if (it == c->queue.end()) return;
   const bool was_rendering = it == c->queue.begin();
   c->queue.erase(it);
-  if (!was_rendering || c->silent) return;  // a silent agent stays shown as paused
+  if (!was_rendering || c->silent) return;  // a silent agent stays shown as silent
   // The agent renders its jobs in order: the next one starts now.
   if (c->queue.empty())
     trace(sched::trace::agent(0, c->index, "ready"));
@@ -1084,13 +1106,24 @@ void Manager::Impl::copy_gone(Connection* c, sched::BrickId b, std::uint16_t att
 
 void Manager::Impl::feed(const sched::Event& e) {
   if (!scheduler_) return;  // between an abandoned frame and the next: nothing to schedule
-  scheduler_->handle(now_s(), e, decisions_);
+  scheduler_->handle(step_s_, e, decisions_);
 }
 
 void Manager::Impl::carry_out() {
-  // Carrying out a decision may feed events that add decisions: work through the queue.
-  for (std::size_t i = 0; i < decisions_.size(); ++i) {
-    const sched::Decision d = decisions_[i];
+  // Carrying out a decision may feed events that add decisions: work through the queue. A
+  // composite waits until every other decision queued is carried out: those were made before
+  // the scheduler was told of it, so they go out (and are traced) before it, as they were
+  // decided. (Carried out after it, a dynamic-eh send of a count-1 brick, right when it was
+  // made, would follow the composite that made another brick count-0.)
+  std::deque<sched::Decision> composites;
+  for (std::size_t i = 0;;) {
+    if (i < decisions_.size() && decisions_[i].kind == sched::Decision::Kind::kComposite) {
+      composites.push_back(decisions_[i++]);
+      continue;
+    }
+    if (i == decisions_.size() && composites.empty()) break;
+    const sched::Decision d = i < decisions_.size() ? decisions_[i++] : composites.front();
+    if (d.kind == sched::Decision::Kind::kComposite) composites.pop_front();
     switch (d.kind) {
       case sched::Decision::Kind::kSend: {
         if (d.agent < 0 || std::size_t(d.agent) >= slot_owner_.size() || !slot_owner_[d.agent]) break;
@@ -1157,6 +1190,7 @@ void Manager::Impl::carry_out() {
           ++result_.tiles_composited;
         }
         ++finished_;
+        last_composite_s_ = step_s_;
         trace(sched::trace::composite(0, d.brick));
         feed(sched::Event::composited(d.brick));
         break;

@@ -10,6 +10,8 @@ add_executable(brickcast_distributed_tests
   camera_path_cli_test.cpp
   agent_costs_test.cpp
   brick_runs_test.cpp
+  real_trace_test.cpp
+  ${PROJECT_SOURCE_DIR}/tests/scheduler/trace_checker.cpp
 )
 target_include_directories(brickcast_distributed_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(brickcast_distributed_tests PRIVATE brickcast_manager brickcast_agent brickcast_image_io GTest::gtest_main ZLIB::ZLIB)

@@ -13,6 +13,7 @@
 #include "host/render/brick_lod.h"
 #include "host/render/tile_footprint.h"
 #include "tests/distributed/distributed_fixture.h"
+#include "tests/scheduler/trace_checker.h"
 
 namespace bc {
 namespace {
@@ -193,6 +194,7 @@ TEST(Faults, AnAgentKilledMidFrameLeavesTheImageIdentical) {
   const test::Reference ref(test::distributed_scene());
   // `dynamic` sends no rescue copies: the frame can only finish once the loss is detected.
   ManagerOptions o = test::quick_manager("dynamic");
+  o.trace_path = test::temp_path("killed.jsonl");
   FaultAtTenthJob fault;
   fault.arm(o, SIGKILL);
   Manager manager(ref.scene, o);
@@ -202,6 +204,9 @@ TEST(Faults, AnAgentKilledMidFrameLeavesTheImageIdentical) {
   ASSERT_TRUE(fault.victim) << "no agent got ten jobs";
   EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-6);
   EXPECT_EQ(f.agents_lost, 1);
+  // The trace, with its lost agent, passes the independent checker (tests/scheduler).
+  const auto errors = test::check_trace(test::read_trace(o.trace_path));
+  EXPECT_TRUE(errors.empty()) << errors.size() << " violations, the first: " << (errors.empty() ? "" : errors[0]);
 }
 
 TEST(Faults, AnAgentPausedPastTheLivenessGetsABackupAndTheImageIsIdentical) {

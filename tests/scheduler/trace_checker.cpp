@@ -17,6 +17,7 @@ struct Replay {
   int nx = 0, ny = 0, nz = 0;
   std::vector<std::vector<int>> fronts;  // per brick: front neighbour ids
   std::vector<int> level;
+  std::vector<int> home;  // per brick: the agent holding its data from the last frame (affinity), or -1
   std::vector<double> tile;
   double budget = INFINITY;
   double interval = 0;
@@ -33,6 +34,7 @@ struct Replay {
   int max_copies = 3;                    // live copies of one brick at most (start line)
   std::set<int> dropping;                // results about to be dropped
   std::set<int> lost_agents;
+  std::set<int> silent_agents;  // real runs: taken for silent, until the agent is heard again
   std::vector<std::string> errors;
 
   void error(double t, const std::string& what) {
@@ -54,6 +56,17 @@ struct Replay {
   // Not being rendered as far as the manager can tell (copies on lost agents still count:
   // the manager learns of a loss later).
   bool available(int b) const { return !finished[b] && !returned[b] && live[b].empty() && ghost[b].empty(); }
+  int limit(int a) const {
+    const auto it = inflight.find(a);
+    return it == inflight.end() ? 1 : it->second;
+  }
+  // Affinity (docs/scheduling.md): a brick may wait for its home agent while every job slot of
+  // that agent is taken, rather than go to `a`.
+  bool may_wait_for_home(int b, int a) const {
+    if (home.empty() || home[b] < 0 || home[b] == a) return false;
+    const auto it = jobs_of.find(home[b]);
+    return it != jobs_of.end() && static_cast<int>(it->second.size()) >= limit(home[b]);
+  }
 };
 
 // contract §6 on one axis: -1 (neighbour i-1), +1 (neighbour i+1) or 0.
@@ -117,6 +130,12 @@ std::vector<std::string> check_trace(const std::vector<json>& lines) {
     for (int b = 0; b < n; ++b) r.tile[b] = st["tile_bytes"][b].get<double>();
   if (starts(st, "held_tile_budget_bytes")) r.budget = st["held_tile_budget_bytes"].get<double>();
   r.interval = st.value("submission_interval_s", 0.0);
+  if (st.contains("home") && st["home"].is_array())
+    for (const json& h : st["home"]) r.home.push_back(h.get<int>());
+  if (!r.home.empty() && static_cast<int>(r.home.size()) != n) {
+    r.error(0, "home names " + std::to_string(r.home.size()) + " bricks, not " + std::to_string(n));
+    r.home.clear();
+  }
   if (starts(st, "max_copies")) r.max_copies = st["max_copies"].get<int>();
   if (st.contains("agents") && st["agents"].is_array())
     for (const json& a : st["agents"])
@@ -150,10 +169,15 @@ std::vector<std::string> check_trace(const std::vector<json>& lines) {
     if (ev == "send") {
       const std::string kind = e.value("kind", "primary");
       if (r.finished[b] || r.returned[b]) r.error(t, "sent brick " + std::to_string(b) + " that is already done");
-      const int limit = r.inflight.count(a) ? r.inflight[a] : 1;
+      const int limit = r.limit(a);
       if (static_cast<int>(r.jobs_of[a].size()) >= limit)
         r.error(t, "sent brick " + std::to_string(b) + " to agent " + std::to_string(a) + " that holds " +
                        std::to_string(r.jobs_of[a].size()) + " of its " + std::to_string(limit) + " jobs");
+      // An agent renders its jobs in order: a second copy there waits behind the first.
+      if (r.live[b].count(a))
+        r.error(t, "sent a second copy of brick " + std::to_string(b) + " to agent " + std::to_string(a));
+      if (r.silent_agents.count(a))
+        r.error(t, "sent brick " + std::to_string(b) + " to agent " + std::to_string(a) + " while it is silent");
       if (static_cast<int>(r.live[b].size()) >= r.max_copies)
         r.error(t, "sent a copy of brick " + std::to_string(b) + " beyond max_copies " + std::to_string(r.max_copies));
       if (t < last_send + r.interval - 1e-6) r.error(t, "submissions closer than the rate limit");
@@ -175,7 +199,7 @@ std::vector<std::string> check_trace(const std::vector<json>& lines) {
                     "dynamic-eh sent brick " + std::to_string(b) + " of obscure count " + std::to_string(r.count(b)));
           if (r.count(b) == 1)
             for (int c = 0; c < n; ++c)
-              if (r.available(c) && r.count(c) == 0) {
+              if (r.available(c) && r.count(c) == 0 && !r.may_wait_for_home(c, a)) {
                 r.error(t, "dynamic-eh sent count-1 brick " + std::to_string(b) + " while count-0 brick " +
                                std::to_string(c) + " was available");
                 break;
@@ -211,6 +235,12 @@ std::vector<std::string> check_trace(const std::vector<json>& lines) {
         r.returned[b] = 1;
       r.live[b].erase(a);
       r.jobs_of[a].erase(b);
+    } else if (ev == "failed") {
+      // Real runs: the agent reported the job failed; the copy is gone and the brick goes again.
+      if (!r.live[b].count(a))
+        r.error(t, "failure of brick " + std::to_string(b) + " on agent " + std::to_string(a) + " without a copy");
+      r.live[b].erase(a);
+      r.jobs_of[a].erase(b);
     } else if (ev == "cancel") {
       // A copy on an agent lost unbeknown to the manager may be cancelled too.
       if (!r.live[b].count(a) && !r.ghost[b].erase(a))
@@ -234,6 +264,10 @@ std::vector<std::string> check_trace(const std::vector<json>& lines) {
     } else if (ev == "agent") {
       const std::string state = e.value("state", "");
       if (e.contains("inflight")) r.inflight[a] = e["inflight"].get<int>();  // real runs say it here
+      if (state == "silent")
+        r.silent_agents.insert(a);
+      else
+        r.silent_agents.erase(a);
       if (state == "lost") {
         r.lost_agents.insert(a);
         for (int held : r.jobs_of[a]) {

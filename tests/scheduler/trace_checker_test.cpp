@@ -70,9 +70,43 @@ TEST(TraceChecker, RejectsASecondJobOnAnAgentBeyondItsInflightLimit) {
   again["brick"] = 2;  // the same agent, still holding brick 0
   t.insert(t.begin() + static_cast<std::ptrdiff_t>(s0) + 1, again);
   EXPECT_TRUE(names(check_trace(t), "that holds 1 of its 1 jobs"));
-  // Allowed once the start line says the agent may hold two (real runs with --inflight 2):
+  // Allowed once the agent's first agent event says it may hold two, as a real manager writes
+  // it (--inflight 2), or once the start line does (the simulator's place):
+  auto real = t;
+  real.insert(real.begin() + static_cast<std::ptrdiff_t>(s0),
+              json{{"t", 0.0}, {"event", "agent"}, {"agent", again["agent"]}, {"state", "ready"}, {"inflight", 2}});
+  EXPECT_FALSE(names(check_trace(real), "of its"));
   t.front()["agents"][again["agent"].get<int>()]["inflight"] = 2;
   EXPECT_FALSE(names(check_trace(t), "of its"));
+}
+
+TEST(TraceChecker, RejectsASendToAnAgentTakenForSilentUntilItIsHeardAgain) {
+  // Real runs: the manager writes state "silent" when an agent stops answering, and must send
+  // it nothing until it is heard again (ready or busy).
+  auto t = clean_trace("dynamic");
+  const std::size_t s1 = find(t, [](const json& l) { return l["event"] == "send" && l["brick"] == 1; });
+  ASSERT_LT(s1, t.size());
+  const json agent = t[s1]["agent"];
+  const json silent{{"t", t[s1]["t"]}, {"event", "agent"}, {"agent", agent}, {"state", "silent"}};
+  t.insert(t.begin() + static_cast<std::ptrdiff_t>(s1), silent);
+  EXPECT_TRUE(names(check_trace(t), "sent brick 1 to agent " + agent.dump() + " while it is silent"));
+  json heard = silent;
+  heard["state"] = "ready";
+  t.insert(t.begin() + static_cast<std::ptrdiff_t>(s1) + 1, heard);
+  EXPECT_TRUE(check_trace(t).empty());
+}
+
+TEST(TraceChecker, AFailedJobFreesItsCopyAndAFailureWithoutOneIsRejected) {
+  // Real runs: an agent reports a job failed ("failed"); the brick may go again, to it too.
+  auto t = clean_trace("dynamic");
+  const std::size_t s0 = find(t, [](const json& l) { return l["event"] == "send" && l["brick"] == 0; });
+  ASSERT_LT(s0, t.size());
+  json failed{{"t", t[s0]["t"]}, {"event", "failed"}, {"brick", 0}, {"agent", t[s0]["agent"]}, {"error", "x"}};
+  t.insert(t.begin() + static_cast<std::ptrdiff_t>(s0) + 1, {failed, t[s0]});
+  EXPECT_TRUE(check_trace(t).empty());
+  failed["brick"] = 2;
+  t.insert(t.begin() + static_cast<std::ptrdiff_t>(s0) + 1, failed);
+  EXPECT_TRUE(names(check_trace(t), "failure of brick 2 on agent"));
 }
 
 TEST(TraceChecker, RejectsMoreLiveCopiesThanMaxCopies) {
