@@ -39,9 +39,10 @@ RENDER_S = 0.0041
 OVERHEAD_S = 0.0016
 BANDWIDTH = 1.25e9
 # Run length -> (manager thread seconds per tile, tile bytes), brickcast_manager_load at 256
-# agents, 4096^2, 32^3 bricks (2026-12-22: 0.276 / 0.301 ms and 178 / 176 KB for K = 1,
-# 0.489 / 0.510 ms and 737 / 746 KB for K = 4).
-MEASURED = {1: (0.000289, 177_000), 4: (0.000500, 741_000)}
+# agents, 4096^2, 32^3 bricks, manager thread CPU / tiles per second and MB/s / tiles per
+# second (2026-12-22, after tiles were composited from their message: 0.096 / 0.100 ms and
+# 177 / 177 KB for K = 1, 0.347 / 0.321 ms and 766 / 821 KB for K = 4).
+MEASURED = {1: (0.000098, 177_000), 4: (0.000334, 794_000)}
 # The agent's CPU compositor, per brick tile of a run (render_run, contract §5.2): 0.06 ms
 # measured as the extra busy time per brick of runs of 4 against runs of 1 (ml256, tau 1, one
 # agent, median of 3 A/B pairs), plus its alpha pass with tau < 1 (the in-process compositor's
