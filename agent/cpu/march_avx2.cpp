@@ -30,8 +30,8 @@ bool avx2_supported() {
 }
 
 bool avx2_march_takes(const MarchContext& m) {
-  // Gather offsets are 32-bit element indices.
-  return !m.gradients && !m.table && m.brick.points.count() < std::numeric_limits<std::int32_t>::max();
+  // The corners' byte offsets are 32-bit.
+  return !m.gradients && !m.table && m.brick.voxels.size() < std::size_t(std::numeric_limits<std::int32_t>::max());
 }
 
 #if defined(__clang__)
@@ -47,37 +47,47 @@ namespace {
 
 BC_LANES __m256 lerp8(__m256 x, __m256 y, __m256 t) { return _mm256_add_ps(x, _mm256_mul_ps(t, _mm256_sub_ps(y, x))); }
 
-// The 8 corners of each lane, rows (y, z) = (0, 0), (1, 0), (0, 1), (1, 1) of the cell at base,
-// each row's x-pair from one 32-bit gather (two for float).
+// The 32-bit word at bytes + at[l] + offset of each lane, from 8 ordinary loads: on the AMD EPYC
+// this was measured on, 8 loads and a vector load run 1.7 times as fast as vpgatherdd
+// (tools/bench/gather_ceiling.cpp: 848 against 499 M lane-steps/s on one core).
+BC_LANES __m256i words8(const std::byte* bytes, const std::int32_t at[8], std::ptrdiff_t offset) {
+  alignas(32) std::int32_t w[8];
+  for (int l = 0; l < 8; ++l) std::memcpy(&w[l], bytes + at[l] + offset, 4);
+  return _mm256_load_si256(reinterpret_cast<const __m256i*>(w));
+}
+
+// The 8 corners of each lane, rows (y, z) = (0, 0), (1, 0), (0, 1), (1, 1) of the cell whose first
+// point is element base: each row's x-pair from one 32-bit word (two for float).
 template <typename T>
 BC_LANES void corners8(const T* data, __m256i base, std::int32_t nx, std::int32_t nxy, __m256 v[8]) {
-  const __m256i row[4] = {base, _mm256_add_epi32(base, _mm256_set1_epi32(nx)),
-                          _mm256_add_epi32(base, _mm256_set1_epi32(nxy)),
-                          _mm256_add_epi32(base, _mm256_set1_epi32(nx + nxy))};
+  const std::byte* bytes = reinterpret_cast<const std::byte*>(data);
+  alignas(32) std::int32_t at[8];  // byte offsets of the lanes' first corners
+  _mm256_store_si256(reinterpret_cast<__m256i*>(at), _mm256_mullo_epi32(base, _mm256_set1_epi32(sizeof(T))));
+  const std::ptrdiff_t row[4] = {0, std::ptrdiff_t(nx) * std::ptrdiff_t(sizeof(T)),
+                                 std::ptrdiff_t(nxy) * std::ptrdiff_t(sizeof(T)),
+                                 std::ptrdiff_t(nx + nxy) * std::ptrdiff_t(sizeof(T))};
   if constexpr (std::is_same_v<T, std::uint8_t>) {
     // Row (0, 0): the 4 bytes from the corner on (x, x+1 the low two). The other rows: the 4
-    // bytes ending at their x+1 (the high two), so no gather reads past the buffer: base + 3 is
-    // in it (nx >= 2), and each row's x+1 is a corner.
-    const int* p = reinterpret_cast<const int*>(data);
-    const __m256i bytes = _mm256_set1_epi32(0xff);
-    const __m256i d0 = _mm256_i32gather_epi32(p, row[0], 1);
-    v[0] = _mm256_cvtepi32_ps(_mm256_and_si256(d0, bytes));
-    v[1] = _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32(d0, 8), bytes));
+    // bytes ending at their x+1 (the high two), so no load reads past the buffer: base + 3 is in
+    // it (nx >= 2), and each row's x+1 is a corner.
+    const __m256i mask = _mm256_set1_epi32(0xff);
+    const __m256i d0 = words8(bytes, at, 0);
+    v[0] = _mm256_cvtepi32_ps(_mm256_and_si256(d0, mask));
+    v[1] = _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32(d0, 8), mask));
     for (int r = 1; r < 4; ++r) {
-      const __m256i d = _mm256_i32gather_epi32(p, _mm256_sub_epi32(row[r], _mm256_set1_epi32(2)), 1);
-      v[2 * r] = _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32(d, 16), bytes));
+      const __m256i d = words8(bytes, at, row[r] - 2);
+      v[2 * r] = _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32(d, 16), mask));
       v[2 * r + 1] = _mm256_cvtepi32_ps(_mm256_srli_epi32(d, 24));
     }
   } else if constexpr (std::is_same_v<T, float>) {
     for (int r = 0; r < 4; ++r) {
-      v[2 * r] = _mm256_i32gather_ps(data, row[r], 4);
-      v[2 * r + 1] = _mm256_i32gather_ps(data + 1, row[r], 4);
+      v[2 * r] = _mm256_castsi256_ps(words8(bytes, at, row[r]));
+      v[2 * r + 1] = _mm256_castsi256_ps(words8(bytes, at, row[r] + 4));
     }
   } else {
     // 16-bit: the x-pair is one 32-bit word, x in the low half.
-    const int* p = reinterpret_cast<const int*>(data);
     for (int r = 0; r < 4; ++r) {
-      const __m256i d = _mm256_i32gather_epi32(p, row[r], 2);
+      const __m256i d = words8(bytes, at, row[r]);
       if constexpr (std::is_signed_v<T>) {
         v[2 * r] = _mm256_cvtepi32_ps(_mm256_srai_epi32(_mm256_slli_epi32(d, 16), 16));
         v[2 * r + 1] = _mm256_cvtepi32_ps(_mm256_srai_epi32(d, 16));

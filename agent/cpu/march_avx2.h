@@ -13,7 +13,7 @@ namespace bc::cpu_march {
 bool avx2_supported();
 
 // Whether the AVX2 march takes this brick: unshaded, not pre-integrated trilinear (contract §10
-// and §11 stay on the SSE2 path), and a voxel buffer whose offsets fit the gathers' 32 bits.
+// and §11 stay on the SSE2 path), and a voxel buffer whose byte offsets fit 32 bits.
 bool avx2_march_takes(const MarchContext& m);
 
 // Rows [row_begin, row_end) of the brick's tile into out, as march_rows_trilinear<T, mode,

@@ -2,8 +2,8 @@
 // one 64-cell uint8 brick as ml256 (orthographic along -(1, 1, 1), pixels 0.88 voxels apart,
 // step 0.5), doing only what every sample must: the position, the cell and its address, and the 8
 // corners' four 32-bit gathers ("gather"), then also the weights and the trilinear value
-// ("trilinear"); "scalar loads" fetches the same words with 32 ordinary loads instead of
-// the gathers. No transfer function, no compositing, no termination: what the march costs
+// ("trilinear", with the loads the march uses); "scalar loads" fetches the same words with 32
+// ordinary loads instead of the gathers. No transfer function, no compositing, no termination: what the march costs
 // beyond these is the rest of its work. Prints M samples/s on 1 and on every hardware thread.
 // Not a test: figures, not verdicts. Needs AVX2 (refuses to run without).
 //   brickcast_gather_ceiling [--seconds S]
@@ -176,7 +176,7 @@ int main(int argc, char** argv) {
         pool.emplace_back([&] {
           std::int64_t lane_steps = 0;
           while (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < seconds)
-            sink ^= trilinear ? march<true, false>(packets, brick.data(), lane_steps)
+            sink ^= trilinear ? march<true, true>(packets, brick.data(), lane_steps)
                     : scalar  ? march<false, true>(packets, brick.data(), lane_steps)
                               : march<false, false>(packets, brick.data(), lane_steps);
           total += lane_steps;
