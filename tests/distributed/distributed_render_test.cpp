@@ -220,6 +220,8 @@ TEST(Faults, AnAgentPausedPastTheLivenessGetsABackupAndTheImageIsIdentical) {
   const ManagedFrame f = manager.render_frame();
   ASSERT_TRUE(fault.victim) << "no agent got ten jobs";
   const auto lines = test::read_trace(o.trace_path);  // the next frame's trace replaces it
+  const auto errors = test::check_trace(lines);       // the independent checker (tests/scheduler)
+  EXPECT_TRUE(errors.empty()) << errors.size() << " violations, the first: " << (errors.empty() ? "" : errors[0]);
   ::kill(*fault.victim, SIGCONT);
   // Woken, the agent answers again and works on a later frame, whose image is exact. (Its jobs of
   // the ended frame were cancelled; the cancel usually reaches it before the running one ends, so
