@@ -18,8 +18,8 @@ struct CpuFloatTf;
 class OpacityTable;
 
 // Which SIMD path the trilinear march takes. Auto: AVX2 where the CPU runs it, unless the
-// environment sets BRICKCAST_CPU_SIMD=sse2; Sse2: the 4-wide path everywhere. Both give the
-// same image and sample counts bit for bit.
+// environment sets BRICKCAST_CPU_SIMD=sse2; Sse2: the 4-wide path everywhere. Both take the
+// same samples; their images agree within rounding (AVX2 fuses multiply-adds in the lerps).
 enum class CpuSimd { Auto, Sse2 };
 
 class CpuBrickRenderer final : public BrickRenderer {

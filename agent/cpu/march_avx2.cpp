@@ -3,8 +3,9 @@
 // agent/cpu/cpu_march.h, the standard library) compiles for the baseline, so the linker never
 // picks an AVX2 copy of a shared inline function for the SSE2 path, as a whole TU built with
 // -mavx2 could. The march is march_rows_trilinear<T, Mode, false, false> of
-// cpu_brick_renderer.cpp with 8 lanes: the same operations in the same order, so the images
-// and sample counts are the SSE2 path's bit for bit (tests/render/simd_paths_test.cpp).
+// cpu_brick_renderer.cpp with 8 lanes: the same operations in the same order but for fused
+// multiply-adds in the lerps and float positions, so the images equal the SSE2 path's within
+// rounding and the samples are the same (tests/render/simd_paths_test.cpp).
 #include "agent/cpu/march_avx2.h"
 
 #include <algorithm>
@@ -26,7 +27,7 @@ namespace bc::cpu_march {
 bool avx2_supported() {
   // GCC's cpu model sets avx2 only when the OS saves the ymm state (XGETBV), as it must.
   __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2");
+  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
 }
 
 bool avx2_march_takes(const MarchContext& m) {
@@ -35,17 +36,19 @@ bool avx2_march_takes(const MarchContext& m) {
 }
 
 #if defined(__clang__)
-#pragma clang attribute push(__attribute__((target("avx2"))), apply_to = function)
+#pragma clang attribute push(__attribute__((target("avx2,fma"))), apply_to = function)
 #else
 #pragma GCC push_options
-#pragma GCC target("avx2")
+#pragma GCC target("avx2,fma")
 #endif
 
 namespace {
 
 #define BC_LANES [[gnu::always_inline]] inline
 
-BC_LANES __m256 lerp8(__m256 x, __m256 y, __m256 t) { return _mm256_add_ps(x, _mm256_mul_ps(t, _mm256_sub_ps(y, x))); }
+// Fused multiply-adds in the lerps and the float positions (never in the exact double run ends,
+// contract §4): 0.92x the ml256 frame time; values within a float rounding of the SSE2 path's.
+BC_LANES __m256 lerp8(__m256 x, __m256 y, __m256 t) { return _mm256_fmadd_ps(t, _mm256_sub_ps(y, x), x); }
 
 // The 32-bit word at bytes + at[l] + offset of each lane, from 8 ordinary loads: on the AMD EPYC
 // this was measured on, 8 loads and a vector load run 1.7 times as fast as vpgatherdd
@@ -205,7 +208,7 @@ MarchCount march8(const MarchContext& m, int row_begin, int row_end, float* out)
     __m256 w[3];
     __m256i c[3];
     for (int a = 0; a < 3; ++a) {
-      const __m256 g = _mm256_add_ps(G0[a], _mm256_mul_ps(fj, S[a]));
+      const __m256 g = _mm256_fmadd_ps(fj, S[a], G0[a]);
       c[a] = _mm256_cvttps_epi32(_mm256_min_ps(_mm256_max_ps(g, cell_lo[a]), cell_hi[a]));
       w[a] = _mm256_sub_ps(g, _mm256_cvtepi32_ps(c[a]));
     }

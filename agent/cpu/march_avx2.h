@@ -1,7 +1,8 @@
 #pragma once
 // The CPU caster's 8-wide AVX2 trilinear march (agent/cpu/march_avx2.cpp), beside the 4-wide
-// SSE2 one of cpu_brick_renderer.cpp. The same arithmetic in the same order, no fused
-// multiply-add: it gives the SSE2 path's image and sample counts bit for bit.
+// SSE2 one of cpu_brick_renderer.cpp. The same arithmetic in the same order but for fused
+// multiply-adds in the lerps and float positions (never in contract §4's exact run ends): the
+// SSE2 path's samples, its image within rounding.
 #include <cstdint>
 
 #include "agent/cpu/cpu_march.h"

@@ -1,5 +1,6 @@
 // The CPU caster's two SIMD paths (agent/cpu/march_avx2.h): on a CPU with AVX2 the 8-wide march
-// gives the 4-wide SSE2 march's image and sample counts bit for bit, for every voxel type, each
+// takes the 4-wide SSE2 march's samples and gives its image within 1e-5 (it fuses the lerps'
+// multiply-adds), for every voxel type, each
 // opacity correction, each way of finding the transfer function's segment, with macrocell
 // skipping (contract §7.3) and early termination. Each path also equals the reference (the split
 // tests, tests/render/split_comparison.h, run both).
@@ -28,12 +29,13 @@ FrameOutput render_with(const Scene& scene, const VolumeSource& volume, CpuSimd 
   return render_local_frame(frame, volume, renderer, compositor);
 }
 
-// The default path (AVX2 here) against the forced SSE2 path: the same image and counts.
+// The default path (AVX2 here) against the forced SSE2 path: the same counts, images within the
+// split tests' bound (contract §4).
 void expect_paths_agree(const Scene& scene, const VolumeSource& volume,
                         std::optional<ValueRange> window = std::nullopt) {
   const FrameOutput avx2 = render_with(scene, volume, CpuSimd::Auto, window);
   const FrameOutput sse2 = render_with(scene, volume, CpuSimd::Sse2, window);
-  EXPECT_EQ(avx2.image.rgba, sse2.image.rgba) << "the paths' images differ";
+  EXPECT_LE(max_abs_difference(avx2.image, sse2.image), 1e-5) << "the paths' images differ";
   EXPECT_EQ(avx2.stats.samples, sse2.stats.samples);
   EXPECT_EQ(avx2.stats.samples_skipped, sse2.stats.samples_skipped);
   EXPECT_GT(avx2.stats.samples, 0u);
