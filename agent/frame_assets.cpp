@@ -105,9 +105,9 @@ std::shared_ptr<const VolumePyramid> opened_pyramid(OpenedVolume& opened, const 
                                                     const std::shared_ptr<const VolumeSource>& volume,
                                                     const std::string& volume_key, ValueRange window) {
   const int levels = scene.render.lod_max_level;
-  const std::string key = volume_key + " levels " + std::to_string(levels) + " window " + std::to_string(window.lo) +
-                          " " + std::to_string(window.hi);
-  if (opened.pyramid_key != key || !opened.pyramid) {
+  PyramidKey key{volume_key, levels, std::nullopt};
+  if (volume->info().type == VoxelType::Float32) key.window = window;
+  if (!(opened.pyramid_key == key) || !opened.pyramid) {
     struct Held {
       Held(std::shared_ptr<const VolumeSource> b, const VolumeSpec& spec, int levels, ValueRange window)
           : base(std::move(b)), pyramid(spec, *base, levels, window) {}
@@ -138,18 +138,28 @@ VolumeSurvey survey_volume(const std::string& scene_json, bool want_window, bool
   } else if (want_ranges) {
     out.ranges = brick_ranges(scene.volume, *volume, grid);
   }
-  if (want_window) out.window = default_window(scene.volume, *volume, out.ranges ? &*out.ranges : nullptr);
+  // contract §1.1's default window, worked out once for both uses below.
+  std::optional<ValueRange> default_w;
+  const auto default_of = [&] {
+    if (!default_w) default_w = default_window(scene.volume, *volume, out.ranges ? &*out.ranges : nullptr);
+    return *default_w;
+  };
+  if (want_window) out.window = default_of();
   if (levels > 0) {
     // contract §13, §7.1: each level's ranges, on the pyramid the frames will read (the scene's
-    // window, else the volume's default, as the manager's frames take it).
+    // window, else the volume's default, as the manager's frames take it); from the range cache
+    // when it holds them, the pyramid opened (or built) only when it does not.
     if (levels > scene.render.lod_max_level)
       throw Error("survey asks for " + std::to_string(levels) + " levels of a scene with render.lod_max_level " +
                   std::to_string(scene.render.lod_max_level));
-    const ValueRange window = scene.window ? ValueRange{(*scene.window)[0], (*scene.window)[1]}
-                              : out.window ? *out.window
-                                           : default_window(scene.volume, *volume, out.ranges ? &*out.ranges : nullptr);
-    const auto pyramid = opened_pyramid(opened, scene, volume, doc.at("volume").dump(), window);
-    for (int l = 1; l <= levels; ++l) out.level_ranges.push_back(compute_level_ranges(pyramid->level(l), grid, l));
+    const ValueRange window = scene.window ? ValueRange{(*scene.window)[0], (*scene.window)[1]} : default_of();
+    std::shared_ptr<const VolumePyramid> pyramid;
+    for (int l = 1; l <= levels; ++l)
+      out.level_ranges.push_back(
+          level_brick_ranges(scene.volume, grid, l, volume->info().type, window, [&]() -> const VolumeSource& {
+            if (!pyramid) pyramid = opened_pyramid(opened, scene, volume, doc.at("volume").dump(), window);
+            return pyramid->level(l);
+          }));
   }
   return out;
 }

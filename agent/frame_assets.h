@@ -38,14 +38,26 @@ struct FrameAssets {
   double load_seconds = 0;     // loading these assets: part of the agent's per-frame fixed cost
 };
 
+// What a pyramid was built for (contract §13), compared exactly: the scene's volume key, the
+// level count and, for float32 only, the window (its infinities take the window's ends before
+// filtering; integer levels do not depend on it).
+struct PyramidKey {
+  std::string volume_key;
+  int levels = 0;
+  std::optional<ValueRange> window;
+  bool operator==(const PyramidKey& o) const {
+    return volume_key == o.volume_key && levels == o.levels && window.has_value() == o.window.has_value() &&
+           (!window || (window->lo == o.window->lo && window->hi == o.window->hi));
+  }
+};
+
 // A volume the agent has open and the scene key it was opened for: reused while the key stays.
 struct OpenedVolume {
   std::string key;
   std::shared_ptr<const VolumeSource> volume;
-  // Its pyramid, reused while the volume, the level count and the window (float32 levels are
-  // per window) stay.
+  // Its pyramid, reused while its key stays.
   std::shared_ptr<const VolumePyramid> pyramid;
-  std::string pyramid_key;
+  PyramidKey pyramid_key;
 };
 
 // Parses the two payloads of a Scene message; opens the volume in Shared mode, reusing
@@ -74,7 +86,8 @@ std::string check_job(const FrameAssets& assets, const protocol::Job& job, const
 // render.brick_size (brick_ranges.h: cached beside the file, so a later survey is a file read).
 
 // The value histogram (contract §2.1) comes from the same pass and cache as the ranges.
-// With `levels` > 0 (contract §13), also each brick's ranges at pyramid levels 1 .. levels.
+// With `levels` > 0 (contract §13), also each brick's ranges at pyramid levels 1 .. levels, cached
+// beside the level-0 ones (level_brick_ranges): the pyramid is opened only when they miss.
 struct VolumeSurvey {
   std::optional<ValueRange> window;
   std::optional<std::vector<BrickValueRange>> ranges;

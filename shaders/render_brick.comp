@@ -474,14 +474,16 @@ bool has_front(dvec3 o, dvec3 d, double k, double jitter, double dt) {
 // contract §11: the value at p_{k-1} (NaN: none, or a NaN corner), from the ghost layers. Nearest:
 // the voxel of the double position, as the CPU caster's front_value. Trilinear: as its lanes,
 // at g0 - delta in float with the cell clamped to the brick's points.
-float front_value(dvec3 o, dvec3 d, double k, double jitter, double dt, vec3 g0, vec3 delta, ivec3 points_lo) {
+float front_value(dvec3 o, dvec3 d, double k, double jitter, double dt, vec3 g0, vec3 delta, ivec3 points_lo,
+                  double scale, ivec3 level_dims) {
   const float nan_ = uintBitsToFloat(0x7fc00000u);
   const float lo_f = frame.shading.x, hi_f = frame.shading.y;
   if (!has_front(o, d, k, jitter, dt)) return nan_;
   if (kInterpolation == kNearest) {
     ivec3 n;
     for (int a = 0; a < 3; ++a)
-      n[a] = clamp(int(floor(bc_grid_position(o[a], d[a], k - 1.0lf, jitter, dt) + 0.5lf)), 0, frame.dims[a] - 1);
+      n[a] = clamp(int(floor(bc_grid_position(o[a], d[a], k - 1.0lf, jitter, dt) * scale + 0.5lf)), 0,
+                   level_dims[a] - 1);
     const float f = voxel(n - points_lo);
     return kVoxelType == kVoxelFloat32 ? bc_replace_infinity(f, lo_f, hi_f) : f;
   }
@@ -527,6 +529,9 @@ float nearest_cosine(ivec3 l, vec3 dir) {
   return min(1.0, x);
 }
 
+// ceil(x / 2^l) for x >= 0, without the overflow of (x + 2^l - 1) >> l near 2^31.
+ivec3 ceil_shift(ivec3 x, int l) { return (x >> l) + ivec3(notEqual(x & ((1 << l) - 1), ivec3(0))); }
+
 // Marches one pixel of the tile; returns the samples taken and (contract §7.3) skipped, and
 // writes its premultiplied rgba.
 uvec2 march(ivec2 local, out vec4 rgba) {
@@ -547,12 +552,20 @@ uvec2 march(ivec2 local, out vec4 rgba) {
   const float exponent = frame.shading.z, one_minus_tau = frame.shading.w;
   const float T_in =
       job.cell_hi.w != 0 ? 1.0 - alpha_in[job.alpha_at.x + local.y * job.alpha_at.y + local.x * job.alpha_at.z] : 1.0;
-  const ivec3 cell_lo = job.cell_lo.xyz, cell_hi = job.cell_hi.xyz - 1;
+  // contract §13: a brick of level l samples its level's grid at g / 2^l (scale), its cells those
+  // of BrickGrid::level_cells, its nearest voxels clamped to the level's dims (level_dims);
+  // ownership, membership and dt stay level 0's (lo, hi above). Level 0: scale 1 changes no bit.
+  const int level = job.points_lo.w;
+  const double scale = 1.0lf / double(1 << level);
+  const ivec3 cell_lo = job.cell_lo.xyz >> level;
+  const ivec3 cell_hi = max(cell_lo + 1, ceil_shift(job.cell_hi.xyz, level)) - 1;
+  const ivec3 level_dims = ceil_shift(frame.dims.xyz - 1, level) + 1;  // level_dims (brick_grid.h)
   const ivec3 points_lo = job.points_lo.xyz;
   vec3 g0, delta;
   for (int a = 0; a < 3; ++a) {
-    g0[a] = float(bc_grid_position(o[a], d[a], first, jitter, dt));
-    precise double s = dt * d[a];
+    precise double g = bc_grid_position(o[a], d[a], first, jitter, dt) * scale;
+    g0[a] = float(g);
+    precise double s = dt * d[a] * scale;
     delta[a] = float(s);
   }
   const int count = int(last - first) + 1;
@@ -576,7 +589,8 @@ uvec2 march(ivec2 local, out vec4 rgba) {
     dir = vec3(wd);
   }
   // contract §11: the front of the first sample's segment (NaN: none, s_f = s_b).
-  const float front = kPreint ? front_value(o, d, first, jitter, dt, g0, delta, points_lo) : 0.0;
+  const float front =
+      kPreint ? front_value(o, d, first, jitter, dt, g0, delta, points_lo, scale, level_dims) : 0.0;
   CellRing ring;
   ring.runs = runs;
   for (int q = 0; q < kAhead; ++q) {
@@ -612,8 +626,8 @@ uvec2 march(ivec2 local, out vec4 rgba) {
     if (kInterpolation == kNearest) {
       ivec3 n;
       for (int a = 0; a < 3; ++a) {
-        precise double g = bc_grid_position(o[a], d[a], first + double(j), jitter, dt) + 0.5lf;
-        n[a] = clamp(int(floor(g)), 0, frame.dims[a] - 1);
+        precise double g = bc_grid_position(o[a], d[a], first + double(j), jitter, dt) * scale + 0.5lf;
+        n[a] = clamp(int(floor(g)), 0, level_dims[a] - 1);
       }
       float value = voxel(n - points_lo);
       if (kVoxelType == kVoxelFloat32) value = bc_replace_infinity(value, lo_f, hi_f);
@@ -625,7 +639,7 @@ uvec2 march(ivec2 local, out vec4 rgba) {
       precise vec3 g = g0 + float(j) * delta;
       // Clamped to the brick as the exact path clamps its cell; texel centres sit half a
       // texel in, normalised by the image's extent (it may exceed the brick's points).
-      const vec3 gc = clamp(g, vec3(job.cell_lo.xyz), vec3(job.cell_hi.xyz));
+      const vec3 gc = clamp(g, vec3(cell_lo), vec3(cell_hi + 1));
       const vec3 tc = (gc - vec3(points_lo) + 0.5) / vec3(job.image_ext.xyz);
       const float f = textureLod(float_voxels, tc, 0.0).r;
       const float value =

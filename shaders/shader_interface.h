@@ -110,8 +110,10 @@ BC_CONST(kSpecCount, 183)
 //   rect: the tile x, y, width, height
 //   cell_lo, cell_hi: the brick's cells [lo, hi) per axis; cell_lo.w bit a set when the brick
 //     is last on axis a; cell_hi.w 1 when alpha_in is given
-//   points_lo: grid index of voxel (0,0,0) of the image; image_ext: the image's extent (it
-//     may exceed the brick's points); points_ext: the brick's points per axis, ghosts included
+//   points_lo: grid index of voxel (0,0,0) of the image (on its level's grid); points_lo.w the
+//     brick's pyramid level l (contract §13: cell_lo, cell_hi stay the level-0 cells it owns);
+//     image_ext: the image's extent (it may exceed the brick's points); points_ext: the brick's
+//     points per axis, ghosts included
 //   alpha_at: alpha_in index of tile pixel (x, y) is alpha_at.x + y alpha_at.y + x alpha_at.z
 //   macro: contract §7.3: macrocells per axis (x 0: none is skipped) and log2 of their size;
 //     macrocell (x, y, z) is bit i % 32 of word i / 32 of the Macrocells buffer, i = x + count.x

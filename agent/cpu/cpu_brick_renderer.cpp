@@ -24,6 +24,7 @@
 #include "agent/cpu/opacity_table.h"
 #include "agent/cpu/simd_math.h"
 #include "host/error.h"
+#include "host/render/brick_lod.h"
 #include "host/render/grid_gradients.h"
 #include "host/render/grid_ray.h"
 #include "host/render/macrocells.h"
@@ -637,13 +638,9 @@ BrickResult CpuBrickRenderer::render(const BrickData& brick, const BrickJob& job
   const bool shade = frame_->shading.enabled, preint = !table_.empty();
   if (shade) {
     // contract §13: gradients on the level's grid, with its spacing 2^l times the volume's.
-    std::optional<FrameSetup> level_frame;
-    if (level > 0) {
-      level_frame.emplace(*frame_);
-      level_frame->volume.dims = m.lod_dims;
-      level_frame->volume.spacing *= std::ldexp(1.0, level);
-    }
-    const FrameSetup& gf = level_frame ? *level_frame : *frame_;
+    std::optional<FrameSetup> on_level;
+    if (level > 0) on_level.emplace(level_frame(*frame_, level));
+    const FrameSetup& gf = on_level ? *on_level : *frame_;
     dispatch_voxel_type(brick.type,
                         [&](auto tag) { brick_gradients<decltype(tag)>(gf, brick, cells, gradients_, *arena_); });
     m.gradients = gradients_.data();

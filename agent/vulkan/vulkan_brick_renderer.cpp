@@ -13,6 +13,7 @@
 #include "agent/vulkan/cell_texels.h"
 #include "agent/vulkan/gradient_texels.h"
 #include "host/error.h"
+#include "host/render/brick_lod.h"
 #include "host/render/macrocells.h"
 #include "host/render/preintegration_table.h"
 #include "host/render/tf_segments.h"
@@ -169,10 +170,6 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
   std::string device() const override { return context_->device_name(); }
 
   void begin_frame(const FrameSetup& f, const BrickGrid& grid) override {
-    if (f.render.lod_max_level > 0)
-      throw Error(
-          "render.lod_max_level: the Vulkan caster does not implement levels of detail (contract §13) yet; "
-          "render with --renderer cpu, or set render.lod_max_level to 0");
     FrameUniforms u{};
     const Camera& cam = f.rays.camera();
     const CameraFrame& cf = f.rays.frame();
@@ -293,6 +290,7 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
       throw Error("VulkanBrickRenderer: alpha_in does not match the tile rectangle");
 
     require_points(brick, *grid_, job.brick, f.ghost);
+    require_level(brick);
     const bool hardware = f.render.interpolation == Interpolation::TrilinearHardware;
     bool upload = false;
     SampledImage3D& voxels = device_voxels(brick, hardware, upload);
@@ -404,6 +402,7 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
         const BrickJob& job = bricks[i].job;
         if (job.rect.empty()) continue;
         require_points(brick, *grid_, job.brick, f.ghost);
+        require_level(brick);
         bool upload = false;
         SampledImage3D& voxels = device_voxels(brick, hardware, upload, &retired);
         if (upload) {
@@ -465,6 +464,13 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
   }
 
  private:
+  // contract §13: a brick of level l renders from its level's voxels (the shader's job.points_lo.w).
+  void require_level(const BrickData& brick) const {
+    if (brick.level < 0 || brick.level > frame_->render.lod_max_level)
+      throw Error("VulkanBrickRenderer: brick of level " + std::to_string(brick.level) +
+                  " beyond render.lod_max_level " + std::to_string(frame_->render.lod_max_level));
+  }
+
   static std::int64_t blocks(const TileRect& rect) {
     return std::int64_t((rect.width + 7) / 8) * ((rect.height + 7) / 8);
   }
@@ -484,6 +490,7 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
       jc.points_ext[a] = to_i32(brick.points.extent(a), "a brick's points");
       if (grid_->is_last(job.brick, a)) jc.cell_lo[3] |= 1 << a;
     }
+    jc.points_lo[3] = brick.level;
     jc.cell_hi[3] = alpha_in ? 1 : 0;
     jc.alpha_at[1] = rect.width;
     jc.alpha_at[2] = 1;
@@ -502,12 +509,13 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
 
   // contract §7.3: when the frame skips macrocells and the brick has an empty one, its
   // macrocells (host/render/macrocells.h, the CPU caster's ranges and test) as the shader's bits
-  // and jc.macro; else `bits` empty and jc.macro 0 (the shader without skipping).
+  // and jc.macro; else `bits` empty and jc.macro 0 (the shader without skipping). A brick of a
+  // level above 0 skips none (§7.3, §13: kept_runs classifies level-0 cells), as on the CPU.
   void macrocell_bits(const BrickData& brick, const Index3& index, JobConstants& jc,
                       std::vector<std::uint32_t>& bits) const {
     bits.clear();
     std::fill(std::begin(jc.macro), std::end(jc.macro), 0);
-    if (!skip_macrocells_) return;
+    if (!skip_macrocells_ || brick.level > 0) return;
     const std::shared_ptr<const MacrocellRanges> m = macrocell_ranges(brick, grid_->cells(index));
     const std::vector<std::uint8_t> empty = empty_macrocells(*m, *frame_);
     if (std::find(empty.begin(), empty.end(), std::uint8_t(1)) == empty.end()) return;
@@ -650,7 +658,10 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
   // `upload` set with the texels in gradient_staging_. After device_voxels for the same brick.
   SampledImage3D& device_gradients(const BrickData& brick, const SampledImage3D& voxels, bool& upload,
                                    std::vector<SampledImage3D>* retired = nullptr) {
-    const FrameSetup& f = *frame_;
+    // contract §13: gradients on the brick's level grid (its dims and spacing).
+    std::optional<FrameSetup> on_level;
+    if (brick.level > 0) on_level.emplace(level_frame(*frame_, brick.level));
+    const FrameSetup& f = on_level ? *on_level : *frame_;
     const float lo = float(f.window.lo), hi = float(f.window.hi);
     const auto it = resident_.find(brick.brick);
     ResidentBrick* r = it != resident_.end() && &it->second.image == &voxels ? &it->second : nullptr;
@@ -664,7 +675,8 @@ class VulkanBrickRenderer final : public BrickRenderer, public VulkanFrameRender
       gradient_staging_.emplace(*context_, std::max<std::size_t>(bytes, 256), vk::BufferUsageFlagBits::eTransferSrc,
                                 HostBuffer::Use::Upload);
     }
-    pack_gradient_texels(f, brick, grid_->cells(brick.brick), std::span(gradient_staging_->data(), bytes));
+    pack_gradient_texels(f, brick, grid_->level_cells(brick.brick, brick.level),
+                         std::span(gradient_staging_->data(), bytes));
     gradient_extent_ = gradient_texel_extent(brick.points);
     upload = true;
     if (r && r->bytes + bytes <= kResidentBytes) {

@@ -47,7 +47,7 @@ struct RenderOptions {
 };
 
 // contract §13: the pyramid and its levels' ranges when the frame asks for levels of detail
-// (the CPU caster only), else null. Built (or found in the cache) once, before the first frame.
+// (the CPU and Vulkan casters), else null. Built (or found in the cache) once, before the first frame.
 struct LodLevels {
   std::unique_ptr<VolumePyramid> pyramid;
   FrameLevels levels;
@@ -57,10 +57,10 @@ using LodLevelsPtr = std::unique_ptr<LodLevels>;
 LodLevelsPtr lod_levels(const std::string& renderer, const VolumeSpec& spec, const VolumeSource& volume,
                         const FrameSetup& frame, const BrickGrid& grid) {
   if (frame.render.lod_max_level == 0) return nullptr;
-  if (renderer != "cpu")
+  if (renderer != "cpu" && renderer != "vulkan")
     throw Error(
-        "render.lod_max_level: levels of detail (contract §13) are implemented by the cpu caster only; "
-        "use --renderer cpu, or set render.lod_max_level to 0");
+        "render.lod_max_level: levels of detail (contract §13) are implemented by the cpu and vulkan "
+        "casters; use --renderer cpu or vulkan, or set render.lod_max_level to 0");
   auto out = std::make_unique<LodLevels>();
   out->pyramid = std::make_unique<VolumePyramid>(spec, volume, frame.render.lod_max_level, frame.window);
   out->levels = frame_levels(*out->pyramid, grid, frame.render.skip_empty);

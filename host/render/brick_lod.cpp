@@ -38,4 +38,12 @@ int brick_lod_level(const FrameSetup& frame, const BrickGrid& grid, const Index3
   return level;
 }
 
+FrameSetup level_frame(const FrameSetup& frame, int level) {
+  FrameSetup f = frame;
+  if (level == 0) return f;
+  f.volume.dims = level_dims(frame.volume.dims, level);
+  f.volume.spacing *= std::ldexp(1.0, level);
+  return f;
+}
+
 }  // namespace bc

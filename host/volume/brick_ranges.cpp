@@ -47,9 +47,12 @@ BrickValueRange range_of(const std::vector<std::byte>& bytes) {
   return r;
 }
 
-std::optional<std::filesystem::path> cache_file(const VolumeSpec& spec, std::int64_t brick_size, bool for_writing) {
+// The cache file of the ranges of bricks of `brick_size` (at pyramid `level`, contract §13).
+std::optional<std::filesystem::path> cache_file(const VolumeSpec& spec, std::int64_t brick_size, bool for_writing,
+                                                int level = 0) {
   if (spec.kind == VolumeSpec::Kind::Procedural) return std::nullopt;
-  const std::string suffix = ".brickcast-ranges-b" + std::to_string(brick_size) + ".json";
+  const std::string suffix = ".brickcast-ranges-b" + std::to_string(brick_size) +
+                             (level > 0 ? "-level" + std::to_string(level) : std::string()) + ".json";
   const auto beside = spec.path.parent_path() / (spec.path.filename().string() + suffix);
   std::error_code ec;
   if (!for_writing && std::filesystem::exists(beside, ec)) return beside;
@@ -97,16 +100,18 @@ std::optional<ValueHistogram> read_histogram(const nlohmann::json& h, const std:
   return out;
 }
 
-// The cached ranges (and histogram) when the file is one we wrote for this very volume; anything
-// else (another stamp, a wrong count, a malformed entry) is a miss, never an error.
+// The cached ranges (and histogram) when the file is one we wrote for this very volume (and, for
+// a level's, `key`); anything else (another stamp or key, a wrong count, a malformed entry) is
+// a miss, never an error.
 std::optional<CachedSurvey> read_cache(const std::filesystem::path& file, const VolumeSpec& spec, std::size_t n,
-                                       const Index3& dims) {
+                                       const Index3& dims, const nlohmann::json& key = nullptr) {
   std::ifstream in(file, std::ios::binary);
   if (!in) return std::nullopt;
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const auto doc = parse_json_or_discarded(text);
   if (!doc.is_object() || !doc.contains("stamp") || doc["stamp"] != volume_stamp(spec) || !doc.contains("ranges"))
     return std::nullopt;
+  if (!key.is_null() && (!doc.contains("key") || doc["key"] != key)) return std::nullopt;
   const auto& ranges = doc["ranges"];
   if (!ranges.is_array() || ranges.size() != n) return std::nullopt;
   CachedSurvey cached;
@@ -278,48 +283,61 @@ std::vector<BrickValueRange> compute_level_ranges(const VolumeSource& level_sour
 
 namespace {
 
-// From the cache when it holds what is wanted, else computed (N agents on one host survey once:
-// the others wait on the lock, then read it) and written.
-BrickSurvey cached_survey(const VolumeSpec& spec, const VolumeSource& volume, const BrickGrid& grid,
-                          bool want_histogram) {
-  const std::size_t n = static_cast<std::size_t>(grid.brick_count());
-  auto usable = [&](std::optional<CachedSurvey>& c) -> std::optional<BrickSurvey> {
-    if (!c || (want_histogram && !c->histogram)) return std::nullopt;
-    return BrickSurvey{std::move(c->ranges), c->histogram.value_or(ValueHistogram{})};
-  };
-  if (const auto file = cache_file(spec, grid.brick_size(), false)) {
-    auto cached = read_cache(*file, spec, n, grid.dims());
-    if (auto hit = usable(cached)) {
+nlohmann::json ranges_json(const std::vector<BrickValueRange>& ranges) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& r : ranges) out.push_back({bound(r.lo), bound(r.hi), r.pos_inf, r.neg_inf});
+  return out;
+}
+
+// One cache entry's protocol: `read(file)` from the file when it holds what is wanted, else
+// computed (N agents on one host compute once: the others wait on the lock, then read it) and
+// written as `doc(result)` (its stamp added).
+template <typename T, typename Read, typename Compute, typename Doc>
+T cached(const VolumeSpec& spec, std::int64_t brick_size, int level, Read&& read, Compute&& compute, Doc&& doc) {
+  if (const auto file = cache_file(spec, brick_size, false, level)) {
+    if (std::optional<T> hit = read(*file)) {
       touch_cache_file(*file);
       return std::move(*hit);
     }
   }
-  const auto file = cache_file(spec, grid.brick_size(), true);
+  const auto file = cache_file(spec, brick_size, true, level);
   std::optional<CacheLock> lock;
   if (file) {
     std::error_code ec;
     std::filesystem::create_directories(file->parent_path(), ec);
     lock.emplace(*file);
-    auto cached = read_cache(*file, spec, n, grid.dims());
-    if (auto hit = usable(cached)) return std::move(*hit);
+    if (std::optional<T> hit = read(*file)) return std::move(*hit);
   }
-  BrickSurvey out = compute_brick_survey(volume, grid);
+  T out = compute();
   if (file) {
-    nlohmann::json ranges = nlohmann::json::array();
-    for (const auto& r : out.ranges) ranges.push_back({bound(r.lo), bound(r.hi), r.pos_inf, r.neg_inf});
-    const nlohmann::json histogram = {
-        {"lo", out.histogram.lo}, {"hi", out.histogram.hi}, {"counts", out.histogram.counts}};
+    nlohmann::json d = doc(out);
+    d["stamp"] = volume_stamp(spec);
     try {
-      write_file_atomically(
-          *file,
-          nlohmann::json{{"stamp", volume_stamp(spec)}, {"ranges", ranges}, {"histogram", histogram}}.dump() + "\n",
-          cache_mode_for(spec.path));
+      write_file_atomically(*file, d.dump() + "\n", cache_mode_for(spec.path));
       trim_cache(*file);
     } catch (const Error&) {
       // A cache: failing to keep it costs time only.
     }
   }
   return out;
+}
+
+BrickSurvey cached_survey(const VolumeSpec& spec, const VolumeSource& volume, const BrickGrid& grid,
+                          bool want_histogram) {
+  const std::size_t n = static_cast<std::size_t>(grid.brick_count());
+  return cached<BrickSurvey>(
+      spec, grid.brick_size(), 0,
+      [&](const std::filesystem::path& file) -> std::optional<BrickSurvey> {
+        std::optional<CachedSurvey> c = read_cache(file, spec, n, grid.dims());
+        if (!c || (want_histogram && !c->histogram)) return std::nullopt;
+        return BrickSurvey{std::move(c->ranges), c->histogram.value_or(ValueHistogram{})};
+      },
+      [&] { return compute_brick_survey(volume, grid); },
+      [](const BrickSurvey& out) {
+        return nlohmann::json{
+            {"ranges", ranges_json(out.ranges)},
+            {"histogram", {{"lo", out.histogram.lo}, {"hi", out.histogram.hi}, {"counts", out.histogram.counts}}}};
+      });
 }
 
 }  // namespace
@@ -330,6 +348,28 @@ std::vector<BrickValueRange> brick_ranges(const VolumeSpec& spec, const VolumeSo
 
 BrickSurvey brick_survey(const VolumeSpec& spec, const VolumeSource& volume, const BrickGrid& grid) {
   return cached_survey(spec, volume, grid, true);
+}
+
+std::vector<BrickValueRange> level_brick_ranges(const VolumeSpec& spec, const BrickGrid& grid, int level,
+                                                VoxelType type, ValueRange window,
+                                                const std::function<const VolumeSource&()>& level_source) {
+  if (level <= 0) throw Error("level_brick_ranges: level " + std::to_string(level) + " is not a pyramid level");
+  // What the level's values depend on besides the volume (contract §13): its filter and, for
+  // float32, the window its infinities took before filtering.
+  nlohmann::json key = {{"level", level}, {"filter", "contract-13-tent"}};
+  if (type == VoxelType::Float32) key["window"] = {window.lo, window.hi};
+  const std::size_t n = static_cast<std::size_t>(grid.brick_count());
+  return cached<std::vector<BrickValueRange>>(
+      spec, grid.brick_size(), level,
+      [&](const std::filesystem::path& file) -> std::optional<std::vector<BrickValueRange>> {
+        std::optional<CachedSurvey> c = read_cache(file, spec, n, level_dims(grid.dims(), level), key);
+        if (!c) return std::nullopt;
+        return std::move(c->ranges);
+      },
+      [&] { return compute_level_ranges(level_source(), grid, level); },
+      [&](const std::vector<BrickValueRange>& out) {
+        return nlohmann::json{{"key", key}, {"ranges", ranges_json(out)}};
+      });
 }
 
 std::optional<std::filesystem::path> cached_brick_ranges_file(const VolumeSpec& spec, const BrickGrid& grid) {

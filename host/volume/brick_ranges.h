@@ -7,6 +7,7 @@
 // function makes empty (contract §7).
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -29,6 +30,14 @@ std::vector<BrickValueRange> compute_brick_ranges(const VolumeSource& volume, co
 // contract §13, §7.1: each brick's range over the points of pyramid level `level` it reads
 // (BrickGrid::points(brick, 0, level)); `level_source` is that level (volume_pyramid.h).
 std::vector<BrickValueRange> compute_level_ranges(const VolumeSource& level_source, const BrickGrid& grid, int level);
+
+// compute_level_ranges of level `level` >= 1, cached beside the level-0 ranges as they are
+// (NAME.brickcast-ranges-bN-levelL.json), keyed by the volume's stamp, the level and, for
+// float32 `type`, the window (its infinities take the window's ends before filtering). Only a
+// miss calls `level_source` (which may build the pyramid): a second survey reads no voxel.
+std::vector<BrickValueRange> level_brick_ranges(const VolumeSpec& spec, const BrickGrid& grid, int level,
+                                                VoxelType type, ValueRange window,
+                                                const std::function<const VolumeSource&()>& level_source);
 
 // What a survey learns from the voxels: every brick's range and the volume's value histogram
 // (each grid point counted once, by the brick that owns it, contract §4), in one read of each

@@ -400,5 +400,28 @@ TEST(MixedPools, CpuAndVulkanAgentsShareAFrameWithTheSameImage) {
   EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-4);
 }
 
+TEST(MixedPools, AVulkanAgentRendersLevelsOfDetailAsTheCpuInProcess) {
+  // contract §13 on a Vulkan agent: each brick at its level by the manager's rule, read from the
+  // agent's own pyramid and sampled by the device as the CPU caster samples it.
+  Scene scene = test::distributed_scene();
+  scene.render.lod_max_level = 2;
+  scene.render.lod_pixel_ratio = 3;
+  const test::Reference ref(scene);
+  Manager manager(ref.scene, test::quick_manager("dynamic"));
+  AgentPool vulkan = test::cpu_agents(1);
+  vulkan.device = "vulkan";
+  const auto agent = launch_agents(vulkan, manager.endpoints().front(), {"--inflight", "2"}, BRICKCAST_EXE);
+  const ManagedFrame f = manager.render_frame();
+  manager.dismiss_agents();
+  ASSERT_EQ(f.agents.size(), 1u);
+  EXPECT_EQ(f.agents[0].kind, "vulkan");
+  EXPECT_EQ(f.malformed, 0);
+  const std::vector<std::int64_t>& at = f.output.stats.bricks_at_level;
+  ASSERT_EQ(at.size(), 3u);
+  EXPECT_GT(at[1], 0);
+  EXPECT_GT(at[2], 0);
+  EXPECT_LE(max_abs_difference(f.output.image, ref.expected), 1e-4);
+}
+
 }  // namespace
 }  // namespace bc

@@ -1,5 +1,6 @@
 // The brick-range cache: what it writes it reads back (all-NaN bricks included), it is keyed by
-// everything that changes the voxels, and a damaged cache file is a miss, never an error.
+// everything that changes the voxels, and a damaged cache file is a miss, never an error; a
+// pyramid level's ranges (contract §13) are cached beside them, so a second survey reads no voxel.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -13,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "host/volume/brick_ranges.h"
+#include "host/volume/volume_pyramid.h"
 #include "host/volume/volume_source.h"
 #include "host/volume/volume_spec.h"
 #include "test_files.h"
@@ -122,6 +124,77 @@ TEST(RangeCache, AMalformedCacheFileIsAMissNotAnError) {
   }
   std::ofstream(cache) << std::string(100000, '[');
   EXPECT_EQ(brick_ranges(spec, *volume, grid)[1].hi, good[1].hi);
+}
+
+// A level as a survey reads it, counting the grid points read.
+class CountingSource final : public VolumeSource {
+ public:
+  explicit CountingSource(const VolumeSource& inner) : inner_(inner) {}
+  const VolumeInfo& info() const override { return inner_.info(); }
+  void read(const GridBox& box, std::span<std::byte> dst) const override {
+    points += std::uint64_t(box.count());
+    inner_.read(box, dst);
+  }
+  ValueRange default_window() const override { return inner_.default_window(); }
+  std::string describe() const override { return inner_.describe(); }
+  mutable std::uint64_t points = 0;
+
+ private:
+  const VolumeSource& inner_;
+};
+
+TEST(RangeCache, ALevelsRangesAreCachedByLevelAndWindowSoASecondSurveyReadsNoVoxel) {
+  const NanVolume v;
+  const VolumePyramid pyramid(VolumeSpec{}, *v.volume, 2, {0, 2});  // in memory: the default spec names nothing
+  const ValueRange window{0, 2};
+  int opened = 0;  // how often the survey had to open a level (the pyramid)
+  std::vector<std::unique_ptr<CountingSource>> sources;
+  const auto survey = [&](int level, ValueRange w) {
+    return level_brick_ranges(v.spec, v.grid, level, VoxelType::Float32, w, [&]() -> const VolumeSource& {
+      ++opened;
+      sources.push_back(std::make_unique<CountingSource>(pyramid.level(level)));
+      return *sources.back();
+    });
+  };
+  const auto first = survey(1, window);
+  ASSERT_EQ(opened, 1);
+  EXPECT_GT(sources.back()->points, 0u);
+  const auto expected = compute_level_ranges(pyramid.level(1), v.grid, 1);
+  const fs::path cache = v.spec.path.string() + ".brickcast-ranges-b4-level1.json";
+  ASSERT_TRUE(fs::exists(cache));
+  const auto second = survey(1, window);
+  EXPECT_EQ(opened, 1) << "the second survey of level 1 opened the level";
+  ASSERT_EQ(first.size(), expected.size());
+  ASSERT_EQ(second.size(), expected.size());
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    EXPECT_EQ(first[i].lo, expected[i].lo) << i;
+    EXPECT_EQ(second[i].lo, expected[i].lo) << i;
+    EXPECT_EQ(second[i].hi, expected[i].hi) << i;
+    EXPECT_EQ(second[i].pos_inf, expected[i].pos_inf) << i;
+  }
+  // Each level its own entry; a float32 level is per window (infinities take its ends), to the bit.
+  survey(2, window);
+  EXPECT_EQ(opened, 2);
+  survey(2, window);
+  EXPECT_EQ(opened, 2);
+  survey(1, ValueRange{0, std::nextafter(2.0, 3.0)});
+  EXPECT_EQ(opened, 3) << "a window one ulp away reused level 1's ranges";
+  // An integer volume's levels do not depend on the window: another window hits.
+  const test::TempDir tmp;
+  std::vector<std::uint16_t> u(9 * 9 * 9);
+  for (std::size_t i = 0; i < u.size(); ++i) u[i] = std::uint16_t(i * 37 % 1000);
+  const fs::path f = tmp / "u16.raw";
+  std::ofstream(f, std::ios::binary).write(reinterpret_cast<const char*>(u.data()), std::streamsize(u.size() * 2));
+  const VolumeSpec spec16 = raw_spec(f, {9, 9, 9}, VoxelType::UInt16);
+  const auto volume16 = open_volume(spec16);
+  const VolumePyramid pyramid16(VolumeSpec{}, *volume16, 1, {0, 1});
+  int opened16 = 0;
+  for (const ValueRange w : {ValueRange{0, 1}, ValueRange{5, 900}})
+    level_brick_ranges(spec16, v.grid, 1, VoxelType::UInt16, w, [&]() -> const VolumeSource& {
+      ++opened16;
+      return pyramid16.level(1);
+    });
+  EXPECT_EQ(opened16, 1);
 }
 
 }  // namespace

@@ -1,7 +1,7 @@
 // The Vulkan caster takes exactly the CPU caster's samples (contract §4): per brick, the same
 // sample count and tiles equal to 1e-4 per channel, over every voxel type, both projections,
 // an eye inside the volume, early termination from alpha_in, every tile format and bricks
-// that do not divide the dims.
+// that do not divide the dims; with levels of detail (contract §13), each brick from its level.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -15,8 +15,10 @@
 #include "host/composite/cpu_compositor.h"
 #include "host/error.h"
 #include "host/frame/local_frame.h"
+#include "host/render/brick_lod.h"
 #include "host/render/grid_ray.h"
 #include "host/render/tile_footprint.h"
+#include "host/volume/volume_pyramid.h"
 #include "host/vulkan/vulkan_compositor.h"
 #include "tests/render/test_scenes.h"
 #include "tests/vulkan/vulkan_test_device.h"
@@ -29,13 +31,16 @@ struct Comparison {
   std::uint64_t cpu_samples = 0, vulkan_samples = 0;
   std::uint64_t cpu_skipped = 0, vulkan_skipped = 0;  // contract §7.3, in empty macrocells
   std::int64_t bricks = 0;
-  std::int64_t brick_sample_mismatches = 0;  // bricks whose samples taken or skipped differ
-  std::int64_t encoding_mismatches = 0;      // quantised tiles != Tile::encode of Vulkan's rgba32f tile
+  std::int64_t brick_sample_mismatches = 0;   // bricks whose samples taken or skipped differ
+  std::int64_t encoding_mismatches = 0;       // quantised tiles != Tile::encode of Vulkan's rgba32f tile
+  std::vector<std::int64_t> bricks_at_level;  // contract §13: bricks compared at each level
 };
 
 // Renders every brick with both casters, in obstacle-flag order, each from the alpha the CPU
-// compositor accumulated in front of it (as the frame loop does when tau < 1).
-Comparison compare_bricks(const Scene& scene, const VolumeSource& volume, VulkanBrickRendererOptions options = {}) {
+// compositor accumulated in front of it (as the frame loop does when tau < 1). With levels of
+// detail (render.lod_max_level > 0), each brick is read from its level of `pyramid`.
+Comparison compare_bricks(const Scene& scene, const VolumeSource& volume, VulkanBrickRendererOptions options = {},
+                          const VolumePyramid* pyramid = nullptr) {
   const FrameSetup frame(scene, volume.info(), volume.default_window());
   const BrickGrid grid(frame.volume.dims, frame.render.brick_size);
   CpuBrickRenderer cpu(2);
@@ -53,6 +58,7 @@ Comparison compare_bricks(const Scene& scene, const VolumeSource& volume, Vulkan
   CpuCompositor compositor;
   compositor.begin(frame.image.width, frame.image.height);
   Comparison out;
+  out.bricks_at_level.assign(std::size_t(frame.render.lod_max_level) + 1, 0);
   std::vector<float> alpha;
   for (const sched::BrickId id : visibility_dag(frame, grid).topological_order()) {
     const Index3 brick = grid.index(id);
@@ -63,7 +69,9 @@ Comparison compare_bricks(const Scene& scene, const VolumeSource& volume, Vulkan
       compositor.read_alpha(job.rect, alpha);
       job.alpha_in = alpha;
     }
-    const BrickData data = load_brick(volume, grid, brick, frame.ghost);
+    const int level = brick_lod_level(frame, grid, brick);
+    const BrickData data = load_brick(level > 0 ? pyramid->level(level) : volume, grid, brick, frame.ghost, level);
+    ++out.bricks_at_level[std::size_t(level)];
     const BrickResult a = cpu.render(data, job);
     const BrickResult b = vulkan->render(data, job);
     EXPECT_EQ(b.tile.rect, job.rect);
@@ -105,8 +113,8 @@ double tolerance(TileFormat f) {
   return 1e-4;
 }
 
-void expect_same_as_cpu(const Scene& scene, const VolumeSource& volume) {
-  const Comparison c = compare_bricks(scene, volume);
+Comparison expect_same_as_cpu(const Scene& scene, const VolumeSource& volume, const VolumePyramid* pyramid = nullptr) {
+  const Comparison c = compare_bricks(scene, volume, {}, pyramid);
   EXPECT_GT(c.bricks, 1);
   EXPECT_GT(c.cpu_samples, 0u);
   EXPECT_EQ(c.vulkan_samples, c.cpu_samples);
@@ -114,6 +122,7 @@ void expect_same_as_cpu(const Scene& scene, const VolumeSource& volume) {
   EXPECT_EQ(c.brick_sample_mismatches, 0);
   EXPECT_EQ(c.encoding_mismatches, 0);
   EXPECT_LE(c.max_difference, tolerance(scene.render.tile_format));
+  return c;
 }
 
 class RenderEveryVoxelType : public ::testing::TestWithParam<VoxelType> {};
@@ -366,6 +375,82 @@ TEST_P(LitEveryBrickSize, ShadedAndPreintegratedNearestEqualsCpu) {
 
 INSTANTIATE_TEST_SUITE_P(Bricks, LitEveryBrickSize, ::testing::Values(LitCase{7, 0.5}, LitCase{16, 1.7}),
                          [](const auto& info) { return "brick" + std::to_string(info.param.brick); });
+
+// contract §13 on the device: a brick of level l samples its level's voxels at g / 2^l, with level
+// 0's samples (dt, ownership, membership) and opacity correction. Per brick, the CPU caster's
+// sample count and tile within 1e-4 (expect_same_as_cpu), bricks at levels 1 and 2 among them.
+Scene lod_scene(Scene scene) {
+  scene.render.lod_max_level = 2;
+  scene.render.lod_pixel_ratio = 3.5;
+  return scene;
+}
+
+Comparison expect_lod_same_as_cpu(const Scene& scene, const VolumeSource& volume) {
+  const FrameSetup frame(scene, volume.info(), volume.default_window());
+  const VolumePyramid pyramid(scene.volume, volume, scene.render.lod_max_level, frame.window);
+  const Comparison c = expect_same_as_cpu(scene, volume, &pyramid);
+  EXPECT_GT(c.bricks_at_level.at(1), 0) << "no brick at level 1: this proves little";
+  EXPECT_GT(c.bricks_at_level.at(2), 0) << "no brick at level 2: this proves little";
+  return c;
+}
+
+TEST_P(RenderEveryVoxelType, LevelsOfDetailTakeTheCpuSamplesFromEachBricksLevel) {
+  const auto volume = test::smooth_volume({29, 23, 19}, GetParam());
+  expect_lod_same_as_cpu(lod_scene(test::brick_perspective_scene(volume->info(), {-25, -40, 45}, 8)), *volume);
+}
+
+TEST(VulkanBrickRenderer, LevelsOfDetailNearestOrthographicShadedAndPreintegratedEqualCpu) {
+  const auto volume = test::smooth_volume({29, 23, 19}, VoxelType::UInt16);
+  Scene nearest = lod_scene(test::brick_perspective_scene(volume->info(), {-25, -40, 45}, 8));
+  nearest.render.interpolation = Interpolation::Nearest;
+  expect_lod_same_as_cpu(nearest, *volume);
+  // Orthographic: one level for every brick (a pixel is height / H everywhere), 4 voxels a pixel.
+  const auto aniso = test::smooth_volume({23, 29, 17}, VoxelType::Int16, {0.7, 1.1, 1.9}, {-5, 3, 1});
+  Scene ortho = test::brick_orthographic_scene(aniso->info(), {0.6, -0.5, -0.62}, 45, 7);
+  ortho.render.lod_max_level = 3;
+  ortho.render.lod_pixel_ratio = 4 * 0.7 / (45.0 / 40);
+  const FrameSetup of(ortho, aniso->info(), aniso->default_window());
+  const VolumePyramid op(ortho.volume, *aniso, 3, of.window);
+  const Comparison c = expect_same_as_cpu(ortho, *aniso, &op);
+  EXPECT_EQ(c.bricks_at_level.at(2), c.bricks);
+  // §10's gradients on the level's grid (its spacing), §11's segments from the level's ghost
+  // layers, with early termination from alpha_in; float32 NaN and infinities through the filter.
+  for (const LitCase& lit : {LitCase{7, 0.5}, LitCase{16, 1.7}}) {
+    SCOPED_TRACE(testing::Message() << "brick " << lit.brick);
+    const auto specials = test::smooth_volume({29, 23, 19}, VoxelType::Float32, {1, 1, 1}, {0, 0, 0}, true);
+    Scene scene = lod_scene(lit_scene(specials->info(), lit, true, true));
+    scene.render.lod_pixel_ratio = 3;
+    expect_lod_same_as_cpu(scene, *specials);
+    scene.render.interpolation = Interpolation::Nearest;
+    expect_lod_same_as_cpu(scene, *specials);
+  }
+}
+
+// The whole-frame path (Vulkan renderer and compositor on one device) with levels: the CPU
+// frame's samples and bricks at each level, the image within 1e-4.
+TEST(VulkanBrickRenderer, LevelsOfDetailWholeFrameEqualsCpu) {
+  const auto volume = test::smooth_volume({29, 23, 19}, VoxelType::UInt8);
+  Scene scene = lod_scene(test::brick_perspective_scene(volume->info(), {-25, -40, 45}, 8));
+  scene.render.tau = 0.9;
+  scene.render.skip_opaque = false;  // the whole-frame path cannot skip opaque footprints
+  const FrameSetup frame(scene, volume->info(), volume->default_window());
+  const VolumePyramid pyramid(scene.volume, *volume, 2, frame.window);
+  const BrickGrid grid(volume->info().dims, 8);
+  const FrameLevels levels = frame_levels(pyramid, grid, true);
+  CpuBrickRenderer cpu(2);
+  CpuCompositor cpu_compositor;
+  const auto vulkan = make_vulkan_brick_renderer(test::vulkan_context());
+  const auto vulkan_compositor = make_vulkan_compositor(test::vulkan_context());
+  const FrameOutput a = render_local_frame(frame, *volume, cpu, cpu_compositor, nullptr, {}, std::nullopt, &levels);
+  const FrameOutput b =
+      render_local_frame(frame, *volume, *vulkan, *vulkan_compositor, nullptr, {}, std::nullopt, &levels);
+  EXPECT_EQ(b.stats.bricks_at_level, a.stats.bricks_at_level);
+  ASSERT_EQ(a.stats.bricks_at_level.size(), 3u);
+  EXPECT_GT(a.stats.bricks_at_level[2], 0);
+  EXPECT_EQ(b.stats.samples + b.stats.samples_skipped, a.stats.samples + a.stats.samples_skipped);
+  EXPECT_GT(a.stats.samples, 0u);
+  EXPECT_LE(max_abs_difference(a.image, b.image), 1e-4);
+}
 
 // The whole frame on the device (Vulkan renderer and compositor) against the double-precision
 // reference: the same samples, and the image within the unshaded contract's 1e-5 (float
