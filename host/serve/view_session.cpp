@@ -267,9 +267,14 @@ void ViewSession::render(const Work& w) {
     if (version_.load() == w.version) return false;
     return exact || seconds_since(t0) > coarse_limit;
   };
+  // At most every 100 ms, but the first brick done is always told: a frame shorter than that
+  // would otherwise show no progress at all before its image.
   auto last_progress = Clock::time_point{};
+  bool told_started = false;
   const std::function<void(int, int)> progress = [&](int done, int total) {
-    if (Clock::now() - last_progress < std::chrono::milliseconds(100)) return;
+    const bool first_done = done > 0 && !told_started;
+    if (!first_done && Clock::now() - last_progress < std::chrono::milliseconds(100)) return;
+    told_started = told_started || done > 0;
     last_progress = Clock::now();
     emit({{"type", "progress"},
           {"frame", number},

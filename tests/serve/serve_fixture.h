@@ -27,7 +27,7 @@
 namespace bc::test {
 
 // Marschner–Lobb, tau 1 (no early termination, so a frame is exact whatever the schedule). At
-// 96x80 a frame takes some 20 ms on two one-thread agents; 384x320 at step 0.1 about a second,
+// 96x80 a frame takes some 20 ms on two one-thread agents; 384x320 at step 0.05 some 0.5 s,
 // long enough to change the view mid-frame.
 inline Scene viewer_scene(int width = 96, int height = 80, double step = 0.25) {
   Scene s = distributed_scene(1.0, 8);

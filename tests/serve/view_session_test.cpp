@@ -66,7 +66,7 @@ TEST(ViewSession, AChangeSupersedesTheExactFrameInFlightAndItsLateTilesAreDroppe
   // A longer exact frame: a change arrives while its bricks are on the agents. An agent drops a
   // cancelled job, even a running one, so a tile comes back late only when it was done before the
   // cancel reached its agent: a race, tried again until one does.
-  LiveSession live(test::viewer_scene(384, 320, 0.1));
+  LiveSession live(test::viewer_scene(384, 320, 0.05));
   std::uint64_t version = live.session->version();
   int late = 0, superseded = 0;
   for (int attempt = 1; attempt <= 8 && late == 0; ++attempt) {

@@ -153,7 +153,10 @@ TEST(Zarr, EveryCompressorAndVoxelTypeReadsEveryVoxelAndBoxesAcrossChunkEdges) {
         w.compressor = c;
         w.type = t;
         w.big_endian = big;
-        const fs::path store = dir / ("a" + std::to_string(n++) + ".zarr");
+        // Appended, not "a" + std::to_string(n): gcc 12 warns falsely on that (-Wrestrict).
+        std::string name = "a";
+        name += std::to_string(n++);
+        const fs::path store = dir / (name + ".zarr");
         const Bytes voxels = write_zarr(store, w);
         const auto v = open_volume(zarr_spec(store));
         const std::string what = c + " " + dtype(t, big);
