@@ -678,8 +678,6 @@ void Scheduler::release_spoken(std::vector<AgentId>& spoken_for) {
   spoken_for.clear();
 }
 
-// The fastest idle agent, unless (speed-aware) a faster agent that is projected to be free
-// soon would finish the brick earlier: then kNoAgent, and that agent is spoken for.
 bool Scheduler::group_holds_copy(BrickId b, AgentId a) const {
   const BrickInfo& bi = bricks_[b];
   for (int i = 0; i < bi.copies; ++i)
@@ -694,6 +692,8 @@ std::pair<double, AgentId> Scheduler::fastest_idle_apart(BrickId b) const {
   return {kInf, kNoAgent};
 }
 
+// The fastest idle agent, unless (speed-aware) a faster agent that is projected to be free
+// soon would finish the brick earlier: then kNoAgent, and that agent is spoken for.
 AgentId Scheduler::placement(double now, BrickId b, std::vector<AgentId>* spoken_for) {
   // A brick in flight gets its next copy in another agent process (a real manager's agent with
   // --inflight 2 is two scheduler agents of one group; in the simulator every group is one

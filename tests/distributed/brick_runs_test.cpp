@@ -84,9 +84,7 @@ TEST(BrickRuns, AVulkanAgentRendersRunsToo) {
   ManagerOptions o = test::quick_manager("dynamic");
   o.run_length = 4;
   Manager manager(ref.scene, o);
-  AgentPool vulkan = test::cpu_agents(1);
-  vulkan.device = "vulkan";
-  const auto agent = launch_agents(vulkan, manager.endpoints().front(), {"--inflight", "2"}, BRICKCAST_EXE);
+  const auto agent = test::start_vulkan_agent(manager);
   const ManagedFrame f = manager.render_frame();
   manager.dismiss_agents();
   ASSERT_EQ(f.agents.size(), 1u);

@@ -112,4 +112,11 @@ inline std::unique_ptr<AgentLauncher> start_agents(const Manager& m, int n, std:
   return launch_agents(cpu_agents(n), m.endpoints().front(), extra, BRICKCAST_EXE);
 }
 
+// One agent on the Vulkan device (lavapipe here), two jobs in flight.
+inline std::unique_ptr<AgentLauncher> start_vulkan_agent(const Manager& m) {
+  AgentPool vulkan = cpu_agents(1);
+  vulkan.device = "vulkan";
+  return launch_agents(vulkan, m.endpoints().front(), {"--inflight", "2"}, BRICKCAST_EXE);
+}
+
 }  // namespace bc::test

@@ -383,10 +383,8 @@ TEST(MixedPools, CpuAndVulkanAgentsShareAFrameWithTheSameImage) {
   ManagerOptions o = test::quick_manager("speed-aware");
   o.min_agents = 2;
   Manager manager(ref.scene, o);
-  AgentPool vulkan = test::cpu_agents(1);
-  vulkan.device = "vulkan";
   const auto cpu_agent = test::start_agents(manager, 1);
-  const auto vulkan_agent = launch_agents(vulkan, manager.endpoints().front(), {"--inflight", "2"}, BRICKCAST_EXE);
+  const auto vulkan_agent = test::start_vulkan_agent(manager);
   const ManagedFrame f = manager.render_frame();
   manager.dismiss_agents();
   ASSERT_EQ(f.agents.size(), 2u);
@@ -408,9 +406,7 @@ TEST(MixedPools, AVulkanAgentRendersLevelsOfDetailAsTheCpuInProcess) {
   scene.render.lod_pixel_ratio = 3;
   const test::Reference ref(scene);
   Manager manager(ref.scene, test::quick_manager("dynamic"));
-  AgentPool vulkan = test::cpu_agents(1);
-  vulkan.device = "vulkan";
-  const auto agent = launch_agents(vulkan, manager.endpoints().front(), {"--inflight", "2"}, BRICKCAST_EXE);
+  const auto agent = test::start_vulkan_agent(manager);
   const ManagedFrame f = manager.render_frame();
   manager.dismiss_agents();
   ASSERT_EQ(f.agents.size(), 1u);
